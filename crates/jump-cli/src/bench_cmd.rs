@@ -55,14 +55,22 @@ pub fn run(args: BenchArgs) -> Result<()> {
         let model = Arc::new(loaded.model);
         let problem = JumpProblem::new(model.clone(), JumpSettings::default())?;
         let n = args.rollouts.max(2);
+        let gens = args.generations.max(1);
+        let total = n * gens;
         let dim = problem.dim();
-        // Warm up.
+        let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build()?;
+        // Warm up the caches and the pool's threads.
         let _ = problem.rollout(&params(dim, 0))?;
-        // One thread: per-rollout timing.
-        let mut per_step = Vec::with_capacity(n);
+        pool.install(|| {
+            (0..threads)
+                .into_par_iter()
+                .for_each(|k| drop(problem.rollout(&params(dim, k))))
+        });
+        // One thread: per-rollout timing over every generation's vectors.
+        let mut per_step = Vec::with_capacity(total);
         let (mut steps, mut fallbacks) = (0u64, 0u64);
         let t0 = Instant::now();
-        for k in 0..n {
+        for k in 0..total {
             let t = Instant::now();
             let r = problem.rollout(&params(dim, k))?;
             per_step.push(t.elapsed().as_secs_f64() / r.steps.max(1) as f64);
@@ -71,23 +79,27 @@ pub fn run(args: BenchArgs) -> Result<()> {
         }
         let serial = t0.elapsed().as_secs_f64();
         per_step.sort_by(f64::total_cmp);
-        let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build()?;
+        // All threads: one generation at a time, each a parallel batch of n rollouts, so the
+        // tail of every generation (its longest rollout) counts as in `jump optimize`.
         let t1 = Instant::now();
-        let ok: Vec<bool> = pool.install(|| {
-            (0..n)
-                .into_par_iter()
-                .map(|k| problem.rollout(&params(dim, k)).is_ok())
-                .collect()
-        });
+        let mut ok = true;
+        for g in 0..gens {
+            ok &= pool.install(|| {
+                (g * n..(g + 1) * n)
+                    .into_par_iter()
+                    .map(|k| problem.rollout(&params(dim, k)).is_ok())
+                    .reduce(|| true, |a, b| a && b)
+            });
+        }
         let parallel = t1.elapsed().as_secs_f64();
-        anyhow::ensure!(ok.iter().all(|&b| b), "a rollout failed during the benchmark");
+        anyhow::ensure!(ok, "a rollout failed during the benchmark");
         rows.push(BenchRow {
             model: model.name().to_string(),
             steps_per_s: steps as f64 / serial,
             us_per_step: 1e6 * per_step[per_step.len() / 2],
-            steps_per_rollout: steps as f64 / n as f64,
-            rollouts_per_s_1: n as f64 / serial,
-            rollouts_per_s_all: n as f64 / parallel,
+            steps_per_rollout: steps as f64 / total as f64,
+            rollouts_per_s_1: total as f64 / serial,
+            rollouts_per_s_all: total as f64 / parallel,
             threads,
             speedup: serial / parallel,
             fallback_fraction: fallbacks as f64 / steps.max(1) as f64,

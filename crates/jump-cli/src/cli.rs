@@ -159,9 +159,13 @@ pub struct SweepArgs {
 pub struct BenchArgs {
     /// Models to measure (default: human ostrich fish).
     pub models: Vec<String>,
-    /// Rollouts per measurement.
+    /// Rollouts per generation (the paper's population: 40).
     #[arg(long, default_value_t = 40)]
     pub rollouts: usize,
+    /// Generations to time, each a batch of `--rollouts` distinct parameter vectors evaluated
+    /// one after the other (1 thread) and in parallel (all threads), as the optimiser does.
+    #[arg(long, default_value_t = 5)]
+    pub generations: usize,
     /// Machine-readable output.
     #[arg(long)]
     pub json: bool,

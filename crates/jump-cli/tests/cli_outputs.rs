@@ -643,3 +643,30 @@ fn sweep_reuses_its_folder_with_force() {
     }
     assert!(!out.join(".lock").exists(), "the sweep released its lock");
 }
+
+#[test]
+fn bench_json_reports_consistent_figures() {
+    let tmp = TempDir::new("bench_json");
+    let out = run_ok(
+        tmp.path(),
+        &["bench", "fish", "--rollouts", "3", "--generations", "2", "--json"],
+    );
+    let rows: Value = serde_json::from_str(&out.stdout).expect("bench --json is one JSON array");
+    let rows = rows.as_array().expect("an array of rows");
+    assert_eq!(rows.len(), 1);
+    let r = &rows[0];
+    assert_eq!(r["model"], "fish");
+    let (steps_per_s, us) = (num(r, "steps_per_s"), num(r, "us_per_step"));
+    assert!(steps_per_s > 0.0 && us > 0.0);
+    // The default fish rollout lasts between the first apex and t_max = 1.5 s at h = 0.5 ms.
+    let steps = num(r, "steps_per_rollout");
+    assert!((100.0..=3001.0).contains(&steps), "steps/rollout {steps}");
+    // rollouts/s and steps/s on one thread describe the same timing.
+    let implied = num(r, "rollouts_per_s_1") * steps;
+    assert!((implied / steps_per_s - 1.0).abs() < 1e-9, "{implied} vs {steps_per_s}");
+    let speedup = num(r, "speedup");
+    let ratio = num(r, "rollouts_per_s_all") / num(r, "rollouts_per_s_1");
+    assert!((speedup / ratio - 1.0).abs() < 1e-9);
+    let f = num(r, "fallback_fraction");
+    assert!((0.0..=1.0).contains(&f));
+}

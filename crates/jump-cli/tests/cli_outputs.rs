@@ -663,7 +663,10 @@ fn bench_json_reports_consistent_figures() {
     assert!((100.0..=3001.0).contains(&steps), "steps/rollout {steps}");
     // rollouts/s and steps/s on one thread describe the same timing.
     let implied = num(r, "rollouts_per_s_1") * steps;
-    assert!((implied / steps_per_s - 1.0).abs() < 1e-9, "{implied} vs {steps_per_s}");
+    assert!(
+        (implied / steps_per_s - 1.0).abs() < 1e-9,
+        "{implied} vs {steps_per_s}"
+    );
     let speedup = num(r, "speedup");
     let ratio = num(r, "rollouts_per_s_all") / num(r, "rollouts_per_s_1");
     assert!((speedup / ratio - 1.0).abs() < 1e-9);

@@ -247,6 +247,14 @@ pub enum StepError {
         /// Length given.
         got: usize,
     },
+    /// The state does not belong to the model (its vectors have other lengths).
+    #[error("the state does not fit model \"{model}\": {what} (start from `Model::initial_state`)")]
+    StateShape {
+        /// Model name.
+        model: String,
+        /// Which vector has which length.
+        what: String,
+    },
     /// Both the fast path and Clarabel failed to solve the velocity QP.
     #[error("velocity QP not solved at t = {time} s: {status}")]
     SolverFailed {

@@ -516,6 +516,24 @@ impl Model {
                 )
             })?;
             check_nonneg(&loc, "fp_max", m.fp_max)?;
+            check_nonneg(&loc, "tendon_strain", m.tendon_strain)?;
+            if m.tendon_strain >= 0.5 {
+                return Err(invalid(
+                    format!("{loc}.tendon_strain"),
+                    format!("must be below 0.5, got {}", m.tendon_strain),
+                    "give the tendon's strain at peak force, about 0.04 (or 0 for a rigid tendon)",
+                ));
+            }
+            if m.tendon_strain > 0.0 {
+                check_positive(&loc, "fibre_damping", m.fibre_damping)?;
+                if m.slack_length <= 0.0 {
+                    return Err(invalid(
+                        format!("{loc}.slack_length"),
+                        "a compliant tendon (tendon_strain > 0) needs a positive slack length",
+                        "give the tendon slack length in m, or set tendon_strain to 0",
+                    ));
+                }
+            }
             if !(m.fl_min.is_finite()
                 && m.fl_max.is_finite()
                 && 0.0 < m.fl_min
@@ -647,6 +665,8 @@ impl Model {
                 fp_max: m.fp_max,
                 tau_act,
                 tau_deact,
+                tendon_strain: m.tendon_strain,
+                fibre_damping: m.fibre_damping,
             };
             muscles.push(Muscle {
                 name: m.name.clone(),
@@ -770,10 +790,27 @@ impl Model {
             q: self.q0.clone(),
             v: self.v0.clone(),
             activation: self.muscles.iter().map(|m| m.initial_activation).collect(),
+            fibre_length: vec![0.0; self.muscles.len()],
             contact: ContactState::default(),
             active_rows: Vec::new(),
         };
         crate::step::events::initialize_contact(self, &mut state);
+        self.equilibrate_fibres(&mut state);
         state
+    }
+
+    /// Set every compliant-tendon fibre of `state` to its static equilibrium (fibre at rest,
+    /// fibre force equal to tendon force) at the state's pose and activations. Rigid-tendon
+    /// muscles keep 0. `initial_state` calls this; call it after posing a state by hand.
+    pub fn equilibrate_fibres(&self, state: &mut State) {
+        state.fibre_length.resize(self.muscles.len(), 0.0);
+        for (i, m) in self.muscles.iter().enumerate() {
+            state.fibre_length[i] = if m.params.compliant_tendon() {
+                let l = crate::observe::muscle_length(self, state, i);
+                m.params.equilibrium_fibre_length(l, state.activation[i])
+            } else {
+                0.0
+            };
+        }
     }
 }

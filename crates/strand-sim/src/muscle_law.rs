@@ -4,6 +4,16 @@
 //! quadratic force-velocity curve, cubic-then-linear passive curve). Activation dynamics follow
 //! Millard et al. 2012 (also MuJoCo's default): `da/dt = (u - a) / tau(u, a)`.
 //!
+//! The tendon is rigid by default: the fibre length follows from the strand's strain. With a
+//! compliant tendon (`tendon_strain > 0`, a series elastic element) the normalised fibre length
+//! l~ is a state of its own. The strand then carries the tendon force
+//! `F_max f_T(e)`, e = (L - l~ L_opt) / L_slack - 1 the tendon strain for the strand length
+//! L = (1 + eps) L_rest, with the quadratic series elastic element of van Soest and Bobbert
+//! (1993): f_T = (e / e0)^2 up to the strain e0 at F_max, linear beyond. The fibre follows the
+//! damped equilibrium of Millard et al. 2012, `a f_L(l~) f_V(v~) + f_P(l~) + beta v~ = f_T(e)`,
+//! solved for the fibre velocity v~ (unique: the left side increases strictly in v~), and
+//! `dl~/dt = v_max v~`, integrated linearly implicitly (`fibre_step`).
+//!
 //! ```
 //! use strand_sim::muscle_law::MuscleParams;
 //! let p = MuscleParams::default();
@@ -39,6 +49,17 @@ pub struct MuscleParams {
     pub tau_act: f64,
     /// Deactivation time constant, s.
     pub tau_deact: f64,
+    /// Tendon strain at F_max (e0); 0 = rigid tendon.
+    #[serde(default)]
+    pub tendon_strain: f64,
+    /// Fibre damping beta, units of F_max per normalised velocity (compliant tendon only).
+    #[serde(default = "default_fibre_damping")]
+    pub fibre_damping: f64,
+}
+
+/// Default fibre damping beta = 0.1 (Millard et al. 2012).
+pub fn default_fibre_damping() -> f64 {
+    0.1
 }
 
 impl Default for MuscleParams {
@@ -56,6 +77,8 @@ impl Default for MuscleParams {
             fp_max: 1.3,
             tau_act: 0.010,
             tau_deact: 0.040,
+            tendon_strain: 0.0,
+            fibre_damping: default_fibre_damping(),
         }
     }
 }
@@ -181,6 +204,172 @@ impl MuscleParams {
             d_strain: f * (a * dfl * fv + dfp) * self.normalized_length_per_strain(),
             d_strain_rate: f * a * fl * dfv * self.normalized_velocity_per_strain_rate(),
         }
+    }
+
+    /// Does the muscle have a compliant tendon (its fibre length a state of its own)?
+    pub fn compliant_tendon(&self) -> bool {
+        self.tendon_strain > 0.0
+    }
+
+    /// Segment tension for either tendon: [`Self::tension`] for a rigid tendon, otherwise
+    /// [`Self::tendon_tension`] at normalised fibre length `fibre`.
+    pub fn segment_tension(&self, strain: f64, strain_rate: f64, a: f64, fibre: f64) -> Tension {
+        if self.compliant_tendon() {
+            self.tendon_tension(strain, fibre)
+        } else {
+            self.tension(strain, strain_rate, a)
+        }
+    }
+
+    /// Series elastic element f_T(e) and its slope: 0 when slack, `(e/e0)^2` up to e0 (where
+    /// it reaches 1, i.e. F_max), then linear with the same slope `2/e0`.
+    ///
+    /// ```
+    /// use strand_sim::muscle_law::MuscleParams;
+    /// let p = MuscleParams { tendon_strain: 0.04, ..MuscleParams::default() };
+    /// assert_eq!(p.tendon_force_with_slope(-0.01), (0.0, 0.0));
+    /// assert!((p.tendon_force_with_slope(0.04).0 - 1.0).abs() < 1e-12);
+    /// assert!((p.tendon_force_with_slope(0.05).0 - 1.5).abs() < 1e-12);
+    /// ```
+    pub fn tendon_force_with_slope(&self, e: f64) -> (f64, f64) {
+        let e0 = self.tendon_strain;
+        if e <= 0.0 {
+            (0.0, 0.0)
+        } else if e <= e0 {
+            let x = e / e0;
+            (x * x, 2.0 * x / e0)
+        } else {
+            (1.0 + 2.0 * (e - e0) / e0, 2.0 / e0)
+        }
+    }
+
+    /// Tendon strain e = (L - l~ L_opt) / L_slack - 1 for muscle-tendon length `mtu_length` (m)
+    /// and normalised fibre length `fibre`.
+    pub fn tendon_strain_at(&self, mtu_length: f64, fibre: f64) -> f64 {
+        (mtu_length - fibre * self.optimal_length) / self.slack_length - 1.0
+    }
+
+    /// Compliant-tendon segment tension `F_max f_T(e)` at strand strain `strain`, with e the
+    /// tendon strain of the strand length `(1 + strain) L_rest` and fibre length `fibre`. Its
+    /// strain derivative is the tendon stiffness; it does not depend on the strain rate (the
+    /// fibre's damping acts through [`Self::fibre_step`]).
+    pub fn tendon_tension(&self, strain: f64, fibre: f64) -> Tension {
+        let e = self.tendon_strain_at((1.0 + strain) * self.rest_length, fibre);
+        let (ft, dft) = self.tendon_force_with_slope(e);
+        Tension {
+            force: self.max_force * ft,
+            d_strain: self.max_force * dft * self.rest_length / self.slack_length,
+            d_strain_rate: 0.0,
+        }
+    }
+
+    /// Normalised fibre velocity v~ of the damped equilibrium
+    /// `c f_V(v~) + beta v~ = r`, c = a f_L(l~) >= 0 and r = f_T - f_P, with dv~/dr.
+    /// Solved in closed form on the piece of f_V the solution lies on.
+    pub fn fibre_velocity(&self, c: f64, r: f64) -> (f64, f64) {
+        let beta = self.fibre_damping;
+        let y = self.fv_max - 1.0;
+        let at_rest = c; // c f_V(0) + 0
+        let at_y = c * self.fv_max + beta * y;
+        let v = if c <= 0.0 || r <= -beta {
+            // No active force, or beyond maximal shortening (f_V = 0): damping alone.
+            r / beta
+        } else if r <= at_rest {
+            // -1 < v <= 0: c w^2 + beta w - beta - r = 0, w = v + 1 in (0, 1].
+            let disc = beta * beta + 4.0 * c * (beta + r);
+            let w = 2.0 * (beta + r) / (beta + disc.sqrt());
+            w - 1.0
+        } else if r <= at_y {
+            // 0 < v <= y: (c/y) z^2 + beta z + (r - c fvmax - beta y) = 0, z = y - v in [0, y).
+            let k = c / y;
+            let q = c * self.fv_max + beta * y - r; // >= 0
+            let z = 2.0 * q / (beta + (beta * beta + 4.0 * k * q).sqrt());
+            y - z
+        } else {
+            (r - c * self.fv_max) / beta
+        };
+        let (_, dfv) = self.force_velocity_with_slope(v);
+        (v, 1.0 / (c * dfv + beta))
+    }
+
+    /// One linearly implicit Euler step of length `h` of the normalised fibre length `fibre`
+    /// at activation `a` and muscle-tendon length `mtu_length` (m): `dl~/dt = v_max v~(l~)`
+    /// with `dl~ = h v_max v~ / (1 + h v_max max(0, -dv~/dl~))`, so a stiff tendon does not
+    /// limit the step.
+    pub fn fibre_step(&self, mtu_length: f64, fibre: f64, a: f64, h: f64) -> f64 {
+        let lm = fibre;
+        let e = self.tendon_strain_at(mtu_length, lm);
+        let (ft, dft) = self.tendon_force_with_slope(e);
+        let (fl, dfl) = self.force_length_with_slope(lm);
+        let (fp, dfp) = self.passive_with_slope(lm);
+        let (v, dv_dr) = self.fibre_velocity(a * fl, ft - fp);
+        let (fv, _) = self.force_velocity_with_slope(v);
+        // dr/dl~ with c's dependence: d(c f_V)/dl~ = a f_L' f_V moves to the right side.
+        let dft_dl = -dft * self.optimal_length / self.slack_length;
+        let dv_dl = dv_dr * (dft_dl - dfp - a * dfl * fv);
+        let rate = h * self.max_velocity;
+        lm + rate * v / (1.0 + rate * (-dv_dl).max(0.0))
+    }
+
+    /// Static equilibrium fibre length (v~ = 0) at muscle-tendon length `mtu_length` and
+    /// activation `a`: `f_T(e(l~)) = a f_L(l~) + f_P(l~)`, by bisection. With a slack tendon
+    /// and no fibre force it returns the longest such fibre (the tendon exactly at slack length).
+    ///
+    /// ```
+    /// use strand_sim::muscle_law::MuscleParams;
+    /// let p = MuscleParams { optimal_length: 0.1, slack_length: 0.3, rest_length: 0.4,
+    ///     tendon_strain: 0.04, ..MuscleParams::default() };
+    /// // Fully active at L = L_opt + L_slack (1 + e0): the fibre sits at l~ = 1 and pulls F_max.
+    /// let lm = p.equilibrium_fibre_length(0.1 + 0.3 * 1.04, 1.0);
+    /// assert!((lm - 1.0).abs() < 1e-9);
+    /// ```
+    pub fn equilibrium_fibre_length(&self, mtu_length: f64, a: f64) -> f64 {
+        let resid = |lm: f64| {
+            let ft = self
+                .tendon_force_with_slope(self.tendon_strain_at(mtu_length, lm))
+                .0;
+            ft - a * self.force_length(lm) - self.passive(lm)
+        };
+        let mut hi = (mtu_length - self.slack_length) / self.optimal_length;
+        if resid(hi) >= 0.0 {
+            return hi;
+        }
+        let mut step = (self.tendon_strain * self.slack_length / self.optimal_length).max(1e-6);
+        let mut lo = hi - step;
+        let mut tries = 0;
+        while resid(lo) <= 0.0 && tries < 60 {
+            hi = lo;
+            step *= 2.0;
+            lo -= step;
+            tries += 1;
+        }
+        for _ in 0..200 {
+            let mid = 0.5 * (lo + hi);
+            if mid <= lo || mid >= hi {
+                break;
+            }
+            if resid(mid) > 0.0 {
+                lo = mid;
+            } else {
+                hi = mid;
+            }
+        }
+        0.5 * (lo + hi)
+    }
+
+    /// Tendon elastic energy of a strand of length `mtu_length` (m) with fibre `fibre`, J:
+    /// `F_max L_slack` times the integral of f_T over the tendon strain.
+    pub fn tendon_energy(&self, mtu_length: f64, fibre: f64) -> f64 {
+        let e = self.tendon_strain_at(mtu_length, fibre);
+        let e0 = self.tendon_strain;
+        let integral = if e <= 0.0 {
+            0.0
+        } else if e <= e0 {
+            e * e * e / (3.0 * e0 * e0)
+        } else {
+            e0 / 3.0 + (e - e0) + (e - e0) * (e - e0) / e0
+        };
+        self.max_force * self.slack_length * integral
     }
 
     /// Activation rate da/dt = (u - a) / tau with tau = tau_act (0.5 + 1.5 a) when rising and

@@ -121,23 +121,45 @@ pub fn energy(model: &Model, state: &State, ws: &mut Workspace) -> Energy {
         gravity -= body.mass * (g[0] * state.q[3 * b] + g[1] * state.q[3 * b + 1]);
     }
     let mut elastic = 0.0;
-    for m in &model.muscles {
+    for (mi, m) in model.muscles.iter().enumerate() {
+        let p = &m.params;
+        let fibre = state.fibre_length[mi];
         for k in 0..m.nodes.len() - 1 {
             let seg = &ws.segments[m.first_segment + k];
             let xa = ws.node_x[m.first_node + k];
             let xb = ws.node_x[m.first_node + k + 1];
             let mid = [0.5 * (xa[0] + xb[0]), 0.5 * (xa[1] + xb[1])];
             gravity -= m.mass_per_length * seg.ds * (g[0] * mid[0] + g[1] * mid[1]);
-            let p = &m.params;
-            let l = p.normalized_length(seg.strain);
-            // dE = T ds d(eps); d(eps) = (L_opt / L_rest) dl
-            elastic += seg.ds * p.max_force * (p.optimal_length / p.rest_length) * passive_integral(p, l);
+            if p.compliant_tendon() {
+                // The segment's share ds / L_rest of a tendon at the segment's strain.
+                let l = (1.0 + seg.strain) * p.rest_length;
+                elastic += seg.ds / p.rest_length * p.tendon_energy(l, fibre);
+            } else {
+                let l = p.normalized_length(seg.strain);
+                // dE = T ds d(eps); d(eps) = (L_opt / L_rest) dl
+                elastic += seg.ds * p.max_force * (p.optimal_length / p.rest_length) * passive_integral(p, l);
+            }
+        }
+        if p.compliant_tendon() {
+            // The fibre's parallel elastic element, once per muscle.
+            elastic += p.max_force * p.optimal_length * passive_integral(p, fibre);
         }
     }
     Energy {
         kinetic,
         gravity,
         elastic,
+    }
+}
+
+/// Normalised fibre length l~ of muscle `m`: the state's for a compliant tendon; for a rigid
+/// tendon the one its path length implies, `(L - L_slack) / L_opt`.
+pub fn fibre_length(model: &Model, state: &State, m: usize) -> f64 {
+    let mu = &model.muscles[m];
+    if mu.params.compliant_tendon() {
+        state.fibre_length[m]
+    } else {
+        (muscle_length(model, state, m) - mu.params.slack_length) / mu.params.optimal_length
     }
 }
 
@@ -174,7 +196,12 @@ pub fn segments(model: &Model, state: &State, ws: &mut Workspace) -> Vec<Segment
                 strain_rate: s.strain_rate,
                 tension: m
                     .params
-                    .tension(s.strain, s.strain_rate, state.activation[mi])
+                    .segment_tension(
+                        s.strain,
+                        s.strain_rate,
+                        state.activation[mi],
+                        state.fibre_length[mi],
+                    )
                     .force,
             });
         }
@@ -193,7 +220,12 @@ pub fn muscle_generalized_force(model: &Model, state: &State, ws: &mut Workspace
             let s = &ws.segments[m.first_segment + k];
             let t = m
                 .params
-                .tension(s.strain, s.strain_rate, state.activation[mi])
+                .segment_tension(
+                    s.strain,
+                    s.strain_rate,
+                    state.activation[mi],
+                    state.fibre_length[mi],
+                )
                 .force;
             s.g.axpy_into(-t * s.ds, &mut q);
         }

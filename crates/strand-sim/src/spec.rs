@@ -181,6 +181,18 @@ pub struct MuscleSpec {
     /// Passive curve: passive force at `fl_max`, in units of F_max. Default 1.3.
     #[serde(default = "default_fpmax")]
     pub fp_max: f64,
+    /// Tendon strain at F_max (series elastic element, van Soest and Bobbert 1993: about
+    /// 0.04). Default 0: a rigid tendon. Positive: the fibre length becomes a state and the
+    /// strand carries the tendon force (see [`crate::muscle_law`]); needs `slack_length > 0`.
+    #[serde(default, skip_serializing_if = "is_zero")]
+    pub tendon_strain: f64,
+    /// Fibre damping beta (compliant tendon only), units of F_max per normalised velocity.
+    /// Default 0.1 (Millard et al. 2012).
+    #[serde(
+        default = "crate::muscle_law::default_fibre_damping",
+        skip_serializing_if = "is_default_damping"
+    )]
+    pub fibre_damping: f64,
     /// Optional first-order activation dynamics; without it the control is the activation.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub activation_dynamics: Option<ActivationSpec>,
@@ -261,6 +273,14 @@ fn default_tau_act() -> f64 {
 fn default_tau_deact() -> f64 {
     0.040
 }
+fn is_zero(x: &f64) -> bool {
+    *x == 0.0
+}
+
+fn is_default_damping(x: &f64) -> bool {
+    *x == crate::muscle_law::default_fibre_damping()
+}
+
 fn default_vmax() -> f64 {
     10.0
 }

@@ -38,6 +38,11 @@ pub struct State {
     pub v: Vec<f64>,
     /// Muscle activations in [0, 1].
     pub activation: Vec<f64>,
+    /// Normalised fibre length l~ of each muscle with a compliant tendon (a state of its own);
+    /// 0 for a rigid-tendon muscle, whose fibre length follows from the strand
+    /// ([`crate::observe::fibre_length`] gives it for both).
+    #[serde(default)]
+    pub fibre_length: Vec<f64>,
     /// Contact bookkeeping.
     pub contact: ContactState,
     /// Warm start: indices of the inequality rows active at the end of the last step.
@@ -56,6 +61,7 @@ impl State {
             .iter()
             .chain(&self.v)
             .chain(&self.activation)
+            .chain(&self.fibre_length)
             .all(|x| x.is_finite())
     }
 }

@@ -98,6 +98,8 @@ pub struct Workspace {
     pub(crate) v_new: Vec<f64>,
     pub(crate) q_new: Vec<f64>,
     pub(crate) act_new: Vec<f64>,
+    /// Fibre lengths at the end of the step (compliant tendons; 0 otherwise).
+    pub(crate) fibre_new: Vec<f64>,
     /// Post-stabilisation: body rotations at q_new, the position errors of the equality rows,
     /// the violated inequality rows (index, target) and the correction.
     pub(crate) rot_new: Vec<(f64, f64)>,
@@ -172,6 +174,7 @@ impl Workspace {
             v_new: vec![0.0; n],
             q_new: vec![0.0; n],
             act_new: vec![0.0; model.muscles.len()],
+            fibre_new: vec![0.0; model.muscles.len()],
             rot_new: vec![(0.0, 1.0); model.bodies.len()],
             proj_b: vec![0.0; n_eq.max(1)],
             proj_extra: Vec::with_capacity(n_in),

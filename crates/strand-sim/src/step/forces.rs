@@ -1,4 +1,5 @@
-//! Stage 3, forces: state, excitation => new activations, mass matrix M (bodies plus the
+//! Stage 3, forces: state, excitation => new activations and fibre lengths (compliant
+//! tendons), mass matrix M (bodies plus the
 //! strands' own, configuration-dependent inertia), generalised force f (gravity, Hill tensions),
 //! and the linearly implicit QP terms H = M + h D + h^2 K and c = M v + h f + h D v.
 //!
@@ -28,6 +29,16 @@ pub(crate) fn run(model: &Model, state: &State, excitation: &[f64], ws: &mut Wor
             m.params.activation_step(u, state.activation[i], h)
         } else {
             u
+        };
+        // Compliant tendon: the fibre length steps under the tendon force of the strand's
+        // start-of-step length and the new activation.
+        ws.fibre_new[i] = if m.params.compliant_tendon() {
+            let segs = &ws.segments[m.first_segment..m.first_segment + m.nodes.len() - 1];
+            let mtu_length: f64 = segs.iter().map(|s| s.l).sum();
+            m.params
+                .fibre_step(mtu_length, state.fibre_length[i], ws.act_new[i], h)
+        } else {
+            0.0
         };
     }
     // Bodies: diagonal mass and gravity; the strand coordinates' mass floor (constant parts,
@@ -74,7 +85,9 @@ pub(crate) fn run(model: &Model, state: &State, excitation: &[f64], ws: &mut Wor
                     }
                 }
             }
-            let t = m.params.tension(s.strain, s.strain_rate, a);
+            let t = m
+                .params
+                .segment_tension(s.strain, s.strain_rate, a, ws.fibre_new[mi]);
             s.tension = t.force;
             s.d_strain = t.d_strain;
             s.d_strain_rate = t.d_strain_rate;

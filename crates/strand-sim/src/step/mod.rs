@@ -53,6 +53,7 @@ pub fn step(
             got: excitation.len(),
         });
     }
+    check_shape(model, state)?;
     kinematics::run(model, &state.q, ws);
     strands::run(model, &state.v, ws);
     forces::run(model, state, excitation, ws);
@@ -81,6 +82,7 @@ pub fn step(
     state.q.copy_from_slice(&ws.q_new);
     state.v.copy_from_slice(&ws.v_new);
     state.activation.copy_from_slice(&ws.act_new);
+    state.fibre_length.copy_from_slice(&ws.fibre_new);
     state.time = time;
     state.steps += 1;
     if state.active_rows.capacity() >= active.len() {
@@ -101,4 +103,26 @@ pub fn step(
             iterations: 0,
         },
     })
+}
+
+/// The state's vectors must have the model's lengths (a state of another model, or a
+/// hand-edited snapshot, is refused rather than indexed out of bounds).
+fn check_shape(model: &Model, state: &State) -> Result<(), StepError> {
+    let n = model.n_dof();
+    let m = model.muscles.len();
+    let bad = [
+        ("q", state.q.len(), n),
+        ("v", state.v.len(), n),
+        ("activation", state.activation.len(), m),
+        ("fibre_length", state.fibre_length.len(), m),
+    ]
+    .into_iter()
+    .find(|&(_, got, want)| got != want);
+    match bad {
+        None => Ok(()),
+        Some((name, got, want)) => Err(StepError::StateShape {
+            model: model.name().to_string(),
+            what: format!("`{name}` has {got} entries, the model needs {want}"),
+        }),
+    }
 }

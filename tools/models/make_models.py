@@ -87,6 +87,49 @@ def finish_functional(spec, poses):
     return spec
 
 
+# Series elastic element: tendon strain at peak isometric force (van Soest & Bobbert 1993 use
+# 4% of the slack length; Zajac 1989 3.3%, Millard et al. 2012 4.9%).
+TENDON_STRAIN = 0.04
+
+
+def finish_compliant(spec, poses):
+    """Give every muscle a compliant tendon and its literature fibres: L_opt as given (the
+    literature value), max_velocity 10 L_opt/s (the default), tendon_strain TENDON_STRAIN, and
+    the slack length that puts the relaxed fibre (tendon at slack length) at its optimum l~ = 1
+    in the middle of the muscle's path-length range over the functional range of motion (the
+    initial pose plus the reference poses of check_models): L_slack = mid - L_opt. Under load
+    the tendon stretches (by TENDON_STRAIN x L_slack at F_max) and the fibre is shorter. No other
+    length is adjusted: the tendon takes up what the fibres do not.
+
+    (Measured alternatives, docs/VALIDATION.md: the same rule under F_max, L_slack = (mid -
+    L_opt) / (1 + e0), leaves the relaxed plantarflexor fibres at l~ 1.36 in the upright pose, so
+    their passive force lifts the relaxed model onto its toes; the rigid-tendon fit with
+    effective fibres, finish_functional, gives tendons too short to store energy.)"""
+    from check_models import ANNOTATIONS
+    model = Model(spec)
+    named = ANNOTATIONS[spec["name"]]["poses"]
+    e0 = TENDON_STRAIN
+    for m in spec["muscles"]:
+        lengths = [model.path_length(model.pose0, m)]
+        lengths += [model.length_at(q, m) for q in named.values()]
+        for extra in poses:
+            lengths.append(model.length_at(extra, m))
+        lo, hi = min(lengths), max(lengths)
+        lopt = m["optimal_length"]
+        mid = 0.5 * (lo + hi)
+        m["slack_length"] = r4(mid - lopt)
+        m["tendon_strain"] = e0
+        m.pop("max_velocity", None)
+        span = (hi - lo) / lopt
+        m["source"] = (m["source"].replace("{L0}", f"{lengths[0]:.3f}").replace("{lt}", "see below")
+                       + f" Compliant tendon (tools/models/make_models.py, finish_compliant): "
+                       f"literature L_opt {lopt} m and 10 L_opt/s; path length {lo:.3f}-{hi:.3f} m "
+                       f"over the functional range (excursion {span:.2f} L_opt); slack "
+                       f"{m['slack_length']} m puts the relaxed fibre at l~ = 1 at its middle; "
+                       f"tendon strain {e0:g} at F_max (van Soest & Bobbert 1993).")
+    return spec
+
+
 def finish(spec, targets):
     """Fit every muscle's slack length to its target initial l~ (in the muscle dict as
     '_l0'), remove helper keys, return the spec."""
@@ -130,7 +173,7 @@ def muscle(name, fmax, lopt, mass, nodes, source, vmax=None):
 # --------------------------------------------------------------------------------------------
 # Human (Pandy et al. 1990 muscle set; van Soest / Bobbert segment data, both legs lumped)
 # --------------------------------------------------------------------------------------------
-def human():
+def human(compliant=True):
     # segment frames: foot local x points to the toes, local y up. Shank, thigh and trunk:
     # local x runs along the segment from the distal joint to the proximal end, so an upright
     # segment has angle pi/2 and its local +y axis points backwards (-x, posterior).
@@ -203,16 +246,15 @@ def human():
             node("shank", [0.09, 0.03]), node(*heel)],
             "Soleus, uniarticular plantarflexor. F_max 4235 N: Pandy-like lumped value "
             "(DESIGN.md section 5). L_opt 0.05 m: Delp 1990 (some Pandy-type models use a shorter "
-            "~0.03 m, not verified; the longer value suits the simulator's rigid tendon). " + lit +
-            ": L_slack ~0.25 m; here fitted to this geometry (initial path {L0} m, initial "
-            "l~ {lt}). Mass 0.7 kg both legs (Ward et al. 2009 cadaver ~0.28 kg/leg, scaled "
+            "~0.03 m, not verified; not used). " + lit +
+            ": L_slack ~0.25 m; here fitted to this geometry (initial path {L0} m). Mass 0.7 kg both legs (Ward et al. 2009 cadaver ~0.28 kg/leg, scaled "
             "up for a young adult; approximate). Origin posterior shank, insertion calcaneus."),
         muscle("GAS", 3590.0, 0.06, 0.55, [
             node("thigh", [-th + 0.02, 0.02]), node(*heel)],
             "Gastrocnemius (medial+lateral), biarticular knee flexor / plantarflexor. F_max "
             "3590 N: Pandy-like lumped value (DESIGN.md section 5). L_opt 0.06 m: Delp 1990 "
             "(medial head 0.060, lateral 0.064). " + lit + ": L_slack ~0.39 m; here fitted "
-            "(initial path {L0} m, l~ {lt}). Mass 0.55 kg both legs (approximate). Origin "
+            "(initial path {L0} m). Mass 0.55 kg both legs (approximate). Origin "
             "posterior femoral condyles, insertion calcaneus (shared Achilles insertion)."),
         muscle("OPF", 2500.0, 0.04, 0.6, [
             node("shank", [-0.05, 0.025]), node("foot", [-0.095, 0.02])],
@@ -221,13 +263,13 @@ def human():
             "section 5). L_opt 0.04 m: rough force-weighted mean of Delp 1990 (tib. post. "
             "0.031, FHL 0.043, FDL 0.034, peroneus longus 0.049, brevis 0.050); UNSURE of "
             "Pandy 1990's own value. Literature L_slack ~0.31-0.38 m; here fitted (initial "
-            "path {L0} m, l~ {lt}). Mass 0.6 kg both legs (approximate). Moment arm made "
+            "path {L0} m). Mass 0.6 kg both legs (approximate). Moment arm made "
             "~3-3.5 cm (larger than the real ~1-2 cm of these muscles, as in lumped models)."),
         muscle("TA", 2000.0, 0.098, 0.25, [
             node("shank", [0.08, -0.035]), node("foot", [-0.02, 0.03])],
             "Tibialis anterior (dorsiflexor). F_max 2000 N: chosen inside the 1400-2370 N "
             "range (DESIGN.md section 5). L_opt 0.098 m: Delp 1990. " + lit + ": L_slack "
-            "~0.22 m; here fitted (initial path {L0} m, l~ {lt}). Mass 0.25 kg both legs "
+            "~0.22 m; here fitted (initial path {L0} m). Mass 0.25 kg both legs "
             "(approximate). Origin anterior tibia, insertion dorsum of the foot (medial "
             "cuneiform / 1st metatarsal base, here 4 cm in front of the ankle; the extensor "
             "retinaculum is not modelled)."),
@@ -237,7 +279,7 @@ def human():
             "Vasti (lateralis, medialis, intermedius) lumped, uniarticular knee extensor. "
             "F_max 6000 N: upper end of 5400-6000 N (DESIGN.md section 5). L_opt 0.09 m: "
             "Delp 1990 vasti 0.084-0.089 m. Literature L_slack ~0.13-0.16 m; here fitted "
-            "(initial path {L0} m, l~ {lt}). Mass 2.4 kg both legs (Ward et al. 2009 ~0.8 "
+            "(initial path {L0} m). Mass 2.4 kg both legs (Ward et al. 2009 ~0.8 "
             "kg/leg cadaver, scaled; approximate). Origin anterior femoral shaft, a SLIDING "
             "node (frictionless pulley) at the patella on the front of the knee, insertion at "
             "the tibial tuberosity (patellar ligament), as in the paper (Figure 3)."),
@@ -246,7 +288,7 @@ def human():
             node(patella[0], patella[1], "sliding"), node(*tibial_tub)],
             "Rectus femoris, biarticular hip flexor / knee extensor. F_max 1200 N: upper end "
             "of 930-1200 N (DESIGN.md section 5). L_opt 0.084 m: Delp 1990. " + lit +
-            ": L_slack ~0.35 m; here fitted (initial path {L0} m, l~ {lt}). Mass 0.35 kg both "
+            ": L_slack ~0.35 m; here fitted (initial path {L0} m). Mass 0.35 kg both "
             "legs (approximate). Origin anterior inferior iliac spine (5 cm anterior, 4 cm "
             "above the hip); like VAS it slides over the patella (sliding node) to the tibial "
             "tuberosity, so its knee moment arm does not collapse in flexion (this sliding "
@@ -257,7 +299,7 @@ def human():
             "biarticular hip extensor / knee flexor. F_max 2700 N: upper end of 2350-2700 N "
             "(DESIGN.md section 5). L_opt 0.10 m: rough force-weighted mean of Delp 1990 "
             "(SM 0.080, BFlh 0.109, ST 0.201). " + lit + ": L_slack ~0.34-0.36 m; here "
-            "fitted (initial path {L0} m, l~ {lt}). Mass 1.2 kg both legs (approximate). "
+            "fitted (initial path {L0} m). Mass 1.2 kg both legs (approximate). "
             "Origin ischial tuberosity (6 cm posterior, 6 cm below the hip), insertion "
             "posterior proximal tibia/fibula 4.5 cm below the knee, 2.5 cm posterior."),
         muscle("GMAX", 3000.0, 0.14, 1.6, [
@@ -266,7 +308,7 @@ def human():
             node("thigh", [th - 0.16, 0.03])],
             "Gluteus maximus, uniarticular hip extensor. F_max 3000 N: upper end of 2650-3000 "
             "N (DESIGN.md section 5). L_opt 0.14 m: Delp 1990 (three parts 0.142-0.147 m). "
-            + lit + ": L_slack ~0.13-0.15 m; here fitted (initial path {L0} m, l~ {lt}). "
+            + lit + ": L_slack ~0.13-0.15 m; here fitted (initial path {L0} m). "
             "Mass 1.6 kg both legs (approximate). Origin posterior ilium/sacrum (10 cm "
             "behind, 8 cm above the hip), then a SLIDING node 6 cm behind and 5 cm below the "
             "hip (wrap over the ischial tuberosity / posterior hip; this model's choice: with a "
@@ -290,9 +332,10 @@ def human():
         "section 5; optimal fibre lengths from Delp et al. 1990 (OpenSim gait2392) quoted from memory "
         "(Pandy 1990's own parameter table was not available; the GMAX values were "
         "cross-checked against a gait2392 parameter listing, the others not); "
-        "attachment points chosen to give textbook moment arms (see each muscle) and tendon "
-        "slack lengths fitted so the initial normalised fibre lengths are sensible with the "
-        "simulator's rigid-tendon mapping. Starts upright: foot flat, knee 5 deg flexed, trunk "
+        "attachment points chosen to give textbook moment arms (see each muscle); compliant "
+        "tendons (4% strain at F_max, van Soest & Bobbert 1993) with slack lengths fitted to "
+        "this geometry so the relaxed fibres sit at their optimum mid-way through the "
+        "functional range of motion. Starts upright: foot flat, knee 5 deg flexed, trunk "
         "3 deg forward. Faces +x. Generated by tools/models/make_models.py, checked by "
         "tools/models/check_models.py.",
         "bodies": bodies,
@@ -308,6 +351,8 @@ def human():
             {"name": "toe", "body": "foot", "point": [foot_size[0] / 2, -foot_size[1] / 2]},
         ],
     }
+    if compliant:
+        return finish_compliant(spec, [])
     return finish_functional(spec, [])
 
 

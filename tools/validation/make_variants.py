@@ -11,7 +11,8 @@ From models/human.json it writes, into OUT_DIR (default /tmp):
                            the mid-foot (x = +0.034 m, the foot spans -0.045..+0.165 m) and
                            0.34 m below the upright CoM (checked with tools/models/check_models.py).
 
-Usage: python3 tools/validation/make_variants.py [OUT_DIR]
+Usage: python3 tools/validation/make_variants.py [OUT_DIR [BASE_MODEL]]  (BASE_MODEL defaults to
+models/human.json)
 """
 
 import json
@@ -25,7 +26,8 @@ ROOT = os.path.normpath(os.path.join(HERE, "..", ".."))
 
 def main():
     out = sys.argv[1] if len(sys.argv) > 1 else "/tmp"
-    with open(os.path.join(ROOT, "models", "human.json")) as f:
+    base_path = sys.argv[2] if len(sys.argv) > 2 else os.path.join(ROOT, "models", "human.json")
+    with open(base_path) as f:
         base = json.load(f)
 
     m = json.loads(json.dumps(base))

@@ -49,9 +49,22 @@ fn relaxed_model_sinks_and_the_report_is_consistent() {
 #[test]
 fn squat_then_push_takes_off_and_stops_at_the_apex() {
     let p = JumpProblem::new(human(), JumpSettings::default()).unwrap();
-    let x = relax_then_push_mean(p.model().muscles.len(), 6, 0.8)
+    // Relax, then push with the extensors only (plantarflexors, vasti, gluteus) at full
+    // activation; the flexors stay off.
+    let extensors = ["SOL", "GAS", "OPF", "VAS", "GMAX"];
+    let muscles = &p.model().muscles;
+    let knots = 6;
+    let x = relax_then_push_mean(muscles.len(), knots, 0.8)
         .iter()
-        .map(|v| if *v > 0.0 { 1.0 } else { 0.0 })
+        .enumerate()
+        .map(|(i, v)| {
+            let extensor = extensors.contains(&muscles[i / knots].name.as_str());
+            if *v > 0.0 && extensor {
+                1.0
+            } else {
+                0.0
+            }
+        })
         .collect::<Vec<_>>();
     let r = p.rollout(&x).unwrap();
     assert!(r.takeoff_time_s.is_some(), "{r:?}");

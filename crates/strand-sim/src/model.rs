@@ -526,6 +526,18 @@ impl Model {
             }
             if m.tendon_strain > 0.0 {
                 check_positive(&loc, "fibre_damping", m.fibre_damping)?;
+                for (field, x) in [
+                    ("slack_length", m.slack_length),
+                    ("optimal_length", m.optimal_length),
+                ] {
+                    if x > 100.0 {
+                        return Err(invalid(
+                            format!("{loc}.{field}"),
+                            format!("{x} m is not a plausible length for a compliant tendon's muscle"),
+                            "give lengths in metres (a human tendon is about 0.1-0.4 m)",
+                        ));
+                    }
+                }
                 if m.slack_length <= 0.0 {
                     return Err(invalid(
                         format!("{loc}.slack_length"),

@@ -106,3 +106,42 @@ fn missing_file_names_the_path() {
         other => panic!("unexpected {other:?}"),
     }
 }
+
+#[test]
+fn compliant_tendons_are_checked() {
+    let tendon = |extra: &str| {
+        GOOD.replace(
+            "\"slack_length\": 0.25,",
+            &format!("\"slack_length\": 0.15, {extra}"),
+        )
+    };
+    let m = Model::from_json_str(&tendon("\"tendon_strain\": 0.04,")).expect("a compliant tendon loads");
+    assert!(m.muscles[0].params.compliant_tendon());
+    // The initial fibre is at its static equilibrium (activation 0: tendon slack or balancing
+    // the passive force).
+    let s = m.initial_state();
+    assert!(
+        s.fibre_length[0].is_finite() && s.fibre_length[0] > 0.0,
+        "{:?}",
+        s.fibre_length
+    );
+    let e = err(&tendon("\"tendon_strain\": 0.7,"));
+    assert!(e.contains("tendon_strain") && e.contains("below 0.5"), "{e}");
+    let e = err(&tendon("\"tendon_strain\": -0.01,"));
+    assert!(e.contains("tendon_strain"), "{e}");
+    let e = err(&tendon("\"tendon_strain\": 0.04, \"fibre_damping\": 0,"));
+    assert!(e.contains("fibre_damping"), "{e}");
+    let e = err(&GOOD.replace(
+        "\"slack_length\": 0.25,",
+        "\"slack_length\": 0, \"tendon_strain\": 0.04,",
+    ));
+    assert!(
+        e.contains("slack_length") && e.contains("positive slack length"),
+        "{e}"
+    );
+    let e = err(&GOOD.replace(
+        "\"slack_length\": 0.25,",
+        "\"slack_length\": 1e300, \"tendon_strain\": 0.04,",
+    ));
+    assert!(e.contains("not a plausible length"), "{e}");
+}

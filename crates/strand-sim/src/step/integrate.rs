@@ -21,5 +21,11 @@ pub(crate) fn run(model: &Model, state: &State, ws: &mut Workspace) -> Result<()
         }
         ws.q_new[i] = state.q[i] + h * v;
     }
+    if let Some(i) = ws.fibre_new.iter().position(|l| !l.is_finite()) {
+        return Err(StepError::Diverged {
+            time: state.time,
+            what: format!("the fibre length of muscle {i} became {}", ws.fibre_new[i]),
+        });
+    }
     Ok(())
 }

@@ -138,12 +138,17 @@ fn moment_arms(path: &str, out: Option<&str>) -> Res<()> {
             for &m in &spanning {
                 let r = observe::moment_arm(&model, &s, m, j);
                 // isometric moment at full activation, uniform strain along the strand (the
-                // equilibrium of a frictionless sliding node): T(eps) r
+                // equilibrium of a frictionless sliding node): T(eps) r; with a compliant
+                // tendon at the static fibre-tendon equilibrium
                 let mu = &model.muscles[m];
                 let l = observe::muscle_length(&model, &s, m);
                 let eps = l / mu.params.rest_length - 1.0;
-                let t = mu.params.tension(eps, 0.0, 1.0).force;
-                let lt = mu.params.normalized_length(eps);
+                let (t, lt) = if mu.params.compliant_tendon() {
+                    let lm = mu.params.equilibrium_fibre_length(l, 1.0);
+                    (mu.params.tendon_tension(eps, lm).force, lm)
+                } else {
+                    (mu.params.tension(eps, 0.0, 1.0).force, mu.params.normalized_length(eps))
+                };
                 let mom = t * r;
                 if mom > 0.0 {
                     pos += mom

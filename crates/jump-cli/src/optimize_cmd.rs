@@ -310,22 +310,8 @@ pub fn execute(
     let wall = started.elapsed().as_secs_f64();
     let r = &rec.report;
     let result_record = ResultRecord {
-        model: model.name().to_string(),
-        measure: settings.measure().to_string(),
-        seed: c.seed,
         threads: c.threads,
         objective: result.best_fitness,
-        height_m: r.height_m,
-        com_rise_m: r.com_rise_m,
-        com_dip_m: r.com_dip_m,
-        takeoff_time_s: r.takeoff_time_s,
-        apex_time_s: r.apex_time_s,
-        takeoff_com_vy_m_s: r.takeoff_com_vy_m_s,
-        activation_cost: r.activation_cost,
-        stop_reason: serde_json::to_value(r.stop_reason)?
-            .as_str()
-            .unwrap_or("")
-            .to_string(),
         evaluations: result.evaluations,
         failed_evaluations: failed_evaluations(&result, settings.jump.failure_penalty),
         wall_time_s: wall,
@@ -340,8 +326,7 @@ pub fn execute(
                 sigma: g.sigma,
             })
             .collect(),
-        best_params: record::params_by_muscle(&model, settings.jump.knots, &result.best_x),
-        onsets_s: record::onsets(&model, &rec),
+        ..ResultRecord::from_recording(&model, settings, &result.best_x, &rec)
     };
     write_json(&out.join(RESULT_JSON), &result_record)?;
     let fmt_t = |t: Option<f64>| t.map_or("none".to_string(), |t| format!("{t:.3} s"));

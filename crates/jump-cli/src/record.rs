@@ -64,6 +64,45 @@ pub struct ResultRecord {
     pub onsets_s: BTreeMap<String, Option<f64>>,
 }
 
+impl ResultRecord {
+    /// The record of one replayed rollout `rec` of `params` under `settings`, as `jump
+    /// simulate` writes it: one evaluation on one thread, no generations, no wall time.
+    /// `jump optimize` overrides the optimiser's fields (threads, objective, evaluations,
+    /// failures, wall time, generations).
+    pub fn from_recording(
+        model: &Model,
+        settings: &crate::settings::RunSettings,
+        params: &[f64],
+        rec: &Recording,
+    ) -> ResultRecord {
+        let r = &rec.report;
+        ResultRecord {
+            model: model.name().to_string(),
+            measure: settings.measure().to_string(),
+            seed: settings.cmaes.seed,
+            threads: 1,
+            objective: r.objective,
+            height_m: r.height_m,
+            com_rise_m: r.com_rise_m,
+            com_dip_m: r.com_dip_m,
+            takeoff_time_s: r.takeoff_time_s,
+            apex_time_s: r.apex_time_s,
+            takeoff_com_vy_m_s: r.takeoff_com_vy_m_s,
+            activation_cost: r.activation_cost,
+            stop_reason: serde_json::to_value(r.stop_reason)
+                .ok()
+                .and_then(|v| v.as_str().map(String::from))
+                .unwrap_or_default(),
+            evaluations: 1,
+            failed_evaluations: usize::from(r.stop_reason.is_failure()),
+            wall_time_s: 0.0,
+            generations: Vec::new(),
+            best_params: params_by_muscle(model, settings.jump.knots, params),
+            onsets_s: onsets(model, rec),
+        }
+    }
+}
+
 /// A recorded rollout.
 pub struct Recording {
     /// States after each step, with the initial state first.

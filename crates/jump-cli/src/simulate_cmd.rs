@@ -8,7 +8,6 @@ use crate::record::{self, ResultRecord};
 use crate::settings::RunSettings;
 use crate::{builtin, json_input, UsageError};
 use anyhow::{Context, Result};
-use serde_json::json;
 use std::collections::BTreeMap;
 use std::path::Path;
 use std::sync::Arc;
@@ -78,27 +77,7 @@ pub fn run(args: SimulateArgs) -> Result<()> {
     )
     .context("writing filmstrip.svg")?;
     let r = &rec.report;
-    let result = ResultRecord {
-        model: model.name().to_string(),
-        measure: settings.measure().to_string(),
-        seed: settings.cmaes.seed,
-        threads: 1,
-        objective: r.objective,
-        height_m: r.height_m,
-        com_rise_m: r.com_rise_m,
-        com_dip_m: r.com_dip_m,
-        takeoff_time_s: r.takeoff_time_s,
-        apex_time_s: r.apex_time_s,
-        takeoff_com_vy_m_s: r.takeoff_com_vy_m_s,
-        activation_cost: r.activation_cost,
-        stop_reason: json!(r.stop_reason).as_str().unwrap_or("").to_string(),
-        evaluations: 1,
-        failed_evaluations: usize::from(r.stop_reason.is_failure()),
-        wall_time_s: 0.0,
-        generations: Vec::new(),
-        best_params: record::params_by_muscle(&model, settings.jump.knots, &params),
-        onsets_s: record::onsets(&model, &rec),
-    };
+    let result = ResultRecord::from_recording(&model, &settings, &params, &rec);
     write_json(&out.join(RESULT_JSON), &result)?;
     outln!("output folder: {}", out.display())?;
     outln!(

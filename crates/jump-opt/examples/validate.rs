@@ -147,7 +147,10 @@ fn moment_arms(path: &str, out: Option<&str>) -> Res<()> {
                     let lm = mu.params.equilibrium_fibre_length(l, 1.0);
                     (mu.params.tendon_tension(eps, lm).force, lm)
                 } else {
-                    (mu.params.tension(eps, 0.0, 1.0).force, mu.params.normalized_length(eps))
+                    (
+                        mu.params.tension(eps, 0.0, 1.0).force,
+                        mu.params.normalized_length(eps),
+                    )
                 };
                 let mom = t * r;
                 if mom > 0.0 {

@@ -376,6 +376,12 @@ impl MuscleParams {
     /// tau_deact / (0.5 + 1.5 a) when falling (Millard 2012), for excitation `u` and activation
     /// `a`, both clamped to [0, 1].
     pub fn activation_rate(&self, u: f64, a: f64) -> f64 {
+        let (u, a, tau) = self.activation_tau(u, a);
+        (u - a) / tau
+    }
+
+    /// `(u, a, tau)` with u and a clamped to [0, 1] and tau the rising or falling time constant.
+    fn activation_tau(&self, u: f64, a: f64) -> (f64, f64, f64) {
         let u = u.clamp(0.0, 1.0);
         let a = a.clamp(0.0, 1.0);
         let tau = if u > a {
@@ -383,19 +389,13 @@ impl MuscleParams {
         } else {
             self.tau_deact / (0.5 + 1.5 * a)
         };
-        (u - a) / tau
+        (u, a, tau)
     }
 
     /// One step of activation dynamics of length `h`, unconditionally stable: the linear ODE with
     /// tau frozen at the start of the step is integrated exactly, so `a` never overshoots `u`.
     pub fn activation_step(&self, u: f64, a: f64, h: f64) -> f64 {
-        let u = u.clamp(0.0, 1.0);
-        let a = a.clamp(0.0, 1.0);
-        let tau = if u > a {
-            self.tau_act * (0.5 + 1.5 * a)
-        } else {
-            self.tau_deact / (0.5 + 1.5 * a)
-        };
+        let (u, a, tau) = self.activation_tau(u, a);
         (u + (a - u) * (-h / tau).exp()).clamp(0.0, 1.0)
     }
 }

@@ -51,4 +51,12 @@ $J optimize $O/rigid/human_rigid.json --out $O/s_rigid --quiet
 $A $O/s_rigid > $O/s_rigid.json
 $J optimize $O/rigid/val_human_squat.json --initial-mean 0.5 --out $O/s_rigid_squat --quiet
 $A $O/s_rigid_squat > $O/s_rigid_squat.json
+# A wider active force-length curve for the plantarflexors (fl_min 0.4): an ablation.
+mkdir -p $O/wide
+python3 -c "import json; m = json.load(open('models/human.json')); [u.update(fl_min=0.4) for u in m['muscles'] if u['name'] in ('SOL', 'GAS', 'OPF')]; json.dump(m, open('$O/wide/human_pf_wide.json', 'w'), indent=1)"
+python3 tools/validation/make_variants.py $O/wide $O/wide/human_pf_wide.json
+$J optimize $O/wide/human_pf_wide.json --out $O/s_wide --quiet
+$A $O/s_wide > $O/s_wide.json
+$J optimize $O/wide/val_human_squat.json --initial-mean 0.5 --out $O/s_wide_squat --quiet
+$A $O/s_wide_squat > $O/s_wide_squat.json
 echo "all measurements in $O"

@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Every measurement of docs/VALIDATION.md with one build, into OUT (default /tmp/val2); about
-# 3 minutes on 2 cores. Run from the repository root after
+# 8 minutes on 2 cores. Run from the repository root after
 #   cargo build --release && cargo build --release -p jump-opt --example validate
 set -euxo pipefail
 O=${1:-/tmp/val2}; rm -rf "$O"; mkdir -p "$O"
@@ -31,6 +31,14 @@ for s in 2 3; do
 done
 $J optimize $O/val_human_squat.json --initial-mean 0.5 --generations 480 --run-generations 60 --out $O/s_squat_big --quiet
 $A $O/s_squat_big > $O/s_squat_big.json
+$J optimize human --generations 480 --run-generations 60 --out $O/s_human_big --quiet
+$A $O/s_human_big > $O/s_human_big.json
+$J optimize human --generations 960 --run-generations 120 --out $O/s_human_huge --quiet
+$A $O/s_human_huge > $O/s_human_huge.json
+$J optimize human --knots 10 --out $O/s_human_knots10 --quiet
+$A $O/s_human_knots10 > $O/s_human_knots10.json
+$J optimize human --duration 1.0 --knots 8 --out $O/s_human_duration10knots8 --quiet
+$A $O/s_human_duration10knots8 > $O/s_human_duration10knots8.json
 for r in s_human s_human_hat_top s_human_squat s_human_massless s_human_light; do $V audit $O/$r 200 > $O/audit_$r.txt; done
 $J optimize ostrich --measure B --out $O/s_ostrich_B --quiet
 $A $O/s_ostrich_B > $O/s_ostrich_B.json

@@ -524,6 +524,16 @@ impl Model {
                     "give the tendon's strain at peak force, about 0.04 (or 0 for a rigid tendon)",
                 ));
             }
+            if m.tendon_strain > 0.0 && m.tendon_strain < 1e-3 {
+                return Err(invalid(
+                    format!("{loc}.tendon_strain"),
+                    format!(
+                        "{} is too stiff a tendon to simulate (below 1e-3)",
+                        m.tendon_strain
+                    ),
+                    "use 0 for a rigid tendon, or a realistic strain at peak force such as 0.04",
+                ));
+            }
             if m.tendon_strain > 0.0 {
                 check_positive(&loc, "fibre_damping", m.fibre_damping)?;
                 for (field, x) in [

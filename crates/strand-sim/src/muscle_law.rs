@@ -267,6 +267,12 @@ impl MuscleParams {
     /// `c f_V(v~) + beta v~ = r`, c = a f_L(l~) >= 0 and r = f_T - f_P, with dv~/dr.
     /// Solved in closed form on the piece of f_V the solution lies on.
     pub fn fibre_velocity(&self, c: f64, r: f64) -> (f64, f64) {
+        let (v, dv, _) = self.fibre_velocity_and_force(c, r);
+        (v, dv)
+    }
+
+    /// [`Self::fibre_velocity`] and f_V(v~).
+    fn fibre_velocity_and_force(&self, c: f64, r: f64) -> (f64, f64, f64) {
         let beta = self.fibre_damping;
         let y = self.fv_max - 1.0;
         let at_rest = c; // c f_V(0) + 0
@@ -288,8 +294,8 @@ impl MuscleParams {
         } else {
             (r - c * self.fv_max) / beta
         };
-        let (_, dfv) = self.force_velocity_with_slope(v);
-        (v, 1.0 / (c * dfv + beta))
+        let (fv, dfv) = self.force_velocity_with_slope(v);
+        (v, 1.0 / (c * dfv + beta), fv)
     }
 
     /// One linearly implicit Euler step of length `h` of the normalised fibre length `fibre`
@@ -302,8 +308,7 @@ impl MuscleParams {
         let (ft, dft) = self.tendon_force_with_slope(e);
         let (fl, dfl) = self.force_length_with_slope(lm);
         let (fp, dfp) = self.passive_with_slope(lm);
-        let (v, dv_dr) = self.fibre_velocity(a * fl, ft - fp);
-        let (fv, _) = self.force_velocity_with_slope(v);
+        let (v, dv_dr, fv) = self.fibre_velocity_and_force(a * fl, ft - fp);
         // dr/dl~ with c's dependence: d(c f_V)/dl~ = a f_L' f_V moves to the right side.
         let dft_dl = -dft * self.optimal_length / self.slack_length;
         let dv_dl = dv_dr * (dft_dl - dfp - a * dfl * fv);
@@ -313,7 +318,8 @@ impl MuscleParams {
 
     /// Static equilibrium fibre length (v~ = 0) at muscle-tendon length `mtu_length` and
     /// activation `a`: `f_T(e(l~)) = a f_L(l~) + f_P(l~)`, by bisection. With a slack tendon
-    /// and no fibre force it returns the longest such fibre (the tendon exactly at slack length).
+    /// and no fibre force it returns the longest such fibre (the tendon exactly at slack length),
+    /// but not less than `fl_min`.
     ///
     /// ```
     /// use strand_sim::muscle_law::MuscleParams;
@@ -332,7 +338,9 @@ impl MuscleParams {
         };
         let mut hi = (mtu_length - self.slack_length) / self.optimal_length;
         if resid(hi) >= 0.0 {
-            return hi;
+            // Slack tendon and no fibre force: the fibre is not shorter than where its active
+            // force ends (a shorter relaxed fibre would be unphysical, and is never reached).
+            return hi.max(self.fl_min);
         }
         let mut step = (self.tendon_strain * self.slack_length / self.optimal_length).max(1e-6);
         let mut lo = hi - step;

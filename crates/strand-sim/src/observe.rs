@@ -123,7 +123,7 @@ pub fn energy(model: &Model, state: &State, ws: &mut Workspace) -> Energy {
     let mut elastic = 0.0;
     for (mi, m) in model.muscles.iter().enumerate() {
         let p = &m.params;
-        let fibre = state.fibre_length[mi];
+        let fibre = state_fibre(state, mi);
         for k in 0..m.nodes.len() - 1 {
             let seg = &ws.segments[m.first_segment + k];
             let xa = ws.node_x[m.first_node + k];
@@ -152,12 +152,18 @@ pub fn energy(model: &Model, state: &State, ws: &mut Workspace) -> Energy {
     }
 }
 
+/// The state's fibre length of muscle `m`; 0 (a rigid tendon's) for a state saved before
+/// compliant tendons existed, whose `fibre_length` is empty.
+fn state_fibre(state: &State, m: usize) -> f64 {
+    state.fibre_length.get(m).copied().unwrap_or(0.0)
+}
+
 /// Normalised fibre length l~ of muscle `m`: the state's for a compliant tendon; for a rigid
 /// tendon the one its path length implies, `(L - L_slack) / L_opt`.
 pub fn fibre_length(model: &Model, state: &State, m: usize) -> f64 {
     let mu = &model.muscles[m];
     if mu.params.compliant_tendon() {
-        state.fibre_length[m]
+        state_fibre(state, m)
     } else {
         (muscle_length(model, state, m) - mu.params.slack_length) / mu.params.optimal_length
     }
@@ -200,7 +206,7 @@ pub fn segments(model: &Model, state: &State, ws: &mut Workspace) -> Vec<Segment
                         s.strain,
                         s.strain_rate,
                         state.activation[mi],
-                        state.fibre_length[mi],
+                        state_fibre(state, mi),
                     )
                     .force,
             });
@@ -224,7 +230,7 @@ pub fn muscle_generalized_force(model: &Model, state: &State, ws: &mut Workspace
                     s.strain,
                     s.strain_rate,
                     state.activation[mi],
-                    state.fibre_length[mi],
+                    state_fibre(state, mi),
                 )
                 .force;
             s.g.axpy_into(-t * s.ds, &mut q);

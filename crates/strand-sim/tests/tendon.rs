@@ -226,3 +226,73 @@ fn states_of_another_shape_are_refused() {
     assert!(err.to_string().contains("fibre_length"), "{err}");
     assert_eq!(state, before);
 }
+
+#[test]
+fn a_compliant_tendon_over_a_sliding_node_settles_to_equal_strain() {
+    // A pulley on a fixed frame; only the material coordinate of the sliding node moves. The
+    // uneven initial split (strains 0.18 and -0.04 over rest length 0.8 m) must even out and the
+    // material must come to rest: nothing physical damps this mode (the fibre's damping acts on
+    // the whole muscle), so it is the step's job not to let it ring
+    // (TENDON_NUMERICAL_DAMPING; with none the node kept sliding at 0.1-0.3 m/s).
+    let json = r#"{ "name": "pulley", "bodies": [
+        { "name": "frame", "mass": 1.0, "inertia": 1.0, "size": [1.0, 0.1], "position": [0, 1], "fixed": true } ],
+      "muscles": [ { "name": "m", "max_force": 1000, "optimal_length": 0.1, "slack_length": 0.7,
+          "tendon_strain": 0.04, "mass": 0.1, "initial_activation": 0.5,
+          "nodes": [ { "body": "frame", "point": [-0.3, 0], "s": 0.0 },
+                     { "body": "frame", "point": [0.0, 0.3], "kind": "sliding", "s": 0.36 },
+                     { "body": "frame", "point": [0.3, 0], "s": 0.8 } ] } ] }"#;
+    let model = Model::from_json_str(json).unwrap();
+    let mut state = model.initial_state();
+    let mut ws = Workspace::new(&model);
+    let before = observe::segments(&model, &state, &mut ws);
+    assert!((before[0].strain - before[1].strain).abs() > 0.2);
+    let mut late_speed: f64 = 0.0;
+    for k in 0..4000 {
+        step(&model, &mut state, &mut ws, &[0.5]).unwrap();
+        if k >= 2000 {
+            late_speed = late_speed.max(state.v[3].abs());
+        }
+    }
+    let after = observe::segments(&model, &state, &mut ws);
+    assert!(
+        (after[0].strain - after[1].strain).abs() < 1e-6,
+        "strains {} and {}",
+        after[0].strain,
+        after[1].strain
+    );
+    assert!(
+        (after[0].tension - after[1].tension).abs() < 1e-2,
+        "{} vs {}",
+        after[0].tension,
+        after[1].tension
+    );
+    assert!(
+        late_speed < 1e-6,
+        "material still sliding at {late_speed} m/s after 1 s"
+    );
+    assert!(
+        (state.q[3] - 0.4).abs() < 1e-6,
+        "pulley node at s = {}",
+        state.q[3]
+    );
+}
+
+#[test]
+fn snapshots_without_fibre_lengths_can_still_be_observed() {
+    // A state saved before compliant tendons existed has no `fibre_length`: observing it must
+    // not panic, stepping it must be refused with a message.
+    let model = Model::from_json_str(
+        r#"{ "name": "m", "bodies": [ { "name": "b", "mass": 1.0, "inertia": 0.01, "size": [0.1, 0.1], "position": [0, 1] },
+            { "name": "c", "mass": 1.0, "inertia": 0.01, "size": [0.1, 0.1], "position": [0, 0.5] } ],
+            "muscles": [ { "name": "r", "max_force": 10, "optimal_length": 0.3, "slack_length": 0.1,
+              "nodes": [ { "body": "b", "point": [0, 0] }, { "body": "c", "point": [0, 0] } ] } ] }"#,
+    )
+    .unwrap();
+    let mut state = model.initial_state();
+    state.fibre_length.clear();
+    let mut ws = Workspace::new(&model);
+    let e = observe::energy(&model, &state, &mut ws).total();
+    assert!(e.is_finite());
+    assert_eq!(observe::segments(&model, &state, &mut ws).len(), 1);
+    assert!(step(&model, &mut state, &mut ws, &[0.0]).is_err());
+}

@@ -10,12 +10,26 @@
 //!
 //! Muscle force: Q = -sum_k T_k ds_k g_k' with g_k = d eps_k / dq. Implicit treatment:
 //! D = sum ds dT/d(eps_dot) g g', K = sum ds max(dT/d eps, 0) g g' (the clamp keeps H positive
-//! definite on the descending limb of the force-length curve). A compliant tendon's K acts on
-//! the velocity change instead (c also gets h^2 K v): no numerical damping of its recoil.
+//! definite on the descending limb of the force-length curve). A compliant tendon's K acts
+//! mostly on the velocity change instead (c also gets (1 - alpha) h^2 K v, see
+//! `TENDON_NUMERICAL_DAMPING`): little numerical damping of its recoil.
 
 use crate::model::Model;
 use crate::state::State;
 use crate::workspace::Workspace;
+
+/// The share alpha of a compliant tendon's implicit stiffness that acts on the new velocity
+/// (`h^2 K v_new`, numerical damping) rather than on the velocity change: the step solves
+/// `(M + h^2 K)(v_new - v) = h f - alpha h^2 K v`. For a linear spring its update matrix has
+/// determinant `1 - alpha x / (1 + x)`, `x = (omega h)^2`, and is stable for every h and alpha
+/// in [0, 1]: slow modes (the body swinging on its tendons, x ~ 0.005 at 0.5 ms) lose energy at
+/// alpha times the rate of the plain linearly implicit step (alpha = 1), which damped the
+/// tendon's recoil enough to change H by 7.6 mm from h = 0.5 to 0.25 ms; fast modes (strand
+/// material sliding over a node, which no physical damper reaches because the fibre's damping
+/// acts on the muscle as a whole) shrink by `1 - alpha` per step. With alpha = 0 they never
+/// decay (measured: the VAS sliding node kept ringing at 0.1-0.3 m/s for 1.5 s); 0.2 stops
+/// them within about 0.1 s.
+pub(crate) const TENDON_NUMERICAL_DAMPING: f64 = 0.2;
 
 /// Compute activations, M, f, H and c for the step from `state` with `excitation`.
 #[inline(never)]
@@ -36,8 +50,12 @@ pub(crate) fn run(model: &Model, state: &State, excitation: &[f64], ws: &mut Wor
         ws.fibre_new[i] = if m.params.compliant_tendon() {
             let segs = &ws.segments[m.first_segment..m.first_segment + m.nodes.len() - 1];
             let mtu_length: f64 = segs.iter().map(|s| s.l).sum();
-            m.params
-                .fibre_step(mtu_length, state.fibre_length[i], ws.act_new[i], h)
+            m.params.fibre_step(
+                mtu_length,
+                state.fibre_length.get(i).copied().unwrap_or(0.0),
+                ws.act_new[i],
+                h,
+            )
         } else {
             0.0
         };
@@ -103,13 +121,11 @@ pub(crate) fn run(model: &Model, state: &State, excitation: &[f64], ws: &mut Wor
                     // c gets h D v = h d g (g.v)
                     s.g.axpy_into(h * d * s.strain_rate, &mut ws.dv);
                     if m.params.compliant_tendon() {
-                        // A tendon's stiffness acts on the velocity change only:
-                        // (M + h^2 K)(v_new - v) = h f. No numerical damping (the update
-                        // matrix of a linear spring has determinant 1 and stays stable for
-                        // every h), where h^2 K v_new would damp the tendon's recoil at a rate
-                        // proportional to h (measured: H changed 7.6 mm from h = 0.5 to 0.25 ms
-                        // that way, 0.34 mm this way).
-                        s.g.axpy_into(h * h * kk * s.strain_rate, &mut ws.dv);
+                        // A tendon's stiffness acts mostly on the velocity change:
+                        // (M + h^2 K)(v_new - v) = h f - alpha h^2 K v. See
+                        // TENDON_NUMERICAL_DAMPING.
+                        let keep = 1.0 - TENDON_NUMERICAL_DAMPING;
+                        s.g.axpy_into(keep * h * h * kk * s.strain_rate, &mut ws.dv);
                     }
                 }
             }

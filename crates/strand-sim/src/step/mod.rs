@@ -118,6 +118,12 @@ fn check_shape(model: &Model, state: &State) -> Result<(), StepError> {
     ]
     .into_iter()
     .find(|&(_, got, want)| got != want);
+    if let Some(i) = state.fibre_length.iter().position(|l| !l.is_finite()) {
+        return Err(StepError::StateShape {
+            model: model.name().to_string(),
+            what: format!("`fibre_length[{i}]` is {}", state.fibre_length[i]),
+        });
+    }
     match bad {
         None => Ok(()),
         Some((name, got, want)) => Err(StepError::StateShape {

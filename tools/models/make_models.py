@@ -49,6 +49,19 @@ def node(body, point, kind="attached"):
 L_RANGE = (0.75, 1.05)
 
 
+def functional_path_lengths(spec, poses):
+    """(muscle, path lengths) for every muscle: at the initial pose first, then at the named
+    reference poses of check_models and at the extra `poses`."""
+    from check_models import ANNOTATIONS
+    model = Model(spec)
+    named = ANNOTATIONS[spec["name"]]["poses"]
+    for m in spec["muscles"]:
+        lengths = [model.path_length(model.pose0, m)]
+        lengths += [model.length_at(q, m) for q in named.values()]
+        lengths += [model.length_at(extra, m) for extra in poses]
+        yield m, lengths
+
+
 def finish_functional(spec, poses):
     """Fit every muscle's effective optimal length and slack length to its excursion over the
     functional range of motion (the initial pose plus the named poses of check_models).
@@ -58,14 +71,7 @@ def finish_functional(spec, poses):
     squat and takeoff (a real compliant tendon takes up much of it). The effective optimal
     length is max(literature L_opt, excursion / (1.05 - 0.75)) and the slack length maps the
     longest length to l~ = 1.05, as MuJoCo's default muscle length range does."""
-    from check_models import ANNOTATIONS
-    model = Model(spec)
-    named = ANNOTATIONS[spec["name"]]["poses"]
-    for m in spec["muscles"]:
-        lengths = [model.path_length(model.pose0, m)]
-        lengths += [model.length_at(q, m) for q in named.values()]
-        for extra in poses:
-            lengths.append(model.length_at(extra, m))
+    for m, lengths in functional_path_lengths(spec, poses):
         lo, hi = min(lengths), max(lengths)
         lit = m["optimal_length"]
         lopt = max(lit, (hi - lo) / (L_RANGE[1] - L_RANGE[0]))
@@ -105,15 +111,8 @@ def finish_compliant(spec, poses):
     L_opt) / (1 + e0), leaves the relaxed plantarflexor fibres at l~ 1.36 in the upright pose, so
     their passive force lifts the relaxed model onto its toes; the rigid-tendon fit with
     effective fibres, finish_functional, gives tendons too short to store energy.)"""
-    from check_models import ANNOTATIONS
-    model = Model(spec)
-    named = ANNOTATIONS[spec["name"]]["poses"]
     e0 = TENDON_STRAIN
-    for m in spec["muscles"]:
-        lengths = [model.path_length(model.pose0, m)]
-        lengths += [model.length_at(q, m) for q in named.values()]
-        for extra in poses:
-            lengths.append(model.length_at(extra, m))
+    for m, lengths in functional_path_lengths(spec, poses):
         lo, hi = min(lengths), max(lengths)
         lopt = m["optimal_length"]
         mid = 0.5 * (lo + hi)

@@ -19,7 +19,7 @@ HERE = os.path.dirname(os.path.abspath(__file__))
 ROOT = os.path.normpath(os.path.join(HERE, "..", ".."))
 sys.path.insert(0, HERE)
 sys.dont_write_bytecode = True
-from check_models import Model  # noqa: E402
+from check_models import Model, norm, sub  # noqa: E402
 
 PI2 = math.pi / 2
 
@@ -30,6 +30,10 @@ def r4(x):
 
 def r6(x):
     return round(x, 6)
+
+
+def dot(a, b):
+    return a[0] * b[0] + a[1] * b[1]
 
 
 def box_inertia(m, size):
@@ -90,6 +94,67 @@ def finish_functional(spec, poses):
                        f"{m['optimal_length']} m, slack {m['slack_length']} m (initial l~ {l0:.2f}); "
                        f"max_velocity {m['max_velocity']} L_opt/s keeps the literature fibres' "
                        f"10 L_opt/s ({10 * lit:.2f} m/s).")
+    return spec
+
+
+# mass_once takes at most this share of a segment's table inertia for the strands on it.
+INERTIA_TAKEN_AT_MOST = 0.5
+
+
+def mass_once(spec):
+    """Take every strand's mass out of the segments it spans, so that bodies plus strands weigh
+    what the segment tables say (their segment masses and inertias include the muscles).
+
+    A strand's mass is spread along its rest length (as the simulator spreads it). A segment that
+    stays on one body (both nodes on it) is a uniform rod from node to node: its mass and its
+    second moment about the body's centre, (m/3)(|r_j|^2 + r_j.r_k + |r_k|^2), come off that
+    body. A segment that crosses a joint is taken off its two bodies in proportion to their
+    masses (the bellies sit on the heavy proximal segments, the light distal ones carry
+    tendon), each part as a point mass w m at the node's point, w m |r|^2. The body's
+    centre of mass is left where the table puts it (the strands' material lies close to the
+    bones' axes; the shift is below 1 cm for every built-in segment)."""
+    model = Model(spec)
+    bodies = {b["name"]: b for b in spec["bodies"]}
+    removed = {b["name"]: [0.0, 0.0] for b in spec["bodies"]}
+    for m in spec["muscles"]:
+        nodes = m["nodes"]
+        pts = [model.world(model.pose0, n["body"], n["point"]) for n in nodes]
+        seg = [norm(sub(pts[i + 1], pts[i])) for i in range(len(pts) - 1)]
+        total = sum(seg)
+        for i, ds in enumerate(seg):
+            ms = m["mass"] * ds / total
+            a, b = nodes[i], nodes[i + 1]
+            ra, rb = a["point"], b["point"]
+            if a["body"] == b["body"]:
+                i_rod = ms / 3.0 * (dot(ra, ra) + dot(ra, rb) + dot(rb, rb))
+                removed[a["body"]][0] += ms
+                removed[a["body"]][1] += i_rod
+            else:
+                ma, mb = bodies[a["body"]]["mass"], bodies[b["body"]]["mass"]
+                for n, r, w in ((a, ra, ma / (ma + mb)), (b, rb, mb / (ma + mb))):
+                    removed[n["body"]][0] += w * ms
+                    removed[n["body"]][1] += w * ms * dot(r, r)
+    for name, (dm, di) in removed.items():
+        b = bodies[name]
+        if dm == 0.0:
+            continue
+        m0, i0 = b["mass"], b["inertia"]
+        if dm >= 0.5 * m0:
+            raise ValueError(f"body {name}: its strands ({dm:.3f} kg) weigh half the segment "
+                             f"({m0} kg) or more")
+        b["mass"] = r6(m0 - dm)
+        note = ""
+        if di > INERTIA_TAKEN_AT_MOST * i0:
+            # The strands' uniform material reaches the ends of a small segment (the ostrich's
+            # toes): keep the segment a body of its own.
+            note = (f" (of the strands' {di:.4f} kg m^2 only {INERTIA_TAKEN_AT_MOST:g} of the "
+                    f"segment's inertia is taken: a lighter body would be a rod of tendon)")
+            di = INERTIA_TAKEN_AT_MOST * i0
+        b["inertia"] = r6(i0 - di)
+        b["source"] += (f" Strand material taken out (tools/models/make_models.py, mass_once): "
+                        f"{dm:.3f} kg and {di:.4f} kg m^2{note} of the muscles on this segment, so "
+                        f"the body is {b['mass']} kg, {b['inertia']} kg m^2 and body plus strands "
+                        f"weigh the segment's {m0} kg.")
     return spec
 
 
@@ -351,8 +416,8 @@ def human(compliant=True):
         ],
     }
     if compliant:
-        return finish_compliant(spec, [])
-    return finish_functional(spec, [])
+        return mass_once(finish_compliant(spec, []))
+    return mass_once(finish_functional(spec, []))
 
 
 # --------------------------------------------------------------------------------------------
@@ -501,7 +566,7 @@ def ostrich():
             {"name": "toe", "body": "foot", "point": [foot_size[0] / 2, -foot_size[1] / 2]},
         ],
     }
-    return finish_functional(spec, [])
+    return mass_once(finish_functional(spec, []))
 
 
 # --------------------------------------------------------------------------------------------
@@ -583,7 +648,7 @@ def fish():
             {"name": "head_tip", "body": "head", "point": [hl, y]},
         ],
     }
-    return finish_functional(spec, [])
+    return mass_once(finish_functional(spec, []))
 
 
 # --------------------------------------------------------------------------------------------

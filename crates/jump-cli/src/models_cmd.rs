@@ -42,8 +42,10 @@ pub fn run() -> Result<()> {
                 .join(", ")
         )?;
         outln!(
-            "  mass {:.2} kg, {} coordinates, time step {} s",
+            "  mass {:.2} kg ({:.2} kg bodies + {:.2} kg strands), {} coordinates, time step {} s",
+            strand_sim::observe::total_mass(&m),
             m.total_body_mass(),
+            strand_sim::observe::total_mass(&m) - m.total_body_mass(),
             m.n_dof(),
             m.timestep
         )?;

@@ -60,6 +60,6 @@ pub use muscle_law::MuscleParams;
 pub use qp::SolverMode;
 pub use simulator::Simulator;
 pub use spec::ModelSpec;
-pub use state::{ContactState, State};
+pub use state::{ContactState, Momentum, State};
 pub use step::{step, StepInfo};
 pub use workspace::{SolverStats, Workspace};

@@ -735,6 +735,13 @@ impl Model {
         check_positive("solver", "kkt_tolerance", s.kkt_tolerance)?;
         check_positive("solver", "liftoff_height", s.liftoff_height)?;
         check_positive("solver", "strand_mass_floor", s.strand_mass_floor)?;
+        if !(0.0..=1.0).contains(&s.tendon_stiffness_damping) {
+            return Err(invalid(
+                "solver.tendon_stiffness_damping",
+                format!("must be in [0, 1], got {}", s.tendon_stiffness_damping),
+                "use the default 0.2 (0: no numerical damping, 1: backward Euler)",
+            ));
+        }
 
         let mut q0 = Vec::with_capacity(n_dof);
         let mut v0 = vec![0.0; n_dof];
@@ -813,6 +820,16 @@ impl Model {
             v: self.v0.clone(),
             activation: self.muscles.iter().map(|m| m.initial_activation).collect(),
             fibre_length: vec![0.0; self.muscles.len()],
+            // At rest the momentum is zero whatever the mass matrix (a moving start gets
+            // M(q0) v0 from its first step).
+            momentum: if self.v0.iter().all(|&x| x == 0.0) {
+                crate::state::Momentum {
+                    p: vec![0.0; self.n_dof],
+                    v: self.v0.clone(),
+                }
+            } else {
+                Default::default()
+            },
             contact: ContactState::default(),
             active_rows: Vec::new(),
         };

@@ -380,6 +380,57 @@ impl MuscleParams {
         self.max_force * self.slack_length * integral
     }
 
+    /// Integral of the passive curve f_P from 1 to `l` (normalised: units of F_max L_opt).
+    ///
+    /// ```
+    /// use strand_sim::muscle_law::MuscleParams;
+    /// let p = MuscleParams::default();
+    /// assert_eq!(p.passive_integral(0.9), 0.0);
+    /// // Its slope is the passive curve itself.
+    /// let (l, d) = (1.4, 1e-6);
+    /// let slope = (p.passive_integral(l + d) - p.passive_integral(l - d)) / (2.0 * d);
+    /// assert!((slope - p.passive(l)).abs() < 1e-8);
+    /// ```
+    pub fn passive_integral(&self, l: f64) -> f64 {
+        let b = 0.5 * (1.0 + self.fl_max);
+        let w = b - 1.0;
+        if l <= 1.0 {
+            0.0
+        } else if l <= b {
+            let x = (l - 1.0) / w;
+            0.25 * self.fp_max * w * x.powi(4) / 4.0
+        } else {
+            let x = (l - b) / w;
+            0.25 * self.fp_max * w * (0.25 + x + 1.5 * x * x)
+        }
+    }
+
+    /// Elastic energy per unit rest length W(eps) of a strand segment at strain `strain`, N
+    /// (J/m): a segment of material length ds stores `ds W(eps)`, and `dW/d eps` is the
+    /// segment's elastic tension. Rigid tendon: the passive fibre,
+    /// `F_max (L_opt / L_rest) int_1^l~ f_P`; compliant tendon (normalised fibre length
+    /// `fibre`): the tendon's energy at the strand length `(1 + eps) L_rest`, per unit rest
+    /// length. The active tension has no potential (it is not conservative).
+    ///
+    /// ```
+    /// use strand_sim::muscle_law::MuscleParams;
+    /// let p = MuscleParams { max_force: 100.0, optimal_length: 0.1, slack_length: 0.2,
+    ///     rest_length: 0.3, ..MuscleParams::default() };
+    /// // dW/d eps is the passive tension.
+    /// let (e, d) = (0.25, 1e-7);
+    /// let slope = (p.elastic_energy_density(e + d, 0.0) - p.elastic_energy_density(e - d, 0.0))
+    ///     / (2.0 * d);
+    /// assert!((slope - p.tension(e, 0.0, 0.0).force).abs() < 1e-5);
+    /// ```
+    pub fn elastic_energy_density(&self, strain: f64, fibre: f64) -> f64 {
+        if self.compliant_tendon() {
+            self.tendon_energy((1.0 + strain) * self.rest_length, fibre) / self.rest_length
+        } else {
+            let l = self.normalized_length(strain);
+            self.max_force * (self.optimal_length / self.rest_length) * self.passive_integral(l)
+        }
+    }
+
     /// Activation rate da/dt = (u - a) / tau with tau = tau_act (0.5 + 1.5 a) when rising and
     /// tau_deact / (0.5 + 1.5 a) when falling (Millard 2012), for excitation `u` and activation
     /// `a`, both clamped to [0, 1].

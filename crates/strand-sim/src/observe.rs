@@ -6,7 +6,42 @@ use crate::state::State;
 use crate::step::kinematics::body_point;
 use crate::workspace::Workspace;
 
-/// Centre of mass of the bodies (strand masses excluded), m.
+/// Visit every strand segment's material at `q`: `f(mass_per_length, ds, x_j, x_k)` with the
+/// end nodes' world positions (bodies' rotations computed once each).
+fn for_each_segment(model: &Model, q: &[f64], mut f: impl FnMut(usize, f64, f64, [f64; 2], [f64; 2])) {
+    let node_x = |n: &crate::model::Node| -> [f64; 2] {
+        match n.kind {
+            crate::spec::NodeKind::Free => {
+                let c = n.dof.unwrap_or(0);
+                [q[c], q[c + 1]]
+            }
+            _ => body_point(q, n.body, n.point).0,
+        }
+    };
+    let node_s = |n: &crate::model::Node| -> f64 {
+        match (n.kind, n.dof) {
+            (crate::spec::NodeKind::Sliding, Some(c)) => q[c],
+            _ => n.s0,
+        }
+    };
+    for (mi, m) in model.muscles.iter().enumerate() {
+        if m.mass_per_length <= 0.0 {
+            continue;
+        }
+        let mut prev = (node_x(&m.nodes[0]), node_s(&m.nodes[0]));
+        for n in &m.nodes[1..] {
+            let cur = (node_x(n), node_s(n));
+            f(mi, m.mass_per_length, cur.1 - prev.1, prev.0, cur.0);
+            prev = cur;
+        }
+    }
+}
+
+/// Centre of mass of the whole model, bodies and strand material, m.
+///
+/// A segment's material (mass `mu ds`) lies on the straight line between its end nodes with
+/// uniform density, so it counts at the segment's midpoint. The solver's mass floor on strand
+/// coordinates (`solver.strand_mass_floor`) is numerical and not counted.
 pub fn center_of_mass(model: &Model, state: &State) -> [f64; 2] {
     let (mut mx, mut my, mut m) = (0.0, 0.0, 0.0);
     for (b, body) in model.bodies.iter().enumerate() {
@@ -14,18 +49,135 @@ pub fn center_of_mass(model: &Model, state: &State) -> [f64; 2] {
         my += body.mass * state.q[3 * b + 1];
         m += body.mass;
     }
+    for_each_segment(model, &state.q, |_, mu, ds, xa, xb| {
+        let w = 0.5 * mu * ds;
+        mx += w * (xa[0] + xb[0]);
+        my += w * (xa[1] + xb[1]);
+        m += mu * ds;
+    });
     [mx / m, my / m]
 }
 
-/// Centre-of-mass velocity of the bodies (the mean over the last step), m/s.
+/// Centre-of-mass velocity of the whole model (the mean over the last step), m/s: the linear
+/// momentum of bodies and strand material (`M v` along a rigid translation) over the total
+/// mass.
 pub fn center_of_mass_velocity(model: &Model, state: &State) -> [f64; 2] {
-    let (mut mx, mut my, mut m) = (0.0, 0.0, 0.0);
+    let (p, m) = linear_momentum_of(model, &state.q, &state.v);
+    [p[0] / m, p[1] / m]
+}
+
+/// Linear momentum (kg m/s) of bodies and strand material at configuration `q` and velocity
+/// `v`, and the total mass (kg). A segment's material moves with the velocity
+/// `u = xdot - x' sdot` interpolated linearly between its ends, so its momentum is
+/// `mu ds (u_j + u_k) / 2`.
+fn linear_momentum_of(model: &Model, q: &[f64], v: &[f64]) -> ([f64; 2], f64) {
+    let (mut px, mut py, mut m) = (0.0, 0.0, 0.0);
     for (b, body) in model.bodies.iter().enumerate() {
-        mx += body.mass * state.v[3 * b];
-        my += body.mass * state.v[3 * b + 1];
+        px += body.mass * v[3 * b];
+        py += body.mass * v[3 * b + 1];
         m += body.mass;
     }
-    [mx / m, my / m]
+    for mu in &model.muscles {
+        if mu.mass_per_length <= 0.0 {
+            continue;
+        }
+        let node = |n: &crate::model::Node| -> ([f64; 2], [f64; 2], f64, f64) {
+            // (position, velocity, s, sdot)
+            match n.kind {
+                crate::spec::NodeKind::Free => {
+                    let c = n.dof.unwrap_or(0);
+                    ([q[c], q[c + 1]], [v[c], v[c + 1]], n.s0, 0.0)
+                }
+                kind => {
+                    let b = n.body;
+                    let (x, d) = body_point(q, b, n.point);
+                    let w = v[3 * b + 2];
+                    let xd = [v[3 * b] - w * d[1], v[3 * b + 1] + w * d[0]];
+                    match (kind, n.dof) {
+                        (crate::spec::NodeKind::Sliding, Some(c)) => (x, xd, q[c], v[c]),
+                        _ => (x, xd, n.s0, 0.0),
+                    }
+                }
+            }
+        };
+        let mut prev = node(&mu.nodes[0]);
+        for n in &mu.nodes[1..] {
+            let cur = node(n);
+            let ds = cur.2 - prev.2;
+            let xp = [(cur.0[0] - prev.0[0]) / ds, (cur.0[1] - prev.0[1]) / ds];
+            let uj = [prev.1[0] - xp[0] * prev.3, prev.1[1] - xp[1] * prev.3];
+            let uk = [cur.1[0] - xp[0] * cur.3, cur.1[1] - xp[1] * cur.3];
+            let w = 0.5 * mu.mass_per_length * ds;
+            px += w * (uj[0] + uk[0]);
+            py += w * (uj[1] + uk[1]);
+            m += mu.mass_per_length * ds;
+            prev = cur;
+        }
+    }
+    ([px, py], m)
+}
+
+/// Total mass of the model, bodies plus strands, kg (the solver's numerical mass floor on
+/// strand coordinates excluded).
+pub fn total_mass(model: &Model) -> f64 {
+    model.total_body_mass()
+        + model
+            .muscles
+            .iter()
+            .map(|m| m.mass_per_length * m.params.rest_length)
+            .sum::<f64>()
+}
+
+/// Momentum of the whole model, bodies and strands.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct MomentumInfo {
+    /// Linear momentum, kg m/s.
+    pub linear: [f64; 2],
+    /// Angular momentum about the centre of mass, kg m^2/s (counter-clockwise positive).
+    pub angular: f64,
+}
+
+/// The integrator's momentum of `state`: the generalised momentum the last step carried
+/// ([`State::momentum`], `M(q_{n-1}) v_n`; `M(q_n) v_n` for a state without one), taken along a
+/// rigid translation (linear) and a rigid rotation about the centre of mass (angular). This is
+/// what the step conserves: linear momentum to round-off in free flight, angular momentum to
+/// O(h) (docs/PHYSICS.md, "What the integrator conserves"). Uses `ws` as scratch.
+pub fn momentum(model: &Model, state: &State, ws: &mut Workspace) -> MomentumInfo {
+    let n = model.n_dof();
+    let p: Vec<f64> = if state.momentum.applies_to(&state.v) {
+        state.momentum.p.clone()
+    } else {
+        crate::step::kinematics::run(model, &state.q, ws);
+        crate::step::strands::run(model, &state.v, ws);
+        let zeros = vec![0.0; model.muscles.len()];
+        crate::step::forces::run(model, state, &zeros, ws);
+        ws.mass
+            .chunks_exact(n)
+            .map(|row| crate::dense::dot(row, &state.v))
+            .collect()
+    };
+    // Generators of a translation and of a rotation about the centre of mass, at q.
+    let c = center_of_mass(model, state);
+    let mut linear = [0.0, 0.0];
+    let mut angular = 0.0;
+    // A point coordinate pair (x, y) at column `col`: translation and rotation generators.
+    let mut point = |col: usize, x: f64, y: f64, angular: &mut f64| {
+        linear[0] += p[col];
+        linear[1] += p[col + 1];
+        *angular += -(y - c[1]) * p[col] + (x - c[0]) * p[col + 1];
+    };
+    for b in 0..model.bodies.len() {
+        point(3 * b, state.q[3 * b], state.q[3 * b + 1], &mut angular);
+        angular += p[3 * b + 2];
+    }
+    for m in &model.muscles {
+        for node in &m.nodes {
+            if let (crate::spec::NodeKind::Free, Some(col)) = (node.kind, node.dof) {
+                point(col, state.q[col], state.q[col + 1], &mut angular);
+            }
+        }
+    }
+    MomentumInfo { linear, angular }
 }
 
 /// World position of measurement point `i`, m.
@@ -75,8 +227,9 @@ pub struct Energy {
     pub kinetic: f64,
     /// Gravitational potential of the bodies and strand material (zero at y = 0).
     pub gravity: f64,
-    /// Elastic energy of the passive force-length curves (exact for strands whose material
-    /// coordinates are fixed, i.e. without sliding nodes).
+    /// Elastic energy of the strands, `sum ds W(eps)` over segments (passive fibres; a compliant
+    /// tendon's tendon and parallel element): the potential of the step's elastic forces,
+    /// sliding nodes included.
     pub elastic: f64,
 }
 
@@ -84,21 +237,6 @@ impl Energy {
     /// Sum of the three parts.
     pub fn total(&self) -> f64 {
         self.kinetic + self.gravity + self.elastic
-    }
-}
-
-/// Integral of the passive curve f_P from 1 to `l` (in units of F_max times L_opt).
-fn passive_integral(p: &crate::muscle_law::MuscleParams, l: f64) -> f64 {
-    let b = 0.5 * (1.0 + p.fl_max);
-    let w = b - 1.0;
-    if l <= 1.0 {
-        0.0
-    } else if l <= b {
-        let x = (l - 1.0) / w;
-        0.25 * p.fp_max * w * x.powi(4) / 4.0
-    } else {
-        let x = (l - b) / w;
-        0.25 * p.fp_max * w * (0.25 + x + 1.5 * x * x)
     }
 }
 
@@ -130,19 +268,12 @@ pub fn energy(model: &Model, state: &State, ws: &mut Workspace) -> Energy {
             let xb = ws.node_x[m.first_node + k + 1];
             let mid = [0.5 * (xa[0] + xb[0]), 0.5 * (xa[1] + xb[1])];
             gravity -= m.mass_per_length * seg.ds * (g[0] * mid[0] + g[1] * mid[1]);
-            if p.compliant_tendon() {
-                // The segment's share ds / L_rest of a tendon at the segment's strain.
-                let l = (1.0 + seg.strain) * p.rest_length;
-                elastic += seg.ds / p.rest_length * p.tendon_energy(l, fibre);
-            } else {
-                let l = p.normalized_length(seg.strain);
-                // dE = T ds d(eps); d(eps) = (L_opt / L_rest) dl
-                elastic += seg.ds * p.max_force * (p.optimal_length / p.rest_length) * passive_integral(p, l);
-            }
+            // ds W(eps): the energy whose gradient the step's elastic forces are.
+            elastic += seg.ds * p.elastic_energy_density(seg.strain, fibre);
         }
         if p.compliant_tendon() {
             // The fibre's parallel elastic element, once per muscle.
-            elastic += p.max_force * p.optimal_length * passive_integral(p, fibre);
+            elastic += p.max_force * p.optimal_length * p.passive_integral(fibre);
         }
     }
     Energy {
@@ -215,8 +346,9 @@ pub fn segments(model: &Model, state: &State, ws: &mut Workspace) -> Vec<Segment
     out
 }
 
-/// The muscles' generalised force Q = -sum_k T_k ds_k (d eps_k / dq) at `state` and its
-/// activations (gravity excluded), one entry per coordinate.
+/// The muscles' generalised force at `state` and its activations (gravity excluded), one entry
+/// per coordinate: `Q = -sum_k T_k ds_k (d eps_k / dq)`, plus on a sliding node's coordinate
+/// `-W(eps_k) d(ds_k)/dq` of the elastic energy (the step's force).
 pub fn muscle_generalized_force(model: &Model, state: &State, ws: &mut Workspace) -> Vec<f64> {
     crate::step::kinematics::run(model, &state.q, ws);
     crate::step::strands::run(model, &state.v, ws);
@@ -234,6 +366,17 @@ pub fn muscle_generalized_force(model: &Model, state: &State, ws: &mut Workspace
                 )
                 .force;
             s.g.axpy_into(-t * s.ds, &mut q);
+            if s.variable_ds {
+                let (ja, jb) = (&ws.node_jac[m.first_node + k], &ws.node_jac[m.first_node + k + 1]);
+                crate::step::forces::sliding_elastic_force(
+                    &m.params,
+                    s,
+                    state_fibre(state, mi),
+                    ja,
+                    jb,
+                    &mut q,
+                );
+            }
         }
     }
     q

@@ -243,6 +243,15 @@ pub struct SolverSpec {
     /// constraint impulse; 1e-6 kg let it reach 114 m/s).
     #[serde(default = "default_mass_floor")]
     pub strand_mass_floor: f64,
+    /// Share alpha in [0, 1] of a compliant tendon's implicit stiffness that acts on the new
+    /// velocity rather than on the velocity change: the step solves
+    /// `(M + h^2 K)(v_new - v) = h f - alpha h^2 K v`, a numerical damping of the tendon's
+    /// stiffness (no physical viscosity). 0 is the undamped linearly implicit step, 1 the plain
+    /// backward-Euler one. Default 0.2: it stops strand material sliding over a node from
+    /// ringing (a mode no muscle damper reaches) within about 0.1 s while damping the body's
+    /// motion on its tendons little (docs/PHYSICS.md, "Tendon stiffness damping").
+    #[serde(default = "default_tendon_stiffness_damping")]
+    pub tendon_stiffness_damping: f64,
 }
 
 impl Default for SolverSpec {
@@ -254,10 +263,14 @@ impl Default for SolverSpec {
             kkt_tolerance: default_kkt_tolerance(),
             liftoff_height: default_liftoff_height(),
             strand_mass_floor: default_mass_floor(),
+            tendon_stiffness_damping: default_tendon_stiffness_damping(),
         }
     }
 }
 
+fn default_tendon_stiffness_damping() -> f64 {
+    0.2
+}
 fn default_gravity() -> [f64; 2] {
     [0.0, -9.81]
 }

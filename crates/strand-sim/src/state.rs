@@ -21,6 +21,30 @@ pub struct ContactState {
     pub last_touchdown_time: Option<f64>,
 }
 
+/// The generalised momentum `p = M(q_{n-1}) v_n` that the step ending at the state's time
+/// produced (the mass matrix at the start of that step times its velocity), with the velocity
+/// it belongs to.
+///
+/// The mass matrix depends on the configuration, so `M(q_n) v_n` is not the momentum the
+/// integrator carries (see docs/PHYSICS.md, "Integrator"): the next step starts from `p`. A state
+/// whose `v` no longer equals `v` here (set by hand, or a fresh state) starts from
+/// `M(q_n) v_n` instead, so editing velocities needs no other bookkeeping.
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+pub struct Momentum {
+    /// Generalised momentum, one entry per coordinate (kg m/s, kg m^2/s, kg m/s per material
+    /// coordinate).
+    pub p: Vec<f64>,
+    /// The velocities `p` belongs to.
+    pub v: Vec<f64>,
+}
+
+impl Momentum {
+    /// Does this momentum belong to velocities `v` (same length, bitwise equal)?
+    pub fn applies_to(&self, v: &[f64]) -> bool {
+        self.p.len() == v.len() && self.v.as_slice() == v
+    }
+}
+
 /// The evolving state of one simulation. One `State` per rollout, never shared.
 ///
 /// Velocities follow the leapfrog convention of the velocity-level step: `v` is the mean
@@ -43,6 +67,9 @@ pub struct State {
     /// ([`crate::observe::fibre_length`] gives it for both).
     #[serde(default)]
     pub fibre_length: Vec<f64>,
+    /// The generalised momentum the last step produced, for the velocities it produced.
+    #[serde(default)]
+    pub momentum: Momentum,
     /// Contact bookkeeping.
     pub contact: ContactState,
     /// Warm start: indices of the inequality rows active at the end of the last step.

@@ -61,8 +61,9 @@ fn strain_rate_matches_finite_differences() {
 
 #[test]
 fn generalized_muscle_force_matches_finite_differences() {
-    // Q = -sum T ds d(eps)/dq: with tensions and material lengths frozen at the state, Q is
-    // minus the gradient of Phi(q) = sum T_k ds_k eps_k(q).
+    // Q = -sum (T ds d(eps)/dq + W(eps) d(ds)/dq): with tensions T, energy densities W and
+    // the factors ds frozen at the state, Q is minus the gradient of
+    // Phi(q) = sum T_k ds_k eps_k(q) + W_k ds_k(q) (the second term moves sliding nodes).
     let model = linkage();
     let state = perturbed_state(&model);
     let mut ws = Workspace::new(&model);
@@ -74,7 +75,12 @@ fn generalized_muscle_force_matches_finite_differences() {
         let segs = observe::segments(&model, &s, ws);
         segs.iter()
             .zip(&base)
-            .map(|(g, b)| b.tension * b.material_length * g.strain)
+            .map(|(g, b)| {
+                let w = model.muscles[b.muscle]
+                    .params
+                    .elastic_energy_density(b.strain, state.fibre_length[b.muscle]);
+                b.tension * b.material_length * g.strain + w * g.material_length
+            })
             .sum::<f64>()
     };
     let d = 1e-6;

@@ -233,7 +233,7 @@ fn a_compliant_tendon_over_a_sliding_node_settles_to_equal_strain() {
     // uneven initial split (strains 0.18 and -0.04 over rest length 0.8 m) must even out and the
     // material must come to rest: nothing physical damps this mode (the fibre's damping acts on
     // the whole muscle), so it is the step's job not to let it ring
-    // (TENDON_NUMERICAL_DAMPING; with none the node kept sliding at 0.1-0.3 m/s).
+    // (`solver.tendon_stiffness_damping`; with none the node kept sliding at 0.1-0.3 m/s).
     let json = r#"{ "name": "pulley", "bodies": [
         { "name": "frame", "mass": 1.0, "inertia": 1.0, "size": [1.0, 0.1], "position": [0, 1], "fixed": true } ],
       "muscles": [ { "name": "m", "max_force": 1000, "optimal_length": 0.1, "slack_length": 0.7,

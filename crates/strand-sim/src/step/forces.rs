@@ -1,35 +1,27 @@
 //! Stage 3, forces: state, excitation => new activations and fibre lengths (compliant
 //! tendons), mass matrix M (bodies plus the
 //! strands' own, configuration-dependent inertia), generalised force f (gravity, Hill tensions),
-//! and the linearly implicit QP terms H = M + h D + h^2 K and c = M v + h f + h D v.
+//! and the linearly implicit QP terms H = M + h D + h^2 K and c = p + h f + h D v.
 //!
 //! Strand inertia: segment kinetic energy (mu ds / 6)(|u_j|^2 + u_j.u_k + |u_k|^2) with material
 //! velocities u = xdot - x' sdot, x' = dx/ds, i.e. a segment mass matrix
-//! (mu ds / 6) U' [[2I, I], [I, 2I]] U. The velocity-dependent terms from dM/dq are dropped
-//! (M is evaluated at the start of the step, as in Sueda et al. 2011's linearised step).
+//! (mu ds / 6) U' [[2I, I], [I, 2I]] U. M depends on q (and on the material coordinates), so the
+//! step is the momentum form of the discrete Euler-Lagrange equations:
+//! `M(q_n) v_{n+1} = p_n + h (f + 1/2 d/dq (v_n' M v_n)) + G' lambda`, with p_n = M(q_{n-1}) v_n
+//! the momentum the last step produced (`State::momentum`) and the velocity force
+//! `1/2 d/dq (v' M v)` of [`inertial_force`] (docs/PHYSICS.md, "Integrator").
 //!
-//! Muscle force: Q = -sum_k T_k ds_k g_k' with g_k = d eps_k / dq. Implicit treatment:
+//! Muscle force: Q = -sum_k T_k ds_k g_k' with g_k = d eps_k / dq, plus -W(eps_k) d(ds_k)/dq on
+//! sliding nodes' coordinates, which makes the elastic part the gradient of the strands' energy
+//! sum_k ds_k W(eps_k). Implicit treatment:
 //! D = sum ds dT/d(eps_dot) g g', K = sum ds max(dT/d eps, 0) g g' (the clamp keeps H positive
 //! definite on the descending limb of the force-length curve). A compliant tendon's K acts
-//! mostly on the velocity change instead (c also gets (1 - alpha) h^2 K v, see
-//! `TENDON_NUMERICAL_DAMPING`): little numerical damping of its recoil.
+//! mostly on the velocity change instead (c also gets (1 - alpha) h^2 K v, alpha the solver
+//! setting `tendon_stiffness_damping`): little numerical damping of its recoil.
 
 use crate::model::Model;
 use crate::state::State;
 use crate::workspace::Workspace;
-
-/// The share alpha of a compliant tendon's implicit stiffness that acts on the new velocity
-/// (`h^2 K v_new`, numerical damping) rather than on the velocity change: the step solves
-/// `(M + h^2 K)(v_new - v) = h f - alpha h^2 K v`. For a linear spring its update matrix has
-/// determinant `1 - alpha x / (1 + x)`, `x = (omega h)^2`, and is stable for every h and alpha
-/// in [0, 1]: slow modes (the body swinging on its tendons, x ~ 0.005 at 0.5 ms) lose energy at
-/// alpha times the rate of the plain linearly implicit step (alpha = 1), which damped the
-/// tendon's recoil enough to change H by 7.6 mm from h = 0.5 to 0.25 ms; fast modes (strand
-/// material sliding over a node, which no physical damper reaches because the fibre's damping
-/// acts on the muscle as a whole) shrink by `1 - alpha` per step. With alpha = 0 they never
-/// decay (measured: the VAS sliding node kept ringing at 0.1-0.3 m/s for 1.5 s); 0.2 stops
-/// them within about 0.1 s.
-pub(crate) const TENDON_NUMERICAL_DAMPING: f64 = 0.2;
 
 /// Compute activations, M, f, H and c for the step from `state` with `excitation`.
 #[inline(never)]
@@ -103,6 +95,7 @@ pub(crate) fn run(model: &Model, state: &State, excitation: &[f64], ws: &mut Wor
                         f[c] += wg * (sv[0] * g[0] + sv[1] * g[1]);
                     }
                 }
+                inertial_force(mu, s.ds, xp, &sides, &state.v, &mut ws.force);
             }
             let t = m
                 .params
@@ -110,8 +103,13 @@ pub(crate) fn run(model: &Model, state: &State, excitation: &[f64], ws: &mut Wor
             s.tension = t.force;
             s.d_strain = t.d_strain;
             s.d_strain_rate = t.d_strain_rate;
-            // Q = -T ds g'
+            // Q = -T ds g' (for the elastic part: -ds W'(eps) g'), and on a sliding node's
+            // coordinate the rest of the elastic energy's gradient, -W(eps) d(ds)/dq.
             s.g.axpy_into(-t.force * s.ds, &mut ws.force);
+            if s.variable_ds {
+                let (ja, jb) = (&ws.node_jac[na], &ws.node_jac[nb]);
+                sliding_elastic_force(&m.params, s, ws.fibre_new[mi], ja, jb, &mut ws.force);
+            }
             if implicit {
                 let d = s.ds * t.d_strain_rate.max(0.0);
                 let kk = s.ds * t.d_strain.max(0.0);
@@ -122,9 +120,9 @@ pub(crate) fn run(model: &Model, state: &State, excitation: &[f64], ws: &mut Wor
                     s.g.axpy_into(h * d * s.strain_rate, &mut ws.dv);
                     if m.params.compliant_tendon() {
                         // A tendon's stiffness acts mostly on the velocity change:
-                        // (M + h^2 K)(v_new - v) = h f - alpha h^2 K v. See
-                        // TENDON_NUMERICAL_DAMPING.
-                        let keep = 1.0 - TENDON_NUMERICAL_DAMPING;
+                        // (M + h^2 K)(v_new - v) = h f - alpha h^2 K v, alpha the solver's
+                        // `tendon_stiffness_damping`.
+                        let keep = 1.0 - model.solver.tendon_stiffness_damping;
                         s.g.axpy_into(keep * h * h * kk * s.strain_rate, &mut ws.dv);
                     }
                 }
@@ -136,9 +134,108 @@ pub(crate) fn run(model: &Model, state: &State, excitation: &[f64], ws: &mut Wor
     for (hij, mij) in ws.hess.iter_mut().zip(&ws.mass) {
         *hij += mij;
     }
+    // The momentum the last step carried, M(q_{n-1}) v_n, where the state has it for its
+    // velocities; otherwise (a fresh or hand-edited state) M(q_n) v_n.
+    let carried = state.momentum.applies_to(&state.v[..n]);
     for (i, row) in ws.mass.chunks_exact(n).enumerate() {
-        let s = crate::dense::dot(row, &state.v[..n]);
-        ws.rhs[i] = s + h * ws.force[i] + ws.dv[i];
+        let p = if carried {
+            state.momentum.p[i]
+        } else {
+            crate::dense::dot(row, &state.v[..n])
+        };
+        ws.rhs[i] = p + h * ws.force[i] + ws.dv[i];
+    }
+}
+
+/// The part of a segment's elastic force that acts on its material coordinates alone:
+/// `-W(eps) d(ds)/dq` (`+W` on the start node's coordinate, `-W` on the end node's), the
+/// gradient of `ds W(eps)` through ds at fixed strain. With `-ds W'(eps) g` (part of
+/// `-T ds g`) it makes the elastic force the exact gradient of the strand's energy.
+pub(crate) fn sliding_elastic_force(
+    params: &crate::muscle_law::MuscleParams,
+    seg: &crate::workspace::Segment,
+    fibre: f64,
+    ja: &crate::workspace::NodeJac,
+    jb: &crate::workspace::NodeJac,
+    force: &mut [f64],
+) {
+    let e = params.elastic_energy_density(seg.strain, fibre);
+    if let Some(c) = jb.s_col {
+        force[c] -= e;
+    }
+    if let Some(c) = ja.s_col {
+        force[c] += e;
+    }
+}
+
+/// The strand inertia's velocity force `1/2 d/dq (v' M v)` of one segment at velocity `v`
+/// (the kinetic energy's configuration gradient at fixed v), added to `force`.
+///
+/// The segment's kinetic energy is `w Phi`, `w = mu ds / 6`,
+/// `Phi = |u_j|^2 + u_j . u_k + |u_k|^2`, `u_a = J_a v - x' sdot_a`. At fixed v it depends on
+/// q through ds (the material coordinates), through the rotated offsets in J_a (a body node's
+/// `perp(R r) omega` turns with the body: `d/d theta = -R r omega`) and through
+/// `x' = (x_k - x_j) / ds`. With `gamma_j = 2 u_j + u_k`, `gamma_k = 2 u_k + u_j` and
+/// `sigma = sdot_j gamma_j + sdot_k gamma_k`:
+/// `dT/dq = (mu / 6) Phi d(ds)/dq - w sum_a omega_a (gamma_a . R r_a) e_theta_a
+///  - (w / ds) (J_k - J_j)' sigma + (w / ds) (sigma . x') d(ds)/dq`.
+/// Its component along a rigid translation vanishes (J_k - J_j and d(ds)/dq have none), so the
+/// strands exert no net force on the system: linear momentum is conserved.
+#[inline(always)]
+fn inertial_force(mu: f64, ds: f64, xp: [f64; 2], sides: &[Side; 2], v: &[f64], force: &mut [f64]) {
+    // A node's material velocity u and its material rate sdot (0 unless it slides).
+    let vel = |e: &Side| -> ([f64; 2], f64) {
+        let mut u = [v[e.base], v[e.base + 1]];
+        if e.body {
+            let omega = v[e.base + 2];
+            u[0] += e.pd[0] * omega;
+            u[1] += e.pd[1] * omega;
+        }
+        let mut sdot = 0.0;
+        if let Some((c, sv)) = e.s {
+            sdot = v[c];
+            u[0] += sv[0] * sdot;
+            u[1] += sv[1] * sdot;
+        }
+        (u, sdot)
+    };
+    let (uj, sj) = vel(&sides[0]);
+    let (uk, sk) = vel(&sides[1]);
+    let dot = |a: [f64; 2], b: [f64; 2]| a[0] * b[0] + a[1] * b[1];
+    let w = mu * ds / 6.0;
+    let phi = dot(uj, uj) + dot(uj, uk) + dot(uk, uk);
+    let gam = [
+        [2.0 * uj[0] + uk[0], 2.0 * uj[1] + uk[1]],
+        [2.0 * uk[0] + uj[0], 2.0 * uk[1] + uj[1]],
+    ];
+    let sigma = [sj * gam[0][0] + sk * gam[1][0], sj * gam[0][1] + sk * gam[1][1]];
+    // Rotating offsets: -w omega_a (gamma_a . R r_a); R r = (pd_y, -pd_x) for pd = perp(R r).
+    for (e, ga) in sides.iter().zip(&gam) {
+        if e.body {
+            let omega = v[e.base + 2];
+            let rr = [e.pd[1], -e.pd[0]];
+            force[e.base + 2] -= w * omega * dot(*ga, rr);
+        }
+    }
+    // -(w / ds) (J_k - J_j)' sigma.
+    let ws = w / ds;
+    if sigma != [0.0, 0.0] {
+        for (e, sign) in sides.iter().zip([1.0, -1.0]) {
+            // J_j enters with +, J_k with -.
+            force[e.base] += sign * ws * sigma[0];
+            force[e.base + 1] += sign * ws * sigma[1];
+            if e.body {
+                force[e.base + 2] += sign * ws * dot(e.pd, sigma);
+            }
+        }
+    }
+    // d(ds)/dq: +1 on the end's material coordinate, -1 on the start's.
+    let dds = (mu / 6.0) * phi + ws * dot(sigma, xp);
+    if let Some((c, _)) = sides[1].s {
+        force[c] += dds;
+    }
+    if let Some((c, _)) = sides[0].s {
+        force[c] -= dds;
     }
 }
 

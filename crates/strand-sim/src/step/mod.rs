@@ -83,6 +83,15 @@ pub fn step(
     state.v.copy_from_slice(&ws.v_new);
     state.activation.copy_from_slice(&ws.act_new);
     state.fibre_length.copy_from_slice(&ws.fibre_new);
+    // The momentum this step produced, M(q_n) v_{n+1} (the next step's starting momentum).
+    let n = ws.n;
+    let mom = &mut state.momentum;
+    mom.p.resize(n, 0.0);
+    mom.v.resize(n, 0.0);
+    for (i, row) in ws.mass.chunks_exact(n).enumerate() {
+        mom.p[i] = crate::dense::dot(row, &ws.v_new);
+    }
+    mom.v.copy_from_slice(&ws.v_new);
     state.time = time;
     state.steps += 1;
     if state.active_rows.capacity() >= active.len() {

@@ -25,6 +25,7 @@ pub fn load(name_or_path: &str) -> Result<LoadedModel> {
     if let Some((name, json)) = BUILTIN.iter().find(|(n, _)| *n == name_or_path) {
         let model =
             Model::from_json_str(json).map_err(|e| e.with_origin(&format!("built-in model {name}")))?;
+        warn(&format!("built-in model {name}"), &model);
         return Ok(LoadedModel {
             model,
             source: format!("builtin:{name}"),
@@ -40,8 +41,16 @@ pub fn load(name_or_path: &str) -> Result<LoadedModel> {
         .into());
     }
     let model = Model::from_file(path)?;
+    warn(&path.display().to_string(), &model);
     Ok(LoadedModel {
         model,
         source: path.display().to_string(),
     })
+}
+
+/// Print the model's warnings ([`Model::warnings`]) on stderr, one line each.
+fn warn(origin: &str, model: &Model) {
+    for w in model.warnings() {
+        errln!("warning: {origin}: {w}");
+    }
 }

@@ -5,7 +5,7 @@ use crate::cli::{OptimizeArgs, OptimizeFlags};
 use crate::export::{self, write_atomic, LinePlot, LockError, RunLock, Series};
 use crate::progress::{emit, Mode, Progress};
 use crate::record::{self, GenerationRecord, ResultRecord};
-use crate::settings::{RunRecord, RunSettings};
+use crate::settings::{RunRecord, RunSettings, Session};
 use crate::{builtin, json_input, UsageError};
 use anyhow::{Context, Result};
 use jump_opt::cmaes_driver::{optimize, DriverError, OptimizeResult};
@@ -48,12 +48,13 @@ pub fn run(args: OptimizeArgs) -> Result<()> {
     )?;
     let lock = RunLock::acquire(&out)?;
     after_lock(&lock, &out);
-    let record = RunRecord {
+    let mut record = RunRecord {
         jump_version: env!("CARGO_PKG_VERSION").to_string(),
         command: std::env::args().collect(),
         model_source: loaded.source,
         settings: settings.clone(),
         model: model.spec.clone(),
+        sessions: Vec::new(),
     };
     write_json(&out.join(RUN_JSON), &record)?;
     let journal_path = out.join(JOURNAL);
@@ -63,7 +64,7 @@ pub fn run(args: OptimizeArgs) -> Result<()> {
     }
     let mut journal = JournalWriter::create(&journal_path)?;
     let mode = Mode::choose(args.flags.quiet, args.flags.json);
-    execute(&problem, &settings, &out, &[], &mut journal, mode)?;
+    execute(&problem, &mut record, &out, &[], &mut journal, mode)?;
     drop(lock);
     Ok(())
 }
@@ -213,11 +214,38 @@ fn resume(dir: &Path, flags: &OptimizeFlags) -> Result<()> {
             },
         )
     };
+    let done = contents.lines.len();
+    let budget = record.settings.cmaes.max_generations;
+    if budget < done {
+        return Err(UsageError(format!(
+            "--resume {}: the run already has {done} generations, so --generations {budget} would \
+             replace its result with a worse, shorter one; give --generations above {done} to go \
+             on, or start a new run with --out to compare a smaller budget",
+            dir.display()
+        ))
+        .into());
+    }
+    let mode = Mode::choose(flags.quiet, flags.json);
+    if budget == done && finished_result(dir) == Some(done) {
+        // Everything up to the budget is journaled and written: change nothing.
+        match mode {
+            Mode::Json => emit(json!({
+                "type": "finish", "out": dir.display().to_string(), "nothing_to_do": true,
+                "generations": done,
+            })),
+            Mode::Quiet => outln!("{}", dir.display())?,
+            _ => outln!(
+                "nothing to do: {} already has its {done} generations (give --generations above \
+                 {done} to go on)",
+                dir.display()
+            )?,
+        }
+        return Ok(());
+    }
     if let Some(w) = &contents.warning {
         errln!("warning: {}: {w}", journal_path.display());
     }
     write_json(&dir.join(RUN_JSON), &record)?;
-    let mode = Mode::choose(flags.quiet, flags.json);
     if mode == Mode::Lines || mode == Mode::Bar {
         errln!(
             "resuming {}: replaying {} journaled generations",
@@ -225,9 +253,16 @@ fn resume(dir: &Path, flags: &OptimizeFlags) -> Result<()> {
             contents.lines.len()
         );
     }
-    execute(&problem, &settings, dir, &contents.lines, &mut journal, mode)?;
+    execute(&problem, &mut record, dir, &contents.lines, &mut journal, mode)?;
     drop(lock);
     Ok(())
+}
+
+/// The number of generations in `<dir>/result.json`, if it is there and readable.
+fn finished_result(dir: &Path) -> Option<usize> {
+    let text = std::fs::read_to_string(dir.join(RESULT_JSON)).ok()?;
+    let v: serde_json::Value = serde_json::from_str(&text).ok()?;
+    v.get("generations")?.as_array().map(Vec::len)
 }
 
 /// Serialise `value` as pretty JSON and write it atomically.
@@ -250,12 +285,13 @@ pub fn failed_evaluations(result: &OptimizeResult, penalty: f64) -> usize {
 /// Run (or finish) the optimisation and write every output file.
 pub fn execute(
     problem: &JumpProblem,
-    settings: &RunSettings,
+    record: &mut RunRecord,
     out: &Path,
     replay: &[JournalLine],
     journal: &mut JournalWriter,
     mode: Mode,
 ) -> Result<ResultRecord> {
+    let settings = &record.settings.clone();
     let model = problem.model().clone();
     let c = &settings.cmaes;
     let label = format!("{}/{}", model.name(), settings.measure());
@@ -308,18 +344,33 @@ pub fn execute(
     write_atomic(out.join("convergence.svg"), convergence_svg(&result, &label))
         .context("writing convergence.svg")?;
     let wall = started.elapsed().as_secs_f64();
+    let new_generations = result.generations.len() - result.replayed_generations;
+    let replayed_evaluations: usize = result.generations[..result.replayed_generations]
+        .iter()
+        .map(|g| g.population)
+        .sum();
+    record.sessions.push(Session {
+        command: std::env::args().collect(),
+        replayed_generations: result.replayed_generations,
+        new_generations,
+        new_evaluations: result.evaluations - replayed_evaluations,
+        wall_time_s: wall,
+    });
+    let total_wall: f64 = record.sessions.iter().map(|s| s.wall_time_s).sum();
+    write_json(&out.join(RUN_JSON), &*record)?;
     let r = &rec.report;
     let result_record = ResultRecord {
         threads: c.threads,
         objective: result.best_fitness,
         evaluations: result.evaluations,
         failed_evaluations: failed_evaluations(&result, settings.jump.failure_penalty),
-        wall_time_s: wall,
+        wall_time_s: total_wall,
+        sessions: record.sessions.len(),
         generations: result
             .generations
             .iter()
             .map(|g| GenerationRecord {
-                generation: g.generation,
+                generation: g.generation + 1,
                 best: g.best,
                 mean: g.mean,
                 median: g.median,
@@ -334,9 +385,12 @@ pub fn execute(
         Mode::Json => emit(json!({
             "type": "finish", "out": out.display().to_string(), "objective": result_record.objective,
             "height_m": r.height_m, "com_rise_m": r.com_rise_m, "takeoff_time_s": r.takeoff_time_s,
-            "evaluations": result.evaluations, "wall_time_s": wall,
+            "evaluations": result.evaluations, "replayed_generations": result.replayed_generations,
+            "new_generations": new_generations, "new_evaluations": result.evaluations - replayed_evaluations,
+            "session_wall_time_s": wall, "wall_time_s": total_wall,
         })),
-        Mode::Quiet => {}
+        Mode::Silent => {}
+        Mode::Quiet => outln!("{}", out.display())?,
         _ => {
             outln!("run folder: {}", out.display())?;
             outln!(
@@ -347,41 +401,60 @@ pub fn execute(
                 fmt_t(r.takeoff_time_s),
                 result_record.stop_reason
             )?;
-            outln!(
-                "{} evaluations ({} failed) in {:.1} s on {} threads",
-                result.evaluations,
-                result_record.failed_evaluations,
-                wall,
-                c.threads
-            )?;
+            if result.replayed_generations > 0 {
+                outln!(
+                    "{} evaluations ({} failed): {} replayed from the journal ({} generations), {} new \
+                     ({} generations) in {:.1} s on {} threads; {:.1} s over {} sessions",
+                    result.evaluations,
+                    result_record.failed_evaluations,
+                    replayed_evaluations,
+                    result.replayed_generations,
+                    result.evaluations - replayed_evaluations,
+                    new_generations,
+                    wall,
+                    c.threads,
+                    total_wall,
+                    record.sessions.len()
+                )?;
+            } else {
+                outln!(
+                    "{} evaluations ({} failed) in {:.1} s on {} threads",
+                    result.evaluations,
+                    result_record.failed_evaluations,
+                    wall,
+                    c.threads
+                )?;
+            }
         }
     }
     Ok(result_record)
 }
 
-/// Best and mean objective per generation (the paper's Figure 10).
+/// Best-so-far, generation best and generation mean objective per generation (the paper's
+/// Figure 10), generations numbered from 1, the start of every restart marked by a vertical
+/// line. The y-range is chosen for the best-so-far line: it fills at least a third of the
+/// height, however far a generation's mean (or a failure penalty) lies above it.
 pub fn convergence_svg(result: &OptimizeResult, label: &str) -> String {
-    let best: Vec<(f64, f64)> = result
-        .generations
+    let gens = &result.generations;
+    let x = |g: usize| (g + 1) as f64;
+    let best: Vec<(f64, f64)> = gens.iter().map(|g| (x(g.generation), g.best)).collect();
+    let so_far: Vec<(f64, f64)> = gens
         .iter()
-        .map(|g| (g.generation as f64, g.best))
+        .map(|g| (x(g.generation), g.best_so_far))
         .collect();
-    let so_far: Vec<(f64, f64)> = result
-        .generations
-        .iter()
-        .map(|g| (g.generation as f64, g.best_so_far))
-        .collect();
-    let mean: Vec<(f64, f64)> = result
-        .generations
-        .iter()
-        .map(|g| (g.generation as f64, g.mean))
-        .collect();
+    let mean: Vec<(f64, f64)> = gens.iter().map(|g| (x(g.generation), g.mean)).collect();
     let lo = so_far.iter().map(|p| p.1).fold(f64::INFINITY, f64::min);
-    // Keep failure penalties in the mean from flattening the plot.
-    let mut medians: Vec<f64> = result.generations.iter().map(|g| g.median).collect();
-    medians.sort_by(f64::total_cmp);
-    let hi = medians.last().copied().unwrap_or(lo + 1.0).max(lo + 1e-3);
+    let first = so_far.first().map_or(lo + 1.0, |p| p.1);
+    let span = (first - lo).max(1e-3);
+    // The medians give context above the best-so-far line, but never squash it.
+    let median_hi = gens
+        .iter()
+        .map(|g| g.median)
+        .filter(|m| m.is_finite())
+        .fold(first, f64::max);
+    let hi = median_hi.min(first + 2.0 * span).max(lo + 1e-3);
     let pad = 0.1 * (hi - lo);
+    let (ylo, yhi) = (lo - pad, hi + pad);
     let mut plot = LinePlot::new(
         format!("Convergence: {label}"),
         "generation",
@@ -390,6 +463,19 @@ pub fn convergence_svg(result: &OptimizeResult, label: &str) -> String {
     .with_series(Series::new("best so far", so_far))
     .with_series(Series::new("generation best", best).with_dashes())
     .with_series(Series::new("generation mean", mean));
-    plot.y_range = Some((lo - pad, hi + pad));
+    // A vertical line where each restart after the first begins (a break between lines).
+    let marks: Vec<(f64, f64)> = result
+        .restarts
+        .iter()
+        .skip(1)
+        .flat_map(|r| {
+            let at = x(r.first_generation) - 0.5;
+            [(at, ylo), (at, yhi), (f64::NAN, f64::NAN)]
+        })
+        .collect();
+    if !marks.is_empty() {
+        plot = plot.with_series(Series::new("restart", marks).with_color("#999999").with_dashes());
+    }
+    plot.y_range = Some((ylo, yhi));
     plot.to_svg()
 }

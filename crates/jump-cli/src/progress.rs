@@ -3,21 +3,24 @@
 //! JSON events (one object per line on stdout), keyed by `type`:
 //! - `start`: `model`, `measure`, `seed`, `population`, `generations`, `threads`, `dim`,
 //!   `replayed` (generations rebuilt from the journal), `out`;
-//! - `generation`: `generation`, `best`, `best_so_far`, `mean`, `median`, `sigma`,
+//! - `generation`: `generation` (numbered from 1), `replayed`, `best` (of the generation),
+//!   `best_so_far`, `mean`, `median`, `sigma`,
 //!   `evaluations`, `elapsed_s`;
 //! - `finish`: `out`, `objective`, `height_m`, `com_rise_m`, `takeoff_time_s`, `evaluations`,
 //!   `wall_time_s`.
 
 use indicatif::{ProgressBar, ProgressStyle};
-use jump_opt::observer::{GenerationStats, Observer};
+use jump_opt::observer::{GenerationStats, Observer, StartInfo};
 use serde_json::json;
 use std::io::{IsTerminal, Write};
 
 /// How progress is shown.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Mode {
-    /// Nothing.
+    /// No progress; the run folder's path alone on stdout at the end.
     Quiet,
+    /// Nothing at all (the cases of a sweep).
+    Silent,
     /// JSON Lines on stdout.
     Json,
     /// A progress bar (stderr is a terminal).
@@ -53,8 +56,11 @@ pub struct Progress {
     mode: Mode,
     bar: Option<ProgressBar>,
     total: usize,
-    /// Height of the best solution so far is -objective / w1 (ignores the activation term).
     label: String,
+    /// Generations replayed from the journal (not simulated).
+    replay: usize,
+    /// Evaluations and elapsed seconds at the end of the replay.
+    replay_end: (usize, f64),
 }
 
 impl Progress {
@@ -75,6 +81,8 @@ impl Progress {
             bar,
             total,
             label: label.to_string(),
+            replay: 0,
+            replay_end: (0, 0.0),
         }
     }
 
@@ -87,17 +95,34 @@ impl Progress {
 }
 
 impl Observer for Progress {
+    fn on_start(&mut self, info: &StartInfo) {
+        self.replay = info.replay_generations;
+    }
+
     fn on_generation(&mut self, g: &GenerationStats) {
-        let rate = if g.elapsed_s > 0.0 {
-            g.evaluations as f64 / g.elapsed_s
+        let replayed = g.generation < self.replay;
+        if replayed {
+            self.replay_end = (g.evaluations, g.elapsed_s);
+        }
+        // Evaluations per second of the work done here: replayed generations are rebuilt from
+        // the journal without simulating, so they are left out of the rate.
+        let (evals, secs) = (
+            g.evaluations - self.replay_end.0,
+            g.elapsed_s - self.replay_end.1,
+        );
+        let rate = if !replayed && secs > 0.0 {
+            evals as f64 / secs
         } else {
             0.0
         };
+        // Generations are numbered from 1 everywhere the user sees them.
+        let number = g.generation + 1;
         match self.mode {
-            Mode::Quiet => {}
+            Mode::Quiet | Mode::Silent => {}
             Mode::Json => emit(json!({
                 "type": "generation",
-                "generation": g.generation,
+                "generation": number,
+                "replayed": replayed,
                 "best": g.best,
                 "best_so_far": g.best_so_far,
                 "mean": g.mean,
@@ -108,21 +133,33 @@ impl Observer for Progress {
             })),
             Mode::Bar => {
                 if let Some(b) = &self.bar {
-                    b.set_position(g.generation as u64 + 1);
-                    b.set_message(format!("best {:+.4}  {:.0} evals/s", g.best_so_far, rate));
+                    b.set_position(number as u64);
+                    if replayed {
+                        b.set_message(format!("best so far {:+.4}  (replayed)", g.best_so_far));
+                    } else {
+                        b.set_message(format!("best so far {:+.4}  {:.0} evals/s", g.best_so_far, rate));
+                    }
                 }
             }
-            Mode::Lines => errln!(
-                "{} gen {}/{}  best {:+.4}  mean {:+.4}  sigma {:.3}  evals {}  {:.0} evals/s",
-                self.label,
-                g.generation + 1,
-                self.total,
-                g.best_so_far,
-                g.mean,
-                g.sigma,
-                g.evaluations,
-                rate
-            ),
+            Mode::Lines => {
+                let work = if replayed {
+                    "replayed".to_string()
+                } else {
+                    format!("{rate:.0} evals/s")
+                };
+                errln!(
+                    "{} gen {}/{}  best so far {:+.4}  gen best {:+.4}  mean {:+.4}  sigma {:.3}  evals {}  {}",
+                    self.label,
+                    number,
+                    self.total,
+                    g.best_so_far,
+                    g.best,
+                    g.mean,
+                    g.sigma,
+                    g.evaluations,
+                    work
+                )
+            }
         }
     }
 }

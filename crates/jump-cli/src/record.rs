@@ -54,8 +54,13 @@ pub struct ResultRecord {
     pub evaluations: usize,
     /// Evaluations that failed numerically (diverged or solver failure).
     pub failed_evaluations: usize,
-    /// Wall-clock time of the run, s (not reproducible).
+    /// Wall-clock time of the run, s, summed over every process that worked on it (the first
+    /// run and each resume; not reproducible).
     pub wall_time_s: f64,
+    /// Processes that worked on the run: 1, plus one per resume (their commands and figures
+    /// are in run.json's `sessions`; not reproducible).
+    #[serde(default)]
+    pub sessions: usize,
     /// Per-generation figures.
     pub generations: Vec<GenerationRecord>,
     /// Best parameters: knot values per muscle.
@@ -96,6 +101,7 @@ impl ResultRecord {
             evaluations: 1,
             failed_evaluations: usize::from(r.stop_reason.is_failure()),
             wall_time_s: 0.0,
+            sessions: 1,
             generations: Vec::new(),
             best_params: params_by_muscle(model, settings.jump.knots, params),
             onsets_s: onsets(model, rec),
@@ -124,7 +130,18 @@ pub fn record(problem: &JumpProblem, params: &[f64]) -> anyhow::Result<Recording
     let nm = model.muscles.len();
     let mut states = vec![init.clone()];
     let mut phases = vec![Phase::Stance];
-    let mut forces = vec![vec![0.0; nm]];
+    let mut ws = Workspace::new(&model);
+    // The initial state's tensions (the muscles may already pull: passive force, initial
+    // activation), each muscle's first segment as in the rows after it.
+    let initial_segments = observe::segments(&model, &init, &mut ws);
+    let mut forces = vec![(0..nm)
+        .map(|m| {
+            initial_segments
+                .iter()
+                .find(|s| s.muscle == m)
+                .map_or(0.0, |s| s.tension)
+        })
+        .collect::<Vec<f64>>()];
     let mut measure_y = vec![observe::measure_position(&model, &init, problem.measure())[1]];
     let mut ws = Workspace::new(&model);
     let report = problem.rollout_with(params, &mut ws, |f| {

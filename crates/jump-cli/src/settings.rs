@@ -6,20 +6,7 @@ use jump_opt::rollout::JumpSettings;
 use serde::{Deserialize, Serialize};
 use strand_sim::Model;
 
-/// Default generation budget across restarts (population 40 x 120 = 4800 rollouts).
-pub const DEFAULT_GENERATIONS: usize = 120;
-/// Default initial CMA-ES step size.
-pub const DEFAULT_SIGMA: f64 = 0.4;
-/// Default length of one CMA-ES run: the budget is spent in consecutive runs of 30
-/// generations from the same initial mean with fresh seeds (a multi-start: jumping is riddled
-/// with local minima; one run lands in a toe hop for some seeds, the best of four found the
-/// countermovement on every seed tried). Fixed, not derived from the budget, so a resume to a
-/// larger budget keeps the run boundaries of the journal.
-pub const DEFAULT_RUN_GENERATIONS: usize = 30;
-/// Restarts allowed when `--restarts` is not given: as many as the budget allows.
-pub const UNLIMITED_RESTARTS: usize = 1000;
-/// Default CMA-ES seed.
-pub const DEFAULT_SEED: u64 = 1;
+pub use jump_opt::cmaes_driver::default_threads;
 
 /// The CMA-ES initial mean.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -52,11 +39,6 @@ pub struct RunSettings {
     pub cmaes: CmaesSettings,
     /// Initial mean of the knot values.
     pub initial_mean: InitialMean,
-}
-
-/// Default worker threads: all cores.
-pub fn default_threads() -> usize {
-    std::thread::available_parallelism().map(|n| n.get()).unwrap_or(1)
 }
 
 fn check(name: &str, v: f64, ok: bool, fix: &str) -> anyhow::Result<()> {
@@ -102,13 +84,17 @@ impl RunSettings {
             check("w-activation", w, w >= 0.0, "use a weight >= 0")?;
             jump.w_activation = w;
         }
-        let mut cmaes = CmaesSettings {
-            seed: flags.seed.unwrap_or(DEFAULT_SEED),
-            max_generations: flags.generations.map_or(DEFAULT_GENERATIONS, |g| g as usize),
-            sigma: DEFAULT_SIGMA,
-            threads: flags.threads.map_or_else(default_threads, |t| t as usize),
-            ..CmaesSettings::default()
-        };
+        // The library's defaults are the CLI's: one source (`CmaesSettings::default()`).
+        let mut cmaes = CmaesSettings::default();
+        if let Some(seed) = flags.seed {
+            cmaes.seed = seed;
+        }
+        if let Some(g) = flags.generations {
+            cmaes.max_generations = g as usize;
+        }
+        if let Some(t) = flags.threads {
+            cmaes.threads = t as usize;
+        }
         if let Some(p) = flags.population {
             cmaes.population = p as usize;
         }
@@ -116,13 +102,12 @@ impl RunSettings {
             check("sigma", s, s > 0.0 && s <= 10.0, "use a step size in (0, 10]")?;
             cmaes.sigma = s;
         }
-        cmaes.ipop_restarts = flags.restarts.map_or(UNLIMITED_RESTARTS, |r| r as usize);
-        cmaes.restart_growth = 1;
-        cmaes.max_generations_per_restart = Some(
-            flags
-                .run_generations
-                .map_or(DEFAULT_RUN_GENERATIONS, |g| g as usize),
-        );
+        if let Some(r) = flags.restarts {
+            cmaes.ipop_restarts = r as usize;
+        }
+        if let Some(g) = flags.run_generations {
+            cmaes.max_generations_per_restart = Some(g as usize);
+        }
         let initial_mean = match flags.initial_mean {
             None => InitialMean::RelaxThenPush,
             Some(v) => {
@@ -162,4 +147,24 @@ pub struct RunRecord {
     pub settings: RunSettings,
     /// A copy of the model (every field, defaults resolved).
     pub model: strand_sim::ModelSpec,
+    /// Every finished `jump optimize` process that worked on the run, in order: the first
+    /// run, then each resume (absent in run folders written before it existed).
+    #[serde(default)]
+    pub sessions: Vec<Session>,
+}
+
+/// One `jump optimize` process that worked on a run (the first run or a resume).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Session {
+    /// Its command line.
+    pub command: Vec<String>,
+    /// Generations rebuilt from the journal (not simulated).
+    pub replayed_generations: usize,
+    /// Generations evaluated by this process.
+    pub new_generations: usize,
+    /// Objective evaluations made by this process.
+    pub new_evaluations: usize,
+    /// Its wall-clock time, s (not reproducible).
+    pub wall_time_s: f64,
 }

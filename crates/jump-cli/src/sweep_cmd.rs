@@ -9,13 +9,13 @@
 use crate::cli::SweepArgs;
 use crate::export::{write_atomic, CsvWriter, LinePlot, RunLock, Series};
 use crate::optimize_cmd::{execute, make_problem, prepare_out, write_json, JOURNAL, RUN_JSON};
-use crate::progress::Mode;
+use crate::progress::{emit, Mode};
 use crate::settings::{RunRecord, RunSettings};
 use crate::{builtin, UsageError};
 use anyhow::{Context, Result};
 use jump_opt::journal::JournalWriter;
 use rayon::prelude::*;
-use serde_json::Value;
+use serde_json::{json, Value};
 use std::path::Path;
 use std::sync::Arc;
 use strand_sim::{Model, ModelSpec};
@@ -101,7 +101,8 @@ pub fn run(args: SweepArgs) -> Result<()> {
     let spec_value = serde_json::to_value(&loaded.model.spec)?;
     let settings_value = serde_json::to_value(&base_settings)?;
     let mut built = Vec::new();
-    for c in &cases {
+    for (ci, c) in cases.iter().enumerate() {
+        let case = case_name(ci);
         let mut spec = spec_value.clone();
         let mut sv = settings_value.clone();
         for (a, &k) in axes.iter().zip(c) {
@@ -114,13 +115,15 @@ pub fn run(args: SweepArgs) -> Result<()> {
                 } else {
                     (&mut spec, a.path.clone())
                 };
-            set_path(target, &path, v).map_err(|e| UsageError(format!("--set {}: {e}", a.path)))?;
+            set_path(target, &path, v)
+                .map_err(|e| UsageError(format!("{case}: --set {}: {e}", a.path)))?;
         }
-        let spec: ModelSpec =
-            serde_json::from_value(spec).map_err(|e| UsageError(format!("sweep case {c:?}: model: {e}")))?;
-        let model = Model::from_spec(spec).map_err(|e| e.with_origin("sweep case"))?;
-        let settings: RunSettings =
-            serde_json::from_value(sv).map_err(|e| UsageError(format!("sweep case {c:?}: settings: {e}")))?;
+        let what = describe(&axes, c);
+        let spec: ModelSpec = serde_json::from_value(spec)
+            .map_err(|e| UsageError(format!("sweep {case} ({what}): model: {e}")))?;
+        let model = Model::from_spec(spec).map_err(|e| e.with_origin(&format!("sweep {case} ({what})")))?;
+        let settings: RunSettings = serde_json::from_value(sv)
+            .map_err(|e| UsageError(format!("sweep {case} ({what}): settings: {e}")))?;
         built.push((c.clone(), Arc::new(model), settings));
     }
     let out = prepare_out(
@@ -134,12 +137,21 @@ pub fn run(args: SweepArgs) -> Result<()> {
         errln!("note: {n}");
     }
     let threads = base_settings.cmaes.threads;
-    errln!(
-        "sweep: {} cases on {} threads into {}",
-        built.len(),
-        threads,
-        out.display()
-    );
+    let mode = Mode::choose(args.flags.quiet, args.flags.json);
+    match mode {
+        Mode::Json => emit(json!({
+            "type": "start", "model": loaded.model.name(), "cases": built.len(), "threads": threads,
+            "axes": axes.iter().map(|a| json!({"path": a.path, "values": a.values})).collect::<Vec<_>>(),
+            "out": out.display().to_string(),
+        })),
+        Mode::Quiet | Mode::Silent => {}
+        _ => errln!(
+            "sweep: {} cases on {} threads into {}",
+            built.len(),
+            threads,
+            out.display()
+        ),
+    }
     let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build()?;
     let outcomes: Vec<(Vec<usize>, Result<crate::record::ResultRecord>)> = pool.install(|| {
         built
@@ -148,17 +160,15 @@ pub fn run(args: SweepArgs) -> Result<()> {
             .map(|(i, (c, model, settings))| {
                 let mut settings = settings.clone();
                 settings.cmaes.threads = 1;
-                let name: Vec<String> = axes
-                    .iter()
-                    .zip(c)
-                    .map(|(a, &k)| format!("{}={}", a.path, a.values[k]))
-                    .collect();
-                let dir = out.join(format!("case-{:03}", i + 1));
-                let r = run_case(&dir, model, &settings, &loaded.source, &name.join(" "));
-                if let Err(e) = &r {
-                    errln!("sweep case {} ({}) failed: {e:#}", i + 1, name.join(" "));
-                } else {
-                    errln!("sweep case {} ({}) done", i + 1, name.join(" "));
+                let case = case_name(i);
+                let what = describe(&axes, c);
+                let dir = out.join(&case);
+                let r = run_case(&dir, model, &settings, &loaded.source, &what);
+                match (&r, mode) {
+                    (_, Mode::Json) => emit(case_event(&case, &axes, c, &r)),
+                    (Err(e), _) => errln!("sweep {case} ({what}) failed: {e:#}"),
+                    (Ok(_), Mode::Bar | Mode::Lines) => errln!("sweep {case} ({what}) done"),
+                    (Ok(_), _) => {}
                 }
                 (c.clone(), r)
             })
@@ -217,12 +227,27 @@ pub fn run(args: SweepArgs) -> Result<()> {
         let file = format!("sweep_{}.svg", a.path.replace(['.', '/'], "_"));
         write_atomic(out.join(&file), plot.to_svg()).with_context(|| format!("writing {file}"))?;
     }
-    outln!(
-        "sweep folder: {} ({} cases, {} failed)",
-        out.display(),
-        outcomes.len(),
-        failed
-    )?;
+    match mode {
+        Mode::Json => {
+            let best = outcomes
+                .iter()
+                .enumerate()
+                .filter_map(|(i, (_, r))| r.as_ref().ok().map(|rr| (i, rr.height_m)))
+                .max_by(|a, b| a.1.total_cmp(&b.1));
+            emit(json!({
+                "type": "finish", "out": out.display().to_string(), "cases": outcomes.len(),
+                "failed": failed, "sweep_csv": out.join("sweep.csv").display().to_string(),
+                "highest_case": best.map(|(i, _)| case_name(i)), "highest_height_m": best.map(|b| b.1),
+            }))
+        }
+        Mode::Quiet | Mode::Silent => outln!("{}", out.display())?,
+        _ => outln!(
+            "sweep folder: {} ({} cases, {} failed)",
+            out.display(),
+            outcomes.len(),
+            failed
+        )?,
+    }
     if failed > 0 {
         anyhow::bail!(
             "{failed} of {} sweep cases failed (see sweep.csv)",
@@ -241,12 +266,13 @@ fn run_case(
 ) -> Result<crate::record::ResultRecord> {
     std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
     let problem = make_problem(model, settings)?;
-    let record = RunRecord {
+    let mut record = RunRecord {
         jump_version: env!("CARGO_PKG_VERSION").to_string(),
         command: std::env::args().chain([format!("# case: {name}")]).collect(),
         model_source: source.to_string(),
         settings: settings.clone(),
         model: model.spec.clone(),
+        sessions: Vec::new(),
     };
     write_json(&dir.join(RUN_JSON), &record)?;
     // A case folder reused with --force: start its journal afresh, as `jump optimize` does.
@@ -256,5 +282,44 @@ fn run_case(
             .with_context(|| format!("removing old {}", journal_path.display()))?;
     }
     let mut journal = JournalWriter::create(&journal_path)?;
-    execute(&problem, settings, dir, &[], &mut journal, Mode::Quiet)
+    execute(&problem, &mut record, dir, &[], &mut journal, Mode::Silent)
+}
+
+/// The name of case `i` (from 0), as its folder is called: `case-001`.
+fn case_name(i: usize) -> String {
+    format!("case-{:03}", i + 1)
+}
+
+/// `PATH=VALUE ...` of a case.
+fn describe(axes: &[Axis], c: &[usize]) -> String {
+    axes.iter()
+        .zip(c)
+        .map(|(a, &k)| format!("{}={}", a.path, a.values[k]))
+        .collect::<Vec<_>>()
+        .join(" ")
+}
+
+/// The `case` JSON event of a finished case.
+fn case_event(
+    case: &str,
+    axes: &[Axis],
+    c: &[usize],
+    r: &Result<crate::record::ResultRecord>,
+) -> serde_json::Value {
+    let values: serde_json::Map<String, Value> = axes
+        .iter()
+        .zip(c)
+        .map(|(a, &k)| (a.path.clone(), a.values[k].clone()))
+        .collect();
+    match r {
+        Ok(rr) => json!({
+            "type": "case", "case": case, "status": "ok", "values": values,
+            "height_m": rr.height_m, "com_rise_m": rr.com_rise_m, "objective": rr.objective,
+            "evaluations": rr.evaluations, "stop_reason": rr.stop_reason,
+        }),
+        Err(e) => json!({
+            "type": "case", "case": case, "status": "failed", "values": values,
+            "error": format!("{e:#}"),
+        }),
+    }
 }

@@ -89,32 +89,63 @@ impl<T: Objective + ?Sized> Objective for &T {
     }
 }
 
+/// Default seed of the first run: 1.
+pub const DEFAULT_SEED: u64 = 1;
+/// Default population per generation: 40 (the paper's).
+pub const DEFAULT_POPULATION: usize = 40;
+/// Default initial step size, in parameter (activation) units: 0.4.
+pub const DEFAULT_SIGMA: f64 = 0.4;
+/// Default generation budget across restarts: 120 (population 40 x 120 = 4800 rollouts).
+pub const DEFAULT_GENERATIONS: usize = 120;
+/// Default length of one CMA-ES run: the budget is spent in consecutive runs of 30
+/// generations from the same initial mean with fresh seeds (a multi-start: jumping is riddled
+/// with local minima; one run lands in a toe hop for some seeds, the best of four found the
+/// countermovement on every seed tried). Fixed, not derived from the budget, so a resume to a
+/// larger budget keeps the run boundaries of the journal.
+pub const DEFAULT_RUN_GENERATIONS: usize = 30;
+/// Default number of restarts: as many as the budget allows (1000, far more than any budget
+/// holds).
+pub const UNLIMITED_RESTARTS: usize = 1000;
+
+/// Default worker threads: all cores (results do not depend on it).
+pub fn default_threads() -> usize {
+    std::thread::available_parallelism().map_or(1, |n| n.get())
+}
+
 /// Settings of [`optimize`]. Missing fields take their defaults when deserialising.
+///
+/// The defaults are those of `jump optimize` (the CLI builds its settings from
+/// `CmaesSettings::default()`): seed 1, population 40, sigma 0.4, 120 generations spent in
+/// consecutive runs of 30 from the initial mean with fresh seeds and the same population
+/// (`ipop_restarts` 1000, `restart_growth` 1), all cores.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(default)]
 pub struct CmaesSettings {
-    /// Seed of the first run; restart `r` uses [`CmaesSettings::seed_for_restart`]. Default `0`; callers
-    /// should always set it explicitly and record it.
+    /// Seed of the first run; restart `r` uses [`CmaesSettings::seed_for_restart`]. Default
+    /// [`DEFAULT_SEED`] (1); record it with the results.
     pub seed: u64,
-    /// Population size (lambda) of the first run, at least 2. Default `40`.
+    /// Population size (lambda) of the first run, at least 2. Default [`DEFAULT_POPULATION`]
+    /// (40).
     pub population: usize,
-    /// Initial step size, finite and > 0, in parameter units. Default `0.3`.
+    /// Initial step size, finite and > 0, in parameter units. Default [`DEFAULT_SIGMA`] (0.4).
     pub sigma: f64,
-    /// Generation budget of the whole run, counted across restarts, at least 1. Default `50`.
+    /// Generation budget of the whole run, counted across restarts, at least 1. Default
+    /// [`DEFAULT_GENERATIONS`] (120).
     pub max_generations: usize,
     /// Optional cap on the generations of each restart (`None`: a restart runs until a CMA-ES
-    /// termination criterion fires or the budget is spent). Default `None`.
+    /// termination criterion fires or the budget is spent). Default
+    /// `Some(`[`DEFAULT_RUN_GENERATIONS`]`)` (30).
     pub max_generations_per_restart: Option<usize>,
-    /// Number of IPOP restarts after the first run (0 = none). Restart `r` uses population
+    /// Number of restarts after the first run (0 = none). Restart `r` uses population
     /// `population * restart_growth^r`, seed [`CmaesSettings::seed_for_restart`], and starts again from `x0` with step size `sigma`.
     /// A restart begins when the previous one ends by a CMA-ES termination criterion or by the
-    /// per-restart cap. Default `0`.
+    /// per-restart cap. Default [`UNLIMITED_RESTARTS`] (as many as the budget allows).
     pub ipop_restarts: usize,
-    /// Population growth factor per restart: 2 is IPOP (default), 1 keeps the population (a
+    /// Population growth factor per restart: 2 is IPOP, 1 (default) keeps the population (a
     /// plain multi-start from `x0` with fresh seeds).
     pub restart_growth: usize,
-    /// Worker threads for evaluating a generation, at least 1 (no "all cores" default, so a
-    /// run's settings say exactly what it used; results do not depend on it). Default `1`.
+    /// Worker threads for evaluating a generation, at least 1. Default [`default_threads`]
+    /// (all cores); results do not depend on it.
     pub threads: usize,
     /// Finite fitness given to evaluations returning NaN or +-infinity. Default `1e6`.
     pub failure_penalty: f64,
@@ -123,14 +154,14 @@ pub struct CmaesSettings {
 impl Default for CmaesSettings {
     fn default() -> Self {
         Self {
-            seed: 0,
-            population: 40,
-            sigma: 0.3,
-            max_generations: 50,
-            max_generations_per_restart: None,
-            ipop_restarts: 0,
-            restart_growth: 2,
-            threads: 1,
+            seed: DEFAULT_SEED,
+            population: DEFAULT_POPULATION,
+            sigma: DEFAULT_SIGMA,
+            max_generations: DEFAULT_GENERATIONS,
+            max_generations_per_restart: Some(DEFAULT_RUN_GENERATIONS),
+            ipop_restarts: UNLIMITED_RESTARTS,
+            restart_growth: 1,
+            threads: default_threads(),
             failure_penalty: 1e6,
         }
     }

@@ -14,6 +14,19 @@ use std::sync::{Arc, Mutex};
 use strand_sim::{observe, step, Model, State, StepError, Workspace};
 use thiserror::Error;
 
+/// Largest tension (N) a strand segment may carry, as a multiple of its muscle's `max_force`:
+/// 20. A Hill muscle's active force peaks at `fv_max` (about 1.4-1.8) times `max_force` when
+/// lengthening, and its passive force at `fp_max` (1.3 by default) at `fl_max`; a tendon at
+/// twice its peak strain carries a few times `max_force`. Twenty times is beyond any of these
+/// together: a tension above it is a strand or sliding node routed through nonsense, and the
+/// rollout is a failed evaluation (`unphysical`), not a jump.
+pub const MAX_TENSION_MULTIPLE: f64 = 20.0;
+
+/// Largest speed (m/s) of a body's centre of mass: 50. Sprinters reach about 12 m/s and the
+/// fastest limb segments of a throw about 30 m/s; a body faster than 50 m/s has been flung by
+/// an unphysical force, and the rollout is a failed evaluation (`unphysical`).
+pub const MAX_BODY_SPEED_M_S: f64 = 50.0;
+
 /// Shortest flight (s) that counts: feet touching down sooner is a scuff, not a landing, and
 /// the takeoff is forgotten.
 pub const MIN_FLIGHT_S: f64 = 0.02;
@@ -101,8 +114,12 @@ pub enum StopReason {
     Landing,
     /// `t_max` was reached.
     TimeLimit,
-    /// A body that started off the ground touched it.
+    /// A body that started off the ground touched it (or went below it: a body that is not
+    /// a contact body passes through the ground, and that is a fall too).
     Fallen,
+    /// A muscle's tension or a body's speed left the physical range
+    /// ([`MAX_TENSION_MULTIPLE`], [`MAX_BODY_SPEED_M_S`]): a failed evaluation.
+    Unphysical,
     /// The simulation diverged (non-finite or exploding state).
     Diverged,
     /// The velocity QP could not be solved.
@@ -110,9 +127,12 @@ pub enum StopReason {
 }
 
 impl StopReason {
-    /// Did the rollout fail numerically?
+    /// Did the rollout fail (numerically, or by leaving the physical range)?
     pub fn is_failure(self) -> bool {
-        matches!(self, StopReason::Diverged | StopReason::SolverFailed)
+        matches!(
+            self,
+            StopReason::Diverged | StopReason::SolverFailed | StopReason::Unphysical
+        )
     }
 }
 
@@ -207,7 +227,8 @@ pub struct JumpProblem {
     initial: State,
     settings: JumpSettings,
     measure: usize,
-    /// Bodies that may not touch the ground (they start clear of it).
+    /// Bodies that may not touch the ground: every body that starts clear of it, whether it is
+    /// a contact body or not (one that is not passes through the ground, which is a fall too).
     fall_bodies: Vec<usize>,
     initial_com_y: f64,
     pool: Mutex<Vec<Workspace>>,
@@ -284,8 +305,7 @@ impl JumpProblem {
         let initial = model.initial_state();
         let mut fall_bodies = Vec::new();
         for b in 0..model.bodies.len() {
-            let touches_ground = ground.contacts.iter().any(|&(cb, _)| cb == b);
-            if !touches_ground || b == ground.body {
+            if b == ground.body || model.bodies[b].fixed.is_some() {
                 continue;
             }
             let lowest = observe::body_corners(&model, &initial, b)
@@ -386,6 +406,11 @@ impl JumpProblem {
                     detail = Some(e.to_string());
                     break;
                 }
+            }
+            if let Some(why) = self.unphysical(&state, ws) {
+                stop = StopReason::Unphysical;
+                detail = Some(why);
+                break;
             }
             for a in &state.activation {
                 act_sum += a;
@@ -498,6 +523,36 @@ impl JumpProblem {
             steps: state.steps,
             fallbacks: ws.stats().fallbacks - fallbacks0,
         })
+    }
+
+    /// Why the state after a step is outside the physical range, if it is: a segment tension
+    /// above [`MAX_TENSION_MULTIPLE`] times its muscle's `max_force`, or a body faster than
+    /// [`MAX_BODY_SPEED_M_S`].
+    fn unphysical(&self, state: &State, ws: &Workspace) -> Option<String> {
+        let model = &*self.model;
+        for (m, mus) in model.muscles.iter().enumerate() {
+            let limit = MAX_TENSION_MULTIPLE * mus.params.max_force;
+            if let Some(t) = ws.segment_tensions(model, m).find(|t| !(t.abs() <= limit)) {
+                return Some(format!(
+                    "muscle \"{}\" carried {t:.0} N at t = {:.4} s, above the physical limit of \
+                     {MAX_TENSION_MULTIPLE} x max_force = {limit:.0} N (check its nodes' bodies and \
+                     lengths)",
+                    mus.name, state.time
+                ));
+            }
+        }
+        for (b, body) in model.bodies.iter().enumerate() {
+            let (vx, vy) = (state.v[3 * b], state.v[3 * b + 1]);
+            let speed = (vx * vx + vy * vy).sqrt();
+            if !(speed <= MAX_BODY_SPEED_M_S) {
+                return Some(format!(
+                    "body \"{}\" moved at {speed:.1} m/s at t = {:.4} s, above the physical limit \
+                     of {MAX_BODY_SPEED_M_S} m/s",
+                    body.name, state.time
+                ));
+            }
+        }
+        None
     }
 
     /// Roll out `params` with a workspace from the problem's pool.

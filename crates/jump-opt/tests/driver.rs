@@ -100,6 +100,10 @@ fn settings(seed: u64, population: usize, max_generations: usize) -> CmaesSettin
         sigma: 0.3,
         max_generations,
         threads: 1,
+        // A single run unless a test asks for restarts (the defaults are a multi-start).
+        max_generations_per_restart: None,
+        ipop_restarts: 0,
+        restart_growth: 2,
         ..CmaesSettings::default()
     }
 }
@@ -802,15 +806,18 @@ fn settings_serde_defaults() {
     let d = CmaesSettings::default();
     assert_eq!(
         (
+            d.seed,
             d.population,
             d.sigma,
             d.max_generations,
+            d.max_generations_per_restart,
             d.ipop_restarts,
-            d.threads,
+            d.restart_growth,
             d.failure_penalty
         ),
-        (40, 0.3, 50, 0, 1, 1e6)
+        (1, 40, 0.4, 120, Some(30), 1000, 1, 1e6)
     );
+    assert_eq!(d.threads, jump_opt::cmaes_driver::default_threads());
     let text = serde_json::to_string(&d).unwrap();
     let back: CmaesSettings = serde_json::from_str(&text).unwrap();
     assert_eq!(back, d);

@@ -81,6 +81,9 @@ fn settings(threads: usize, generations: usize) -> CmaesSettings {
         sigma: 0.3,
         max_generations: generations,
         threads,
+        max_generations_per_restart: None,
+        ipop_restarts: 0,
+        restart_growth: 2,
         ..CmaesSettings::default()
     }
 }

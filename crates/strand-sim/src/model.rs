@@ -197,6 +197,234 @@ fn find(names: &[&str], name: &str, loc: String, what: &str) -> Result<usize, Mo
     })
 }
 
+/// The literal `NaN`, `Infinity` (or a spelling of them) that a JSON syntax error at `line`,
+/// `column` (1-based, as serde_json reports) stopped at, if it is one.
+fn non_finite_literal(text: &str, line: usize, column: usize) -> Option<String> {
+    let l = text.lines().nth(line.checked_sub(1)?)?;
+    let chars: Vec<char> = l.chars().collect();
+    // serde_json points at (or just after) the first character it could not take.
+    let mut start = column.saturating_sub(1).min(chars.len());
+    while start > 0 && (chars[start - 1].is_ascii_alphabetic() || chars[start - 1] == '-' || chars[start - 1] == '+') {
+        start -= 1;
+    }
+    let word: String = chars[start..]
+        .iter()
+        .take_while(|c| c.is_ascii_alphabetic() || **c == '-' || **c == '+')
+        .collect();
+    let bare = word.trim_start_matches(['-', '+']).to_ascii_lowercase();
+    matches!(bare.as_str(), "nan" | "inf" | "infinity").then_some(word)
+}
+
+/// Line and column (1-based) of the value a validation error's location names
+/// (`muscles[2] "M3".nodes[1].body`, `ground.contact_bodies[0]`, `timestep`), found by walking
+/// the JSON text; the innermost item present when the field itself is absent (a default).
+fn locate(text: &str, location: &str) -> Option<(usize, usize)> {
+    // Drop the quoted item names (`bodies[1] "leg"`), which may hold dots.
+    let mut plain = String::new();
+    let mut in_name = false;
+    let mut escaped = false;
+    for c in location.chars() {
+        if in_name {
+            if escaped {
+                escaped = false;
+            } else if c == '\\' {
+                escaped = true;
+            } else if c == '"' {
+                in_name = false;
+            }
+        } else if c == '"' {
+            in_name = true;
+        } else if c != ' ' {
+            plain.push(c);
+        }
+    }
+    let mut segments: Vec<Result<String, usize>> = Vec::new();
+    for part in plain.split('.') {
+        let part = part.split('/').next().unwrap_or(part);
+        let mut pieces = part.split('[');
+        let key = pieces.next().unwrap_or("");
+        if !key.is_empty() && !(segments.is_empty() && key == "model") {
+            segments.push(Ok(key.to_string()));
+        }
+        for idx in pieces {
+            segments.push(Err(idx.trim_end_matches(']').parse().ok()?));
+        }
+    }
+    let b = text.as_bytes();
+    let mut pos = skip_ws(b, 0);
+    for seg in &segments {
+        let found = match seg {
+            Ok(key) => object_member(b, pos, key),
+            Err(i) => array_item(b, pos, *i),
+        };
+        match found {
+            Some(p) => pos = p,
+            None => break,
+        }
+    }
+    let before = &text[..pos.min(text.len())];
+    let line = before.matches('\n').count() + 1;
+    let column = before.rsplit('\n').next().map_or(0, |l| l.chars().count()) + 1;
+    Some((line, column))
+}
+
+fn skip_ws(b: &[u8], mut i: usize) -> usize {
+    while i < b.len() && b[i].is_ascii_whitespace() {
+        i += 1;
+    }
+    i
+}
+
+/// End (exclusive) of the JSON string starting at `i` (a quote).
+fn skip_string(b: &[u8], mut i: usize) -> usize {
+    i += 1;
+    while i < b.len() {
+        match b[i] {
+            b'\\' => i += 2,
+            b'"' => return i + 1,
+            _ => i += 1,
+        }
+    }
+    i
+}
+
+/// End (exclusive) of the JSON value starting at `i`.
+fn skip_value(b: &[u8], i: usize) -> usize {
+    match b.get(i) {
+        Some(b'"') => skip_string(b, i),
+        Some(b'{') | Some(b'[') => {
+            let mut depth = 0usize;
+            let mut j = i;
+            while j < b.len() {
+                match b[j] {
+                    b'"' => {
+                        j = skip_string(b, j);
+                        continue;
+                    }
+                    b'{' | b'[' => depth += 1,
+                    b'}' | b']' => {
+                        depth -= 1;
+                        if depth == 0 {
+                            return j + 1;
+                        }
+                    }
+                    _ => {}
+                }
+                j += 1;
+            }
+            j
+        }
+        _ => {
+            let mut j = i;
+            while j < b.len() && !matches!(b[j], b',' | b'}' | b']') && !b[j].is_ascii_whitespace() {
+                j += 1;
+            }
+            j
+        }
+    }
+}
+
+/// Start of the value of member `key` of the object at `i`.
+fn object_member(b: &[u8], i: usize, key: &str) -> Option<usize> {
+    if b.get(i) != Some(&b'{') {
+        return None;
+    }
+    let mut j = skip_ws(b, i + 1);
+    while b.get(j) == Some(&b'"') {
+        let end = skip_string(b, j);
+        let name = std::str::from_utf8(&b[j + 1..end.saturating_sub(1)]).ok()?;
+        j = skip_ws(b, end);
+        if b.get(j) != Some(&b':') {
+            return None;
+        }
+        j = skip_ws(b, j + 1);
+        if name == key {
+            return Some(j);
+        }
+        j = skip_ws(b, skip_value(b, j));
+        if b.get(j) == Some(&b',') {
+            j = skip_ws(b, j + 1);
+        }
+    }
+    None
+}
+
+/// Start of item `index` of the array at `i`.
+fn array_item(b: &[u8], i: usize, index: usize) -> Option<usize> {
+    if b.get(i) != Some(&b'[') {
+        return None;
+    }
+    let mut j = skip_ws(b, i + 1);
+    for _ in 0..index {
+        if matches!(b.get(j), None | Some(b']')) {
+            return None;
+        }
+        j = skip_ws(b, skip_value(b, j));
+        if b.get(j) != Some(&b',') {
+            return None;
+        }
+        j = skip_ws(b, j + 1);
+    }
+    (!matches!(b.get(j), None | Some(b']'))).then_some(j)
+}
+
+/// The bodies on the chain of joints from body `from` to body `to`, both included, in order
+/// (just the two when no chain of joints connects them).
+fn body_chain(nb: usize, joints: &[Joint], from: usize, to: usize) -> Vec<usize> {
+    let mut prev: Vec<Option<usize>> = vec![None; nb];
+    let mut seen = vec![false; nb];
+    let mut queue = std::collections::VecDeque::from([from]);
+    seen[from] = true;
+    while let Some(b) = queue.pop_front() {
+        if b == to {
+            break;
+        }
+        for j in joints {
+            for (a, c) in [(j.parent, j.child), (j.child, j.parent)] {
+                if a == b && !seen[c] {
+                    seen[c] = true;
+                    prev[c] = Some(b);
+                    queue.push_back(c);
+                }
+            }
+        }
+    }
+    if !seen[to] {
+        return if from == to { vec![from] } else { vec![from, to] };
+    }
+    let mut chain = vec![to];
+    let mut b = to;
+    while let Some(p) = prev[b] {
+        chain.push(p);
+        b = p;
+    }
+    chain.reverse();
+    chain
+}
+
+/// Initial passive force of a relaxed muscle, as a multiple of its `max_force`, above which
+/// [`Model::warnings`] warns: 1.5 (a real relaxed muscle in its starting pose carries a small
+/// fraction of its peak force; this much makes the muscle act without being excited).
+pub const PASSIVE_WARNING_MULTIPLE: f64 = 1.5;
+
+/// Something in a valid model that is probably a mistake: the model loads and runs, but not
+/// as its author likely meant.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ModelWarning {
+    /// Where, as a JSON path: `muscles[0] "calf"`.
+    pub location: String,
+    /// What is suspicious.
+    pub problem: String,
+    /// What would fix it.
+    pub fix: String,
+}
+
+impl std::fmt::Display for ModelWarning {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "{}: {}; {}", self.location, self.problem, self.fix)
+    }
+}
+
 /// Largest magnitude of an initial coordinate (body position, strand node), m: far beyond any
 /// real model, small enough that squares and sums of coordinates stay finite.
 pub const MAX_COORDINATE: f64 = 1e6;
@@ -246,12 +474,40 @@ pub(crate) fn world_point(pose: [f64; 3], r: [f64; 2]) -> [f64; 2] {
 impl Model {
     /// Parse and validate a model from a JSON string. A JSON error names the line, the column
     /// and the JSON path of the offending value (e.g. `muscles[2] "M3".max_force`).
+    ///
+    /// A value error (a missing body, a negative mass) names the line and column of the value
+    /// too, and a literal `NaN` or `Infinity` (which JSON does not have) is named as such.
     pub fn from_json_str(json: &str) -> Result<Model, ModelError> {
-        let spec: ModelSpec = crate::error::parse_json(json).map_err(|failure| ModelError::Json {
-            origin: "<model>".into(),
-            failure,
+        let spec: ModelSpec = crate::error::parse_json(json).map_err(|mut failure| {
+            if let Some(word) = non_finite_literal(json, failure.line, failure.column) {
+                failure.message = format!("`{word}` is not a number in JSON");
+                failure.fix = "write a finite number (JSON has no NaN or infinity)".into();
+            }
+            ModelError::Json {
+                origin: "<model>".into(),
+                failure,
+            }
         })?;
-        Model::from_spec(spec)
+        Model::from_spec(spec).map_err(|e| match e {
+            ModelError::Invalid {
+                origin,
+                location,
+                problem,
+                fix,
+            } => {
+                let location = match locate(json, &location) {
+                    Some((line, column)) => format!("line {line}, column {column}: {location}"),
+                    None => location,
+                };
+                ModelError::Invalid {
+                    origin,
+                    location,
+                    problem,
+                    fix,
+                }
+            }
+            other => other,
+        })
     }
 
     /// Load and validate a model file; errors name the file. Files larger than
@@ -667,6 +923,27 @@ impl Model {
                     dof,
                 });
             }
+            // A sliding node is a pulley on a body the strand crosses: one on the chain of
+            // joints between the origin's and the insertion's bodies. Elsewhere it drags the
+            // strand through a body it does not touch, with unbounded forces.
+            let (first, last) = (nodes[0].body, nodes[nodes.len() - 1].body);
+            let chain = body_chain(nb, &joints, first, last);
+            for (k, n) in nodes.iter().enumerate() {
+                if n.kind == NodeKind::Sliding && !chain.contains(&n.body) {
+                    let on: Vec<&str> = chain.iter().map(|&b| names[b]).collect();
+                    return Err(invalid(
+                        format!("{loc}.nodes[{k}].body"),
+                        format!(
+                            "sliding node on body \"{}\", which the strand does not cross (it runs from \"{}\" to \"{}\" over {})",
+                            names[n.body],
+                            names[first],
+                            names[last],
+                            on.join(", ")
+                        ),
+                        format!("put the sliding node on one of {}, or make it attached", on.join(", ")),
+                    ));
+                }
+            }
             let rest_length = nodes.last().map(|n| n.s0).unwrap_or(0.0) - nodes[0].s0;
             if !(rest_length.is_finite() && rest_length > 0.0) {
                 return Err(invalid(
@@ -761,6 +1038,64 @@ impl Model {
             q0,
             v0,
         })
+    }
+
+    /// What in this valid model is probably a mistake, in file order:
+    ///
+    /// - a muscle whose relaxed fibre carries more than [`PASSIVE_WARNING_MULTIPLE`] times its
+    ///   `max_force` in the initial pose (its path is much longer than `slack_length +
+    ///   optimal_length`): it pulls hard with no excitation at all; the warning gives the slack
+    ///   length that would put the relaxed fibre at its optimal length;
+    /// - a muscle whose nodes all lie on one body: it spans no joint and cannot move anything.
+    pub fn warnings(&self) -> Vec<ModelWarning> {
+        let mut out = Vec::new();
+        let mut relaxed = self.initial_state();
+        relaxed.activation.iter_mut().for_each(|a| *a = 0.0);
+        self.equilibrate_fibres(&mut relaxed);
+        let mut ws = crate::Workspace::new(self);
+        let segments = crate::observe::segments(self, &relaxed, &mut ws);
+        for (i, m) in self.muscles.iter().enumerate() {
+            let loc = format!("muscles[{i}] \"{}\"", crate::error::one_line(&m.name));
+            let passive = segments
+                .iter()
+                .filter(|s| s.muscle == i)
+                .map(|s| s.tension)
+                .fold(0.0, f64::max);
+            let p = &m.params;
+            if passive > PASSIVE_WARNING_MULTIPLE * p.max_force {
+                let path = crate::observe::muscle_length(self, &relaxed, i);
+                out.push(ModelWarning {
+                    location: loc.clone(),
+                    problem: format!(
+                        "relaxed, it already pulls with {passive:.0} N of passive force in the initial \
+                         pose ({:.1} x max_force {}): its path is {path:.3} m but slack_length + \
+                         optimal_length is {:.3} m, so the fibre starts at {:.1} x its optimal length",
+                        passive / p.max_force,
+                        p.max_force,
+                        p.slack_length + p.optimal_length,
+                        (path - p.slack_length) / p.optimal_length
+                    ),
+                    fix: format!(
+                        "a slack_length of {:.3} m would put the relaxed fibre at its optimal length \
+                         (or lengthen optimal_length, or reroute the nodes)",
+                        (path - p.optimal_length).max(0.0)
+                    ),
+                });
+            }
+            let on_body = |n: &Node| (n.kind != NodeKind::Free).then_some(n.body);
+            let bodies: Vec<usize> = m.nodes.iter().filter_map(on_body).collect();
+            if bodies.len() == m.nodes.len() && bodies.iter().all(|&b| b == bodies[0]) {
+                out.push(ModelWarning {
+                    location: format!("{loc}.nodes"),
+                    problem: format!(
+                        "every node lies on body \"{}\": the muscle spans no joint and cannot move anything",
+                        self.bodies[bodies[0]].name
+                    ),
+                    fix: "attach the origin and the insertion to different bodies".into(),
+                });
+            }
+        }
+        out
     }
 
     /// Number of generalised coordinates.

@@ -28,58 +28,60 @@ pub enum Command {
     Sweep(SweepArgs),
     /// Measure simulation and optimisation speed.
     Bench(BenchArgs),
-    /// List the built-in models with their muscles and measurement points.
-    Models,
+    /// Describe models (default: every built-in one): bodies, muscles, measurement points.
+    Models(ModelsArgs),
 }
 
 /// Settings shared by `optimize` and `sweep`.
 #[derive(Debug, Clone, Args)]
 pub struct OptimizeFlags {
-    /// Measurement point to maximise (default: the model's first).
+    /// Measurement point whose height is maximised [default: the model's first].
     #[arg(long)]
     pub measure: Option<String>,
-    /// Random seed of CMA-ES [default: 1].
+    /// CMA-ES seed (restart r uses N + r * 0x9E3779B97F4A7C15) [default: 1].
     #[arg(long)]
     pub seed: Option<u64>,
-    /// Generation budget across restarts (default 120).
+    /// Generation budget across restarts [default: 120].
     #[arg(long, value_parser = clap::value_parser!(u64).range(1..=100_000))]
     pub generations: Option<u64>,
-    /// Population per generation (the paper: 40).
+    /// Samples per generation (the paper: 40) [default: 40].
     #[arg(long, value_parser = clap::value_parser!(u64).range(2..=100_000))]
     pub population: Option<u64>,
-    /// Initial CMA-ES step size, in activation units (default 0.4).
+    /// Initial CMA-ES step size, in activation units [default: 0.4].
     #[arg(long)]
     pub sigma: Option<f64>,
-    /// Spline knots per muscle.
+    /// Spline knots per muscle, uniform over [0, duration] [default: 6].
     #[arg(long, value_parser = clap::value_parser!(u64).range(1..=64))]
     pub knots: Option<u64>,
-    /// Time span of the control splines, s.
+    /// Time span of the control splines, s (the excitation holds its last value after it)
+    /// [default: 0.8].
     #[arg(long)]
     pub duration: Option<f64>,
-    /// Initial mean of every knot value (default: relax before 0.25 s, then 0.5).
+    /// Initial mean of every knot value [default: relax-then-push: 0 for knots before 0.25 s,
+    /// 0.5 after].
     #[arg(long)]
     pub initial_mean: Option<f64>,
-    /// Worker threads (default: all cores; results do not depend on it).
+    /// Worker threads; results do not depend on it [default: all cores].
     #[arg(long, value_parser = clap::value_parser!(u64).range(1..=1024))]
     pub threads: Option<u64>,
-    /// Touchdowns that end a rollout (1: stop at the apex; more: allow hops).
+    /// Touchdowns that end a rollout (1: stop at the apex; more: allow hops) [default: 1].
     #[arg(long, value_parser = clap::value_parser!(u64).range(1..=100))]
     pub landings: Option<u64>,
     /// Generations of one CMA-ES run; the budget is spent in consecutive runs of this length
-    /// from the initial mean with fresh seeds (a multi-start; default 30, so the default budget
-    /// is four runs).
+    /// from the initial mean with fresh seeds (a multi-start: the default budget is four runs)
+    /// [default: 30].
     #[arg(long, value_parser = clap::value_parser!(u64).range(1..=100_000))]
     pub run_generations: Option<u64>,
-    /// Most restarts after the first run (default: as many as the budget allows).
+    /// Most restarts after the first run [default: as many as the budget allows].
     #[arg(long, value_parser = clap::value_parser!(u64).range(0..=1000))]
     pub restarts: Option<u64>,
-    /// Weight of the mean activation in the objective.
+    /// Weight of the mean activation in the objective [default: 0.05].
     #[arg(long)]
     pub w_activation: Option<f64>,
-    /// No progress output.
+    /// No progress; stdout holds the run folder's path alone, on one line.
     #[arg(long)]
     pub quiet: bool,
-    /// Emit JSON Lines events on stdout instead of human-readable progress.
+    /// JSON Lines events on stdout (start, generation, finish) instead of human-readable progress.
     #[arg(long)]
     pub json: bool,
 }
@@ -93,7 +95,8 @@ pub struct OptimizeArgs {
     /// Settings.
     #[command(flatten)]
     pub flags: OptimizeFlags,
-    /// Run folder (default: runs/<model>-<measure>-seed<N>, suffixed if it exists).
+    /// Run folder; an existing non-empty one is refused unless --force [default:
+    /// runs/<model>-<measure>-seed<N>, with a numeric suffix if it exists].
     #[arg(long)]
     pub out: Option<PathBuf>,
     /// Reuse an existing --out folder.
@@ -152,6 +155,13 @@ pub struct SweepArgs {
     /// Reuse an existing --out folder.
     #[arg(long)]
     pub force: bool,
+}
+
+/// `jump models`.
+#[derive(Debug, Args)]
+pub struct ModelsArgs {
+    /// Built-in model names or paths to JSON model files (default: every built-in model).
+    pub models: Vec<String>,
 }
 
 /// `jump bench`.

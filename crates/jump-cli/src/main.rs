@@ -64,6 +64,26 @@ impl std::fmt::Display for StdoutError {
 
 impl std::error::Error for StdoutError {}
 
+/// `x` with `decimals` decimals, without the sign of a negative zero: `-0.0001` prints as
+/// `0.000`, not `-0.000`.
+pub fn fixed(x: f64, decimals: usize) -> String {
+    let s = format!("{x:.decimals$}");
+    match s.strip_prefix('-') {
+        Some(rest) if rest.chars().all(|c| c == '0' || c == '.') => rest.to_string(),
+        _ => s,
+    }
+}
+
+/// Like [`fixed`] with an explicit sign (`+0.000` for a negative zero).
+pub fn signed(x: f64, decimals: usize) -> String {
+    let s = fixed(x, decimals);
+    if s.starts_with('-') {
+        s
+    } else {
+        format!("+{s}")
+    }
+}
+
 fn run() -> anyhow::Result<()> {
     let cli = cli::Cli::parse();
     match cli.command {
@@ -71,7 +91,7 @@ fn run() -> anyhow::Result<()> {
         cli::Command::Simulate(a) => simulate_cmd::run(a),
         cli::Command::Sweep(a) => sweep_cmd::run(a),
         cli::Command::Bench(a) => bench_cmd::run(a),
-        cli::Command::Models => models_cmd::run(),
+        cli::Command::Models(a) => models_cmd::run(&a.models),
     }
 }
 

@@ -1,12 +1,24 @@
-//! `jump models`: the built-in models with their muscles and measurement points.
+//! `jump models [MODEL...]`: the built-in models (or the given ones, built-in names or model
+//! files) with their bodies, muscles and measurement points.
 
 use crate::builtin::{self, BUILTIN};
 use anyhow::Result;
 
-/// Print one paragraph per built-in model.
-pub fn run() -> Result<()> {
-    for (name, _) in BUILTIN {
-        let m = builtin::load(name)?.model;
+/// Print one paragraph per model: the given ones, or every built-in model.
+pub fn run(models: &[String]) -> Result<()> {
+    let names: Vec<String> = if models.is_empty() {
+        BUILTIN.iter().map(|(n, _)| n.to_string()).collect()
+    } else {
+        models.to_vec()
+    };
+    for name in &names {
+        let loaded = builtin::load(name)?;
+        let m = loaded.model;
+        let name = if loaded.source.starts_with("builtin:") {
+            name.clone()
+        } else {
+            format!("{} ({})", m.name(), loaded.source)
+        };
         let muscles: Vec<String> = m
             .muscles
             .iter()

@@ -330,11 +330,11 @@ pub fn execute(
     let csv = record::trajectory_csv(&model, &rec)?;
     write_atomic(out.join("trajectory.csv"), csv).context("writing trajectory.csv")?;
     let title = format!(
-        "{} ({}): height {:.3} m, CoM rise {:.3} m",
+        "{} ({}): height {} m, CoM rise {} m",
         model.name(),
         settings.measure(),
-        rec.report.height_m,
-        rec.report.com_rise_m
+        crate::fixed(rec.report.height_m, 3),
+        crate::fixed(rec.report.com_rise_m, 3)
     );
     write_atomic(
         out.join("filmstrip.svg"),
@@ -380,7 +380,7 @@ pub fn execute(
         ..ResultRecord::from_recording(&model, settings, &result.best_x, &rec)
     };
     write_json(&out.join(RESULT_JSON), &result_record)?;
-    let fmt_t = |t: Option<f64>| t.map_or("none".to_string(), |t| format!("{t:.3} s"));
+    let fmt_t = |t: Option<f64>| t.map_or("none".to_string(), |t| format!("{} s", crate::fixed(t, 3)));
     match mode {
         Mode::Json => emit(json!({
             "type": "finish", "out": out.display().to_string(), "objective": result_record.objective,
@@ -394,10 +394,10 @@ pub fn execute(
         _ => {
             outln!("run folder: {}", out.display())?;
             outln!(
-                "height {:.3} m  CoM rise {:.3} m  CoM dip {:.3} m  takeoff {}  stop {}",
-                r.height_m,
-                r.com_rise_m,
-                r.com_dip_m,
+                "height {} m  CoM rise {} m  CoM dip {} m  takeoff {}  stop {}",
+                crate::fixed(r.height_m, 3),
+                crate::fixed(r.com_rise_m, 3),
+                crate::fixed(r.com_dip_m, 3),
                 fmt_t(r.takeoff_time_s),
                 result_record.stop_reason
             )?;

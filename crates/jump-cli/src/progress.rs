@@ -135,9 +135,13 @@ impl Observer for Progress {
                 if let Some(b) = &self.bar {
                     b.set_position(number as u64);
                     if replayed {
-                        b.set_message(format!("best so far {:+.4}  (replayed)", g.best_so_far));
+                        b.set_message(format!("best so far {}  (replayed)", crate::signed(g.best_so_far, 4)));
                     } else {
-                        b.set_message(format!("best so far {:+.4}  {:.0} evals/s", g.best_so_far, rate));
+                        b.set_message(format!(
+                            "best so far {}  {:.0} evals/s",
+                            crate::signed(g.best_so_far, 4),
+                            rate
+                        ));
                     }
                 }
             }
@@ -148,13 +152,13 @@ impl Observer for Progress {
                     format!("{rate:.0} evals/s")
                 };
                 errln!(
-                    "{} gen {}/{}  best so far {:+.4}  gen best {:+.4}  mean {:+.4}  sigma {:.3}  evals {}  {}",
+                    "{} gen {}/{}  best so far {}  gen best {}  mean {}  sigma {:.3}  evals {}  {}",
                     self.label,
                     number,
                     self.total,
-                    g.best_so_far,
-                    g.best,
-                    g.mean,
+                    crate::signed(g.best_so_far, 4),
+                    crate::signed(g.best, 4),
+                    crate::signed(g.mean, 4),
                     g.sigma,
                     g.evaluations,
                     work

@@ -66,10 +66,10 @@ pub fn run(args: SimulateArgs) -> Result<()> {
     write_atomic(out.join("trajectory.csv"), record::trajectory_csv(&model, &rec)?)
         .context("writing trajectory.csv")?;
     let title = format!(
-        "{} ({}): height {:.3} m",
+        "{} ({}): height {} m",
         model.name(),
         settings.measure(),
-        rec.report.height_m
+        crate::fixed(rec.report.height_m, 3)
     );
     write_atomic(
         out.join("filmstrip.svg"),
@@ -81,9 +81,9 @@ pub fn run(args: SimulateArgs) -> Result<()> {
     write_json(&out.join(RESULT_JSON), &result)?;
     outln!("output folder: {}", out.display())?;
     outln!(
-        "height {:.3} m  CoM rise {:.3} m  stop {}{}",
-        r.height_m,
-        r.com_rise_m,
+        "height {} m  CoM rise {} m  stop {}{}",
+        crate::fixed(r.height_m, 3),
+        crate::fixed(r.com_rise_m, 3),
         result.stop_reason,
         r.detail.as_deref().map(|d| format!(" ({d})")).unwrap_or_default()
     )?;
@@ -117,9 +117,16 @@ fn read_params_from_result(path: &Path, model: &Model) -> Result<BTreeMap<String
     check_params(r.best_params, model, path)
 }
 
-/// Read a params file `{"<MUSCLE>": [knots...]}` and check it against the model.
+/// Read a params file `{"<MUSCLE>": [knots...]}`, or a `result.json` (its `best_params`), and
+/// check it against the model.
 pub fn read_params(path: &Path, model: &Model) -> Result<BTreeMap<String, Vec<f64>>> {
     let text = json_input::read_text(path, "params file", "check the path")?;
+    let is_result = serde_json::from_str::<serde_json::Value>(&text)
+        .ok()
+        .is_some_and(|v| v.get("best_params").is_some());
+    if is_result {
+        return read_params_from_result(path, model);
+    }
     let map: BTreeMap<String, Vec<f64>> =
         json_input::parse(path, &text, Some("{\"<MUSCLE>\": [knot values], ...}"))?;
     check_params(map, model, path)

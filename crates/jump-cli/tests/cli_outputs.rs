@@ -89,7 +89,12 @@ fn optimize_writes_every_run_file() {
     let t = TempDir::new("optimize_writes_every_run_file");
     let out = t.join("run");
     let r = optimize_fish(t.path(), &out, &[]);
-    assert!(r.stdout.is_empty(), "--quiet printed on stdout: {}", r.describe());
+    assert_eq!(
+        r.stdout,
+        format!("{}\n", out.display()),
+        "--quiet prints the run folder alone: {}",
+        r.describe()
+    );
     for f in RUN_FILES {
         let p = out.join(f);
         let len = std::fs::metadata(&p).map(|m| m.len()).unwrap_or(0);
@@ -137,7 +142,7 @@ fn result_json_has_every_documented_field() {
     let gens = r["generations"].as_array().expect("generations is an array");
     assert_eq!(gens.len(), 2);
     for (k, g) in gens.iter().enumerate() {
-        assert_eq!(g["generation"], k as u64);
+        assert_eq!(g["generation"], k as u64 + 1, "generations are numbered from 1");
         for f in ["best", "mean", "median", "sigma"] {
             assert!(num(g, f).is_finite(), "generations[{k}].{f}");
         }
@@ -348,7 +353,8 @@ fn json_flag_emits_json_lines_start_generation_finish() {
     assert_eq!(start["replayed"], 0);
     assert_eq!(start["out"], o.as_str());
     for (k, g) in events[1..4].iter().enumerate() {
-        assert_eq!(g["generation"], k as u64);
+        assert_eq!(g["generation"], k as u64 + 1, "generations are numbered from 1");
+        assert_eq!(g["replayed"], false);
         assert_eq!(g["evaluations"], 4 * (k as u64 + 1));
         for f in ["best", "best_so_far", "mean", "median", "sigma", "elapsed_s"] {
             assert!(g[f].is_number(), "generation event without `{f}`: {g}");
@@ -632,7 +638,12 @@ fn sweep_reuses_its_folder_with_force() {
     run_ok(t.path(), &args);
     // Again into the same folder: every case starts a fresh journal instead of failing.
     let r = run_ok(t.path(), &args);
-    assert!(r.stdout.contains("2 cases, 0 failed"), "{}", r.describe());
+    assert_eq!(r.stdout, format!("{o}\n"), "--quiet prints the sweep folder alone");
+    assert!(
+        !r.stderr.contains("case-0"),
+        "--quiet printed per-case progress: {}",
+        r.describe()
+    );
     for case in ["case-001", "case-002"] {
         let journal = std::fs::read_to_string(out.join(case).join("journal.jsonl")).unwrap();
         assert_eq!(

@@ -511,9 +511,8 @@ fn value_errors_give_the_line_and_column_and_nan_is_named() {
     assert_eq!(r.code, Some(2), "{}", r.describe());
     assert!(
         r.stderr
-            .contains(&format!("line {line}, column {}: bodies[0] \"tail\".mass", column - 1)),
-        "expected line {line}, column {}: {}",
-        column - 1,
+            .contains(&format!("line {line}, column {column}: bodies[0] \"tail\".mass")),
+        "expected line {line}, column {column}: {}",
         r.describe()
     );
     let nan = format!("{}NaN, \"x\": {}", &text[..value_at], &text[value_at..]);

@@ -438,10 +438,7 @@ pub fn convergence_svg(result: &OptimizeResult, label: &str) -> String {
     let gens = &result.generations;
     let x = |g: usize| (g + 1) as f64;
     let best: Vec<(f64, f64)> = gens.iter().map(|g| (x(g.generation), g.best)).collect();
-    let so_far: Vec<(f64, f64)> = gens
-        .iter()
-        .map(|g| (x(g.generation), g.best_so_far))
-        .collect();
+    let so_far: Vec<(f64, f64)> = gens.iter().map(|g| (x(g.generation), g.best_so_far)).collect();
     let mean: Vec<(f64, f64)> = gens.iter().map(|g| (x(g.generation), g.mean)).collect();
     let lo = so_far.iter().map(|p| p.1).fold(f64::INFINITY, f64::min);
     let first = so_far.first().map_or(lo + 1.0, |p| p.1);

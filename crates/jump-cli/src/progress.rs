@@ -106,10 +106,7 @@ impl Observer for Progress {
         }
         // Evaluations per second of the work done here: replayed generations are rebuilt from
         // the journal without simulating, so they are left out of the rate.
-        let (evals, secs) = (
-            g.evaluations - self.replay_end.0,
-            g.elapsed_s - self.replay_end.1,
-        );
+        let (evals, secs) = (g.evaluations - self.replay_end.0, g.elapsed_s - self.replay_end.1);
         let rate = if !replayed && secs > 0.0 {
             evals as f64 / secs
         } else {
@@ -135,7 +132,10 @@ impl Observer for Progress {
                 if let Some(b) = &self.bar {
                     b.set_position(number as u64);
                     if replayed {
-                        b.set_message(format!("best so far {}  (replayed)", crate::signed(g.best_so_far, 4)));
+                        b.set_message(format!(
+                            "best so far {}  (replayed)",
+                            crate::signed(g.best_so_far, 4)
+                        ));
                     } else {
                         b.set_message(format!(
                             "best so far {}  {:.0} evals/s",

@@ -115,8 +115,7 @@ pub fn run(args: SweepArgs) -> Result<()> {
                 } else {
                     (&mut spec, a.path.clone())
                 };
-            set_path(target, &path, v)
-                .map_err(|e| UsageError(format!("{case}: --set {}: {e}", a.path)))?;
+            set_path(target, &path, v).map_err(|e| UsageError(format!("{case}: --set {}: {e}", a.path)))?;
         }
         let what = describe(&axes, c);
         let spec: ModelSpec = serde_json::from_value(spec)

@@ -12,7 +12,9 @@ use std::path::Path;
 fn readme_hopper() -> Value {
     let readme = std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("../../README.md"))
         .expect("reading README.md");
-    let at = readme.find("## Model files").expect("README has a Model files section");
+    let at = readme
+        .find("## Model files")
+        .expect("README has a Model files section");
     let start = readme[at..].find("```json\n").expect("a json block") + at + "```json\n".len();
     let end = readme[start..].find("```").expect("end of the json block") + start;
     serde_json::from_str(&readme[start..end]).expect("the README's model example is JSON")
@@ -33,10 +35,7 @@ fn model_and_params(t: &TempDir, name: &str, model: &Value, level: f64) -> (Stri
 
 fn simulate(t: &TempDir, model: &str, params: &str, out: &str) -> (common::Run, Value) {
     let o = t.join(out).display().to_string();
-    let r = run_ok(
-        t.path(),
-        &["simulate", model, "--params", params, "--out", &o],
-    );
+    let r = run_ok(t.path(), &["simulate", model, "--params", params, "--out", &o]);
     let result = read_json(&t.join(out).join("result.json"));
     (r, result)
 }
@@ -61,9 +60,19 @@ fn readme_model_example_does_not_jump_with_its_muscle_off() {
     let hopper = readme_hopper();
     let (m, p) = model_and_params(&t, "hopper", &hopper, 0.0);
     let (r, result) = simulate(&t, &m, &p, "off");
-    assert!(!r.stderr.contains("warning"), "the README example warns: {}", r.describe());
-    assert_ne!(result["stop_reason"], "apex", "it jumps with its muscle off: {result}");
-    assert!(result["takeoff_time_s"].is_null(), "it takes off with its muscle off");
+    assert!(
+        !r.stderr.contains("warning"),
+        "the README example warns: {}",
+        r.describe()
+    );
+    assert_ne!(
+        result["stop_reason"], "apex",
+        "it jumps with its muscle off: {result}"
+    );
+    assert!(
+        result["takeoff_time_s"].is_null(),
+        "it takes off with its muscle off"
+    );
     let traj = std::fs::read_to_string(t.join("off/trajectory.csv")).unwrap();
     let force = column(&traj, "force_calf_n");
     assert!(
@@ -140,12 +149,7 @@ fn a_sliding_node_on_a_body_the_strand_does_not_cross_is_refused() {
     let out = t.join("run");
     let r = run(
         t.path(),
-        &[
-            "optimize",
-            path.to_str().unwrap(),
-            "--out",
-            out.to_str().unwrap(),
-        ],
+        &["optimize", path.to_str().unwrap(), "--out", out.to_str().unwrap()],
     );
     assert_eq!(r.code, Some(2), "{}", r.describe());
     assert!(
@@ -257,22 +261,28 @@ fn resume_to_fewer_generations_is_refused_and_to_as_many_changes_nothing() {
     optimize_fish(t.path(), &out, &["--generations", "3"]);
     let before = snapshot(&out);
     let o = out.display().to_string();
-    let r = run(
-        t.path(),
-        &["optimize", "--resume", &o, "--generations", "2"],
-    );
+    let r = run(t.path(), &["optimize", "--resume", &o, "--generations", "2"]);
     assert_eq!(r.code, Some(2), "{}", r.describe());
     assert!(
         r.stderr.contains("already has 3 generations") && r.stderr.contains("--generations 2"),
         "{}",
         r.describe()
     );
-    assert!(snapshot(&out) == before, "a refused resume changed the run folder");
+    assert!(
+        snapshot(&out) == before,
+        "a refused resume changed the run folder"
+    );
     let r = run_ok(t.path(), &["optimize", "--resume", &o]);
     assert!(r.stdout.contains("nothing to do"), "{}", r.describe());
-    let r = run_ok(t.path(), &["optimize", "--resume", &o, "--generations", "3", "--quiet"]);
+    let r = run_ok(
+        t.path(),
+        &["optimize", "--resume", &o, "--generations", "3", "--quiet"],
+    );
     assert_eq!(r.stdout, format!("{o}\n"));
-    assert!(snapshot(&out) == before, "a resume with nothing to do changed the run folder");
+    assert!(
+        snapshot(&out) == before,
+        "a resume with nothing to do changed the run folder"
+    );
 }
 
 #[test]
@@ -295,7 +305,8 @@ fn resume_reports_replayed_and_new_work_apart_and_keeps_every_command() {
         assert!(l.contains("evals/s"), "{l}");
     }
     assert!(
-        r.stdout.contains("8 replayed from the journal (2 generations), 8 new (2 generations)"),
+        r.stdout
+            .contains("8 replayed from the journal (2 generations), 8 new (2 generations)"),
         "{}",
         r.describe()
     );
@@ -333,10 +344,7 @@ fn resume_reports_replayed_and_new_work_apart_and_keeps_every_command() {
     assert_eq!(news, [2, 2, 1]);
     assert_eq!(run_json["settings"]["cmaes"]["max_generations"], 5);
     let result = read_json(&out.join("result.json"));
-    let total: f64 = sessions
-        .iter()
-        .map(|s| s["wall_time_s"].as_f64().unwrap())
-        .sum();
+    let total: f64 = sessions.iter().map(|s| s["wall_time_s"].as_f64().unwrap()).sum();
     assert_eq!(result["wall_time_s"].as_f64().unwrap().to_bits(), total.to_bits());
     assert_eq!(result["sessions"], 3);
     assert_eq!(finish["wall_time_s"].as_f64().unwrap().to_bits(), total.to_bits());
@@ -375,10 +383,7 @@ fn sweep_json_emits_json_lines_and_names_cases_by_folder() {
     let types: Vec<&str> = events.iter().map(|e| e["type"].as_str().unwrap()).collect();
     assert_eq!(types, ["start", "case", "case", "finish"], "{}", r.describe());
     assert_eq!(events[0]["cases"], 2);
-    let mut cases: Vec<&str> = events[1..3]
-        .iter()
-        .map(|e| e["case"].as_str().unwrap())
-        .collect();
+    let mut cases: Vec<&str> = events[1..3].iter().map(|e| e["case"].as_str().unwrap()).collect();
     cases.sort();
     assert_eq!(cases, ["case-001", "case-002"]);
     for e in &events[1..3] {
@@ -387,7 +392,11 @@ fn sweep_json_emits_json_lines_and_names_cases_by_folder() {
     }
     assert_eq!(events[3]["failed"], 0);
     assert!(events[3]["highest_case"].is_string());
-    assert!(!r.stderr.contains("case-0"), "per-case progress with --json: {}", r.describe());
+    assert!(
+        !r.stderr.contains("case-0"),
+        "per-case progress with --json: {}",
+        r.describe()
+    );
 }
 
 #[test]
@@ -395,7 +404,14 @@ fn sweep_errors_name_cases_as_their_folders() {
     let t = TempDir::new("sweep_errors_name_cases_as_their_folders");
     let r = run(
         t.path(),
-        &["sweep", "fish", "--set", "muscles.M1.max_force=300,-5", "--generations", "1"],
+        &[
+            "sweep",
+            "fish",
+            "--set",
+            "muscles.M1.max_force=300,-5",
+            "--generations",
+            "1",
+        ],
     );
     assert_eq!(r.code, Some(2), "{}", r.describe());
     assert!(
@@ -434,7 +450,17 @@ fn the_library_defaults_are_the_commands_defaults() {
     let out = t.join("run");
     run_ok(
         t.path(),
-        &["optimize", "fish", "--generations", "1", "--population", "2", "--quiet", "--out", out.to_str().unwrap()],
+        &[
+            "optimize",
+            "fish",
+            "--generations",
+            "1",
+            "--population",
+            "2",
+            "--quiet",
+            "--out",
+            out.to_str().unwrap(),
+        ],
     );
     let run_json = read_json(&out.join("run.json"));
     let lib = jump_opt::cmaes_driver::CmaesSettings {
@@ -520,7 +546,11 @@ fn value_errors_give_the_line_and_column_and_nan_is_named() {
     std::fs::write(&path, nan).unwrap();
     let r = run(t.path(), &["models", path.to_str().unwrap()]);
     assert_eq!(r.code, Some(2), "{}", r.describe());
-    assert!(r.stderr.contains("`NaN` is not a number in JSON"), "{}", r.describe());
+    assert!(
+        r.stderr.contains("`NaN` is not a number in JSON"),
+        "{}",
+        r.describe()
+    );
 }
 
 #[test]
@@ -529,7 +559,9 @@ fn models_describes_a_custom_model_file() {
     let (m, _) = model_and_params(&t, "hopper", &readme_hopper(), 0.0);
     let r = run_ok(t.path(), &["models", &m]);
     assert!(
-        r.stdout.starts_with("hopper (") && r.stdout.contains("calf (1 sliding)") && !r.stdout.contains("ostrich"),
+        r.stdout.starts_with("hopper (")
+            && r.stdout.contains("calf (1 sliding)")
+            && !r.stdout.contains("ostrich"),
         "{}",
         r.describe()
     );
@@ -544,7 +576,14 @@ fn simulate_params_accepts_a_result_json() {
     let sim = t.join("sim");
     run_ok(
         t.path(),
-        &["simulate", "fish", "--params", result.to_str().unwrap(), "--out", sim.to_str().unwrap()],
+        &[
+            "simulate",
+            "fish",
+            "--params",
+            result.to_str().unwrap(),
+            "--out",
+            sim.to_str().unwrap(),
+        ],
     );
     common::assert_same_bits(
         &read_json(&sim.join("result.json"))["objective"],

@@ -638,7 +638,11 @@ fn sweep_reuses_its_folder_with_force() {
     run_ok(t.path(), &args);
     // Again into the same folder: every case starts a fresh journal instead of failing.
     let r = run_ok(t.path(), &args);
-    assert_eq!(r.stdout, format!("{o}\n"), "--quiet prints the sweep folder alone");
+    assert_eq!(
+        r.stdout,
+        format!("{o}\n"),
+        "--quiet prints the sweep folder alone"
+    );
     assert!(
         !r.stderr.contains("case-0"),
         "--quiet printed per-case progress: {}",

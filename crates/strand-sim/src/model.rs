@@ -204,7 +204,9 @@ fn non_finite_literal(text: &str, line: usize, column: usize) -> Option<String> 
     let chars: Vec<char> = l.chars().collect();
     // serde_json points at (or just after) the first character it could not take.
     let mut start = column.saturating_sub(1).min(chars.len());
-    while start > 0 && (chars[start - 1].is_ascii_alphabetic() || chars[start - 1] == '-' || chars[start - 1] == '+') {
+    while start > 0
+        && (chars[start - 1].is_ascii_alphabetic() || chars[start - 1] == '-' || chars[start - 1] == '+')
+    {
         start -= 1;
     }
     let word: String = chars[start..]

@@ -199,12 +199,37 @@ fn model_json(r: &Recipe, root_y: f64, with_ground: bool) -> Value {
             v
         })
         .collect();
+    // Parent of every body in the joint tree (body k + 1 is the child of joint k).
+    let parents: Vec<Option<usize>> = (0..nb)
+        .map(|b| (b > 0).then(|| r.joints[b - 1].parent.index(b)))
+        .collect();
+    // The bodies on the chain of joints between bodies a and b (a sliding node elsewhere is
+    // refused by the loader: the strand does not cross that body).
+    let chain = |a: usize, b: usize| -> Vec<usize> {
+        let up = |mut x: usize| {
+            let mut v = vec![x];
+            while let Some(p) = parents[x] {
+                v.push(p);
+                x = p;
+            }
+            v
+        };
+        let (ua, ub) = (up(a), up(b));
+        let common = ua.iter().copied().find(|x| ub.contains(x)).unwrap_or(a);
+        ua.iter()
+            .copied()
+            .take_while(|&x| x != common)
+            .chain(ub.iter().copied().take_while(|&x| x != common))
+            .chain([common])
+            .collect()
+    };
     let muscles: Vec<Value> = r
         .muscles
         .iter()
         .enumerate()
         .map(|(i, m)| {
             let n = m.nodes.len();
+            let crossed = chain(m.nodes[0].body.index(nb), m.nodes[n - 1].body.index(nb));
             let nodes: Vec<Value> = m
                 .nodes
                 .iter()
@@ -214,7 +239,10 @@ fn model_json(r: &Recipe, root_y: f64, with_ground: bool) -> Value {
                     let kind = if k == 0 || k + 1 == n {
                         "attached"
                     } else {
-                        ["attached", "sliding", "free"][node.kind as usize]
+                        match ["attached", "sliding", "free"][node.kind as usize] {
+                            "sliding" if !crossed.contains(&b) => "attached",
+                            kind => kind,
+                        }
                     };
                     json!({ "body": format!("b{b}"), "point": scaled(&r.bodies[b], node.point), "kind": kind })
                 })

@@ -264,7 +264,7 @@ fn locate(text: &str, location: &str) -> Option<(usize, usize)> {
             None => break,
         }
     }
-    let before = &text[..pos.min(text.len())];
+    let before = text.get(..pos.min(text.len()))?;
     let line = before.matches('\n').count() + 1;
     let column = before.rsplit('\n').next().map_or(0, |l| l.chars().count()) + 1;
     Some((line, column))

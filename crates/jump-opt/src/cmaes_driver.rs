@@ -593,6 +593,9 @@ fn reason_names(t: &Option<cmaes::TerminationData>) -> Vec<String> {
 ///     sigma: 0.5,
 ///     max_generations: 150,
 ///     threads: 2,
+///     // One run of 150 generations (the default is a multi-start of runs of 30).
+///     max_generations_per_restart: None,
+///     ipop_restarts: 0,
 ///     ..CmaesSettings::default()
 /// };
 /// let result = optimize(&Sphere, &[0.0; 4], &settings, &[], None, &mut []).unwrap();

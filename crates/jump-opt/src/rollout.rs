@@ -532,7 +532,7 @@ impl JumpProblem {
         let model = &*self.model;
         for (m, mus) in model.muscles.iter().enumerate() {
             let limit = MAX_TENSION_MULTIPLE * mus.params.max_force;
-            if let Some(t) = ws.segment_tensions(model, m).find(|t| !(t.abs() <= limit)) {
+            if let Some(t) = ws.segment_tensions(model, m).find(|t| t.is_nan() || t.abs() > limit) {
                 return Some(format!(
                     "muscle \"{}\" carried {t:.0} N at t = {:.4} s, above the physical limit of \
                      {MAX_TENSION_MULTIPLE} x max_force = {limit:.0} N (check its nodes' bodies and \
@@ -544,7 +544,7 @@ impl JumpProblem {
         for (b, body) in model.bodies.iter().enumerate() {
             let (vx, vy) = (state.v[3 * b], state.v[3 * b + 1]);
             let speed = (vx * vx + vy * vy).sqrt();
-            if !(speed <= MAX_BODY_SPEED_M_S) {
+            if speed.is_nan() || speed > MAX_BODY_SPEED_M_S {
                 return Some(format!(
                     "body \"{}\" moved at {speed:.1} m/s at t = {:.4} s, above the physical limit \
                      of {MAX_BODY_SPEED_M_S} m/s",

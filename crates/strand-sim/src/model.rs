@@ -245,7 +245,8 @@ fn locate(text: &str, location: &str) -> Option<(usize, usize)> {
         let part = part.split('/').next().unwrap_or(part);
         let mut pieces = part.split('[');
         let key = pieces.next().unwrap_or("");
-        if !key.is_empty() && !(segments.is_empty() && key == "model") {
+        let leading_model = segments.is_empty() && key == "model";
+        if !key.is_empty() && !leading_model {
             segments.push(Ok(key.to_string()));
         }
         for idx in pieces {

@@ -532,7 +532,10 @@ impl JumpProblem {
         let model = &*self.model;
         for (m, mus) in model.muscles.iter().enumerate() {
             let limit = MAX_TENSION_MULTIPLE * mus.params.max_force;
-            if let Some(t) = ws.segment_tensions(model, m).find(|t| t.is_nan() || t.abs() > limit) {
+            if let Some(t) = ws
+                .segment_tensions(model, m)
+                .find(|t| t.is_nan() || t.abs() > limit)
+            {
                 return Some(format!(
                     "muscle \"{}\" carried {t:.0} N at t = {:.4} s, above the physical limit of \
                      {MAX_TENSION_MULTIPLE} x max_force = {limit:.0} N (check its nodes' bodies and \

@@ -255,7 +255,7 @@ def human(compliant=True):
     a_hat = PI2 - 0.05  # trunk 2.9 deg forward of vertical: COM over the foot
 
     seg_src = ("van Soest & Bobbert 1993 / Bobbert et al. 1996 4-segment jumper, both legs "
-               "lumped (DESIGN.md section 5): ")
+               "lumped: ")
     bodies = [
         {"name": "foot", "mass": 2.468, "inertia": 0.020, "size": foot_size, "angle": 0.0,
          # ankle at world x = 0; box bottom on the ground
@@ -309,22 +309,22 @@ def human(compliant=True):
         muscle("SOL", 4235.0, 0.05, 0.7, [
             node("shank", [0.09, 0.03]), node(*heel)],
             "Soleus, uniarticular plantarflexor. F_max 4235 N: Pandy-like lumped value "
-            "(DESIGN.md section 5). L_opt 0.05 m: Delp 1990 (some Pandy-type models use a shorter "
+            "(Pandy-like re-implementations; unchecked against Pandy et al. 1990's tables). L_opt 0.05 m: Delp 1990 (some Pandy-type models use a shorter "
             "~0.03 m, not verified; not used). " + lit +
             ": L_slack ~0.25 m; here fitted to this geometry (initial path {L0} m). Mass 0.7 kg both legs (Ward et al. 2009 cadaver ~0.28 kg/leg, scaled "
             "up for a young adult; approximate). Origin posterior shank, insertion calcaneus."),
         muscle("GAS", 3590.0, 0.06, 0.55, [
             node("thigh", [-th + 0.02, 0.02]), node(*heel)],
             "Gastrocnemius (medial+lateral), biarticular knee flexor / plantarflexor. F_max "
-            "3590 N: Pandy-like lumped value (DESIGN.md section 5). L_opt 0.06 m: Delp 1990 "
+            "3590 N: Pandy-like lumped value (Pandy-like re-implementations; unchecked against Pandy et al. 1990's tables). L_opt 0.06 m: Delp 1990 "
             "(medial head 0.060, lateral 0.064). " + lit + ": L_slack ~0.39 m; here fitted "
             "(initial path {L0} m). Mass 0.55 kg both legs (approximate). Origin "
             "posterior femoral condyles, insertion calcaneus (shared Achilles insertion)."),
         muscle("OPF", 2500.0, 0.04, 0.6, [
             node("shank", [-0.05, 0.025]), node("foot", [-0.095, 0.02])],
             "Other plantarflexors (tibialis posterior, peronei, long toe flexors) lumped. "
-            "F_max 2500 N: chosen inside the 1400-3000 N range of Pandy-like models (DESIGN.md "
-            "section 5). L_opt 0.04 m: rough force-weighted mean of Delp 1990 (tib. post. "
+            "F_max 2500 N: chosen inside the 1400-3000 N range of Pandy-like models (Pandy-like "
+            "re-implementations; unchecked against Pandy et al. 1990's tables). L_opt 0.04 m: rough force-weighted mean of Delp 1990 (tib. post. "
             "0.031, FHL 0.043, FDL 0.034, peroneus longus 0.049, brevis 0.050); UNSURE of "
             "Pandy 1990's own value. Literature L_slack ~0.31-0.38 m; here fitted (initial "
             "path {L0} m). Mass 0.6 kg both legs (approximate). Moment arm made "
@@ -332,7 +332,7 @@ def human(compliant=True):
         muscle("TA", 2000.0, 0.098, 0.25, [
             node("shank", [0.08, -0.035]), node("foot", [-0.02, 0.03])],
             "Tibialis anterior (dorsiflexor). F_max 2000 N: chosen inside the 1400-2370 N "
-            "range (DESIGN.md section 5). L_opt 0.098 m: Delp 1990. " + lit + ": L_slack "
+            "range (Pandy-like re-implementations; unchecked against Pandy et al. 1990's tables). L_opt 0.098 m: Delp 1990. " + lit + ": L_slack "
             "~0.22 m; here fitted (initial path {L0} m). Mass 0.25 kg both legs "
             "(approximate). Origin anterior tibia, insertion dorsum of the foot (medial "
             "cuneiform / 1st metatarsal base, here 4 cm in front of the ankle; the extensor "
@@ -341,7 +341,7 @@ def human(compliant=True):
             node("thigh", [0.0, -0.045]), node(patella[0], patella[1], "sliding"),
             node(*tibial_tub)],
             "Vasti (lateralis, medialis, intermedius) lumped, uniarticular knee extensor. "
-            "F_max 6000 N: upper end of 5400-6000 N (DESIGN.md section 5). L_opt 0.09 m: "
+            "F_max 6000 N: upper end of 5400-6000 N (Pandy-like re-implementations; unchecked against Pandy et al. 1990's tables). L_opt 0.09 m: "
             "Delp 1990 vasti 0.084-0.089 m. Literature L_slack ~0.13-0.16 m; here fitted "
             "(initial path {L0} m). Mass 2.4 kg both legs (Ward et al. 2009 ~0.8 "
             "kg/leg cadaver, scaled; approximate). Origin anterior femoral shaft, a SLIDING "
@@ -351,7 +351,7 @@ def human(compliant=True):
             node("trunk", [hip_on_hat[0] + 0.04, -0.05]),
             node(patella[0], patella[1], "sliding"), node(*tibial_tub)],
             "Rectus femoris, biarticular hip flexor / knee extensor. F_max 1200 N: upper end "
-            "of 930-1200 N (DESIGN.md section 5). L_opt 0.084 m: Delp 1990. " + lit +
+            "of 930-1200 N (Pandy-like re-implementations; unchecked against Pandy et al. 1990's tables). L_opt 0.084 m: Delp 1990. " + lit +
             ": L_slack ~0.35 m; here fitted (initial path {L0} m). Mass 0.35 kg both "
             "legs (approximate). Origin anterior inferior iliac spine (5 cm anterior, 4 cm "
             "above the hip); like VAS it slides over the patella (sliding node) to the tibial "
@@ -361,7 +361,7 @@ def human(compliant=True):
             node("trunk", [hip_on_hat[0] - 0.06, 0.06]), node("shank", [sh - 0.045, 0.025])],
             "Hamstrings (semimembranosus, semitendinosus, biceps femoris long head) lumped, "
             "biarticular hip extensor / knee flexor. F_max 2700 N: upper end of 2350-2700 N "
-            "(DESIGN.md section 5). L_opt 0.10 m: rough force-weighted mean of Delp 1990 "
+            "(Pandy-like re-implementations; unchecked against Pandy et al. 1990's tables). L_opt 0.10 m: rough force-weighted mean of Delp 1990 "
             "(SM 0.080, BFlh 0.109, ST 0.201). " + lit + ": L_slack ~0.34-0.36 m; here "
             "fitted (initial path {L0} m). Mass 1.2 kg both legs (approximate). "
             "Origin ischial tuberosity (6 cm posterior, 6 cm below the hip), insertion "
@@ -371,7 +371,7 @@ def human(compliant=True):
             node("trunk", [hip_on_hat[0] - 0.05, 0.06], "sliding"),
             node("thigh", [th - 0.16, 0.03])],
             "Gluteus maximus, uniarticular hip extensor. F_max 3000 N: upper end of 2650-3000 "
-            "N (DESIGN.md section 5). L_opt 0.14 m: Delp 1990 (three parts 0.142-0.147 m). "
+            "N (Pandy-like re-implementations; unchecked against Pandy et al. 1990's tables). L_opt 0.14 m: Delp 1990 (three parts 0.142-0.147 m). "
             + lit + ": L_slack ~0.13-0.15 m; here fitted (initial path {L0} m). "
             "Mass 1.6 kg both legs (approximate). Origin posterior ilium/sacrum (10 cm "
             "behind, 8 cm above the hip), then a SLIDING node 6 cm behind and 5 cm below the "
@@ -392,8 +392,8 @@ def human(compliant=True):
         "HAT), 3 hinges, 8 Hill muscles (SOL, GAS, OPF, TA, VAS, RF, HAMS, GMAX), VAS sliding "
         "over the knee (RF also slides over the same patella node and GMAX over a posterior "
         "hip node, this model's additions), Toe-Ground friction joint at the toe. Segment inertial data from the "
-        "van Soest/Bobbert 4-segment model, both legs lumped; peak forces from DESIGN.md "
-        "section 5; optimal fibre lengths from Delp et al. 1990 (OpenSim gait2392) quoted from memory "
+        "van Soest/Bobbert 4-segment model, both legs lumped; peak forces from Pandy-like "
+        "re-implementations (unchecked against Pandy et al. 1990's tables); optimal fibre lengths from Delp et al. 1990 (OpenSim gait2392) quoted from memory "
         "(Pandy 1990's own parameter table was not available; the GMAX values were "
         "cross-checked against a gait2392 parameter listing, the others not); "
         "attachment points chosen to give textbook moment arms (see each muscle); compliant "

@@ -1,7 +1,7 @@
 //! Stage 2, strands: node positions and s => per-segment material length ds, length l,
 //! strain eps = l/ds - 1, strain-rate row g (eps_dot = g . v) and the strain rate itself.
 //!
-//! eps_dot = (t . d(dx)/dt) / ds - l d(ds)/dt / ds^2 with t = dx / l (DESIGN.md, section 3).
+//! eps_dot = (t . d(dx)/dt) / ds - l d(ds)/dt / ds^2 with t = dx / l (docs/PHYSICS.md).
 
 use crate::model::Model;
 use crate::workspace::Workspace;

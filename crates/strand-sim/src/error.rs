@@ -236,6 +236,12 @@ fn named_path(path: &serde_path_to_error::Path, text: &str) -> String {
     out
 }
 
+/// Largest hinge gap or ground penetration (m) a step may leave: above it the step fails with
+/// [`StepError::ConstraintViolated`]. Post-stabilisation keeps both below 1e-10 m in a healthy
+/// simulation, so 1 mm is reached only by a violent or broken one (a body spinning by a large
+/// angle per step, a pose off an over-constrained loop, post-stabilisation switched off).
+pub const MAX_CONSTRAINT_ERROR_M: f64 = 1e-3;
+
 /// Why a step failed. The state is left exactly as it was before the step.
 #[derive(Debug, Clone, PartialEq, Error)]
 pub enum StepError {
@@ -270,5 +276,30 @@ pub enum StepError {
         time: f64,
         /// What went non-finite or out of bounds.
         what: String,
+    },
+    /// Post-stabilisation could not project the positions onto the constraints: dependent
+    /// constraint rows (an over-constrained pose, e.g. a closed loop of hinges) ask for
+    /// inconsistent corrections, or the correction is not finite.
+    #[error("post-stabilisation failed at t = {time} s: {what}")]
+    StabilizationFailed {
+        /// Simulated time, s.
+        time: f64,
+        /// Which check failed, with the values seen.
+        what: String,
+    },
+    /// A hinge gap or a ground penetration larger than the limit
+    /// ([`MAX_CONSTRAINT_ERROR_M`]) remained at the end of the step.
+    #[error(
+        "constraint violated after the step at t = {time} s: {what} is {error_m:.3e} m (limit {limit_m:e} m)"
+    )]
+    ConstraintViolated {
+        /// Simulated time, s.
+        time: f64,
+        /// Which constraint: `hinge "<joint>" gap` or `ground penetration of <point>`.
+        what: String,
+        /// The gap or penetration, m.
+        error_m: f64,
+        /// The limit it exceeds, m.
+        limit_m: f64,
     },
 }

@@ -15,9 +15,17 @@
 //! from step to step. The equality rows always take part in a projection (so that correcting
 //! one joint does not open another); an inequality row takes part when it is violated by more
 //! than the tolerance.
+//!
+//! A failure is a failure: a projection that cannot be made (dependent rows with inconsistent
+//! targets, a non-finite correction) is [`StepError::StabilizationFailed`], and a hinge gap or
+//! ground penetration above [`MAX_CONSTRAINT_ERROR_M`] left after the step (projected or not,
+//! post-stabilisation on or off) is [`StepError::ConstraintViolated`]. The residual after a
+//! projection is bounded first without trigonometry (the errors before it plus how far the
+//! correction can move a point, chord <= arc); only when that bound does not settle it are the
+//! gaps evaluated at the corrected positions.
 
 use super::kinematics::{body_point_sc, rotations};
-use crate::error::StepError;
+use crate::error::{StepError, MAX_CONSTRAINT_ERROR_M};
 use crate::model::{Model, Node};
 use crate::spec::NodeKind;
 use crate::state::State;
@@ -28,13 +36,15 @@ use crate::workspace::Workspace;
 /// 1e-9 m joint drift the simulator promises, far above the O(|C|^2) a projection leaves.
 pub(crate) const PROJECT_ABOVE: f64 = 1e-10;
 
-/// Project `ws.q_new` back onto the constraint manifold (one step), if an error needs it.
+/// Project `ws.q_new` back onto the constraint manifold (one step), if an error needs it, and
+/// check that no hinge gap or ground penetration above [`MAX_CONSTRAINT_ERROR_M`] remains.
 #[inline(never)]
 pub(crate) fn run(model: &Model, state: &State, ws: &mut Workspace) -> Result<(), StepError> {
     if !model.solver.post_stabilization {
-        return Ok(());
+        return check_residual(model, state, &ws.q_new);
     }
-    if !errors(model, state, ws) {
+    let worst = errors(model, state, ws);
+    if worst <= PROJECT_ABOVE {
         return Ok(());
     }
     let ok = ws.qp.project(
@@ -46,21 +56,104 @@ pub(crate) fn run(model: &Model, state: &State, ws: &mut Workspace) -> Result<()
         1e-9,
         &mut ws.dq,
     );
-    if ok {
-        ws.stats.projections += 1;
-        for (q, d) in ws.q_new.iter_mut().zip(&ws.dq) {
-            *q += d;
+    if !ok {
+        let dq_max = ws.dq.iter().fold(0.0f64, |a, x| a.max(x.abs()));
+        return Err(StepError::StabilizationFailed {
+            time: state.time,
+            what: format!(
+                "the position constraints are inconsistent (dependent constraints with \
+                 different targets: an over-constrained pose?) or the correction is not finite; \
+                 largest error {worst:.3e}, largest correction {dq_max:.3e}"
+            ),
+        });
+    }
+    ws.stats.projections += 1;
+    for (q, d) in ws.q_new.iter_mut().zip(&ws.dq) {
+        *q += d;
+    }
+    // After the correction a hinge gap is at most its value before (|gap| <= sqrt(2) worst)
+    // plus the moves of its two anchors, a penetration at most its value plus one point's move;
+    // a point r on body b moves by at most |dx_b| + |dy_b| + |dtheta_b| (|r_x| + |r_y|).
+    let (mut shift, mut turn) = (0.0f64, 0.0f64);
+    for d in ws.dq[..3 * model.bodies.len()].chunks_exact(3) {
+        shift = shift.max(d[0].abs() + d[1].abs());
+        turn = turn.max(d[2].abs());
+    }
+    let bound = std::f64::consts::SQRT_2 * worst + 2.0 * (shift + turn * max_arm(model));
+    if bound <= MAX_CONSTRAINT_ERROR_M {
+        return Ok(());
+    }
+    check_residual(model, state, &ws.q_new)
+}
+
+/// Largest `|r_x| + |r_y|` of a hinge anchor, the friction point or a contact corner.
+fn max_arm(model: &Model) -> f64 {
+    let arm = |r: [f64; 2]| r[0].abs() + r[1].abs();
+    let mut a = 0.0f64;
+    for j in &model.joints {
+        a = a.max(arm(j.parent_anchor)).max(arm(j.child_anchor));
+    }
+    if let Some(g) = &model.ground {
+        a = a.max(arm(g.point));
+        for &(_, c) in &g.contacts {
+            a = a.max(arm(c));
         }
     }
-    // Else: inconsistent corrections (over-constrained pose): leave the positions as integrated.
+    a
+}
+
+/// The largest hinge gap and ground penetration at configuration `q`: an error if either
+/// exceeds [`MAX_CONSTRAINT_ERROR_M`] (the gap first). Evaluated from scratch (one `sin_cos`
+/// per point): this runs only when the cheap bound of [`run`] does not settle it.
+fn check_residual(model: &Model, state: &State, q: &[f64]) -> Result<(), StepError> {
+    use super::kinematics::body_point;
+    let violated = |what: String, error_m: f64| StepError::ConstraintViolated {
+        time: state.time,
+        what,
+        error_m,
+        limit_m: MAX_CONSTRAINT_ERROR_M,
+    };
+    let mut worst_gap: Option<(usize, f64)> = None;
+    for (k, j) in model.joints.iter().enumerate() {
+        let pp = body_point(q, j.parent, j.parent_anchor).0;
+        let pc = body_point(q, j.child, j.child_anchor).0;
+        let gap = (pc[0] - pp[0]).hypot(pc[1] - pp[1]);
+        // `!(gap <= limit)`: a NaN gap fails too.
+        if !(gap <= MAX_CONSTRAINT_ERROR_M) && worst_gap.is_none_or(|(_, w)| !(gap <= w)) {
+            worst_gap = Some((k, gap));
+        }
+    }
+    if let Some((k, gap)) = worst_gap {
+        return Err(violated(format!("hinge \"{}\" gap", model.joints[k].name), gap));
+    }
+    if let Some(g) = &model.ground {
+        let points =
+            std::iter::once((g.body, g.point, true)).chain(g.contacts.iter().map(|&(b, c)| (b, c, false)));
+        let mut worst: Option<(usize, [f64; 2], bool, f64)> = None;
+        for (b, r, friction) in points {
+            let depth = -body_point(q, b, r).0[1];
+            if !(depth <= MAX_CONSTRAINT_ERROR_M) && worst.is_none_or(|w| !(depth <= w.3)) {
+                worst = Some((b, r, friction, depth));
+            }
+        }
+        if let Some((b, r, friction, depth)) = worst {
+            let name = &model.bodies[b].name;
+            let what = if friction {
+                format!("ground penetration of the friction point of body \"{name}\"")
+            } else {
+                format!("ground penetration of body \"{name}\"'s corner {r:?}")
+            };
+            return Err(violated(what, depth));
+        }
+    }
     Ok(())
 }
 
 /// Position errors at `ws.q_new`, in the order of the step's rows (`constraints::run`):
 /// targets of the equality rows into `ws.proj_b`, violated inequality rows with their targets
-/// into `ws.proj_extra`. Returns whether any error exceeds [`PROJECT_ABOVE`].
+/// into `ws.proj_extra`. Returns the largest error (m, rad or strain).
 #[inline(never)]
-fn errors(model: &Model, state: &State, ws: &mut Workspace) -> bool {
+fn errors(model: &Model, state: &State, ws: &mut Workspace) -> f64 {
     let q = &ws.q_new;
     rotations(q, &mut ws.rot_new);
     let rot = &ws.rot_new;
@@ -185,5 +278,5 @@ fn errors(model: &Model, state: &State, ws: &mut Workspace) -> bool {
         }
     }
     debug_assert_eq!(i as usize, ws.ineq.len);
-    worst > PROJECT_ABOVE
+    worst
 }

@@ -1,7 +1,7 @@
 //! # jump-opt
 //!
 //! Learning to jump with muscles: per-muscle natural-spline excitations ([`spline`]), the jump
-//! rollout and its objective as an explicit phase machine ([`rollout`]), a reproducible,
+//! rollout and its objective ([`rollout`]) through an explicit phase machine ([`phase`]), a reproducible,
 //! resumable CMA-ES driver evaluating each generation in parallel ([`cmaes_driver`]), its
 //! durable journal ([`journal`]) and progress hooks ([`observer`]).
 //!
@@ -33,5 +33,6 @@
 pub mod cmaes_driver;
 pub mod journal;
 pub mod observer;
+pub mod phase;
 pub mod rollout;
 pub mod spline;

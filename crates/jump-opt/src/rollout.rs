@@ -1,22 +1,15 @@
-//! One rollout => the jump phase machine driving the simulator from a snapshot of the initial
-//! state under spline excitations, and the named score components.
-//!
-//! Phases: `stance` (feet on the ground) -> `flight` (takeoff: the feet left the ground while
-//! the centre of mass rises) -> `apex` (the measurement point and the centre of mass both
-//! descend: a trunk rotating forward can lower the measured corner while the body still rises,
-//! which must not end the jump) -> `descent` -> `landing` (touchdown: the feet hit the ground
-//! again, the "second collision"; a touchdown within [`MIN_FLIGHT_S`] of takeoff is a scuff and
-//! goes back to `stance`) -> back to `stance` when several landings are allowed.
+//! One rollout => the jump driving the simulator from a snapshot of the initial state under
+//! spline excitations, through the phase machine of [`crate::phase`], and the named score
+//! components.
 
+use crate::phase::{Observation, PhaseMachine};
 use crate::spline::{Controls, ControlsError};
 use serde::{Deserialize, Serialize};
 use std::sync::{Arc, Mutex};
 use strand_sim::{observe, step, Model, State, StepError, Workspace};
 use thiserror::Error;
 
-/// Shortest flight (s) that counts: feet touching down sooner is a scuff, not a landing, and
-/// the takeoff is forgotten.
-pub const MIN_FLIGHT_S: f64 = 0.02;
+pub use crate::phase::{Phase, MIN_FLIGHT_S};
 
 /// Jump task settings, all with documented defaults.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -37,7 +30,8 @@ pub struct JumpSettings {
     pub w_activation: f64,
     /// Touchdowns that end the rollout. 1 (default): stop at the apex of the first flight (the
     /// next event would be the second collision). N > 1: keep going through N - 1 landings (the
-    /// ostrich's small hops) and stop at the N-th touchdown.
+    /// ostrich's small hops) and stop at the apex of the N-th flight, or at the N-th touchdown
+    /// if that flight touches down before its apex is seen (see [`crate::phase`]).
     pub landings: u32,
     /// Added to the objective when the model falls (a body that started off the ground touches
     /// it), in metres of height. Default 1.
@@ -58,35 +52,6 @@ impl Default for JumpSettings {
             landings: 1,
             fall_penalty: 1.0,
             failure_penalty: 10.0,
-        }
-    }
-}
-
-/// Phase of the jump.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "lowercase")]
-pub enum Phase {
-    /// Feet on the ground.
-    Stance,
-    /// Airborne and the measurement point rising.
-    Flight,
-    /// The step at which the measurement point started to descend.
-    Apex,
-    /// Airborne, descending.
-    Descent,
-    /// The step of a touchdown.
-    Landing,
-}
-
-impl Phase {
-    /// Lower-case name (`"stance"`, ...), as in `trajectory.csv`.
-    pub fn name(self) -> &'static str {
-        match self {
-            Phase::Stance => "stance",
-            Phase::Flight => "flight",
-            Phase::Apex => "apex",
-            Phase::Descent => "descent",
-            Phase::Landing => "landing",
         }
     }
 }
@@ -359,33 +324,21 @@ impl JumpProblem {
         let nm = model.muscles.len();
         let mut state = self.initial.clone();
         let mut u = vec![0.0; nm];
-        let mut phase = Phase::Stance;
         let mut height = observe::measure_position(model, &state, self.measure)[1];
-        let mut prev_measure = height;
+        let mut machine = PhaseMachine::new(height, state.contact.on_ground, h, s.landings);
         let mut max_com = self.initial_com_y;
         let mut min_com_before_takeoff = self.initial_com_y;
         let (mut act_sum, mut act_count) = (0.0, 0u64);
-        let (mut takeoff, mut apex, mut takeoff_com_y, mut takeoff_com_vy) = (None, None, None, None);
-        let mut touchdowns = 0u32;
-        // Takeoff candidate (time, CoM y, CoM vy), committed once the flight is real.
-        let mut pending: Option<(f64, f64, f64)> = None;
-        let mut was_on_ground = state.contact.on_ground;
         let fallbacks0 = ws.stats().fallbacks;
         let mut detail = None;
         let n_steps = (s.t_max / h).round() as u64;
         let mut stop = StopReason::TimeLimit;
         for _ in 0..n_steps {
             controls.excitations_into(state.time, &mut u);
-            match step(model, &mut state, ws, &u) {
-                Ok(_) => {}
-                Err(e) => {
-                    stop = match e {
-                        StepError::SolverFailed { .. } => StopReason::SolverFailed,
-                        _ => StopReason::Diverged,
-                    };
-                    detail = Some(e.to_string());
-                    break;
-                }
+            if let Err(e) = step(model, &mut state, ws, &u) {
+                stop = stop_reason(&e);
+                detail = Some(e.to_string());
+                break;
             }
             for a in &state.activation {
                 act_sum += a;
@@ -396,81 +349,35 @@ impl JumpProblem {
             let com_v = observe::center_of_mass_velocity(model, &state);
             height = height.max(my);
             max_com = max_com.max(com[1]);
-            let on = state.contact.on_ground;
-            let mut finished = false;
-            phase = match phase {
-                Phase::Stance | Phase::Landing => {
-                    if takeoff.is_none() {
-                        min_com_before_takeoff = min_com_before_takeoff.min(com[1]);
-                    }
-                    if !on && com_v[1] > 0.0 {
-                        pending = Some((state.time, com[1], com_v[1]));
-                        Phase::Flight
-                    } else {
-                        Phase::Stance
-                    }
-                }
-                Phase::Flight | Phase::Apex | Phase::Descent => {
-                    let (t_off, y_off, vy_off) = pending.unwrap_or((state.time, com[1], com_v[1]));
-                    let flown = state.time - t_off;
-                    if on && !was_on_ground && flown < MIN_FLIGHT_S && phase == Phase::Flight {
-                        // A scuff, not a flight: back to stance, the takeoff does not count.
-                        pending = None;
-                        Phase::Stance
-                    } else {
-                        if flown >= MIN_FLIGHT_S
-                            || phase != Phase::Flight
-                            || (my < prev_measure && com_v[1] < 0.0)
-                        {
-                            takeoff.get_or_insert(t_off);
-                            takeoff_com_y.get_or_insert(y_off);
-                            takeoff_com_vy.get_or_insert(vy_off);
-                        }
-                        if on && !was_on_ground {
-                            touchdowns += 1;
-                            Phase::Landing
-                        } else if phase == Phase::Flight && my < prev_measure && com_v[1] < 0.0 {
-                            apex.get_or_insert(state.time - h);
-                            if touchdowns + 1 >= s.landings {
-                                stop = StopReason::Apex;
-                                finished = true;
-                            }
-                            Phase::Apex
-                        } else if phase == Phase::Flight {
-                            Phase::Flight
-                        } else {
-                            Phase::Descent
-                        }
-                    }
-                }
-            };
-            if phase == Phase::Landing && touchdowns >= s.landings {
-                stop = StopReason::Landing;
-                finished = true;
+            if matches!(machine.phase(), Phase::Stance | Phase::Landing) && machine.takeoff().is_none() {
+                min_com_before_takeoff = min_com_before_takeoff.min(com[1]);
             }
-            if !finished
-                && self
-                    .fall_bodies
-                    .iter()
-                    .any(|&b| self.lowest_corner(&state, b) <= 1e-4)
-            {
-                stop = StopReason::Fallen;
-                finished = true;
-            }
-            was_on_ground = on;
-            prev_measure = my;
+            let fallen = self
+                .fall_bodies
+                .iter()
+                .any(|&b| self.lowest_corner(&state, b) <= 1e-4);
+            let tr = machine.update(&Observation {
+                time: state.time,
+                measure_y: my,
+                com_y: com[1],
+                com_vy: com_v[1],
+                on_ground: state.contact.on_ground,
+                fallen,
+            });
             on_frame(&Frame {
                 model,
                 state: &state,
                 workspace: ws,
                 excitation: &u,
-                phase,
+                phase: tr.phase,
                 measure_y: my,
             });
-            if finished {
+            if let Some(reason) = tr.stop {
+                stop = reason;
                 break;
             }
         }
+        let takeoff = machine.takeoff();
         let activation_cost = if act_count > 0 {
             act_sum / (act_count as f64 * nm as f64)
         } else {
@@ -487,11 +394,11 @@ impl JumpProblem {
             objective,
             height_m: height,
             activation_cost,
-            takeoff_time_s: takeoff,
-            apex_time_s: apex,
+            takeoff_time_s: takeoff.map(|t| t.time),
+            apex_time_s: machine.apex_time(),
             com_rise_m: max_com - self.initial_com_y,
-            takeoff_com_y_m: takeoff_com_y,
-            takeoff_com_vy_m_s: takeoff_com_vy,
+            takeoff_com_y_m: takeoff.map(|t| t.com_y),
+            takeoff_com_vy_m_s: takeoff.map(|t| t.com_vy),
             com_dip_m: min_com_before_takeoff - self.initial_com_y,
             stop_reason: stop,
             detail,
@@ -517,6 +424,21 @@ impl JumpProblem {
         if let Ok(mut p) = self.pool.lock() {
             p.push(ws);
         }
+    }
+}
+
+/// How a rollout whose step failed with `e` stopped: a solver failure, or diverged for every
+/// other failure (a numerical blow-up, a post-stabilisation that could not project, a hinge gap
+/// or ground penetration above 1 mm left by a step, a state that does not fit the model). Both
+/// score [`JumpSettings::failure_penalty`].
+pub fn stop_reason(e: &StepError) -> StopReason {
+    match e {
+        StepError::SolverFailed { .. } => StopReason::SolverFailed,
+        StepError::Diverged { .. }
+        | StepError::StabilizationFailed { .. }
+        | StepError::ConstraintViolated { .. }
+        | StepError::ExcitationLength { .. }
+        | StepError::StateShape { .. } => StopReason::Diverged,
     }
 }
 

@@ -17,7 +17,7 @@ use std::fmt::Write as _;
 
 use super::svg_plot::{px, text_width, xml_escape, FONT};
 
-/// What a muscle node is attached to (see DESIGN.md, "Strands").
+/// What a muscle node is attached to (see docs/PHYSICS.md, "Strand kinematics").
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 pub enum NodeKind {
     /// Fixed to a body point with constant material coordinate (origin, insertion).

@@ -23,7 +23,13 @@ fn small_angle_period_and_joint_drift() {
     let mut state = model.initial_state();
     let mut ws = Workspace::new(&model);
     let (m, i_c, d, g): (f64, f64, f64, f64) = (1.5, 0.04, 0.3, 9.81);
-    let expected = 2.0 * std::f64::consts::PI * ((i_c + m * d * d) / (m * g * d)).sqrt();
+    // The small-angle period with the first finite-amplitude correction, T0 (1 + theta0^2 / 16)
+    // (2.5e-5 here; the next term is O(theta0^4), 1e-9).
+    let amplitude: f64 = 0.02;
+    let expected = 2.0
+        * std::f64::consts::PI
+        * ((i_c + m * d * d) / (m * g * d)).sqrt()
+        * (1.0 + amplitude * amplitude / 16.0);
     let mut prev = state.q[5] - std::f64::consts::FRAC_PI_2;
     let mut crossings = Vec::new();
     let mut max_drift: f64 = 0.0;
@@ -44,6 +50,8 @@ fn small_angle_period_and_joint_drift() {
     let periods: Vec<f64> = crossings.windows(2).map(|w| w[1] - w[0]).collect();
     let mean = periods.iter().sum::<f64>() / periods.len() as f64;
     let rel = (mean - expected).abs() / expected;
-    assert!(rel < 0.01, "period {mean} vs {expected} (rel {rel})");
+    // Measured: 2.6e-7, leapfrog's period error (omega h)^2 / 24 = 2.6e-7 (omega = 5.0 rad/s).
+    assert!(rel < 1e-6, "period {mean} vs {expected} (rel {rel})");
+    // Measured: 1.0e-10 m, the post-stabilisation gate.
     assert!(max_drift < 1e-9, "joint drift {max_drift} m");
 }

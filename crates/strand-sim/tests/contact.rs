@@ -23,12 +23,8 @@ fn resting_box_neither_sinks_nor_bounces() {
         lowest = lowest.min(state.q[1]);
         highest = highest.max(state.q[1]);
     }
-    eprintln!(
-        "resting box: sank {:.3e} m, bounced {:.3e} m",
-        0.1 - lowest,
-        highest - 0.1
-    );
-    assert!(0.1 - lowest < 1e-4, "sank {} m", 0.1 - lowest);
+    // Measured: sank 0, bounced 0 (post-stabilisation keeps any error below its 1e-10 m gate).
+    assert!(0.1 - lowest < 1e-9, "sank {} m", 0.1 - lowest);
     assert!(highest - 0.1 < 1e-9, "bounced {} m", highest - 0.1);
     assert_eq!(state.contact.takeoffs, 0);
     assert!(state.contact.pin_x.is_some());
@@ -41,19 +37,14 @@ fn dropped_box_lands_without_bouncing_and_counts_a_touchdown() {
     let mut state = model.initial_state();
     assert!(!state.contact.on_ground);
     let mut ws = Workspace::new(&model);
-    let mut deepest: f64 = 0.0;
+    // Measured: never below y = 0.1, at rest exactly at 0.1 with |vy| 5e-19 m/s. The bounds are
+    // the post-stabilisation gate (1e-10 m) with a margin.
     for _ in 0..4000 {
         step(&model, &mut state, &mut ws, &[]).unwrap();
-        deepest = deepest.max(0.1 - state.q[1]);
-        assert!(state.q[1] > 0.1 - 1e-4, "penetrated to {}", state.q[1]);
+        assert!(state.q[1] > 0.1 - 1e-9, "penetrated to {}", state.q[1]);
     }
-    eprintln!(
-        "dropped box: deepest {deepest:.3e} m, final {:.3e} m, vy {:.3e}",
-        state.q[1] - 0.1,
-        state.v[1]
-    );
-    assert!((state.q[1] - 0.1).abs() < 1e-6);
-    assert!(state.v[1].abs() < 1e-9);
+    assert!((state.q[1] - 0.1).abs() < 1e-9, "rests at {}", state.q[1]);
+    assert!(state.v[1].abs() < 1e-12, "vy {}", state.v[1]);
     assert_eq!(state.contact.touchdowns, 1);
     assert!(state.contact.on_ground);
 }

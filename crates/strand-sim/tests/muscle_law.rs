@@ -51,18 +51,23 @@ fn passive_knots() {
 fn slopes_match_finite_differences() {
     let p = MuscleParams::default();
     let d = 1e-7;
+    let mut worst: f64 = 0.0;
+    let mut check = |fd: f64, slope: f64, what: &str, x: f64| {
+        let err = (fd - slope).abs();
+        worst = worst.max(err);
+        // Measured: worst 3.6e-9 (round-off of the differences, ~1e-16 / d; the curves are C1,
+        // so a knot within d of a sample adds only O(d)). Was 1e-5.
+        assert!(err < 1e-8, "{what}' at {x}: {fd} vs {slope}");
+    };
     for i in 0..200 {
         let x = 0.3 + 1.5 * (i as f64 + 0.37) / 200.0;
         let fd = (p.force_length(x + d) - p.force_length(x - d)) / (2.0 * d);
-        assert!((fd - p.force_length_with_slope(x).1).abs() < 1e-5, "f_L' at {x}");
+        check(fd, p.force_length_with_slope(x).1, "f_L", x);
         let fd = (p.passive(x + d) - p.passive(x - d)) / (2.0 * d);
-        assert!((fd - p.passive_with_slope(x).1).abs() < 1e-5, "f_P' at {x}");
+        check(fd, p.passive_with_slope(x).1, "f_P", x);
         let v = -1.2 + 2.0 * (i as f64 + 0.37) / 200.0;
         let fd = (p.force_velocity(v + d) - p.force_velocity(v - d)) / (2.0 * d);
-        assert!(
-            (fd - p.force_velocity_with_slope(v).1).abs() < 1e-5,
-            "f_V' at {v}"
-        );
+        check(fd, p.force_velocity_with_slope(v).1, "f_V", v);
     }
 }
 
@@ -82,8 +87,11 @@ fn tension_combines_curves_and_its_derivatives_are_right() {
     let t = p.tension(e, r, a);
     let fd_e = (p.tension(e + d, r, a).force - p.tension(e - d, r, a).force) / (2.0 * d);
     let fd_r = (p.tension(e, r + d, a).force - p.tension(e, r - d, a).force) / (2.0 * d);
-    assert!((fd_e - t.d_strain).abs() < 1e-3 * (1.0 + fd_e.abs()));
-    assert!((fd_r - t.d_strain_rate).abs() < 1e-3 * (1.0 + fd_r.abs()));
+    let err_e = (fd_e - t.d_strain).abs() / (1.0 + fd_e.abs());
+    let err_r = (fd_r - t.d_strain_rate).abs() / (1.0 + fd_r.abs());
+    // Measured: 1.6e-9 and 3.1e-10 relative (was 1e-3 for both).
+    assert!(err_e < 5e-9, "d T / d eps {} vs {fd_e}", t.d_strain);
+    assert!(err_r < 1e-9, "d T / d eps_dot {} vs {fd_r}", t.d_strain_rate);
 }
 
 #[test]

@@ -51,10 +51,8 @@ fn passive_knots() {
 fn slopes_match_finite_differences() {
     let p = MuscleParams::default();
     let d = 1e-7;
-    let mut worst: f64 = 0.0;
-    let mut check = |fd: f64, slope: f64, what: &str, x: f64| {
+    let check = |fd: f64, slope: f64, what: &str, x: f64| {
         let err = (fd - slope).abs();
-        worst = worst.max(err);
         // Measured: worst 3.6e-9 (round-off of the differences, ~1e-16 / d; the curves are C1,
         // so a knot within d of a sample adds only O(d)). Was 1e-5.
         assert!(err < 1e-8, "{what}' at {x}: {fd} vs {slope}");

@@ -19,7 +19,7 @@ HERE = os.path.dirname(os.path.abspath(__file__))
 ROOT = os.path.normpath(os.path.join(HERE, "..", ".."))
 sys.path.insert(0, HERE)
 sys.dont_write_bytecode = True
-from check_models import Model  # noqa: E402
+from check_models import Model, norm, sub  # noqa: E402
 
 PI2 = math.pi / 2
 
@@ -30,6 +30,10 @@ def r4(x):
 
 def r6(x):
     return round(x, 6)
+
+
+def dot(a, b):
+    return a[0] * b[0] + a[1] * b[1]
 
 
 def box_inertia(m, size):
@@ -90,6 +94,67 @@ def finish_functional(spec, poses):
                        f"{m['optimal_length']} m, slack {m['slack_length']} m (initial l~ {l0:.2f}); "
                        f"max_velocity {m['max_velocity']} L_opt/s keeps the literature fibres' "
                        f"10 L_opt/s ({10 * lit:.2f} m/s).")
+    return spec
+
+
+# mass_once takes at most this share of a segment's table inertia for the strands on it.
+INERTIA_TAKEN_AT_MOST = 0.5
+
+
+def mass_once(spec):
+    """Take every strand's mass out of the segments it spans, so that bodies plus strands weigh
+    what the segment tables say (their segment masses and inertias include the muscles).
+
+    A strand's mass is spread along its rest length (as the simulator spreads it). A segment that
+    stays on one body (both nodes on it) is a uniform rod from node to node: its mass and its
+    second moment about the body's centre, (m/3)(|r_j|^2 + r_j.r_k + |r_k|^2), come off that
+    body. A segment that crosses a joint is taken off its two bodies in proportion to their
+    masses (the bellies sit on the heavy proximal segments, the light distal ones carry
+    tendon), each part as a point mass w m at the node's point, w m |r|^2. The body's
+    centre of mass is left where the table puts it (the strands' material lies close to the
+    bones' axes; the shift is below 1 cm for every built-in segment)."""
+    model = Model(spec)
+    bodies = {b["name"]: b for b in spec["bodies"]}
+    removed = {b["name"]: [0.0, 0.0] for b in spec["bodies"]}
+    for m in spec["muscles"]:
+        nodes = m["nodes"]
+        pts = [model.world(model.pose0, n["body"], n["point"]) for n in nodes]
+        seg = [norm(sub(pts[i + 1], pts[i])) for i in range(len(pts) - 1)]
+        total = sum(seg)
+        for i, ds in enumerate(seg):
+            ms = m["mass"] * ds / total
+            a, b = nodes[i], nodes[i + 1]
+            ra, rb = a["point"], b["point"]
+            if a["body"] == b["body"]:
+                i_rod = ms / 3.0 * (dot(ra, ra) + dot(ra, rb) + dot(rb, rb))
+                removed[a["body"]][0] += ms
+                removed[a["body"]][1] += i_rod
+            else:
+                ma, mb = bodies[a["body"]]["mass"], bodies[b["body"]]["mass"]
+                for n, r, w in ((a, ra, ma / (ma + mb)), (b, rb, mb / (ma + mb))):
+                    removed[n["body"]][0] += w * ms
+                    removed[n["body"]][1] += w * ms * dot(r, r)
+    for name, (dm, di) in removed.items():
+        b = bodies[name]
+        if dm == 0.0:
+            continue
+        m0, i0 = b["mass"], b["inertia"]
+        if dm >= 0.5 * m0:
+            raise ValueError(f"body {name}: its strands ({dm:.3f} kg) weigh half the segment "
+                             f"({m0} kg) or more")
+        b["mass"] = r6(m0 - dm)
+        note = ""
+        if di > INERTIA_TAKEN_AT_MOST * i0:
+            # The strands' uniform material reaches the ends of a small segment (the ostrich's
+            # toes): keep the segment a body of its own.
+            note = (f" (of the strands' {di:.4f} kg m^2 only {INERTIA_TAKEN_AT_MOST:g} of the "
+                    f"segment's inertia is taken: a lighter body would be a rod of tendon)")
+            di = INERTIA_TAKEN_AT_MOST * i0
+        b["inertia"] = r6(i0 - di)
+        b["source"] += (f" Strand material taken out (tools/models/make_models.py, mass_once): "
+                        f"{dm:.3f} kg and {di:.4f} kg m^2{note} of the muscles on this segment, so "
+                        f"the body is {b['mass']} kg, {b['inertia']} kg m^2 and body plus strands "
+                        f"weigh the segment's {m0} kg.")
     return spec
 
 
@@ -190,7 +255,7 @@ def human(compliant=True):
     a_hat = PI2 - 0.05  # trunk 2.9 deg forward of vertical: COM over the foot
 
     seg_src = ("van Soest & Bobbert 1993 / Bobbert et al. 1996 4-segment jumper, both legs "
-               "lumped (DESIGN.md section 5): ")
+               "lumped: ")
     bodies = [
         {"name": "foot", "mass": 2.468, "inertia": 0.020, "size": foot_size, "angle": 0.0,
          # ankle at world x = 0; box bottom on the ground
@@ -244,22 +309,22 @@ def human(compliant=True):
         muscle("SOL", 4235.0, 0.05, 0.7, [
             node("shank", [0.09, 0.03]), node(*heel)],
             "Soleus, uniarticular plantarflexor. F_max 4235 N: Pandy-like lumped value "
-            "(DESIGN.md section 5). L_opt 0.05 m: Delp 1990 (some Pandy-type models use a shorter "
+            "(Pandy-like re-implementations; unchecked against Pandy et al. 1990's tables). L_opt 0.05 m: Delp 1990 (some Pandy-type models use a shorter "
             "~0.03 m, not verified; not used). " + lit +
             ": L_slack ~0.25 m; here fitted to this geometry (initial path {L0} m). Mass 0.7 kg both legs (Ward et al. 2009 cadaver ~0.28 kg/leg, scaled "
             "up for a young adult; approximate). Origin posterior shank, insertion calcaneus."),
         muscle("GAS", 3590.0, 0.06, 0.55, [
             node("thigh", [-th + 0.02, 0.02]), node(*heel)],
             "Gastrocnemius (medial+lateral), biarticular knee flexor / plantarflexor. F_max "
-            "3590 N: Pandy-like lumped value (DESIGN.md section 5). L_opt 0.06 m: Delp 1990 "
+            "3590 N: Pandy-like lumped value (Pandy-like re-implementations; unchecked against Pandy et al. 1990's tables). L_opt 0.06 m: Delp 1990 "
             "(medial head 0.060, lateral 0.064). " + lit + ": L_slack ~0.39 m; here fitted "
             "(initial path {L0} m). Mass 0.55 kg both legs (approximate). Origin "
             "posterior femoral condyles, insertion calcaneus (shared Achilles insertion)."),
         muscle("OPF", 2500.0, 0.04, 0.6, [
             node("shank", [-0.05, 0.025]), node("foot", [-0.095, 0.02])],
             "Other plantarflexors (tibialis posterior, peronei, long toe flexors) lumped. "
-            "F_max 2500 N: chosen inside the 1400-3000 N range of Pandy-like models (DESIGN.md "
-            "section 5). L_opt 0.04 m: rough force-weighted mean of Delp 1990 (tib. post. "
+            "F_max 2500 N: chosen inside the 1400-3000 N range of Pandy-like models (Pandy-like "
+            "re-implementations; unchecked against Pandy et al. 1990's tables). L_opt 0.04 m: rough force-weighted mean of Delp 1990 (tib. post. "
             "0.031, FHL 0.043, FDL 0.034, peroneus longus 0.049, brevis 0.050); UNSURE of "
             "Pandy 1990's own value. Literature L_slack ~0.31-0.38 m; here fitted (initial "
             "path {L0} m). Mass 0.6 kg both legs (approximate). Moment arm made "
@@ -267,7 +332,7 @@ def human(compliant=True):
         muscle("TA", 2000.0, 0.098, 0.25, [
             node("shank", [0.08, -0.035]), node("foot", [-0.02, 0.03])],
             "Tibialis anterior (dorsiflexor). F_max 2000 N: chosen inside the 1400-2370 N "
-            "range (DESIGN.md section 5). L_opt 0.098 m: Delp 1990. " + lit + ": L_slack "
+            "range (Pandy-like re-implementations; unchecked against Pandy et al. 1990's tables). L_opt 0.098 m: Delp 1990. " + lit + ": L_slack "
             "~0.22 m; here fitted (initial path {L0} m). Mass 0.25 kg both legs "
             "(approximate). Origin anterior tibia, insertion dorsum of the foot (medial "
             "cuneiform / 1st metatarsal base, here 4 cm in front of the ankle; the extensor "
@@ -276,7 +341,7 @@ def human(compliant=True):
             node("thigh", [0.0, -0.045]), node(patella[0], patella[1], "sliding"),
             node(*tibial_tub)],
             "Vasti (lateralis, medialis, intermedius) lumped, uniarticular knee extensor. "
-            "F_max 6000 N: upper end of 5400-6000 N (DESIGN.md section 5). L_opt 0.09 m: "
+            "F_max 6000 N: upper end of 5400-6000 N (Pandy-like re-implementations; unchecked against Pandy et al. 1990's tables). L_opt 0.09 m: "
             "Delp 1990 vasti 0.084-0.089 m. Literature L_slack ~0.13-0.16 m; here fitted "
             "(initial path {L0} m). Mass 2.4 kg both legs (Ward et al. 2009 ~0.8 "
             "kg/leg cadaver, scaled; approximate). Origin anterior femoral shaft, a SLIDING "
@@ -286,7 +351,7 @@ def human(compliant=True):
             node("trunk", [hip_on_hat[0] + 0.04, -0.05]),
             node(patella[0], patella[1], "sliding"), node(*tibial_tub)],
             "Rectus femoris, biarticular hip flexor / knee extensor. F_max 1200 N: upper end "
-            "of 930-1200 N (DESIGN.md section 5). L_opt 0.084 m: Delp 1990. " + lit +
+            "of 930-1200 N (Pandy-like re-implementations; unchecked against Pandy et al. 1990's tables). L_opt 0.084 m: Delp 1990. " + lit +
             ": L_slack ~0.35 m; here fitted (initial path {L0} m). Mass 0.35 kg both "
             "legs (approximate). Origin anterior inferior iliac spine (5 cm anterior, 4 cm "
             "above the hip); like VAS it slides over the patella (sliding node) to the tibial "
@@ -296,7 +361,7 @@ def human(compliant=True):
             node("trunk", [hip_on_hat[0] - 0.06, 0.06]), node("shank", [sh - 0.045, 0.025])],
             "Hamstrings (semimembranosus, semitendinosus, biceps femoris long head) lumped, "
             "biarticular hip extensor / knee flexor. F_max 2700 N: upper end of 2350-2700 N "
-            "(DESIGN.md section 5). L_opt 0.10 m: rough force-weighted mean of Delp 1990 "
+            "(Pandy-like re-implementations; unchecked against Pandy et al. 1990's tables). L_opt 0.10 m: rough force-weighted mean of Delp 1990 "
             "(SM 0.080, BFlh 0.109, ST 0.201). " + lit + ": L_slack ~0.34-0.36 m; here "
             "fitted (initial path {L0} m). Mass 1.2 kg both legs (approximate). "
             "Origin ischial tuberosity (6 cm posterior, 6 cm below the hip), insertion "
@@ -306,7 +371,7 @@ def human(compliant=True):
             node("trunk", [hip_on_hat[0] - 0.05, 0.06], "sliding"),
             node("thigh", [th - 0.16, 0.03])],
             "Gluteus maximus, uniarticular hip extensor. F_max 3000 N: upper end of 2650-3000 "
-            "N (DESIGN.md section 5). L_opt 0.14 m: Delp 1990 (three parts 0.142-0.147 m). "
+            "N (Pandy-like re-implementations; unchecked against Pandy et al. 1990's tables). L_opt 0.14 m: Delp 1990 (three parts 0.142-0.147 m). "
             + lit + ": L_slack ~0.13-0.15 m; here fitted (initial path {L0} m). "
             "Mass 1.6 kg both legs (approximate). Origin posterior ilium/sacrum (10 cm "
             "behind, 8 cm above the hip), then a SLIDING node 6 cm behind and 5 cm below the "
@@ -327,8 +392,8 @@ def human(compliant=True):
         "HAT), 3 hinges, 8 Hill muscles (SOL, GAS, OPF, TA, VAS, RF, HAMS, GMAX), VAS sliding "
         "over the knee (RF also slides over the same patella node and GMAX over a posterior "
         "hip node, this model's additions), Toe-Ground friction joint at the toe. Segment inertial data from the "
-        "van Soest/Bobbert 4-segment model, both legs lumped; peak forces from DESIGN.md "
-        "section 5; optimal fibre lengths from Delp et al. 1990 (OpenSim gait2392) quoted from memory "
+        "van Soest/Bobbert 4-segment model, both legs lumped; peak forces from Pandy-like "
+        "re-implementations (unchecked against Pandy et al. 1990's tables); optimal fibre lengths from Delp et al. 1990 (OpenSim gait2392) quoted from memory "
         "(Pandy 1990's own parameter table was not available; the GMAX values were "
         "cross-checked against a gait2392 parameter listing, the others not); "
         "attachment points chosen to give textbook moment arms (see each muscle); compliant "
@@ -351,8 +416,8 @@ def human(compliant=True):
         ],
     }
     if compliant:
-        return finish_compliant(spec, [])
-    return finish_functional(spec, [])
+        return mass_once(finish_compliant(spec, []))
+    return mass_once(finish_functional(spec, []))
 
 
 # --------------------------------------------------------------------------------------------
@@ -501,7 +566,7 @@ def ostrich():
             {"name": "toe", "body": "foot", "point": [foot_size[0] / 2, -foot_size[1] / 2]},
         ],
     }
-    return finish_functional(spec, [])
+    return mass_once(finish_functional(spec, []))
 
 
 # --------------------------------------------------------------------------------------------
@@ -583,7 +648,7 @@ def fish():
             {"name": "head_tip", "body": "head", "point": [hl, y]},
         ],
     }
-    return finish_functional(spec, [])
+    return mass_once(finish_functional(spec, []))
 
 
 # --------------------------------------------------------------------------------------------

@@ -3,10 +3,9 @@
 //! central differences of `observe::energy`'s elastic part, for rigid and compliant tendons
 //! (at the state's fibre length) and strands with attached, sliding and free nodes.
 //!
-//! Checked on every coordinate whose motion leaves the material lengths ds alone: the bodies'
-//! and the free node's. (On a sliding node's coordinate the energy E = sum ds W(eps) also
-//! changes through ds; that term, W d(ds)/dq, is part of the passive force by design, see
-//! docs/PHYSICS.md#forces.)
+//! Checked on every coordinate: the bodies', the free node's and the sliding node's, where the
+//! energy E = sum ds W(eps) also changes through ds and the force carries -W d(ds)/dq (see
+//! docs/PHYSICS.md#forces).
 
 use strand_sim::spec::NodeKind;
 use strand_sim::{observe, Model, Workspace};
@@ -65,23 +64,18 @@ fn passive_force_is_minus_the_elastic_energy_gradient() {
             m.name
         );
     }
-    let sliding: Vec<usize> = model
-        .muscles
-        .iter()
-        .flat_map(|m| m.nodes.iter())
-        .filter(|n| n.kind == NodeKind::Sliding)
-        .filter_map(|n| n.dof)
-        .collect();
+    assert_eq!(model.muscles[0].nodes[1].kind, NodeKind::Sliding);
     let d = 1e-6;
     let mut worst: f64 = 0.0;
-    for i in (0..model.n_dof()).filter(|i| !sliding.contains(i)) {
+    for i in 0..model.n_dof() {
         let (mut qp, mut qm) = (state.q.clone(), state.q.clone());
         qp[i] += d;
         qm[i] -= d;
         let fd = -(elastic(&qp, &mut ws) - elastic(&qm, &mut ws)) / (2.0 * d);
         let err = (fd - q_force[i]).abs() / (1.0 + fd.abs());
         worst = worst.max(err);
-        // Measured: worst 5.0e-9 (the central differences' truncation and round-off).
+        // Measured: worst 5.0e-9 (the central differences' truncation and round-off; 1.0e-9 on
+        // the sliding coordinate, where main before the momentum-form change was off by W).
         assert!(err < 2e-8, "coordinate {i}: -dE/dq {fd} vs Q {}", q_force[i]);
     }
     eprintln!("stored {stored:.4} J, worst relative error {worst:.2e}");

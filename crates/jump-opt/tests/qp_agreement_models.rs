@@ -22,8 +22,8 @@ const HUMAN_PARAMS: [f64; 48] = [
     0.3251160769164697, -3.4679277423984103, 3.0353620286787457, 2.6100433092255093, -1.384938688583013, -1.3918893741002527,
 ];
 
-/// `jump optimize ostrich --generations 30 --population 20 --seed 1`: takeoff at 0.19 s, apex
-/// 0.33 s, CoM rise 0.25 m.
+/// `jump optimize ostrich --generations 30 --population 20 --seed 1` (before the momentum-form
+/// step): takeoff at 0.19 s, apex 0.33 s, CoM rise 0.25 m then.
 #[rustfmt::skip]
 const OSTRICH_PARAMS: [f64; 48] = [
     -3.977874914510547, 3.7508222874329333, 3.0383107361814177, 1.4785620128839083, 0.19516017193388258, 2.4805695973581257,
@@ -36,8 +36,8 @@ const OSTRICH_PARAMS: [f64; 48] = [
     -0.7917654757631688, -1.784518077368236, -0.47973614324979036, 0.4987532598660892, -1.6055019985364258, -0.28183492522537223,
 ];
 
-/// `jump optimize fish --generations 10 --population 12 --seed 1`: takeoff at 0.09 s, apex
-/// 0.20 s, CoM rise 0.10 m.
+/// `jump optimize fish --generations 10 --population 12 --seed 1` (before the momentum-form
+/// step): takeoff at 0.09 s, apex 0.20 s, CoM rise 0.10 m then.
 #[rustfmt::skip]
 const FISH_PARAMS: [f64; 36] = [
     -0.7569468169600129, -0.7061590406516431, 0.1745650067037046, 0.17714375830011284, 0.39497970660379866, 1.1883879108632867,
@@ -139,24 +139,25 @@ fn compare(json: &str, params: &[f64], every: u64) -> Agreement {
 
 // The difference is measured as max |v_fast - v_Clarabel| / (1 + max |v_Clarabel|) over the
 // sampled states. Where the two differ most, a constraint is weakly active (a contact corner or
-// a limit touching with a multiplier near zero, e.g. the human at t = 0.35 s, where Clarabel
-// counts heel row 7 active and the fast path does not): there strict complementarity fails and
-// an interior-point solution is accurate only to about the square root of its tolerance (1e-12
-// here), while the fast path's solution is exact on its active set. Elsewhere they agree to
-// 1e-9 or better. The tolerances are a few times the measured worst.
+// a limit touching with a multiplier near zero; e.g. the human at t = 0.35 s before the
+// momentum-form step, where Clarabel counted heel row 7 active and the fast path did not):
+// there strict complementarity fails and an interior-point solution is accurate only to about
+// the square root of its tolerance (1e-12 here), while the fast path's solution is exact on its
+// active set. Elsewhere they agree to 1e-8 or better. The tolerances are a few times the worst
+// measured, with the momentum-form step (main at 161ce93) and before it (128db7d).
 
 #[test]
 fn human_jump_fast_path_agrees_with_clarabel() {
     let a = compare(include_str!("../../../models/human.json"), &HUMAN_PARAMS, 10);
-    // Measured: worst 4.3e-6 (t = 0.35 s, the weakly active heel row).
-    assert!(a.worst < 2e-5, "worst {:.2e} at {}", a.worst, a.at);
+    // Measured: worst 3.5e-7 (4.3e-6 before the momentum-form step).
+    assert!(a.worst < 1e-5, "worst {:.2e} at {}", a.worst, a.at);
     assert!(a.with_active_rows > 50 && a.airborne > 20);
 }
 
 #[test]
 fn ostrich_jump_fast_path_agrees_with_clarabel() {
     let a = compare(include_str!("../../../models/ostrich.json"), &OSTRICH_PARAMS, 5);
-    // Measured: worst 1.1e-6 (t = 0.19 s, airborne, one active joint-limit row).
+    // Measured: worst 3.7e-7 (1.1e-6 before the momentum-form step).
     assert!(a.worst < 5e-6, "worst {:.2e} at {}", a.worst, a.at);
     assert!(a.with_active_rows > 50 && a.airborne > 20);
 }
@@ -164,7 +165,7 @@ fn ostrich_jump_fast_path_agrees_with_clarabel() {
 #[test]
 fn fish_jump_fast_path_agrees_with_clarabel() {
     let a = compare(include_str!("../../../models/fish.json"), &FISH_PARAMS, 5);
-    // Measured: worst 2.7e-9.
-    assert!(a.worst < 1e-8, "worst {:.2e} at {}", a.worst, a.at);
+    // Measured: worst 8.0e-9 (2.7e-9 before the momentum-form step).
+    assert!(a.worst < 3e-8, "worst {:.2e} at {}", a.worst, a.at);
     assert!(a.with_active_rows > 50 && a.airborne > 20);
 }

@@ -56,7 +56,8 @@ fn fast_path_and_clarabel_agree_on_hundreds_of_states() {
                 .fold(0.0f64, |m, (x, y)| m.max((x - y).abs()))
                 / scale;
         worst = worst.max(err);
-        // Measured: worst 9.5e-9 over the 360 states (the bound was 1e-8, too close to hold).
+        // Measured: worst 4.7e-9 over the 360 states (9.5e-9 before the momentum-form step; the
+        // bound was 1e-8, too close to hold).
         assert!(err < 3e-8, "fast and Clarabel differ by {err} at t = {}", s.time);
         compared += 1;
     }

@@ -177,8 +177,12 @@ pub(crate) fn sliding_elastic_force(
 /// `perp(R r) omega` turns with the body: `d/d theta = -R r omega`) and through
 /// `x' = (x_k - x_j) / ds`. With `gamma_j = 2 u_j + u_k`, `gamma_k = 2 u_k + u_j` and
 /// `sigma = sdot_j gamma_j + sdot_k gamma_k`:
-/// `dT/dq = (mu / 6) Phi d(ds)/dq - w sum_a omega_a (gamma_a . R r_a) e_theta_a
-///  - (w / ds) (J_k - J_j)' sigma + (w / ds) (sigma . x') d(ds)/dq`.
+///
+/// ```text
+/// dT/dq = (mu / 6) Phi d(ds)/dq - w sum_a omega_a (gamma_a . R r_a) e_theta_a
+///         - (w / ds) (J_k - J_j)' sigma + (w / ds) (sigma . x') d(ds)/dq
+/// ```
+///
 /// Its component along a rigid translation vanishes (J_k - J_j and d(ds)/dq have none), so the
 /// strands exert no net force on the system: linear momentum is conserved.
 #[inline(always)]

@@ -9,13 +9,26 @@ use crate::workspace::Workspace;
 /// Visit every strand segment's material at `q`: `f(mass_per_length, ds, x_j, x_k)` with the
 /// end nodes' world positions (bodies' rotations computed once each).
 fn for_each_segment(model: &Model, q: &[f64], mut f: impl FnMut(usize, f64, f64, [f64; 2], [f64; 2])) {
+    // One sin_cos per body, not per node (this runs every step of a rollout); on the stack for
+    // up to 16 bodies.
+    let nb = model.bodies.len();
+    let mut small = [(0.0, 1.0); 16];
+    let mut large = Vec::new();
+    let rot: &mut [(f64, f64)] = if nb <= small.len() {
+        &mut small[..nb]
+    } else {
+        large.resize(nb, (0.0, 1.0));
+        &mut large
+    };
+    crate::step::kinematics::rotations(q, rot);
+    let rot = &*rot;
     let node_x = |n: &crate::model::Node| -> [f64; 2] {
         match n.kind {
             crate::spec::NodeKind::Free => {
                 let c = n.dof.unwrap_or(0);
                 [q[c], q[c + 1]]
             }
-            _ => body_point(q, n.body, n.point).0,
+            _ => crate::step::kinematics::body_point_sc(q, rot[n.body], n.body, n.point).0,
         }
     };
     let node_s = |n: &crate::model::Node| -> f64 {

@@ -8,9 +8,10 @@ use crate::workspace::Workspace;
 
 /// Visit every strand segment's material at `q`: `f(mass_per_length, ds, x_j, x_k)` with the
 /// end nodes' world positions (bodies' rotations computed once each).
-fn for_each_segment(model: &Model, q: &[f64], mut f: impl FnMut(usize, f64, f64, [f64; 2], [f64; 2])) {
-    // One sin_cos per body, not per node (this runs every step of a rollout); on the stack for
-    // up to 16 bodies.
+/// `f` with every body's `(sin, cos)` at `q`: one `sin_cos` per body, not per strand node
+/// (the centre of mass and its velocity run every step of a rollout); on the stack for up to
+/// 16 bodies.
+fn with_rotations<R>(model: &Model, q: &[f64], f: impl FnOnce(&[(f64, f64)]) -> R) -> R {
     let nb = model.bodies.len();
     let mut small = [(0.0, 1.0); 16];
     let mut large = Vec::new();
@@ -21,7 +22,19 @@ fn for_each_segment(model: &Model, q: &[f64], mut f: impl FnMut(usize, f64, f64,
         &mut large
     };
     crate::step::kinematics::rotations(q, rot);
-    let rot = &*rot;
+    f(rot)
+}
+
+fn for_each_segment(model: &Model, q: &[f64], f: impl FnMut(usize, f64, f64, [f64; 2], [f64; 2])) {
+    with_rotations(model, q, |rot| segments_with(model, q, rot, f))
+}
+
+fn segments_with(
+    model: &Model,
+    q: &[f64],
+    rot: &[(f64, f64)],
+    mut f: impl FnMut(usize, f64, f64, [f64; 2], [f64; 2]),
+) {
     let node_x = |n: &crate::model::Node| -> [f64; 2] {
         match n.kind {
             crate::spec::NodeKind::Free => {
@@ -84,6 +97,10 @@ pub fn center_of_mass_velocity(model: &Model, state: &State) -> [f64; 2] {
 /// `u = xdot - x' sdot` interpolated linearly between its ends, so its momentum is
 /// `mu ds (u_j + u_k) / 2`.
 fn linear_momentum_of(model: &Model, q: &[f64], v: &[f64]) -> ([f64; 2], f64) {
+    with_rotations(model, q, |rot| linear_momentum_with(model, q, v, rot))
+}
+
+fn linear_momentum_with(model: &Model, q: &[f64], v: &[f64], rot: &[(f64, f64)]) -> ([f64; 2], f64) {
     let (mut px, mut py, mut m) = (0.0, 0.0, 0.0);
     for (b, body) in model.bodies.iter().enumerate() {
         px += body.mass * v[3 * b];
@@ -103,7 +120,7 @@ fn linear_momentum_of(model: &Model, q: &[f64], v: &[f64]) -> ([f64; 2], f64) {
                 }
                 kind => {
                     let b = n.body;
-                    let (x, d) = body_point(q, b, n.point);
+                    let (x, d) = crate::step::kinematics::body_point_sc(q, rot[b], b, n.point);
                     let w = v[3 * b + 2];
                     let xd = [v[3 * b] - w * d[1], v[3 * b + 1] + w * d[0]];
                     match (kind, n.dof) {

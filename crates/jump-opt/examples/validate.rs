@@ -458,6 +458,130 @@ fn convergence(run: &str, t_max: Option<f64>) -> Res<()> {
     Ok(())
 }
 
+/// Contact events of a run's best parameters at each time step: friction pin engage/release
+/// (time, x), takeoffs and touchdowns of the friction body, phase changes. Where the rollouts
+/// of two time steps part, this shows which event moved.
+fn events(run: &str, hs: &[f64]) -> Res<()> {
+    let (model, settings, x) = run_params(run)?;
+    for &h in hs {
+        let m = Arc::new(with_timestep(&model, h)?);
+        let p = JumpProblem::new(m.clone(), settings.clone())?;
+        let mut ws = strand_sim::Workspace::new(&m);
+        let mut last = strand_sim::ContactState::default();
+        let mut last_phase = None;
+        let mut lines = Vec::new();
+        let mut first = true;
+        let r = p.rollout_with(&x, &mut ws, |f| {
+            let c = &f.state.contact;
+            let t = f.state.time;
+            if first {
+                last = c.clone();
+                first = false;
+            }
+            match (last.pin_x, c.pin_x) {
+                (Some(_), None) => lines.push(format!("{t:.4} pin released")),
+                (None, Some(px)) => lines.push(format!("{t:.4} pin engaged at x {px:.5}")),
+                _ => {}
+            }
+            if c.takeoffs > last.takeoffs {
+                lines.push(format!("{t:.4} takeoff {}", c.takeoffs));
+            }
+            if c.touchdowns > last.touchdowns {
+                lines.push(format!("{t:.4} touchdown {}", c.touchdowns));
+            }
+            if last_phase != Some(f.phase) {
+                lines.push(format!("{t:.4} phase {}", f.phase.name()));
+                last_phase = Some(f.phase);
+            }
+            last = c.clone();
+        })?;
+        println!(
+            "h {:.4} ms: H {:.5} m, stop {:?}",
+            h * 1e3,
+            r.height_m,
+            r.stop_reason
+        );
+        for l in lines {
+            println!("    {l}");
+        }
+    }
+    Ok(())
+}
+
+/// Samples of a run's best parameters at several time steps, every `dt` from `from` to `to`
+/// (s): CoM height and vertical velocity, the friction body's lowest corner, the pin, the
+/// joint angles and the muscles' peak segment tensions; to see where two time steps part.
+fn samples(run: &str, hs: &[f64], from: f64, to: f64, dt: f64) -> Res<()> {
+    let (model, settings, x) = run_params(run)?;
+    let controls = Controls::from_params(&x, model.muscles.len(), settings.knots, settings.duration)?;
+    for &h in hs {
+        let m = Arc::new(with_timestep(&model, h)?);
+        let mut sim = Simulator::new(m.clone());
+        let mut ws = strand_sim::Workspace::new(&m);
+        let mut u = vec![0.0; m.muscles.len()];
+        println!("h {:.4} ms", h * 1e3);
+        let mut next = from;
+        while sim.state().time < to + 0.5 * h {
+            if sim.state().time >= next - 0.5 * h {
+                let s = sim.state();
+                let c = observe::center_of_mass(&m, s);
+                let cv = observe::center_of_mass_velocity(&m, s);
+                let segs = observe::segments(&m, s, &mut ws);
+                let forces: Vec<String> = (0..m.muscles.len())
+                    .map(|i| {
+                        let f = segs
+                            .iter()
+                            .filter(|g| g.muscle == i)
+                            .map(|g| g.tension)
+                            .fold(0.0, f64::max);
+                        format!("{:.0}", f)
+                    })
+                    .collect();
+                let ang: Vec<String> = m
+                    .joints
+                    .iter()
+                    .map(|j| {
+                        format!(
+                            "{:.2}",
+                            (s.q[3 * j.child + 2] - s.q[3 * j.parent + 2]).to_degrees()
+                        )
+                    })
+                    .collect();
+                if let Some(name) = std::env::var_os("SAMPLE_MUSCLE") {
+                    let i = m
+                        .muscle_index(name.to_str().unwrap_or_default())
+                        .ok_or("SAMPLE_MUSCLE: no such muscle")?;
+                    let detail: Vec<String> = segs
+                        .iter()
+                        .filter(|g| g.muscle == i)
+                        .map(|g| {
+                            format!(
+                                "(ds {:.4} l {:.4} eps {:+.4} T {:.0})",
+                                g.material_length, g.length, g.strain, g.tension
+                            )
+                        })
+                        .collect();
+                    println!("    {}: {}", m.muscles[i].name, detail.join(" "));
+                }
+                println!(
+                    "  t {:.4} com_y {:.5} vy {:+.4} low {:+.2e} pin {:?} ang [{}] T [{}]",
+                    s.time,
+                    c[1],
+                    cv[1],
+                    min_corner_y(&m, s),
+                    s.contact.pin_x.map(|x| (x * 1e5).round() / 1e5),
+                    ang.join(" "),
+                    forces.join(" ")
+                );
+                next += dt;
+            }
+            controls.excitations_into(sim.state().time, &mut u);
+            sim.step(&u)?;
+        }
+    }
+    Ok(())
+}
+
 // ------------------------------------------------------------------------------------------
 // energy: a passive drop from 0.2 m, and conservation in the air
 // ------------------------------------------------------------------------------------------
@@ -734,6 +858,25 @@ fn main() -> Res<()> {
             arg(3).map(|s| s.parse()).transpose()?.unwrap_or(1),
             arg(4).map(|s| s.parse()).transpose()?.unwrap_or(20),
         ),
+        Some("events") => events(
+            arg(2).ok_or("events RUN_DIR [H_MS,H_MS,...]")?,
+            &arg(3)
+                .unwrap_or("1,0.5,0.25,0.125")
+                .split(',')
+                .map(|h| h.parse::<f64>().map(|h| h * 1e-3))
+                .collect::<Result<Vec<_>, _>>()?,
+        ),
+        Some("samples") => samples(
+            arg(2).ok_or("samples RUN_DIR H_MS,H_MS FROM TO DT")?,
+            &arg(3)
+                .unwrap_or("0.5,0.25")
+                .split(',')
+                .map(|h| h.parse::<f64>().map(|h| h * 1e-3))
+                .collect::<Result<Vec<_>, _>>()?,
+            arg(4).map(|s| s.parse()).transpose()?.unwrap_or(0.0),
+            arg(5).map(|s| s.parse()).transpose()?.unwrap_or(0.4),
+            arg(6).map(|s| s.parse()).transpose()?.unwrap_or(0.01),
+        ),
         Some("audit") => audit(
             arg(2).ok_or("audit RUN_DIR [N_RANDOM]")?,
             arg(3).map(|s| s.parse()).transpose()?.unwrap_or(200),
@@ -742,6 +885,9 @@ fn main() -> Res<()> {
             arg(2).ok_or("restep RUN_DIR STEP")?,
             arg(3).ok_or("restep RUN_DIR STEP")?.parse()?,
         ),
-        _ => Err("usage: validate moment-arms|static|convergence|energy|trace|audit|restep ...".into()),
+        _ => Err(
+            "usage: validate moment-arms|static|convergence|energy|trace|events|samples|audit|restep ..."
+                .into(),
+        ),
     }
 }

@@ -180,7 +180,7 @@ pub fn momentum(model: &Model, state: &State, ws: &mut Workspace) -> MomentumInf
         crate::step::kinematics::run(model, &state.q, ws);
         crate::step::strands::run(model, &state.v, ws);
         let zeros = vec![0.0; model.muscles.len()];
-        crate::step::forces::run(model, state, &zeros, ws);
+        crate::step::forces::run(model, state, &zeros, model.timestep, ws);
         ws.mass
             .chunks_exact(n)
             .map(|row| crate::dense::dot(row, &state.v))
@@ -275,7 +275,7 @@ pub fn energy(model: &Model, state: &State, ws: &mut Workspace) -> Energy {
     crate::step::kinematics::run(model, &state.q, ws);
     crate::step::strands::run(model, &state.v, ws);
     let zeros = vec![0.0; model.muscles.len()];
-    crate::step::forces::run(model, state, &zeros, ws);
+    crate::step::forces::run(model, state, &zeros, model.timestep, ws);
     let n = ws.n;
     let mut kinetic = 0.0;
     for i in 0..n {

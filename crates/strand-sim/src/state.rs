@@ -77,6 +77,32 @@ pub struct State {
 }
 
 impl State {
+    /// Make `self` a copy of `other`, reusing `self`'s buffers (no allocation once they are
+    /// large enough; `clone_from` of the derived `Clone` would allocate).
+    pub fn copy_from(&mut self, other: &State) {
+        let State {
+            time,
+            steps,
+            q,
+            v,
+            activation,
+            fibre_length,
+            momentum,
+            contact,
+            active_rows,
+        } = other;
+        self.time = *time;
+        self.steps = *steps;
+        self.q.clone_from(q);
+        self.v.clone_from(v);
+        self.activation.clone_from(activation);
+        self.fibre_length.clone_from(fibre_length);
+        self.momentum.p.clone_from(&momentum.p);
+        self.momentum.v.clone_from(&momentum.v);
+        self.contact = contact.clone();
+        self.active_rows.clone_from(active_rows);
+    }
+
     /// Pose `(x, y, theta)` of body `b`.
     pub fn body_pose(&self, b: usize) -> [f64; 3] {
         [self.q[3 * b], self.q[3 * b + 1], self.q[3 * b + 2]]

@@ -3,6 +3,7 @@
 use crate::dense::{RowSet, SparseRow};
 use crate::model::Model;
 use crate::qp::{Factor, QpWorkspace, SolverMode};
+use crate::state::State;
 
 /// Velocity Jacobian of a strand node: `xdot = sum_k cols[k].1 * v[cols[k].0]`, and the column
 /// of its material coordinate `s` if it slides.
@@ -27,6 +28,10 @@ pub(crate) struct Segment {
     pub strain: f64,
     /// Strain rate g . v, 1/s.
     pub strain_rate: f64,
+    /// The strain rate at which the tension's velocity dependence is linearised for the step's
+    /// velocity solve: `strain_rate` at first, the last solve's when the step re-linearises
+    /// (`step::forces::needs_relinearization`).
+    pub rate_lin: f64,
     /// Tension, N.
     pub tension: f64,
     /// d tension / d strain, N.
@@ -55,6 +60,11 @@ pub struct SolverStats {
     /// Steps whose post-stabilisation found a violation above its tolerance and projected
     /// (the others skipped the projection).
     pub projections: u64,
+    /// Steps split at the moment a contact point reached the ground (two sub-steps).
+    pub impact_splits: u64,
+    /// Velocity solves repeated with the force-velocity law re-linearised at the last solve's
+    /// strain rates.
+    pub relinearizations: u64,
 }
 
 /// Preallocated scratch for [`crate::step`]. Create one per thread with [`Workspace::new`].
@@ -110,6 +120,8 @@ pub struct Workspace {
     pub(crate) dq: Vec<f64>,
     pub(crate) stats: SolverStats,
     pub(crate) active_scratch: Vec<u32>,
+    /// The state before a step that is split at an impact (restored if a sub-step fails).
+    pub(crate) backup: State,
     pub(crate) mode: SolverMode,
     pub(crate) v_polish: Vec<f64>,
     pub(crate) active_polish: Vec<u32>,
@@ -190,6 +202,20 @@ impl Workspace {
             dq: vec![0.0; n],
             stats: SolverStats::default(),
             active_scratch: Vec::with_capacity(n_in),
+            backup: State {
+                time: 0.0,
+                steps: 0,
+                q: vec![0.0; n],
+                v: vec![0.0; n],
+                activation: vec![0.0; model.muscles.len()],
+                fibre_length: vec![0.0; model.muscles.len()],
+                momentum: crate::state::Momentum {
+                    p: vec![0.0; n],
+                    v: vec![0.0; n],
+                },
+                contact: Default::default(),
+                active_rows: Vec::with_capacity(n_in),
+            },
             mode: SolverMode::Auto,
             v_polish: vec![0.0; n],
             active_polish: Vec::with_capacity(n_in),

@@ -76,10 +76,9 @@ fn centripetal(v: &[f64], b: usize, d: [f64; 2]) -> [f64; 2] {
 /// the step's midpoint, as a leapfrog velocity should be. Without it the projection of the
 /// velocity onto the start-of-step tangent dissipates energy at O(h) and drifts the joints.
 #[inline(never)]
-pub(crate) fn run(model: &Model, state: &State, ws: &mut Workspace) {
+pub(crate) fn run(model: &Model, state: &State, h: f64, ws: &mut Workspace) {
     let q = &state.q;
     let v = &state.v;
-    let h = model.timestep;
     let eq = &mut ws.eq;
     let ineq = &mut ws.ineq;
     let rot = &ws.rot;

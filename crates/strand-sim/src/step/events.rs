@@ -54,3 +54,38 @@ pub(crate) fn run(model: &Model, q: &[f64], time: f64, contact: &mut ContactStat
     }
     contact.on_ground = on;
 }
+
+/// A contact point must be this far above the ground (m) for its approach to split a step: a
+/// point resting on the ground (within the post-stabilisation's 1e-10 m and the O(h^2 w^2 r)
+/// of a rotating body) never does.
+pub(crate) const IMPACT_GAP_MIN: f64 = 1e-6;
+
+/// Sub-steps shorter than this fraction of the step are not split off.
+const SPLIT_FRACTION_MIN: f64 = 1e-3;
+
+/// The moment within the coming step of length `h` at which a contact point now above the
+/// ground reaches it, moving with its present velocity (the earliest over the friction point
+/// and every contact corner), if it falls inside the step.
+///
+/// Without the split, a velocity row `d_dot >= -d / h` lands the point exactly at the step's
+/// end but spreads the impact over the step: the rest of the body moves with a velocity
+/// between the pre- and post-impact ones for the whole step, an error of h times the velocity
+/// jump, and the pin engages where the point is at the step's end, not where it landed. Both
+/// made an optimised ostrich's jump height move by centimetres between time steps.
+pub(crate) fn time_of_impact(model: &Model, state: &State, h: f64) -> Option<f64> {
+    let g = model.ground.as_ref()?;
+    let (q, v) = (&state.q, &state.v);
+    let mut earliest = f64::INFINITY;
+    let mut check = |b: usize, r: [f64; 2]| {
+        let (p, d) = body_point_sc(q, q[3 * b + 2].sin_cos(), b, r);
+        let vy = v[3 * b + 1] + v[3 * b + 2] * d[0];
+        if p[1] > IMPACT_GAP_MIN && vy < 0.0 && p[1] < -vy * h {
+            earliest = earliest.min(p[1] / -vy);
+        }
+    };
+    check(g.body, g.point);
+    for &(b, c) in &g.contacts {
+        check(b, c);
+    }
+    (earliest > SPLIT_FRACTION_MIN * h && earliest < (1.0 - SPLIT_FRACTION_MIN) * h).then_some(earliest)
+}

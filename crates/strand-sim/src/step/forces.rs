@@ -23,11 +23,10 @@ use crate::model::Model;
 use crate::state::State;
 use crate::workspace::Workspace;
 
-/// Compute activations, M, f, H and c for the step from `state` with `excitation`.
+/// Compute activations, M, f, H and c for a step of length `h` from `state` with `excitation`.
 #[inline(never)]
-pub(crate) fn run(model: &Model, state: &State, excitation: &[f64], ws: &mut Workspace) {
+pub(crate) fn run(model: &Model, state: &State, excitation: &[f64], h: f64, ws: &mut Workspace) {
     let n = ws.n;
-    let h = model.timestep;
     // Activations for this step (semi-implicit: the new activation drives the step).
     for (i, m) in model.muscles.iter().enumerate() {
         let u = excitation[i];
@@ -99,7 +98,7 @@ pub(crate) fn run(model: &Model, state: &State, excitation: &[f64], ws: &mut Wor
             }
             let t = m
                 .params
-                .segment_tension(s.strain, s.strain_rate, a, ws.fibre_new[mi]);
+                .segment_tension(s.strain, s.rate_lin, a, ws.fibre_new[mi]);
             s.tension = t.force;
             s.d_strain = t.d_strain;
             s.d_strain_rate = t.d_strain_rate;
@@ -117,7 +116,7 @@ pub(crate) fn run(model: &Model, state: &State, excitation: &[f64], ws: &mut Wor
                 if w > 0.0 {
                     s.g.add_outer_lower(w, &mut ws.hess, n);
                     // c gets h D v = h d g (g.v)
-                    s.g.axpy_into(h * d * s.strain_rate, &mut ws.dv);
+                    s.g.axpy_into(h * d * s.rate_lin, &mut ws.dv);
                     if m.params.compliant_tendon() {
                         // A tendon's stiffness acts mostly on the velocity change:
                         // (M + h^2 K)(v_new - v) = h f - alpha h^2 K v, alpha the solver's
@@ -313,4 +312,41 @@ fn add_block(mass: &mut [f64], n: usize, w: f64, a: &Side, b: &Side) {
             row[cb] += w * dot(sva, svb);
         }
     }
+}
+
+/// Largest error, in units of the muscle's `max_force`, that the velocity solve's linearised
+/// force-velocity tension may make at the new velocity before the step re-linearises.
+pub(crate) const RELINEARIZE_ABOVE: f64 = 1e-3;
+
+/// After a velocity solve into `ws.v_new`: does the linearised tension of some rigid-tendon
+/// segment, `T(rate_lin) + dT/d(eps_dot) (eps_dot_new - rate_lin)`, miss the Hill tension at
+/// the new strain rate by more than [`RELINEARIZE_ABOVE`] x `max_force`? If so, every such
+/// segment's `rate_lin` is moved to its new strain rate (a Newton step on the force-velocity
+/// law) and `true` is returned: the caller rebuilds the forces and solves again.
+///
+/// The force-velocity curve saturates (f_V is flat beyond maximal shortening and fast
+/// lengthening) and bends hard near them, so one linearisation at the start-of-step rate can
+/// overshoot by far where strain rates change quickly: the short segment of a strand at a
+/// sliding node, whose material rate gives large strain rates, then rings between the curve's
+/// branches step by step and its tension stops equalising over the node.
+pub(crate) fn needs_relinearization(model: &Model, ws: &mut Workspace) -> bool {
+    let mut again = false;
+    for (mi, m) in model.muscles.iter().enumerate() {
+        if m.params.compliant_tendon() {
+            continue;
+        }
+        let a = ws.act_new[mi];
+        let limit = RELINEARIZE_ABOVE * m.params.max_force;
+        let segs = m.first_segment..m.first_segment + m.nodes.len() - 1;
+        for s in &mut ws.segments[segs] {
+            let rate = s.g.dot(&ws.v_new);
+            let linear = s.tension + s.d_strain_rate.max(0.0) * (rate - s.rate_lin);
+            let exact = m.params.tension(s.strain, rate, a).force;
+            if (exact - linear).abs() > limit {
+                s.rate_lin = rate;
+                again = true;
+            }
+        }
+    }
+    again
 }

@@ -1,7 +1,6 @@
 //! Stage 6, integrate: q, v_new => q_new = q + h v_new (symplectic Euler / leapfrog).
 
 use crate::error::StepError;
-use crate::model::Model;
 use crate::state::State;
 use crate::workspace::Workspace;
 
@@ -9,8 +8,7 @@ use crate::workspace::Workspace;
 pub const MAX_SPEED: f64 = 1.0e4;
 
 /// Position update with a divergence check.
-pub(crate) fn run(model: &Model, state: &State, ws: &mut Workspace) -> Result<(), StepError> {
-    let h = model.timestep;
+pub(crate) fn run(state: &State, h: f64, ws: &mut Workspace) -> Result<(), StepError> {
     for i in 0..ws.n {
         let v = ws.v_new[i];
         if !v.is_finite() || v.abs() > MAX_SPEED {

@@ -15,6 +15,9 @@ use crate::qp::QpOutcome;
 use crate::state::State;
 use crate::workspace::Workspace;
 
+/// Most re-linearisations of the force-velocity law in one (sub-)step.
+const MAX_RELINEARIZATIONS: u32 = 4;
+
 /// What a successful step did.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct StepInfo {
@@ -54,17 +57,63 @@ pub fn step(
         });
     }
     check_shape(model, state)?;
+    let h = model.timestep;
+    let t_end = state.time + h;
+    // A contact point that reaches the ground within the step splits it at the moment of
+    // impact, so that the impact (and the friction pin's anchor) does not depend on h.
+    let info = match events::time_of_impact(model, state, h) {
+        None => sub_step(model, state, ws, excitation, h, t_end),
+        Some(t1) => {
+            ws.backup.copy_from(state);
+            let first = sub_step(model, state, ws, excitation, t1, state.time + t1);
+            let both = first.and_then(|a| {
+                let b = sub_step(model, state, ws, excitation, h - t1, t_end)?;
+                Ok(StepInfo {
+                    fast_path: a.fast_path && b.fast_path,
+                    iterations: a.iterations + b.iterations,
+                })
+            });
+            if both.is_err() {
+                state.copy_from(&ws.backup);
+            } else {
+                ws.stats.impact_splits += 1;
+            }
+            both
+        }
+    }?;
+    state.steps += 1;
+    ws.stats.steps += 1;
+    Ok(info)
+}
+
+/// The stages over `h` (the whole step, or the part before or after an impact), ending at
+/// time `t_end`. On error `state` is unchanged.
+fn sub_step(
+    model: &Model,
+    state: &mut State,
+    ws: &mut Workspace,
+    excitation: &[f64],
+    h: f64,
+    t_end: f64,
+) -> Result<StepInfo, StepError> {
     kinematics::run(model, &state.q, ws);
     strands::run(model, &state.v, ws);
-    forces::run(model, state, excitation, ws);
-    constraints::run(model, state, ws);
-    // The new active set goes to a scratch vector that can hold every inequality row (grown
-    // once at most), so that no step allocates.
+    forces::run(model, state, excitation, h, ws);
+    constraints::run(model, state, h, ws);
     let mut active = std::mem::take(&mut ws.active_scratch);
     if active.capacity() < ws.ineq.len {
         active.reserve(ws.ineq.len);
     }
-    let solved = solve::run(model, state, ws, &mut active);
+    let mut solved = solve::run(model, state, ws, &mut active);
+    // Newton steps on the force-velocity law where its linearisation missed (at most
+    // MAX_RELINEARIZATIONS; the last solve stands).
+    let mut again = 0;
+    while solved.is_ok() && again < MAX_RELINEARIZATIONS && forces::needs_relinearization(model, ws) {
+        again += 1;
+        ws.stats.relinearizations += 1;
+        forces::run(model, state, excitation, h, ws);
+        solved = solve::run(model, state, ws, &mut active);
+    }
     let outcome = match solved {
         Ok(o) => o,
         Err(e) => {
@@ -72,18 +121,15 @@ pub fn step(
             return Err(e);
         }
     };
-    if let Err(e) = integrate::run(model, state, ws).and_then(|_| stabilize::run(model, state, ws)) {
+    if let Err(e) = integrate::run(state, h, ws).and_then(|_| stabilize::run(model, state, h, ws)) {
         ws.active_scratch = active;
         return Err(e);
     }
-    // Commit.
-    let time = state.time + model.timestep;
-    events::run(model, &ws.q_new, time, &mut state.contact);
+    events::run(model, &ws.q_new, t_end, &mut state.contact);
     state.q.copy_from_slice(&ws.q_new);
     state.v.copy_from_slice(&ws.v_new);
     state.activation.copy_from_slice(&ws.act_new);
     state.fibre_length.copy_from_slice(&ws.fibre_new);
-    // The momentum this step produced, M(q_n) v_{n+1} (the next step's starting momentum).
     let n = ws.n;
     let mom = &mut state.momentum;
     mom.p.resize(n, 0.0);
@@ -92,8 +138,7 @@ pub fn step(
         mom.p[i] = crate::dense::dot(row, &ws.v_new);
     }
     mom.v.copy_from_slice(&ws.v_new);
-    state.time = time;
-    state.steps += 1;
+    state.time = t_end;
     if state.active_rows.capacity() >= active.len() {
         state.active_rows.clear();
         state.active_rows.extend_from_slice(&active);
@@ -101,7 +146,6 @@ pub fn step(
         std::mem::swap(&mut state.active_rows, &mut active);
     }
     ws.active_scratch = active;
-    ws.stats.steps += 1;
     Ok(match outcome {
         QpOutcome::Fast(it) => StepInfo {
             fast_path: true,
@@ -114,8 +158,6 @@ pub fn step(
     })
 }
 
-/// The state's vectors must have the model's lengths (a state of another model, or a
-/// hand-edited snapshot, is refused rather than indexed out of bounds).
 fn check_shape(model: &Model, state: &State) -> Result<(), StepError> {
     let n = model.n_dof();
     let m = model.muscles.len();

@@ -39,11 +39,11 @@ pub(crate) const PROJECT_ABOVE: f64 = 1e-10;
 /// Project `ws.q_new` back onto the constraint manifold (one step), if an error needs it, and
 /// check that no hinge gap or ground penetration above [`MAX_CONSTRAINT_ERROR_M`] remains.
 #[inline(never)]
-pub(crate) fn run(model: &Model, state: &State, ws: &mut Workspace) -> Result<(), StepError> {
+pub(crate) fn run(model: &Model, state: &State, h: f64, ws: &mut Workspace) -> Result<(), StepError> {
     if !model.solver.post_stabilization {
         return check_residual(model, state, &ws.q_new);
     }
-    let worst = errors(model, state, ws);
+    let worst = errors(model, state, h, ws);
     if worst <= PROJECT_ABOVE {
         return Ok(());
     }
@@ -153,7 +153,7 @@ fn check_residual(model: &Model, state: &State, q: &[f64]) -> Result<(), StepErr
 /// targets of the equality rows into `ws.proj_b`, violated inequality rows with their targets
 /// into `ws.proj_extra`. Returns the largest error (m, rad or strain).
 #[inline(never)]
-fn errors(model: &Model, state: &State, ws: &mut Workspace) -> f64 {
+fn errors(model: &Model, state: &State, h: f64, ws: &mut Workspace) -> f64 {
     let q = &ws.q_new;
     rotations(q, &mut ws.rot_new);
     let rot = &ws.rot_new;
@@ -229,7 +229,6 @@ fn errors(model: &Model, state: &State, ws: &mut Workspace) -> f64 {
     // at most h (|v_c| + |omega| |r|) and a free node by h |v|, so l_new <= l + dl with dl the
     // two ends' moves, and strain_new <= (l + dl) / ds_new - 1. (Where the bound lets a
     // violation through, the exact strain decides, so the outcome is the exact evaluation's.)
-    let h = model.timestep;
     let v = &ws.v_new;
     let s_new = |node: &Node| match (node.kind, node.dof) {
         (NodeKind::Sliding, Some(c)) => q[c],

@@ -12,6 +12,7 @@ pub(crate) fn run(model: &Model, v: &[f64], ws: &mut Workspace) {
     geometry(model, ws);
     for seg in ws.segments.iter_mut() {
         seg.strain_rate = seg.g.dot(v);
+        seg.rate_lin = seg.strain_rate;
     }
 }
 

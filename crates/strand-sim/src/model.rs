@@ -55,6 +55,17 @@ pub struct Ground {
     pub contacts: Vec<(usize, [f64; 2])>,
 }
 
+impl Ground {
+    /// The local point on `body` that the friction joint holds for `pin_point` (see
+    /// [`crate::ContactState::pin_point`]).
+    pub fn pinned_point(&self, pin_point: Option<usize>) -> [f64; 2] {
+        match pin_point {
+            Some(i) => self.contacts[i].1,
+            None => self.point,
+        }
+    }
+}
+
 /// A validated strand node.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Node {

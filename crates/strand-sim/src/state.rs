@@ -7,6 +7,11 @@ use serde::{Deserialize, Serialize};
 pub struct ContactState {
     /// Horizontal anchor (m) of the friction joint while it is engaged, `None` when released.
     pub pin_x: Option<f64>,
+    /// The point the friction joint holds: `None` for the model's friction point, `Some(i)`
+    /// for contact corner `i` of the friction body (`Ground::contacts[i]`), which takes over
+    /// while the friction point is off the ground and that corner is on it.
+    #[serde(default)]
+    pub pin_point: Option<usize>,
     /// Is the friction body (foot) touching the ground?
     pub on_ground: bool,
     /// Number of takeoffs (foot leaving the ground).

@@ -116,3 +116,34 @@ fn an_impact_inside_a_step_lands_where_the_point_meets_the_ground() {
         assert!((x + 0.2 - pin).abs() < 1e-9, "h {h}: the pinned box slid to {x}");
     }
 }
+
+/// A box standing on its heel corner alone (the friction point, at the toe, in the air)
+/// falls toe-down: the friction joint holds the heel, so the box rotates about it instead of
+/// skating on a frictionless corner (as it did when only the friction point could be pinned:
+/// the heel then slid 3.8 cm), and keeps holding it after the toe has landed.
+#[test]
+fn a_corner_on_the_ground_is_held_when_the_friction_point_is_off_it() {
+    // Tilted 0.3 rad, toe up: the heel corner (-0.2, -0.1) on the ground.
+    let (c, s) = (0.3f64.cos(), 0.3f64.sin());
+    let heel = [-0.2, -0.1];
+    let y = -(heel[0] * s + heel[1] * c);
+    let json = format!(
+        r#"{{ "name": "heel", "bodies": [
+            {{ "name": "box", "mass": 10.0, "inertia": 0.2, "size": [0.4, 0.2],
+               "position": [0, {y}], "angle": 0.3 }} ],
+          "ground": {{ "friction_body": "box", "friction_point": [0.2, -0.1] }} }}"#
+    );
+    let model = Model::from_json_str(&json).unwrap();
+    let mut state = model.initial_state();
+    assert_eq!(state.contact.pin_point, Some(0), "the heel is pinned at the start");
+    let x0 = observe::point_position(&state, 0, heel)[0];
+    let mut ws = Workspace::new(&model);
+    // Measured: the heel stays within 1e-15 m of its start; the box lands flat at 0.3 s.
+    for _ in 0..1000 {
+        step(&model, &mut state, &mut ws, &[]).unwrap();
+        let p = observe::point_position(&state, 0, heel);
+        assert!((p[0] - x0).abs() < 1e-9, "the heel slid to {} (from {x0})", p[0]);
+    }
+    assert!(state.q[2].abs() < 1e-9, "landed at angle {}", state.q[2]);
+    assert_eq!(state.contact.pin_point, Some(0));
+}

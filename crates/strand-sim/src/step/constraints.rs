@@ -103,7 +103,7 @@ pub(crate) fn run(model: &Model, state: &State, h: f64, ws: &mut Workspace) {
     }
     if let Some(g) = &model.ground {
         if state.contact.pin_x.is_some() {
-            let (_, d) = body_point(q, g.body, g.point);
+            let (_, d) = body_point(q, g.body, g.pinned_point(state.contact.pin_point));
             let (cols, vals) = point_row(g.body, d, 0, 1.0);
             eq.push(-0.5 * h * centripetal(v, g.body, d)[0], cols, vals);
         }

@@ -1,48 +1,72 @@
 //! Stage 8, events: final q => contact bookkeeping. The friction joint engages when its point
-//! touches the ground and releases once it is `liftoff_height` above it; the friction body
+//! touches the ground and releases once it is `liftoff_height` above it; while the friction
+//! point is off the ground and a contact corner of the friction body is on it, the joint holds
+//! that corner instead (so the body never slides on a frictionless corner). The friction body
 //! leaving the ground is a takeoff, coming back a touchdown (the "second collision").
 
 use super::kinematics::body_point_sc;
 use crate::model::Model;
 use crate::state::{ContactState, State};
 
-/// Height of the friction point and the lowest contact corner of the friction body.
-fn foot_heights(model: &Model, q: &[f64]) -> Option<(f64, f64, f64)> {
+/// The friction body's lowest corner height, and the point the friction joint should hold
+/// now: `(pin_point, x)` of the pinned point if it is still within `tol` of the ground, else
+/// the friction point if it is, else the lowest contact corner of the friction body that is.
+fn foot(model: &Model, q: &[f64], pinned: Option<Option<usize>>) -> Option<(f64, Option<(Option<usize>, f64)>)> {
     let g = model.ground.as_ref()?;
+    let tol = model.solver.liftoff_height;
     let sc = q[3 * g.body + 2].sin_cos();
-    let (p, _) = body_point_sc(q, sc, g.body, g.point);
+    let at = |which: Option<usize>| body_point_sc(q, sc, g.body, g.pinned_point(which)).0;
+    let p = at(None);
     let mut lowest = p[1];
-    for &(b, c) in &g.contacts {
+    let mut corner: Option<(usize, [f64; 2])> = None;
+    for (i, &(b, c)) in g.contacts.iter().enumerate() {
         if b == g.body {
-            lowest = lowest.min(body_point_sc(q, sc, b, c).0[1]);
+            let pc = body_point_sc(q, sc, b, c).0;
+            lowest = lowest.min(pc[1]);
+            if pc[1] <= tol && corner.is_none_or(|(_, best)| pc[1] < best[1]) {
+                corner = Some((i, pc));
+            }
         }
     }
-    Some((p[0], p[1], lowest))
+    let hold = match pinned {
+        Some(which) if at(which)[1] <= tol => Some((which, at(which)[0])),
+        _ if p[1] <= tol => Some((None, p[0])),
+        _ => corner.map(|(i, pc)| (Some(i), pc[0])),
+    };
+    Some((lowest, hold))
 }
 
 /// Contact state for a fresh initial state.
 pub(crate) fn initialize_contact(model: &Model, state: &mut State) {
     state.contact = ContactState::default();
-    if let Some((x, y, lowest)) = foot_heights(model, &state.q) {
-        let tol = model.solver.liftoff_height;
-        if y <= tol {
+    if let Some((lowest, hold)) = foot(model, &state.q, None) {
+        if let Some((which, x)) = hold {
+            state.contact.pin_point = which;
             state.contact.pin_x = Some(x);
         }
-        state.contact.on_ground = lowest <= tol;
+        state.contact.on_ground = lowest <= model.solver.liftoff_height;
     }
 }
 
 /// Update pin and events after a step to time `time`, with configuration `q`.
 pub(crate) fn run(model: &Model, q: &[f64], time: f64, contact: &mut ContactState) {
-    let Some((x, y, lowest)) = foot_heights(model, q) else {
+    let pinned = contact.pin_x.map(|_| contact.pin_point);
+    let Some((lowest, hold)) = foot(model, q, pinned) else {
         return;
     };
-    let tol = model.solver.liftoff_height;
-    match contact.pin_x {
-        Some(_) if y > tol => contact.pin_x = None,
-        None if y <= tol => contact.pin_x = Some(x),
-        _ => {}
+    match hold {
+        // The same point stays pinned at its anchor; a new one is pinned where it is.
+        Some((which, _)) if pinned == Some(which) => {}
+        Some((which, x)) => {
+            contact.pin_point = which;
+            contact.pin_x = Some(x);
+        }
+        None => {
+            contact.pin_point = None;
+            contact.pin_x = None;
+        }
     }
+    let tol = model.solver.liftoff_height;
     let on = lowest <= tol;
     if contact.on_ground && !on {
         contact.takeoffs += 1;

@@ -182,7 +182,7 @@ fn errors(model: &Model, state: &State, h: f64, ws: &mut Workspace) -> f64 {
     }
     let ground = model.ground.as_ref();
     if let (Some(g), Some(x0)) = (ground, state.contact.pin_x) {
-        b[k] = x0 - body_point(g.body, g.point).0[0];
+        b[k] = x0 - body_point(g.body, g.pinned_point(state.contact.pin_point)).0[0];
         worst = worst.max(b[k].abs());
         k += 1;
     }

@@ -8,7 +8,7 @@ use crate::record::{self, GenerationRecord, ResultRecord};
 use crate::settings::{RunRecord, RunSettings, Session};
 use crate::{builtin, json_input, UsageError};
 use anyhow::{Context, Result};
-use jump_opt::cmaes_driver::{optimize, DriverError, OptimizeResult};
+use jump_opt::cmaes_driver::{DriverError, OptimizeResult, Optimizer};
 use jump_opt::journal::{JournalError, JournalLine, JournalWriter};
 use jump_opt::rollout::JumpProblem;
 use serde_json::json;
@@ -307,7 +307,12 @@ pub fn execute(
     let x0 = settings
         .initial_mean
         .vector(model.muscles.len(), settings.jump.knots, settings.jump.duration);
-    let result = optimize(problem, &x0, c, replay, Some(journal), &mut [&mut progress]);
+    let result = Optimizer::new(problem, &x0)
+        .settings(c.clone())
+        .replay(replay)
+        .journal(journal)
+        .observer(&mut progress)
+        .run();
     progress.finish();
     let result = result.map_err(|e| match e {
         // The journal does not belong to this run's settings, model or jump version: bad input.

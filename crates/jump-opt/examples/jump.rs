@@ -3,7 +3,7 @@
 //! `cargo run --release -p jump-opt --example jump -- models/human.json 10 40 2`
 //! (model, generations, population, threads)
 
-use jump_opt::cmaes_driver::{optimize, CmaesSettings};
+use jump_opt::cmaes_driver::{CmaesSettings, Optimizer};
 use jump_opt::observer::{GenerationStats, Observer};
 use jump_opt::rollout::{JumpProblem, JumpSettings};
 use std::sync::Arc;
@@ -63,7 +63,10 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             }
         })
         .collect();
-    let result = optimize(&problem, &x0, &settings, &[], None, &mut [&mut Print])?;
+    let result = Optimizer::new(&problem, &x0)
+        .settings(settings)
+        .observer(&mut Print)
+        .run()?;
     let best = problem.rollout(&result.best_x)?;
     println!("{best:#?}");
     Ok(())

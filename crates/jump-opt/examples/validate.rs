@@ -13,7 +13,7 @@
 //! `MODEL` defaults to `models/human.json`; `RUN_DIR` is a `jump optimize` run folder (its
 //! `run.json` model copy and jump settings, its `result.json` best_params are used).
 
-use jump_opt::cmaes_driver::{optimize, CmaesSettings, Objective};
+use jump_opt::cmaes_driver::{CmaesSettings, Objective, Optimizer};
 use jump_opt::rollout::{JumpProblem, JumpSettings};
 use jump_opt::spline::Controls;
 use std::sync::Arc;
@@ -339,7 +339,7 @@ fn static_checks(path: &str) -> Res<()> {
         threads: 2,
         ..CmaesSettings::default()
     };
-    let res = optimize(&hold, &vec![0.2; nm], &settings, &[], None, &mut [])?;
+    let res = Optimizer::new(&hold, &vec![0.2; nm]).settings(settings).run()?;
     let u: Vec<f64> = res.best_x.iter().map(|v| v.clamp(0.0, 1.0)).collect();
     let r = hold.run(&u);
     println!("\nper-muscle constants (CMA-ES seed 1, 12 x 30, cost max|dy| + 0.5 max|dx| + 0.002 mean a):");

@@ -7,7 +7,7 @@
 //!
 //! ```
 //! use std::sync::Arc;
-//! use jump_opt::cmaes_driver::{optimize, CmaesSettings};
+//! use jump_opt::cmaes_driver::{CmaesSettings, Optimizer};
 //! use jump_opt::rollout::{JumpProblem, JumpSettings};
 //!
 //! let json = r#"{ "name": "hopper",
@@ -24,7 +24,7 @@
 //! let problem = JumpProblem::new(model, JumpSettings { knots: 4, t_max: 0.5, ..JumpSettings::default() }).unwrap();
 //! let settings = CmaesSettings { seed: 1, population: 8, max_generations: 3, threads: 2, ..CmaesSettings::default() };
 //! let x0 = vec![0.5; problem.dim()];
-//! let result = optimize(&problem, &x0, &settings, &[], None, &mut []).unwrap();
+//! let result = Optimizer::new(&problem, &x0).settings(settings).run().unwrap();
 //! let best = problem.rollout(&result.best_x).unwrap();
 //! println!("best height {:.3} m, stop: {:?}", best.height_m, best.stop_reason);
 //! assert_eq!(best.objective, result.best_fitness);

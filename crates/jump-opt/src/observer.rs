@@ -1,6 +1,6 @@
 //! Progress hooks for the CMA-ES driver and the data they receive.
 //!
-//! [`optimize`](crate::cmaes_driver::optimize) calls every [`Observer`] once at the start, once
+//! [`Optimizer`](crate::cmaes_driver::Optimizer) calls every [`Observer`] once at the start, once
 //! after each generation (replayed generations included, so a resumed run reports exactly the
 //! same statistics as an uninterrupted one) and once at the end of a successful run.
 //!
@@ -61,7 +61,7 @@ pub struct GenerationStats {
 
 /// Why the whole run stopped.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
-pub enum StopReason {
+pub enum RunStopReason {
     /// The generation budget `max_generations` (counted across restarts) was reached.
     MaxGenerations,
     /// The last allowed restart ended (by a CMA-ES termination criterion or the per-restart
@@ -110,14 +110,14 @@ pub struct RunSummary {
     /// How many of those generations were replayed from a journal.
     pub replayed_generations: usize,
     /// Why the run stopped.
-    pub stop_reason: StopReason,
+    pub stop_reason: RunStopReason,
     /// Per-restart summaries, in order.
     pub restarts: Vec<RestartInfo>,
     /// Wall-clock seconds of the run, for display only.
     pub elapsed_s: f64,
 }
 
-/// Receives progress from [`optimize`](crate::cmaes_driver::optimize). All methods default to
+/// Receives progress from [`Optimizer`](crate::cmaes_driver::Optimizer). All methods default to
 /// doing nothing.
 pub trait Observer {
     /// Called once before the first generation.

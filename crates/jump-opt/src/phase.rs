@@ -14,7 +14,7 @@
 //! default `landings = 1`: the first apex); at the `landings`-th touchdown (reached only by a
 //! flight whose apex was not seen before it touched down); when the model has fallen.
 
-use crate::rollout::StopReason;
+use crate::rollout::RolloutStopReason;
 use serde::{Deserialize, Serialize};
 
 /// Shortest flight (s) that counts: feet touching down sooner is a scuff, not a landing, and
@@ -84,7 +84,7 @@ pub struct Transition {
     /// The phase after the step.
     pub phase: Phase,
     /// Why the rollout stops after this step, if it does.
-    pub stop: Option<StopReason>,
+    pub stop: Option<RolloutStopReason>,
 }
 
 /// The phase machine: feed it one [`Observation`] per step with [`PhaseMachine::update`].
@@ -180,7 +180,7 @@ impl PhaseMachine {
                     } else if self.phase == Phase::Flight && descending {
                         self.apex_time.get_or_insert(o.time - self.timestep);
                         if self.touchdowns + 1 >= self.landings {
-                            stop = Some(StopReason::Apex);
+                            stop = Some(RolloutStopReason::Apex);
                         }
                         Phase::Apex
                     } else if self.phase == Phase::Flight {
@@ -192,10 +192,10 @@ impl PhaseMachine {
             }
         };
         if self.phase == Phase::Landing && self.touchdowns >= self.landings {
-            stop = Some(StopReason::Landing);
+            stop = Some(RolloutStopReason::Landing);
         }
         if stop.is_none() && o.fallen {
-            stop = Some(StopReason::Fallen);
+            stop = Some(RolloutStopReason::Fallen);
         }
         self.was_on_ground = on;
         self.prev_measure = o.measure_y;
@@ -305,7 +305,7 @@ mod tests {
             tr,
             Transition {
                 phase: Phase::Apex,
-                stop: Some(StopReason::Apex)
+                stop: Some(RolloutStopReason::Apex)
             }
         );
         let flight = d.pm.apex_time().unwrap() - t_off;
@@ -352,7 +352,7 @@ mod tests {
             tr,
             Transition {
                 phase: Phase::Apex,
-                stop: Some(StopReason::Apex)
+                stop: Some(RolloutStopReason::Apex)
             }
         );
         assert_eq!(d.pm.apex_time(), Some(d.t - H));
@@ -386,7 +386,7 @@ mod tests {
             assert_eq!(d.pm.touchdowns(), hop + 1);
             assert_eq!(d.step(true, 1.0, 0.9, 0.0).phase, Phase::Stance);
         }
-        assert_eq!(stops, [(2, StopReason::Apex)]);
+        assert_eq!(stops, [(2, RolloutStopReason::Apex)]);
         assert_eq!(d.pm.touchdowns(), 2);
         assert_eq!(
             d.phases(),
@@ -424,7 +424,7 @@ mod tests {
             tr,
             Transition {
                 phase: Phase::Landing,
-                stop: Some(StopReason::Landing)
+                stop: Some(RolloutStopReason::Landing)
             }
         );
         assert!(d.pm.takeoff().is_some());
@@ -448,7 +448,7 @@ mod tests {
             tr,
             Transition {
                 phase: Phase::Stance,
-                stop: Some(StopReason::Fallen)
+                stop: Some(RolloutStopReason::Fallen)
             }
         );
         // A landing that ends the rollout is reported as the landing even if the body also
@@ -471,7 +471,7 @@ mod tests {
             tr,
             Transition {
                 phase: Phase::Landing,
-                stop: Some(StopReason::Landing)
+                stop: Some(RolloutStopReason::Landing)
             }
         );
     }

@@ -72,7 +72,7 @@ impl Default for JumpSettings {
 /// Why a rollout stopped.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
-pub enum StopReason {
+pub enum RolloutStopReason {
     /// The measurement point started to descend after the last allowed takeoff.
     Apex,
     /// The allowed number of touchdowns was reached.
@@ -91,12 +91,12 @@ pub enum StopReason {
     SolverFailed,
 }
 
-impl StopReason {
+impl RolloutStopReason {
     /// Did the rollout fail (numerically, or by leaving the physical range)?
     pub fn is_failure(self) -> bool {
         matches!(
             self,
-            StopReason::Diverged | StopReason::SolverFailed | StopReason::Unphysical
+            RolloutStopReason::Diverged | RolloutStopReason::SolverFailed | RolloutStopReason::Unphysical
         )
     }
 }
@@ -123,7 +123,7 @@ pub struct RolloutReport {
     /// Lowest CoM height before takeoff minus the initial CoM height (the countermovement), m.
     pub com_dip_m: f64,
     /// Why it stopped.
-    pub stop_reason: StopReason,
+    pub stop_reason: RolloutStopReason,
     /// Failure detail, if any.
     pub detail: Option<String>,
     /// Steps simulated.
@@ -133,7 +133,7 @@ pub struct RolloutReport {
 }
 
 /// What a rollout observer sees after every step.
-pub struct Frame<'a> {
+pub struct StepView<'a> {
     /// The model.
     pub model: &'a Model,
     /// The state after the step.
@@ -330,12 +330,12 @@ impl JumpProblem {
             .fold(f64::MAX, f64::min)
     }
 
-    /// Roll out `params` from the initial state, calling `on_frame` after every step.
+    /// Roll out `params` from the initial state, calling `on_step` after every step.
     pub fn rollout_with(
         &self,
         params: &[f64],
         ws: &mut Workspace,
-        mut on_frame: impl FnMut(&Frame<'_>),
+        mut on_step: impl FnMut(&StepView<'_>),
     ) -> Result<RolloutReport, JumpError> {
         let controls = self.controls(params)?;
         let model = &*self.model;
@@ -352,7 +352,7 @@ impl JumpProblem {
         let fallbacks0 = ws.stats().fallbacks;
         let mut detail = None;
         let n_steps = (s.t_max / h).round() as u64;
-        let mut stop = StopReason::TimeLimit;
+        let mut stop = RolloutStopReason::TimeLimit;
         for _ in 0..n_steps {
             controls.excitations_into(state.time, &mut u);
             if let Err(e) = step(model, &mut state, ws, &u) {
@@ -361,7 +361,7 @@ impl JumpProblem {
                 break;
             }
             if let Some(why) = self.unphysical(&state, ws) {
-                stop = StopReason::Unphysical;
+                stop = RolloutStopReason::Unphysical;
                 detail = Some(why);
                 break;
             }
@@ -389,7 +389,7 @@ impl JumpProblem {
                 on_ground: state.contact.on_ground,
                 fallen,
             });
-            on_frame(&Frame {
+            on_step(&StepView {
                 model,
                 state: &state,
                 workspace: ws,
@@ -409,7 +409,7 @@ impl JumpProblem {
             0.0
         };
         let mut objective = -s.w_height * height + s.w_activation * activation_cost;
-        if stop == StopReason::Fallen {
+        if stop == RolloutStopReason::Fallen {
             objective += s.w_height * s.fall_penalty;
         }
         if stop.is_failure() || !objective.is_finite() {
@@ -489,14 +489,14 @@ impl JumpProblem {
 /// other failure (a numerical blow-up, a post-stabilisation that could not project, a hinge gap
 /// or ground penetration above 1 mm left by a step, a state that does not fit the model). Both
 /// score [`JumpSettings::failure_penalty`].
-pub fn stop_reason(e: &StepError) -> StopReason {
+pub fn stop_reason(e: &StepError) -> RolloutStopReason {
     match e {
-        StepError::SolverFailed { .. } => StopReason::SolverFailed,
+        StepError::SolverFailed { .. } => RolloutStopReason::SolverFailed,
         StepError::Diverged { .. }
         | StepError::StabilizationFailed { .. }
         | StepError::ConstraintViolated { .. }
         | StepError::ExcitationLength { .. }
-        | StepError::StateShape { .. } => StopReason::Diverged,
+        | StepError::StateShape { .. } => RolloutStopReason::Diverged,
     }
 }
 

@@ -4,11 +4,11 @@ use std::fs;
 use std::path::PathBuf;
 use std::sync::atomic::{AtomicUsize, Ordering};
 
-use jump_opt::cmaes_driver::{optimize, CmaesSettings, DriverError, Objective, OptimizeResult};
+use jump_opt::cmaes_driver::{CmaesSettings, DriverError, Objective, OptimizeResult, Optimizer};
 use jump_opt::journal::{
     parse_journal, read_journal, to_json_line, JournalError, JournalLine, JournalWriter,
 };
-use jump_opt::observer::{CollectingObserver, GenerationStats, Observer, StopReason};
+use jump_opt::observer::{CollectingObserver, GenerationStats, RunStopReason};
 
 // ----- objectives -----
 
@@ -136,7 +136,12 @@ fn run(
     replay: &[JournalLine],
     journal: Option<&mut JournalWriter>,
 ) -> OptimizeResult {
-    optimize(obj, x0, s, replay, journal, &mut []).expect("optimize")
+    let optimizer = Optimizer::new(obj, x0).settings(s.clone()).replay(replay);
+    match journal {
+        Some(w) => optimizer.journal(w).run(),
+        None => optimizer.run(),
+    }
+    .expect("optimize")
 }
 
 // ----- tests -----
@@ -153,7 +158,7 @@ fn converges_on_sphere() {
     }
     assert_eq!(r.evaluations, 12 * r.generations.len());
     // It converged before the budget, so cmaes's own criteria ended the run.
-    assert_eq!(r.stop_reason, StopReason::RestartsExhausted);
+    assert_eq!(r.stop_reason, RunStopReason::RestartsExhausted);
     assert_eq!(r.restarts.len(), 1);
     assert!(!r.restarts[0].termination.is_empty());
     assert!(r.generations.len() < 400);
@@ -263,7 +268,7 @@ fn resume_from_journal_equals_uninterrupted_run() {
     let part = run(&obj, &x0, &part_settings, &[], Some(&mut w));
     drop(w);
     assert_eq!(part.generations.len(), 15);
-    assert_eq!(part.stop_reason, StopReason::MaxGenerations);
+    assert_eq!(part.stop_reason, RunStopReason::MaxGenerations);
 
     // ...then resumed to 40 with replay, appending to the same journal.
     let (mut w, contents) = JournalWriter::resume(&part_path).unwrap();
@@ -274,15 +279,13 @@ fn resume_from_journal_equals_uninterrupted_run() {
         threads: 3,
         ..full_settings.clone()
     };
-    let resumed = optimize(
-        &obj,
-        &x0,
-        &resumed_settings,
-        &contents.lines,
-        Some(&mut w),
-        &mut [&mut obs as &mut dyn Observer],
-    )
-    .unwrap();
+    let resumed = Optimizer::new(&obj, &x0)
+        .settings(resumed_settings.clone())
+        .replay(&contents.lines)
+        .journal(&mut w)
+        .observer(&mut obs)
+        .run()
+        .unwrap();
     drop(w);
     assert_eq!(resumed.replayed_generations, 15);
     assert_eq!(w_lines(&part_path), 40);
@@ -343,7 +346,7 @@ fn ipop_restart_doubles_population() {
     };
     let r = run(&obj, &[0.5; 4], &s, &[], None);
     assert_eq!(r.restarts.len(), 3);
-    assert_eq!(r.stop_reason, StopReason::RestartsExhausted);
+    assert_eq!(r.stop_reason, RunStopReason::RestartsExhausted);
     for (i, info) in r.restarts.iter().enumerate() {
         assert_eq!(info.restart, i);
         assert_eq!(info.population, 8 << i);
@@ -376,7 +379,7 @@ fn ipop_restart_doubles_population() {
         .termination
         .iter()
         .all(|t| t != "MaxGenerations" && t != "MaxGenerationsPerRestart"));
-    assert_eq!(r.stop_reason, StopReason::RestartsExhausted);
+    assert_eq!(r.stop_reason, RunStopReason::RestartsExhausted);
 }
 
 #[test]
@@ -664,14 +667,22 @@ fn replay_detects_a_different_run() {
 
     // Other seed: the samples differ.
     let other_seed = CmaesSettings { seed: 6, ..s.clone() };
-    let e = optimize(&obj, &x0, &other_seed, &lines, None, &mut []).unwrap_err();
+    let e = Optimizer::new(&obj, &x0)
+        .settings(other_seed.clone())
+        .replay(&lines)
+        .run()
+        .unwrap_err();
     assert!(
         matches!(e, DriverError::ReplayMismatch { generation: 0, .. }),
         "{e}"
     );
 
     // Other start point.
-    let e = optimize(&obj, &[0.1; 6], &s, &lines, None, &mut []).unwrap_err();
+    let e = Optimizer::new(&obj, &[0.1; 6])
+        .settings(s.clone())
+        .replay(&lines)
+        .run()
+        .unwrap_err();
     assert!(matches!(e, DriverError::ReplayMismatch { .. }), "{e}");
 
     // Other population: sample count mismatch.
@@ -679,7 +690,11 @@ fn replay_detects_a_different_run() {
         population: 12,
         ..s.clone()
     };
-    let e = optimize(&obj, &x0, &other_pop, &lines, None, &mut []).unwrap_err();
+    let e = Optimizer::new(&obj, &x0)
+        .settings(other_pop.clone())
+        .replay(&lines)
+        .run()
+        .unwrap_err();
     assert!(
         matches!(
             e,
@@ -695,7 +710,11 @@ fn replay_detects_a_different_run() {
     // A tampered sample count in one line.
     let mut tampered = lines.clone();
     tampered[4].fitness.pop();
-    let e = optimize(&obj, &x0, &s, &tampered, None, &mut []).unwrap_err();
+    let e = Optimizer::new(&obj, &x0)
+        .settings(s.clone())
+        .replay(&tampered)
+        .run()
+        .unwrap_err();
     assert!(
         matches!(e, DriverError::SampleCountMismatch { generation: 4, .. }),
         "{e}"
@@ -707,22 +726,38 @@ fn replay_detects_a_different_run() {
         max_generations: 20,
         ..s.clone()
     };
-    let e = optimize(&changed, &x0, &longer, &lines, None, &mut []).unwrap_err();
+    let e = Optimizer::new(&changed, &x0)
+        .settings(longer.clone())
+        .replay(&lines)
+        .run()
+        .unwrap_err();
     assert!(matches!(e, DriverError::ReplayVerification { .. }), "{e}");
-    let e = optimize(&changed, &x0, &s, &lines, None, &mut []).unwrap_err();
+    let e = Optimizer::new(&changed, &x0)
+        .settings(s.clone())
+        .replay(&lines)
+        .run()
+        .unwrap_err();
     assert!(matches!(e, DriverError::ReplayVerification { .. }), "{e}");
 
     // A journal line that claims a different restart.
     let mut tampered = lines.clone();
     tampered[2].restart = 1;
-    let e = optimize(&obj, &x0, &s, &tampered, None, &mut []).unwrap_err();
+    let e = Optimizer::new(&obj, &x0)
+        .settings(s.clone())
+        .replay(&tampered)
+        .run()
+        .unwrap_err();
     assert!(
         matches!(e, DriverError::ReplayMismatch { generation: 2, .. }),
         "{e}"
     );
 
     // The unmodified journal replays fine.
-    assert!(optimize(&obj, &x0, &longer, &lines, None, &mut []).is_ok());
+    assert!(Optimizer::new(&obj, &x0)
+        .settings(longer.clone())
+        .replay(&lines)
+        .run()
+        .is_ok());
 }
 
 #[test]
@@ -764,19 +799,24 @@ fn invalid_input_is_an_error_not_a_panic() {
         },
     ];
     for s in &cases {
-        let e = optimize(&obj, &[0.0; 3], s, &[], None, &mut []).unwrap_err();
+        let e = Optimizer::new(&obj, &[0.0; 3])
+            .settings(s.clone())
+            .run()
+            .unwrap_err();
         assert!(matches!(e, DriverError::InvalidSettings(_)), "{e}");
     }
     assert!(matches!(
-        optimize(&obj, &[0.0; 2], &ok, &[], None, &mut []),
+        Optimizer::new(&obj, &[0.0; 2]).settings(ok.clone()).run(),
         Err(DriverError::DimensionMismatch { expected: 3, got: 2 })
     ));
     assert!(matches!(
-        optimize(&obj, &[0.0, f64::NAN, 0.0], &ok, &[], None, &mut []),
+        Optimizer::new(&obj, &[0.0, f64::NAN, 0.0])
+            .settings(ok.clone())
+            .run(),
         Err(DriverError::NonFiniteStart { index: 1, .. })
     ));
     assert!(matches!(
-        optimize(&Sphere { dim: 0 }, &[], &ok, &[], None, &mut []),
+        Optimizer::new(&Sphere { dim: 0 }, &[]).settings(ok.clone()).run(),
         Err(DriverError::ZeroDimension)
     ));
 
@@ -789,7 +829,10 @@ fn invalid_input_is_an_error_not_a_panic() {
             panic!("objective exploded")
         }
     }
-    let e = optimize(&Panics, &[0.0; 2], &ok, &[], None, &mut []).unwrap_err();
+    let e = Optimizer::new(&Panics, &[0.0; 2])
+        .settings(ok.clone())
+        .run()
+        .unwrap_err();
     assert!(e.to_string().contains("objective exploded"), "{e}");
 }
 

@@ -1,9 +1,9 @@
 //! The jump objective end to end: the phase machine on a real model, and the determinism
 //! contract (threads, repeated runs, resume) with real rollouts instead of a toy function.
 
-use jump_opt::cmaes_driver::{optimize, CmaesSettings};
+use jump_opt::cmaes_driver::{CmaesSettings, Optimizer};
 use jump_opt::journal::JournalLine;
-use jump_opt::rollout::{relax_then_push_mean, JumpProblem, JumpSettings, StopReason};
+use jump_opt::rollout::{relax_then_push_mean, JumpProblem, JumpSettings, RolloutStopReason};
 use std::sync::Arc;
 
 fn human() -> Arc<strand_sim::Model> {
@@ -31,13 +31,13 @@ fn relaxed_model_sinks_and_the_report_is_consistent() {
     assert!(r.takeoff_time_s.is_none());
     assert!(matches!(
         r.stop_reason,
-        StopReason::TimeLimit | StopReason::Fallen
+        RolloutStopReason::TimeLimit | RolloutStopReason::Fallen
     ));
     let h0 = strand_sim::observe::measure_position(p.model(), &p.model().initial_state(), p.measure())[1];
     assert!((r.height_m - h0).abs() < 1e-3, "H {} vs initial {h0}", r.height_m);
     let expected = -r.height_m
         + p.settings().w_activation * r.activation_cost
-        + if r.stop_reason == StopReason::Fallen {
+        + if r.stop_reason == RolloutStopReason::Fallen {
             p.settings().fall_penalty
         } else {
             0.0
@@ -68,7 +68,7 @@ fn squat_then_push_takes_off_and_stops_at_the_apex() {
         .collect::<Vec<_>>();
     let r = p.rollout(&x).unwrap();
     assert!(r.takeoff_time_s.is_some(), "{r:?}");
-    assert_eq!(r.stop_reason, StopReason::Apex);
+    assert_eq!(r.stop_reason, RolloutStopReason::Apex);
     assert!(r.apex_time_s.unwrap() > r.takeoff_time_s.unwrap());
     assert!(r.com_rise_m > 0.05, "{r:?}");
     assert!(r.takeoff_com_vy_m_s.unwrap() > 0.0);
@@ -92,9 +92,9 @@ fn settings(threads: usize, generations: usize) -> CmaesSettings {
 fn results_do_not_depend_on_threads_or_runs() {
     let p = problem();
     let x0 = vec![0.3; p.dim()];
-    let a = optimize(&p, &x0, &settings(1, 3), &[], None, &mut []).unwrap();
-    let b = optimize(&p, &x0, &settings(2, 3), &[], None, &mut []).unwrap();
-    let c = optimize(&p, &x0, &settings(2, 3), &[], None, &mut []).unwrap();
+    let a = Optimizer::new(&p, &x0).settings(settings(1, 3)).run().unwrap();
+    let b = Optimizer::new(&p, &x0).settings(settings(2, 3)).run().unwrap();
+    let c = Optimizer::new(&p, &x0).settings(settings(2, 3)).run().unwrap();
     let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
     assert_eq!(bits(&a.best_x), bits(&b.best_x));
     assert_eq!(a.best_fitness.to_bits(), b.best_fitness.to_bits());
@@ -108,8 +108,8 @@ fn results_do_not_depend_on_threads_or_runs() {
 fn resume_by_replay_equals_an_uninterrupted_run() {
     let p = problem();
     let x0 = vec![0.3; p.dim()];
-    let full = optimize(&p, &x0, &settings(2, 4), &[], None, &mut []).unwrap();
-    let first = optimize(&p, &x0, &settings(2, 2), &[], None, &mut []).unwrap();
+    let full = Optimizer::new(&p, &x0).settings(settings(2, 4)).run().unwrap();
+    let first = Optimizer::new(&p, &x0).settings(settings(2, 2)).run().unwrap();
     let mut best = f64::INFINITY;
     let replay: Vec<JournalLine> = first
         .generations
@@ -126,7 +126,11 @@ fn resume_by_replay_equals_an_uninterrupted_run() {
             }
         })
         .collect();
-    let resumed = optimize(&p, &x0, &settings(1, 4), &replay, None, &mut []).unwrap();
+    let resumed = Optimizer::new(&p, &x0)
+        .settings(settings(1, 4))
+        .replay(&replay)
+        .run()
+        .unwrap();
     assert_eq!(resumed.replayed_generations, 2);
     assert_eq!(resumed.best_fitness.to_bits(), full.best_fitness.to_bits());
     assert_eq!(

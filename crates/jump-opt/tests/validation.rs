@@ -6,7 +6,7 @@
 //! The measurements behind the bands and the fixed parameter vectors come from
 //! `cargo run --release -p jump-opt --example validate -- ...` (see docs/VALIDATION.md).
 
-use jump_opt::rollout::{JumpProblem, JumpSettings, StopReason};
+use jump_opt::rollout::{JumpProblem, JumpSettings, RolloutStopReason};
 use std::sync::Arc;
 use strand_sim::{observe, Model, Simulator, State};
 
@@ -157,8 +157,8 @@ fn jump_height(h: f64) -> (f64, jump_opt::rollout::RolloutReport) {
 fn halving_the_step_changes_the_jump_height_by_less_than_2_mm() {
     let (h1, r1) = jump_height(0.5e-3);
     let (h2, r2) = jump_height(0.25e-3);
-    assert_eq!(r1.stop_reason, StopReason::Apex);
-    assert_eq!(r2.stop_reason, StopReason::Apex);
+    assert_eq!(r1.stop_reason, RolloutStopReason::Apex);
+    assert_eq!(r2.stop_reason, RolloutStopReason::Apex);
     assert!(
         (h1 - h2).abs() < 2e-3,
         "H(0.5 ms) = {h1:.5} m, H(0.25 ms) = {h2:.5} m"

@@ -1,0 +1,102 @@
+//! A reproducible, resumable CMA-ES driver on top of the `cmaes` crate (0.2).
+//!
+//! [`Optimizer`] minimises an [`Objective`] one generation at a time, evaluating each
+//! generation's samples in parallel on an explicit rayon pool of `settings.threads` threads,
+//! with an optional IPOP restart loop (each restart doubles the population and starts again from
+//! `x0`). After every generation it can append a line to a [`JournalWriter`](crate::journal::JournalWriter) and it reports
+//! [`GenerationStats`](crate::observer::GenerationStats) to [`Observer`](crate::observer::Observer)s.
+//!
+//! # Determinism
+//!
+//! The result is a function of the objective, `x0` and the settings only; in particular it is
+//! bitwise identical for any thread count and across runs:
+//!
+//! - `cmaes` draws all random numbers serially from a seeded ChaCha RNG, and with
+//!   `parallel_update` off (always, here) its state update is serial too. Only the objective
+//!   evaluations run in parallel, and each is deterministic.
+//! - `cmaes` exposes neither the samples nor the order it drew them in (it sorts the evaluated
+//!   points by fitness internally, and a parallel evaluation runs in no particular order). The
+//!   driver therefore runs **two identical `cmaes` instances in lock step**: the *leader*
+//!   evaluates the generation with `next_parallel()`, recording `exact bits of x -> fitness`;
+//!   the *follower* then runs the same generation with the serial `next()`, whose objective
+//!   calls arrive in sample order and are answered from the leader's record. So the follower
+//!   sees the samples in sample order (this is the order of `GenerationStats::fitness` and of
+//!   the journal), without evaluating anything twice. Afterwards both instances must have the
+//!   same mean, step size and termination state (checked: a mismatch is
+//!   [`DriverError::Internal`]). The cost is a second copy of the (cheap) CMA-ES update.
+//! - Non-finite fitness values (NaN, +-inf) are replaced by `settings.failure_penalty` before
+//!   `cmaes` sees them, so a failed evaluation never ends the run (`cmaes` stops on NaN).
+//! - Ties in fitness keep sample order (`cmaes` uses a stable sort), and the best sample is the
+//!   first minimum in sample order.
+//!
+//! # Resume
+//!
+//! `cmaes` state cannot be serialised, but CMA-ES is a deterministic function of its seed and of
+//! the fitness values it was told. To resume, pass the lines of a previous run's journal to
+//! [`Optimizer::replay`]: the driver rebuilds the optimiser by running the same generations again, feeding
+//! both instances the journaled values in sample order through the serial `next()` instead of
+//! calling the objective, and then continues with the real objective. A resumed run ends
+//! bitwise equal to an uninterrupted one (same best point, statistics and journal lines).
+//! Replayed lines are not written to the journal again (open it with
+//! [`JournalWriter::resume`](crate::journal::JournalWriter::resume), which appends).
+//!
+//! Replay is checked, so a journal from a different problem or different settings is rejected
+//! rather than silently producing a different run:
+//!
+//! - each line's `generation` and `restart` must be the ones the driver is at, and its number of
+//!   fitness values must equal the population size ([`DriverError::SampleCountMismatch`]);
+//! - the hash of the exact bits of the regenerated samples must equal the line's `sample_hash`
+//!   (catches another seed, start point, step size or dimension);
+//! - the restart must end (CMA-ES termination criteria or per-restart cap) at the same
+//!   generations as recorded in the journal, and `best_so_far` must match bitwise;
+//! - once replay is over, the best sample found so far is evaluated once with the real
+//!   objective and must reproduce its journaled fitness bitwise (catches a changed objective);
+//!   this one evaluation is not counted in `evaluations`.
+//!
+//! A journal with more generations than `max_generations` is replayed up to `max_generations`
+//! only; a larger `max_generations` than the original run continues after the replay.
+
+//!
+//! # Files
+//!
+//! - `settings.rs`: [`CmaesSettings`] and the defaults of `jump optimize`.
+//! - `error.rs`: [`DriverError`].
+//! - `parallel.rs`: the leader/follower pair of `cmaes` instances and the bridge that
+//!   evaluates a generation in parallel and hands the values back in sample order.
+//! - `replay.rs`: the checks of a resume from a journal.
+//! - `run.rs`: the builder [`Optimizer`], the run state [`Run`] with its
+//!   [`Run::run_generation`], and [`OptimizeResult`].
+
+mod error;
+mod parallel;
+mod replay;
+mod run;
+mod settings;
+
+pub use error::DriverError;
+pub use run::{OptimizeResult, Optimizer, Run};
+pub use settings::{
+    default_threads, CmaesSettings, DEFAULT_GENERATIONS, DEFAULT_POPULATION, DEFAULT_RUN_GENERATIONS,
+    DEFAULT_SEED, DEFAULT_SIGMA, UNLIMITED_RESTARTS,
+};
+
+/// A function to minimise.
+///
+/// `evaluate` must be deterministic (same `x` bits, same result bits) and safe to call from
+/// several threads at once. Non-finite results are allowed: the driver replaces them by
+/// [`CmaesSettings::failure_penalty`].
+pub trait Objective: Sync {
+    /// Number of parameters `x` has.
+    fn dim(&self) -> usize;
+    /// The fitness of `x` (lower is better); `x.len() == self.dim()`.
+    fn evaluate(&self, x: &[f64]) -> f64;
+}
+
+impl<T: Objective + ?Sized> Objective for &T {
+    fn dim(&self) -> usize {
+        (**self).dim()
+    }
+    fn evaluate(&self, x: &[f64]) -> f64 {
+        (**self).evaluate(x)
+    }
+}

@@ -1,0 +1,499 @@
+//! The generation loop: [`Optimizer`] builds a run, [`Run`] is its state between generations
+//! and [`Run::run_generation`] advances it by one generation (starting a restart when the last
+//! one ended), and [`OptimizeResult`] is what a finished run returns.
+//!
+//! The data flow of a whole optimisation is [`Optimizer::run`]:
+//! [`Optimizer::start`] (checks, thread pool, [`Observer::on_start`]), then
+//! [`Run::run_generation`] until the run stops, then [`Run::finish`] (replay verification,
+//! [`Observer::on_finish`]).
+
+use std::time::Instant;
+
+use cmaes::CMAESOptions;
+use serde::{Deserialize, Serialize};
+
+use super::error::DriverError;
+use super::parallel::Pair;
+use super::replay;
+use super::settings::CmaesSettings;
+use super::Objective;
+use crate::journal::{JournalLine, JournalWriter};
+use crate::observer::{GenerationStats, Observer, RestartInfo, RunStopReason, RunSummary, StartInfo};
+
+/// What [`Optimizer::run`] returns.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct OptimizeResult {
+    /// Best sample of the whole run (first in global sample order on ties).
+    pub best_x: Vec<f64>,
+    /// Its fitness (after penalty replacement).
+    pub best_fitness: f64,
+    /// Total objective evaluations, replayed ones included (the replay verification
+    /// evaluation is not counted).
+    pub evaluations: usize,
+    /// Every generation's statistics, in order.
+    pub generations: Vec<GenerationStats>,
+    /// Per-restart summaries.
+    pub restarts: Vec<RestartInfo>,
+    /// Why the run stopped.
+    pub stop_reason: RunStopReason,
+    /// Generations rebuilt from the journal instead of evaluated.
+    pub replayed_generations: usize,
+    /// Journal lines passed for replay that were not used because the run ended first (more
+    /// lines than `max_generations`, or fewer restarts allowed than the journal has).
+    pub unused_replay_lines: usize,
+    /// Distribution mean at the end of the last restart (often as good as `best_x`).
+    pub final_mean: Vec<f64>,
+    /// Wall-clock seconds, for display only.
+    pub elapsed_s: f64,
+}
+
+impl OptimizeResult {
+    /// The summary passed to [`Observer::on_finish`].
+    pub fn summary(&self) -> RunSummary {
+        RunSummary {
+            best_x: self.best_x.clone(),
+            best_fitness: self.best_fitness,
+            evaluations: self.evaluations,
+            generations: self.generations.len(),
+            replayed_generations: self.replayed_generations,
+            stop_reason: self.stop_reason,
+            restarts: self.restarts.clone(),
+            elapsed_s: self.elapsed_s,
+        }
+    }
+}
+
+/// Minimises an [`Objective`] from `x0` with CMA-ES (restarts optional), reproducibly.
+///
+/// A builder: [`Optimizer::new`] takes the objective and the start point, the other inputs
+/// have defaults (the settings of `jump optimize`, a fresh run, no journal, no observers).
+///
+/// - [`Optimizer::replay`]: lines of an earlier run's journal (see [`crate::journal`]) to
+///   rebuild the optimiser from instead of evaluating. See the
+///   [module documentation](super) for how replay is checked.
+/// - [`Optimizer::journal`]: where to append one line per newly evaluated generation (replayed
+///   generations are not written again). Each line is durable before the next generation
+///   starts.
+/// - [`Optimizer::observer`]: told about the start, every generation (replayed ones included)
+///   and the end.
+///
+/// Results are bitwise identical for any `settings.threads` and between a run and the same
+/// run resumed from its journal.
+///
+/// # Example
+///
+/// ```
+/// use jump_opt::cmaes_driver::{CmaesSettings, Objective, Optimizer};
+///
+/// struct Sphere;
+/// impl Objective for Sphere {
+///     fn dim(&self) -> usize {
+///         4
+///     }
+///     fn evaluate(&self, x: &[f64]) -> f64 {
+///         x.iter().map(|v| (v - 1.0) * (v - 1.0)).sum()
+///     }
+/// }
+///
+/// let settings = CmaesSettings {
+///     seed: 7,
+///     population: 12,
+///     sigma: 0.5,
+///     max_generations: 150,
+///     threads: 2,
+///     // One run of 150 generations (the default is a multi-start of runs of 30).
+///     max_generations_per_restart: None,
+///     ipop_restarts: 0,
+///     ..CmaesSettings::default()
+/// };
+/// let result = Optimizer::new(&Sphere, &[0.0; 4]).settings(settings).run().unwrap();
+/// assert!(result.best_fitness < 1e-8);
+/// assert!(result.best_x.iter().all(|v| (v - 1.0).abs() < 1e-3));
+/// ```
+pub struct Optimizer<'a, O: ?Sized> {
+    objective: &'a O,
+    x0: &'a [f64],
+    settings: CmaesSettings,
+    replay: &'a [JournalLine],
+    journal: Option<&'a mut JournalWriter>,
+    observers: Vec<&'a mut dyn Observer>,
+}
+
+impl<'a, O: Objective + ?Sized> Optimizer<'a, O> {
+    /// An optimisation of `objective` from `x0` (the initial mean of every restart) with
+    /// [`CmaesSettings::default`], no replay, no journal and no observers.
+    pub fn new(objective: &'a O, x0: &'a [f64]) -> Self {
+        Optimizer {
+            objective,
+            x0,
+            settings: CmaesSettings::default(),
+            replay: &[],
+            journal: None,
+            observers: Vec::new(),
+        }
+    }
+
+    /// The settings of the run.
+    pub fn settings(mut self, settings: CmaesSettings) -> Self {
+        self.settings = settings;
+        self
+    }
+
+    /// Journal lines of an earlier run to rebuild the optimiser from (a resume).
+    pub fn replay(mut self, lines: &'a [JournalLine]) -> Self {
+        self.replay = lines;
+        self
+    }
+
+    /// Appends a line per newly evaluated generation to `journal`.
+    pub fn journal(mut self, journal: &'a mut JournalWriter) -> Self {
+        self.journal = Some(journal);
+        self
+    }
+
+    /// Adds an observer (observers are called in the order they were added).
+    pub fn observer(mut self, observer: &'a mut dyn Observer) -> Self {
+        self.observers.push(observer);
+        self
+    }
+
+    /// Runs the optimisation to its end: [`Optimizer::start`], [`Run::run_generation`] until
+    /// the run stops, [`Run::finish`].
+    pub fn run(self) -> Result<OptimizeResult, DriverError> {
+        let mut run = self.start()?;
+        while run.run_generation()?.is_some() {}
+        run.finish()
+    }
+
+    /// Checks the inputs, builds the thread pool and tells the observers that the run starts;
+    /// no generation runs yet.
+    pub fn start(self) -> Result<Run<'a, O>, DriverError> {
+        let start_time = Instant::now();
+        let Optimizer {
+            objective,
+            x0,
+            settings,
+            replay,
+            journal,
+            mut observers,
+        } = self;
+        settings.validate()?;
+        let dim = objective.dim();
+        if dim == 0 {
+            return Err(DriverError::ZeroDimension);
+        }
+        if x0.len() != dim {
+            return Err(DriverError::DimensionMismatch {
+                expected: dim,
+                got: x0.len(),
+            });
+        }
+        if let Some((index, &value)) = x0.iter().enumerate().find(|(_, v)| !v.is_finite()) {
+            return Err(DriverError::NonFiniteStart { index, value });
+        }
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(settings.threads)
+            .build()
+            .map_err(|e| DriverError::ThreadPool {
+                threads: settings.threads,
+                message: e.to_string(),
+            })?;
+        let replay_usable = replay.len().min(settings.max_generations);
+        let info = StartInfo {
+            dim,
+            x0: x0.to_vec(),
+            settings: settings.clone(),
+            replay_generations: replay_usable,
+        };
+        for o in observers.iter_mut() {
+            o.on_start(&info);
+        }
+        Ok(Run {
+            objective,
+            x0: x0.to_vec(),
+            settings,
+            replay: &replay[..replay_usable],
+            unused_replay_lines: replay.len(),
+            journal,
+            observers,
+            pool,
+            start_time,
+            generations: Vec::new(),
+            restarts: Vec::new(),
+            evaluations: 0,
+            best_x: x0.to_vec(),
+            best_fitness: f64::INFINITY,
+            replayed: 0,
+            verified: false,
+            final_mean: x0.to_vec(),
+            current: None,
+            next_restart: 0,
+            stop_reason: None,
+        })
+    }
+}
+
+/// A restart in progress: its two `cmaes` instances and its summary so far.
+struct Restart<'a, O: ?Sized> {
+    pair: Pair<'a, O>,
+    info: RestartInfo,
+}
+
+/// The state of a run between generations; made by [`Optimizer::start`], advanced by
+/// [`Run::run_generation`], ended by [`Run::finish`]. After an error the run cannot go on.
+pub struct Run<'a, O: ?Sized> {
+    objective: &'a O,
+    x0: Vec<f64>,
+    settings: CmaesSettings,
+    /// The journal lines to replay (capped at `max_generations`).
+    replay: &'a [JournalLine],
+    /// All the journal lines given (those not replayed are reported unused).
+    unused_replay_lines: usize,
+    journal: Option<&'a mut JournalWriter>,
+    observers: Vec<&'a mut dyn Observer>,
+    pool: rayon::ThreadPool,
+    start_time: Instant,
+    generations: Vec<GenerationStats>,
+    restarts: Vec<RestartInfo>,
+    evaluations: usize,
+    best_x: Vec<f64>,
+    best_fitness: f64,
+    /// Generations rebuilt from the journal so far.
+    replayed: usize,
+    /// Whether the best replayed sample was re-evaluated (once replay is over).
+    verified: bool,
+    final_mean: Vec<f64>,
+    current: Option<Restart<'a, O>>,
+    /// Index of the restart to begin when `current` ends.
+    next_restart: usize,
+    /// Set once the run stopped.
+    stop_reason: Option<RunStopReason>,
+}
+
+impl<'a, O: Objective + ?Sized> Run<'a, O> {
+    /// Runs the next generation (replayed from the journal while journal lines remain,
+    /// evaluated afterwards), beginning the next restart if the last one ended, and returns
+    /// its statistics; `None` once the run has stopped (generation budget spent, or no
+    /// restarts left).
+    pub fn run_generation(&mut self) -> Result<Option<&GenerationStats>, DriverError> {
+        if self.stop_reason.is_some() {
+            return Ok(None);
+        }
+        let g = self.generations.len();
+        let max_generations = self.settings.max_generations;
+
+        // 1. The restart this generation belongs to: the current one, or the next.
+        if let Some(restart) = self.current.take_if(|_| g >= max_generations) {
+            self.end_restart(restart, vec!["MaxGenerations".to_string()]);
+            self.stop_reason = Some(RunStopReason::MaxGenerations);
+            return Ok(None);
+        }
+        if self.current.is_none() {
+            if self.next_restart > self.settings.ipop_restarts {
+                self.stop_reason = Some(RunStopReason::RestartsExhausted);
+                return Ok(None);
+            }
+            if g >= max_generations {
+                self.stop_reason = Some(RunStopReason::MaxGenerations);
+                return Ok(None);
+            }
+            self.current = Some(self.begin_restart(self.next_restart)?);
+            self.next_restart += 1;
+        }
+        let replay: &'a [JournalLine] = self.replay;
+        let replay_line = replay.get(g);
+        if replay_line.is_none() && self.replayed > 0 && !self.verified {
+            self.verify_replay()?;
+        }
+        let Some(Restart { pair, info }) = self.current.as_mut() else {
+            return Err(DriverError::Internal("no restart in progress".to_string()));
+        };
+        let population = info.population;
+
+        // 2. Draw the samples and their fitness: journaled values or the objective's.
+        let drawn = match replay_line {
+            Some(line) => {
+                replay::check_line(line, g, info.restart, population)?;
+                pair.replay(&line.fitness, g, population)?
+            }
+            None => pair.evaluate(&self.pool, g, population)?,
+        };
+
+        // 3. Bookkeeping, in sample order (the first minimum wins ties).
+        let fitness: Vec<f64> = drawn.samples.iter().map(|(_, f)| *f).collect();
+        let mut gen_best = f64::INFINITY;
+        let mut gen_best_idx = 0usize;
+        for (i, &f) in fitness.iter().enumerate() {
+            if f < gen_best {
+                gen_best = f;
+                gen_best_idx = i;
+            }
+        }
+        if gen_best < self.best_fitness {
+            self.best_fitness = gen_best;
+            self.best_x = drawn.samples[gen_best_idx].0.clone();
+        }
+        if gen_best < info.best_fitness {
+            info.best_fitness = gen_best;
+            info.best_x = drawn.samples[gen_best_idx].0.clone();
+        }
+        self.evaluations += population;
+        info.evaluations += population;
+        info.generations += 1;
+        let mut end_reasons = drawn.end_reasons;
+        if let Some(cap) = self.settings.max_generations_per_restart {
+            if info.generations >= cap && end_reasons.is_empty() {
+                end_reasons.push("MaxGenerationsPerRestart".to_string());
+            }
+        }
+        let hash = replay::sample_hash(&drawn.samples);
+
+        // 4. The journal: a replayed line must match what was rebuilt; a new one is appended.
+        match replay_line {
+            Some(line) => {
+                replay::check_outcome(line, g, &hash, &end_reasons, self.best_fitness)?;
+                self.replayed += 1;
+            }
+            None => {
+                if let Some(w) = self.journal.as_deref_mut() {
+                    w.write_line(&JournalLine {
+                        generation: g,
+                        restart: info.restart,
+                        fitness: fitness.clone(),
+                        best_so_far: self.best_fitness,
+                        sample_hash: Some(hash),
+                        termination: end_reasons.clone(),
+                    })?;
+                }
+            }
+        }
+
+        // 5. Report the generation.
+        let sum: f64 = fitness.iter().sum();
+        let stats = GenerationStats {
+            generation: g,
+            restart: info.restart,
+            generation_in_restart: info.generations - 1,
+            population,
+            best: gen_best,
+            best_so_far: self.best_fitness,
+            mean: sum / population as f64,
+            median: median(&fitness),
+            sigma: pair.sigma(),
+            evaluations: self.evaluations,
+            elapsed_s: self.start_time.elapsed().as_secs_f64(),
+            fitness,
+        };
+        for o in self.observers.iter_mut() {
+            o.on_generation(&stats);
+        }
+        self.generations.push(stats);
+
+        // 6. The restart ends when a termination criterion fired or its cap is reached.
+        if let Some(restart) = self.current.take_if(|_| !end_reasons.is_empty()) {
+            self.end_restart(restart, end_reasons);
+        }
+        Ok(self.generations.last())
+    }
+
+    /// Runs the remaining generations (if any), verifies the replay and tells the observers
+    /// that the run finished.
+    pub fn finish(mut self) -> Result<OptimizeResult, DriverError> {
+        while self.run_generation()?.is_some() {}
+        if self.replayed > 0 && !self.verified {
+            self.verify_replay()?;
+        }
+        let result = OptimizeResult {
+            best_x: self.best_x,
+            best_fitness: self.best_fitness,
+            evaluations: self.evaluations,
+            replayed_generations: self.replayed,
+            unused_replay_lines: self.unused_replay_lines - self.replayed,
+            generations: self.generations,
+            restarts: self.restarts,
+            stop_reason: self.stop_reason.unwrap_or(RunStopReason::RestartsExhausted),
+            final_mean: self.final_mean,
+            elapsed_s: self.start_time.elapsed().as_secs_f64(),
+        };
+        let summary = result.summary();
+        for o in self.observers.iter_mut() {
+            o.on_finish(&summary);
+        }
+        Ok(result)
+    }
+
+    /// Every generation's statistics so far, in order.
+    pub fn generations(&self) -> &[GenerationStats] {
+        &self.generations
+    }
+
+    /// The best sample so far and its fitness (`x0` and infinity before the first
+    /// generation).
+    pub fn best(&self) -> (&[f64], f64) {
+        (&self.best_x, self.best_fitness)
+    }
+
+    /// Builds the two `cmaes` instances of restart `restart`: population and seed of that
+    /// restart, from `x0` with step size `sigma`.
+    fn begin_restart(&self, restart: usize) -> Result<Restart<'a, O>, DriverError> {
+        let s = &self.settings;
+        let population = s
+            .population_for_restart(restart)
+            .ok_or_else(|| DriverError::InvalidSettings("population overflow".to_string()))?;
+        let seed = s.seed_for_restart(restart);
+        let options = CMAESOptions::new(self.x0.clone(), s.sigma)
+            .population_size(population)
+            .seed(seed)
+            .parallel_update(false);
+        Ok(Restart {
+            pair: Pair::new(self.objective, options, s.failure_penalty)?,
+            info: RestartInfo {
+                restart,
+                population,
+                seed,
+                first_generation: self.generations.len(),
+                generations: 0,
+                evaluations: 0,
+                best_fitness: f64::INFINITY,
+                best_x: Vec::new(),
+                final_mean: self.x0.clone(),
+                termination: Vec::new(),
+            },
+        })
+    }
+
+    /// Closes a restart with the reasons it ended for.
+    fn end_restart(&mut self, restart: Restart<'a, O>, termination: Vec<String>) {
+        let mut info = restart.info;
+        info.termination = termination;
+        info.final_mean = restart.pair.mean();
+        self.final_mean = info.final_mean.clone();
+        self.restarts.push(info);
+    }
+
+    /// The check once replay is over: see [`replay::verify_best`].
+    fn verify_replay(&mut self) -> Result<(), DriverError> {
+        replay::verify_best(
+            self.objective,
+            self.settings.failure_penalty,
+            &self.best_x,
+            self.best_fitness,
+            self.replayed,
+        )?;
+        self.verified = true;
+        Ok(())
+    }
+}
+
+fn median(values: &[f64]) -> f64 {
+    let mut v = values.to_vec();
+    v.sort_by(f64::total_cmp);
+    let n = v.len();
+    if n == 0 {
+        f64::NAN
+    } else if n % 2 == 1 {
+        v[n / 2]
+    } else {
+        0.5 * (v[n / 2 - 1] + v[n / 2])
+    }
+}

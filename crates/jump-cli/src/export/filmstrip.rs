@@ -13,9 +13,8 @@
 //! visible); if it travels further than about half its own width, each frame is centred on the
 //! model instead. Non-finite coordinates are skipped, never drawn.
 
-use std::fmt::Write as _;
-
-use super::svg_plot::{px, text_width, xml_escape, FONT};
+use super::svg::{points, px, text_width, SvgWriter};
+use super::svg_plot::nice_step;
 
 /// What a muscle node is attached to (see docs/PHYSICS.md, "Strand kinematics").
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
@@ -280,50 +279,150 @@ impl View {
     }
 }
 
-/// Draws something with its left (or centre) point at `(x, y)`.
-type DrawAt = dyn Fn(&mut String, f64, f64);
+/// A symbol drawer: draws a node, point or centre-of-mass symbol centred at `(x, y)`.
+type SymbolFn = fn(&mut SvgWriter, f64, f64);
 
-/// A symbol drawer.
-type SymbolFn = fn(&mut String, f64, f64);
+/// What a legend entry shows.
+enum LegendEntry {
+    /// The activation colour bar, `activation 0 [bar] 1`.
+    Activation {
+        /// Width of the word "activation".
+        name_w: f64,
+        /// Width of a digit.
+        zero_w: f64,
+        /// Width of the bar.
+        bar_w: f64,
+    },
+    /// A symbol and its name.
+    Symbol {
+        /// The name.
+        name: &'static str,
+        /// Draws the symbol.
+        draw: SymbolFn,
+    },
+    /// A scale bar of `len_px` pixels and its length in metres.
+    ScaleBar {
+        /// Length in pixels.
+        len_px: f64,
+        /// `"0.2 m"`.
+        label: String,
+    },
+}
 
-/// A legend entry: symbol and text, with its width.
+/// A legend entry with its width.
 struct LegendItem {
     width: f64,
-    draw: Box<DrawAt>,
+    entry: LegendEntry,
 }
 
-fn draw_attached(s: &mut String, x: f64, y: f64) {
-    let _ = write!(
-        s,
-        r#"<circle cx="{}" cy="{}" r="2.8" fill="{NODE}"/>"#,
-        px(x),
-        px(y)
+/// Where everything of a filmstrip goes: computed by [`Filmstrip::layout`] before anything
+/// is drawn.
+struct StripLayout {
+    /// Height of the ground line (m).
+    ground: f64,
+    /// World window shared by all frames: `[xmin, xmax, ymin, ymax]` (m).
+    window: [f64; 4],
+    /// World margin around the window (m).
+    pad: f64,
+    /// Each frame centred on the model (it travels) instead of one shared window.
+    follow: bool,
+    /// Bounds of each frame's drawing, if it has any.
+    bounds: Vec<Option<[f64; 4]>>,
+    /// Pixels per metre.
+    scale: f64,
+    /// A cell: its width, the height of its drawing area and of the label row above it, and
+    /// its full height (label, drawing, time).
+    cell_w: f64,
+    draw_h: f64,
+    label_h: f64,
+    cell_h: f64,
+    /// Frames per row.
+    per_row: usize,
+    /// Top-left corner of the grid of cells.
+    grid_left: f64,
+    grid_top: f64,
+    /// The image.
+    width: f64,
+    height: f64,
+    /// Outer margin and the width inside it.
+    margin: f64,
+    inner_w: f64,
+    /// The legend, wrapped into lines, and the top of its first line.
+    legend_lines: Vec<Vec<LegendItem>>,
+    legend_top: f64,
+}
+
+/// Pixels between cells.
+const CELL_GAP: f64 = 10.0;
+
+impl StripLayout {
+    /// Top-left corner of cell `i`.
+    fn cell_origin(&self, i: usize) -> (f64, f64) {
+        let (r, c) = (i / self.per_row, i % self.per_row);
+        (
+            self.grid_left + c as f64 * (self.cell_w + CELL_GAP),
+            self.grid_top + r as f64 * (self.cell_h + CELL_GAP),
+        )
+    }
+
+    /// The world-to-pixel map of frame `i`.
+    fn view(&self, i: usize) -> View {
+        let (cx, cy) = self.cell_origin(i);
+        let g = self.window;
+        let center_x = match (self.follow, self.bounds[i]) {
+            (true, Some(b)) => (b[0] + b[1]) / 2.0,
+            _ => (g[0] + g[1]) / 2.0,
+        };
+        View {
+            wx0: center_x - (self.cell_w / self.scale) / 2.0,
+            wy1: g[3] + self.pad,
+            px0: cx,
+            py0: cy + self.label_h,
+            scale: self.scale,
+        }
+    }
+}
+
+fn draw_attached(s: &mut SvgWriter, x: f64, y: f64) {
+    s.leaf(
+        "circle",
+        &[("cx", &px(x)), ("cy", &px(y)), ("r", "2.8"), ("fill", NODE)],
     );
 }
 
-fn draw_sliding(s: &mut String, x: f64, y: f64) {
-    let _ = write!(
-        s,
-        r##"<rect x="{}" y="{}" width="6" height="6" fill="#ffffff" stroke="{NODE}" stroke-width="1.3"/>"##,
-        px(x - 3.0),
-        px(y - 3.0)
+fn draw_sliding(s: &mut SvgWriter, x: f64, y: f64) {
+    s.leaf(
+        "rect",
+        &[
+            ("x", &px(x - 3.0)),
+            ("y", &px(y - 3.0)),
+            ("width", "6"),
+            ("height", "6"),
+            ("fill", "#ffffff"),
+            ("stroke", NODE),
+            ("stroke-width", "1.3"),
+        ],
     );
 }
 
-fn draw_free(s: &mut String, x: f64, y: f64) {
-    let _ = write!(
-        s,
-        r##"<circle cx="{}" cy="{}" r="3.2" fill="#ffffff" stroke="{NODE}" stroke-width="1.3"/>"##,
-        px(x),
-        px(y)
+fn draw_free(s: &mut SvgWriter, x: f64, y: f64) {
+    s.leaf(
+        "circle",
+        &[
+            ("cx", &px(x)),
+            ("cy", &px(y)),
+            ("r", "3.2"),
+            ("fill", "#ffffff"),
+            ("stroke", NODE),
+            ("stroke-width", "1.3"),
+        ],
     );
 }
 
-fn draw_measure(s: &mut String, x: f64, y: f64) {
+fn draw_measure(s: &mut SvgWriter, x: f64, y: f64) {
     let r = 5.0;
-    let _ = write!(
-        s,
-        r##"<path d="M{} {}L{} {}L{} {}L{} {}Z" fill="{MEASURE}" stroke="#ffffff" stroke-width="1"/>"##,
+    let d = format!(
+        "M{} {}L{} {}L{} {}L{} {}Z",
         px(x),
         px(y - r),
         px(x + r),
@@ -333,13 +432,32 @@ fn draw_measure(s: &mut String, x: f64, y: f64) {
         px(x - r),
         px(y)
     );
+    s.leaf(
+        "path",
+        &[
+            ("d", &d),
+            ("fill", MEASURE),
+            ("stroke", "#ffffff"),
+            ("stroke-width", "1"),
+        ],
+    );
 }
 
-fn draw_com(s: &mut String, x: f64, y: f64) {
+fn draw_com(s: &mut SvgWriter, x: f64, y: f64) {
     let r = 5.0;
-    let _ = write!(
-        s,
-        r##"<circle cx="{0}" cy="{1}" r="{r}" fill="#ffffff" stroke="#000000" stroke-width="1"/><path d="M{0} {1}L{2} {1}A{r} {r} 0 0 1 {0} {3}ZM{0} {1}L{4} {1}A{r} {r} 0 0 1 {0} {5}Z" fill="#000000"/>"##,
+    s.leaf(
+        "circle",
+        &[
+            ("cx", &px(x)),
+            ("cy", &px(y)),
+            ("r", &r.to_string()),
+            ("fill", "#ffffff"),
+            ("stroke", "#000000"),
+            ("stroke-width", "1"),
+        ],
+    );
+    let d = format!(
+        "M{0} {1}L{2} {1}A{r} {r} 0 0 1 {0} {3}ZM{0} {1}L{4} {1}A{r} {r} 0 0 1 {0} {5}Z",
         px(x),
         px(y),
         px(x + r),
@@ -347,12 +465,12 @@ fn draw_com(s: &mut String, x: f64, y: f64) {
         px(x - r),
         px(y - r)
     );
+    s.leaf("path", &[("d", &d), ("fill", "#000000")]);
 }
 
 impl Filmstrip {
-    /// Renders the filmstrip as a complete SVG document. An empty strip gives a small valid
-    /// document with the title and legend.
-    pub fn to_svg(&self) -> String {
+    /// The shared world window and scale, the grid of cells, the legend and the image size.
+    fn layout(&self) -> StripLayout {
         let font = LEGEND_FONT;
         let ground = if self.ground_y.is_finite() {
             self.ground_y
@@ -394,12 +512,11 @@ impl Filmstrip {
         let world_w = content_w.max(0.02 * extent) + 2.0 * pad;
         let world_h = content_h.max(0.02 * extent) + 2.0 * pad;
         let max_cell_w = (frame_h * 1.6).max(240.0);
-        let gap = 10.0;
         let n = self.frames.len();
         let rows = n.div_ceil(per_row_max).max(1);
         let per_row = n.div_ceil(rows).max(1);
         // Keep a row of wide frames (the fish) within MAX_ROW_PX.
-        let row_cap = ((MAX_ROW_PX - (per_row - 1) as f64 * gap) / per_row as f64).max(24.0);
+        let row_cap = ((MAX_ROW_PX - (per_row - 1) as f64 * CELL_GAP) / per_row as f64).max(24.0);
         let scale = (frame_h / world_h)
             .min(max_cell_w / world_w)
             .min(row_cap / world_w);
@@ -412,8 +529,8 @@ impl Filmstrip {
         let cell_h = label_h + draw_h + time_h;
 
         let cols = per_row.min(n.max(1));
-        let grid_w = cols as f64 * cell_w + (cols.saturating_sub(1)) as f64 * gap;
-        let grid_h = rows as f64 * cell_h + (rows - 1) as f64 * gap;
+        let grid_w = cols as f64 * cell_w + (cols.saturating_sub(1)) as f64 * CELL_GAP;
+        let grid_h = rows as f64 * cell_h + (rows - 1) as f64 * CELL_GAP;
 
         // Legend items.
         let uses = |k: NodeKind| {
@@ -427,21 +544,13 @@ impl Filmstrip {
             let bar_w = 80.0;
             let name_w = text_width("activation", font);
             let zero_w = text_width("0", font);
-            let width = name_w + 6.0 + zero_w + 4.0 + bar_w + 4.0 + zero_w + 14.0;
             legend.push(LegendItem {
-                width,
-                draw: Box::new(move |s, x, y| {
-                    legend_text(s, x, y, "activation");
-                    let bx = x + name_w + 6.0 + zero_w + 4.0;
-                    legend_text(s, x + name_w + 6.0, y, "0");
-                    let _ = write!(
-                        s,
-                        r##"<rect x="{}" y="{}" width="{bar_w}" height="10" fill="url(#activation)" stroke="#666666" stroke-width="0.5"/>"##,
-                        px(bx),
-                        px(y - 5.0)
-                    );
-                    legend_text(s, bx + bar_w + 4.0, y, "1");
-                }),
+                width: name_w + 6.0 + zero_w + 4.0 + bar_w + 4.0 + zero_w + 14.0,
+                entry: LegendEntry::Activation {
+                    name_w,
+                    zero_w,
+                    bar_w,
+                },
             });
         }
         let symbol_items: [(bool, &'static str, SymbolFn); 5] = [
@@ -463,32 +572,18 @@ impl Filmstrip {
             if shown {
                 legend.push(LegendItem {
                     width: 16.0 + text_width(name, font) + 10.0,
-                    draw: Box::new(move |s, x, y| {
-                        draw(s, x + 5.0, y);
-                        legend_text(s, x + 15.0, y, name);
-                    }),
+                    entry: LegendEntry::Symbol { name, draw },
                 });
             }
         }
         {
             // Scale bar of a nice length close to 60 px.
-            let (len_m, _) = super::svg_plot::nice_step(60.0 / scale);
+            let (len_m, _) = nice_step(60.0 / scale);
             let len_px = len_m * scale;
             let label = format!("{} m", trim_num(len_m));
-            let width = len_px + 8.0 + text_width(&label, font) + 10.0;
             legend.push(LegendItem {
-                width,
-                draw: Box::new(move |s, x, y| {
-                    let _ = write!(
-                        s,
-                        r##"<path d="M{0} {1}V{2}H{3}V{1}" fill="none" stroke="#333333" stroke-width="1.5"/>"##,
-                        px(x),
-                        px(y - 4.0),
-                        px(y + 2.0),
-                        px(x + len_px)
-                    );
-                    legend_text(s, x + len_px + 6.0, y, &label);
-                }),
+                width: len_px + 8.0 + text_width(&label, font) + 10.0,
+                entry: LegendEntry::ScaleBar { len_px, label },
             });
         }
 
@@ -498,9 +593,9 @@ impl Filmstrip {
         let inner_w = grid_w.max(legend_natural.min(800.0)).max(title_w).max(300.0);
         let width = inner_w + 2.0 * margin;
         // Wrap legend items into lines of at most inner_w.
-        let mut legend_lines: Vec<Vec<&LegendItem>> = vec![Vec::new()];
+        let mut legend_lines: Vec<Vec<LegendItem>> = vec![Vec::new()];
         let mut line_w = 0.0;
-        for item in &legend {
+        for item in legend {
             if line_w + item.width > inner_w && !legend_lines.last().is_some_and(Vec::is_empty) {
                 legend_lines.push(Vec::new());
                 line_w = 0.0;
@@ -513,214 +608,338 @@ impl Filmstrip {
         let legend_top = grid_top + grid_h + 14.0;
         let height = legend_top + legend_lines.len() as f64 * 20.0 + margin;
         let grid_left = margin + (inner_w - grid_w) / 2.0;
-
-        let mut s = String::new();
-        let _ = writeln!(s, r#"<?xml version="1.0" encoding="UTF-8"?>"#);
-        let _ = writeln!(
-            s,
-            r#"<svg xmlns="http://www.w3.org/2000/svg" width="{0}" height="{1}" viewBox="0 0 {0} {1}" font-family="{FONT}" font-size="{font}">"#,
-            px(width),
-            px(height)
-        );
-        let _ = writeln!(s, "<defs>");
-        let _ = writeln!(
-            s,
-            r#"<linearGradient id="activation" x1="0" y1="0" x2="1" y2="0"><stop offset="0" stop-color="{}"/><stop offset="1" stop-color="{}"/></linearGradient>"#,
-            activation_color(0.0),
-            activation_color(1.0)
-        );
-        let cell_origin = |i: usize| {
-            let (r, c) = (i / per_row, i % per_row);
-            (
-                grid_left + c as f64 * (cell_w + gap),
-                grid_top + r as f64 * (cell_h + gap),
-            )
-        };
-        for i in 0..n {
-            let (cx, cy) = cell_origin(i);
-            let _ = writeln!(
-                s,
-                r#"<clipPath id="frame-{i}"><rect x="{}" y="{}" width="{}" height="{}"/></clipPath>"#,
-                px(cx),
-                px(cy + label_h),
-                px(cell_w),
-                px(draw_h)
-            );
+        StripLayout {
+            ground,
+            window: g,
+            pad,
+            follow,
+            bounds,
+            scale,
+            cell_w,
+            draw_h,
+            label_h,
+            cell_h,
+            per_row,
+            grid_left,
+            grid_top,
+            width,
+            height,
+            margin,
+            inner_w,
+            legend_lines,
+            legend_top,
         }
-        let _ = writeln!(s, "</defs>");
-        let _ = writeln!(
-            s,
-            r##"<rect x="0" y="0" width="{}" height="{}" fill="#ffffff"/>"##,
-            px(width),
-            px(height)
+    }
+
+    /// Renders the filmstrip as a complete SVG document. An empty strip gives a small valid
+    /// document with the title and legend.
+    pub fn to_svg(&self) -> String {
+        let l = self.layout();
+        let mut s = SvgWriter::document(l.width, l.height, LEGEND_FONT);
+        self.draw_defs(&mut s, &l);
+        s.leaf(
+            "rect",
+            &[
+                ("x", "0"),
+                ("y", "0"),
+                ("width", &px(l.width)),
+                ("height", &px(l.height)),
+                ("fill", "#ffffff"),
+            ],
         );
+        s.newline();
         if !self.title.is_empty() {
-            let _ = writeln!(
-                s,
-                r#"<text x="{}" y="{}" text-anchor="middle" font-size="15" font-weight="bold">{}</text>"#,
-                px(width / 2.0),
-                px(margin + 16.0),
-                xml_escape(&self.title)
+            s.text(
+                &[
+                    ("x", &px(l.width / 2.0)),
+                    ("y", &px(l.margin + 16.0)),
+                    ("text-anchor", "middle"),
+                    ("font-size", "15"),
+                    ("font-weight", "bold"),
+                ],
+                &self.title,
             );
+            s.newline();
         }
-
         for (i, frame) in self.frames.iter().enumerate() {
-            let (cx, cy) = cell_origin(i);
-            let center_x = match (follow, bounds[i]) {
-                (true, Some(b)) => (b[0] + b[1]) / 2.0,
-                _ => (g[0] + g[1]) / 2.0,
-            };
-            let view = View {
-                wx0: center_x - (cell_w / scale) / 2.0,
-                wy1: g[3] + pad,
-                px0: cx,
-                py0: cy + label_h,
-                scale,
-            };
-            let _ = writeln!(s, r#"<g class="frame">"#);
-            let _ = writeln!(
-                s,
-                r##"<rect x="{}" y="{}" width="{}" height="{}" fill="#fbfbfb" stroke="#e2e2e2"/>"##,
-                px(cx),
-                px(cy + label_h),
-                px(cell_w),
-                px(draw_h)
-            );
-            if let Some(label) = &frame.label {
-                let _ = writeln!(
-                    s,
-                    r#"<text x="{}" y="{}" text-anchor="middle" font-weight="bold">{}</text>"#,
-                    px(cx + cell_w / 2.0),
-                    px(cy + label_h - 6.0),
-                    xml_escape(label)
-                );
-            }
-            let _ = writeln!(s, r#"<g clip-path="url(#frame-{i})">"#);
-            // Ground: shaded below, a line on top.
-            let (_, gy) = view.map([0.0, ground]);
-            let _ = writeln!(
-                s,
-                r##"<rect x="{0}" y="{1}" width="{2}" height="{3}" fill="#e6e6e6"/><line x1="{4}" y1="{1}" x2="{5}" y2="{1}" stroke="#555555" stroke-width="1.5"/>"##,
-                px(cx),
-                px(gy),
-                px(cell_w),
-                px((cy + label_h + draw_h - gy).max(0.0)),
-                px(cx),
-                px(cx + cell_w)
-            );
-            // Bones.
-            for b in &frame.bodies {
-                if let Some(cs) = box_corners(b) {
-                    let pts: Vec<String> = cs
-                        .iter()
-                        .map(|&p| {
-                            let (x, y) = view.map(p);
-                            format!("{},{}", px(x), px(y))
-                        })
-                        .collect();
-                    let _ = writeln!(
-                        s,
-                        r#"<polygon points="{}" fill="{BONE_FILL}" stroke="{BONE_STROKE}" stroke-width="1.2" stroke-linejoin="round"/>"#,
-                        pts.join(" ")
-                    );
-                }
-            }
-            // Muscles, then their nodes on top.
-            for m in &frame.muscles {
-                let color = activation_color(m.activation);
-                let tip = format!(
-                    "{} a={:.2}",
-                    m.name,
-                    if m.activation.is_finite() {
-                        m.activation
-                    } else {
-                        0.0
-                    }
-                );
-                let mut run: Vec<String> = Vec::new();
-                let flush = |run: &mut Vec<String>, s: &mut String| {
-                    if run.len() >= 2 {
-                        let _ = writeln!(
-                            s,
-                            r#"<polyline points="{}" fill="none" stroke="{color}" stroke-width="3" stroke-linecap="round" stroke-linejoin="round" stroke-opacity="0.9"><title>{}</title></polyline>"#,
-                            run.join(" "),
-                            xml_escape(&tip)
-                        );
-                    }
-                    run.clear();
-                };
-                for &p in &m.points {
-                    if finite2(p) {
-                        let (x, y) = view.map(p);
-                        run.push(format!("{},{}", px(x), px(y)));
-                    } else {
-                        flush(&mut run, &mut s);
-                    }
-                }
-                flush(&mut run, &mut s);
-            }
-            for m in &frame.muscles {
-                for (p, kind) in m.points.iter().zip(&m.node_kinds) {
-                    if !finite2(*p) {
-                        continue;
-                    }
-                    let (x, y) = view.map(*p);
-                    match kind {
-                        NodeKind::Attached => draw_attached(&mut s, x, y),
-                        NodeKind::Sliding => draw_sliding(&mut s, x, y),
-                        NodeKind::Free => draw_free(&mut s, x, y),
-                    }
-                }
-            }
-            s.push('\n');
-            if let Some(p) = frame.com.filter(|p| finite2(*p)) {
-                let (x, y) = view.map(p);
-                draw_com(&mut s, x, y);
-                s.push('\n');
-            }
-            if let Some(p) = frame.measure.filter(|p| finite2(*p)) {
-                let (x, y) = view.map(p);
-                draw_measure(&mut s, x, y);
-                s.push('\n');
-            }
-            let _ = writeln!(s, "</g>");
-            let _ = writeln!(
-                s,
-                r#"<text x="{}" y="{}" text-anchor="middle">{}</text>"#,
-                px(cx + cell_w / 2.0),
-                px(cy + label_h + draw_h + 16.0),
-                format_time(frame.time_s)
-            );
-            let _ = writeln!(s, "</g>");
+            draw_frame(&mut s, &l, i, frame);
         }
+        draw_legend(&mut s, &l);
+        s.finish()
+    }
 
-        // Legend, centred line by line.
-        let _ = writeln!(s, r##"<g class="legend" fill="#333333">"##);
-        for (li, line) in legend_lines.iter().enumerate() {
-            let w: f64 = line.iter().map(|i| i.width).sum();
-            let mut x = margin + (inner_w - w).max(0.0) / 2.0;
-            let y = legend_top + 10.0 + li as f64 * 20.0;
-            for item in line {
-                (item.draw)(&mut s, x, y);
-                x += item.width;
-            }
-            s.push('\n');
+    /// The activation gradient and one clip path per cell.
+    fn draw_defs(&self, s: &mut SvgWriter, l: &StripLayout) {
+        s.open("defs", &[]);
+        s.newline();
+        s.open(
+            "linearGradient",
+            &[
+                ("id", "activation"),
+                ("x1", "0"),
+                ("y1", "0"),
+                ("x2", "1"),
+                ("y2", "0"),
+            ],
+        );
+        for (offset, a) in [("0", 0.0), ("1", 1.0)] {
+            s.leaf(
+                "stop",
+                &[("offset", offset), ("stop-color", &activation_color(a))],
+            );
         }
-        let _ = writeln!(s, "</g>");
-        s.push_str("</svg>\n");
-        s
+        s.close("linearGradient");
+        s.newline();
+        for i in 0..self.frames.len() {
+            let (cx, cy) = l.cell_origin(i);
+            s.open("clipPath", &[("id", &format!("frame-{i}"))]);
+            s.leaf(
+                "rect",
+                &[
+                    ("x", &px(cx)),
+                    ("y", &px(cy + l.label_h)),
+                    ("width", &px(l.cell_w)),
+                    ("height", &px(l.draw_h)),
+                ],
+            );
+            s.close("clipPath");
+            s.newline();
+        }
+        s.close("defs");
+        s.newline();
+    }
+}
+
+/// Cell `i`: its background, label, ground, bones, muscles, nodes, centre of mass, measured
+/// point and time.
+fn draw_frame(s: &mut SvgWriter, l: &StripLayout, i: usize, frame: &Frame) {
+    let (cx, cy) = l.cell_origin(i);
+    let view = l.view(i);
+    let (cell_w, draw_h, label_h) = (l.cell_w, l.draw_h, l.label_h);
+    s.open("g", &[("class", "frame")]);
+    s.newline();
+    s.leaf(
+        "rect",
+        &[
+            ("x", &px(cx)),
+            ("y", &px(cy + label_h)),
+            ("width", &px(cell_w)),
+            ("height", &px(draw_h)),
+            ("fill", "#fbfbfb"),
+            ("stroke", "#e2e2e2"),
+        ],
+    );
+    s.newline();
+    if let Some(label) = &frame.label {
+        s.text(
+            &[
+                ("x", &px(cx + cell_w / 2.0)),
+                ("y", &px(cy + label_h - 6.0)),
+                ("text-anchor", "middle"),
+                ("font-weight", "bold"),
+            ],
+            label,
+        );
+        s.newline();
+    }
+    s.open("g", &[("clip-path", &format!("url(#frame-{i})"))]);
+    s.newline();
+    // Ground: shaded below, a line on top.
+    let (_, gy) = view.map([0.0, l.ground]);
+    s.leaf(
+        "rect",
+        &[
+            ("x", &px(cx)),
+            ("y", &px(gy)),
+            ("width", &px(cell_w)),
+            ("height", &px((cy + label_h + draw_h - gy).max(0.0))),
+            ("fill", "#e6e6e6"),
+        ],
+    );
+    s.leaf(
+        "line",
+        &[
+            ("x1", &px(cx)),
+            ("y1", &px(gy)),
+            ("x2", &px(cx + cell_w)),
+            ("y2", &px(gy)),
+            ("stroke", "#555555"),
+            ("stroke-width", "1.5"),
+        ],
+    );
+    s.newline();
+    // Bones.
+    for b in &frame.bodies {
+        if let Some(cs) = box_corners(b) {
+            let pts: Vec<(f64, f64)> = cs.iter().map(|&p| view.map(p)).collect();
+            s.leaf(
+                "polygon",
+                &[
+                    ("points", &points(&pts)),
+                    ("fill", BONE_FILL),
+                    ("stroke", BONE_STROKE),
+                    ("stroke-width", "1.2"),
+                    ("stroke-linejoin", "round"),
+                ],
+            );
+            s.newline();
+        }
+    }
+    // Muscles, then their nodes on top.
+    for m in &frame.muscles {
+        let color = activation_color(m.activation);
+        let tip = format!(
+            "{} a={:.2}",
+            m.name,
+            if m.activation.is_finite() {
+                m.activation
+            } else {
+                0.0
+            }
+        );
+        let mut run: Vec<(f64, f64)> = Vec::new();
+        let flush = |run: &mut Vec<(f64, f64)>, s: &mut SvgWriter| {
+            if run.len() >= 2 {
+                s.open(
+                    "polyline",
+                    &[
+                        ("points", &points(run)),
+                        ("fill", "none"),
+                        ("stroke", &color),
+                        ("stroke-width", "3"),
+                        ("stroke-linecap", "round"),
+                        ("stroke-linejoin", "round"),
+                        ("stroke-opacity", "0.9"),
+                    ],
+                );
+                s.open("title", &[]);
+                s.content(&tip);
+                s.close("title");
+                s.close("polyline");
+                s.newline();
+            }
+            run.clear();
+        };
+        for &p in &m.points {
+            if finite2(p) {
+                run.push(view.map(p));
+            } else {
+                flush(&mut run, s);
+            }
+        }
+        flush(&mut run, s);
+    }
+    for m in &frame.muscles {
+        for (p, kind) in m.points.iter().zip(&m.node_kinds) {
+            if !finite2(*p) {
+                continue;
+            }
+            let (x, y) = view.map(*p);
+            match kind {
+                NodeKind::Attached => draw_attached(s, x, y),
+                NodeKind::Sliding => draw_sliding(s, x, y),
+                NodeKind::Free => draw_free(s, x, y),
+            }
+        }
+    }
+    s.newline();
+    if let Some(p) = frame.com.filter(|p| finite2(*p)) {
+        let (x, y) = view.map(p);
+        draw_com(s, x, y);
+        s.newline();
+    }
+    if let Some(p) = frame.measure.filter(|p| finite2(*p)) {
+        let (x, y) = view.map(p);
+        draw_measure(s, x, y);
+        s.newline();
+    }
+    s.close("g");
+    s.newline();
+    s.text(
+        &[
+            ("x", &px(cx + cell_w / 2.0)),
+            ("y", &px(cy + label_h + draw_h + 16.0)),
+            ("text-anchor", "middle"),
+        ],
+        &format_time(frame.time_s),
+    );
+    s.newline();
+    s.close("g");
+    s.newline();
+}
+
+/// The legend, centred line by line.
+fn draw_legend(s: &mut SvgWriter, l: &StripLayout) {
+    s.open("g", &[("class", "legend"), ("fill", "#333333")]);
+    s.newline();
+    for (li, line) in l.legend_lines.iter().enumerate() {
+        let w: f64 = line.iter().map(|i| i.width).sum();
+        let mut x = l.margin + (l.inner_w - w).max(0.0) / 2.0;
+        let y = l.legend_top + 10.0 + li as f64 * 20.0;
+        for item in line {
+            draw_legend_entry(s, &item.entry, x, y);
+            x += item.width;
+        }
+        s.newline();
+    }
+    s.close("g");
+    s.newline();
+}
+
+/// One legend entry with its left end at `x`, vertically centred on `y`.
+fn draw_legend_entry(s: &mut SvgWriter, entry: &LegendEntry, x: f64, y: f64) {
+    match entry {
+        LegendEntry::Activation {
+            name_w,
+            zero_w,
+            bar_w,
+        } => {
+            legend_text(s, x, y, "activation");
+            let bx = x + name_w + 6.0 + zero_w + 4.0;
+            legend_text(s, x + name_w + 6.0, y, "0");
+            s.leaf(
+                "rect",
+                &[
+                    ("x", &px(bx)),
+                    ("y", &px(y - 5.0)),
+                    ("width", &bar_w.to_string()),
+                    ("height", "10"),
+                    ("fill", "url(#activation)"),
+                    ("stroke", "#666666"),
+                    ("stroke-width", "0.5"),
+                ],
+            );
+            legend_text(s, bx + bar_w + 4.0, y, "1");
+        }
+        LegendEntry::Symbol { name, draw } => {
+            draw(s, x + 5.0, y);
+            legend_text(s, x + 15.0, y, name);
+        }
+        LegendEntry::ScaleBar { len_px, label } => {
+            let d = format!(
+                "M{0} {1}V{2}H{3}V{1}",
+                px(x),
+                px(y - 4.0),
+                px(y + 2.0),
+                px(x + len_px)
+            );
+            s.leaf(
+                "path",
+                &[
+                    ("d", &d),
+                    ("fill", "none"),
+                    ("stroke", "#333333"),
+                    ("stroke-width", "1.5"),
+                ],
+            );
+            legend_text(s, x + len_px + 6.0, y, label);
+        }
     }
 }
 
 /// Legend text at `(x, y)`, vertically centred on `y`.
-fn legend_text(s: &mut String, x: f64, y: f64, t: &str) {
-    let _ = write!(
-        s,
-        r#"<text x="{}" y="{}">{}</text>"#,
-        px(x),
-        px(y + LEGEND_FONT * 0.35),
-        xml_escape(t)
-    );
+fn legend_text(s: &mut SvgWriter, x: f64, y: f64, t: &str) {
+    s.text(&[("x", &px(x)), ("y", &px(y + LEGEND_FONT * 0.35))], t);
 }
 
 /// Shortest decimal text of a nice number such as 0.05 or 2e-5.
@@ -735,8 +954,8 @@ fn trim_num(v: f64) -> String {
 
 #[cfg(test)]
 mod tests {
-    use super::super::svg_plot::check_well_formed;
     use super::*;
+    use crate::export::svg::assert_good;
 
     /// A crude 4-segment jumper rising over time.
     fn jumper(t: f64, rise: f64) -> Frame {
@@ -792,14 +1011,6 @@ mod tests {
             com: Some([hip[0], hip[1] - 0.05]),
             label: None,
         }
-    }
-
-    fn assert_good(svg: &str) {
-        if let Err(e) = check_well_formed(svg) {
-            panic!("malformed SVG: {e}\n{svg}");
-        }
-        assert!(!svg.contains("NaN"), "NaN in output");
-        assert!(!svg.contains("inf"), "inf in output");
     }
 
     #[test]

@@ -14,6 +14,7 @@ pub mod atomic;
 pub mod csv;
 pub mod filmstrip;
 pub mod run_dir;
+pub mod svg;
 pub mod svg_plot;
 
 #[allow(unused_imports)]

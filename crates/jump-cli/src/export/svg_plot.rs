@@ -1,14 +1,14 @@
-//! Line plots as standalone SVG text: convergence (best and mean objective per generation),
-//! sweeps (height against the swept value) and performance scaling (µs per step against muscle
-//! count, log-log).
+//! Line plots as standalone SVG text: convergence (best and mean objective per generation) and
+//! sweeps (height against the swept value).
 //!
-//! Axes get "nice" ticks (steps of 1, 2 or 5 times a power of ten; decades on log axes), grid
-//! lines, tick labels, axis labels, a title and a legend to the right of the plot area. Odd
-//! input never panics: non-finite points (and non-positive ones on a log axis) are skipped and
-//! break the line, empty series draw nothing but keep their legend entry, a single point or
-//! constant values get a padded range, and no `NaN` ever reaches the output.
+//! Axes get "nice" ticks (steps of 1, 2 or 5 times a power of ten), grid lines, tick labels,
+//! axis labels, a title and a legend to the right of the plot area. Odd input never panics:
+//! non-finite points are skipped and break the line, empty series draw nothing but keep their
+//! legend entry, a single point or constant values get a padded range, and no `NaN` ever
+//! reaches the output. [`LinePlot::layout`] places everything first; the drawing goes through
+//! the shared [`SvgWriter`](super::svg::SvgWriter).
 
-use std::fmt::Write as _;
+use super::svg::{points, px, text_width, SvgWriter};
 
 /// Default colours (Tableau 10), used in order for series whose `color` is empty.
 pub const PALETTE: [&str; 10] = [
@@ -64,18 +64,12 @@ pub struct LinePlot {
     pub y_label: String,
     /// The lines, drawn in order (later on top).
     pub series: Vec<Series>,
-    /// Logarithmic x axis (non-positive x values are skipped).
-    pub log_x: bool,
-    /// Logarithmic y axis (non-positive y values are skipped).
-    pub log_y: bool,
     /// Draw a dot at every data point.
     pub markers: bool,
     /// Image width in pixels (default 720).
     pub width: f64,
     /// Image height in pixels (default 460).
     pub height: f64,
-    /// Fixed x range instead of one fitted to the data (points outside are clipped).
-    pub x_range: Option<(f64, f64)>,
     /// Fixed y range instead of one fitted to the data, e.g. to keep huge penalty values of
     /// failed rollouts from flattening a convergence plot.
     pub y_range: Option<(f64, f64)>,
@@ -88,88 +82,33 @@ impl Default for LinePlot {
             x_label: String::new(),
             y_label: String::new(),
             series: Vec::new(),
-            log_x: false,
-            log_y: false,
             markers: false,
             width: 720.0,
             height: 460.0,
-            x_range: None,
             y_range: None,
         }
     }
 }
-
-/// Escapes `&`, `<`, `>`, `"` and `'` for SVG text and attribute values, and drops control
-/// characters XML does not allow.
-pub(crate) fn xml_escape(s: &str) -> String {
-    let mut out = String::with_capacity(s.len());
-    for c in s.chars() {
-        match c {
-            '&' => out.push_str("&amp;"),
-            '<' => out.push_str("&lt;"),
-            '>' => out.push_str("&gt;"),
-            '"' => out.push_str("&quot;"),
-            '\'' => out.push_str("&apos;"),
-            c if (c as u32) < 0x20 && c != '\t' && c != '\n' && c != '\r' => {}
-            c => out.push(c),
-        }
-    }
-    out
-}
-
-/// A pixel coordinate: two decimals, and `0` for anything non-finite so that no `NaN` or `inf`
-/// can reach the SVG.
-pub(crate) fn px(x: f64) -> String {
-    if x.is_finite() {
-        let s = format!("{x:.2}");
-        if s == "-0.00" {
-            "0.00".to_string()
-        } else {
-            s
-        }
-    } else {
-        "0".to_string()
-    }
-}
-
-/// Rough width of `s` in pixels at `font_px` in a sans-serif font.
-pub(crate) fn text_width(s: &str, font_px: f64) -> f64 {
-    s.chars().count() as f64 * font_px * 0.55
-}
-
-pub(crate) const FONT: &str = "DejaVu Sans, Helvetica, Arial, sans-serif";
 
 /// A finished axis: its range and its ticks.
 #[derive(Debug, Clone)]
 struct Axis {
     lo: f64,
     hi: f64,
-    log: bool,
     /// `(value, label)` of labelled ticks.
     major: Vec<(f64, String)>,
-    /// Unlabelled ticks (log axes).
-    minor: Vec<f64>,
 }
 
 impl Axis {
     /// Position of `v` along the axis, 0 at `lo` and 1 at `hi`, clamped to [-10, 11] so that
     /// clipped far-away points keep the numbers small.
     fn unit(&self, v: f64) -> f64 {
-        let u = if self.log {
-            let (a, b) = (self.lo.log10(), self.hi.log10());
-            (v.log10() - a) / (b - a)
-        } else {
-            (v - self.lo) / (self.hi - self.lo)
-        };
+        let u = (v - self.lo) / (self.hi - self.lo);
         if u.is_finite() {
             u.clamp(-10.0, 11.0)
         } else {
             0.0
         }
-    }
-
-    fn accepts(&self, v: f64) -> bool {
-        v.is_finite() && (!self.log || v > 0.0)
     }
 }
 
@@ -220,30 +159,9 @@ fn linear_label(v: f64, step_exp: i32, magnitude: f64) -> String {
     format!("{v:.decimals$}")
 }
 
-fn log_label(mult: f64, k: i32) -> String {
-    if (-3..=5).contains(&k) {
-        let v = mult * 10f64.powi(k);
-        let decimals = (-k).max(0) as usize;
-        format!("{v:.decimals$}")
-    } else {
-        format!("{}e{k}", mult as i64)
-    }
-}
-
-/// Builds an axis for `values` over a pixel length of `len_px`. `pad` leaves a little room
-/// between the data and the frame on a fitted linear axis (used for y).
-fn make_axis(values: &[f64], log: bool, fixed: Option<(f64, f64)>, len_px: f64, pad: bool) -> Axis {
-    let ok = |v: &f64| v.is_finite() && (!log || *v > 0.0);
-    let fixed = fixed
-        .filter(|(a, b)| ok(a) && ok(b) && a != b)
-        .map(|(a, b)| (a.min(b), a.max(b)));
-    if log {
-        make_log_axis(values, fixed)
-    } else {
-        make_linear_axis(values, fixed, len_px, pad)
-    }
-}
-
+/// Builds an axis for `values` (or the `fixed` range, ordered and finite) over a pixel length
+/// of `len_px`. `pad` leaves a little room between the data and the frame on a fitted axis
+/// (used for y).
 fn make_linear_axis(values: &[f64], fixed: Option<(f64, f64)>, len_px: f64, pad: bool) -> Axis {
     const LIMIT: f64 = 1e300;
     let (mut lo, mut hi) = match fixed {
@@ -299,80 +217,43 @@ fn make_linear_axis(values: &[f64], fixed: Option<(f64, f64)>, len_px: f64, pad:
         major.push((lo, linear_label(lo, e, magnitude)));
         major.push((hi, linear_label(hi, e, magnitude)));
     }
-    Axis {
-        lo,
-        hi,
-        log: false,
-        major,
-        minor: Vec::new(),
+    Axis { lo, hi, major }
+}
+
+/// Where everything of a plot goes, in pixels: computed by [`LinePlot::layout`] before
+/// anything is drawn.
+struct Layout {
+    /// Image size.
+    w: f64,
+    h: f64,
+    /// Font size of labels and legend.
+    font: f64,
+    /// Plot area: left, top, right, bottom edges and size.
+    x0: f64,
+    y0: f64,
+    x1: f64,
+    y1: f64,
+    plot_w: f64,
+    plot_h: f64,
+    ax: Axis,
+    ay: Axis,
+    /// Left edge of the legend (its rows start at `y0 + 12` and are 20 px apart).
+    legend_x: f64,
+}
+
+impl Layout {
+    /// Pixel position of the data point `(x, y)`.
+    fn map(&self, x: f64, y: f64) -> (f64, f64) {
+        (
+            self.x0 + self.ax.unit(x) * self.plot_w,
+            self.y1 - self.ay.unit(y) * self.plot_h,
+        )
     }
 }
 
-fn make_log_axis(values: &[f64], fixed: Option<(f64, f64)>) -> Axis {
-    let (lo, hi) = match fixed {
-        Some(r) => r,
-        None => {
-            let mut lo = f64::INFINITY;
-            let mut hi = f64::NEG_INFINITY;
-            for &v in values.iter().filter(|v| v.is_finite() && **v > 0.0) {
-                lo = lo.min(v);
-                hi = hi.max(v);
-            }
-            if lo > hi {
-                (1.0, 10.0)
-            } else {
-                let mut a = lo.log10().floor();
-                let mut b = hi.log10().ceil();
-                if b <= a {
-                    b = a + 1.0;
-                }
-                a = a.clamp(-300.0, 299.0);
-                b = b.clamp(a + 1.0, 300.0);
-                (10f64.powf(a), 10f64.powf(b))
-            }
-        }
-    };
-    let ka = lo.log10().floor() as i32;
-    let kb = hi.log10().ceil() as i32;
-    let decades = (hi.log10() - lo.log10()).max(1e-9);
-    let stride = ((decades / 8.0).ceil() as i32).max(1);
-    let inside = |v: f64| v >= lo * (1.0 - 1e-9) && v <= hi * (1.0 + 1e-9);
-    let mut major = Vec::new();
-    let mut minor = Vec::new();
-    for k in ka..=kb {
-        for m in 1..10 {
-            let v = f64::from(m) * 10f64.powi(k);
-            if !inside(v) {
-                continue;
-            }
-            let labelled = if m == 1 {
-                k.rem_euclid(stride) == 0
-            } else {
-                decades <= 2.0 && (m == 2 || m == 5)
-            };
-            if labelled {
-                major.push((v, log_label(f64::from(m), k)));
-            } else if decades <= 6.0 || m == 1 {
-                minor.push(v);
-            }
-        }
-    }
-    if major.len() < 2 {
-        // A narrow fixed range inside one decade: label its ends.
-        major = vec![(lo, trim_g(lo)), (hi, trim_g(hi))];
-    }
-    Axis {
-        lo,
-        hi,
-        log: true,
-        major,
-        minor,
-    }
-}
-
-/// Three significant digits, short.
-fn trim_g(v: f64) -> String {
-    trim_mantissa(&format!("{v:.2e}"))
+/// ` stroke-dasharray="7 4"` for a dashed series.
+fn dash_attr(s: &Series) -> Option<(&'static str, &'static str)> {
+    s.dashed.then_some(("stroke-dasharray", "7 4"))
 }
 
 impl LinePlot {
@@ -392,8 +273,17 @@ impl LinePlot {
         self
     }
 
-    /// Renders the plot as a complete SVG document.
-    pub fn to_svg(&self) -> String {
+    /// The series with a legend entry, with their index (for the palette).
+    fn named(&self) -> Vec<(usize, &Series)> {
+        self.series
+            .iter()
+            .enumerate()
+            .filter(|(_, s)| !s.name.is_empty())
+            .collect()
+    }
+
+    /// Margins, axes and the plot area.
+    fn layout(&self) -> Layout {
         let w = if self.width.is_finite() {
             self.width.clamp(200.0, 10_000.0)
         } else {
@@ -407,12 +297,7 @@ impl LinePlot {
         let font = 12.0;
 
         // Legend width decides the right margin.
-        let named: Vec<(usize, &Series)> = self
-            .series
-            .iter()
-            .enumerate()
-            .filter(|(_, s)| !s.name.is_empty())
-            .collect();
+        let named = self.named();
         let legend_w = named
             .iter()
             .map(|(_, s)| text_width(&s.name, font))
@@ -434,7 +319,11 @@ impl LinePlot {
             .iter()
             .flat_map(|s| s.points.iter().filter(|p| p.0.is_finite()).map(|p| p.1))
             .collect();
-        let ay = make_axis(&ys, self.log_y, self.y_range, plot_h, true);
+        let y_range = self
+            .y_range
+            .filter(|(a, b)| a.is_finite() && b.is_finite() && a != b)
+            .map(|(a, b)| (a.min(b), a.max(b)));
+        let ay = make_linear_axis(&ys, y_range, plot_h, true);
         let ytick_w = ay
             .major
             .iter()
@@ -442,151 +331,178 @@ impl LinePlot {
             .fold(0.0, f64::max);
         let left = 16.0 + if self.y_label.is_empty() { 0.0 } else { 22.0 } + ytick_w + 10.0;
         let plot_w = (w - left - right).max(40.0);
-        let ax = make_axis(&xs, self.log_x, self.x_range, plot_w, false);
+        let ax = make_linear_axis(&xs, None, plot_w, false);
 
         let (x0, y0) = (left, top);
         let (x1, y1) = (left + plot_w, top + plot_h);
-        let w = w.max(x1 + right);
-        let h = h.max(y1 + bottom);
-        let map = |x: f64, y: f64| (x0 + ax.unit(x) * plot_w, y1 - ay.unit(y) * plot_h);
+        Layout {
+            w: w.max(x1 + right),
+            h: h.max(y1 + bottom),
+            font,
+            x0,
+            y0,
+            x1,
+            y1,
+            plot_w,
+            plot_h,
+            ax,
+            ay,
+            legend_x: x1 + 14.0,
+        }
+    }
 
-        let mut s = String::new();
-        let _ = writeln!(s, r#"<?xml version="1.0" encoding="UTF-8"?>"#);
-        let _ = writeln!(
-            s,
-            r#"<svg xmlns="http://www.w3.org/2000/svg" width="{}" height="{}" viewBox="0 0 {} {}" font-family="{FONT}" font-size="{font}">"#,
-            px(w),
-            px(h),
-            px(w),
-            px(h)
+    /// Renders the plot as a complete SVG document.
+    pub fn to_svg(&self) -> String {
+        let l = self.layout();
+        let mut svg = SvgWriter::document(l.w, l.h, l.font);
+        self.draw_background(&mut svg, &l);
+        draw_grid(&mut svg, &l);
+        self.draw_axes(&mut svg, &l);
+        self.draw_series(&mut svg, &l);
+        svg.leaf(
+            "rect",
+            &[
+                ("x", &px(l.x0)),
+                ("y", &px(l.y0)),
+                ("width", &px(l.plot_w)),
+                ("height", &px(l.plot_h)),
+                ("fill", "none"),
+                ("stroke", "#333333"),
+            ],
         );
-        let _ = writeln!(
-            s,
-            r#"<defs><clipPath id="plot-area"><rect x="{}" y="{}" width="{}" height="{}"/></clipPath><clipPath id="plot-area-markers"><rect x="{}" y="{}" width="{}" height="{}"/></clipPath></defs>"#,
-            px(x0),
-            px(y0),
-            px(plot_w),
-            px(plot_h),
-            px(x0 - 4.0),
-            px(y0 - 4.0),
-            px(plot_w + 8.0),
-            px(plot_h + 8.0)
+        svg.newline();
+        self.draw_legend(&mut svg, &l);
+        svg.finish()
+    }
+
+    /// The clip paths of the plot area, the white background and the title.
+    fn draw_background(&self, svg: &mut SvgWriter, l: &Layout) {
+        svg.open("defs", &[]);
+        for (id, grow) in [("plot-area", 0.0), ("plot-area-markers", 4.0)] {
+            svg.open("clipPath", &[("id", id)]);
+            svg.leaf(
+                "rect",
+                &[
+                    ("x", &px(l.x0 - grow)),
+                    ("y", &px(l.y0 - grow)),
+                    ("width", &px(l.plot_w + 2.0 * grow)),
+                    ("height", &px(l.plot_h + 2.0 * grow)),
+                ],
+            );
+            svg.close("clipPath");
+        }
+        svg.close("defs");
+        svg.newline();
+        svg.leaf(
+            "rect",
+            &[
+                ("x", "0"),
+                ("y", "0"),
+                ("width", &px(l.w)),
+                ("height", &px(l.h)),
+                ("fill", "#ffffff"),
+            ],
         );
-        let _ = writeln!(
-            s,
-            r##"<rect x="0" y="0" width="{}" height="{}" fill="#ffffff"/>"##,
-            px(w),
-            px(h)
-        );
+        svg.newline();
         if !self.title.is_empty() {
-            let _ = writeln!(
-                s,
-                r#"<text x="{}" y="26" text-anchor="middle" font-size="15" font-weight="bold">{}</text>"#,
-                px(x0 + plot_w / 2.0),
-                xml_escape(&self.title)
+            svg.text(
+                &[
+                    ("x", &px(l.x0 + l.plot_w / 2.0)),
+                    ("y", "26"),
+                    ("text-anchor", "middle"),
+                    ("font-size", "15"),
+                    ("font-weight", "bold"),
+                ],
+                &self.title,
             );
+            svg.newline();
         }
+    }
 
-        // Grid and ticks.
-        let _ = writeln!(s, r##"<g stroke="#ebebeb" stroke-width="1">"##);
-        for &v in &ax.minor {
-            let (x, _) = map(v, ay.lo);
-            let _ = writeln!(
-                s,
-                r#"<line x1="{0}" y1="{1}" x2="{0}" y2="{2}" stroke-opacity="0.6"/>"#,
-                px(x),
-                px(y0),
-                px(y1)
+    /// Tick marks, tick labels and axis labels.
+    fn draw_axes(&self, svg: &mut SvgWriter, l: &Layout) {
+        svg.open("g", &[("fill", "#333333")]);
+        svg.newline();
+        for (v, label) in &l.ax.major {
+            let (x, _) = l.map(*v, l.ay.lo);
+            let x = px(x);
+            svg.leaf(
+                "line",
+                &[
+                    ("x1", &x),
+                    ("y1", &px(l.y1)),
+                    ("x2", &x),
+                    ("y2", &px(l.y1 + 5.0)),
+                    ("stroke", "#333333"),
+                ],
             );
+            svg.text(
+                &[("x", &x), ("y", &px(l.y1 + 19.0)), ("text-anchor", "middle")],
+                &typographic_minus(label),
+            );
+            svg.newline();
         }
-        for &v in &ay.minor {
-            let (_, y) = map(ax.lo, v);
-            let _ = writeln!(
-                s,
-                r#"<line x1="{1}" y1="{0}" x2="{2}" y2="{0}" stroke-opacity="0.6"/>"#,
-                px(y),
-                px(x0),
-                px(x1)
+        for (v, label) in &l.ay.major {
+            let (_, y) = l.map(l.ax.lo, *v);
+            svg.leaf(
+                "line",
+                &[
+                    ("x1", &px(l.x0 - 5.0)),
+                    ("y1", &px(y)),
+                    ("x2", &px(l.x0)),
+                    ("y2", &px(y)),
+                    ("stroke", "#333333"),
+                ],
             );
-        }
-        for (v, _) in &ax.major {
-            let (x, _) = map(*v, ay.lo);
-            let _ = writeln!(
-                s,
-                r##"<line x1="{0}" y1="{1}" x2="{0}" y2="{2}" stroke="#d9d9d9"/>"##,
-                px(x),
-                px(y0),
-                px(y1)
+            svg.text(
+                &[
+                    ("x", &px(l.x0 - 8.0)),
+                    ("y", &px(y + l.font * 0.35)),
+                    ("text-anchor", "end"),
+                ],
+                &typographic_minus(label),
             );
-        }
-        for (v, _) in &ay.major {
-            let (_, y) = map(ax.lo, *v);
-            let _ = writeln!(
-                s,
-                r##"<line x1="{1}" y1="{0}" x2="{2}" y2="{0}" stroke="#d9d9d9"/>"##,
-                px(y),
-                px(x0),
-                px(x1)
-            );
-        }
-        let _ = writeln!(s, "</g>");
-
-        let _ = writeln!(s, r##"<g fill="#333333">"##);
-        for (v, label) in &ax.major {
-            let (x, _) = map(*v, ay.lo);
-            let _ = writeln!(
-                s,
-                r##"<line x1="{0}" y1="{1}" x2="{0}" y2="{2}" stroke="#333333"/><text x="{0}" y="{3}" text-anchor="middle">{4}</text>"##,
-                px(x),
-                px(y1),
-                px(y1 + 5.0),
-                px(y1 + 19.0),
-                xml_escape(&typographic_minus(label))
-            );
-        }
-        for (v, label) in &ay.major {
-            let (_, y) = map(ax.lo, *v);
-            let _ = writeln!(
-                s,
-                r##"<line x1="{0}" y1="{1}" x2="{2}" y2="{1}" stroke="#333333"/><text x="{3}" y="{4}" text-anchor="end">{5}</text>"##,
-                px(x0 - 5.0),
-                px(y),
-                px(x0),
-                px(x0 - 8.0),
-                px(y + font * 0.35),
-                xml_escape(&typographic_minus(label))
-            );
+            svg.newline();
         }
         if !self.x_label.is_empty() {
-            let _ = writeln!(
-                s,
-                r#"<text x="{}" y="{}" text-anchor="middle">{}</text>"#,
-                px(x0 + plot_w / 2.0),
-                px(y1 + 42.0),
-                xml_escape(&self.x_label)
+            svg.text(
+                &[
+                    ("x", &px(l.x0 + l.plot_w / 2.0)),
+                    ("y", &px(l.y1 + 42.0)),
+                    ("text-anchor", "middle"),
+                ],
+                &self.x_label,
             );
+            svg.newline();
         }
         if !self.y_label.is_empty() {
-            let (lx, ly) = (16.0 + font * 0.5, y0 + plot_h / 2.0);
-            let _ = writeln!(
-                s,
-                r#"<text x="{0}" y="{1}" text-anchor="middle" transform="rotate(-90 {0} {1})">{2}</text>"#,
-                px(lx),
-                px(ly),
-                xml_escape(&self.y_label)
+            let (lx, ly) = (px(16.0 + l.font * 0.5), px(l.y0 + l.plot_h / 2.0));
+            svg.text(
+                &[
+                    ("x", &lx),
+                    ("y", &ly),
+                    ("text-anchor", "middle"),
+                    ("transform", &format!("rotate(-90 {lx} {ly})")),
+                ],
+                &self.y_label,
             );
+            svg.newline();
         }
-        let _ = writeln!(s, "</g>");
+        svg.close("g");
+        svg.newline();
+    }
 
-        // Data: each series split into runs of drawable points (a skipped point breaks the line).
+    /// The lines (clipped to the plot area), then the markers.
+    fn draw_series(&self, svg: &mut SvgWriter, l: &Layout) {
+        // Each series split into runs of drawable points (a skipped point breaks the line).
         let runs: Vec<Vec<Vec<(f64, f64)>>> = self
             .series
             .iter()
             .map(|ser| {
                 let mut runs: Vec<Vec<(f64, f64)>> = vec![Vec::new()];
                 for &(x, y) in &ser.points {
-                    if ax.accepts(x) && ay.accepts(y) {
-                        runs.last_mut().expect("never empty").push(map(x, y));
+                    if x.is_finite() && y.is_finite() {
+                        runs.last_mut().expect("never empty").push(l.map(x, y));
                     } else if !runs.last().expect("never empty").is_empty() {
                         runs.push(Vec::new());
                     }
@@ -594,95 +510,124 @@ impl LinePlot {
                 runs
             })
             .collect();
-        let _ = writeln!(s, r#"<g clip-path="url(#plot-area)" fill="none">"#);
+        svg.open("g", &[("clip-path", "url(#plot-area)"), ("fill", "none")]);
+        svg.newline();
         for (i, (ser, runs)) in self.series.iter().zip(&runs).enumerate() {
             let color = series_color(ser, i);
-            let dash = if ser.dashed {
-                r#" stroke-dasharray="7 4""#
-            } else {
-                ""
-            };
             for run in runs.iter().filter(|r| r.len() >= 2) {
-                let pts: Vec<String> = run
-                    .iter()
-                    .map(|(x, y)| format!("{},{}", px(*x), px(*y)))
-                    .collect();
-                let _ = writeln!(
-                    s,
-                    r#"<polyline points="{}" stroke="{color}" stroke-width="2" stroke-linejoin="round" stroke-linecap="round"{dash}/>"#,
-                    pts.join(" ")
-                );
+                let pts = points(run);
+                let mut attrs = vec![
+                    ("points", pts.as_str()),
+                    ("stroke", color.as_str()),
+                    ("stroke-width", "2"),
+                    ("stroke-linejoin", "round"),
+                    ("stroke-linecap", "round"),
+                ];
+                attrs.extend(dash_attr(ser));
+                svg.leaf("polyline", &attrs);
+                svg.newline();
             }
         }
-        let _ = writeln!(s, "</g>");
+        svg.close("g");
+        svg.newline();
         // Markers get a slightly larger clip so that points on the frame stay whole.
-        let _ = writeln!(s, r#"<g clip-path="url(#plot-area-markers)">"#);
+        svg.open("g", &[("clip-path", "url(#plot-area-markers)")]);
+        svg.newline();
         for (i, (ser, runs)) in self.series.iter().zip(&runs).enumerate() {
             let color = series_color(ser, i);
             for run in runs {
                 // A lone point is invisible as a line: always give it a marker.
                 if self.markers || run.len() == 1 {
                     for (x, y) in run {
-                        let _ = writeln!(
-                            s,
-                            r#"<circle cx="{}" cy="{}" r="3" fill="{color}"/>"#,
-                            px(*x),
-                            px(*y)
-                        );
+                        marker(svg, *x, *y, &color);
+                        svg.newline();
                     }
                 }
             }
         }
-        let _ = writeln!(s, "</g>");
-        let _ = writeln!(
-            s,
-            r##"<rect x="{}" y="{}" width="{}" height="{}" fill="none" stroke="#333333"/>"##,
-            px(x0),
-            px(y0),
-            px(plot_w),
-            px(plot_h)
-        );
-
-        // Legend.
-        if !named.is_empty() {
-            let lx = x1 + 14.0;
-            let _ = writeln!(s, "<g>");
-            for (row, (i, ser)) in named.iter().enumerate() {
-                let ly = y0 + 12.0 + row as f64 * 20.0;
-                let color = series_color(ser, *i);
-                let dash = if ser.dashed {
-                    r#" stroke-dasharray="7 4""#
-                } else {
-                    ""
-                };
-                let _ = writeln!(
-                    s,
-                    r#"<line x1="{0}" y1="{1}" x2="{2}" y2="{1}" stroke="{color}" stroke-width="2"{dash}/>"#,
-                    px(lx),
-                    px(ly),
-                    px(lx + 26.0)
-                );
-                if self.markers {
-                    let _ = writeln!(
-                        s,
-                        r#"<circle cx="{}" cy="{}" r="3" fill="{color}"/>"#,
-                        px(lx + 13.0),
-                        px(ly)
-                    );
-                }
-                let _ = writeln!(
-                    s,
-                    r#"<text x="{}" y="{}">{}</text>"#,
-                    px(lx + 32.0),
-                    px(ly + font * 0.35),
-                    xml_escape(&ser.name)
-                );
-            }
-            let _ = writeln!(s, "</g>");
-        }
-        s.push_str("</svg>\n");
-        s
+        svg.close("g");
+        svg.newline();
     }
+
+    /// One row per named series: its line (and marker), then its name.
+    fn draw_legend(&self, svg: &mut SvgWriter, l: &Layout) {
+        let named = self.named();
+        if named.is_empty() {
+            return;
+        }
+        let lx = l.legend_x;
+        svg.open("g", &[]);
+        svg.newline();
+        for (row, (i, ser)) in named.iter().enumerate() {
+            let ly = px(l.y0 + 12.0 + row as f64 * 20.0);
+            let y = l.y0 + 12.0 + row as f64 * 20.0;
+            let color = series_color(ser, *i);
+            let (x1, x2) = (px(lx), px(lx + 26.0));
+            let mut attrs = vec![
+                ("x1", x1.as_str()),
+                ("y1", ly.as_str()),
+                ("x2", x2.as_str()),
+                ("y2", ly.as_str()),
+                ("stroke", color.as_str()),
+                ("stroke-width", "2"),
+            ];
+            attrs.extend(dash_attr(ser));
+            svg.leaf("line", &attrs);
+            svg.newline();
+            if self.markers {
+                marker(svg, lx + 13.0, y, &color);
+                svg.newline();
+            }
+            svg.text(&[("x", &px(lx + 32.0)), ("y", &px(y + l.font * 0.35))], &ser.name);
+            svg.newline();
+        }
+        svg.close("g");
+        svg.newline();
+    }
+}
+
+/// Grid lines at the major ticks.
+fn draw_grid(svg: &mut SvgWriter, l: &Layout) {
+    svg.open("g", &[("stroke", "#ebebeb"), ("stroke-width", "1")]);
+    svg.newline();
+    for (v, _) in &l.ax.major {
+        let x = px(l.map(*v, l.ay.lo).0);
+        svg.leaf(
+            "line",
+            &[
+                ("x1", &x),
+                ("y1", &px(l.y0)),
+                ("x2", &x),
+                ("y2", &px(l.y1)),
+                ("stroke", "#d9d9d9"),
+            ],
+        );
+        svg.newline();
+    }
+    for (v, _) in &l.ay.major {
+        let y = px(l.map(l.ax.lo, *v).1);
+        svg.leaf(
+            "line",
+            &[
+                ("x1", &px(l.x0)),
+                ("y1", &y),
+                ("x2", &px(l.x1)),
+                ("y2", &y),
+                ("stroke", "#d9d9d9"),
+            ],
+        );
+        svg.newline();
+    }
+    svg.close("g");
+    svg.newline();
+}
+
+/// A data point's dot.
+fn marker(svg: &mut SvgWriter, x: f64, y: f64, color: &str) {
+    svg.leaf(
+        "circle",
+        &[("cx", &px(x)), ("cy", &px(y)), ("r", "3"), ("fill", color)],
+    );
 }
 
 /// Tick labels use the typographic minus sign (U+2212), as printed plots do.
@@ -694,104 +639,15 @@ fn series_color(s: &Series, index: usize) -> String {
     if s.color.trim().is_empty() {
         PALETTE[index % PALETTE.len()].to_string()
     } else {
-        xml_escape(s.color.trim())
+        s.color.trim().to_string()
     }
-}
-
-/// Test helper shared with the filmstrip tests: checks that `svg` is a well-formed XML
-/// document as far as these writers produce them (balanced tags, one root, escaped text).
-#[cfg(test)]
-pub(crate) fn check_well_formed(svg: &str) -> Result<(), String> {
-    let mut stack: Vec<&str> = Vec::new();
-    let mut roots = 0;
-    let mut rest = svg;
-    while let Some(start) = rest.find('<') {
-        let text = &rest[..start];
-        check_text(text)?;
-        if !text.trim().is_empty() && stack.is_empty() {
-            return Err(format!("text outside the root: {text:?}"));
-        }
-        rest = &rest[start..];
-        if let Some(r) = rest.strip_prefix("<?") {
-            let end = r.find("?>").ok_or("unterminated <?")?;
-            rest = &r[end + 2..];
-            continue;
-        }
-        if let Some(r) = rest.strip_prefix("<!--") {
-            let end = r.find("-->").ok_or("unterminated comment")?;
-            rest = &r[end + 3..];
-            continue;
-        }
-        let end = rest.find('>').ok_or("unterminated tag")?;
-        let tag = &rest[1..end];
-        rest = &rest[end + 1..];
-        if let Some(name) = tag.strip_prefix('/') {
-            let open = stack.pop().ok_or(format!("stray </{name}>"))?;
-            if open != name.trim() {
-                return Err(format!("<{open}> closed by </{name}>"));
-            }
-            continue;
-        }
-        if tag.contains('<') {
-            return Err(format!("'<' inside tag {tag:?}"));
-        }
-        let name = tag
-            .split(|c: char| c.is_whitespace() || c == '/')
-            .next()
-            .unwrap_or("");
-        if name.is_empty() {
-            return Err(format!("empty tag name in {tag:?}"));
-        }
-        check_text(tag)?;
-        if tag.matches('"').count() & 1 == 1 {
-            return Err(format!("unbalanced quotes in {tag:?}"));
-        }
-        if stack.is_empty() {
-            roots += 1;
-        }
-        if !tag.ends_with('/') {
-            stack.push(name);
-        }
-    }
-    check_text(rest)?;
-    if !rest.trim().is_empty() {
-        return Err("text after the root".into());
-    }
-    if !stack.is_empty() {
-        return Err(format!("unclosed tags: {stack:?}"));
-    }
-    if roots != 1 {
-        return Err(format!("{roots} root elements"));
-    }
-    Ok(())
-}
-
-#[cfg(test)]
-fn check_text(t: &str) -> Result<(), String> {
-    let mut r = t;
-    while let Some(i) = r.find('&') {
-        r = &r[i + 1..];
-        let ok = ["amp;", "lt;", "gt;", "quot;", "apos;", "#"]
-            .iter()
-            .any(|e| r.starts_with(e));
-        if !ok {
-            return Err(format!("bare '&' in {t:?}"));
-        }
-    }
-    Ok(())
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
 
-    fn assert_good(svg: &str) {
-        if let Err(e) = check_well_formed(svg) {
-            panic!("malformed SVG: {e}\n{svg}");
-        }
-        assert!(!svg.contains("NaN"), "NaN in output");
-        assert!(!svg.contains("inf"), "inf in output");
-    }
+    use crate::export::svg::assert_good;
 
     fn convergence() -> LinePlot {
         let best: Vec<(f64, f64)> = (0..40)
@@ -839,17 +695,13 @@ mod tests {
             vec![Series::new("", vec![(0.0, 1e7), (1.0, 3e7), (2.0, -2e7)])],
         ];
         for series in cases {
-            for (log_x, log_y) in [(false, false), (true, true), (false, true)] {
-                for markers in [false, true] {
-                    let p = LinePlot {
-                        series: series.clone(),
-                        log_x,
-                        log_y,
-                        markers,
-                        ..LinePlot::new("t", "x", "y")
-                    };
-                    assert_good(&p.to_svg());
-                }
+            for markers in [false, true] {
+                let p = LinePlot {
+                    series: series.clone(),
+                    markers,
+                    ..LinePlot::new("t", "x", "y")
+                };
+                assert_good(&p.to_svg());
             }
         }
     }
@@ -900,29 +752,12 @@ mod tests {
     }
 
     #[test]
-    fn log_axis_ticks_at_decades() {
-        let a = make_log_axis(&[3.0, 4000.0], None);
-        assert_eq!(a.lo, 1.0);
-        assert_eq!(a.hi, 10000.0);
-        let labels: Vec<&str> = a.major.iter().map(|(_, l)| l.as_str()).collect();
-        assert_eq!(labels, ["1", "10", "100", "1000", "10000"]);
-        let a = make_log_axis(&[1e-9, 1e20], None);
-        assert!(a.major.len() <= 10 && a.major.len() >= 3, "{:?}", a.major);
-        let a = make_log_axis(&[2.0, 30.0], None);
-        assert!(a.major.iter().any(|(_, l)| l == "5"));
-        let a = make_log_axis(&[], Some((2.0, 3.0)));
-        assert_eq!(a.major.len(), 2);
-    }
-
-    #[test]
-    fn scaling_plot_log_log() {
+    fn markers_and_a_fixed_colour() {
         let pts: Vec<(f64, f64)> = [1.0, 2.0, 4.0, 8.0, 16.0, 32.0]
             .iter()
             .map(|&m| (m, 3.0 + 0.9 * m))
             .collect();
         let p = LinePlot {
-            log_x: true,
-            log_y: true,
             markers: true,
             ..LinePlot::new("Step cost", "muscles", "µs per step")
         }
@@ -931,6 +766,7 @@ mod tests {
         assert_good(&svg);
         assert_eq!(svg.matches("<circle").count(), 6 + 1); // points + legend marker
         assert!(svg.contains("µs per step"));
+        assert_eq!(svg.matches(r#"fill="black""#).count(), 7);
     }
 
     #[test]
@@ -948,13 +784,5 @@ mod tests {
     #[test]
     fn deterministic() {
         assert_eq!(convergence().to_svg(), convergence().to_svg());
-    }
-
-    #[test]
-    fn checker_rejects_bad_markup() {
-        assert!(check_well_formed("<svg><g></svg>").is_err());
-        assert!(check_well_formed("<svg>a & b</svg>").is_err());
-        assert!(check_well_formed("<svg/><svg/>").is_err());
-        assert!(check_well_formed("<svg><g/></svg>").is_ok());
     }
 }

@@ -182,12 +182,11 @@ fn resume(dir: &Path, flags: &OptimizeFlags) -> Result<()> {
     let settings = record.settings.clone();
     let problem = make_problem(&model, &settings)?;
     let lock = RunLock::acquire(dir).map_err(|e| match e {
-        LockError::Held {
-            pid, verified: true, ..
-        } => UsageError(format!(
-            "cannot resume {}: the run folder is in use by another jump process (pid {pid}); \
-             wait for it to finish, or stop it and resume again",
-            dir.display()
+        LockError::Held { pid, .. } => UsageError(format!(
+            "cannot resume {}: the run folder is in use by another jump process{}; wait for it \
+             to finish, or stop it and resume again",
+            dir.display(),
+            pid.map_or(String::new(), |p| format!(" (pid {p})"))
         ))
         .into(),
         other => anyhow::Error::from(other),

@@ -2,7 +2,7 @@
 //! resumed ends bitwise where an uninterrupted run ends, and one writer per run folder (a live
 //! run's folder is refused, the stale lock of a killed run is not).
 
-mod common;
+pub mod common;
 
 use common::{assert_same_bits, jump, read_json, run, run_ok, Run, TempDir};
 use serde_json::Value;

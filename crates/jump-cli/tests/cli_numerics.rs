@@ -2,7 +2,7 @@
 //! time step) scores a finite penalty, the optimisation goes on and counts it in
 //! `failed_evaluations`, and the command exits 0.
 
-mod common;
+pub mod common;
 
 use common::{read_json, repo_model, run_ok, write_json, TempDir};
 use serde_json::{json, Value};

@@ -1,4 +1,4 @@
-//! A tiny, deterministic CSV writer (and reader) for numeric tables such as `trajectory.csv`.
+//! A tiny, deterministic CSV writer for numeric tables such as `trajectory.csv`.
 //!
 //! Layout: one header line of column names, then one line per row: the numeric columns first,
 //! then any trailing text columns (e.g. `phase`). Lines end with `\n`; fields are separated by
@@ -141,114 +141,101 @@ impl CsvWriter {
         Ok(())
     }
 
-    /// Number of data rows written so far.
-    pub fn rows(&self) -> usize {
-        self.rows
-    }
-
     /// The finished document.
     pub fn finish(self) -> String {
         self.out
     }
 }
 
-/// Convenience: a whole table of numeric rows without text columns.
-pub fn numeric_csv<S: AsRef<str>>(columns: &[S], rows: &[Vec<f64>]) -> Result<String, CsvError> {
-    let mut w = CsvWriter::new::<S, &str>(columns, &[]);
-    for r in rows {
-        w.row::<&str>(r, &[])?;
-    }
-    Ok(w.finish())
-}
-
-/// A parsed CSV document: the header and the rows as strings.
-#[derive(Debug, Clone, PartialEq, Eq)]
-pub struct CsvTable {
-    /// Column names.
-    pub header: Vec<String>,
-    /// Data rows; each has as many fields as the header.
-    pub rows: Vec<Vec<String>>,
-}
-
-impl CsvTable {
-    /// Parses CSV text as written by [`CsvWriter`] (RFC 4180 quoting, `\n` or `\r\n` line
-    /// ends). Every row must have as many fields as the header. An empty document gives an
-    /// empty header.
-    pub fn parse(text: &str) -> Result<CsvTable, CsvError> {
-        let mut records = Vec::new();
-        let mut field = String::new();
-        let mut record: Vec<String> = Vec::new();
-        let mut chars = text.chars().peekable();
-        let mut in_quotes = false;
-        let mut any = false;
-        while let Some(c) = chars.next() {
-            any = true;
-            if in_quotes {
-                if c == '"' {
-                    if chars.peek() == Some(&'"') {
-                        chars.next();
-                        field.push('"');
-                    } else {
-                        in_quotes = false;
-                    }
-                } else {
-                    field.push(c);
-                }
-                continue;
-            }
-            match c {
-                '"' if field.is_empty() => in_quotes = true,
-                ',' => record.push(std::mem::take(&mut field)),
-                '\r' if chars.peek() == Some(&'\n') => {}
-                '\n' => {
-                    record.push(std::mem::take(&mut field));
-                    records.push(std::mem::take(&mut record));
-                    any = false;
-                }
-                _ => field.push(c),
-            }
-        }
-        if in_quotes {
-            return Err(CsvError {
-                row: records.len().saturating_sub(1),
-                message: "unterminated quoted field".into(),
-            });
-        }
-        if any {
-            record.push(field);
-            records.push(record);
-        }
-        let mut it = records.into_iter();
-        let header = it.next().unwrap_or_default();
-        let mut rows = Vec::new();
-        for (i, r) in it.enumerate() {
-            if r.len() != header.len() {
-                return Err(CsvError {
-                    row: i,
-                    message: format!("{} fields, header has {}", r.len(), header.len()),
-                });
-            }
-            rows.push(r);
-        }
-        Ok(CsvTable { header, rows })
-    }
-
-    /// Index of the column called `name`.
-    pub fn column_index(&self, name: &str) -> Option<usize> {
-        self.header.iter().position(|h| h == name)
-    }
-
-    /// The column called `name` parsed as `f64`; `None` if there is no such column or a field
-    /// is not a number.
-    pub fn column_f64(&self, name: &str) -> Option<Vec<f64>> {
-        let i = self.column_index(name)?;
-        self.rows.iter().map(|r| r[i].parse::<f64>().ok()).collect()
-    }
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// A parsed CSV document: the header and the rows as strings (the reader the tests check the
+    /// writer with).
+    #[derive(Debug, Clone, PartialEq, Eq)]
+    struct CsvTable {
+        /// Column names.
+        header: Vec<String>,
+        /// Data rows; each has as many fields as the header.
+        rows: Vec<Vec<String>>,
+    }
+
+    impl CsvTable {
+        /// Parses CSV text as written by [`CsvWriter`] (RFC 4180 quoting, `\n` or `\r\n` line
+        /// ends). Every row must have as many fields as the header. An empty document gives an
+        /// empty header.
+        fn parse(text: &str) -> Result<CsvTable, CsvError> {
+            let mut records = Vec::new();
+            let mut field = String::new();
+            let mut record: Vec<String> = Vec::new();
+            let mut chars = text.chars().peekable();
+            let mut in_quotes = false;
+            let mut any = false;
+            while let Some(c) = chars.next() {
+                any = true;
+                if in_quotes {
+                    if c == '"' {
+                        if chars.peek() == Some(&'"') {
+                            chars.next();
+                            field.push('"');
+                        } else {
+                            in_quotes = false;
+                        }
+                    } else {
+                        field.push(c);
+                    }
+                    continue;
+                }
+                match c {
+                    '"' if field.is_empty() => in_quotes = true,
+                    ',' => record.push(std::mem::take(&mut field)),
+                    '\r' if chars.peek() == Some(&'\n') => {}
+                    '\n' => {
+                        record.push(std::mem::take(&mut field));
+                        records.push(std::mem::take(&mut record));
+                        any = false;
+                    }
+                    _ => field.push(c),
+                }
+            }
+            if in_quotes {
+                return Err(CsvError {
+                    row: records.len().saturating_sub(1),
+                    message: "unterminated quoted field".into(),
+                });
+            }
+            if any {
+                record.push(field);
+                records.push(record);
+            }
+            let mut it = records.into_iter();
+            let header = it.next().unwrap_or_default();
+            let mut rows = Vec::new();
+            for (i, r) in it.enumerate() {
+                if r.len() != header.len() {
+                    return Err(CsvError {
+                        row: i,
+                        message: format!("{} fields, header has {}", r.len(), header.len()),
+                    });
+                }
+                rows.push(r);
+            }
+            Ok(CsvTable { header, rows })
+        }
+
+        /// Index of the column called `name`.
+        fn column_index(&self, name: &str) -> Option<usize> {
+            self.header.iter().position(|h| h == name)
+        }
+
+        /// The column called `name` parsed as `f64`; `None` if there is no such column or a field
+        /// is not a number.
+        fn column_f64(&self, name: &str) -> Option<Vec<f64>> {
+            let i = self.column_index(name)?;
+            self.rows.iter().map(|r| r[i].parse::<f64>().ok()).collect()
+        }
+    }
 
     /// Deterministic pseudo-random bit patterns covering subnormals, huge and tiny values.
     fn samples() -> Vec<f64> {
@@ -316,7 +303,7 @@ mod tests {
         for (i, ch) in xs.chunks_exact(3).enumerate() {
             w.row(ch, &[phases[i % phases.len()]]).unwrap();
         }
-        let n = w.rows();
+        let n = xs.chunks_exact(3).count();
         let text = w.finish();
         let t = CsvTable::parse(&text).unwrap();
         assert_eq!(t.header, ["time_s", "com_y_m", "force_n", "phase"]);
@@ -351,16 +338,11 @@ mod tests {
         let err = w.row::<&str>(&[1.0], &[]).unwrap_err();
         assert!(err.to_string().contains("expected 2 numbers"), "{err}");
         assert!(w.row(&[1.0, 2.0], &["extra"]).is_err());
-        assert_eq!(w.rows(), 0);
         assert_eq!(w.finish(), "a,b\n");
     }
 
     #[test]
-    fn numeric_csv_and_empty_tables() {
-        let s = numeric_csv(&["x"], &[vec![1.0], vec![2.0]]).unwrap();
-        assert_eq!(s, "x\n1\n2\n");
-        let empty = numeric_csv::<&str>(&[], &[]).unwrap();
-        assert_eq!(empty, "\n");
+    fn reader_of_the_tests() {
         assert!(CsvTable::parse("").unwrap().header.is_empty());
         let t = CsvTable::parse("a,b\r\n1,2\r\n").unwrap();
         assert_eq!(t.rows, vec![vec!["1".to_string(), "2".to_string()]]);

@@ -1,7 +1,8 @@
 //! Shared helpers of the `jump` integration tests: a temporary folder per test, running the
 //! binary, reading JSON, and bitwise comparison of JSON numbers.
-
-#![allow(dead_code)]
+//!
+//! Each test crate declares it `pub mod common;`, so the helpers one crate does not call are
+//! exported items rather than dead code.
 
 use serde_json::Value;
 use std::path::{Path, PathBuf};

@@ -32,10 +32,11 @@ mod json_input;
 mod models_cmd;
 mod optimize_cmd;
 mod progress;
-mod record;
+mod result_json;
 mod settings;
 mod simulate_cmd;
 mod sweep_cmd;
+mod trajectory;
 
 use clap::Parser;
 use std::process::ExitCode;

@@ -4,8 +4,9 @@
 use crate::cli::{OptimizeArgs, OptimizeFlags};
 use crate::export::{self, write_atomic, LinePlot, LockError, RunLock, Series};
 use crate::progress::{emit, Mode, Progress};
-use crate::record::{self, GenerationRecord, ResultRecord};
-use crate::settings::{RunRecord, RunSettings, Session};
+use crate::result_json::{ResultGeneration, ResultJson};
+use crate::settings::{RunJson, RunSettings, Session};
+use crate::trajectory::{self, Trajectory};
 use crate::{builtin, json_input, UsageError};
 use anyhow::{Context, Result};
 use jump_opt::cmaes_driver::{DriverError, OptimizeResult, Optimizer};
@@ -48,7 +49,7 @@ pub fn run(args: OptimizeArgs) -> Result<()> {
     )?;
     let lock = RunLock::acquire(&out)?;
     after_lock(&lock, &out);
-    let mut record = RunRecord {
+    let mut manifest = RunJson {
         jump_version: env!("CARGO_PKG_VERSION").to_string(),
         command: std::env::args().collect(),
         model_source: loaded.source,
@@ -56,7 +57,7 @@ pub fn run(args: OptimizeArgs) -> Result<()> {
         model: model.spec.clone(),
         sessions: Vec::new(),
     };
-    write_json(&out.join(RUN_JSON), &record)?;
+    write_json(&out.join(RUN_JSON), &manifest)?;
     let journal_path = out.join(JOURNAL);
     if journal_path.exists() {
         std::fs::remove_file(&journal_path)
@@ -64,7 +65,7 @@ pub fn run(args: OptimizeArgs) -> Result<()> {
     }
     let mut journal = JournalWriter::create(&journal_path)?;
     let mode = Mode::choose(args.flags.quiet, args.flags.json);
-    execute(&problem, &mut record, &out, &[], &mut journal, mode)?;
+    execute(&problem, &mut manifest, &out, &[], &mut journal, mode)?;
     drop(lock);
     Ok(())
 }
@@ -106,18 +107,18 @@ pub fn prepare_out(out: Option<&Path>, force: bool, stem: &str) -> Result<PathBu
     }
 }
 
-/// Read and check `<dir>/run.json`: the record and its validated model.
-pub fn read_run_record(dir: &Path) -> Result<(RunRecord, Model)> {
+/// Read and check `<dir>/run.json`: its contents and its validated model.
+pub fn read_run_json(dir: &Path) -> Result<(RunJson, Model)> {
     let run_json = dir.join(RUN_JSON);
     let text = json_input::read_text(
         &run_json,
         "run record",
         &format!("is {} a run folder made by `jump optimize`?", dir.display()),
     )?;
-    let record: RunRecord = json_input::parse(&run_json, &text, None)?;
-    let model =
-        Model::from_spec(record.model.clone()).map_err(|e| e.with_origin(&run_json.display().to_string()))?;
-    Ok((record, model))
+    let manifest: RunJson = json_input::parse(&run_json, &text, None)?;
+    let model = Model::from_spec(manifest.model.clone())
+        .map_err(|e| e.with_origin(&run_json.display().to_string()))?;
+    Ok((manifest, model))
 }
 
 /// The settings flags given on the command line that a resume cannot honour (the run's
@@ -171,15 +172,15 @@ fn resume(dir: &Path, flags: &OptimizeFlags) -> Result<()> {
         ))
         .into());
     }
-    let (mut record, model) = read_run_record(dir)?;
+    let (mut manifest, model) = read_run_json(dir)?;
     let model = Arc::new(model);
     if let Some(g) = flags.generations {
-        record.settings.cmaes.max_generations = g as usize;
+        manifest.settings.cmaes.max_generations = g as usize;
     }
     if let Some(t) = flags.threads {
-        record.settings.cmaes.threads = t as usize;
+        manifest.settings.cmaes.threads = t as usize;
     }
-    let settings = record.settings.clone();
+    let settings = manifest.settings.clone();
     let problem = make_problem(&model, &settings)?;
     let lock = RunLock::acquire(dir).map_err(|e| match e {
         LockError::Held { pid, .. } => UsageError(format!(
@@ -214,7 +215,7 @@ fn resume(dir: &Path, flags: &OptimizeFlags) -> Result<()> {
         )
     };
     let done = contents.lines.len();
-    let budget = record.settings.cmaes.max_generations;
+    let budget = manifest.settings.cmaes.max_generations;
     if budget < done {
         return Err(UsageError(format!(
             "--resume {}: the run already has {done} generations, so --generations {budget} would \
@@ -244,7 +245,7 @@ fn resume(dir: &Path, flags: &OptimizeFlags) -> Result<()> {
     if let Some(w) = &contents.warning {
         errln!("warning: {}: {w}", journal_path.display());
     }
-    write_json(&dir.join(RUN_JSON), &record)?;
+    write_json(&dir.join(RUN_JSON), &manifest)?;
     if mode == Mode::Lines || mode == Mode::Bar {
         errln!(
             "resuming {}: replaying {} journaled generations",
@@ -252,7 +253,7 @@ fn resume(dir: &Path, flags: &OptimizeFlags) -> Result<()> {
             contents.lines.len()
         );
     }
-    execute(&problem, &mut record, dir, &contents.lines, &mut journal, mode)?;
+    execute(&problem, &mut manifest, dir, &contents.lines, &mut journal, mode)?;
     drop(lock);
     Ok(())
 }
@@ -284,13 +285,13 @@ pub fn failed_evaluations(result: &OptimizeResult, penalty: f64) -> usize {
 /// Run (or finish) the optimisation and write every output file.
 pub fn execute(
     problem: &JumpProblem,
-    record: &mut RunRecord,
+    manifest: &mut RunJson,
     out: &Path,
     replay: &[JournalLine],
     journal: &mut JournalWriter,
     mode: Mode,
-) -> Result<ResultRecord> {
-    let settings = &record.settings.clone();
+) -> Result<ResultJson> {
+    let settings = &manifest.settings.clone();
     let model = problem.model().clone();
     let c = &settings.cmaes;
     let label = format!("{}/{}", model.name(), settings.measure());
@@ -324,14 +325,14 @@ pub fn execute(
         ))),
         other => anyhow::anyhow!(other).context("optimisation failed"),
     })?;
-    let rec = record::record(problem, &result.best_x)?;
+    let rec = Trajectory::record(problem, &result.best_x)?;
     if rec.report.objective.to_bits() != result.best_fitness.to_bits() {
         errln!(
             "warning: replaying the best parameters gave objective {} instead of {} (non-deterministic objective?)",
             rec.report.objective, result.best_fitness
         );
     }
-    let csv = record::trajectory_csv(&model, &rec)?;
+    let csv = trajectory::trajectory_csv(&model, &rec)?;
     write_atomic(out.join("trajectory.csv"), csv).context("writing trajectory.csv")?;
     let title = format!(
         "{} ({}): height {} m, CoM rise {} m",
@@ -342,7 +343,7 @@ pub fn execute(
     );
     write_atomic(
         out.join("filmstrip.svg"),
-        record::filmstrip(&model, problem, &rec, &title),
+        trajectory::filmstrip(&model, problem, &rec, &title),
     )
     .context("writing filmstrip.svg")?;
     write_atomic(out.join("convergence.svg"), convergence_svg(&result, &label))
@@ -353,27 +354,27 @@ pub fn execute(
         .iter()
         .map(|g| g.population)
         .sum();
-    record.sessions.push(Session {
+    manifest.sessions.push(Session {
         command: std::env::args().collect(),
         replayed_generations: result.replayed_generations,
         new_generations,
         new_evaluations: result.evaluations - replayed_evaluations,
         wall_time_s: wall,
     });
-    let total_wall: f64 = record.sessions.iter().map(|s| s.wall_time_s).sum();
-    write_json(&out.join(RUN_JSON), &*record)?;
+    let total_wall: f64 = manifest.sessions.iter().map(|s| s.wall_time_s).sum();
+    write_json(&out.join(RUN_JSON), &*manifest)?;
     let r = &rec.report;
-    let result_record = ResultRecord {
+    let result_json = ResultJson {
         threads: c.threads,
         objective: result.best_fitness,
         evaluations: result.evaluations,
         failed_evaluations: failed_evaluations(&result, settings.jump.failure_penalty),
         wall_time_s: total_wall,
-        sessions: record.sessions.len(),
+        sessions: manifest.sessions.len(),
         generations: result
             .generations
             .iter()
-            .map(|g| GenerationRecord {
+            .map(|g| ResultGeneration {
                 generation: g.generation + 1,
                 best: g.best,
                 mean: g.mean,
@@ -381,13 +382,13 @@ pub fn execute(
                 sigma: g.sigma,
             })
             .collect(),
-        ..ResultRecord::from_recording(&model, settings, &result.best_x, &rec)
+        ..ResultJson::from_trajectory(&model, settings, &result.best_x, &rec)
     };
-    write_json(&out.join(RESULT_JSON), &result_record)?;
+    write_json(&out.join(RESULT_JSON), &result_json)?;
     let fmt_t = |t: Option<f64>| t.map_or("none".to_string(), |t| format!("{} s", crate::fixed(t, 3)));
     match mode {
         Mode::Json => emit(json!({
-            "type": "finish", "out": out.display().to_string(), "objective": result_record.objective,
+            "type": "finish", "out": out.display().to_string(), "objective": result_json.objective,
             "height_m": r.height_m, "com_rise_m": r.com_rise_m, "takeoff_time_s": r.takeoff_time_s,
             "evaluations": result.evaluations, "replayed_generations": result.replayed_generations,
             "new_generations": new_generations, "new_evaluations": result.evaluations - replayed_evaluations,
@@ -403,14 +404,14 @@ pub fn execute(
                 crate::fixed(r.com_rise_m, 3),
                 crate::fixed(r.com_dip_m, 3),
                 fmt_t(r.takeoff_time_s),
-                result_record.stop_reason
+                result_json.stop_reason
             )?;
             if result.replayed_generations > 0 {
                 outln!(
                     "{} evaluations ({} failed): {} replayed from the journal ({} generations), {} new \
                      ({} generations) in {:.1} s on {} threads; {:.1} s over {} sessions",
                     result.evaluations,
-                    result_record.failed_evaluations,
+                    result_json.failed_evaluations,
                     replayed_evaluations,
                     result.replayed_generations,
                     result.evaluations - replayed_evaluations,
@@ -418,20 +419,20 @@ pub fn execute(
                     wall,
                     c.threads,
                     total_wall,
-                    record.sessions.len()
+                    manifest.sessions.len()
                 )?;
             } else {
                 outln!(
                     "{} evaluations ({} failed) in {:.1} s on {} threads",
                     result.evaluations,
-                    result_record.failed_evaluations,
+                    result_json.failed_evaluations,
                     wall,
                     c.threads
                 )?;
             }
         }
     }
-    Ok(result_record)
+    Ok(result_json)
 }
 
 /// Best-so-far, generation best and generation mean objective per generation (the paper's

@@ -1,4 +1,4 @@
-//! Resolved run settings and the run record (`run.json`).
+//! Resolved run settings and the contents of `run.json` ([`RunJson`]).
 
 use crate::cli::OptimizeFlags;
 use jump_opt::cmaes_driver::CmaesSettings;
@@ -136,7 +136,7 @@ impl RunSettings {
 /// `run.json`: what is needed to reproduce a run.
 #[derive(Debug, Clone, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
-pub struct RunRecord {
+pub struct RunJson {
     /// Version of `jump` that made the run.
     pub jump_version: String,
     /// The command line.

@@ -3,9 +3,10 @@
 
 use crate::cli::SimulateArgs;
 use crate::export::write_atomic;
-use crate::optimize_cmd::{make_problem, prepare_out, read_run_record, write_json, RESULT_JSON};
-use crate::record::{self, ResultRecord};
+use crate::optimize_cmd::{make_problem, prepare_out, read_run_json, write_json, RESULT_JSON};
+use crate::result_json::ResultJson;
 use crate::settings::RunSettings;
+use crate::trajectory::{self, Trajectory};
 use crate::{builtin, json_input, UsageError};
 use anyhow::{Context, Result};
 use std::collections::BTreeMap;
@@ -62,9 +63,12 @@ pub fn run(args: SimulateArgs) -> Result<()> {
         args.force,
         &format!("{}-simulate", model.name()),
     )?;
-    let rec = record::record(&problem, &params)?;
-    write_atomic(out.join("trajectory.csv"), record::trajectory_csv(&model, &rec)?)
-        .context("writing trajectory.csv")?;
+    let rec = Trajectory::record(&problem, &params)?;
+    write_atomic(
+        out.join("trajectory.csv"),
+        trajectory::trajectory_csv(&model, &rec)?,
+    )
+    .context("writing trajectory.csv")?;
     let title = format!(
         "{} ({}): height {} m",
         model.name(),
@@ -73,11 +77,11 @@ pub fn run(args: SimulateArgs) -> Result<()> {
     );
     write_atomic(
         out.join("filmstrip.svg"),
-        record::filmstrip(&model, &problem, &rec, &title),
+        trajectory::filmstrip(&model, &problem, &rec, &title),
     )
     .context("writing filmstrip.svg")?;
     let r = &rec.report;
-    let result = ResultRecord::from_recording(&model, &settings, &params, &rec);
+    let result = ResultJson::from_trajectory(&model, &settings, &params, &rec);
     write_json(&out.join(RESULT_JSON), &result)?;
     outln!("output folder: {}", out.display())?;
     outln!(
@@ -91,7 +95,7 @@ pub fn run(args: SimulateArgs) -> Result<()> {
 }
 
 fn from_run(dir: &Path) -> Result<(Arc<Model>, RunSettings, Vec<f64>)> {
-    let (record, model) = read_run_record(dir)?;
+    let (manifest, model) = read_run_json(dir)?;
     let result_path = dir.join(RESULT_JSON);
     let by_muscle = read_params_from_result(&result_path, &model)?;
     let params = model
@@ -99,7 +103,7 @@ fn from_run(dir: &Path) -> Result<(Arc<Model>, RunSettings, Vec<f64>)> {
         .iter()
         .flat_map(|m| by_muscle[&m.name].iter().copied())
         .collect();
-    Ok((Arc::new(model), record.settings, params))
+    Ok((Arc::new(model), manifest.settings, params))
 }
 
 fn read_params_from_result(path: &Path, model: &Model) -> Result<BTreeMap<String, Vec<f64>>> {

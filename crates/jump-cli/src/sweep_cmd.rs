@@ -10,7 +10,7 @@ use crate::cli::SweepArgs;
 use crate::export::{write_atomic, CsvWriter, LinePlot, RunLock, Series};
 use crate::optimize_cmd::{execute, make_problem, prepare_out, write_json, JOURNAL, RUN_JSON};
 use crate::progress::{emit, Mode};
-use crate::settings::{RunRecord, RunSettings};
+use crate::settings::{RunJson, RunSettings};
 use crate::{builtin, UsageError};
 use anyhow::{Context, Result};
 use jump_opt::journal::JournalWriter;
@@ -152,7 +152,7 @@ pub fn run(args: SweepArgs) -> Result<()> {
         ),
     }
     let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build()?;
-    let outcomes: Vec<(Vec<usize>, Result<crate::record::ResultRecord>)> = pool.install(|| {
+    let outcomes: Vec<(Vec<usize>, Result<crate::result_json::ResultJson>)> = pool.install(|| {
         built
             .par_iter()
             .enumerate()
@@ -262,10 +262,10 @@ fn run_case(
     settings: &RunSettings,
     source: &str,
     name: &str,
-) -> Result<crate::record::ResultRecord> {
+) -> Result<crate::result_json::ResultJson> {
     std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
     let problem = make_problem(model, settings)?;
-    let mut record = RunRecord {
+    let mut manifest = RunJson {
         jump_version: env!("CARGO_PKG_VERSION").to_string(),
         command: std::env::args().chain([format!("# case: {name}")]).collect(),
         model_source: source.to_string(),
@@ -273,7 +273,7 @@ fn run_case(
         model: model.spec.clone(),
         sessions: Vec::new(),
     };
-    write_json(&dir.join(RUN_JSON), &record)?;
+    write_json(&dir.join(RUN_JSON), &manifest)?;
     // A case folder reused with --force: start its journal afresh, as `jump optimize` does.
     let journal_path = dir.join(JOURNAL);
     if journal_path.exists() {
@@ -281,7 +281,7 @@ fn run_case(
             .with_context(|| format!("removing old {}", journal_path.display()))?;
     }
     let mut journal = JournalWriter::create(&journal_path)?;
-    execute(&problem, &mut record, dir, &[], &mut journal, Mode::Silent)
+    execute(&problem, &mut manifest, dir, &[], &mut journal, Mode::Silent)
 }
 
 /// The name of case `i` (from 0), as its folder is called: `case-001`.
@@ -303,7 +303,7 @@ fn case_event(
     case: &str,
     axes: &[Axis],
     c: &[usize],
-    r: &Result<crate::record::ResultRecord>,
+    r: &Result<crate::result_json::ResultJson>,
 ) -> serde_json::Value {
     let values: serde_json::Map<String, Value> = axes
         .iter()

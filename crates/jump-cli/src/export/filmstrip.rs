@@ -53,7 +53,7 @@ pub struct MusclePath {
 
 /// One snapshot of the model.
 #[derive(Debug, Clone, PartialEq, Default)]
-pub struct Frame {
+pub struct FilmstripFrame {
     /// Simulation time (s), printed as `t = 0.120 s`.
     pub time_s: f64,
     /// The bodies.
@@ -74,7 +74,7 @@ pub struct Filmstrip {
     /// Title above the frames (may be empty).
     pub title: String,
     /// The frames, left to right.
-    pub frames: Vec<Frame>,
+    pub frames: Vec<FilmstripFrame>,
     /// Height of the ground line (m); 0 in the models of this project.
     pub ground_y: f64,
     /// Frames per row before wrapping (default 8).
@@ -85,7 +85,7 @@ pub struct Filmstrip {
 
 impl Filmstrip {
     /// A filmstrip with the default layout and the ground at y = 0.
-    pub fn new(title: impl Into<String>, frames: Vec<Frame>) -> Self {
+    pub fn new(title: impl Into<String>, frames: Vec<FilmstripFrame>) -> Self {
         Filmstrip {
             title: title.into(),
             frames,
@@ -220,7 +220,7 @@ fn box_corners(b: &BoxShape) -> Option<[[f64; 2]; 4]> {
 }
 
 /// Axis-aligned bounds `[xmin, xmax, ymin, ymax]` of everything drawn in `f`.
-fn frame_bounds(f: &Frame) -> Option<[f64; 4]> {
+fn frame_bounds(f: &FilmstripFrame) -> Option<[f64; 4]> {
     let mut b = [f64::INFINITY, f64::NEG_INFINITY, f64::INFINITY, f64::NEG_INFINITY];
     let mut add = |p: [f64; 2]| {
         // Ignore absurd coordinates so that one bad value cannot shrink everything to a dot.
@@ -712,7 +712,7 @@ impl Filmstrip {
 
 /// Cell `i`: its background, label, ground, bones, muscles, nodes, centre of mass, measured
 /// point and time.
-fn draw_frame(s: &mut SvgWriter, l: &StripLayout, i: usize, frame: &Frame) {
+fn draw_frame(s: &mut SvgWriter, l: &StripLayout, i: usize, frame: &FilmstripFrame) {
     let (cx, cy) = l.cell_origin(i);
     let view = l.view(i);
     let (cell_w, draw_h, label_h) = (l.cell_w, l.draw_h, l.label_h);
@@ -958,7 +958,7 @@ mod tests {
     use crate::export::svg::assert_good;
 
     /// A crude 4-segment jumper rising over time.
-    fn jumper(t: f64, rise: f64) -> Frame {
+    fn jumper(t: f64, rise: f64) -> FilmstripFrame {
         let seg = |x0: f64, y0: f64, len: f64, ang: f64| {
             let c = [x0 + ang.cos() * len / 2.0, y0 + ang.sin() * len / 2.0];
             (
@@ -976,7 +976,7 @@ mod tests {
         let (thigh, hip) = seg(knee[0], knee[1], 0.48, std::f64::consts::FRAC_PI_2 - bend);
         let (trunk, head) = seg(hip[0], hip[1], 0.55, std::f64::consts::FRAC_PI_2 + 0.1);
         let a = (t * 3.0).min(1.0);
-        Frame {
+        FilmstripFrame {
             time_s: t,
             bodies: vec![foot, shank, thigh, trunk],
             muscles: vec![
@@ -1016,7 +1016,8 @@ mod tests {
     #[test]
     fn n_frames_give_n_time_labels() {
         for n in [0usize, 1, 3, 8, 9, 17] {
-            let frames: Vec<Frame> = (0..n).map(|i| jumper(i as f64 * 0.04, 0.03 * i as f64)).collect();
+            let frames: Vec<FilmstripFrame> =
+                (0..n).map(|i| jumper(i as f64 * 0.04, 0.03 * i as f64)).collect();
             let svg = Filmstrip::new("Human jump", frames).to_svg();
             assert_good(&svg);
             assert_eq!(svg.matches(">t = ").count(), n, "n = {n}");
@@ -1045,8 +1046,8 @@ mod tests {
     fn odd_frames_do_not_panic_or_leak_nan() {
         let nan = f64::NAN;
         let weird = vec![
-            Frame::default(),
-            Frame {
+            FilmstripFrame::default(),
+            FilmstripFrame {
                 time_s: nan,
                 bodies: vec![
                     BoxShape {
@@ -1083,9 +1084,9 @@ mod tests {
                 com: Some([1e300, 0.0]),
                 label: Some("apex".into()),
             },
-            Frame {
+            FilmstripFrame {
                 time_s: -0.0,
-                ..Frame::default()
+                ..FilmstripFrame::default()
             },
         ];
         let mut strip = Filmstrip::new("odd", weird);
@@ -1104,7 +1105,7 @@ mod tests {
 
     #[test]
     fn wraps_into_even_rows() {
-        let frames: Vec<Frame> = (0..10).map(|i| jumper(i as f64 * 0.01, 0.0)).collect();
+        let frames: Vec<FilmstripFrame> = (0..10).map(|i| jumper(i as f64 * 0.01, 0.0)).collect();
         let svg = Filmstrip::new("", frames).to_svg();
         // 10 frames -> 2 rows of 5: five distinct x positions for the time labels.
         let mut xs: Vec<String> = svg

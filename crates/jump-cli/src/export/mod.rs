@@ -17,6 +17,6 @@ pub mod svg_plot;
 
 pub use atomic::{remove_leftover_temp_files, write_atomic};
 pub use csv::CsvWriter;
-pub use filmstrip::{pick_frame_indices, BoxShape, Filmstrip, Frame, MusclePath, NodeKind};
+pub use filmstrip::{pick_frame_indices, BoxShape, Filmstrip, FilmstripFrame, MusclePath, NodeKind};
 pub use run_dir::{create_run_dir, create_unique_run_dir, LockError, RunDirError, RunLock};
 pub use svg_plot::{LinePlot, Series};

@@ -1,0 +1,109 @@
+//! `result.json`: the figures of a run's best rollout and of its optimisation.
+
+use crate::trajectory::{onsets, params_by_muscle, Trajectory};
+use serde::{Deserialize, Serialize};
+use std::collections::BTreeMap;
+use strand_sim::Model;
+
+/// One generation's figures in `result.json`.
+#[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
+pub struct ResultGeneration {
+    /// Global generation index.
+    pub generation: usize,
+    /// Best objective of the generation.
+    pub best: f64,
+    /// Mean objective.
+    pub mean: f64,
+    /// Median objective.
+    pub median: f64,
+    /// Step size after the update.
+    pub sigma: f64,
+}
+
+/// `result.json`: the best rollout's figures and the optimisation's.
+#[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
+pub struct ResultJson {
+    /// Model name.
+    pub model: String,
+    /// Measurement point.
+    pub measure: String,
+    /// CMA-ES seed.
+    pub seed: u64,
+    /// Worker threads used.
+    pub threads: usize,
+    /// Best objective (minimised).
+    pub objective: f64,
+    /// Highest point of the measurement point, m.
+    pub height_m: f64,
+    /// CoM rise above the initial CoM, m.
+    pub com_rise_m: f64,
+    /// CoM dip before takeoff (negative = squat), m.
+    pub com_dip_m: f64,
+    /// Takeoff time, s.
+    pub takeoff_time_s: Option<f64>,
+    /// Apex time, s.
+    pub apex_time_s: Option<f64>,
+    /// CoM vertical velocity at takeoff, m/s.
+    pub takeoff_com_vy_m_s: Option<f64>,
+    /// Mean activation.
+    pub activation_cost: f64,
+    /// Why the best rollout stopped.
+    pub stop_reason: String,
+    /// Objective evaluations.
+    pub evaluations: usize,
+    /// Evaluations that failed numerically (diverged or solver failure).
+    pub failed_evaluations: usize,
+    /// Wall-clock time of the run, s, summed over every process that worked on it (the first
+    /// run and each resume; not reproducible).
+    pub wall_time_s: f64,
+    /// Processes that worked on the run: 1, plus one per resume (their commands and figures
+    /// are in run.json's `sessions`; not reproducible).
+    #[serde(default)]
+    pub sessions: usize,
+    /// Per-generation figures.
+    pub generations: Vec<ResultGeneration>,
+    /// Best parameters: knot values per muscle.
+    pub best_params: BTreeMap<String, Vec<f64>>,
+    /// First time each muscle's activation exceeds 0.5, s.
+    pub onsets_s: BTreeMap<String, Option<f64>>,
+}
+
+impl ResultJson {
+    /// The `result.json` of one replayed rollout `rec` of `params` under `settings`, as `jump
+    /// simulate` writes it: one evaluation on one thread, no generations, no wall time.
+    /// `jump optimize` overrides the optimiser's fields (threads, objective, evaluations,
+    /// failures, wall time, generations).
+    pub fn from_trajectory(
+        model: &Model,
+        settings: &crate::settings::RunSettings,
+        params: &[f64],
+        rec: &Trajectory,
+    ) -> ResultJson {
+        let r = &rec.report;
+        ResultJson {
+            model: model.name().to_string(),
+            measure: settings.measure().to_string(),
+            seed: settings.cmaes.seed,
+            threads: 1,
+            objective: r.objective,
+            height_m: r.height_m,
+            com_rise_m: r.com_rise_m,
+            com_dip_m: r.com_dip_m,
+            takeoff_time_s: r.takeoff_time_s,
+            apex_time_s: r.apex_time_s,
+            takeoff_com_vy_m_s: r.takeoff_com_vy_m_s,
+            activation_cost: r.activation_cost,
+            stop_reason: serde_json::to_value(r.stop_reason)
+                .ok()
+                .and_then(|v| v.as_str().map(String::from))
+                .unwrap_or_default(),
+            evaluations: 1,
+            failed_evaluations: usize::from(r.stop_reason.is_failure()),
+            wall_time_s: 0.0,
+            sessions: 1,
+            generations: Vec::new(),
+            best_params: params_by_muscle(model, settings.jump.knots, params),
+            onsets_s: onsets(model, rec),
+        }
+    }
+}

@@ -6,7 +6,7 @@
 //! non-finite points are skipped and break the line, empty series draw nothing but keep their
 //! legend entry, a single point or constant values get a padded range, and no `NaN` ever
 //! reaches the output. [`LinePlot::layout`] places everything first; the drawing goes through
-//! the shared [`SvgWriter`](super::svg::SvgWriter).
+//! the shared [`super::svg::SvgWriter`].
 
 use super::svg::{points, px, text_width, SvgWriter};
 

@@ -203,6 +203,48 @@ fn bitwise_identical_across_thread_counts_and_runs() {
 }
 
 #[test]
+fn a_run_stepped_generation_by_generation_equals_run() {
+    // Restarts (cap 4 per run), a resume from a journal's first 6 lines, the budget in the
+    // middle of a restart: every branch of run_generation().
+    let obj = Rosenbrock { dim: 5 };
+    let s = CmaesSettings {
+        max_generations_per_restart: Some(4),
+        ipop_restarts: 3,
+        ..settings(9, 8, 14)
+    };
+    let path = tmp("stepped.jsonl");
+    let mut w = JournalWriter::create(&path).unwrap();
+    let whole = run(&obj, &[0.3; 5], &s, &[], Some(&mut w));
+    drop(w);
+    assert_eq!(whole.stop_reason, RunStopReason::MaxGenerations);
+    assert_eq!(whole.restarts.len(), 4);
+    let lines = read_journal(&path).unwrap().lines;
+    for replay in [&[][..], &lines[..6]] {
+        let mut stepped = Optimizer::new(&obj, &[0.3; 5])
+            .settings(s.clone())
+            .replay(replay)
+            .start()
+            .unwrap();
+        let mut seen = Vec::new();
+        while let Some(g) = stepped.run_generation().unwrap() {
+            seen.push((g.generation, g.restart));
+        }
+        assert_eq!(stepped.generations().len(), 14);
+        assert_eq!(stepped.best().1.to_bits(), whole.best_fitness.to_bits());
+        // Once stopped it stays stopped.
+        assert!(stepped.run_generation().unwrap().is_none());
+        let r = stepped.finish().unwrap();
+        let expected: Vec<(usize, usize)> = whole
+            .generations
+            .iter()
+            .map(|g| (g.generation, g.restart))
+            .collect();
+        assert_eq!(seen, expected);
+        assert_eq!(fingerprint(&r), fingerprint(&whole));
+    }
+}
+
+#[test]
 fn fitness_is_in_cmaes_sample_order() {
     // Drive cmaes directly with its serial `next()`, recording the call order, and compare with
     // the driver's per-generation fitness (evaluated in parallel).

@@ -384,10 +384,7 @@ impl StripLayout {
 }
 
 fn draw_attached(s: &mut SvgWriter, x: f64, y: f64) {
-    s.leaf(
-        "circle",
-        &[("cx", &px(x)), ("cy", &px(y)), ("r", "2.8"), ("fill", NODE)],
-    );
+    s.circle(x, y, "2.8", &[("fill", NODE)]);
 }
 
 fn draw_sliding(s: &mut SvgWriter, x: f64, y: f64) {
@@ -406,16 +403,11 @@ fn draw_sliding(s: &mut SvgWriter, x: f64, y: f64) {
 }
 
 fn draw_free(s: &mut SvgWriter, x: f64, y: f64) {
-    s.leaf(
-        "circle",
-        &[
-            ("cx", &px(x)),
-            ("cy", &px(y)),
-            ("r", "3.2"),
-            ("fill", "#ffffff"),
-            ("stroke", NODE),
-            ("stroke-width", "1.3"),
-        ],
+    s.circle(
+        x,
+        y,
+        "3.2",
+        &[("fill", "#ffffff"), ("stroke", NODE), ("stroke-width", "1.3")],
     );
 }
 
@@ -445,16 +437,11 @@ fn draw_measure(s: &mut SvgWriter, x: f64, y: f64) {
 
 fn draw_com(s: &mut SvgWriter, x: f64, y: f64) {
     let r = 5.0;
-    s.leaf(
-        "circle",
-        &[
-            ("cx", &px(x)),
-            ("cy", &px(y)),
-            ("r", &r.to_string()),
-            ("fill", "#ffffff"),
-            ("stroke", "#000000"),
-            ("stroke-width", "1"),
-        ],
+    s.circle(
+        x,
+        y,
+        &r.to_string(),
+        &[("fill", "#ffffff"), ("stroke", "#000000"), ("stroke-width", "1")],
     );
     let d = format!(
         "M{0} {1}L{2} {1}A{r} {r} 0 0 1 {0} {3}ZM{0} {1}L{4} {1}A{r} {r} 0 0 1 {0} {5}Z",
@@ -693,15 +680,7 @@ impl Filmstrip {
         for i in 0..self.frames.len() {
             let (cx, cy) = l.cell_origin(i);
             s.open("clipPath", &[("id", &format!("frame-{i}"))]);
-            s.leaf(
-                "rect",
-                &[
-                    ("x", &px(cx)),
-                    ("y", &px(cy + l.label_h)),
-                    ("width", &px(l.cell_w)),
-                    ("height", &px(l.draw_h)),
-                ],
-            );
+            s.rect(cx, cy + l.label_h, l.cell_w, l.draw_h, &[]);
             s.close("clipPath");
             s.newline();
         }
@@ -718,16 +697,12 @@ fn draw_frame(s: &mut SvgWriter, l: &StripLayout, i: usize, frame: &FilmstripFra
     let (cell_w, draw_h, label_h) = (l.cell_w, l.draw_h, l.label_h);
     s.open("g", &[("class", "frame")]);
     s.newline();
-    s.leaf(
-        "rect",
-        &[
-            ("x", &px(cx)),
-            ("y", &px(cy + label_h)),
-            ("width", &px(cell_w)),
-            ("height", &px(draw_h)),
-            ("fill", "#fbfbfb"),
-            ("stroke", "#e2e2e2"),
-        ],
+    s.rect(
+        cx,
+        cy + label_h,
+        cell_w,
+        draw_h,
+        &[("fill", "#fbfbfb"), ("stroke", "#e2e2e2")],
     );
     s.newline();
     if let Some(label) = &frame.label {
@@ -746,26 +721,17 @@ fn draw_frame(s: &mut SvgWriter, l: &StripLayout, i: usize, frame: &FilmstripFra
     s.newline();
     // Ground: shaded below, a line on top.
     let (_, gy) = view.map([0.0, l.ground]);
-    s.leaf(
-        "rect",
-        &[
-            ("x", &px(cx)),
-            ("y", &px(gy)),
-            ("width", &px(cell_w)),
-            ("height", &px((cy + label_h + draw_h - gy).max(0.0))),
-            ("fill", "#e6e6e6"),
-        ],
+    s.rect(
+        cx,
+        gy,
+        cell_w,
+        (cy + label_h + draw_h - gy).max(0.0),
+        &[("fill", "#e6e6e6")],
     );
-    s.leaf(
-        "line",
-        &[
-            ("x1", &px(cx)),
-            ("y1", &px(gy)),
-            ("x2", &px(cx + cell_w)),
-            ("y2", &px(gy)),
-            ("stroke", "#555555"),
-            ("stroke-width", "1.5"),
-        ],
+    s.line(
+        (cx, gy),
+        (cx + cell_w, gy),
+        &[("stroke", "#555555"), ("stroke-width", "1.5")],
     );
     s.newline();
     // Bones.

@@ -116,6 +116,30 @@ impl SvgWriter {
         self.out.push_str("/>");
     }
 
+    /// `<rect x=".." y=".." width=".." height=".." extra/>`, the numbers as [`px`].
+    pub(crate) fn rect(&mut self, x: f64, y: f64, width: f64, height: f64, extra: &Attrs<'_>) {
+        let (x, y, w, h) = (px(x), px(y), px(width), px(height));
+        let mut attrs = vec![("x", x.as_str()), ("y", &y), ("width", &w), ("height", &h)];
+        attrs.extend_from_slice(extra);
+        self.leaf("rect", &attrs);
+    }
+
+    /// `<line x1=".." y1=".." x2=".." y2=".." extra/>` from `a` to `b`, the numbers as [`px`].
+    pub(crate) fn line(&mut self, a: (f64, f64), b: (f64, f64), extra: &Attrs<'_>) {
+        let (x1, y1, x2, y2) = (px(a.0), px(a.1), px(b.0), px(b.1));
+        let mut attrs = vec![("x1", x1.as_str()), ("y1", &y1), ("x2", &x2), ("y2", &y2)];
+        attrs.extend_from_slice(extra);
+        self.leaf("line", &attrs);
+    }
+
+    /// `<circle cx=".." cy=".." r="r" extra/>`, the centre as [`px`].
+    pub(crate) fn circle(&mut self, cx: f64, cy: f64, r: &str, extra: &Attrs<'_>) {
+        let (cx, cy) = (px(cx), px(cy));
+        let mut attrs = vec![("cx", cx.as_str()), ("cy", &cy), ("r", r)];
+        attrs.extend_from_slice(extra);
+        self.leaf("circle", &attrs);
+    }
+
     /// Escaped character data.
     pub(crate) fn content(&mut self, text: &str) {
         self.out.push_str(&xml_escape(text));

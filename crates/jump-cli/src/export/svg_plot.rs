@@ -359,16 +359,12 @@ impl LinePlot {
         draw_grid(&mut svg, &l);
         self.draw_axes(&mut svg, &l);
         self.draw_series(&mut svg, &l);
-        svg.leaf(
-            "rect",
-            &[
-                ("x", &px(l.x0)),
-                ("y", &px(l.y0)),
-                ("width", &px(l.plot_w)),
-                ("height", &px(l.plot_h)),
-                ("fill", "none"),
-                ("stroke", "#333333"),
-            ],
+        svg.rect(
+            l.x0,
+            l.y0,
+            l.plot_w,
+            l.plot_h,
+            &[("fill", "none"), ("stroke", "#333333")],
         );
         svg.newline();
         self.draw_legend(&mut svg, &l);
@@ -380,14 +376,12 @@ impl LinePlot {
         svg.open("defs", &[]);
         for (id, grow) in [("plot-area", 0.0), ("plot-area-markers", 4.0)] {
             svg.open("clipPath", &[("id", id)]);
-            svg.leaf(
-                "rect",
-                &[
-                    ("x", &px(l.x0 - grow)),
-                    ("y", &px(l.y0 - grow)),
-                    ("width", &px(l.plot_w + 2.0 * grow)),
-                    ("height", &px(l.plot_h + 2.0 * grow)),
-                ],
+            svg.rect(
+                l.x0 - grow,
+                l.y0 - grow,
+                l.plot_w + 2.0 * grow,
+                l.plot_h + 2.0 * grow,
+                &[],
             );
             svg.close("clipPath");
         }
@@ -425,35 +419,16 @@ impl LinePlot {
         svg.newline();
         for (v, label) in &l.ax.major {
             let (x, _) = l.map(*v, l.ay.lo);
-            let x = px(x);
-            svg.leaf(
-                "line",
-                &[
-                    ("x1", &x),
-                    ("y1", &px(l.y1)),
-                    ("x2", &x),
-                    ("y2", &px(l.y1 + 5.0)),
-                    ("stroke", "#333333"),
-                ],
-            );
+            svg.line((x, l.y1), (x, l.y1 + 5.0), &[("stroke", "#333333")]);
             svg.text(
-                &[("x", &x), ("y", &px(l.y1 + 19.0)), ("text-anchor", "middle")],
+                &[("x", &px(x)), ("y", &px(l.y1 + 19.0)), ("text-anchor", "middle")],
                 &typographic_minus(label),
             );
             svg.newline();
         }
         for (v, label) in &l.ay.major {
             let (_, y) = l.map(l.ax.lo, *v);
-            svg.leaf(
-                "line",
-                &[
-                    ("x1", &px(l.x0 - 5.0)),
-                    ("y1", &px(y)),
-                    ("x2", &px(l.x0)),
-                    ("y2", &px(y)),
-                    ("stroke", "#333333"),
-                ],
-            );
+            svg.line((l.x0 - 5.0, y), (l.x0, y), &[("stroke", "#333333")]);
             svg.text(
                 &[
                     ("x", &px(l.x0 - 8.0)),
@@ -559,20 +534,11 @@ impl LinePlot {
         svg.open("g", &[]);
         svg.newline();
         for (row, (i, ser)) in named.iter().enumerate() {
-            let ly = px(l.y0 + 12.0 + row as f64 * 20.0);
             let y = l.y0 + 12.0 + row as f64 * 20.0;
             let color = series_color(ser, *i);
-            let (x1, x2) = (px(lx), px(lx + 26.0));
-            let mut attrs = vec![
-                ("x1", x1.as_str()),
-                ("y1", ly.as_str()),
-                ("x2", x2.as_str()),
-                ("y2", ly.as_str()),
-                ("stroke", color.as_str()),
-                ("stroke-width", "2"),
-            ];
-            attrs.extend(dash_attr(ser));
-            svg.leaf("line", &attrs);
+            let mut stroke = vec![("stroke", color.as_str()), ("stroke-width", "2")];
+            stroke.extend(dash_attr(ser));
+            svg.line((lx, y), (lx + 26.0, y), &stroke);
             svg.newline();
             if self.markers {
                 marker(svg, lx + 13.0, y, &color);
@@ -591,31 +557,13 @@ fn draw_grid(svg: &mut SvgWriter, l: &Layout) {
     svg.open("g", &[("stroke", "#ebebeb"), ("stroke-width", "1")]);
     svg.newline();
     for (v, _) in &l.ax.major {
-        let x = px(l.map(*v, l.ay.lo).0);
-        svg.leaf(
-            "line",
-            &[
-                ("x1", &x),
-                ("y1", &px(l.y0)),
-                ("x2", &x),
-                ("y2", &px(l.y1)),
-                ("stroke", "#d9d9d9"),
-            ],
-        );
+        let x = l.map(*v, l.ay.lo).0;
+        svg.line((x, l.y0), (x, l.y1), &[("stroke", "#d9d9d9")]);
         svg.newline();
     }
     for (v, _) in &l.ay.major {
-        let y = px(l.map(l.ax.lo, *v).1);
-        svg.leaf(
-            "line",
-            &[
-                ("x1", &px(l.x0)),
-                ("y1", &y),
-                ("x2", &px(l.x1)),
-                ("y2", &y),
-                ("stroke", "#d9d9d9"),
-            ],
-        );
+        let y = l.map(l.ax.lo, *v).1;
+        svg.line((l.x0, y), (l.x1, y), &[("stroke", "#d9d9d9")]);
         svg.newline();
     }
     svg.close("g");
@@ -624,10 +572,7 @@ fn draw_grid(svg: &mut SvgWriter, l: &Layout) {
 
 /// A data point's dot.
 fn marker(svg: &mut SvgWriter, x: f64, y: f64, color: &str) {
-    svg.leaf(
-        "circle",
-        &[("cx", &px(x)), ("cy", &px(y)), ("r", "3"), ("fill", color)],
-    );
+    svg.circle(x, y, "3", &[("fill", color)]);
 }
 
 /// Tick labels use the typographic minus sign (U+2212), as printed plots do.

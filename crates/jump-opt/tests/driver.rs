@@ -876,6 +876,17 @@ fn invalid_input_is_an_error_not_a_panic() {
         .run()
         .unwrap_err();
     assert!(e.to_string().contains("objective exploded"), "{e}");
+    // Stepped, the failed generation ends the run.
+    let mut run = Optimizer::new(&Panics, &[0.0; 2])
+        .settings(ok.clone())
+        .start()
+        .unwrap();
+    assert!(matches!(
+        run.run_generation(),
+        Err(DriverError::ObjectivePanicked(_))
+    ));
+    assert!(matches!(run.run_generation(), Err(DriverError::Internal(_))));
+    assert!(run.finish().is_err());
 }
 
 #[test]

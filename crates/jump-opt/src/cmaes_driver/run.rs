@@ -229,6 +229,7 @@ impl<'a, O: Objective + ?Sized> Optimizer<'a, O> {
             current: None,
             next_restart: 0,
             stop_reason: None,
+            failed: false,
         })
     }
 }
@@ -240,7 +241,7 @@ struct Restart<'a, O: ?Sized> {
 }
 
 /// The state of a run between generations; made by [`Optimizer::start`], advanced by
-/// [`Run::run_generation`], ended by [`Run::finish`]. After an error the run cannot go on.
+/// [`Run::run_generation`], ended by [`Run::finish`].
 pub struct Run<'a, O: ?Sized> {
     objective: &'a O,
     x0: Vec<f64>,
@@ -268,16 +269,35 @@ pub struct Run<'a, O: ?Sized> {
     next_restart: usize,
     /// Set once the run stopped.
     stop_reason: Option<RunStopReason>,
+    /// Set once a generation failed.
+    failed: bool,
 }
 
 impl<'a, O: Objective + ?Sized> Run<'a, O> {
     /// Runs the next generation (replayed from the journal while journal lines remain,
     /// evaluated afterwards), beginning the next restart if the last one ended, and returns
     /// its statistics; `None` once the run has stopped (generation budget spent, or no
-    /// restarts left).
+    /// restarts left). An error ends the run: later calls return [`DriverError::Internal`].
     pub fn run_generation(&mut self) -> Result<Option<&GenerationStats>, DriverError> {
+        if self.failed {
+            return Err(DriverError::Internal(
+                "run_generation() after the run failed".to_string(),
+            ));
+        }
+        match self.next_generation() {
+            Ok(true) => Ok(self.generations.last()),
+            Ok(false) => Ok(None),
+            Err(e) => {
+                self.failed = true;
+                Err(e)
+            }
+        }
+    }
+
+    /// The body of [`Run::run_generation`]: whether a generation ran.
+    fn next_generation(&mut self) -> Result<bool, DriverError> {
         if self.stop_reason.is_some() {
-            return Ok(None);
+            return Ok(false);
         }
         let g = self.generations.len();
         let max_generations = self.settings.max_generations;
@@ -286,16 +306,16 @@ impl<'a, O: Objective + ?Sized> Run<'a, O> {
         if let Some(restart) = self.current.take_if(|_| g >= max_generations) {
             self.end_restart(restart, vec!["MaxGenerations".to_string()]);
             self.stop_reason = Some(RunStopReason::MaxGenerations);
-            return Ok(None);
+            return Ok(false);
         }
         if self.current.is_none() {
             if self.next_restart > self.settings.ipop_restarts {
                 self.stop_reason = Some(RunStopReason::RestartsExhausted);
-                return Ok(None);
+                return Ok(false);
             }
             if g >= max_generations {
                 self.stop_reason = Some(RunStopReason::MaxGenerations);
-                return Ok(None);
+                return Ok(false);
             }
             self.current = Some(self.begin_restart(self.next_restart)?);
             self.next_restart += 1;
@@ -393,7 +413,7 @@ impl<'a, O: Objective + ?Sized> Run<'a, O> {
         if let Some(restart) = self.current.take_if(|_| !end_reasons.is_empty()) {
             self.end_restart(restart, end_reasons);
         }
-        Ok(self.generations.last())
+        Ok(true)
     }
 
     /// Runs the remaining generations (if any), verifies the replay and tells the observers

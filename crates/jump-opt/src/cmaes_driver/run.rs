@@ -213,7 +213,7 @@ impl<'a, O: Objective + ?Sized> Optimizer<'a, O> {
             x0: x0.to_vec(),
             settings,
             replay: &replay[..replay_usable],
-            unused_replay_lines: replay.len(),
+            replay_lines_given: replay.len(),
             journal,
             observers,
             pool,
@@ -248,8 +248,8 @@ pub struct Run<'a, O: ?Sized> {
     settings: CmaesSettings,
     /// The journal lines to replay (capped at `max_generations`).
     replay: &'a [JournalLine],
-    /// All the journal lines given (those not replayed are reported unused).
-    unused_replay_lines: usize,
+    /// How many journal lines were given (those not replayed are reported unused).
+    replay_lines_given: usize,
     journal: Option<&'a mut JournalWriter>,
     observers: Vec<&'a mut dyn Observer>,
     pool: rayon::ThreadPool,
@@ -428,7 +428,7 @@ impl<'a, O: Objective + ?Sized> Run<'a, O> {
             best_fitness: self.best_fitness,
             evaluations: self.evaluations,
             replayed_generations: self.replayed,
-            unused_replay_lines: self.unused_replay_lines - self.replayed,
+            unused_replay_lines: self.replay_lines_given - self.replayed,
             generations: self.generations,
             restarts: self.restarts,
             stop_reason: self.stop_reason.unwrap_or(RunStopReason::RestartsExhausted),

@@ -563,9 +563,12 @@ fn samples(run: &str, hs: &[f64], from: f64, to: f64, dt: f64) -> Res<()> {
                         .collect();
                     println!("    {}: {}", m.muscles[i].name, detail.join(" "));
                 }
+                let st = sim.workspace().stats();
                 println!(
-                    "  t {:.4} com_y {:.5} vy {:+.4} low {:+.2e} pin {:?} ang [{}] T [{}]",
+                    "  t {:.4} relin {} splits {} com_y {:.5} vy {:+.4} low {:+.2e} pin {:?} ang [{}] T [{}]",
                     s.time,
+                    st.relinearizations,
+                    st.impact_splits,
                     c[1],
                     cv[1],
                     min_corner_y(&m, s),

@@ -135,7 +135,11 @@ fn a_corner_on_the_ground_is_held_when_the_friction_point_is_off_it() {
     );
     let model = Model::from_json_str(&json).unwrap();
     let mut state = model.initial_state();
-    assert_eq!(state.contact.pin_point, Some(0), "the heel is pinned at the start");
+    assert_eq!(
+        state.contact.pin_point,
+        Some(0),
+        "the heel is pinned at the start"
+    );
     let x0 = observe::point_position(&state, 0, heel)[0];
     let mut ws = Workspace::new(&model);
     // Measured: the heel stays within 1e-15 m of its start; the box lands flat at 0.3 s.

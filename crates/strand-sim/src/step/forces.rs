@@ -318,18 +318,24 @@ fn add_block(mass: &mut [f64], n: usize, w: f64, a: &Side, b: &Side) {
 /// force-velocity tension may make at the new velocity before the step re-linearises.
 pub(crate) const RELINEARIZE_ABOVE: f64 = 1e-3;
 
+/// The fraction of the way to the new strain rate that re-linearisations after the first move.
+const RELAX: f64 = 0.5;
+
 /// After a velocity solve into `ws.v_new`: does the linearised tension of some rigid-tendon
 /// segment, `T(rate_lin) + dT/d(eps_dot) (eps_dot_new - rate_lin)`, miss the Hill tension at
 /// the new strain rate by more than [`RELINEARIZE_ABOVE`] x `max_force`? If so, every such
-/// segment's `rate_lin` is moved to its new strain rate (a Newton step on the force-velocity
-/// law) and `true` is returned: the caller rebuilds the forces and solves again.
+/// segment's `rate_lin` is moved towards its new strain rate and `true` is returned: the caller
+/// rebuilds the forces and solves again. On `iteration` 0 all the way (a Newton step on the
+/// force-velocity law), later [`RELAX`] of the way: Newton alone cycles on the S-shaped f_V
+/// (steepest at rest) where the damping dominates a light body's inertia.
 ///
 /// The force-velocity curve saturates (f_V is flat beyond maximal shortening and fast
 /// lengthening) and bends hard near them, so one linearisation at the start-of-step rate can
 /// overshoot by far where strain rates change quickly: the short segment of a strand at a
 /// sliding node, whose material rate gives large strain rates, then rings between the curve's
 /// branches step by step and its tension stops equalising over the node.
-pub(crate) fn needs_relinearization(model: &Model, ws: &mut Workspace) -> bool {
+pub(crate) fn needs_relinearization(model: &Model, ws: &mut Workspace, iteration: u32) -> bool {
+    let relax = if iteration == 0 { 1.0 } else { RELAX };
     let mut again = false;
     for (mi, m) in model.muscles.iter().enumerate() {
         if m.params.compliant_tendon() {
@@ -343,7 +349,7 @@ pub(crate) fn needs_relinearization(model: &Model, ws: &mut Workspace) -> bool {
             let linear = s.tension + s.d_strain_rate.max(0.0) * (rate - s.rate_lin);
             let exact = m.params.tension(s.strain, rate, a).force;
             if (exact - linear).abs() > limit {
-                s.rate_lin = rate;
+                s.rate_lin += relax * (rate - s.rate_lin);
                 again = true;
             }
         }

@@ -16,7 +16,7 @@ use crate::state::State;
 use crate::workspace::Workspace;
 
 /// Most re-linearisations of the force-velocity law in one (sub-)step.
-const MAX_RELINEARIZATIONS: u32 = 4;
+const MAX_RELINEARIZATIONS: u32 = 8;
 
 /// What a successful step did.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -108,7 +108,7 @@ fn sub_step(
     // Newton steps on the force-velocity law where its linearisation missed (at most
     // MAX_RELINEARIZATIONS; the last solve stands).
     let mut again = 0;
-    while solved.is_ok() && again < MAX_RELINEARIZATIONS && forces::needs_relinearization(model, ws) {
+    while solved.is_ok() && again < MAX_RELINEARIZATIONS && forces::needs_relinearization(model, ws, again) {
         again += 1;
         ws.stats.relinearizations += 1;
         forces::run(model, state, excitation, h, ws);

@@ -8,14 +8,13 @@ use super::kinematics::body_point_sc;
 use crate::model::Model;
 use crate::state::{ContactState, State};
 
+/// A point the friction joint can hold (`ContactState::pin_point`) and its x, m.
+type Hold = (Option<usize>, f64);
+
 /// The friction body's lowest corner height, and the point the friction joint should hold
-/// now: `(pin_point, x)` of the pinned point if it is still within `tol` of the ground, else
-/// the friction point if it is, else the lowest contact corner of the friction body that is.
-fn foot(
-    model: &Model,
-    q: &[f64],
-    pinned: Option<Option<usize>>,
-) -> Option<(f64, Option<(Option<usize>, f64)>)> {
+/// now: the pinned point if it is still within `tol` of the ground, else the friction point if
+/// it is, else the lowest contact corner of the friction body that is.
+fn foot(model: &Model, q: &[f64], pinned: Option<Option<usize>>) -> Option<(f64, Option<Hold>)> {
     let g = model.ground.as_ref()?;
     let tol = model.solver.liftoff_height;
     let sc = q[3 * g.body + 2].sin_cos();

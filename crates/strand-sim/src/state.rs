@@ -84,6 +84,18 @@ pub struct State {
 impl State {
     /// Make `self` a copy of `other`, reusing `self`'s buffers (no allocation once they are
     /// large enough; `clone_from` of the derived `Clone` would allocate).
+    ///
+    /// ```
+    /// # let json = r#"{ "name": "box", "bodies": [
+    /// #     { "name": "box", "mass": 1.0, "inertia": 0.1, "size": [0.2, 0.1], "position": [0, 1] } ] }"#;
+    /// let model = strand_sim::Model::from_json_str(json).unwrap();
+    /// let start = model.initial_state();
+    /// let mut sim = strand_sim::Simulator::new(std::sync::Arc::new(model));
+    /// sim.step(&[]).unwrap();
+    /// let mut saved = start.clone();
+    /// saved.copy_from(sim.state());
+    /// assert_eq!(&saved, sim.state());
+    /// ```
     pub fn copy_from(&mut self, other: &State) {
         let State {
             time,

@@ -103,8 +103,13 @@ pub(crate) fn time_of_impact(model: &Model, state: &State, h: f64) -> Option<f64
     let g = model.ground.as_ref()?;
     let (q, v) = (&state.q, &state.v);
     let mut earliest = f64::INFINITY;
+    // Contact corners come body by body: one sin_cos per body.
+    let mut rot = (usize::MAX, (0.0, 1.0));
     let mut check = |b: usize, r: [f64; 2]| {
-        let (p, d) = body_point_sc(q, q[3 * b + 2].sin_cos(), b, r);
+        if rot.0 != b {
+            rot = (b, q[3 * b + 2].sin_cos());
+        }
+        let (p, d) = body_point_sc(q, rot.1, b, r);
         let vy = v[3 * b + 1] + v[3 * b + 2] * d[0];
         if p[1] > IMPACT_GAP_MIN && vy < 0.0 && p[1] < -vy * h {
             earliest = earliest.min(p[1] / -vy);

@@ -2,7 +2,7 @@
 //!
 //! The binary is thin: `main` calls [`run`], prints the whole error chain and maps failures to
 //! exit codes (0 success, 1 failure, 2 bad input: model file, flags, parameters, a run folder
-//! in use). Standard output closed early (`jump models | head -1`) ends the program quietly
+//! in use; 130 and 143 for a `jump optimize` stopped by SIGINT or SIGTERM). Standard output closed early (`jump models | head -1`) ends the program quietly
 //! instead of panicking.
 
 /// `println!` that returns a [`StdoutError`] instead of panicking when stdout is closed; use
@@ -34,6 +34,7 @@ mod optimize_cmd;
 mod progress;
 mod result_json;
 mod settings;
+mod signals;
 mod simulate_cmd;
 mod sweep_cmd;
 mod trajectory;
@@ -85,14 +86,16 @@ pub fn signed(x: f64, decimals: usize) -> String {
     }
 }
 
-fn run() -> anyhow::Result<()> {
+/// The command's work; `Some(signal)` if a signal stopped it (its exit code is then 128 + the
+/// signal's number).
+fn run() -> anyhow::Result<Option<signals::StopSignal>> {
     let cli = cli::Cli::parse();
     match cli.command {
         cli::Command::Optimize(a) => optimize_cmd::run(a),
-        cli::Command::Simulate(a) => simulate_cmd::run(a),
-        cli::Command::Sweep(a) => sweep_cmd::run(a),
-        cli::Command::Bench(a) => bench_cmd::run(a),
-        cli::Command::Models(a) => models_cmd::run(&a.models),
+        cli::Command::Simulate(a) => simulate_cmd::run(a).map(|()| None),
+        cli::Command::Sweep(a) => sweep_cmd::run(a).map(|()| None),
+        cli::Command::Bench(a) => bench_cmd::run(a).map(|()| None),
+        cli::Command::Models(a) => models_cmd::run(&a.models).map(|()| None),
     }
 }
 
@@ -109,7 +112,8 @@ fn is_input_error(e: &anyhow::Error) -> bool {
 
 fn main() -> ExitCode {
     match run() {
-        Ok(()) => ExitCode::SUCCESS,
+        Ok(None) => ExitCode::SUCCESS,
+        Ok(Some(signal)) => ExitCode::from(signal.exit_code()),
         // The reader of our output went away (`| head`): nothing left to tell it.
         Err(e)
             if e.chain().any(|c| {

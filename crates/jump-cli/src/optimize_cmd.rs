@@ -6,11 +6,13 @@ use crate::export::{self, write_atomic, LinePlot, LockError, RunLock, Series};
 use crate::progress::{emit, Mode, Progress};
 use crate::result_json::{ResultGeneration, ResultJson};
 use crate::settings::{RunJson, RunSettings, Session};
+use crate::signals::{shell_word, StopRequest, StopSignal};
 use crate::trajectory::{self, Trajectory};
 use crate::{builtin, json_input, UsageError};
 use anyhow::{Context, Result};
 use jump_opt::cmaes_driver::{DriverError, OptimizeResult, Optimizer};
 use jump_opt::journal::{JournalError, JournalLine, JournalWriter};
+use jump_opt::observer::RunStopReason;
 use jump_opt::rollout::JumpProblem;
 use serde_json::json;
 use std::path::{Path, PathBuf};
@@ -24,10 +26,12 @@ pub const JOURNAL: &str = "journal.jsonl";
 /// The result.
 pub const RESULT_JSON: &str = "result.json";
 
-/// Entry point of `jump optimize`.
-pub fn run(args: OptimizeArgs) -> Result<()> {
+/// Entry point of `jump optimize`: the signal that stopped it (SIGINT, SIGTERM), if one came.
+pub fn run(args: OptimizeArgs) -> Result<Option<StopSignal>> {
+    // From here on the first SIGINT or SIGTERM stops the run at a generation boundary.
+    let stop = StopRequest::install().context("installing the SIGINT and SIGTERM handlers")?;
     if let Some(dir) = &args.resume {
-        return resume(dir, &args.flags);
+        return resume(dir, &args.flags, &stop);
     }
     let name = args
         .model
@@ -65,9 +69,42 @@ pub fn run(args: OptimizeArgs) -> Result<()> {
     }
     let mut journal = JournalWriter::create(&journal_path)?;
     let mode = Mode::choose(args.flags.quiet, args.flags.json);
-    execute(&problem, &mut manifest, &out, &[], &mut journal, mode)?;
+    let outcome = execute(&problem, &mut manifest, &out, &[], &mut journal, mode, &stop)?;
     drop(lock);
-    Ok(())
+    Ok(report_stop(&outcome, &out))
+}
+
+/// After the lock is released: one line on stderr if a signal came, with the command that
+/// resumes an interrupted run; the signal, for the exit code.
+fn report_stop(outcome: &Outcome, dir: &Path) -> Option<StopSignal> {
+    let signal = outcome.signal?;
+    if outcome.interrupted {
+        errln!(
+            "interrupted by {} after {} of {} generations; resume with: {}",
+            signal.name(),
+            outcome.generations,
+            outcome.budget,
+            resume_command(dir)
+        );
+    } else {
+        errln!(
+            "note: {} came after the last generation; the run is complete",
+            signal.name()
+        );
+    }
+    Some(signal)
+}
+
+/// The command that resumes the run in `dir`, for this process's working directory: the
+/// program as it was called, `optimize --resume DIR` (the budget and the thread count are in
+/// the run's run.json).
+pub fn resume_command(dir: &Path) -> String {
+    let program = std::env::args().next().unwrap_or_else(|| "jump".to_string());
+    format!(
+        "{} optimize --resume {}",
+        shell_word(&program),
+        shell_word(&dir.display().to_string())
+    )
 }
 
 /// Once the run folder is ours: report a stale lock taken over, and remove the temporary files
@@ -159,7 +196,7 @@ fn fixed_on_resume(flags: &OptimizeFlags) -> Vec<&'static str> {
     .collect()
 }
 
-fn resume(dir: &Path, flags: &OptimizeFlags) -> Result<()> {
+fn resume(dir: &Path, flags: &OptimizeFlags, stop: &StopRequest) -> Result<Option<StopSignal>> {
     let fixed = fixed_on_resume(flags);
     if !fixed.is_empty() {
         return Err(UsageError(format!(
@@ -240,7 +277,7 @@ fn resume(dir: &Path, flags: &OptimizeFlags) -> Result<()> {
                 dir.display()
             )?,
         }
-        return Ok(());
+        return Ok(None);
     }
     if let Some(w) = &contents.warning {
         errln!("warning: {}: {w}", journal_path.display());
@@ -253,15 +290,27 @@ fn resume(dir: &Path, flags: &OptimizeFlags) -> Result<()> {
             contents.lines.len()
         );
     }
-    execute(&problem, &mut manifest, dir, &contents.lines, &mut journal, mode)?;
+    let outcome = execute(
+        &problem,
+        &mut manifest,
+        dir,
+        &contents.lines,
+        &mut journal,
+        mode,
+        stop,
+    )?;
     drop(lock);
-    Ok(())
+    Ok(report_stop(&outcome, dir))
 }
 
-/// The number of generations in `<dir>/result.json`, if it is there and readable.
+/// The number of generations in `<dir>/result.json`, if it is there, readable and not that of
+/// an interrupted run.
 fn finished_result(dir: &Path) -> Option<usize> {
     let text = std::fs::read_to_string(dir.join(RESULT_JSON)).ok()?;
     let v: serde_json::Value = serde_json::from_str(&text).ok()?;
+    if v.get("interrupted").and_then(serde_json::Value::as_bool) == Some(true) {
+        return None;
+    }
     v.get("generations")?.as_array().map(Vec::len)
 }
 
@@ -282,7 +331,25 @@ pub fn failed_evaluations(result: &OptimizeResult, penalty: f64) -> usize {
         .count()
 }
 
-/// Run (or finish) the optimisation and write every output file.
+/// What [`execute`] did.
+#[derive(Debug)]
+pub struct Outcome {
+    /// The result written; `None` if a signal stopped the run before its first generation
+    /// (then only run.json's session was written).
+    pub result: Option<ResultJson>,
+    /// Whether a signal stopped the run before its budget was spent.
+    pub interrupted: bool,
+    /// The signal that came during the run, whether or not it cut the run short.
+    pub signal: Option<StopSignal>,
+    /// Generations the run has (replayed ones included).
+    pub generations: usize,
+    /// Its generation budget.
+    pub budget: usize,
+}
+
+/// Run (or finish) the optimisation and write every output file. Between generations it
+/// looks at `stop`: once a signal came, the run ends at that boundary and the files hold the
+/// best so far, marked as interrupted.
 pub fn execute(
     problem: &JumpProblem,
     manifest: &mut RunJson,
@@ -290,7 +357,8 @@ pub fn execute(
     replay: &[JournalLine],
     journal: &mut JournalWriter,
     mode: Mode,
-) -> Result<ResultJson> {
+    stop: &StopRequest,
+) -> Result<Outcome> {
     let settings = &manifest.settings.clone();
     let model = problem.model().clone();
     let c = &settings.cmaes;
@@ -307,12 +375,25 @@ pub fn execute(
     let x0 = settings
         .initial_mean
         .vector(model.muscles.len(), settings.jump.knots, settings.jump.duration);
-    let result = Optimizer::new(problem, &x0)
+    let optimizer = Optimizer::new(problem, &x0)
         .settings(c.clone())
         .replay(replay)
         .journal(journal)
-        .observer(&mut progress)
-        .run();
+        .observer(&mut progress);
+    // The generation loop of `Optimizer::run`, with a look at the stop request between
+    // generations.
+    let result = (|| {
+        let mut run = optimizer.start()?;
+        loop {
+            if stop.signal().is_some() {
+                return run.interrupt();
+            }
+            let more = run.run_generation()?.is_some();
+            if !more {
+                return run.finish();
+            }
+        }
+    })();
     progress.finish();
     let result = result.map_err(|e| match e {
         // The journal does not belong to this run's settings, model or jump version: bad input.
@@ -325,6 +406,47 @@ pub fn execute(
         ))),
         other => anyhow::anyhow!(other).context("optimisation failed"),
     })?;
+    let interrupted = result.stop_reason == RunStopReason::Interrupted;
+    let budget = c.max_generations;
+    let done = result.generations.len();
+    let new_generations = done - result.replayed_generations;
+    let replayed_evaluations: usize = result.generations[..result.replayed_generations]
+        .iter()
+        .map(|g| g.population)
+        .sum();
+    let session = |wall_time_s: f64| Session {
+        command: std::env::args().collect(),
+        replayed_generations: result.replayed_generations,
+        new_generations,
+        new_evaluations: result.evaluations - replayed_evaluations,
+        wall_time_s,
+    };
+    if done == 0 {
+        // Stopped before its first generation: no best so far to write; the session is recorded.
+        manifest.sessions.push(session(started.elapsed().as_secs_f64()));
+        write_json(&out.join(RUN_JSON), &*manifest)?;
+        if mode == Mode::Json {
+            emit(json!({
+                "type": "finish", "out": out.display().to_string(), "interrupted": true,
+                "interrupted_by": stop.signal().map(StopSignal::name), "generations": 0,
+                "resume": resume_command(out),
+            }));
+        }
+        return Ok(Outcome {
+            result: None,
+            interrupted,
+            signal: stop.signal(),
+            generations: 0,
+            budget,
+        });
+    }
+    let interrupted_by = stop.signal().filter(|_| interrupted).map(StopSignal::name);
+    // What the plots say of an interrupted run.
+    let cut = if interrupted {
+        format!(", interrupted after {done} of {budget} generations")
+    } else {
+        String::new()
+    };
     let rec = Trajectory::record(problem, &result.best_x)?;
     if rec.report.objective.to_bits() != result.best_fitness.to_bits() {
         errln!(
@@ -335,32 +457,29 @@ pub fn execute(
     let csv = trajectory::trajectory_csv(&model, &rec)?;
     write_atomic(out.join("trajectory.csv"), csv).context("writing trajectory.csv")?;
     let title = format!(
-        "{} ({}): height {} m, CoM rise {} m",
+        "{} ({}): height {} m, CoM rise {} m{}",
         model.name(),
         settings.measure(),
         crate::fixed(rec.report.height_m, 3),
-        crate::fixed(rec.report.com_rise_m, 3)
+        crate::fixed(rec.report.com_rise_m, 3),
+        if interrupted {
+            " (best so far: run interrupted)"
+        } else {
+            ""
+        }
     );
     write_atomic(
         out.join("filmstrip.svg"),
         trajectory::filmstrip(&model, problem, &rec, &title),
     )
     .context("writing filmstrip.svg")?;
-    write_atomic(out.join("convergence.svg"), convergence_svg(&result, &label))
-        .context("writing convergence.svg")?;
+    write_atomic(
+        out.join("convergence.svg"),
+        convergence_svg(&result, &format!("{label}{cut}")),
+    )
+    .context("writing convergence.svg")?;
     let wall = started.elapsed().as_secs_f64();
-    let new_generations = result.generations.len() - result.replayed_generations;
-    let replayed_evaluations: usize = result.generations[..result.replayed_generations]
-        .iter()
-        .map(|g| g.population)
-        .sum();
-    manifest.sessions.push(Session {
-        command: std::env::args().collect(),
-        replayed_generations: result.replayed_generations,
-        new_generations,
-        new_evaluations: result.evaluations - replayed_evaluations,
-        wall_time_s: wall,
-    });
+    manifest.sessions.push(session(wall));
     let total_wall: f64 = manifest.sessions.iter().map(|s| s.wall_time_s).sum();
     write_json(&out.join(RUN_JSON), &*manifest)?;
     let r = &rec.report;
@@ -371,6 +490,8 @@ pub fn execute(
         failed_evaluations: failed_evaluations(&result, settings.jump.failure_penalty),
         wall_time_s: total_wall,
         sessions: manifest.sessions.len(),
+        interrupted,
+        interrupted_by: interrupted_by.map(String::from),
         generations: result
             .generations
             .iter()
@@ -393,11 +514,16 @@ pub fn execute(
             "evaluations": result.evaluations, "replayed_generations": result.replayed_generations,
             "new_generations": new_generations, "new_evaluations": result.evaluations - replayed_evaluations,
             "session_wall_time_s": wall, "wall_time_s": total_wall,
+            "interrupted": interrupted, "interrupted_by": interrupted_by,
+            "resume": interrupted.then(|| resume_command(out)),
         })),
         Mode::Silent => {}
         Mode::Quiet => outln!("{}", out.display())?,
         _ => {
             outln!("run folder: {}", out.display())?;
+            if interrupted {
+                outln!("interrupted after {done} of {budget} generations: the best so far")?;
+            }
             outln!(
                 "height {} m  CoM rise {} m  CoM dip {} m  takeoff {}  stop {}",
                 crate::fixed(r.height_m, 3),
@@ -432,7 +558,13 @@ pub fn execute(
             }
         }
     }
-    Ok(result_json)
+    Ok(Outcome {
+        result: Some(result_json),
+        interrupted,
+        signal: stop.signal(),
+        generations: done,
+        budget,
+    })
 }
 
 /// Best-so-far, generation best and generation mean objective per generation (the paper's

@@ -7,7 +7,10 @@
 //!   `best_so_far`, `mean`, `median`, `sigma`,
 //!   `evaluations`, `elapsed_s`;
 //! - `finish`: `out`, `objective`, `height_m`, `com_rise_m`, `takeoff_time_s`, `evaluations`,
-//!   `wall_time_s`.
+//!   `wall_time_s`, `interrupted` (a signal stopped the run before its budget was spent),
+//!   `interrupted_by` (`"SIGINT"`, `"SIGTERM"` or null), `resume` (the command that goes on,
+//!   or null). A run stopped before its first generation has only `out`, `interrupted`,
+//!   `interrupted_by`, `generations` (0) and `resume`.
 
 use indicatif::{ProgressBar, ProgressStyle};
 use jump_opt::observer::{GenerationStats, Observer, StartInfo};

@@ -60,6 +60,14 @@ pub struct ResultJson {
     /// are in run.json's `sessions`; not reproducible).
     #[serde(default)]
     pub sessions: usize,
+    /// Whether a signal (SIGINT, SIGTERM) stopped the run before its generation budget was
+    /// spent: every figure is then that of the best so far, over the generations listed in
+    /// `generations`, and `jump optimize --resume` goes on from there. False for a finished run.
+    #[serde(default)]
+    pub interrupted: bool,
+    /// The signal that interrupted the run (`"SIGINT"`, `"SIGTERM"`); null if it was not.
+    #[serde(default)]
+    pub interrupted_by: Option<String>,
     /// Per-generation figures.
     pub generations: Vec<ResultGeneration>,
     /// Best parameters: knot values per muscle.
@@ -101,6 +109,8 @@ impl ResultJson {
             failed_evaluations: usize::from(r.stop_reason.is_failure()),
             wall_time_s: 0.0,
             sessions: 1,
+            interrupted: false,
+            interrupted_by: None,
             generations: Vec::new(),
             best_params: params_by_muscle(model, settings.jump.knots, params),
             onsets_s: onsets(model, rec),

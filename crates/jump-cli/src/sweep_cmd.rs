@@ -11,6 +11,7 @@ use crate::export::{write_atomic, CsvWriter, LinePlot, RunLock, Series};
 use crate::optimize_cmd::{execute, make_problem, prepare_out, write_json, JOURNAL, RUN_JSON};
 use crate::progress::{emit, Mode};
 use crate::settings::{RunJson, RunSettings};
+use crate::signals::StopRequest;
 use crate::{builtin, UsageError};
 use anyhow::{Context, Result};
 use jump_opt::journal::JournalWriter;
@@ -281,7 +282,19 @@ fn run_case(
             .with_context(|| format!("removing old {}", journal_path.display()))?;
     }
     let mut journal = JournalWriter::create(&journal_path)?;
-    execute(&problem, &mut manifest, dir, &[], &mut journal, Mode::Silent)
+    // Signals end a sweep at once, as before (its graceful stop is not built yet).
+    let outcome = execute(
+        &problem,
+        &mut manifest,
+        dir,
+        &[],
+        &mut journal,
+        Mode::Silent,
+        &StopRequest::never(),
+    )?;
+    outcome
+        .result
+        .context("the case ended before its first generation")
 }
 
 /// The name of case `i` (from 0), as its folder is called: `case-001`.

@@ -67,6 +67,9 @@ pub enum RunStopReason {
     /// The last allowed restart ended (by a CMA-ES termination criterion or the per-restart
     /// generation cap) and no restarts remain.
     RestartsExhausted,
+    /// The caller ended the run with [`Run::interrupt`](crate::cmaes_driver::Run::interrupt)
+    /// while generations remained (the budget was not spent).
+    Interrupted,
 }
 
 /// Summary of one restart (run 0 is the initial run).
@@ -91,8 +94,9 @@ pub struct RestartInfo {
     /// Distribution mean at the end of this restart.
     pub final_mean: Vec<f64>,
     /// Why this restart ended: CMA-ES termination criteria by name (e.g. `"TolFun"`),
-    /// `"MaxGenerationsPerRestart"`, or `"MaxGenerations"` when the run's generation budget
-    /// cut it short.
+    /// `"MaxGenerationsPerRestart"`, `"MaxGenerations"` when the run's generation budget
+    /// cut it short, or `"Interrupted"` when [`Run::interrupt`](crate::cmaes_driver::Run::interrupt)
+    /// ended the run during it.
     pub termination: Vec<String>,
 }
 

@@ -245,6 +245,66 @@ fn a_run_stepped_generation_by_generation_equals_run() {
 }
 
 #[test]
+fn an_interrupted_run_resumed_from_its_journal_equals_an_uninterrupted_one() {
+    // Interrupt in the middle of a restart (cap 4 per run), then resume to the budget.
+    let obj = Rosenbrock { dim: 5 };
+    let s = CmaesSettings {
+        max_generations_per_restart: Some(4),
+        ipop_restarts: 3,
+        ..settings(9, 8, 14)
+    };
+    let whole = run(&obj, &[0.3; 5], &s, &[], None);
+    let path = tmp("interrupted.jsonl");
+    let mut w = JournalWriter::create(&path).unwrap();
+    let mut part = Optimizer::new(&obj, &[0.3; 5])
+        .settings(s.clone())
+        .journal(&mut w)
+        .start()
+        .unwrap();
+    for _ in 0..6 {
+        assert!(part.run_generation().unwrap().is_some());
+    }
+    let cut = part.interrupt().unwrap();
+    drop(w);
+    assert_eq!(cut.stop_reason, RunStopReason::Interrupted);
+    assert_eq!(cut.generations.len(), 6);
+    assert_eq!(
+        stats_fingerprint(&cut.generations),
+        stats_fingerprint(&whole.generations[..6])
+    );
+    let best6 = whole.generations[5].best_so_far;
+    assert_eq!(cut.best_fitness.to_bits(), best6.to_bits());
+    // The restart in progress (generations 4 and 5 of restart 1) is closed as interrupted.
+    assert_eq!(cut.restarts.len(), 2);
+    assert_eq!(cut.restarts[1].termination, vec!["Interrupted".to_string()]);
+    assert_eq!(cut.restarts[1].generations, 2);
+
+    let lines = read_journal(&path).unwrap().lines;
+    assert_eq!(lines.len(), 6);
+    let resumed = run(&obj, &[0.3; 5], &s, &lines, None);
+    assert_eq!(resumed.replayed_generations, 6);
+    assert_eq!(fingerprint(&resumed), fingerprint(&whole));
+
+    // Interrupting a run with nothing left to do is finishing it.
+    let mut done = Optimizer::new(&obj, &[0.3; 5])
+        .settings(s.clone())
+        .start()
+        .unwrap();
+    while done.run_generation().unwrap().is_some() {}
+    let r = done.interrupt().unwrap();
+    assert_eq!(r.stop_reason, RunStopReason::MaxGenerations);
+    assert_eq!(fingerprint(&r), fingerprint(&whole));
+    // Before the last generation's boundary was seen: still nothing left, still finished.
+    let mut last = Optimizer::new(&obj, &[0.3; 5]).settings(s).start().unwrap();
+    for _ in 0..14 {
+        assert!(last.run_generation().unwrap().is_some());
+    }
+    let r = last.interrupt().unwrap();
+    assert_eq!(r.stop_reason, RunStopReason::MaxGenerations);
+    assert_eq!(fingerprint(&r), fingerprint(&whole));
+}
+
+#[test]
 fn fitness_is_in_cmaes_sample_order() {
     // Drive cmaes directly with its serial `next()`, recording the call order, and compare with
     // the driver's per-generation fitness (evaluated in parallel).

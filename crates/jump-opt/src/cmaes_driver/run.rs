@@ -5,7 +5,8 @@
 //! The data flow of a whole optimisation is [`Optimizer::run`]:
 //! [`Optimizer::start`] (checks, thread pool, [`Observer::on_start`]), then
 //! [`Run::run_generation`] until the run stops, then [`Run::finish`] (replay verification,
-//! [`Observer::on_finish`]).
+//! [`Observer::on_finish`]). A caller that stops early (a signal) ends the run with
+//! [`Run::interrupt`] at a generation boundary instead.
 
 use std::time::Instant;
 
@@ -440,6 +441,37 @@ impl<'a, O: Objective + ?Sized> Run<'a, O> {
             o.on_finish(&summary);
         }
         Ok(result)
+    }
+
+    /// Ends the run at this generation boundary, without running the remaining generations
+    /// (a stop asked for from outside, e.g. by a signal), and returns what [`Run::finish`]
+    /// returns: the best so far, every generation run, the restart in progress closed with the
+    /// termination `"Interrupted"`, the replay verified if it was not yet. The stop reason is
+    /// [`RunStopReason::Interrupted`] if generations remained; a run that had nothing left to
+    /// do finishes as usual.
+    ///
+    /// Everything returned is what an uninterrupted run had at this generation: a resume from
+    /// the journal goes on exactly as if the run had never stopped.
+    pub fn interrupt(mut self) -> Result<OptimizeResult, DriverError> {
+        if self.failed {
+            return Err(DriverError::Internal(
+                "interrupt() after the run failed".to_string(),
+            ));
+        }
+        if self.stop_reason.is_none() && self.generations_remain() {
+            if let Some(restart) = self.current.take() {
+                self.end_restart(restart, vec!["Interrupted".to_string()]);
+            }
+            self.stop_reason = Some(RunStopReason::Interrupted);
+        }
+        self.finish()
+    }
+
+    /// Whether [`Run::run_generation`] would run another generation (the checks of its first
+    /// step, without their effects).
+    fn generations_remain(&self) -> bool {
+        self.generations.len() < self.settings.max_generations
+            && (self.current.is_some() || self.next_restart <= self.settings.ipop_restarts)
     }
 
     /// Every generation's statistics so far, in order.

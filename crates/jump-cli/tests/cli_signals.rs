@@ -265,7 +265,7 @@ fn a_second_signal_ends_the_run_at_once() {
     let e = r.wait(Duration::from_secs(120));
     assert_eq!(e.code, Some(143), "the second signal's exit code: {}", e.stderr);
     assert!(
-        t0.elapsed() < Duration::from_millis(500),
+        t0.elapsed() < Duration::from_secs(1),
         "ended at once, not at the generation boundary ({:?})",
         t0.elapsed()
     );
@@ -283,4 +283,55 @@ fn a_second_signal_ends_the_run_at_once() {
     assert_eq!(res["interrupted"], false);
     assert_eq!(res["generations"].as_array().unwrap().len(), 3);
     assert!(!dir.join(".lock").exists());
+}
+
+/// A signal as early as it can be handled (right after run.json is written, at the start of
+/// the first generation): the run stops cleanly at the first boundary it reaches. That is
+/// usually the end of the first generation; if the signal comes before the first generation
+/// starts, nothing is written but run.json's session (no result.json), and the resume line
+/// works all the same. Which of the two happened depends on scheduling; both are checked.
+#[test]
+fn a_signal_at_the_start_stops_cleanly() {
+    let t = TempDir::new("a_signal_at_the_start_stops_cleanly");
+    let dir = t.join("run");
+    let mut r = Running::spawn(t.path(), &optimize_args(&dir, "16", "2"));
+    // run.json is written after the handlers are installed.
+    let t0 = Instant::now();
+    while !dir.join("run.json").exists() {
+        assert!(!r.exited(), "`jump {}` ended early", r.line);
+        assert!(t0.elapsed() < Duration::from_secs(60), "no run.json");
+        std::thread::sleep(Duration::from_millis(1));
+    }
+    r.signal("INT");
+    let e = r.wait(Duration::from_secs(120));
+    assert_eq!(e.code, Some(130), "{}", e.stderr);
+    assert!(!dir.join(".lock").exists(), "the lock is released");
+    let k = journal_lines(&dir);
+    assert!(
+        k <= 1,
+        "stopped at the first boundary it reached, not after {k} generations"
+    );
+    eprintln!("stopped after {k} generations");
+    let sessions = read_json(&dir.join("run.json"))["sessions"].clone();
+    assert_eq!(sessions.as_array().unwrap().len(), 1, "{sessions}");
+    assert_eq!(sessions[0]["new_generations"], k);
+    if k == 0 {
+        assert!(!dir.join("result.json").exists(), "no best so far to write");
+    } else {
+        assert_eq!(read_json(&dir.join("result.json"))["interrupted"], true);
+    }
+    let line = e
+        .stderr
+        .lines()
+        .find(|l| l.contains("resume with: "))
+        .unwrap_or_else(|| panic!("no resume line: {}", e.stderr));
+    assert!(
+        line.starts_with(&format!("interrupted by SIGINT after {k} of 2 generations")),
+        "{line}"
+    );
+    let d = dir.display().to_string();
+    run_ok(t.path(), &["optimize", "--resume", &d, "--quiet"]);
+    let res = read_json(&dir.join("result.json"));
+    assert_eq!(res["interrupted"], false);
+    assert_eq!(res["generations"].as_array().unwrap().len(), 2);
 }

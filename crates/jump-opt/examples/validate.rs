@@ -371,6 +371,13 @@ fn static_checks(path: &str) -> Res<()> {
 // 4. step-size convergence
 // ------------------------------------------------------------------------------------------
 
+/// Time steps in seconds from a comma-separated list in milliseconds (`"0.5,0.25"`).
+fn time_steps_ms(list: &str) -> Result<Vec<f64>, std::num::ParseFloatError> {
+    list.split(',')
+        .map(|h| h.parse::<f64>().map(|h| h * 1e-3))
+        .collect()
+}
+
 fn run_params(run: &str) -> Res<(Model, JumpSettings, Vec<f64>)> {
     let meta: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(format!("{run}/run.json"))?)?;
     let res: serde_json::Value =
@@ -863,19 +870,11 @@ fn main() -> Res<()> {
         ),
         Some("events") => events(
             arg(2).ok_or("events RUN_DIR [H_MS,H_MS,...]")?,
-            &arg(3)
-                .unwrap_or("1,0.5,0.25,0.125")
-                .split(',')
-                .map(|h| h.parse::<f64>().map(|h| h * 1e-3))
-                .collect::<Result<Vec<_>, _>>()?,
+            &time_steps_ms(arg(3).unwrap_or("1,0.5,0.25,0.125"))?,
         ),
         Some("samples") => samples(
             arg(2).ok_or("samples RUN_DIR H_MS,H_MS FROM TO DT")?,
-            &arg(3)
-                .unwrap_or("0.5,0.25")
-                .split(',')
-                .map(|h| h.parse::<f64>().map(|h| h * 1e-3))
-                .collect::<Result<Vec<_>, _>>()?,
+            &time_steps_ms(arg(3).unwrap_or("0.5,0.25"))?,
             arg(4).map(|s| s.parse()).transpose()?.unwrap_or(0.0),
             arg(5).map(|s| s.parse()).transpose()?.unwrap_or(0.4),
             arg(6).map(|s| s.parse()).transpose()?.unwrap_or(0.01),

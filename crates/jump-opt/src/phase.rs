@@ -2,13 +2,17 @@
 //! [`crate::rollout`], as a pure type (no simulator in it) so that it can be tested on
 //! hand-made observation sequences.
 //!
-//! Phases: `stance` (feet on the ground) -> `flight` (takeoff: the feet left the ground while
-//! the centre of mass rises) -> `apex` (the measurement point and the centre of mass both
-//! descend: a trunk rotating forward can lower the measured corner while the body still rises,
-//! which must not end the jump) -> `descent` -> `landing` (touchdown: the feet hit the ground
-//! again, the "second collision"; a touchdown within [`MIN_FLIGHT_S`] of takeoff is a scuff and
-//! goes back to `stance`, the takeoff forgotten) -> back to `stance` when several landings are
-//! allowed.
+//! Phases: `stance` (feet on the ground) -> `flight` (takeoff: the feet left the ground,
+//! whichever way the centre of mass moves) -> `apex` (at least [`MIN_FLIGHT_S`] after takeoff,
+//! the measurement point and the centre of mass both descend: a trunk rotating forward can
+//! lower the measured corner while the body still rises, which must not end the jump) ->
+//! `descent` -> `landing` (touchdown: the feet hit the ground again, the "second collision"; a
+//! touchdown within [`MIN_FLIGHT_S`] of takeoff is a scuff and goes back to `stance`, the
+//! takeoff forgotten) -> back to `stance` when several landings are allowed.
+//!
+//! No event depends on the sign of a velocity at the step the feet leave the ground, or on
+//! a descent in the first [`MIN_FLIGHT_S`] of a flight: either would make a rollout's end, and
+//! with it H, depend on the time step for a foot that leaves the ground slowly.
 //!
 //! Stops: at the apex of a flight once `landings - 1` touchdowns have happened (with the
 //! default `landings = 1`: the first apex); at the `landings`-th touchdown (reached only by a
@@ -146,7 +150,7 @@ impl PhaseMachine {
         let mut stop = None;
         self.phase = match self.phase {
             Phase::Stance | Phase::Landing => {
-                if !on && o.com_vy > 0.0 {
+                if !on {
                     self.pending = Some(Takeoff {
                         time: o.time,
                         com_y: o.com_y,
@@ -171,13 +175,14 @@ impl PhaseMachine {
                     self.pending = None;
                     Phase::Stance
                 } else {
-                    if flown >= MIN_FLIGHT_S || self.phase != Phase::Flight || descending {
+                    let real = flown >= MIN_FLIGHT_S;
+                    if real || self.phase != Phase::Flight {
                         self.takeoff.get_or_insert(off);
                     }
                     if touchdown {
                         self.touchdowns += 1;
                         Phase::Landing
-                    } else if self.phase == Phase::Flight && descending {
+                    } else if self.phase == Phase::Flight && descending && real {
                         self.apex_time.get_or_insert(o.time - self.timestep);
                         if self.touchdowns + 1 >= self.landings {
                             stop = Some(RolloutStopReason::Apex);
@@ -323,6 +328,45 @@ mod tests {
                 Phase::Apex
             ]
         );
+    }
+
+    #[test]
+    fn feet_leaving_while_the_com_sinks_are_a_flight_whose_apex_waits_20_ms() {
+        // The feet leave the ground while the CoM already descends (a slow lift-off: at one
+        // time step its last ground step rises, at another it sinks). Either way it is a
+        // flight, and a descent in its first 20 ms is not an apex.
+        for vy_off in [0.01, -0.01] {
+            let mut d = Driver::new(1);
+            d.step(true, 1.0, 0.9, 0.0);
+            let t_off = d.t + H;
+            let mut first_stop = None;
+            for _ in 0..100 {
+                let t = d.t + H - t_off;
+                let y = 0.9 + vy_off * t - 4.905 * t * t;
+                let tr = d.step(false, y + 0.1, y, vy_off - 9.81 * t);
+                if tr.stop.is_some() {
+                    first_stop = Some((d.t, tr));
+                    break;
+                }
+                assert_eq!(tr.phase, Phase::Flight, "vy_off {vy_off}, t {}", d.t);
+            }
+            let (t_stop, tr) = first_stop.expect("the flight's apex ends the rollout");
+            assert_eq!(
+                tr,
+                Transition {
+                    phase: Phase::Apex,
+                    stop: Some(RolloutStopReason::Apex)
+                }
+            );
+            // The first step at or after 20 ms of flight (to round-off in the step count).
+            assert!(
+                (t_stop - t_off - MIN_FLIGHT_S).abs() < 1.5 * H,
+                "vy_off {vy_off}: stopped {} s after takeoff",
+                t_stop - t_off
+            );
+            let off = d.pm.takeoff().expect("a 20 ms flight is a takeoff");
+            assert_eq!((off.time, off.com_vy), (t_off, vy_off));
+        }
     }
 
     #[test]

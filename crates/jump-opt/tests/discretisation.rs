@@ -35,25 +35,26 @@ fn params(model: &Model, best: &serde_json::Value) -> Vec<f64> {
         .collect()
 }
 
-/// Replays a fixture at h = 0.5 and 0.25 ms: (heights, number of steps at 0.5 ms whose
-/// tension gap across GAS's sliding node exceeds half its max_force).
-fn replay(file: &str) -> ([f64; 2], usize) {
+/// Replays a fixture of `model` at h = 0.5 and 0.25 ms: (heights, number of steps at 0.5 ms
+/// whose tension gap across the sliding node of `node_muscle`, if given, exceeds half its
+/// max_force).
+fn replay(model_name: &str, file: &str, node_muscle: Option<&str>) -> ([f64; 2], usize) {
     let (settings, best) = fixture(file);
     let mut heights = [0.0; 2];
     let mut gap_steps = 0usize;
     for (k, h) in [5e-4, 2.5e-4].into_iter().enumerate() {
-        let model = Arc::new(model_at("ostrich", h));
-        let gas = model.muscle_index("GAS").unwrap();
-        let fmax = model.muscles[gas].params.max_force;
+        let model = Arc::new(model_at(model_name, h));
+        let watched = node_muscle.map(|n| model.muscle_index(n).unwrap());
         let x = params(&model, &best);
         let p = JumpProblem::new(model.clone(), settings.clone()).unwrap();
         let mut ws = strand_sim::Workspace::new(&model);
         let mut seg_ws = strand_sim::Workspace::new(&model);
         let r = p
             .rollout_with(&x, &mut ws, |f| {
-                if k == 0 {
+                if let (0, Some(mi)) = (k, watched) {
+                    let fmax = model.muscles[mi].params.max_force;
                     let s = observe::segments(&model, f.state, &mut seg_ws);
-                    let g: Vec<_> = s.iter().filter(|s| s.muscle == gas).collect();
+                    let g: Vec<_> = s.iter().filter(|s| s.muscle == mi).collect();
                     if (g[0].tension - g[1].tension).abs() > 0.5 * fmax {
                         gap_steps += 1;
                     }
@@ -70,11 +71,10 @@ fn replay(file: &str) -> ([f64; 2], usize) {
 /// near 12 kN), and the jump was 62 mm higher than at 1 ms.
 #[test]
 fn a_strand_over_a_sliding_node_does_not_ring_on_the_optimum_that_rode_it() {
-    let (heights, gap_steps) = replay("ostrich_gas_ringing.json");
+    let (heights, gap_steps) = replay("ostrich", "ostrich_gas_ringing.json", Some("GAS"));
     // Measured: no step with a gap above 0.5 max_force; with one linearisation per step
     // there were hundreds, up to 1.40 max_force (H 1.99725 / 1.93795 m at 0.5 / 0.25 ms, 59 mm
-    // apart; now 1.92235 / 1.93502 m: the foot's swing in this optimum's preparatory hop
-    // still moves the landing point by 7 mm).
+    // apart). Its preparatory hop still moves the landing point by millimetres.
     assert!(
         gap_steps < 10,
         "{gap_steps} steps with a tension gap above 0.5 max_force across GAS's node"
@@ -82,21 +82,40 @@ fn a_strand_over_a_sliding_node_does_not_ring_on_the_optimum_that_rode_it() {
     assert!((heights[0] - heights[1]).abs() < 0.03, "H {heights:?}");
 }
 
-/// The default ostrich optimum of this engine, replayed at half the time step.
-#[test]
-fn the_default_ostrich_optimum_holds_at_half_the_time_step() {
-    let (heights, gap_steps) = replay("ostrich_default_optimum.json");
-    // Measured: H 1.94337 / 1.94036 m (3.0 mm apart; the goal is 2 mm, see
-    // docs/VALIDATION.md); 2 steps with a gap above 0.5 max_force, both in one impact
-    // (strain rate 303 /s on the short side).
+/// Each built-in model's default optimum, replayed at half the default time step, moves by
+/// less than 2 mm: the default step (0.5 ms) resolves the jump the optimiser found. This is
+/// the requirement itself, not a tolerance around a measurement; the measured values are in
+/// docs/VALIDATION.md (row N10).
+fn holds_at_half_the_step(model: &str, node_muscle: Option<&str>) -> [f64; 2] {
+    let (heights, gap_steps) = replay(model, &format!("{model}_default_optimum.json"), node_muscle);
     let dh = (heights[0] - heights[1]).abs();
     assert!(
-        dh < 5e-3,
-        "H {heights:?}: moves {:.2} mm when h is halved",
+        dh < 2e-3,
+        "{model}: H {heights:?} moves {:.2} mm when h is halved",
         dh * 1e3
     );
     assert!(
         gap_steps < 10,
-        "{gap_steps} steps with a tension gap above 0.5 max_force across GAS's node"
+        "{gap_steps} steps with a tension gap above 0.5 max_force across the node"
     );
+    heights
+}
+
+#[test]
+fn the_default_human_optimum_holds_at_half_the_time_step() {
+    // Measured: H 2.12014 / 2.12212 m (1.99 mm).
+    holds_at_half_the_step("human", None);
+}
+
+#[test]
+fn the_default_ostrich_optimum_holds_at_half_the_time_step() {
+    // Measured: H 1.84838 / 1.85007 m (1.69 mm); no step with a gap above 0.5 max_force
+    // across GAS's node.
+    holds_at_half_the_step("ostrich", Some("GAS"));
+}
+
+#[test]
+fn the_default_fish_optimum_holds_at_half_the_time_step() {
+    // Measured: H 0.30000 / 0.30199 m (1.99 mm).
+    holds_at_half_the_step("fish", None);
 }

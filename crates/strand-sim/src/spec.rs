@@ -234,7 +234,10 @@ pub struct SolverSpec {
     /// Feasibility / multiplier tolerance of the fast path (velocity units). Default 1e-10.
     #[serde(default = "default_kkt_tolerance")]
     pub kkt_tolerance: f64,
-    /// Height above the ground (m) at which the friction point counts as lifted off. Default 1e-4.
+    /// Height above the ground (m) to which the friction body's lowest point must rise for a
+    /// takeoff, and come back for a touchdown (the events of `ContactState`). Default 1e-4.
+    /// The friction joint does not use it: it holds a point only while that point bears on
+    /// the ground (docs/PHYSICS.md, the friction joint's row).
     #[serde(default = "default_liftoff_height")]
     pub liftoff_height: f64,
     /// Mass floor (kg) added to sliding/free node coordinates so the mass matrix stays positive

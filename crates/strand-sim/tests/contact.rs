@@ -81,6 +81,50 @@ fn friction_joint_pins_the_point_horizontally_until_takeoff() {
 /// is split at the moment of impact, so the friction pin engages where the corner landed and
 /// the box comes to rest at the same place whatever the time step; the time grid is kept.
 #[test]
+fn a_corner_skimming_just_above_the_ground_is_not_caught() {
+    const IMPACT_GAP: f64 = 1e-6;
+    // The box's bottom 50 um above the ground, moving sideways at 1 m/s and rising at 2 cm/s:
+    // it flies for about 6 ms before its corners land. Friction acts only on a point that bears
+    // on the ground, so until then nothing may touch the horizontal velocity (a friction
+    // joint that engaged within 0.1 mm of the ground stopped it in the air).
+    let model = box_on_ground(0.1 + 5e-5, 0.02);
+    let mut state = model.initial_state();
+    state.v[0] = 1.0;
+    assert!(state.contact.pin_x.is_none(), "pinned in the air at the start");
+    let mut ws = Workspace::new(&model);
+    let mut airborne_steps = 0;
+    while state.contact.pin_x.is_none() {
+        let vx = state.v[0];
+        step(&model, &mut state, &mut ws, &[]).unwrap();
+        if state.contact.pin_x.is_none() {
+            airborne_steps += 1;
+            assert!(
+                state.q[1] > 0.1 + IMPACT_GAP,
+                "on the ground unpinned at t = {}",
+                state.time
+            );
+            // Measured: exactly 1 (nothing acts horizontally; the x row is free).
+            assert!(
+                (state.v[0] - 1.0).abs() < 1e-12,
+                "vx {} at t = {}",
+                state.v[0],
+                state.time
+            );
+        } else {
+            // The landing: pinned where the corner met the ground, the step split there.
+            assert!(state.q[1] - 0.1 < IMPACT_GAP, "pinned {} m up", state.q[1] - 0.1);
+            assert!(vx == 1.0);
+        }
+        assert!(state.time < 0.1, "never landed");
+    }
+    // Rise 20 um for 2 ms, fall 70 um: about 5.8 ms in the air, 11 steps of 0.5 ms.
+    assert!(
+        (10..=12).contains(&airborne_steps),
+        "{airborne_steps} airborne steps"
+    );
+}
+
+#[test]
 fn an_impact_inside_a_step_lands_where_the_point_meets_the_ground() {
     let landing = |h: f64| {
         let json = format!(

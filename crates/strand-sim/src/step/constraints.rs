@@ -23,10 +23,16 @@ fn fixed_bodies(model: &Model) -> usize {
 
 /// Number of inequality rows (fixed for a model).
 pub(crate) fn inequality_rows(model: &Model) -> usize {
-    let limits = 2 * model.joints.iter().filter(|j| j.limits.is_some()).count();
+    let limits = ground_row_base(model);
     let ground = model.ground.as_ref().map_or(0, |g| 1 + g.contacts.len());
     let floors = variable_segments(model);
     limits + ground + model.n_segments() + floors
+}
+
+/// Index of the friction point's ground row among the inequality rows (after the joint
+/// limits); contact corner `i` of `Ground::contacts` follows at `+ 1 + i`.
+pub(crate) fn ground_row_base(model: &Model) -> usize {
+    2 * model.joints.iter().filter(|j| j.limits.is_some()).count()
 }
 
 fn variable_segments(model: &Model) -> usize {

@@ -1,8 +1,10 @@
-//! Stage 8, events: final q => contact bookkeeping. The friction joint engages when its point
-//! touches the ground and releases once it is `liftoff_height` above it; while the friction
-//! point is off the ground and a contact corner of the friction body is on it, the joint holds
-//! that corner instead (so the body never slides on a frictionless corner). The friction body
-//! leaving the ground is a takeoff, coming back a touchdown (the "second collision").
+//! Stage 8, events: final q and the solve's active rows => contact bookkeeping. The friction
+//! joint holds its point while that point bears on the ground (its ground row is active in the
+//! step's solve, or it lies within [`IMPACT_GAP_MIN`] of the ground) and releases in the step
+//! the point stops bearing; while the friction point is off the ground and a contact corner of
+//! the friction body bears, the joint holds that corner instead (so the body never slides on a
+//! frictionless corner). The friction body rising above `liftoff_height` is a takeoff, coming
+//! back within it a touchdown (the "second collision").
 
 use super::kinematics::body_point_sc;
 use crate::model::Model;
@@ -11,12 +13,34 @@ use crate::state::{ContactState, State};
 /// A point the friction joint can hold (`ContactState::pin_point`) and its x, m.
 type Hold = (Option<usize>, f64);
 
+/// Which of the friction body's points bear on the ground: any point within
+/// [`IMPACT_GAP_MIN`] of it, and after a step also any point whose ground row is in the
+/// solve's active set (indices into the inequality rows).
+enum Bearing<'a> {
+    /// After a step, with the solve's active rows.
+    Solved(&'a [u32]),
+    /// A fresh state, before any solve.
+    Initial,
+}
+
 /// The friction body's lowest corner height, and the point the friction joint should hold
-/// now: the pinned point if it is still within `tol` of the ground, else the friction point if
-/// it is, else the lowest contact corner of the friction body that is.
-fn foot(model: &Model, q: &[f64], pinned: Option<Option<usize>>) -> Option<(f64, Option<Hold>)> {
+/// now: the pinned point if it still bears on the ground, else the friction point if it does,
+/// else the lowest contact corner of the friction body that does.
+fn foot(
+    model: &Model,
+    q: &[f64],
+    pinned: Option<Option<usize>>,
+    bearing: Bearing,
+) -> Option<(f64, Option<Hold>)> {
     let g = model.ground.as_ref()?;
-    let tol = model.solver.liftoff_height;
+    let base = super::constraints::ground_row_base(model);
+    let bears = |which: Option<usize>, y: f64| {
+        y <= IMPACT_GAP_MIN
+            || match bearing {
+                Bearing::Initial => false,
+                Bearing::Solved(active) => active.contains(&((base + which.map_or(0, |i| 1 + i)) as u32)),
+            }
+    };
     let sc = q[3 * g.body + 2].sin_cos();
     let at = |which: Option<usize>| body_point_sc(q, sc, g.body, g.pinned_point(which)).0;
     let p = at(None);
@@ -26,14 +50,14 @@ fn foot(model: &Model, q: &[f64], pinned: Option<Option<usize>>) -> Option<(f64,
         if b == g.body {
             let pc = body_point_sc(q, sc, b, c).0;
             lowest = lowest.min(pc[1]);
-            if pc[1] <= tol && corner.is_none_or(|(_, best)| pc[1] < best[1]) {
+            if bears(Some(i), pc[1]) && corner.is_none_or(|(_, best)| pc[1] < best[1]) {
                 corner = Some((i, pc));
             }
         }
     }
     let hold = match pinned {
-        Some(which) if at(which)[1] <= tol => Some((which, at(which)[0])),
-        _ if p[1] <= tol => Some((None, p[0])),
+        Some(which) if bears(which, at(which)[1]) => Some((which, at(which)[0])),
+        _ if bears(None, p[1]) => Some((None, p[0])),
         _ => corner.map(|(i, pc)| (Some(i), pc[0])),
     };
     Some((lowest, hold))
@@ -42,7 +66,7 @@ fn foot(model: &Model, q: &[f64], pinned: Option<Option<usize>>) -> Option<(f64,
 /// Contact state for a fresh initial state.
 pub(crate) fn initialize_contact(model: &Model, state: &mut State) {
     state.contact = ContactState::default();
-    if let Some((lowest, hold)) = foot(model, &state.q, None) {
+    if let Some((lowest, hold)) = foot(model, &state.q, None, Bearing::Initial) {
         if let Some((which, x)) = hold {
             state.contact.pin_point = which;
             state.contact.pin_x = Some(x);
@@ -51,10 +75,11 @@ pub(crate) fn initialize_contact(model: &Model, state: &mut State) {
     }
 }
 
-/// Update pin and events after a step to time `time`, with configuration `q`.
-pub(crate) fn run(model: &Model, q: &[f64], time: f64, contact: &mut ContactState) {
+/// Update pin and events after a step to time `time`, with configuration `q` and the active
+/// inequality rows of the step's solve.
+pub(crate) fn run(model: &Model, q: &[f64], active: &[u32], time: f64, contact: &mut ContactState) {
     let pinned = contact.pin_x.map(|_| contact.pin_point);
-    let Some((lowest, hold)) = foot(model, q, pinned) else {
+    let Some((lowest, hold)) = foot(model, q, pinned, Bearing::Solved(active)) else {
         return;
     };
     match hold {

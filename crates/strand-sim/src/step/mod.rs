@@ -125,7 +125,7 @@ fn sub_step(
         ws.active_scratch = active;
         return Err(e);
     }
-    events::run(model, &ws.q_new, t_end, &mut state.contact);
+    events::run(model, &ws.q_new, &active, t_end, &mut state.contact);
     state.q.copy_from_slice(&ws.q_new);
     state.v.copy_from_slice(&ws.v_new);
     state.activation.copy_from_slice(&ws.act_new);

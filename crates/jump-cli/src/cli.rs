@@ -30,6 +30,8 @@ pub enum Command {
     Bench(BenchArgs),
     /// Describe models (default: every built-in one): bodies, muscles, measurement points.
     Models(ModelsArgs),
+    /// Write the interactive viewer (viewer.html) of a run folder.
+    View(ViewArgs),
 }
 
 /// Settings shared by `optimize` and `sweep`.
@@ -155,6 +157,16 @@ pub struct SweepArgs {
     /// Reuse an existing --out folder.
     #[arg(long)]
     pub force: bool,
+}
+
+/// `jump view`.
+#[derive(Debug, Args)]
+pub struct ViewArgs {
+    /// Run folder written by `jump optimize` (or a sweep's case-NNN folder).
+    pub run_dir: PathBuf,
+    /// Where to write the page [default: RUN_DIR/viewer.html].
+    #[arg(long)]
+    pub out: Option<PathBuf>,
 }
 
 /// `jump models`.

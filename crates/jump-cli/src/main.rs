@@ -38,6 +38,7 @@ mod signals;
 mod simulate_cmd;
 mod sweep_cmd;
 mod trajectory;
+mod view_cmd;
 
 use clap::Parser;
 use std::process::ExitCode;
@@ -96,6 +97,7 @@ fn run() -> anyhow::Result<Option<signals::StopSignal>> {
         cli::Command::Sweep(a) => sweep_cmd::run(a).map(|()| None),
         cli::Command::Bench(a) => bench_cmd::run(a).map(|()| None),
         cli::Command::Models(a) => models_cmd::run(&a.models).map(|()| None),
+        cli::Command::View(a) => view_cmd::run(a).map(|()| None),
     }
 }
 

@@ -1,5 +1,5 @@
 //! `jump optimize`: settings => run folder with run.json, journal.jsonl, result.json,
-//! trajectory.csv, convergence.svg, filmstrip.svg.
+//! trajectory.csv, trajectory.sto, convergence.svg, filmstrip.svg, viewer.html.
 
 use crate::cli::{OptimizeArgs, OptimizeFlags};
 use crate::export::{self, write_atomic, LinePlot, LockError, RunLock, Series};
@@ -454,25 +454,8 @@ pub fn execute(
             rec.report.objective, result.best_fitness
         );
     }
-    let csv = trajectory::trajectory_csv(&model, &rec)?;
-    write_atomic(out.join("trajectory.csv"), csv).context("writing trajectory.csv")?;
-    let title = format!(
-        "{} ({}): height {} m, CoM rise {} m{}",
-        model.name(),
-        settings.measure(),
-        crate::fixed(rec.report.height_m, 3),
-        crate::fixed(rec.report.com_rise_m, 3),
-        if interrupted {
-            " (best so far: run interrupted)"
-        } else {
-            ""
-        }
-    );
-    write_atomic(
-        out.join("filmstrip.svg"),
-        trajectory::filmstrip(&model, problem, &rec, &title),
-    )
-    .context("writing filmstrip.svg")?;
+    let title = trajectory::run_title(&model, settings.measure(), &rec, interrupted);
+    trajectory::write_motion_files(out, &model, problem, &rec, &title)?;
     write_atomic(
         out.join("convergence.svg"),
         convergence_svg(&result, &format!("{label}{cut}")),

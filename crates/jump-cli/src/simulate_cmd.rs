@@ -1,14 +1,13 @@
 //! `jump simulate`: parameters (a file, or a run folder's best) => trajectory.csv,
-//! filmstrip.svg, result.json of one rollout.
+//! trajectory.sto, filmstrip.svg, viewer.html, result.json of one rollout.
 
 use crate::cli::SimulateArgs;
-use crate::export::write_atomic;
 use crate::optimize_cmd::{make_problem, prepare_out, read_run_json, write_json, RESULT_JSON};
 use crate::result_json::ResultJson;
 use crate::settings::RunSettings;
 use crate::trajectory::{self, Trajectory};
 use crate::{builtin, json_input, UsageError};
-use anyhow::{Context, Result};
+use anyhow::Result;
 use std::collections::BTreeMap;
 use std::path::Path;
 use std::sync::Arc;
@@ -17,7 +16,10 @@ use strand_sim::Model;
 /// Entry point of `jump simulate`.
 pub fn run(args: SimulateArgs) -> Result<()> {
     let (model, settings, params) = match &args.from {
-        Some(dir) => from_run(dir)?,
+        Some(dir) => {
+            let run = from_run(dir)?;
+            (run.model, run.settings, run.params)
+        }
         None => {
             let name = args
                 .model
@@ -64,22 +66,13 @@ pub fn run(args: SimulateArgs) -> Result<()> {
         &format!("{}-simulate", model.name()),
     )?;
     let rec = Trajectory::record(&problem, &params)?;
-    write_atomic(
-        out.join("trajectory.csv"),
-        trajectory::trajectory_csv(&model, &rec)?,
-    )
-    .context("writing trajectory.csv")?;
     let title = format!(
         "{} ({}): height {} m",
         model.name(),
         settings.measure(),
         crate::fixed(rec.report.height_m, 3)
     );
-    write_atomic(
-        out.join("filmstrip.svg"),
-        trajectory::filmstrip(&model, &problem, &rec, &title),
-    )
-    .context("writing filmstrip.svg")?;
+    trajectory::write_motion_files(&out, &model, &problem, &rec, &title)?;
     let r = &rec.report;
     let result = ResultJson::from_trajectory(&model, &settings, &params, &rec);
     write_json(&out.join(RESULT_JSON), &result)?;
@@ -94,31 +87,56 @@ pub fn run(args: SimulateArgs) -> Result<()> {
     Ok(())
 }
 
-fn from_run(dir: &Path) -> Result<(Arc<Model>, RunSettings, Vec<f64>)> {
+/// What a run folder holds to replay its best rollout.
+pub struct RunReplay {
+    /// The run's own model copy (from run.json).
+    pub model: Arc<Model>,
+    /// The run's settings (from run.json).
+    pub settings: RunSettings,
+    /// The best parameters (result.json's `best_params`), muscle-major.
+    pub params: Vec<f64>,
+    /// Whether result.json is that of an interrupted run (its best so far).
+    pub interrupted: bool,
+}
+
+/// Read the model, the settings and the best parameters of the run folder `dir`.
+pub fn from_run(dir: &Path) -> Result<RunReplay> {
     let (manifest, model) = read_run_json(dir)?;
     let result_path = dir.join(RESULT_JSON);
-    let by_muscle = read_params_from_result(&result_path, &model)?;
+    let result = read_result(&result_path)?;
+    let by_muscle = check_params(result.best_params, &model, &result_path)?;
     let params = model
         .muscles
         .iter()
         .flat_map(|m| by_muscle[&m.name].iter().copied())
         .collect();
-    Ok((Arc::new(model), manifest.settings, params))
+    Ok(RunReplay {
+        model: Arc::new(model),
+        settings: manifest.settings,
+        params,
+        interrupted: result.interrupted,
+    })
 }
 
-fn read_params_from_result(path: &Path, model: &Model) -> Result<BTreeMap<String, Vec<f64>>> {
-    /// The one part of `result.json` needed here (other fields are ignored).
-    #[derive(serde::Deserialize)]
-    struct BestParams {
-        best_params: BTreeMap<String, Vec<f64>>,
-    }
+/// The parts of `result.json` needed to replay it (other fields are ignored).
+#[derive(serde::Deserialize)]
+struct BestParams {
+    best_params: BTreeMap<String, Vec<f64>>,
+    #[serde(default)]
+    interrupted: bool,
+}
+
+fn read_result(path: &Path) -> Result<BestParams> {
     let text = json_input::read_text(
         path,
         "result file",
         "has the run finished? (resume it with `jump optimize --resume`)",
     )?;
-    let r: BestParams = json_input::parse(path, &text, None)?;
-    check_params(r.best_params, model, path)
+    Ok(json_input::parse(path, &text, None)?)
+}
+
+fn read_params_from_result(path: &Path, model: &Model) -> Result<BTreeMap<String, Vec<f64>>> {
+    check_params(read_result(path)?.best_params, model, path)
 }
 
 /// Read a params file `{"<MUSCLE>": [knots...]}`, or a `result.json` (its `best_params`), and

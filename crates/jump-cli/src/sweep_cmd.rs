@@ -1,5 +1,5 @@
 //! `jump sweep`: a grid of full optimisations over model or settings values => one run folder
-//! per case, `sweep.csv` and a plot of height against each swept value.
+//! per case, `sweep.csv`, a plot of height against each swept value and `index.html`.
 //!
 //! A PATH starting with `objective.` / `jump.` sets a jump setting (`objective.w_activation`,
 //! `jump.knots`, ...), `cmaes.` a CMA-ES setting (`cmaes.sigma`), anything else a model field,
@@ -227,6 +227,20 @@ pub fn run(args: SweepArgs) -> Result<()> {
         let file = format!("sweep_{}.svg", a.path.replace(['.', '/'], "_"));
         write_atomic(out.join(&file), plot.to_svg()).with_context(|| format!("writing {file}"))?;
     }
+    crate::export::sweep_index::write_sweep_index(
+        &out,
+        &format!("Sweep of {}: {}", loaded.model.name(), args.set.join(" ")),
+        &outcomes
+            .iter()
+            .enumerate()
+            .map(|(i, (c, r))| crate::export::sweep_index::IndexCase {
+                name: case_name(i),
+                description: describe(&axes, c),
+                result: r.as_ref().map_err(|e| format!("{e:#}")),
+            })
+            .collect::<Vec<_>>(),
+    )
+    .context("writing index.html")?;
     match mode {
         Mode::Json => {
             let best = outcomes

@@ -1,9 +1,12 @@
 //! The [`Trajectory`] of one rollout (every state, recorded step by step) and what is made of
-//! it: `trajectory.csv`, `filmstrip.svg`, and the per-muscle figures of `result.json`.
+//! it: `trajectory.csv`, `trajectory.sto`, `filmstrip.svg`, `viewer.html`, and the per-muscle
+//! figures of `result.json`.
 
-use crate::export::{self, BoxShape, CsvWriter, Filmstrip, MusclePath};
+use crate::export::{self, write_atomic, BoxShape, CsvWriter, Filmstrip, FilmstripFrame, MusclePath, Viewer};
+use anyhow::Context;
 use jump_opt::rollout::{JumpProblem, Phase, RolloutReport};
 use std::collections::BTreeMap;
+use std::path::Path;
 use strand_sim::{observe, spec::NodeKind, Model, State, Workspace};
 
 /// A recorded rollout: every state of it.
@@ -120,20 +123,17 @@ pub fn params_by_muscle(model: &Model, knots: usize, params: &[f64]) -> BTreeMap
         .collect()
 }
 
-/// `filmstrip.svg` of a trajectory.
-pub fn filmstrip(model: &Model, problem: &JumpProblem, rec: &Trajectory, title: &str) -> String {
-    let times: Vec<f64> = rec.states.iter().map(|s| s.time).collect();
-    let mut keys = Vec::new();
-    let mut labels: Vec<(f64, &str)> = Vec::new();
+/// The moments the filmstrip and the viewer mark, in this order: takeoff, apex, and the deepest
+/// point of the countermovement (the lowest centre of mass before takeoff, if it is not the
+/// first state), as `(time, label)`.
+fn key_moments(model: &Model, rec: &Trajectory) -> Vec<(f64, &'static str)> {
+    let mut moments = Vec::new();
     if let Some(t) = rec.report.takeoff_time_s {
-        keys.push(t);
-        labels.push((t, "takeoff"));
+        moments.push((t, "takeoff"));
     }
     if let Some(t) = rec.report.apex_time_s {
-        keys.push(t);
-        labels.push((t, "apex"));
+        moments.push((t, "apex"));
     }
-    // The deepest point of the countermovement.
     if let Some((k, _)) = rec
         .states
         .iter()
@@ -143,57 +143,184 @@ pub fn filmstrip(model: &Model, problem: &JumpProblem, rec: &Trajectory, title: 
         .min_by(|a, b| a.1.total_cmp(&b.1))
     {
         if k > 0 {
-            keys.push(times[k]);
-            labels.push((times[k], "lowest"));
+            moments.push((rec.states[k].time, "lowest"));
         }
     }
+    moments
+}
+
+/// State `k` of `rec` as the filmstrip and the viewer draw it (without a label).
+fn scene_frame(model: &Model, problem: &JumpProblem, rec: &Trajectory, k: usize) -> FilmstripFrame {
+    let s = &rec.states[k];
+    let bodies = (0..model.bodies.len())
+        .map(|b| {
+            let p = s.body_pose(b);
+            BoxShape {
+                center: [p[0], p[1]],
+                angle: p[2],
+                size: model.bodies[b].size,
+            }
+        })
+        .collect();
+    let muscles = model
+        .muscles
+        .iter()
+        .enumerate()
+        .map(|(i, m)| MusclePath {
+            name: m.name.clone(),
+            points: observe::node_positions(model, s, i),
+            activation: s.activation[i],
+            node_kinds: m
+                .nodes
+                .iter()
+                .map(|n| match n.kind {
+                    NodeKind::Attached => export::NodeKind::Attached,
+                    NodeKind::Sliding => export::NodeKind::Sliding,
+                    NodeKind::Free => export::NodeKind::Free,
+                })
+                .collect(),
+        })
+        .collect();
+    FilmstripFrame {
+        time_s: s.time,
+        bodies,
+        muscles,
+        measure: Some(observe::measure_position(model, s, problem.measure())),
+        com: Some(observe::center_of_mass(model, s)),
+        label: None,
+    }
+}
+
+/// `filmstrip.svg` of a trajectory.
+pub fn filmstrip(model: &Model, problem: &JumpProblem, rec: &Trajectory, title: &str) -> String {
+    let times: Vec<f64> = rec.states.iter().map(|s| s.time).collect();
+    let labels = key_moments(model, rec);
+    let keys: Vec<f64> = labels.iter().map(|(t, _)| *t).collect();
     let picks = export::pick_frame_indices(&times, 8, &keys);
     let frames = picks
         .iter()
         .map(|&k| {
-            let s = &rec.states[k];
-            let bodies = (0..model.bodies.len())
-                .map(|b| {
-                    let p = s.body_pose(b);
-                    BoxShape {
-                        center: [p[0], p[1]],
-                        angle: p[2],
-                        size: model.bodies[b].size,
-                    }
-                })
-                .collect();
-            let muscles = model
-                .muscles
-                .iter()
-                .enumerate()
-                .map(|(i, m)| MusclePath {
-                    name: m.name.clone(),
-                    points: observe::node_positions(model, s, i),
-                    activation: s.activation[i],
-                    node_kinds: m
-                        .nodes
-                        .iter()
-                        .map(|n| match n.kind {
-                            NodeKind::Attached => export::NodeKind::Attached,
-                            NodeKind::Sliding => export::NodeKind::Sliding,
-                            NodeKind::Free => export::NodeKind::Free,
-                        })
-                        .collect(),
-                })
-                .collect();
             let label = labels
                 .iter()
-                .find(|(t, _)| (t - s.time).abs() < 0.5 * model.timestep)
+                .find(|(t, _)| (t - times[k]).abs() < 0.5 * model.timestep)
                 .map(|(_, l)| l.to_string());
-            export::FilmstripFrame {
-                time_s: s.time,
-                bodies,
-                muscles,
-                measure: Some(observe::measure_position(model, s, problem.measure())),
-                com: Some(observe::center_of_mass(model, s)),
+            FilmstripFrame {
                 label,
+                ..scene_frame(model, problem, rec, k)
             }
         })
         .collect();
     Filmstrip::new(title, frames).to_svg()
+}
+
+/// `viewer.html` of a trajectory: every state, with the muscles' tensions, the phases and the
+/// key moments of the filmstrip.
+pub fn viewer_html(model: &Model, problem: &JumpProblem, rec: &Trajectory, title: &str) -> String {
+    Viewer {
+        title: title.to_string(),
+        frames: (0..rec.states.len())
+            .map(|k| scene_frame(model, problem, rec, k))
+            .collect(),
+        forces: rec.forces.clone(),
+        max_forces: model.muscles.iter().map(|m| m.params.max_force).collect(),
+        phases: rec.phases.iter().map(|p| p.name().to_string()).collect(),
+        events: key_moments(model, rec)
+            .into_iter()
+            .map(|(t, l)| (l.to_string(), t))
+            .collect(),
+        ground_y: 0.0,
+    }
+    .to_html()
+}
+
+/// The name of each generalised coordinate, in the order of `q`: per body `<body>_x`,
+/// `<body>_y`, `<body>_angle`; per sliding node `<muscle>_node<i>_s` (its material
+/// coordinate); per free node `<muscle>_node<i>_x`, `<muscle>_node<i>_y` (nodes counted from
+/// 0, origin first).
+pub fn coordinate_names(model: &Model) -> Vec<String> {
+    let mut names: Vec<String> = (0..model.n_dof()).map(|i| format!("q{i}")).collect();
+    for (b, body) in model.bodies.iter().enumerate() {
+        for (j, axis) in ["x", "y", "angle"].iter().enumerate() {
+            names[3 * b + j] = format!("{}_{axis}", body.name);
+        }
+    }
+    for m in &model.muscles {
+        for (i, n) in m.nodes.iter().enumerate() {
+            match (n.kind, n.dof) {
+                (NodeKind::Sliding, Some(d)) => names[d] = format!("{}_node{i}_s", m.name),
+                (NodeKind::Free, Some(d)) => {
+                    names[d] = format!("{}_node{i}_x", m.name);
+                    names[d + 1] = format!("{}_node{i}_y", m.name);
+                }
+                _ => {}
+            }
+        }
+    }
+    names
+}
+
+/// `trajectory.sto` (OpenSim Storage, version 1): one row per state; `time`, the generalised
+/// coordinates ([`coordinate_names`]), their speeds (`<coordinate>_u`: the mean velocity over
+/// the step that ended at the row's time, the simulator's leapfrog velocity),
+/// `<muscle>.activation`, and the centre of mass `com_x`, `com_y`. Lengths in m, angles in
+/// radians.
+pub fn trajectory_sto(model: &Model, rec: &Trajectory) -> anyhow::Result<String> {
+    let coords = coordinate_names(model);
+    let mut cols: Vec<String> = coords.clone();
+    cols.extend(coords.iter().map(|c| format!("{c}_u")));
+    cols.extend(model.muscles.iter().map(|m| format!("{}.activation", m.name)));
+    cols.extend(["com_x", "com_y"].map(String::from));
+    let rows: Vec<Vec<f64>> = rec
+        .states
+        .iter()
+        .map(|s| {
+            let mut row = Vec::with_capacity(cols.len() + 1);
+            row.push(s.time);
+            row.extend_from_slice(&s.q);
+            row.extend_from_slice(&s.v);
+            row.extend_from_slice(&s.activation);
+            row.extend_from_slice(&observe::center_of_mass(model, s));
+            row
+        })
+        .collect();
+    Ok(export::sto::storage("trajectory", &cols, &rows)?)
+}
+
+/// The title of a run's filmstrip and viewer: model, measurement point, height and CoM rise,
+/// and whether the run was interrupted (its best so far).
+pub fn run_title(model: &Model, measure: &str, rec: &Trajectory, interrupted: bool) -> String {
+    format!(
+        "{} ({}): height {} m, CoM rise {} m{}",
+        model.name(),
+        measure,
+        crate::fixed(rec.report.height_m, 3),
+        crate::fixed(rec.report.com_rise_m, 3),
+        if interrupted {
+            " (best so far: run interrupted)"
+        } else {
+            ""
+        }
+    )
+}
+
+/// Writes the files of a rollout into the run folder `out`: `trajectory.csv`,
+/// `trajectory.sto`, `filmstrip.svg` and `viewer.html` (both titled `title`).
+pub fn write_motion_files(
+    out: &Path,
+    model: &Model,
+    problem: &JumpProblem,
+    rec: &Trajectory,
+    title: &str,
+) -> anyhow::Result<()> {
+    let files = [
+        ("trajectory.csv", trajectory_csv(model, rec)?),
+        ("trajectory.sto", trajectory_sto(model, rec)?),
+        ("filmstrip.svg", filmstrip(model, problem, rec, title)),
+        ("viewer.html", viewer_html(model, problem, rec, title)),
+    ];
+    for (name, text) in files {
+        write_atomic(out.join(name), text)
+            .with_context(|| format!("writing {}", out.join(name).display()))?;
+    }
+    Ok(())
 }

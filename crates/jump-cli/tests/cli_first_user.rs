@@ -246,8 +246,10 @@ fn snapshot(dir: &Path) -> Vec<(String, Vec<u8>)> {
         "result.json",
         "journal.jsonl",
         "trajectory.csv",
+        "trajectory.sto",
         "convergence.svg",
         "filmstrip.svg",
+        "viewer.html",
     ]
     .iter()
     .map(|f| (f.to_string(), std::fs::read(dir.join(f)).unwrap()))

@@ -13,8 +13,10 @@ const RUN_FILES: &[&str] = &[
     "journal.jsonl",
     "result.json",
     "trajectory.csv",
+    "trajectory.sto",
     "convergence.svg",
     "filmstrip.svg",
+    "viewer.html",
 ];
 
 fn muscles_of(model: &str) -> BTreeSet<String> {

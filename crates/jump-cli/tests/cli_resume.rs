@@ -136,9 +136,11 @@ fn thread_count_does_not_change_the_result() {
     assert_eq!(r1["threads"], 1);
     assert_eq!(r2["threads"], 2);
     assert_same_result(&one, &two);
-    let a = std::fs::read(one.join("trajectory.csv")).unwrap();
-    let b = std::fs::read(two.join("trajectory.csv")).unwrap();
-    assert!(a == b, "trajectory.csv depends on --threads");
+    for f in ["trajectory.csv", "trajectory.sto", "viewer.html"] {
+        let a = std::fs::read(one.join(f)).unwrap();
+        let b = std::fs::read(two.join(f)).unwrap();
+        assert!(a == b, "{f} depends on --threads");
+    }
 
     // Resuming with another thread count changes nothing either.
     let (part, full) = (t.join("part"), t.join("full"));

@@ -3,10 +3,9 @@
 
 pub mod common;
 
-use common::{names, optimize_fish, read_json, repo_model, run, run_ok, write_json, TempDir};
+use common::{names, optimize_fish, read_csv, read_json, repo_model, run, run_ok, write_json, TempDir};
 use serde_json::Value;
 use std::collections::BTreeSet;
-use std::path::Path;
 
 const RUN_FILES: &[&str] = &[
     "run.json",
@@ -27,50 +26,6 @@ fn num(v: &Value, field: &str) -> f64 {
     v[field]
         .as_f64()
         .unwrap_or_else(|| panic!("`{field}` is not a number: {}", v[field]))
-}
-
-/// A parsed `trajectory.csv`: header, numeric columns, and the text column `phase`.
-struct Csv {
-    header: Vec<String>,
-    rows: Vec<Vec<f64>>,
-    phases: Vec<String>,
-}
-
-fn read_csv(path: &Path) -> Csv {
-    let text = std::fs::read_to_string(path).expect("reading trajectory.csv");
-    let mut lines = text.lines();
-    let header: Vec<String> = lines
-        .next()
-        .expect("trajectory.csv is empty")
-        .split(',')
-        .map(String::from)
-        .collect();
-    let phase_col = header.iter().position(|c| c == "phase").expect("no phase column");
-    let mut rows = Vec::new();
-    let mut phases = Vec::new();
-    for (k, line) in lines.enumerate() {
-        let cells: Vec<&str> = line.split(',').collect();
-        assert_eq!(
-            cells.len(),
-            header.len(),
-            "row {k} has {} cells: {line}",
-            cells.len()
-        );
-        let mut row = Vec::with_capacity(cells.len() - 1);
-        for (c, cell) in cells.iter().enumerate() {
-            if c == phase_col {
-                phases.push(cell.to_string());
-            } else {
-                let x: f64 = cell
-                    .parse()
-                    .unwrap_or_else(|_| panic!("row {k} column {}: `{cell}` is not a number", header[c]));
-                assert!(x.is_finite(), "row {k} column {}: {x}", header[c]);
-                row.push(x);
-            }
-        }
-        rows.push(row);
-    }
-    Csv { header, rows, phases }
 }
 
 fn expected_header(model: &str) -> Vec<String> {

@@ -7,12 +7,12 @@
 
 pub mod common;
 
-use common::{optimize_fish, run, run_ok, TempDir};
+use common::{optimize_fish, read_csv, run, run_ok, TempDir};
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
-/// A parsed CSV or STO table: column names and rows of numbers (text fields dropped).
+/// A parsed STO table: column names and rows of numbers.
 struct Table {
     columns: Vec<String>,
     rows: Vec<Vec<f64>>,
@@ -27,21 +27,6 @@ impl Table {
             .unwrap_or_else(|| panic!("no column {name} in {:?}", self.columns));
         self.rows.iter().map(|r| r[i]).collect()
     }
-}
-
-fn read_csv(path: &Path) -> Table {
-    let text = std::fs::read_to_string(path).expect("reading trajectory.csv");
-    let mut lines = text.lines();
-    let columns: Vec<String> = lines
-        .next()
-        .expect("a header")
-        .split(',')
-        .map(String::from)
-        .collect();
-    let rows = lines
-        .map(|l| l.split(',').filter_map(|f| f.parse::<f64>().ok()).collect())
-        .collect();
-    Table { columns, rows }
 }
 
 /// Parse an OpenSim Storage file, checking its header against its body.
@@ -210,19 +195,12 @@ print(json.dumps({
         labels,
         sto.columns[1..].iter().map(String::as_str).collect::<Vec<_>>()
     );
-    let times: Vec<f64> = v["time"]
-        .as_array()
-        .expect("times")
-        .iter()
-        .map(|t| t.as_f64().expect("a time"))
-        .collect();
-    assert_bits(&times, &sto.column("time"), "opensim's time column");
-    let last: Vec<f64> = v["last"]
-        .as_array()
-        .expect("last row")
-        .iter()
-        .map(|x| x.as_f64().expect("a number"))
-        .collect();
+    let floats = |key: &str| -> Vec<f64> {
+        let list = v[key].as_array().unwrap_or_else(|| panic!("no list {key}: {v}"));
+        list.iter().map(|x| x.as_f64().expect("a number")).collect()
+    };
+    assert_bits(&floats("time"), &sto.column("time"), "opensim's time column");
+    let last = floats("last");
     assert_bits(&last, &sto.rows.last().expect("rows")[1..], "opensim's last row");
     assert_eq!(v["storage_rows"], sto.rows.len());
     assert_eq!(v["storage_columns"], sto.columns.len());

@@ -1,5 +1,5 @@
 //! Shared helpers of the `jump` integration tests: a temporary folder per test, running the
-//! binary, reading JSON, and bitwise comparison of JSON numbers.
+//! binary, reading JSON and trajectory.csv, and bitwise comparison of JSON numbers.
 //!
 //! Each test crate declares it `pub mod common;`, so the helpers one crate does not call are
 //! exported items rather than dead code.
@@ -131,6 +131,67 @@ pub fn optimize_fish(cwd: &Path, out: &Path, extra: &[&str]) -> Run {
     args.push("--out".into());
     args.push(out.display().to_string());
     run_ok(cwd, &args)
+}
+
+/// A parsed `trajectory.csv`: header, numeric columns, and the text column `phase`.
+pub struct Csv {
+    /// Column names, `phase` included.
+    pub header: Vec<String>,
+    /// The numbers of each row (every column but `phase`).
+    pub rows: Vec<Vec<f64>>,
+    /// The `phase` of each row.
+    pub phases: Vec<String>,
+}
+
+impl Csv {
+    /// The values of the numeric column `name`.
+    pub fn column(&self, name: &str) -> Vec<f64> {
+        let i = self
+            .header
+            .iter()
+            .filter(|c| *c != "phase")
+            .position(|c| c == name)
+            .unwrap_or_else(|| panic!("no numeric column {name} in {:?}", self.header));
+        self.rows.iter().map(|r| r[i]).collect()
+    }
+}
+
+/// Read and check a `trajectory.csv`: every row has every column, every number is finite.
+pub fn read_csv(path: &Path) -> Csv {
+    let text = std::fs::read_to_string(path).expect("reading trajectory.csv");
+    let mut lines = text.lines();
+    let header: Vec<String> = lines
+        .next()
+        .expect("trajectory.csv is empty")
+        .split(',')
+        .map(String::from)
+        .collect();
+    let phase_col = header.iter().position(|c| c == "phase").expect("no phase column");
+    let mut rows = Vec::new();
+    let mut phases = Vec::new();
+    for (k, line) in lines.enumerate() {
+        let cells: Vec<&str> = line.split(',').collect();
+        assert_eq!(
+            cells.len(),
+            header.len(),
+            "row {k} has {} cells: {line}",
+            cells.len()
+        );
+        let mut row = Vec::with_capacity(cells.len() - 1);
+        for (c, cell) in cells.iter().enumerate() {
+            if c == phase_col {
+                phases.push(cell.to_string());
+            } else {
+                let x: f64 = cell
+                    .parse()
+                    .unwrap_or_else(|_| panic!("row {k} column {}: `{cell}` is not a number", header[c]));
+                assert!(x.is_finite(), "row {k} column {}: {x}", header[c]);
+                row.push(x);
+            }
+        }
+        rows.push(row);
+    }
+    Csv { header, rows, phases }
 }
 
 /// Parse a JSON file.

@@ -370,17 +370,19 @@ fn chromium() -> Option<PathBuf> {
     found
 }
 
+/// The fields of a page's status line and its error lines.
+type Status = (BTreeMap<String, String>, Vec<String>);
+
 /// Runs the headless browser on `page` (a file) with `hash`, a fresh profile each time.
 struct Browser {
     bin: PathBuf,
     tmp: PathBuf,
-    runs: std::cell::Cell<usize>,
+    runs: std::sync::atomic::AtomicUsize,
 }
 
 impl Browser {
     fn run(&self, page: &Path, hash: &str, extra: &[String]) -> std::process::Output {
-        let n = self.runs.get();
-        self.runs.set(n + 1);
+        let n = self.runs.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
         let profile = self.tmp.join(format!("profile-{n}"));
         let url = format!("file://{}#{hash}", page.display());
         let o = Command::new(&self.bin)
@@ -411,7 +413,7 @@ impl Browser {
 
     /// The fields of the page's status line (`state=ready frames=...`) after it loaded, and the
     /// error lines under it.
-    fn status(&self, page: &Path, hash: &str) -> (BTreeMap<String, String>, Vec<String>) {
+    fn status(&self, page: &Path, hash: &str) -> Status {
         let o = self.run(page, hash, &["--dump-dom".to_string()]);
         let dom = String::from_utf8_lossy(&o.stdout);
         let start = dom
@@ -428,6 +430,25 @@ impl Browser {
             .map(|(k, v)| (k.to_string(), v.to_string()))
             .collect();
         (fields, lines.map(String::from).collect())
+    }
+
+    /// [`Browser::status`] of each `(page, hash)`, a few browsers at a time.
+    fn statuses(&self, probes: &[(&Path, String)]) -> Vec<Status> {
+        probes
+            .chunks(4)
+            .flat_map(|chunk| {
+                std::thread::scope(|s| {
+                    let running: Vec<_> = chunk
+                        .iter()
+                        .map(|(page, hash)| s.spawn(move || self.status(page, hash)))
+                        .collect();
+                    running
+                        .into_iter()
+                        .map(|r| r.join().expect("a browser run panicked"))
+                        .collect::<Vec<_>>()
+                })
+            })
+            .collect()
     }
 
     /// A screenshot of the page, decoded: width, height, RGBA bytes.
@@ -482,11 +503,42 @@ fn viewer_plays_in_a_real_browser() {
     let b = Browser {
         bin,
         tmp: tmp.path().to_path_buf(),
-        runs: std::cell::Cell::new(0),
+        runs: std::sync::atomic::AtomicUsize::new(0),
     };
+    let k = n * 2 / 3;
+    let tk = times[k];
+    let html = std::fs::read_to_string(&page).unwrap();
+    // A broken page (data without the frames): the error catcher must report it.
+    let broken = tmp.join("broken.html");
+    let data_start = html.find("id=\"jump-data\">").expect("the data element") + "id=\"jump-data\">".len();
+    let data_end = data_start + html[data_start..].find("</script>").unwrap();
+    std::fs::write(
+        &broken,
+        format!("{}{{\"t\": 1}}{}", &html[..data_start], &html[data_end..]),
+    )
+    .unwrap();
+    let p = page.as_path();
+    let probes: Vec<(&Path, String)> = vec![
+        (p, "t=0.05".into()),
+        (p, "t=0".into()),
+        (p, format!("t=0&scrub={k}")),
+        (p, format!("t={tk}")),
+        (p, format!("t={tk}&highlight=M1")),
+        (p, format!("t={tk}&color=force")),
+        (
+            p,
+            "t=0&keys=Shift-ArrowRight,ArrowRight,ArrowLeft,ArrowRight".into(),
+        ),
+        (p, "t=0&keys=End".into()),
+        (p, "t=0&keys=Space".into()),
+        (p, String::new()),
+        (broken.as_path(), "t=0".into()),
+    ];
+    let mut answers = b.statuses(&probes).into_iter();
+    let mut next = || answers.next().expect("an answer per probe");
 
     // Loaded, every frame, no error; #t= opens at the frame nearest that time, paused.
-    let (f, e) = b.status(&page, "t=0.05");
+    let (f, e) = next();
     assert_ready(&f, &e, "#t=0.05");
     assert_eq!(f["frames"], n.to_string(), "one frame per row of trajectory.csv");
     let nearest = (0..n)
@@ -497,42 +549,59 @@ fn viewer_plays_in_a_real_browser() {
     let at_005 = f["scene"].clone();
 
     // The scrubber, moved through its input event as a user moves it, moves the scene.
-    let (f0, e0) = b.status(&page, "t=0");
+    let (f0, e0) = next();
     assert_ready(&f0, &e0, "#t=0");
     assert_eq!(f0["frame"], "0");
-    let k = n * 2 / 3;
-    let (fk, ek) = b.status(&page, &format!("t=0&scrub={k}"));
+    let (fk, ek) = next();
     assert_ready(&fk, &ek, "scrub");
     assert_eq!(fk["frame"], k.to_string(), "the scrubber sets the frame");
     assert_eq!(fk["t"], format!("{:.6}", times[k]));
     assert_ne!(fk["scene"], f0["scene"], "the scene moved with the scrubber");
     assert_ne!(at_005, f0["scene"]);
     // The same frame draws the same pixels however it was reached.
-    let (fk2, _) = b.status(&page, &format!("t={}", times[k]));
+    let (fk2, _) = next();
     assert_eq!(fk2["frame"], k.to_string());
     assert_eq!(
         fk2["scene"], fk["scene"],
         "a frame's drawing depends on the frame only"
     );
     // Highlighting a muscle and colouring by force change the drawing.
-    let (fh, eh) = b.status(&page, &format!("t={}&highlight=M1", times[k]));
+    let (fh, eh) = next();
     assert_ready(&fh, &eh, "highlight");
     assert_eq!(fh["highlight"], "M1");
     assert_ne!(
         fh["scene"], fk["scene"],
         "the highlighted muscle is drawn differently"
     );
-    let (fc, ec) = b.status(&page, &format!("t={}&color=force", times[k]));
+    let (fc, ec) = next();
     assert_ready(&fc, &ec, "colour by force");
     assert_eq!(fc["color"], "force");
+    // The keys: arrows step (ten with shift), End goes to the last frame, space plays.
+    let (fs, es) = next();
+    assert_ready(&fs, &es, "arrow keys");
+    assert_eq!(fs["frame"], "11", "10 + 1 - 1 + 1 frames: {fs:?}");
+    let (fe, ee) = next();
+    assert_ready(&fe, &ee, "End");
+    assert_eq!(fe["frame"], (n - 1).to_string());
+    let (fsp, esp) = next();
+    assert_ready(&fsp, &esp, "space");
+    assert_eq!(fsp["playing"], "true", "space plays: {fsp:?}");
     // Without a time the page plays.
-    let (fp, ep) = b.status(&page, "");
+    let (fp, ep) = next();
     assert_ready(&fp, &ep, "autoplay");
     assert_eq!(fp["playing"], "true", "{fp:?}");
+    // The broken page says so in its status.
+    let (fb, eb) = next();
+    assert_eq!(fb["state"], "error", "{fb:?}");
+    assert_ne!(fb["errors"], "0");
+    assert!(!eb.is_empty() && eb[0].starts_with("error: "), "{eb:?}");
 
     // Screenshots at two times: not blank, and different.
-    let (w, h, start) = b.screenshot(&page, "t=0", "start.png");
-    let (w2, h2, later) = b.screenshot(&page, &format!("t={}", times[k]), "later.png");
+    let ((w, h, start), (w2, h2, later)) = std::thread::scope(|s| {
+        let first = s.spawn(|| b.screenshot(p, "t=0", "start.png"));
+        let second = b.screenshot(p, &format!("t={tk}"), "later.png");
+        (first.join().expect("the first screenshot"), second)
+    });
     assert_eq!((w, h), (w2, h2));
     for (img, what) in [(&start, "start"), (&later, "later")] {
         let px: Vec<&[u8]> = img.chunks(4).collect();
@@ -557,19 +626,4 @@ fn viewer_plays_in_a_real_browser() {
         differing > 2000,
         "the two moments differ in only {differing} pixels"
     );
-
-    // A broken page says so in its status: the error catcher works.
-    let html = std::fs::read_to_string(&page).unwrap();
-    let broken = tmp.join("broken.html");
-    let data_start = html.find("id=\"jump-data\">").expect("the data element") + "id=\"jump-data\">".len();
-    let data_end = data_start + html[data_start..].find("</script>").unwrap();
-    std::fs::write(
-        &broken,
-        format!("{}{{\"t\": 1}}{}", &html[..data_start], &html[data_end..]),
-    )
-    .unwrap();
-    let (fb, eb) = b.status(&broken, "t=0");
-    assert_eq!(fb["state"], "error", "{fb:?}");
-    assert_ne!(fb["errors"], "0");
-    assert!(!eb.is_empty() && eb[0].starts_with("error: "), "{eb:?}");
 }

@@ -517,6 +517,15 @@ fn viewer_plays_in_a_real_browser() {
         format!("{}{{\"t\": 1}}{}", &html[..data_start], &html[data_end..]),
     )
     .unwrap();
+    // A page that tries a request: the content security policy must refuse it (and say so).
+    let fetching = tmp.join("fetching.html");
+    let probe = "<script>\"use strict\";\n\
+        document.addEventListener(\"securitypolicyviolation\", (e) => {\n\
+          window.jumpFields.refused = e.effectiveDirective; window.jumpShowStatus(); });\n\
+        fetch(\"https://example.invalid/data.json\").then(\n\
+          () => { window.jumpFields.fetched = \"yes\"; window.jumpShowStatus(); }, () => {});\n\
+        </script>\n</body>";
+    std::fs::write(&fetching, html.replacen("</body>", probe, 1)).unwrap();
     let p = page.as_path();
     let probes: Vec<(&Path, String)> = vec![
         (p, "t=0.05".into()),
@@ -533,6 +542,7 @@ fn viewer_plays_in_a_real_browser() {
         (p, "t=0&keys=Space".into()),
         (p, String::new()),
         (broken.as_path(), "t=0".into()),
+        (fetching.as_path(), "t=0".into()),
     ];
     let mut answers = b.statuses(&probes).into_iter();
     let mut next = || answers.next().expect("an answer per probe");
@@ -595,6 +605,15 @@ fn viewer_plays_in_a_real_browser() {
     assert_eq!(fb["state"], "error", "{fb:?}");
     assert_ne!(fb["errors"], "0");
     assert!(!eb.is_empty() && eb[0].starts_with("error: "), "{eb:?}");
+    // The request was refused by the policy, not sent.
+    let (ff, ef) = next();
+    assert_ready(&ff, &ef, "the page that fetches");
+    assert_eq!(
+        ff.get("refused").map(String::as_str),
+        Some("connect-src"),
+        "{ff:?}"
+    );
+    assert!(!ff.contains_key("fetched"), "{ff:?}");
 
     // Screenshots at two times: not blank, and different.
     let ((w, h, start), (w2, h2, later)) = std::thread::scope(|s| {

@@ -164,7 +164,9 @@ print(json.dumps({
         );
         return;
     }
+    // OpenSim writes an opensim.log into the working folder: the run's, not the crate's.
     let o = Command::new(&python)
+        .current_dir(path.parent().expect("the run folder"))
         .arg("-c")
         .arg(script)
         .arg(path)

@@ -137,24 +137,93 @@ pub struct SimulateArgs {
     pub force: bool,
 }
 
-/// `jump sweep`.
+/// `jump sweep`: plan a grid of cases, run them (here, or one case per Slurm array task) and
+/// merge their results.
 #[derive(Debug, Args)]
 pub struct SweepArgs {
     /// Built-in model name or path.
-    pub model: String,
+    #[arg(required_unless_present_any = ["run_case", "merge", "resume"])]
+    pub model: Option<String>,
     /// `PATH=V1,V2,...`, e.g. `muscles.VAS.max_force=4000,6000` or
     /// `objective.w_activation=0,0.1`. Repeat for a grid.
-    #[arg(long = "set", required = true)]
+    #[arg(long = "set", required_unless_present_any = ["run_case", "merge", "resume"])]
     pub set: Vec<String>,
     /// Settings of every case.
     #[command(flatten)]
     pub flags: OptimizeFlags,
-    /// Sweep folder (default: runs/<model>-sweep, suffixed).
+    /// Sweep folder (default: runs/<model>-sweep, suffixed). A folder holding the same sweep
+    /// is resumed: finished cases are kept, partial ones go on from their journals.
     #[arg(long)]
     pub out: Option<PathBuf>,
-    /// Reuse an existing --out folder.
+    /// Start the sweep in --out over: every case from scratch, whatever the folder holds.
     #[arg(long)]
     pub force: bool,
+    /// Validate every case and write plan.json, each case's run folder (with its run.json) and
+    /// sweep.sbatch (a Slurm array script, one task per case); run nothing.
+    #[arg(long)]
+    pub plan: bool,
+    /// Slurm settings of sweep.sbatch.
+    #[command(flatten)]
+    pub slurm: SlurmFlags,
+    /// Run cases of the sweep planned in this folder (which ones: --case or --shard); each
+    /// case resumes from its journal if it was started before.
+    #[arg(
+        long,
+        value_name = "SWEEP_DIR",
+        conflicts_with_all = ["model", "set", "out", "force", "plan", "merge", "resume"]
+    )]
+    pub run_case: Option<PathBuf>,
+    /// With --run-case: the case K (`3`, `003` or `case-003`), or `env`: K from
+    /// SLURM_ARRAY_TASK_ID (from 1), else from Kubernetes' JOB_COMPLETION_INDEX (from 0).
+    #[arg(long, value_name = "K|env", requires = "run_case", conflicts_with = "shard")]
+    pub case: Option<String>,
+    /// With --run-case: every N-th case from case I (I from 1 to N): I, I + N, I + 2N, ...,
+    /// one after the other.
+    #[arg(long, value_name = "I/N", requires = "run_case")]
+    pub shard: Option<String>,
+    /// Write sweep.csv and the plots of the sweep in this folder from the cases' results; list
+    /// the cases that failed or have not finished (exit 1 if there are any).
+    #[arg(
+        long,
+        value_name = "SWEEP_DIR",
+        conflicts_with_all = ["model", "set", "out", "force", "plan", "resume"]
+    )]
+    pub merge: Option<PathBuf>,
+    /// Go on with the sweep in this folder on this machine: finished cases are kept, partial
+    /// ones resume from their journals, the rest are run; then merge.
+    #[arg(
+        long,
+        value_name = "SWEEP_DIR",
+        conflicts_with_all = ["model", "set", "out", "force", "plan"]
+    )]
+    pub resume: Option<PathBuf>,
+}
+
+/// The Slurm settings written into `sweep.sbatch`.
+#[derive(Debug, Clone, Args)]
+pub struct SlurmFlags {
+    /// Slurm partition of the array tasks [default: the cluster's default partition].
+    #[arg(long, conflicts_with_all = ["run_case", "merge", "resume"])]
+    pub partition: Option<String>,
+    /// Time limit of each array task, in Slurm's format (`MM`, `HH:MM:SS`, `D-HH:MM`, ...)
+    /// [default: the partition's].
+    #[arg(long, value_name = "TIME", conflicts_with_all = ["run_case", "merge", "resume"])]
+    pub time_limit: Option<String>,
+    /// CPUs of each array task, the threads of its case [default: 1].
+    #[arg(
+        long,
+        value_parser = clap::value_parser!(u64).range(1..=1024),
+        conflicts_with_all = ["run_case", "merge", "resume"]
+    )]
+    pub cpus_per_task: Option<u64>,
+    /// Most array tasks running at once (`#SBATCH --array=1-N%M`) [default: every case].
+    #[arg(
+        long,
+        value_name = "M",
+        value_parser = clap::value_parser!(u64).range(1..=1_000_000),
+        conflicts_with_all = ["run_case", "merge", "resume"]
+    )]
+    pub max_running: Option<u64>,
 }
 
 /// `jump models`.

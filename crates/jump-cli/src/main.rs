@@ -2,7 +2,7 @@
 //!
 //! The binary is thin: `main` calls [`run`], prints the whole error chain and maps failures to
 //! exit codes (0 success, 1 failure, 2 bad input: model file, flags, parameters, a run folder
-//! in use; 130 and 143 for a `jump optimize` stopped by SIGINT or SIGTERM). Standard output closed early (`jump models | head -1`) ends the program quietly
+//! in use; 130 and 143 for a `jump optimize` or `jump sweep` stopped by SIGINT or SIGTERM). Standard output closed early (`jump models | head -1`) ends the program quietly
 //! instead of panicking.
 
 /// `println!` that returns a [`StdoutError`] instead of panicking when stdout is closed; use
@@ -36,7 +36,9 @@ mod result_json;
 mod settings;
 mod signals;
 mod simulate_cmd;
+mod sweep_case;
 mod sweep_cmd;
+mod sweep_plan;
 mod trajectory;
 
 use clap::Parser;
@@ -93,7 +95,7 @@ fn run() -> anyhow::Result<Option<signals::StopSignal>> {
     match cli.command {
         cli::Command::Optimize(a) => optimize_cmd::run(a),
         cli::Command::Simulate(a) => simulate_cmd::run(a).map(|()| None),
-        cli::Command::Sweep(a) => sweep_cmd::run(a).map(|()| None),
+        cli::Command::Sweep(a) => sweep_cmd::run(a),
         cli::Command::Bench(a) => bench_cmd::run(a).map(|()| None),
         cli::Command::Models(a) => models_cmd::run(&a.models).map(|()| None),
     }

@@ -11,7 +11,7 @@ use crate::trajectory::{self, Trajectory};
 use crate::{builtin, json_input, UsageError};
 use anyhow::{Context, Result};
 use jump_opt::cmaes_driver::{DriverError, OptimizeResult, Optimizer};
-use jump_opt::journal::{JournalError, JournalLine, JournalWriter};
+use jump_opt::journal::{JournalContents, JournalError, JournalLine, JournalWriter};
 use jump_opt::observer::RunStopReason;
 use jump_opt::rollout::JumpProblem;
 use serde_json::json;
@@ -109,7 +109,7 @@ pub fn resume_command(dir: &Path) -> String {
 
 /// Once the run folder is ours: report a stale lock taken over, and remove the temporary files
 /// of atomic writes that a killed run left behind.
-fn after_lock(lock: &RunLock, dir: &Path) {
+pub fn after_lock(lock: &RunLock, dir: &Path) {
     if let Some(n) = lock.note() {
         errln!("note: {n}");
     }
@@ -160,7 +160,7 @@ pub fn read_run_json(dir: &Path) -> Result<(RunJson, Model)> {
 
 /// The settings flags given on the command line that a resume cannot honour (the run's
 /// settings are fixed in its run.json; only the budget and the thread count may change).
-fn fixed_on_resume(flags: &OptimizeFlags) -> Vec<&'static str> {
+pub fn fixed_on_resume(flags: &OptimizeFlags) -> Vec<&'static str> {
     let OptimizeFlags {
         measure,
         seed,
@@ -231,26 +231,7 @@ fn resume(dir: &Path, flags: &OptimizeFlags, stop: &StopRequest) -> Result<Optio
     })?;
     after_lock(&lock, dir);
     let journal_path = dir.join(JOURNAL);
-    let (mut journal, contents) = if journal_path.exists() {
-        JournalWriter::resume(&journal_path).map_err(|e| match e {
-            JournalError::Parse { .. } => anyhow::Error::from(UsageError(format!(
-                "{}: {e}; only a damaged last line is repaired on resume: restore the file, or \
-                 cut it after the last good line to resume from there",
-                journal_path.display()
-            ))),
-            other => other.into(),
-        })?
-    } else {
-        (
-            JournalWriter::create(&journal_path)?,
-            jump_opt::journal::JournalContents {
-                lines: Vec::new(),
-                warning: None,
-                valid_len: 0,
-                missing_newline: false,
-            },
-        )
-    };
+    let (mut journal, contents) = open_journal(dir)?;
     let done = contents.lines.len();
     let budget = manifest.settings.cmaes.max_generations;
     if budget < done {
@@ -263,7 +244,7 @@ fn resume(dir: &Path, flags: &OptimizeFlags, stop: &StopRequest) -> Result<Optio
         .into());
     }
     let mode = Mode::choose(flags.quiet, flags.json);
-    if budget == done && finished_result(dir) == Some(done) {
+    if budget == done && finished_result(dir).map(|r| r.generations.len()) == Some(done) {
         // Everything up to the budget is journaled and written: change nothing.
         match mode {
             Mode::Json => emit(json!({
@@ -303,15 +284,36 @@ fn resume(dir: &Path, flags: &OptimizeFlags, stop: &StopRequest) -> Result<Optio
     Ok(report_stop(&outcome, dir))
 }
 
-/// The number of generations in `<dir>/result.json`, if it is there, readable and not that of
-/// an interrupted run.
-fn finished_result(dir: &Path) -> Option<usize> {
-    let text = std::fs::read_to_string(dir.join(RESULT_JSON)).ok()?;
-    let v: serde_json::Value = serde_json::from_str(&text).ok()?;
-    if v.get("interrupted").and_then(serde_json::Value::as_bool) == Some(true) {
-        return None;
+/// The journal of the run in `dir`, opened to go on from where it ends: its lines to replay (a
+/// damaged last line dropped, with a warning in the contents), or a fresh journal if there is
+/// none yet. Damage anywhere else is bad input (the message says how to repair it).
+pub fn open_journal(dir: &Path) -> Result<(JournalWriter, JournalContents)> {
+    let journal_path = dir.join(JOURNAL);
+    if !journal_path.exists() {
+        let fresh = JournalContents {
+            lines: Vec::new(),
+            warning: None,
+            valid_len: 0,
+            missing_newline: false,
+        };
+        return Ok((JournalWriter::create(&journal_path)?, fresh));
     }
-    v.get("generations")?.as_array().map(Vec::len)
+    JournalWriter::resume(&journal_path).map_err(|e| match e {
+        JournalError::Parse { .. } => anyhow::Error::from(UsageError(format!(
+            "{}: {e}; only a damaged last line is repaired on resume: restore the file, or cut \
+             it after the last good line to resume from there",
+            journal_path.display()
+        ))),
+        other => other.into(),
+    })
+}
+
+/// `<dir>/result.json` if it is there, readable and not that of an interrupted run: the
+/// result of a finished run.
+pub fn finished_result(dir: &Path) -> Option<ResultJson> {
+    let text = std::fs::read_to_string(dir.join(RESULT_JSON)).ok()?;
+    let result: ResultJson = serde_json::from_str(&text).ok()?;
+    (!result.interrupted).then_some(result)
 }
 
 /// Serialise `value` as pretty JSON and write it atomically.

@@ -74,14 +74,6 @@ impl StopRequest {
         Ok(stop)
     }
 
-    /// A request that no signal sets (for code paths that are not stopped by signals).
-    pub fn never() -> StopRequest {
-        StopRequest {
-            requested: Arc::new(AtomicBool::new(false)),
-            first: Arc::new(AtomicUsize::new(0)),
-        }
-    }
-
     /// The signal that asked for a stop, if one came.
     pub fn signal(&self) -> Option<StopSignal> {
         if !self.requested.load(Ordering::SeqCst) {

@@ -1,199 +1,475 @@
 //! `jump sweep`: a grid of full optimisations over model or settings values => one run folder
 //! per case, `sweep.csv` and a plot of height against each swept value.
 //!
-//! A PATH starting with `objective.` / `jump.` sets a jump setting (`objective.w_activation`,
-//! `jump.knots`, ...), `cmaes.` a CMA-ES setting (`cmaes.sigma`), anything else a model field,
-//! where a list of named items is indexed by name (`muscles.VAS.max_force`,
-//! `bodies.trunk.mass`, `timestep`).
+//! One code path in three steps, which a cluster runs apart and `jump sweep` runs together:
+//!
+//! 1. plan (`sweep_plan.rs`): validate every case, write `plan.json`, each case's run folder
+//!    with its run.json, and `sweep.sbatch` (`--plan` stops here);
+//! 2. run cases (`sweep_case.rs`): here in parallel, or one per Slurm array task
+//!    (`--run-case S --case K|env`, `--shard I/N`); a case finished before is kept, a case
+//!    started before resumes from its journal;
+//! 3. merge (here): `sweep.csv` and the plots from the cases' result.json files, with the
+//!    cases that failed or have not finished listed (`--merge S` alone).
+//!
+//! `sweep.csv` holds only what the cases' results determine (no wall time, no thread count),
+//! so a sweep run in one go, resumed after a kill, or run through Slurm gives the same bytes.
 
-use crate::cli::SweepArgs;
+use crate::cli::{OptimizeFlags, SweepArgs};
 use crate::export::{write_atomic, CsvWriter, LinePlot, RunLock, Series};
-use crate::optimize_cmd::{execute, make_problem, prepare_out, write_json, JOURNAL, RUN_JSON};
+use crate::optimize_cmd::{after_lock, finished_result, fixed_on_resume, JOURNAL, RESULT_JSON};
 use crate::progress::{emit, Mode};
-use crate::settings::{RunJson, RunSettings};
-use crate::signals::StopRequest;
-use crate::{builtin, UsageError};
+use crate::result_json::ResultJson;
+use crate::settings::default_threads;
+use crate::signals::{shell_word, StopRequest, StopSignal};
+use crate::sweep_case::{run_case, CaseEnd, CaseFailure};
+use crate::sweep_plan::{self, case_name, read_plan, SweepPlan, FAILED_JSON, SBATCH};
+use crate::UsageError;
 use anyhow::{Context, Result};
-use jump_opt::journal::JournalWriter;
-use rayon::prelude::*;
 use serde_json::{json, Value};
 use std::path::Path;
-use std::sync::Arc;
-use strand_sim::{Model, ModelSpec};
+use std::sync::atomic::{AtomicUsize, Ordering};
 
-/// One swept parameter.
-#[derive(Debug, Clone)]
-struct Axis {
-    path: String,
-    values: Vec<Value>,
+/// Entry point of `jump sweep`: the signal that stopped it, if one came.
+pub fn run(args: SweepArgs) -> Result<Option<StopSignal>> {
+    let mode = Mode::choose(args.flags.quiet, args.flags.json);
+    if let Some(dir) = &args.merge {
+        refuse_settings(&args.flags, "--merge", dir, true)?;
+        let plan = read_plan(dir)?;
+        let lock = lock_sweep(dir)?;
+        let merged = merge(dir, &plan, mode)?;
+        drop(lock);
+        return verdict(dir, &plan, &merged).map(|()| None);
+    }
+    // From here on the first SIGINT or SIGTERM stops the cases at a generation boundary.
+    let stop = StopRequest::install().context("installing the SIGINT and SIGTERM handlers")?;
+    if let Some(dir) = &args.run_case {
+        refuse_settings(&args.flags, "--run-case", dir, false)?;
+        return run_cases(dir, &args, mode, &stop);
+    }
+    let (dir, plan, lock) = if let Some(dir) = &args.resume {
+        refuse_settings(&args.flags, "--resume", dir, false)?;
+        let plan = read_plan(dir)?;
+        let lock = lock_sweep(dir)?;
+        (dir.clone(), plan, lock)
+    } else {
+        let model = args
+            .model
+            .as_deref()
+            .ok_or_else(|| UsageError("give a MODEL and --set PATH=V1,V2,...".into()))?;
+        let (plan, built) = sweep_plan::build(model, &args.set, &args.flags)?;
+        sweep_plan::check_slurm(&args.slurm)?;
+        let stem = format!("{}-sweep", plan.model.name);
+        let (dir, same) = sweep_plan::prepare_dir(args.out.as_deref(), args.force, &plan, &stem)?;
+        let lock = lock_sweep(&dir)?;
+        sweep_plan::write(&dir, &plan, &built, &args.slurm, args.force)?;
+        if args.plan {
+            report_plan(&dir, &plan, mode)?;
+            return Ok(None);
+        }
+        if same && !matches!(mode, Mode::Quiet | Mode::Json) {
+            errln!(
+                "{} holds this sweep already: finished cases are kept, started ones resume from \
+                 their journals",
+                dir.display()
+            );
+        }
+        (dir, plan, lock)
+    };
+    let threads = args.flags.threads.map_or_else(default_threads, |t| t as usize);
+    let signal = run_here(&dir, &plan, threads, mode, &stop)?;
+    if let Some(signal) = signal.filter(|_| !all_finished(&dir, &plan)) {
+        drop(lock);
+        let done = (0..plan.cases.len())
+            .filter(|&i| finished_result(&dir.join(case_name(i))).is_some())
+            .count();
+        let resume = format!(
+            "{} sweep --resume {}",
+            shell_word(&program()),
+            shell_word(&dir.display().to_string())
+        );
+        if mode == Mode::Json {
+            emit(json!({
+                "type": "finish", "out": dir.display().to_string(), "cases": plan.cases.len(),
+                "finished": done, "interrupted": true, "interrupted_by": signal.name(),
+                "resume": resume,
+            }));
+        }
+        errln!(
+            "interrupted by {} with {done} of {} cases finished; resume with: {resume}",
+            signal.name(),
+            plan.cases.len()
+        );
+        return Ok(Some(signal));
+    }
+    let merged = merge(&dir, &plan, mode)?;
+    drop(lock);
+    if let Some(signal) = signal {
+        errln!(
+            "note: {} came after the last case's last generation; the sweep is complete",
+            signal.name()
+        );
+    }
+    verdict(&dir, &plan, &merged)?;
+    Ok(signal)
 }
 
-fn parse_set(s: &str) -> Result<Axis> {
-    let (path, vals) = s.split_once('=').ok_or_else(|| {
-        UsageError(format!(
-            "--set {s}: expected PATH=V1,V2,... e.g. muscles.VAS.max_force=4000,6000"
-        ))
-    })?;
-    if path.is_empty() || vals.is_empty() {
-        return Err(UsageError(format!("--set {s}: expected PATH=V1,V2,...")).into());
+/// The program as it was called, for the commands printed.
+fn program() -> String {
+    std::env::args().next().unwrap_or_else(|| "jump".to_string())
+}
+
+/// The settings flags a planned sweep cannot honour: its cases keep their run.json's settings
+/// (only `--threads`, and for `--merge` not even that, with `--quiet` and `--json`).
+fn refuse_settings(flags: &OptimizeFlags, what: &str, dir: &Path, merge: bool) -> Result<()> {
+    let mut fixed = fixed_on_resume(flags);
+    if flags.generations.is_some() {
+        fixed.push("--generations");
     }
-    let values = vals
-        .split(',')
-        .map(|v| {
-            serde_json::from_str::<Value>(v.trim()).unwrap_or_else(|_| Value::String(v.trim().to_string()))
-        })
+    if merge && flags.threads.is_some() {
+        fixed.push("--threads");
+    }
+    if fixed.is_empty() {
+        return Ok(());
+    }
+    Err(UsageError(format!(
+        "{what} {}: {} cannot be given: every case keeps the settings of its run.json, written \
+         when the sweep was planned; {}drop {}, or plan a new sweep with another --out",
+        dir.display(),
+        fixed.join(", "),
+        if merge {
+            "only --quiet and --json may be given; "
+        } else {
+            "only --threads, --quiet and --json may be given; "
+        },
+        if fixed.len() == 1 { "it" } else { "them" }
+    ))
+    .into())
+}
+
+/// Lock the sweep folder (its plan and merged files have one writer; each case has its own
+/// lock).
+fn lock_sweep(dir: &Path) -> Result<RunLock> {
+    let lock = RunLock::acquire(dir)?;
+    after_lock(&lock, dir);
+    Ok(lock)
+}
+
+fn report_plan(dir: &Path, plan: &SweepPlan, mode: Mode) -> Result<()> {
+    let sbatch = dir.join(SBATCH);
+    match mode {
+        Mode::Json => emit(json!({
+            "type": "plan", "out": dir.display().to_string(), "cases": plan.cases.len(),
+            "sbatch": sbatch.display().to_string(),
+        })),
+        Mode::Quiet | Mode::Silent => outln!("{}", dir.display())?,
+        _ => {
+            outln!("planned {} cases in {}", plan.cases.len(), dir.display())?;
+            outln!(
+                "submit with: sbatch {}",
+                shell_word(&sbatch.display().to_string())
+            )?;
+            outln!(
+                "then merge with: {} sweep --merge {}",
+                shell_word(&program()),
+                shell_word(&dir.display().to_string())
+            )?;
+        }
+    }
+    Ok(())
+}
+
+/// Whether every case of the plan has its finished result.
+fn all_finished(dir: &Path, plan: &SweepPlan) -> bool {
+    (0..plan.cases.len()).all(|i| finished_result(&dir.join(case_name(i))).is_some())
+}
+
+/// Run the cases of the sweep in `dir` on this machine, `threads` at once (one thread each);
+/// the signal that stopped them, if one came.
+fn run_here(
+    dir: &Path,
+    plan: &SweepPlan,
+    threads: usize,
+    mode: Mode,
+    stop: &StopRequest,
+) -> Result<Option<StopSignal>> {
+    let n = plan.cases.len();
+    match mode {
+        Mode::Json => emit(json!({
+            "type": "start", "model": plan.model.name, "cases": n, "threads": threads,
+            "axes": plan.axes, "out": dir.display().to_string(),
+        })),
+        Mode::Quiet | Mode::Silent => {}
+        _ => errln!("sweep: {n} cases on {threads} threads into {}", dir.display()),
+    }
+    // `threads` workers take the cases in order, one case (on one thread) at a time each.
+    let next = AtomicUsize::new(0);
+    let report = |i: usize, end: Result<CaseEnd>| {
+        let case = case_name(i);
+        let what = plan.describe(i);
+        match (mode, &end) {
+            (Mode::Json, _) => {
+                if let Some(event) = case_event(plan, i, &end) {
+                    emit(event);
+                }
+            }
+            (Mode::Quiet | Mode::Silent, _) => {}
+            (_, Ok(CaseEnd::AlreadyDone(_))) => errln!("sweep {case} ({what}) finished before: kept"),
+            (_, Ok(CaseEnd::Finished { replayed: 0, .. })) => errln!("sweep {case} ({what}) done"),
+            (_, Ok(CaseEnd::Finished { replayed, .. })) => {
+                errln!("sweep {case} ({what}) done (resumed after {replayed} journaled generations)")
+            }
+            (
+                _,
+                Ok(CaseEnd::Interrupted {
+                    generations, budget, ..
+                }),
+            ) => errln!("sweep {case} ({what}) interrupted after {generations} of {budget} generations"),
+            (_, Ok(CaseEnd::NotStarted(_))) => {}
+            (_, Err(e)) => errln!("sweep {case} ({what}) failed: {e:#}"),
+        }
+    };
+    std::thread::scope(|scope| {
+        for _ in 0..threads.min(n) {
+            scope.spawn(|| loop {
+                let i = next.fetch_add(1, Ordering::SeqCst);
+                if i >= n {
+                    break;
+                }
+                report(i, run_case(dir, &case_name(i), Some(1), Mode::Silent, stop));
+            });
+        }
+    });
+    Ok(stop.signal())
+}
+
+/// The `case` JSON event of a case that ended (none for a case a signal kept from starting).
+fn case_event(plan: &SweepPlan, i: usize, end: &Result<CaseEnd>) -> Option<Value> {
+    let values: serde_json::Map<String, Value> = plan
+        .axes
+        .iter()
+        .zip(&plan.cases[i].values)
+        .map(|(a, v)| (a.path.clone(), v.clone()))
         .collect();
-    Ok(Axis {
-        path: path.to_string(),
-        values,
+    let case = case_name(i);
+    Some(match end {
+        Ok(CaseEnd::NotStarted(_)) => return None,
+        Ok(CaseEnd::Interrupted { generations, .. }) => json!({
+            "type": "case", "case": case, "status": "interrupted", "values": values,
+            "generations": generations,
+        }),
+        Ok(e) => {
+            let rr = e.result()?;
+            json!({
+                "type": "case", "case": case, "status": "ok", "values": values,
+                "height_m": rr.height_m, "com_rise_m": rr.com_rise_m, "objective": rr.objective,
+                "evaluations": rr.evaluations, "stop_reason": rr.stop_reason,
+                "already_done": matches!(e, CaseEnd::AlreadyDone(_)),
+            })
+        }
+        Err(e) => json!({
+            "type": "case", "case": case, "status": "failed", "values": values,
+            "error": format!("{e:#}"),
+        }),
     })
 }
 
-/// Set `path` in a JSON value: object keys, and lists of objects indexed by their `name`.
-fn set_path(root: &mut Value, path: &str, value: &Value) -> std::result::Result<(), String> {
-    let mut cur = root;
-    let parts: Vec<&str> = path.split('.').collect();
-    for (i, part) in parts.iter().enumerate() {
-        let last = i + 1 == parts.len();
-        cur = match cur {
-            Value::Object(map) => {
-                if last {
-                    if !map.contains_key(*part) && map.contains_key("name") {
-                        // allow setting an optional field
-                    }
-                    map.insert(part.to_string(), value.clone());
-                    return Ok(());
-                }
-                map.get_mut(*part)
-                    .ok_or_else(|| format!("no field `{part}` at `{}`", parts[..i].join(".")))?
-            }
-            Value::Array(items) => {
-                let idx = items
-                    .iter()
-                    .position(|it| it.get("name").and_then(Value::as_str) == Some(part))
-                    .or_else(|| part.parse::<usize>().ok().filter(|&k| k < items.len()))
-                    .ok_or_else(|| format!("no item named `{part}` in `{}`", parts[..i].join(".")))?;
-                if last {
-                    items[idx] = value.clone();
-                    return Ok(());
-                }
-                &mut items[idx]
-            }
-            _ => return Err(format!("`{}` is not an object or a list", parts[..i].join("."))),
-        };
+/// `--run-case S --case K|env` or `--shard I/N`: the chosen cases, one after the other.
+fn run_cases(dir: &Path, args: &SweepArgs, mode: Mode, stop: &StopRequest) -> Result<Option<StopSignal>> {
+    let plan = read_plan(dir)?;
+    let n = plan.cases.len();
+    let picked: Vec<usize> = match (&args.case, &args.shard) {
+        (Some(k), _) => vec![pick_case(k, n, dir)?],
+        (None, Some(s)) => shard(s, n)?,
+        (None, None) => {
+            return Err(UsageError(format!(
+                "--run-case {}: give the case to run: --case K (1 to {n}), --case env (from \
+                 SLURM_ARRAY_TASK_ID or JOB_COMPLETION_INDEX) or --shard I/N",
+                dir.display()
+            ))
+            .into())
+        }
+    };
+    if picked.is_empty() {
+        errln!(
+            "note: shard {} has no case (the sweep has {n}); nothing to do",
+            args.shard.as_deref().unwrap_or("")
+        );
+        return Ok(None);
     }
-    Err("empty path".into())
+    let threads = args.flags.threads.map(|t| t as usize);
+    let mut failed = Vec::new();
+    for &i in &picked {
+        let case = case_name(i);
+        let again = format!(
+            "{} sweep --run-case {} --case {}",
+            shell_word(&program()),
+            shell_word(&dir.display().to_string()),
+            i + 1
+        );
+        match run_case(dir, &case, threads, mode, stop) {
+            Ok(CaseEnd::AlreadyDone(_)) => match mode {
+                Mode::Json => emit(json!({
+                    "type": "finish", "out": dir.join(&case).display().to_string(),
+                    "nothing_to_do": true,
+                })),
+                Mode::Quiet | Mode::Silent => {}
+                _ => errln!("{case} was finished before: nothing to do"),
+            },
+            Ok(CaseEnd::Finished { .. }) => {}
+            Ok(CaseEnd::Interrupted {
+                signal,
+                generations,
+                budget,
+            }) => {
+                errln!(
+                    "interrupted by {} after {generations} of {budget} generations of {case}; \
+                     resume with: {again}",
+                    signal.name()
+                );
+                return Ok(Some(signal));
+            }
+            Ok(CaseEnd::NotStarted(signal)) => {
+                errln!(
+                    "interrupted by {} before {case} started; run it with: {again}",
+                    signal.name()
+                );
+                return Ok(Some(signal));
+            }
+            Err(e) if picked.len() == 1 => return Err(e.context(format!("{case} failed"))),
+            Err(e) => {
+                errln!("error: {case} failed: {e:#}");
+                failed.push(case);
+            }
+        }
+    }
+    if !failed.is_empty() {
+        anyhow::bail!(
+            "{} of the {} cases of shard {} failed: {} (the errors are above and in each \
+             case's {FAILED_JSON})",
+            failed.len(),
+            picked.len(),
+            args.shard.as_deref().unwrap_or(""),
+            failed.join(", ")
+        );
+    }
+    Ok(None)
 }
 
-/// Entry point of `jump sweep`.
-pub fn run(args: SweepArgs) -> Result<()> {
-    let loaded = builtin::load(&args.model)?;
-    let base_settings = RunSettings::from_flags(&args.flags, &loaded.model)?;
-    let axes: Vec<Axis> = args.set.iter().map(|s| parse_set(s)).collect::<Result<_>>()?;
-    // Cartesian product of the axes, first axis slowest.
-    let mut cases: Vec<Vec<usize>> = vec![vec![]];
-    for a in &axes {
-        cases = cases
-            .into_iter()
-            .flat_map(|c| (0..a.values.len()).map(move |k| [c.clone(), vec![k]].concat()))
-            .collect();
-    }
-    // Build and validate every case before running any.
-    let spec_value = serde_json::to_value(&loaded.model.spec)?;
-    let settings_value = serde_json::to_value(&base_settings)?;
-    let mut built = Vec::new();
-    for (ci, c) in cases.iter().enumerate() {
-        let case = case_name(ci);
-        let mut spec = spec_value.clone();
-        let mut sv = settings_value.clone();
-        for (a, &k) in axes.iter().zip(c) {
-            let v = &a.values[k];
-            let (target, path) =
-                if let Some(p) = a.path.strip_prefix("objective.").or(a.path.strip_prefix("jump.")) {
-                    (&mut sv, format!("jump.{p}"))
-                } else if let Some(p) = a.path.strip_prefix("cmaes.") {
-                    (&mut sv, format!("cmaes.{p}"))
-                } else {
-                    (&mut spec, a.path.clone())
-                };
-            set_path(target, &path, v).map_err(|e| UsageError(format!("{case}: --set {}: {e}", a.path)))?;
+/// The case index (from 0) that `--case` names: `K`, `00K`, `case-00K`, or `env`.
+fn pick_case(k: &str, n: usize, dir: &Path) -> Result<usize> {
+    let (number, source) = if k == "env" {
+        if let Ok(v) = std::env::var("SLURM_ARRAY_TASK_ID") {
+            (v.trim().parse::<usize>().ok(), format!("SLURM_ARRAY_TASK_ID={v}"))
+        } else if let Ok(v) = std::env::var("JOB_COMPLETION_INDEX") {
+            // Kubernetes' indexed jobs count from 0.
+            let k = v.trim().parse::<usize>().ok().and_then(|x| x.checked_add(1));
+            (k, format!("JOB_COMPLETION_INDEX={v}"))
+        } else {
+            return Err(UsageError(
+                "--case env: neither SLURM_ARRAY_TASK_ID (a Slurm array task) nor \
+                 JOB_COMPLETION_INDEX (a Kubernetes indexed job) is set; give the case as --case K"
+                    .into(),
+            )
+            .into());
         }
-        let what = describe(&axes, c);
-        let spec: ModelSpec = serde_json::from_value(spec)
-            .map_err(|e| UsageError(format!("sweep {case} ({what}): model: {e}")))?;
-        let model = Model::from_spec(spec).map_err(|e| e.with_origin(&format!("sweep {case} ({what})")))?;
-        let settings: RunSettings = serde_json::from_value(sv)
-            .map_err(|e| UsageError(format!("sweep {case} ({what}): settings: {e}")))?;
-        built.push((c.clone(), Arc::new(model), settings));
+    } else {
+        let digits = k.strip_prefix("case-").unwrap_or(k);
+        (digits.parse::<usize>().ok(), format!("--case {k}"))
+    };
+    match number {
+        Some(k) if (1..=n).contains(&k) => Ok(k - 1),
+        _ => Err(UsageError(format!(
+            "{source}: not a case of the sweep in {}, which has {n} (case-001 to {}); give K \
+             from 1 to {n}",
+            dir.display(),
+            case_name(n - 1)
+        ))
+        .into()),
     }
-    let out = prepare_out(
-        args.out.as_deref(),
-        args.force,
-        &format!("{}-sweep", loaded.model.name()),
-    )?;
-    // One writer per sweep folder, as for a run folder (the cases are written inside it).
-    let lock = RunLock::acquire(&out)?;
-    if let Some(n) = lock.note() {
-        errln!("note: {n}");
+}
+
+/// The case indices (from 0) of `--shard I/N`: cases I, I + N, I + 2N, ... (from 1).
+fn shard(s: &str, n: usize) -> Result<Vec<usize>> {
+    let parsed = s
+        .split_once('/')
+        .and_then(|(i, m)| Some((i.trim().parse::<usize>().ok()?, m.trim().parse::<usize>().ok()?)))
+        .filter(|&(i, m)| m >= 1 && (1..=m).contains(&i));
+    let (i, m) = parsed.ok_or_else(|| {
+        UsageError(format!(
+            "--shard {s}: expected I/N with 1 <= I <= N, e.g. --shard 2/8 for cases 2, 10, 18, ..."
+        ))
+    })?;
+    Ok((i - 1..n).step_by(m).collect())
+}
+
+/// What the merge found.
+#[derive(Debug, Default)]
+pub struct Merged {
+    /// Cases in the plan.
+    pub cases: usize,
+    /// Cases whose last attempt failed, with the error.
+    pub failed: Vec<(usize, String)>,
+    /// Cases started but not finished (interrupted, killed, or running now).
+    pub unfinished: Vec<usize>,
+    /// Cases never started.
+    pub missing: Vec<usize>,
+}
+
+/// Where a case of the plan stands, from the files of its folder.
+enum CaseState {
+    Done(Box<ResultJson>),
+    Failed(String),
+    Unfinished,
+    Missing,
+}
+
+fn case_state(dir: &Path) -> CaseState {
+    if let Some(r) = finished_result(dir) {
+        return CaseState::Done(Box::new(r));
     }
-    let threads = base_settings.cmaes.threads;
-    let mode = Mode::choose(args.flags.quiet, args.flags.json);
-    match mode {
-        Mode::Json => emit(json!({
-            "type": "start", "model": loaded.model.name(), "cases": built.len(), "threads": threads,
-            "axes": axes.iter().map(|a| json!({"path": a.path, "values": a.values})).collect::<Vec<_>>(),
-            "out": out.display().to_string(),
-        })),
-        Mode::Quiet | Mode::Silent => {}
-        _ => errln!(
-            "sweep: {} cases on {} threads into {}",
-            built.len(),
-            threads,
-            out.display()
-        ),
+    let failed = dir.join(FAILED_JSON);
+    if failed.exists() {
+        let error = std::fs::read_to_string(&failed)
+            .ok()
+            .and_then(|t| serde_json::from_str::<CaseFailure>(&t).ok())
+            .map_or_else(
+                || format!("{} is there but cannot be read", failed.display()),
+                |f| f.error,
+            );
+        return CaseState::Failed(error);
     }
-    let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build()?;
-    let outcomes: Vec<(Vec<usize>, Result<crate::result_json::ResultJson>)> = pool.install(|| {
-        built
-            .par_iter()
-            .enumerate()
-            .map(|(i, (c, model, settings))| {
-                let mut settings = settings.clone();
-                settings.cmaes.threads = 1;
-                let case = case_name(i);
-                let what = describe(&axes, c);
-                let dir = out.join(&case);
-                let r = run_case(&dir, model, &settings, &loaded.source, &what);
-                match (&r, mode) {
-                    (_, Mode::Json) => emit(case_event(&case, &axes, c, &r)),
-                    (Err(e), _) => errln!("sweep {case} ({what}) failed: {e:#}"),
-                    (Ok(_), Mode::Bar | Mode::Lines) => errln!("sweep {case} ({what}) done"),
-                    (Ok(_), _) => {}
-                }
-                (c.clone(), r)
-            })
-            .collect()
-    });
-    // sweep.csv
+    if dir.join(JOURNAL).exists() || dir.join(RESULT_JSON).exists() {
+        CaseState::Unfinished
+    } else {
+        CaseState::Missing
+    }
+}
+
+/// Write `sweep.csv` and the plots of the sweep in `dir` from its cases' results, and report
+/// what was merged.
+pub fn merge(dir: &Path, plan: &SweepPlan, mode: Mode) -> Result<Merged> {
+    let states: Vec<CaseState> = (0..plan.cases.len())
+        .map(|i| case_state(&dir.join(case_name(i))))
+        .collect();
     let mut numeric: Vec<String> = vec!["case".into()];
     numeric.extend(["height_m", "com_rise_m", "objective", "evaluations"].map(String::from));
-    let mut text_cols: Vec<String> = axes.iter().map(|a| a.path.clone()).collect();
+    let mut text_cols: Vec<String> = plan.axes.iter().map(|a| a.path.clone()).collect();
     text_cols.extend(["stop_reason", "status"].map(String::from));
     let mut w = CsvWriter::new(&numeric, &text_cols);
-    let mut failed = 0;
-    for (i, (c, r)) in outcomes.iter().enumerate() {
-        let mut text: Vec<String> = axes
-            .iter()
-            .zip(c)
-            .map(|(a, &k)| a.values[k].to_string())
-            .collect();
-        match r {
-            Ok(rr) => {
+    let mut merged = Merged {
+        cases: plan.cases.len(),
+        ..Merged::default()
+    };
+    for (i, (case, state)) in plan.cases.iter().zip(&states).enumerate() {
+        let mut text: Vec<String> = case.values.iter().map(Value::to_string).collect();
+        let number = (i + 1) as f64;
+        let status = match state {
+            CaseState::Done(rr) => {
                 text.push(rr.stop_reason.clone());
                 text.push("ok".into());
                 w.row(
                     &[
-                        (i + 1) as f64,
+                        number,
                         rr.height_m,
                         rr.com_rise_m,
                         rr.objective,
@@ -201,22 +477,34 @@ pub fn run(args: SweepArgs) -> Result<()> {
                     ],
                     &text,
                 )?;
+                continue;
             }
-            Err(e) => {
-                failed += 1;
-                text.push(String::new());
-                text.push(format!("failed: {}", e.to_string().replace([',', '\n'], ";")));
-                w.row(&[(i + 1) as f64, f64::NAN, f64::NAN, f64::NAN, 0.0], &text)?;
+            CaseState::Failed(e) => {
+                merged.failed.push((i, e.clone()));
+                format!("failed: {}", e.replace([',', '\n'], ";"))
             }
-        }
+            CaseState::Unfinished => {
+                merged.unfinished.push(i);
+                "unfinished".to_string()
+            }
+            CaseState::Missing => {
+                merged.missing.push(i);
+                "not run".to_string()
+            }
+        };
+        text.push(String::new());
+        text.push(status);
+        w.row(&[number, f64::NAN, f64::NAN, f64::NAN, 0.0], &text)?;
     }
-    write_atomic(out.join("sweep.csv"), w.finish()).context("writing sweep.csv")?;
-    for (ai, a) in axes.iter().enumerate() {
-        let pts: Vec<(f64, f64)> = outcomes
+    write_atomic(dir.join("sweep.csv"), w.finish()).context("writing sweep.csv")?;
+    for (ai, a) in plan.axes.iter().enumerate() {
+        let pts: Vec<(f64, f64)> = plan
+            .cases
             .iter()
-            .filter_map(|(c, r)| {
-                let x = a.values[c[ai]].as_f64()?;
-                r.as_ref().ok().map(|rr| (x, rr.height_m))
+            .zip(&states)
+            .filter_map(|(c, s)| match s {
+                CaseState::Done(rr) => Some((c.values[ai].as_f64()?, rr.height_m)),
+                _ => None,
             })
             .collect();
         let plot = LinePlot {
@@ -225,113 +513,87 @@ pub fn run(args: SweepArgs) -> Result<()> {
         }
         .with_series(Series::new("height_m", pts));
         let file = format!("sweep_{}.svg", a.path.replace(['.', '/'], "_"));
-        write_atomic(out.join(&file), plot.to_svg()).with_context(|| format!("writing {file}"))?;
+        write_atomic(dir.join(&file), plot.to_svg()).with_context(|| format!("writing {file}"))?;
     }
+    let not_done = merged.failed.len() + merged.unfinished.len() + merged.missing.len();
     match mode {
         Mode::Json => {
-            let best = outcomes
+            let best = states
                 .iter()
                 .enumerate()
-                .filter_map(|(i, (_, r))| r.as_ref().ok().map(|rr| (i, rr.height_m)))
+                .filter_map(|(i, s)| match s {
+                    CaseState::Done(rr) => Some((i, rr.height_m)),
+                    _ => None,
+                })
                 .max_by(|a, b| a.1.total_cmp(&b.1));
+            let names = |v: &[usize]| v.iter().map(|&i| case_name(i)).collect::<Vec<_>>();
             emit(json!({
-                "type": "finish", "out": out.display().to_string(), "cases": outcomes.len(),
-                "failed": failed, "sweep_csv": out.join("sweep.csv").display().to_string(),
+                "type": "finish", "out": dir.display().to_string(), "cases": merged.cases,
+                "failed": merged.failed.len(),
+                "failed_cases": merged.failed.iter().map(|(i, _)| case_name(*i)).collect::<Vec<_>>(),
+                "unfinished_cases": names(&merged.unfinished), "missing_cases": names(&merged.missing),
+                "sweep_csv": dir.join("sweep.csv").display().to_string(),
                 "highest_case": best.map(|(i, _)| case_name(i)), "highest_height_m": best.map(|b| b.1),
             }))
         }
-        Mode::Quiet | Mode::Silent => outln!("{}", out.display())?,
+        Mode::Quiet | Mode::Silent => outln!("{}", dir.display())?,
         _ => outln!(
-            "sweep folder: {} ({} cases, {} failed)",
-            out.display(),
-            outcomes.len(),
-            failed
+            "sweep folder: {} ({} cases, {} failed, {} not finished)",
+            dir.display(),
+            merged.cases,
+            merged.failed.len(),
+            not_done - merged.failed.len()
         )?,
     }
-    if failed > 0 {
-        anyhow::bail!(
-            "{failed} of {} sweep cases failed (see sweep.csv)",
-            outcomes.len()
-        );
-    }
-    Ok(())
+    Ok(merged)
 }
 
-fn run_case(
-    dir: &Path,
-    model: &Arc<Model>,
-    settings: &RunSettings,
-    source: &str,
-    name: &str,
-) -> Result<crate::result_json::ResultJson> {
-    std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
-    let problem = make_problem(model, settings)?;
-    let mut manifest = RunJson {
-        jump_version: env!("CARGO_PKG_VERSION").to_string(),
-        command: std::env::args().chain([format!("# case: {name}")]).collect(),
-        model_source: source.to_string(),
-        settings: settings.clone(),
-        model: model.spec.clone(),
-        sessions: Vec::new(),
-    };
-    write_json(&dir.join(RUN_JSON), &manifest)?;
-    // A case folder reused with --force: start its journal afresh, as `jump optimize` does.
-    let journal_path = dir.join(JOURNAL);
-    if journal_path.exists() {
-        std::fs::remove_file(&journal_path)
-            .with_context(|| format!("removing old {}", journal_path.display()))?;
-    }
-    let mut journal = JournalWriter::create(&journal_path)?;
-    // Signals end a sweep at once, as before (its graceful stop is not built yet).
-    let outcome = execute(
-        &problem,
-        &mut manifest,
-        dir,
-        &[],
-        &mut journal,
-        Mode::Silent,
-        &StopRequest::never(),
-    )?;
-    outcome
-        .result
-        .context("the case ended before its first generation")
-}
-
-/// The name of case `i` (from 0), as its folder is called: `case-001`.
-fn case_name(i: usize) -> String {
-    format!("case-{:03}", i + 1)
-}
-
-/// `PATH=VALUE ...` of a case.
-fn describe(axes: &[Axis], c: &[usize]) -> String {
-    axes.iter()
-        .zip(c)
-        .map(|(a, &k)| format!("{}={}", a.path, a.values[k]))
-        .collect::<Vec<_>>()
-        .join(" ")
-}
-
-/// The `case` JSON event of a finished case.
-fn case_event(
-    case: &str,
-    axes: &[Axis],
-    c: &[usize],
-    r: &Result<crate::result_json::ResultJson>,
-) -> serde_json::Value {
-    let values: serde_json::Map<String, Value> = axes
+/// An error listing the cases without a result, with the commands that run them, if any.
+fn verdict(dir: &Path, plan: &SweepPlan, merged: &Merged) -> Result<()> {
+    let mut indices: Vec<usize> = merged
+        .failed
         .iter()
-        .zip(c)
-        .map(|(a, &k)| (a.path.clone(), a.values[k].clone()))
+        .map(|(i, _)| *i)
+        .chain(merged.unfinished.iter().copied())
+        .chain(merged.missing.iter().copied())
         .collect();
-    match r {
-        Ok(rr) => json!({
-            "type": "case", "case": case, "status": "ok", "values": values,
-            "height_m": rr.height_m, "com_rise_m": rr.com_rise_m, "objective": rr.objective,
-            "evaluations": rr.evaluations, "stop_reason": rr.stop_reason,
-        }),
-        Err(e) => json!({
-            "type": "case", "case": case, "status": "failed", "values": values,
-            "error": format!("{e:#}"),
-        }),
+    if indices.is_empty() {
+        return Ok(());
     }
+    indices.sort_unstable();
+    for (i, e) in &merged.failed {
+        errln!("{} ({}) failed: {e}", case_name(*i), plan.describe(*i));
+    }
+    let list = |what: &str, v: &[usize]| {
+        (!v.is_empty()).then(|| {
+            format!(
+                "{what}: {}",
+                v.iter().map(|&i| case_name(i)).collect::<Vec<_>>().join(", ")
+            )
+        })
+    };
+    let failed: Vec<usize> = merged.failed.iter().map(|(i, _)| *i).collect();
+    let parts: Vec<String> = [
+        list("failed", &failed),
+        list("not finished", &merged.unfinished),
+        list("not run", &merged.missing),
+    ]
+    .into_iter()
+    .flatten()
+    .collect();
+    let d = shell_word(&dir.display().to_string());
+    anyhow::bail!(
+        "{} of {} sweep cases have no result ({}); sweep.csv lists them; run them here with `{} \
+         sweep --resume {d}`, or on Slurm with `sbatch --array={} {}`, then merge again",
+        indices.len(),
+        merged.cases,
+        parts.join("; "),
+        shell_word(&program()),
+        indices
+            .iter()
+            .map(|i| (i + 1).to_string())
+            .collect::<Vec<_>>()
+            .join(","),
+        shell_word(&dir.join(SBATCH).display().to_string())
+    )
 }

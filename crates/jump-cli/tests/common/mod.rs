@@ -6,7 +6,8 @@
 
 use serde_json::Value;
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+use std::process::{Child, Command, Output, Stdio};
+use std::time::{Duration, Instant};
 
 /// Budget flags of a tiny fish optimisation (2 generations of 4, one thread, no progress).
 pub const TINY: &[&str] = &[
@@ -199,5 +200,102 @@ pub fn assert_same_bits(a: &Value, b: &Value, what: &str) {
     }
     if let Err(e) = walk(a, b, what) {
         panic!("not bitwise equal: {e}");
+    }
+}
+
+/// A running `jump` whose stderr is captured; killed (SIGKILL) and reaped if dropped before it
+/// ended, so a failing test leaves no process behind.
+pub struct Running {
+    child: Option<Child>,
+    /// The command line, for messages.
+    pub line: String,
+}
+
+/// What a signalled `jump` left.
+pub struct Ended {
+    /// Exit code (`None`: killed by a signal).
+    pub code: Option<i32>,
+    /// Standard error.
+    pub stderr: String,
+}
+
+impl Running {
+    pub fn spawn(cwd: &Path, args: &[String]) -> Running {
+        let child = jump(cwd)
+            .args(args)
+            .stdin(Stdio::null())
+            .stdout(Stdio::null())
+            .stderr(Stdio::piped())
+            .spawn()
+            .expect("starting the jump binary");
+        Running {
+            child: Some(child),
+            line: args.join(" "),
+        }
+    }
+
+    pub fn child(&mut self) -> &mut Child {
+        self.child.as_mut().expect("the child was reaped")
+    }
+
+    /// Send `signal` (`INT`, `TERM`) with kill(1).
+    pub fn signal(&mut self, signal: &str) {
+        let pid = self.child().id().to_string();
+        let s = Command::new("kill")
+            .args([format!("-{signal}"), pid])
+            .status()
+            .expect("running kill");
+        assert!(s.success(), "kill -{signal} failed");
+    }
+
+    pub fn exited(&mut self) -> bool {
+        self.child().try_wait().expect("polling the child").is_some()
+    }
+
+    /// Wait for the end (at most `timeout`) and collect the exit code and stderr.
+    pub fn wait(mut self, timeout: Duration) -> Ended {
+        let t0 = Instant::now();
+        while !self.exited() {
+            assert!(t0.elapsed() < timeout, "`jump {}` did not end", self.line);
+            std::thread::sleep(Duration::from_millis(5));
+        }
+        let o = self
+            .child
+            .take()
+            .unwrap()
+            .wait_with_output()
+            .expect("collecting the output");
+        Ended {
+            code: o.status.code(),
+            stderr: String::from_utf8_lossy(&o.stderr).into_owned(),
+        }
+    }
+}
+
+impl Drop for Running {
+    fn drop(&mut self) {
+        if let Some(c) = self.child.as_mut() {
+            let _ = c.kill();
+            let _ = c.wait();
+        }
+    }
+}
+
+/// Complete lines of the journal now (0 if it does not exist yet).
+pub fn journal_lines(dir: &Path) -> usize {
+    std::fs::read(dir.join("journal.jsonl")).map_or(0, |b| b.iter().filter(|&&c| c == b'\n').count())
+}
+
+/// Wait until the journal of `dir` has at least `n` complete lines.
+pub fn wait_for_lines(r: &mut Running, dir: &Path, n: usize) {
+    let t0 = Instant::now();
+    while journal_lines(dir) < n {
+        assert!(
+            !r.exited(),
+            "`jump {}` ended before its journal had {n} lines",
+            r.line
+        );
+        assert!(t0.elapsed() < Duration::from_secs(120), "no {n} journal lines");
+        std::thread::sleep(Duration::from_millis(1));
     }
 }

@@ -430,3 +430,44 @@ fn a_second_signal_ends_a_sweep_at_once() {
     assert!(!s.join("case-001/result.json").exists(), "it did not wait");
     assert_eq!(common::journal_lines(&s.join("case-001")), 1);
 }
+
+/// What a Slurm task gets at its time limit: SIGTERM stops `--run-case` at a generation
+/// boundary (exit 143) with the command that goes on, which resumes the case from its journal.
+#[test]
+fn sigterm_stops_run_case_at_a_generation_boundary_and_the_case_resumes() {
+    let t = TempDir::new("sigterm_stops_run_case_at_a_generation_boundary");
+    let s = t.join("sweep");
+    let mut plan = human_sweep(&s, "6");
+    plan.push("--plan".into());
+    run_ok(t.path(), &plan);
+    let sd = s.display().to_string();
+    let mut r = Running::spawn(t.path(), &strings(&["sweep", "--run-case", &sd, "--case", "2"]));
+    wait_for_lines(&mut r, &s.join("case-002"), 1);
+    r.signal("TERM");
+    let e = r.wait(Duration::from_secs(120));
+    assert_eq!(e.code, Some(143), "{}", e.stderr);
+    let line = e
+        .stderr
+        .lines()
+        .find(|l| l.contains("resume with: "))
+        .unwrap_or_else(|| panic!("no resume line: {}", e.stderr));
+    assert!(line.starts_with("interrupted by SIGTERM after "), "{line}");
+    assert!(line.contains(" of 4 generations of case-002"), "{line}");
+    let command = line.split("resume with: ").nth(1).unwrap();
+    assert_eq!(
+        command,
+        format!("{} sweep --run-case {sd} --case 2", env!("CARGO_BIN_EXE_jump"))
+    );
+    assert_eq!(read_json(&s.join("case-002/result.json"))["interrupted"], true);
+    assert!(!s.join("case-002/.lock").exists());
+    let words: Vec<&str> = command.split(' ').skip(1).collect();
+    let resumed = run_ok(t.path(), &words);
+    assert!(
+        resumed.stderr.contains("case-002: resuming from its journal"),
+        "{}",
+        resumed.describe()
+    );
+    let result = read_json(&s.join("case-002/result.json"));
+    assert_eq!(result["interrupted"], false);
+    assert_eq!(result["generations"].as_array().unwrap().len(), 4);
+}

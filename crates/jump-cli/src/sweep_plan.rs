@@ -268,6 +268,20 @@ pub fn read_plan(dir: &Path) -> Result<SweepPlan> {
         ))
         .into());
     }
+    for (i, c) in plan.cases.iter().enumerate() {
+        if c.case != case_name(i) || c.values.len() != plan.axes.len() {
+            return Err(UsageError(format!(
+                "{}: cases[{i}] should be {} with one value per axis ({}), not {} with {}; \
+                 restore the file, or plan the sweep again with --force",
+                path.display(),
+                case_name(i),
+                plan.axes.len(),
+                c.case,
+                c.values.len()
+            ))
+            .into());
+        }
+    }
     Ok(plan)
 }
 

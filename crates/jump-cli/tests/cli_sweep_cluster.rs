@@ -138,6 +138,26 @@ fn plan_writes_the_plan_the_case_folders_and_the_array_script_and_runs_nothing()
     assert_eq!(bad.code, Some(2), "{}", bad.describe());
     assert!(bad.stderr.contains("--time-limit 1h"), "{}", bad.describe());
     assert!(!bad_dir.exists(), "nothing written for rejected input");
+
+    // A folder that is not a sweep, and a damaged plan, are named with what would fix them.
+    let none = run(
+        t.path(),
+        &["sweep", "--merge", &t.join("nothing").display().to_string()],
+    );
+    assert_eq!(none.code, Some(2), "{}", none.describe());
+    assert!(none.stderr.contains("plan.json"), "{}", none.describe());
+    let mut plan = read_json(&s.join("plan.json"));
+    plan["cases"][1]["values"] = serde_json::json!([300]);
+    common::write_json(&s.join("plan.json"), &plan);
+    let damaged = run(t.path(), &["sweep", "--merge", &s.display().to_string()]);
+    assert_eq!(damaged.code, Some(2), "{}", damaged.describe());
+    assert!(
+        damaged
+            .stderr
+            .contains("cases[1] should be case-002 with one value per axis (2)"),
+        "{}",
+        damaged.describe()
+    );
 }
 
 #[test]

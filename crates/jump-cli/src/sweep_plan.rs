@@ -13,7 +13,7 @@
 //! run.json of the cases that were not.
 
 use crate::cli::{OptimizeFlags, SlurmFlags};
-use crate::export::{create_run_dir, RunLock};
+use crate::export::{create_run_dir, LockError, RunLock};
 use crate::optimize_cmd::{after_lock, make_problem, write_json, JOURNAL, RESULT_JSON, RUN_JSON};
 use crate::settings::{RunJson, RunSettings};
 use crate::signals::shell_word;
@@ -335,8 +335,13 @@ pub fn write(
     for (i, (case, b)) in plan.cases.iter().zip(built).enumerate() {
         let case_dir = dir.join(&case.case);
         create_run_dir(&case_dir, true).map_err(|e| UsageError(format!("{}: {e}", case.case)))?;
-        // The case's own lock: a case being run by another process is not touched.
-        let lock = RunLock::acquire(&case_dir).map_err(|e| UsageError(format!("{}: {e}", case.case)))?;
+        // The case's own lock: a case being run by another process (an array task) was
+        // started, so the plan has nothing to write there; starting it over is refused.
+        let lock = match RunLock::acquire(&case_dir) {
+            Ok(lock) => lock,
+            Err(LockError::Held { .. }) if !force => continue,
+            Err(e) => return Err(UsageError(format!("{}: {e}", case.case)).into()),
+        };
         after_lock(&lock, &case_dir);
         if force {
             for f in CASE_OUTPUTS {

@@ -463,6 +463,10 @@ fn sigterm_stops_run_case_at_a_generation_boundary_and_the_case_resumes() {
     let sd = s.display().to_string();
     let mut r = Running::spawn(t.path(), &strings(&["sweep", "--run-case", &sd, "--case", "2"]));
     wait_for_lines(&mut r, &s.join("case-002"), 1);
+    // Planning the same sweep again meanwhile leaves the running case alone.
+    let before = read(&s.join("case-002/run.json"));
+    run_ok(t.path(), &plan);
+    assert!(read(&s.join("case-002/run.json")) == before);
     r.signal("TERM");
     let e = r.wait(Duration::from_secs(120));
     assert_eq!(e.code, Some(143), "{}", e.stderr);

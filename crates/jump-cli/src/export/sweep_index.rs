@@ -16,7 +16,7 @@ pub struct IndexCase<'a> {
     pub name: String,
     /// The swept values, `PATH=VALUE ...`.
     pub description: String,
-    /// Its result, or why it failed.
+    /// Its result, or why it has none (`failed: ...`, `unfinished`, `not run`), shown as it is.
     pub result: Result<&'a ResultJson, String>,
 }
 
@@ -52,7 +52,7 @@ pub fn sweep_index_html(dir: &Path, title: &str, cases: &[IndexCase<'_>], plots:
          table {{ border-collapse: collapse; margin: 8px 0; }}\n\
          td, th {{ border: 1px solid #ccc; padding: 2px 8px; text-align: right; font-variant-numeric: tabular-nums; }}\n\
          td.l, th.l {{ text-align: left; }} .failed {{ color: #b00; }}\n\
-         </style>\n</head>\n<body>\n<h1>{t}</h1>\n<p>{} case{}, {failed} failed; every figure is in <a href=\"sweep.csv\">sweep.csv</a>.</p>\n",
+         </style>\n</head>\n<body>\n<h1>{t}</h1>\n<p>{} case{}, {failed} without a result; every figure is in <a href=\"sweep.csv\">sweep.csv</a>.</p>\n",
         cases.len(),
         if cases.len() == 1 { "" } else { "s" }
     );
@@ -89,7 +89,7 @@ pub fn sweep_index_html(dir: &Path, title: &str, cases: &[IndexCase<'_>], plots:
                 let _ = writeln!(
                     h,
                     "<tr><td class=\"l\"><a href=\"#{link}\">{name}</a></td><td class=\"l\">{what}</td>\
-                     <td colspan=\"5\" class=\"l failed\">failed: {}</td></tr>",
+                     <td colspan=\"5\" class=\"l failed\">{}</td></tr>",
                     xml_escape(e)
                 );
             }
@@ -113,7 +113,7 @@ pub fn sweep_index_html(dir: &Path, title: &str, cases: &[IndexCase<'_>], plots:
                 );
             }
             Err(e) => {
-                let _ = write!(h, "<p class=\"failed\">failed: {}", xml_escape(e));
+                let _ = write!(h, "<p class=\"failed\">{}", xml_escape(e));
             }
         }
         let files = [
@@ -172,7 +172,7 @@ mod tests {
         let cases = [IndexCase {
             name: "case-001".into(),
             description: "a=<1>".into(),
-            result: Err("no & good".into()),
+            result: Err("failed: no & good".into()),
         }];
         let h = sweep_index_html(
             &dir.join("no-such-sweep"),
@@ -184,7 +184,7 @@ mod tests {
         assert!(h.contains("failed: no &amp; good"));
         assert!(h.contains("case-001: a=&lt;1&gt;"));
         assert!(h.contains("<img src=\"sweep_a.svg\""));
-        assert!(h.contains("1 case, 1 failed"));
+        assert!(h.contains("1 case, 1 without a result"));
         // A case without files gets no links.
         assert!(!h.contains("case-001/viewer.html"));
     }

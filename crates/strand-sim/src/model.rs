@@ -1043,7 +1043,7 @@ impl Model {
             }
         }
         q0.extend_from_slice(&extra_q);
-        Ok(Model {
+        let model = Model {
             gravity: spec.gravity,
             timestep: spec.timestep,
             solver: spec.solver.clone(),
@@ -1058,7 +1058,34 @@ impl Model {
             n_nodes,
             q0,
             v0,
-        })
+        };
+        model.check_initial_state()?;
+        Ok(model)
+    }
+
+    /// Every value valid on its own can still make the initial state overflow (an
+    /// `optimal_length` of 1e-300 m puts the compliant fibre's equilibrium at infinity): refuse
+    /// such a model here, naming the muscle, instead of letting it start non-finite.
+    fn check_initial_state(&self) -> Result<(), ModelError> {
+        let s = self.initial_state();
+        if let Some(i) = s.fibre_length.iter().position(|x| !x.is_finite()) {
+            return Err(invalid(
+                format!("muscles[{i}] \"{}\"", self.muscles[i].name),
+                format!(
+                    "its fibre's equilibrium length in the initial pose is {} (optimal_length {} m, slack_length {} m)",
+                    s.fibre_length[i], self.muscles[i].params.optimal_length, self.muscles[i].params.slack_length
+                ),
+                "give optimal_length and slack_length the lengths of a real muscle (centimetres, not 1e-300 m)",
+            ));
+        }
+        if !s.is_finite() {
+            return Err(invalid(
+                "model",
+                "the initial state is not finite",
+                "check the bodies' positions, angles and velocities and the nodes' positions",
+            ));
+        }
+        Ok(())
     }
 
     /// What in this valid model is probably a mistake, in file order:

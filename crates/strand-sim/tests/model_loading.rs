@@ -145,3 +145,19 @@ fn compliant_tendons_are_checked() {
     ));
     assert!(e.contains("not a plausible length"), "{e}");
 }
+
+#[test]
+fn a_muscle_whose_fibre_equilibrium_overflows_is_refused_by_name() {
+    // Found by tests/proptest_loader.rs: an optimal length of 1e-320 m (positive, so every
+    // field check passed) gave a compliant fibre an infinite equilibrium length, and the
+    // model started non-finite.
+    let mut spec: serde_json::Value =
+        serde_json::from_str(include_str!("../../../models/human.json")).unwrap();
+    spec["muscles"][2]["optimal_length"] = serde_json::json!(1e-320);
+    let name = spec["muscles"][2]["name"].as_str().unwrap().to_string();
+    let err = strand_sim::Model::from_json_str(&spec.to_string())
+        .unwrap_err()
+        .to_string();
+    assert!(err.contains(&format!("muscles[2] \"{name}\"")), "{err}");
+    assert!(err.contains("equilibrium length"), "{err}");
+}

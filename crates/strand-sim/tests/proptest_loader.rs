@@ -3,7 +3,8 @@
 //! error has a one-line message, and a mutant that loads has a finite initial state and steps
 //! without panicking (finite or a clean error).
 //!
-//! `PROPTEST_CASES` sets the number of cases (default 256 per property here). The cargo-fuzz
+//! `PROPTEST_CASES` sets the number of cases (default 256 per property here), `PROPTEST_RNG_SEED`
+//! the seed (default: a fixed one, so every run checks the same cases). The cargo-fuzz
 //! target `fuzz/fuzz_targets/model_loader.rs` runs the same checks coverage-guided.
 
 use proptest::prelude::*;
@@ -292,10 +293,18 @@ fn cases(default: u32) -> ProptestConfig {
         .ok()
         .and_then(|s| s.parse().ok())
         .unwrap_or(default);
+    let base = ProptestConfig::default();
     ProptestConfig {
         cases: n,
         max_shrink_iters: 500,
-        ..ProptestConfig::default()
+        // The same cases on every run (CI included) unless PROPTEST_RNG_SEED asks for others;
+        // the cargo-fuzz targets explore beyond them.
+        rng_seed: if std::env::var_os("PROPTEST_RNG_SEED").is_some() {
+            base.rng_seed
+        } else {
+            proptest::test_runner::RngSeed::Fixed(1)
+        },
+        ..base
     }
 }
 

@@ -7,7 +7,8 @@
 //! whole path file => `Model` => `step` is exercised. Excitations are drawn per step in
 //! [-0.2, 1.2] with an occasional NaN (the step clamps them and counts NaN as 0).
 //!
-//! `PROPTEST_CASES` sets the number of cases (default 96 per property here).
+//! `PROPTEST_CASES` sets the number of cases (default 96 per property here), `PROPTEST_RNG_SEED`
+//! the seed (default: a fixed one, so every run checks the same cases).
 
 use proptest::prelude::*;
 use serde_json::{json, Value};
@@ -356,10 +357,18 @@ fn cases(default: u32) -> ProptestConfig {
         .ok()
         .and_then(|s| s.parse().ok())
         .unwrap_or(default);
+    let base = ProptestConfig::default();
     ProptestConfig {
         cases: n,
         max_shrink_iters: 200,
-        ..ProptestConfig::default()
+        // The same cases on every run (CI included) unless PROPTEST_RNG_SEED asks for others;
+        // the cargo-fuzz targets explore beyond them.
+        rng_seed: if std::env::var_os("PROPTEST_RNG_SEED").is_some() {
+            base.rng_seed
+        } else {
+            proptest::test_runner::RngSeed::Fixed(1)
+        },
+        ..base
     }
 }
 

@@ -44,6 +44,7 @@
 
 pub(crate) mod dense;
 pub mod error;
+pub(crate) mod geometry;
 pub mod model;
 pub mod muscle_law;
 pub mod observe;

@@ -4,6 +4,7 @@
 //! `[x, y, theta] per body | s per sliding node | (x, y) per free node`.
 
 use crate::error::ModelError;
+use crate::geometry::{pose_point, rotate_sc};
 use crate::muscle_law::MuscleParams;
 use crate::spec::{ModelSpec, NodeKind, SolverSpec};
 use crate::state::{ContactState, State};
@@ -479,12 +480,6 @@ fn read_model_text(path: &Path) -> Result<String, ModelError> {
     })
 }
 
-/// World position of local point `r` on a body at `(x, y, theta)`.
-pub(crate) fn world_point(pose: [f64; 3], r: [f64; 2]) -> [f64; 2] {
-    let (s, c) = pose[2].sin_cos();
-    [pose[0] + c * r[0] - s * r[1], pose[1] + s * r[0] + c * r[1]]
-}
-
 impl Model {
     /// Parse and validate a model from a JSON string. A JSON error names the line, the column
     /// and the JSON path of the offending value (e.g. `muscles[2] "M3".max_force`).
@@ -639,14 +634,9 @@ impl Model {
                 ));
             };
             let pp = poses[j.parent].expect("checked above");
-            let a = world_point(pp, j.parent_anchor);
-            let (s, c) = b.angle.sin_cos();
-            let r = j.child_anchor;
-            poses[i] = Some([
-                a[0] - (c * r[0] - s * r[1]),
-                a[1] - (s * r[0] + c * r[1]),
-                b.angle,
-            ]);
+            let a = pose_point(pp, j.parent_anchor);
+            let d = rotate_sc(b.angle.sin_cos(), j.child_anchor);
+            poses[i] = Some([a[0] - d[0], a[1] - d[1], b.angle]);
         }
         let poses: Vec<[f64; 3]> = poses.into_iter().map(|p| p.expect("all placed")).collect();
         for (i, p) in poses.iter().enumerate() {
@@ -664,8 +654,8 @@ impl Model {
             }
         }
         for (i, j) in joints.iter().enumerate() {
-            let a = world_point(poses[j.parent], j.parent_anchor);
-            let b = world_point(poses[j.child], j.child_anchor);
+            let a = pose_point(poses[j.parent], j.parent_anchor);
+            let b = pose_point(poses[j.child], j.child_anchor);
             let gap = ((a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2)).sqrt();
             // `!(a <= b)` so that a NaN also fails.
             if !(gap <= 1e-6) {
@@ -725,7 +715,7 @@ impl Model {
                     }
                 }
                 for &(b, c) in &contacts {
-                    let p = world_point(poses[b], c);
+                    let p = pose_point(poses[b], c);
                     if !(p[1] >= -1e-6) {
                         return Err(invalid(
                             format!("bodies \"{}\"", bodies[b].name),
@@ -734,7 +724,7 @@ impl Model {
                         ));
                     }
                 }
-                let fp = world_point(poses[body], g.friction_point);
+                let fp = pose_point(poses[body], g.friction_point);
                 if !(fp[1] >= -1e-6) {
                     return Err(invalid(
                         "ground.friction_point",
@@ -875,7 +865,7 @@ impl Model {
                 let nloc = format!("{loc}.nodes[{k}]");
                 let body = find(&names, &n.body, format!("{nloc}.body"), "body")?;
                 check_finite(&nloc, "point", &n.point)?;
-                let x = world_point(poses[body], n.point);
+                let x = pose_point(poses[body], n.point);
                 if !x.iter().all(|c| c.is_finite() && c.abs() <= MAX_COORDINATE) {
                     return Err(invalid(
                         format!("{nloc}.point"),

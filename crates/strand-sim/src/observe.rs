@@ -1,9 +1,9 @@
 //! Observables => read-only quantities of a state: centre of mass, measurement points, strand
 //! node positions, corners, energy.
 
+use crate::geometry::body_point;
 use crate::model::Model;
 use crate::state::State;
-use crate::step::kinematics::body_point;
 use crate::workspace::Workspace;
 
 /// Visit every strand segment's material at `q`: `f(mass_per_length, ds, x_j, x_k)` with the
@@ -21,7 +21,7 @@ fn with_rotations<R>(model: &Model, q: &[f64], f: impl FnOnce(&[(f64, f64)]) -> 
         large.resize(nb, (0.0, 1.0));
         &mut large
     };
-    crate::step::kinematics::rotations(q, rot);
+    crate::geometry::rotations(q, rot);
     f(rot)
 }
 
@@ -41,7 +41,7 @@ fn segments_with(
                 let c = n.dof.unwrap_or(0);
                 [q[c], q[c + 1]]
             }
-            _ => crate::step::kinematics::body_point_sc(q, rot[n.body], n.body, n.point).0,
+            _ => crate::geometry::body_point_sc(q, rot[n.body], n.body, n.point).0,
         }
     };
     let node_s = |n: &crate::model::Node| -> f64 {
@@ -120,7 +120,7 @@ fn linear_momentum_with(model: &Model, q: &[f64], v: &[f64], rot: &[(f64, f64)])
                 }
                 kind => {
                     let b = n.body;
-                    let (x, d) = crate::step::kinematics::body_point_sc(q, rot[b], b, n.point);
+                    let (x, d) = crate::geometry::body_point_sc(q, rot[b], b, n.point);
                     let w = v[3 * b + 2];
                     let xd = [v[3 * b] - w * d[1], v[3 * b + 1] + w * d[0]];
                     match (kind, n.dof) {
@@ -177,10 +177,10 @@ pub fn momentum(model: &Model, state: &State, ws: &mut Workspace) -> MomentumInf
     let p: Vec<f64> = if state.momentum.applies_to(&state.v) {
         state.momentum.p.clone()
     } else {
-        crate::step::kinematics::run(model, &state.q, ws);
-        crate::step::strands::run(model, &state.v, ws);
+        crate::step::kinematics::update(model, &state.q, ws);
+        crate::step::strands::measure(model, &state.v, ws);
         let zeros = vec![0.0; model.muscles.len()];
-        crate::step::forces::run(model, state, &zeros, model.timestep, ws);
+        crate::step::forces::assemble(model, state, &zeros, model.timestep, ws);
         ws.mass
             .chunks_exact(n)
             .map(|row| crate::dense::dot(row, &state.v))
@@ -272,10 +272,10 @@ impl Energy {
 
 /// Energy of `state` (uses `ws` as scratch).
 pub fn energy(model: &Model, state: &State, ws: &mut Workspace) -> Energy {
-    crate::step::kinematics::run(model, &state.q, ws);
-    crate::step::strands::run(model, &state.v, ws);
+    crate::step::kinematics::update(model, &state.q, ws);
+    crate::step::strands::measure(model, &state.v, ws);
     let zeros = vec![0.0; model.muscles.len()];
-    crate::step::forces::run(model, state, &zeros, model.timestep, ws);
+    crate::step::forces::assemble(model, state, &zeros, model.timestep, ws);
     let n = ws.n;
     let mut kinetic = 0.0;
     for i in 0..n {
@@ -349,8 +349,8 @@ pub struct SegmentInfo {
 
 /// Every segment's geometry and tension at `state` (uses `ws` as scratch).
 pub fn segments(model: &Model, state: &State, ws: &mut Workspace) -> Vec<SegmentInfo> {
-    crate::step::kinematics::run(model, &state.q, ws);
-    crate::step::strands::run(model, &state.v, ws);
+    crate::step::kinematics::update(model, &state.q, ws);
+    crate::step::strands::measure(model, &state.v, ws);
     let mut out = Vec::with_capacity(model.n_segments());
     for (mi, m) in model.muscles.iter().enumerate() {
         for k in 0..m.nodes.len() - 1 {
@@ -380,8 +380,8 @@ pub fn segments(model: &Model, state: &State, ws: &mut Workspace) -> Vec<Segment
 /// per coordinate: `Q = -sum_k T_k ds_k (d eps_k / dq)`, plus on a sliding node's coordinate
 /// `-W(eps_k) d(ds_k)/dq` of the elastic energy (the step's force).
 pub fn muscle_generalized_force(model: &Model, state: &State, ws: &mut Workspace) -> Vec<f64> {
-    crate::step::kinematics::run(model, &state.q, ws);
-    crate::step::strands::run(model, &state.v, ws);
+    crate::step::kinematics::update(model, &state.q, ws);
+    crate::step::strands::measure(model, &state.v, ws);
     let mut q = vec![0.0; model.n_dof()];
     for (mi, m) in model.muscles.iter().enumerate() {
         for k in 0..m.nodes.len() - 1 {

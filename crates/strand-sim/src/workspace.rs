@@ -80,7 +80,7 @@ pub struct SolverStats {
 pub struct Workspace {
     pub(crate) n: usize,
     /// `(sin theta, cos theta)` of every body for the configuration of the last
-    /// `kinematics::run` (one `sin_cos` per body and configuration).
+    /// `kinematics::update` (one `sin_cos` per body and configuration).
     pub(crate) rot: Vec<(f64, f64)>,
     pub(crate) node_x: Vec<[f64; 2]>,
     pub(crate) node_s: Vec<f64>,

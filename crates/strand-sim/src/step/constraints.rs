@@ -6,8 +6,8 @@
 //! material-length floors. A row for a position gap `d >= 0` reads `d_dot >= -max(d, 0) / h`
 //! (no crossing within the step; penetration left over is removed by post-stabilisation).
 
-use super::kinematics::body_point_sc;
 use crate::dense::RowSet;
+use crate::geometry::body_point_sc;
 use crate::model::Model;
 use crate::state::State;
 use crate::workspace::Workspace;
@@ -74,7 +74,7 @@ fn centripetal(v: &[f64], b: usize, d: [f64; 2]) -> [f64; 2] {
 }
 
 /// Build the velocity-level rows for the step from `state` (segments and `ws.rot` must be
-/// current: `kinematics::run` and `strands::run` on `state`).
+/// current: `kinematics::update` and `strands::measure` on `state`).
 ///
 /// Point rows carry the second-order term of the position update: since
 /// p(q + h v) = p(q) + h J v + (h^2 / 2) a_c with a_c the centripetal acceleration (estimated
@@ -82,7 +82,7 @@ fn centripetal(v: &[f64], b: usize, d: [f64; 2]) -> [f64; 2] {
 /// the step's midpoint, as a leapfrog velocity should be. Without it the projection of the
 /// velocity onto the start-of-step tangent dissipates energy at O(h) and drifts the joints.
 #[inline(never)]
-pub(crate) fn run(model: &Model, state: &State, h: f64, ws: &mut Workspace) {
+pub(crate) fn build(model: &Model, state: &State, h: f64, ws: &mut Workspace) {
     let q = &state.q;
     let v = &state.v;
     let eq = &mut ws.eq;

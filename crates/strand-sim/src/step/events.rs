@@ -6,7 +6,7 @@
 //! frictionless corner). The friction body rising above `liftoff_height` is a takeoff, coming
 //! back within it a touchdown (the "second collision").
 
-use super::kinematics::body_point_sc;
+use crate::geometry::body_point_sc;
 use crate::model::Model;
 use crate::state::{ContactState, State};
 
@@ -77,7 +77,13 @@ pub(crate) fn initialize_contact(model: &Model, state: &mut State) {
 
 /// Update pin and events after a step to time `time`, with configuration `q` and the active
 /// inequality rows of the step's solve.
-pub(crate) fn run(model: &Model, q: &[f64], active: &[u32], time: f64, contact: &mut ContactState) {
+pub(crate) fn update_contact(
+    model: &Model,
+    q: &[f64],
+    active: &[u32],
+    time: f64,
+    contact: &mut ContactState,
+) {
     let pinned = contact.pin_x.map(|_| contact.pin_point);
     let Some((lowest, hold)) = foot(model, q, pinned, Bearing::Solved(active)) else {
         return;

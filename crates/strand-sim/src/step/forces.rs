@@ -25,7 +25,7 @@ use crate::workspace::Workspace;
 
 /// Compute activations, M, f, H and c for a step of length `h` from `state` with `excitation`.
 #[inline(never)]
-pub(crate) fn run(model: &Model, state: &State, excitation: &[f64], h: f64, ws: &mut Workspace) {
+pub(crate) fn assemble(model: &Model, state: &State, excitation: &[f64], h: f64, ws: &mut Workspace) {
     let n = ws.n;
     // Activations for this step (semi-implicit: the new activation drives the step).
     for (i, m) in model.muscles.iter().enumerate() {

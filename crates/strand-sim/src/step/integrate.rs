@@ -8,7 +8,7 @@ use crate::workspace::Workspace;
 pub const MAX_SPEED: f64 = 1.0e4;
 
 /// Position update with a divergence check.
-pub(crate) fn run(state: &State, h: f64, ws: &mut Workspace) -> Result<(), StepError> {
+pub(crate) fn advance(state: &State, h: f64, ws: &mut Workspace) -> Result<(), StepError> {
     for i in 0..ws.n {
         let v = ws.v_new[i];
         if !v.is_finite() || v.abs() > MAX_SPEED {

@@ -1,42 +1,15 @@
 //! Stage 1, kinematics: q => strand node positions x, material coordinates s and velocity
 //! Jacobians (xdot = J v; attached and sliding nodes move with their body, free nodes are DOFs).
 
+use crate::geometry::{body_point_sc, rotations};
 use crate::model::Model;
 use crate::spec::NodeKind;
 use crate::workspace::Workspace;
 
-/// Rotate local vector `r` by the rotation with `(sin, cos)` = `sc`.
-#[inline(always)]
-pub(crate) fn rotate_sc(sc: (f64, f64), r: [f64; 2]) -> [f64; 2] {
-    let (s, c) = sc;
-    [c * r[0] - s * r[1], s * r[0] + c * r[1]]
-}
-
-/// World position of local point `r` on body `b` and the rotated offset `d = R r`.
-#[inline]
-pub(crate) fn body_point(q: &[f64], b: usize, r: [f64; 2]) -> ([f64; 2], [f64; 2]) {
-    body_point_sc(q, q[3 * b + 2].sin_cos(), b, r)
-}
-
-/// [`body_point`] with the body's `(sin theta, cos theta)` given (from `Workspace::rot`).
-#[inline(always)]
-pub(crate) fn body_point_sc(q: &[f64], sc: (f64, f64), b: usize, r: [f64; 2]) -> ([f64; 2], [f64; 2]) {
-    let d = rotate_sc(sc, r);
-    ([q[3 * b] + d[0], q[3 * b + 1] + d[1]], d)
-}
-
-/// `(sin theta, cos theta)` of every body at configuration `q` into `rot`.
-#[inline]
-pub(crate) fn rotations(q: &[f64], rot: &mut [(f64, f64)]) {
-    for (b, sc) in rot.iter_mut().enumerate() {
-        *sc = q[3 * b + 2].sin_cos();
-    }
-}
-
 /// Fill body rotations, node positions, material coordinates and Jacobians for
 /// configuration `q`.
 #[inline(never)]
-pub(crate) fn run(model: &Model, q: &[f64], ws: &mut Workspace) {
+pub(crate) fn update(model: &Model, q: &[f64], ws: &mut Workspace) {
     rotations(q, &mut ws.rot);
     nodes(model, q, ws);
 }

@@ -96,23 +96,23 @@ fn sub_step(
     h: f64,
     t_end: f64,
 ) -> Result<StepInfo, StepError> {
-    kinematics::run(model, &state.q, ws);
-    strands::run(model, &state.v, ws);
-    forces::run(model, state, excitation, h, ws);
-    constraints::run(model, state, h, ws);
+    kinematics::update(model, &state.q, ws);
+    strands::measure(model, &state.v, ws);
+    forces::assemble(model, state, excitation, h, ws);
+    constraints::build(model, state, h, ws);
     let mut active = std::mem::take(&mut ws.active_scratch);
     if active.capacity() < ws.ineq.len {
         active.reserve(ws.ineq.len);
     }
-    let mut solved = solve::run(model, state, ws, &mut active);
+    let mut solved = solve::velocity(model, state, ws, &mut active);
     // Newton steps on the force-velocity law where its linearisation missed (at most
     // MAX_RELINEARIZATIONS; the last solve stands).
     let mut again = 0;
     while solved.is_ok() && again < MAX_RELINEARIZATIONS && forces::needs_relinearization(model, ws, again) {
         again += 1;
         ws.stats.relinearizations += 1;
-        forces::run(model, state, excitation, h, ws);
-        solved = solve::run(model, state, ws, &mut active);
+        forces::assemble(model, state, excitation, h, ws);
+        solved = solve::velocity(model, state, ws, &mut active);
     }
     let outcome = match solved {
         Ok(o) => o,
@@ -121,11 +121,11 @@ fn sub_step(
             return Err(e);
         }
     };
-    if let Err(e) = integrate::run(state, h, ws).and_then(|_| stabilize::run(model, state, h, ws)) {
+    if let Err(e) = integrate::advance(state, h, ws).and_then(|_| stabilize::project(model, state, h, ws)) {
         ws.active_scratch = active;
         return Err(e);
     }
-    events::run(model, &ws.q_new, &active, t_end, &mut state.contact);
+    events::update_contact(model, &ws.q_new, &active, t_end, &mut state.contact);
     state.q.copy_from_slice(&ws.q_new);
     state.v.copy_from_slice(&ws.v_new);
     state.activation.copy_from_slice(&ws.act_new);

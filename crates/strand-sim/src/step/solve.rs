@@ -8,7 +8,7 @@ use crate::workspace::Workspace;
 
 /// Solve the velocity QP into `ws.v_new`; the new active set goes to `active`.
 #[inline(never)]
-pub(crate) fn run(
+pub(crate) fn velocity(
     model: &Model,
     state: &State,
     ws: &mut Workspace,

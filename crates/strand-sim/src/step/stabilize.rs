@@ -24,8 +24,8 @@
 //! correction can move a point, chord <= arc); only when that bound does not settle it are the
 //! gaps evaluated at the corrected positions.
 
-use super::kinematics::{body_point_sc, rotations};
 use crate::error::{StepError, MAX_CONSTRAINT_ERROR_M};
+use crate::geometry::{body_point_sc, rotations};
 use crate::model::{Model, Node};
 use crate::spec::NodeKind;
 use crate::state::State;
@@ -39,7 +39,7 @@ pub(crate) const PROJECT_ABOVE: f64 = 1e-10;
 /// Project `ws.q_new` back onto the constraint manifold (one step), if an error needs it, and
 /// check that no hinge gap or ground penetration above [`MAX_CONSTRAINT_ERROR_M`] remains.
 #[inline(never)]
-pub(crate) fn run(model: &Model, state: &State, h: f64, ws: &mut Workspace) -> Result<(), StepError> {
+pub(crate) fn project(model: &Model, state: &State, h: f64, ws: &mut Workspace) -> Result<(), StepError> {
     if !model.solver.post_stabilization {
         return check_residual(model, state, &ws.q_new);
     }
@@ -104,9 +104,9 @@ fn max_arm(model: &Model) -> f64 {
 
 /// The largest hinge gap and ground penetration at configuration `q`: an error if either
 /// exceeds [`MAX_CONSTRAINT_ERROR_M`] (the gap first). Evaluated from scratch (one `sin_cos`
-/// per point): this runs only when the cheap bound of [`run`] does not settle it.
+/// per point): this runs only when the cheap bound of [`project`] does not settle it.
 fn check_residual(model: &Model, state: &State, q: &[f64]) -> Result<(), StepError> {
-    use super::kinematics::body_point;
+    use crate::geometry::body_point;
     let violated = |what: String, error_m: f64| StepError::ConstraintViolated {
         time: state.time,
         what,
@@ -149,7 +149,7 @@ fn check_residual(model: &Model, state: &State, q: &[f64]) -> Result<(), StepErr
     Ok(())
 }
 
-/// Position errors at `ws.q_new`, in the order of the step's rows (`constraints::run`):
+/// Position errors at `ws.q_new`, in the order of the step's rows (`constraints::build`):
 /// targets of the equality rows into `ws.proj_b`, violated inequality rows with their targets
 /// into `ws.proj_extra`. Returns the largest error (m, rad or strain).
 #[inline(never)]

@@ -8,7 +8,7 @@ use crate::workspace::Workspace;
 
 /// Fill segment geometry and strain rows; `v` gives the strain rates.
 #[inline(never)]
-pub(crate) fn run(model: &Model, v: &[f64], ws: &mut Workspace) {
+pub(crate) fn measure(model: &Model, v: &[f64], ws: &mut Workspace) {
     geometry(model, ws);
     for seg in ws.segments.iter_mut() {
         seg.strain_rate = seg.g.dot(v);
@@ -17,7 +17,7 @@ pub(crate) fn run(model: &Model, v: &[f64], ws: &mut Workspace) {
 }
 
 /// Fill segment geometry (ds, dx, l, strain) and strain-rate rows g from the node data of the
-/// last `kinematics::run`; the strain rates are left as they were.
+/// last `kinematics::update`; the strain rates are left as they were.
 pub(crate) fn geometry(model: &Model, ws: &mut Workspace) {
     for m in &model.muscles {
         let nodes = m.first_node..m.first_node + m.nodes.len();

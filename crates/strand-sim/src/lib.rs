@@ -45,6 +45,8 @@
 pub(crate) mod dense;
 pub mod error;
 pub(crate) mod geometry;
+pub(crate) mod initial;
+pub(crate) mod loader;
 pub mod model;
 pub mod muscle_law;
 pub mod observe;

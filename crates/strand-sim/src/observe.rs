@@ -396,7 +396,7 @@ pub fn muscle_generalized_force(model: &Model, state: &State, ws: &mut Workspace
                 )
                 .force;
             s.g.axpy_into(-t * s.ds, &mut q);
-            if s.variable_ds {
+            if model.layout.segments[m.first_segment + k].variable_ds {
                 let (ja, jb) = (&ws.node_jac[m.first_node + k], &ws.node_jac[m.first_node + k + 1]);
                 crate::step::forces::sliding_elastic_force(
                     &m.params,

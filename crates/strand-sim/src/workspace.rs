@@ -40,10 +40,6 @@ pub(crate) struct Segment {
     pub d_strain_rate: f64,
     /// Strain-rate row g = d eps / dq (so eps_dot = g . v).
     pub g: SparseRow,
-    /// Does ds vary (a sliding end)?
-    pub variable_ds: bool,
-    /// Rest material length (model), m.
-    pub ds_rest: f64,
 }
 
 /// Counters of what the solver did, for benchmarks and diagnostics.
@@ -90,10 +86,6 @@ pub struct Workspace {
     pub(crate) mass: Vec<f64>,
     /// QP Hessian M + h D + h^2 K (its lower triangle; the strict upper triangle holds M's).
     pub(crate) hess: Vec<f64>,
-    /// The constant part of M's diagonal (bodies, strand coordinates' mass floor) and of f
-    /// (gravity on the bodies).
-    pub(crate) base_mass_diag: Vec<f64>,
-    pub(crate) base_force: Vec<f64>,
     /// Generalised force f (gravity + muscles).
     pub(crate) force: Vec<f64>,
     /// QP linear term M v + h f + h D v.
@@ -132,50 +124,17 @@ impl Workspace {
     pub fn new(model: &Model) -> Workspace {
         let n = model.n_dof();
         let nn = model.n_nodes();
-        let mut segments = vec![Segment::default(); model.n_segments()];
-        for m in &model.muscles {
-            for k in 0..m.nodes.len() - 1 {
-                let seg = &mut segments[m.first_segment + k];
-                seg.ds_rest = m.nodes[k + 1].s0 - m.nodes[k].s0;
-                seg.variable_ds = m.nodes[k].dof.is_some()
-                    && m.nodes[k].kind == crate::spec::NodeKind::Sliding
-                    || m.nodes[k + 1].dof.is_some() && m.nodes[k + 1].kind == crate::spec::NodeKind::Sliding;
-            }
-        }
-        let mut base_mass_diag = vec![0.0; n];
-        let mut base_force = vec![0.0; n];
-        for (b, body) in model.bodies.iter().enumerate() {
-            base_mass_diag[3 * b..3 * b + 3].copy_from_slice(&[body.mass, body.mass, body.inertia]);
-            base_force[3 * b] = body.mass * model.gravity[0];
-            base_force[3 * b + 1] = body.mass * model.gravity[1];
-        }
-        for m in &model.muscles {
-            for node in &m.nodes {
-                if let Some(c) = node.dof {
-                    let k = if node.kind == crate::spec::NodeKind::Free {
-                        2
-                    } else {
-                        1
-                    };
-                    for d in base_mass_diag[c..c + k].iter_mut() {
-                        *d += model.solver.strand_mass_floor;
-                    }
-                }
-            }
-        }
-        let n_eq = crate::step::constraints::max_equality_rows(model);
-        let n_in = crate::step::constraints::inequality_rows(model);
+        let layout = &model.layout;
+        let (n_eq, n_in) = (layout.max_equality_rows, layout.inequality_rows);
         Workspace {
             n,
             rot: vec![(0.0, 1.0); model.bodies.len()],
             node_x: vec![[0.0; 2]; nn],
             node_s: vec![0.0; nn],
             node_jac: vec![NodeJac::default(); nn],
-            segments,
+            segments: vec![Segment::default(); model.n_segments()],
             mass: vec![0.0; n * n],
             hess: vec![0.0; n * n],
-            base_mass_diag,
-            base_force,
             force: vec![0.0; n],
             rhs: vec![0.0; n],
             dv: vec![0.0; n],

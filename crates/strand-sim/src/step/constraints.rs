@@ -12,44 +12,6 @@ use crate::model::Model;
 use crate::state::State;
 use crate::workspace::Workspace;
 
-/// Upper bound on the number of equality rows.
-pub(crate) fn max_equality_rows(model: &Model) -> usize {
-    2 * model.joints.len() + usize::from(model.ground.is_some()) + 3 * fixed_bodies(model)
-}
-
-fn fixed_bodies(model: &Model) -> usize {
-    model.bodies.iter().filter(|b| b.fixed.is_some()).count()
-}
-
-/// Number of inequality rows (fixed for a model).
-pub(crate) fn inequality_rows(model: &Model) -> usize {
-    let limits = ground_row_base(model);
-    let ground = model.ground.as_ref().map_or(0, |g| 1 + g.contacts.len());
-    let floors = variable_segments(model);
-    limits + ground + model.n_segments() + floors
-}
-
-/// Index of the friction point's ground row among the inequality rows (after the joint
-/// limits); contact corner `i` of `Ground::contacts` follows at `+ 1 + i`.
-pub(crate) fn ground_row_base(model: &Model) -> usize {
-    2 * model.joints.iter().filter(|j| j.limits.is_some()).count()
-}
-
-fn variable_segments(model: &Model) -> usize {
-    model
-        .muscles
-        .iter()
-        .map(|m| {
-            (0..m.nodes.len() - 1)
-                .filter(|&k| {
-                    m.nodes[k].kind == crate::spec::NodeKind::Sliding
-                        || m.nodes[k + 1].kind == crate::spec::NodeKind::Sliding
-                })
-                .count()
-        })
-        .sum()
-}
-
 /// The velocity row of a body point's world velocity component `axis` (0 = x, 1 = y), times
 /// `w`: columns `3b + axis` and `3b + 2`.
 #[inline(always)]
@@ -142,10 +104,11 @@ pub(crate) fn build(model: &Model, state: &State, h: f64, ws: &mut Workspace) {
     for m in &model.muscles {
         for k in 0..m.nodes.len() - 1 {
             let seg = &ws.segments[m.first_segment + k];
-            if !seg.variable_ds {
+            let fixed = &model.layout.segments[m.first_segment + k];
+            if !fixed.variable_ds {
                 continue;
             }
-            let floor = m.min_segment_fraction * seg.ds_rest;
+            let floor = m.min_segment_fraction * fixed.ds_rest;
             let b = -(seg.ds - floor).max(0.0) / h;
             let sliding = |node: &crate::model::Node| match (node.kind, node.dof) {
                 (crate::spec::NodeKind::Sliding, Some(c)) => Some(c),

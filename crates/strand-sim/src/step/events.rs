@@ -33,7 +33,7 @@ fn foot(
     bearing: Bearing,
 ) -> Option<(f64, Option<Hold>)> {
     let g = model.ground.as_ref()?;
-    let base = super::constraints::ground_row_base(model);
+    let base = model.layout.ground_row_base;
     let bears = |which: Option<usize>, y: f64| {
         y <= IMPACT_GAP_MIN
             || match bearing {

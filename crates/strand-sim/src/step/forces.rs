@@ -52,13 +52,13 @@ pub(crate) fn assemble(model: &Model, state: &State, excitation: &[f64], h: f64,
         };
     }
     // Bodies: diagonal mass and gravity; the strand coordinates' mass floor (constant parts,
-    // precomputed by `Workspace::new`).
+    // computed once by the model: `Layout`).
     let g = model.gravity;
     ws.mass.fill(0.0);
-    for (i, &d) in ws.base_mass_diag.iter().enumerate() {
+    for (i, &d) in model.layout.base_mass_diag.iter().enumerate() {
         ws.mass[i * n + i] = d;
     }
-    ws.force.copy_from_slice(&ws.base_force);
+    ws.force.copy_from_slice(&model.layout.base_force);
     // Strands: inertia, gravity on the strand material, tensions.
     ws.hess.fill(0.0);
     ws.dv.fill(0.0);
@@ -105,7 +105,7 @@ pub(crate) fn assemble(model: &Model, state: &State, excitation: &[f64], h: f64,
             // Q = -T ds g' (for the elastic part: -ds W'(eps) g'), and on a sliding node's
             // coordinate the rest of the elastic energy's gradient, -W(eps) d(ds)/dq.
             s.g.axpy_into(-t.force * s.ds, &mut ws.force);
-            if s.variable_ds {
+            if model.layout.segments[m.first_segment + k].variable_ds {
                 let (ja, jb) = (&ws.node_jac[na], &ws.node_jac[nb]);
                 sliding_elastic_force(&m.params, s, ws.fibre_new[mi], ja, jb, &mut ws.force);
             }

@@ -264,7 +264,7 @@ fn errors(model: &Model, state: &State, h: f64, ws: &mut Workspace) -> f64 {
     }
     for m in &model.muscles {
         for k in 0..m.nodes.len() - 1 {
-            let seg = &ws.segments[m.first_segment + k];
+            let seg = &model.layout.segments[m.first_segment + k];
             if !seg.variable_ds {
                 continue;
             }

@@ -1,0 +1,749 @@
+//! Model file (JSON) => validated [`Model`]: the loader. [`Model::from_spec`] is the list of
+//! its build steps, in the order their errors are reported: the world (gravity, time step),
+//! bodies, joints, the initial pose (bodies placed through their joints, joint gaps and
+//! limits checked), the ground, muscles (with the strand coordinates of the DOF layout),
+//! measures, solver settings, the model-wide layout (`Model::layout`: row counts, segment
+//! flags, the constant mass and force), and the initial-state check (`crate::initial`).
+//!
+//! `checks.rs` holds the value checks and the error constructor, `json_text.rs` finds a
+//! validation error's line and column in the JSON text and reads model files.
+
+mod checks;
+mod json_text;
+
+use crate::error::ModelError;
+use crate::geometry::{pose_point, rotate_sc};
+use crate::model::{Body, Ground, Joint, Layout, Measure, Model, Muscle, Node, MAX_COORDINATE};
+use crate::muscle_law::MuscleParams;
+use crate::spec::{ModelSpec, MuscleSpec, NodeKind, SolverSpec};
+use checks::{body_chain, check_finite, check_nonneg, check_positive, find, invalid};
+use json_text::{locate, non_finite_literal, read_model_text};
+use std::path::Path;
+
+impl Model {
+    /// Parse and validate a model from a JSON string. A JSON error names the line, the column
+    /// and the JSON path of the offending value (e.g. `muscles[2] "M3".max_force`).
+    ///
+    /// A value error (a missing body, a negative mass) names the line and column of the value
+    /// too, and a literal `NaN` or `Infinity` (which JSON does not have) is named as such.
+    pub fn from_json_str(json: &str) -> Result<Model, ModelError> {
+        let spec: ModelSpec = crate::error::parse_json(json).map_err(|mut failure| {
+            if let Some(word) = non_finite_literal(json, failure.line, failure.column) {
+                failure.message = format!("`{word}` is not a number in JSON");
+                failure.fix = "write a finite number (JSON has no NaN or infinity)".into();
+            }
+            ModelError::Json {
+                origin: "<model>".into(),
+                failure,
+            }
+        })?;
+        Model::from_spec(spec).map_err(|e| match e {
+            ModelError::Invalid {
+                origin,
+                location,
+                problem,
+                fix,
+            } => {
+                let location = match locate(json, &location) {
+                    Some((line, column)) => format!("line {line}, column {column}: {location}"),
+                    None => location,
+                };
+                ModelError::Invalid {
+                    origin,
+                    location,
+                    problem,
+                    fix,
+                }
+            }
+            other => other,
+        })
+    }
+
+    /// Load and validate a model file; errors name the file. Files larger than
+    /// [`MAX_MODEL_FILE_BYTES`](crate::model::MAX_MODEL_FILE_BYTES) are refused (a model file is a few tens of kB).
+    pub fn from_file(path: impl AsRef<Path>) -> Result<Model, ModelError> {
+        let path = path.as_ref();
+        let text = read_model_text(path)?;
+        Model::from_json_str(&text).map_err(|e| e.with_origin(&path.display().to_string()))
+    }
+
+    /// Validate a parsed spec: the build steps in order, each refusing what it cannot build
+    /// with an error that names the item, the field and the fix.
+    pub fn from_spec(spec: ModelSpec) -> Result<Model, ModelError> {
+        check_world(&spec)?;
+        let names: Vec<&str> = spec.bodies.iter().map(|b| b.name.as_str()).collect();
+        let mut bodies = build_bodies(&spec, &names)?;
+        let joints = build_joints(&spec, &names)?;
+        let poses = place_bodies(&spec, &mut bodies, &joints)?;
+        let ground = build_ground(&spec, &names, &bodies, &poses)?;
+        let strands = build_muscles(&spec, &names, &joints, &poses)?;
+        let measures = build_measures(&spec, &names)?;
+        check_solver(&spec.solver)?;
+        let (q0, v0) = initial_coordinates(&spec, &poses, &strands);
+        let layout = Layout::new(
+            &spec,
+            &bodies,
+            &joints,
+            ground.as_ref(),
+            &strands.muscles,
+            strands.n_dof,
+        );
+        let model = Model {
+            gravity: spec.gravity,
+            timestep: spec.timestep,
+            solver: spec.solver.clone(),
+            spec,
+            bodies,
+            joints,
+            ground,
+            muscles: strands.muscles,
+            measures,
+            n_dof: strands.n_dof,
+            n_segments: strands.n_segments,
+            n_nodes: strands.n_nodes,
+            q0,
+            v0,
+            layout,
+        };
+        check_initial_state(&model)?;
+        Ok(model)
+    }
+}
+
+/// Gravity and time step finite and plausible; at least one body.
+fn check_world(spec: &ModelSpec) -> Result<(), ModelError> {
+    check_finite("model", "gravity", &spec.gravity)?;
+    check_positive("model", "timestep", spec.timestep)?;
+    if spec.timestep > 0.05 {
+        return Err(invalid(
+            "timestep",
+            format!("{} s is too large for a stable step", spec.timestep),
+            "use a time step of at most 0.05 s (default 0.0005)",
+        ));
+    }
+    if spec.bodies.is_empty() {
+        return Err(invalid(
+            "bodies",
+            "the model has no bodies",
+            "add at least one body",
+        ));
+    }
+    Ok(())
+}
+
+/// Bodies, each checked (unique name, positive mass, inertia and size, finite pose and
+/// velocity); `fixed` is set by [`place_bodies`].
+fn build_bodies(spec: &ModelSpec, names: &[&str]) -> Result<Vec<Body>, ModelError> {
+    let mut bodies = Vec::with_capacity(spec.bodies.len());
+    for (i, b) in spec.bodies.iter().enumerate() {
+        let loc = format!("bodies[{i}] \"{}\"", b.name);
+        if names[..i].contains(&b.name.as_str()) {
+            return Err(invalid(
+                &loc,
+                "duplicate body name",
+                "give every body a unique name",
+            ));
+        }
+        check_positive(&loc, "mass", b.mass)?;
+        check_positive(&loc, "inertia", b.inertia)?;
+        check_positive(&loc, "size[0]", b.size[0])?;
+        check_positive(&loc, "size[1]", b.size[1])?;
+        check_finite(&loc, "angle", &[b.angle])?;
+        check_finite(&loc, "velocity", &b.velocity)?;
+        if let Some(p) = b.position {
+            check_finite(&loc, "position", &p)?;
+        }
+        let (hx, hy) = (0.5 * b.size[0], 0.5 * b.size[1]);
+        bodies.push(Body {
+            name: b.name.clone(),
+            mass: b.mass,
+            inertia: b.inertia,
+            size: b.size,
+            corners: [[-hx, -hy], [hx, -hy], [hx, hy], [-hx, hy]],
+            fixed: None,
+        });
+    }
+    Ok(bodies)
+}
+
+/// Joints, each checked (unique name, two different existing bodies, finite anchors, ordered
+/// limits).
+fn build_joints(spec: &ModelSpec, names: &[&str]) -> Result<Vec<Joint>, ModelError> {
+    let mut joints = Vec::with_capacity(spec.joints.len());
+    for (i, j) in spec.joints.iter().enumerate() {
+        let loc = format!("joints[{i}] \"{}\"", j.name);
+        if spec.joints[..i].iter().any(|o| o.name == j.name) {
+            return Err(invalid(
+                &loc,
+                "duplicate joint name",
+                "give every joint a unique name",
+            ));
+        }
+        let parent = find(names, &j.parent, format!("{loc}.parent"), "body")?;
+        let child = find(names, &j.child, format!("{loc}.child"), "body")?;
+        if parent == child {
+            return Err(invalid(
+                format!("{loc}.child"),
+                format!("joint joins body \"{}\" to itself", j.parent),
+                "set parent and child to two different bodies",
+            ));
+        }
+        check_finite(&loc, "parent_anchor", &j.parent_anchor)?;
+        check_finite(&loc, "child_anchor", &j.child_anchor)?;
+        if let Some([lo, hi]) = j.limits {
+            check_finite(&loc, "limits", &[lo, hi])?;
+            if lo > hi {
+                return Err(invalid(
+                    format!("{loc}.limits"),
+                    format!("lower limit {lo} is above upper limit {hi}"),
+                    "write limits as [lower, upper] in rad",
+                ));
+            }
+        }
+        joints.push(Joint {
+            name: j.name.clone(),
+            parent,
+            child,
+            parent_anchor: j.parent_anchor,
+            child_anchor: j.child_anchor,
+            limits: j.limits,
+        });
+    }
+    Ok(joints)
+}
+
+/// The initial pose of every body, in file order: its own position, or placed from an earlier
+/// body through a joint; fixed bodies get their pose. Every joint's anchors must meet and its
+/// angle lie within its limits.
+fn place_bodies(
+    spec: &ModelSpec,
+    bodies: &mut [Body],
+    joints: &[Joint],
+) -> Result<Vec<[f64; 3]>, ModelError> {
+    let nb = bodies.len();
+    let mut poses: Vec<Option<[f64; 3]>> = vec![None; nb];
+    for (i, b) in spec.bodies.iter().enumerate() {
+        if let Some(p) = b.position {
+            poses[i] = Some([p[0], p[1], b.angle]);
+            continue;
+        }
+        let j = joints.iter().find(|j| j.child == i && poses[j.parent].is_some());
+        let Some(j) = j else {
+            return Err(invalid(
+                format!("bodies[{i}] \"{}\".position", b.name),
+                "no position given and no joint places this body from an earlier body",
+                "give the body a position, or list its parent body (in a joint where this body is the child) before it",
+            ));
+        };
+        let pp = poses[j.parent].expect("checked above");
+        let a = pose_point(pp, j.parent_anchor);
+        let d = rotate_sc(b.angle.sin_cos(), j.child_anchor);
+        poses[i] = Some([a[0] - d[0], a[1] - d[1], b.angle]);
+    }
+    let poses: Vec<[f64; 3]> = poses.into_iter().map(|p| p.expect("all placed")).collect();
+    for (i, p) in poses.iter().enumerate() {
+        if !p.iter().all(|x| x.is_finite() && x.abs() <= MAX_COORDINATE) {
+            return Err(invalid(
+                format!("bodies[{i}] \"{}\"", spec.bodies[i].name),
+                format!("the initial pose {p:?} is not finite or beyond {MAX_COORDINATE:e} m"),
+                "use positions, anchors and angles of a plausible size (SI units: m, rad)",
+            ));
+        }
+    }
+    for (i, b) in spec.bodies.iter().enumerate() {
+        if b.fixed {
+            bodies[i].fixed = Some(poses[i]);
+        }
+    }
+    for (i, j) in joints.iter().enumerate() {
+        let a = pose_point(poses[j.parent], j.parent_anchor);
+        let b = pose_point(poses[j.child], j.child_anchor);
+        let gap = ((a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2)).sqrt();
+        // `!(a <= b)` so that a NaN also fails.
+        if !(gap <= 1e-6) {
+            return Err(invalid(
+                format!("joints[{i}] \"{}\"", j.name),
+                format!("the anchors are {gap:.6} m apart in the initial pose"),
+                format!(
+                    "omit bodies \"{}\".position so it is placed from this joint, or fix the anchors",
+                    bodies[j.child].name
+                ),
+            ));
+        }
+        if let Some([lo, hi]) = j.limits {
+            let ang = poses[j.child][2] - poses[j.parent][2];
+            if !(ang >= lo - 1e-9 && ang <= hi + 1e-9) {
+                return Err(invalid(
+                    format!("joints[{i}] \"{}\".limits", j.name),
+                    format!("initial joint angle {ang:.4} rad lies outside [{lo}, {hi}]"),
+                    "widen the limits or change the bodies' initial angles",
+                ));
+            }
+        }
+    }
+    Ok(poses)
+}
+
+/// The ground: the friction body and point, the contact corners (none below the ground at the
+/// start).
+fn build_ground(
+    spec: &ModelSpec,
+    names: &[&str],
+    bodies: &[Body],
+    poses: &[[f64; 3]],
+) -> Result<Option<Ground>, ModelError> {
+    let nb = bodies.len();
+    let ground = match &spec.ground {
+        None => None,
+        Some(g) => {
+            let body = find(names, &g.friction_body, "ground.friction_body".into(), "body")?;
+            check_finite("ground", "friction_point", &g.friction_point)?;
+            let contact_bodies: Vec<usize> = match &g.contact_bodies {
+                None => (0..nb).collect(),
+                Some(list) => {
+                    let mut v = Vec::new();
+                    for (k, n) in list.iter().enumerate() {
+                        let b = find(names, n, format!("ground.contact_bodies[{k}]"), "body")?;
+                        if v.contains(&b) {
+                            return Err(invalid(
+                                format!("ground.contact_bodies[{k}]"),
+                                format!("body \"{n}\" is listed twice"),
+                                "list every contact body once",
+                            ));
+                        }
+                        v.push(b);
+                    }
+                    v
+                }
+            };
+            let mut contacts = Vec::new();
+            for &b in &contact_bodies {
+                for c in bodies[b].corners {
+                    let same = b == body
+                        && (c[0] - g.friction_point[0]).abs() < 1e-12
+                        && (c[1] - g.friction_point[1]).abs() < 1e-12;
+                    if !same {
+                        contacts.push((b, c));
+                    }
+                }
+            }
+            for &(b, c) in &contacts {
+                let p = pose_point(poses[b], c);
+                if !(p[1] >= -1e-6) {
+                    return Err(invalid(
+                        format!("bodies \"{}\"", bodies[b].name),
+                        format!("a corner starts {:.6} m below the ground (y = 0)", -p[1]),
+                        "raise the root body's position so no contact corner is below y = 0",
+                    ));
+                }
+            }
+            let fp = pose_point(poses[body], g.friction_point);
+            if !(fp[1] >= -1e-6) {
+                return Err(invalid(
+                    "ground.friction_point",
+                    format!("the friction point starts {:.6} m below the ground", -fp[1]),
+                    "raise the model or move the friction point to the body's bottom edge",
+                ));
+            }
+            Some(Ground {
+                body,
+                point: g.friction_point,
+                contacts,
+            })
+        }
+    };
+    Ok(ground)
+}
+
+/// The muscles and the strand coordinates they add to the DOF layout.
+struct Strands {
+    muscles: Vec<Muscle>,
+    /// Generalised coordinates, bodies' and strands'.
+    n_dof: usize,
+    n_segments: usize,
+    n_nodes: usize,
+    /// Initial values of the strand coordinates (after the bodies' in `q`).
+    extra_q: Vec<f64>,
+}
+
+/// Muscles, each checked (its law's parameters, its nodes, its sliding nodes on the bodies it
+/// crosses, a positive rest length), with the strand coordinates of the DOF layout
+/// `s per sliding node | (x, y) per free node` after the bodies' `3 nb`.
+fn build_muscles(
+    spec: &ModelSpec,
+    names: &[&str],
+    joints: &[Joint],
+    poses: &[[f64; 3]],
+) -> Result<Strands, ModelError> {
+    let nb = poses.len();
+    let mut n_dof = 3 * nb;
+    let mut muscles = Vec::with_capacity(spec.muscles.len());
+    let mut n_segments = 0;
+    let mut n_nodes = 0;
+    let mut extra_q: Vec<f64> = Vec::new();
+    for (i, m) in spec.muscles.iter().enumerate() {
+        let loc = format!("muscles[{i}] \"{}\"", m.name);
+        if spec.muscles[..i].iter().any(|o| o.name == m.name) {
+            return Err(invalid(
+                &loc,
+                "duplicate muscle name",
+                "give every muscle a unique name",
+            ));
+        }
+        let (tau_act, tau_deact, dynamics) = check_muscle_law(&loc, m)?;
+        let nodes = build_nodes(&loc, m, names, poses, &mut n_dof, &mut extra_q)?;
+        check_sliding_nodes(&loc, &nodes, nb, joints, names)?;
+        let rest_length = nodes.last().map(|n| n.s0).unwrap_or(0.0) - nodes[0].s0;
+        if !(rest_length.is_finite() && rest_length > 0.0) {
+            return Err(invalid(
+                format!("{loc}.nodes"),
+                format!("the strand's rest length {rest_length} is not a finite positive length"),
+                "give material coordinates `s` of a plausible size (m), or omit them",
+            ));
+        }
+        let params = MuscleParams {
+            max_force: m.max_force,
+            optimal_length: m.optimal_length,
+            slack_length: m.slack_length,
+            rest_length,
+            max_velocity: m.max_velocity,
+            fl_min: m.fl_min,
+            fl_max: m.fl_max,
+            fv_max: m.fv_max,
+            fp_max: m.fp_max,
+            tau_act,
+            tau_deact,
+            tendon_strain: m.tendon_strain,
+            fibre_damping: m.fibre_damping,
+        };
+        muscles.push(Muscle {
+            name: m.name.clone(),
+            params,
+            mass_per_length: m.mass / rest_length,
+            strain_max: m.strain_max,
+            min_segment_fraction: m.min_segment_fraction,
+            activation_dynamics: dynamics,
+            initial_activation: m.initial_activation,
+            first_segment: n_segments,
+            first_node: n_nodes,
+            nodes,
+        });
+        n_segments += m.nodes.len() - 1;
+        n_nodes += m.nodes.len();
+    }
+    Ok(Strands {
+        muscles,
+        n_dof,
+        n_segments,
+        n_nodes,
+        extra_q,
+    })
+}
+
+/// The checks of a muscle's law parameters; its activation time constants `(tau_act,
+/// tau_deact)` and whether activation dynamics is on.
+fn check_muscle_law(loc: &str, m: &MuscleSpec) -> Result<(f64, f64, bool), ModelError> {
+    check_positive(loc, "max_force", m.max_force)?;
+    check_positive(loc, "optimal_length", m.optimal_length)?;
+    check_nonneg(loc, "slack_length", m.slack_length)?;
+    check_positive(loc, "max_velocity", m.max_velocity)?;
+    check_nonneg(loc, "mass", m.mass)?;
+    check_positive(loc, "strain_max", m.strain_max)?;
+    check_positive(loc, "min_segment_fraction", m.min_segment_fraction)?;
+    if m.min_segment_fraction >= 1.0 {
+        return Err(invalid(
+            format!("{loc}.min_segment_fraction"),
+            format!("must be below 1, got {}", m.min_segment_fraction),
+            "use a small fraction such as 0.05",
+        ));
+    }
+    check_positive(loc, "fv_max", m.fv_max - 1.0 + f64::MIN_POSITIVE).map_err(|_| {
+        invalid(
+            format!("{loc}.fv_max"),
+            format!("must be > 1, got {}", m.fv_max),
+            "use a value such as 1.4",
+        )
+    })?;
+    check_nonneg(loc, "fp_max", m.fp_max)?;
+    check_nonneg(loc, "tendon_strain", m.tendon_strain)?;
+    if m.tendon_strain >= 0.5 {
+        return Err(invalid(
+            format!("{loc}.tendon_strain"),
+            format!("must be below 0.5, got {}", m.tendon_strain),
+            "give the tendon's strain at peak force, about 0.04 (or 0 for a rigid tendon)",
+        ));
+    }
+    if m.tendon_strain > 0.0 && m.tendon_strain < 1e-3 {
+        return Err(invalid(
+            format!("{loc}.tendon_strain"),
+            format!(
+                "{} is too stiff a tendon to simulate (below 1e-3)",
+                m.tendon_strain
+            ),
+            "use 0 for a rigid tendon, or a realistic strain at peak force such as 0.04",
+        ));
+    }
+    if m.tendon_strain > 0.0 {
+        check_positive(loc, "fibre_damping", m.fibre_damping)?;
+        for (field, x) in [
+            ("slack_length", m.slack_length),
+            ("optimal_length", m.optimal_length),
+        ] {
+            if x > 100.0 {
+                return Err(invalid(
+                    format!("{loc}.{field}"),
+                    format!("{x} m is not a plausible length for a compliant tendon's muscle"),
+                    "give lengths in metres (a human tendon is about 0.1-0.4 m)",
+                ));
+            }
+        }
+        if m.slack_length <= 0.0 {
+            return Err(invalid(
+                format!("{loc}.slack_length"),
+                "a compliant tendon (tendon_strain > 0) needs a positive slack length",
+                "give the tendon slack length in m, or set tendon_strain to 0",
+            ));
+        }
+    }
+    if !(m.fl_min.is_finite() && m.fl_max.is_finite() && 0.0 < m.fl_min && m.fl_min < 1.0 && m.fl_max > 1.0) {
+        return Err(invalid(
+            format!("{loc}.fl_min/fl_max"),
+            format!("need 0 < fl_min < 1 < fl_max, got {} and {}", m.fl_min, m.fl_max),
+            "use the defaults 0.5 and 1.6",
+        ));
+    }
+    if !(m.initial_activation.is_finite() && (0.0..=1.0).contains(&m.initial_activation)) {
+        return Err(invalid(
+            format!("{loc}.initial_activation"),
+            format!("must lie in [0, 1], got {}", m.initial_activation),
+            "use a value between 0 and 1",
+        ));
+    }
+    let out = match m.activation_dynamics {
+        Some(a) => {
+            check_positive(&format!("{loc}.activation_dynamics"), "tau_act", a.tau_act)?;
+            check_positive(&format!("{loc}.activation_dynamics"), "tau_deact", a.tau_deact)?;
+            (a.tau_act, a.tau_deact, true)
+        }
+        None => (0.010, 0.040, false),
+    };
+    Ok(out)
+}
+
+/// A strand's nodes (at least two; `s` on all or none, increasing; sliding nodes not at the
+/// ends), with the columns of its sliding and free nodes appended to the layout
+/// (`n_dof`, `extra_q`).
+fn build_nodes(
+    loc: &str,
+    m: &MuscleSpec,
+    names: &[&str],
+    poses: &[[f64; 3]],
+    n_dof: &mut usize,
+    extra_q: &mut Vec<f64>,
+) -> Result<Vec<Node>, ModelError> {
+    if m.nodes.len() < 2 {
+        return Err(invalid(
+            format!("{loc}.nodes"),
+            format!("a strand needs at least two nodes, got {}", m.nodes.len()),
+            "give the origin and the insertion (and any via or sliding nodes between)",
+        ));
+    }
+    let n_given = m.nodes.iter().filter(|n| n.s.is_some()).count();
+    if n_given != 0 && n_given != m.nodes.len() {
+        return Err(invalid(
+            format!("{loc}.nodes"),
+            "material coordinate `s` is given on some nodes but not all",
+            "give `s` on every node of the strand or on none (then the initial arc length is used)",
+        ));
+    }
+    let mut nodes = Vec::with_capacity(m.nodes.len());
+    let mut arc = 0.0;
+    let mut prev: Option<[f64; 2]> = None;
+    for (k, n) in m.nodes.iter().enumerate() {
+        let nloc = format!("{loc}.nodes[{k}]");
+        let body = find(names, &n.body, format!("{nloc}.body"), "body")?;
+        check_finite(&nloc, "point", &n.point)?;
+        let x = pose_point(poses[body], n.point);
+        if !x.iter().all(|c| c.is_finite() && c.abs() <= MAX_COORDINATE) {
+            return Err(invalid(
+                format!("{nloc}.point"),
+                format!("the node starts at {x:?}, not finite or beyond {MAX_COORDINATE:e} m"),
+                "use a point of a plausible size in the body's frame (m)",
+            ));
+        }
+        if let Some(p) = prev {
+            arc += ((x[0] - p[0]).powi(2) + (x[1] - p[1]).powi(2)).sqrt();
+        }
+        prev = Some(x);
+        let s0 = match n.s {
+            Some(s) => {
+                check_finite(&nloc, "s", &[s])?;
+                s
+            }
+            None => arc,
+        };
+        if k > 0 {
+            let sp: f64 = nodes.last().map(|p: &Node| p.s0).unwrap_or(0.0);
+            if !(s0 > sp) {
+                return Err(invalid(
+                    format!("{nloc}.s"),
+                    format!(
+                        "material coordinates must increase along the strand, but s = {s0} follows s = {sp} (coincident nodes?)"
+                    ),
+                    "separate the nodes or give strictly increasing `s`",
+                ));
+            }
+        }
+        if n.kind == NodeKind::Sliding && (k == 0 || k + 1 == m.nodes.len()) {
+            return Err(invalid(
+                format!("{nloc}.kind"),
+                "an end node of a strand cannot be sliding",
+                "make origin and insertion `attached`; put sliding nodes between them",
+            ));
+        }
+        let dof = match n.kind {
+            NodeKind::Attached => None,
+            NodeKind::Sliding => {
+                let d = *n_dof;
+                *n_dof += 1;
+                extra_q.push(s0);
+                Some(d)
+            }
+            NodeKind::Free => {
+                let d = *n_dof;
+                *n_dof += 2;
+                extra_q.push(x[0]);
+                extra_q.push(x[1]);
+                Some(d)
+            }
+        };
+        nodes.push(Node {
+            body,
+            point: n.point,
+            kind: n.kind,
+            s0,
+            dof,
+        });
+    }
+    Ok(nodes)
+}
+
+/// A sliding node must lie on the chain of joints between the strand's origin and insertion
+/// bodies.
+fn check_sliding_nodes(
+    loc: &str,
+    nodes: &[Node],
+    nb: usize,
+    joints: &[Joint],
+    names: &[&str],
+) -> Result<(), ModelError> {
+    // A sliding node is a pulley on a body the strand crosses: one on the chain of
+    // joints between the origin's and the insertion's bodies. Elsewhere it drags the
+    // strand through a body it does not touch, with unbounded forces.
+    let (first, last) = (nodes[0].body, nodes[nodes.len() - 1].body);
+    let chain = body_chain(nb, joints, first, last);
+    for (k, n) in nodes.iter().enumerate() {
+        if n.kind == NodeKind::Sliding && !chain.contains(&n.body) {
+            let on: Vec<&str> = chain.iter().map(|&b| names[b]).collect();
+            return Err(invalid(
+                format!("{loc}.nodes[{k}].body"),
+                format!(
+                    "sliding node on body \"{}\", which the strand does not cross (it runs from \"{}\" to \"{}\" over {})",
+                    names[n.body],
+                    names[first],
+                    names[last],
+                    on.join(", ")
+                ),
+                format!("put the sliding node on one of {}, or make it attached", on.join(", ")),
+            ));
+        }
+    }
+    Ok(())
+}
+
+/// Measurement points, each on an existing body with a finite point and a unique name.
+fn build_measures(spec: &ModelSpec, names: &[&str]) -> Result<Vec<Measure>, ModelError> {
+    let mut measures = Vec::with_capacity(spec.measures.len());
+    for (i, ms) in spec.measures.iter().enumerate() {
+        let loc = format!("measures[{i}] \"{}\"", ms.name);
+        if spec.measures[..i].iter().any(|o| o.name == ms.name) {
+            return Err(invalid(
+                &loc,
+                "duplicate measure name",
+                "give every measure a unique name",
+            ));
+        }
+        let body = find(names, &ms.body, format!("{loc}.body"), "body")?;
+        check_finite(&loc, "point", &ms.point)?;
+        measures.push(Measure {
+            name: ms.name.clone(),
+            body,
+            point: ms.point,
+        });
+    }
+    Ok(measures)
+}
+
+/// The solver settings' checks.
+fn check_solver(s: &SolverSpec) -> Result<(), ModelError> {
+    if s.active_set_iterations == 0 {
+        return Err(invalid(
+            "solver.active_set_iterations",
+            "must be at least 1",
+            "use the default 12",
+        ));
+    }
+    check_positive("solver", "kkt_tolerance", s.kkt_tolerance)?;
+    check_positive("solver", "liftoff_height", s.liftoff_height)?;
+    check_positive("solver", "strand_mass_floor", s.strand_mass_floor)?;
+    if !(0.0..=1.0).contains(&s.tendon_stiffness_damping) {
+        return Err(invalid(
+            "solver.tendon_stiffness_damping",
+            format!("must be in [0, 1], got {}", s.tendon_stiffness_damping),
+            "use the default 0.2 (0: no numerical damping, 1: backward Euler)",
+        ));
+    }
+    Ok(())
+}
+
+/// The initial `q` (body poses, then the strand coordinates) and `v` (the bodies' velocities,
+/// zero for fixed bodies and strand coordinates).
+fn initial_coordinates(spec: &ModelSpec, poses: &[[f64; 3]], strands: &Strands) -> (Vec<f64>, Vec<f64>) {
+    let n_dof = strands.n_dof;
+    let extra_q = &strands.extra_q;
+    let mut q0 = Vec::with_capacity(n_dof);
+    let mut v0 = vec![0.0; n_dof];
+    for (i, p) in poses.iter().enumerate() {
+        q0.extend_from_slice(p);
+        if !spec.bodies[i].fixed {
+            v0[3 * i..3 * i + 3].copy_from_slice(&spec.bodies[i].velocity);
+        }
+    }
+    q0.extend_from_slice(extra_q);
+    (q0, v0)
+}
+
+/// The initial-state check: every value valid on its own can still make the initial state
+/// overflow (an `optimal_length` of 1e-300 m puts the compliant fibre's equilibrium at
+/// infinity): refuse such a model, naming the muscle, instead of letting it start non-finite.
+fn check_initial_state(model: &Model) -> Result<(), ModelError> {
+    let s = model.initial_state();
+    if let Some(i) = s.fibre_length.iter().position(|x| !x.is_finite()) {
+        return Err(invalid(
+            format!("muscles[{i}] \"{}\"", model.muscles[i].name),
+            format!(
+                "its fibre's equilibrium length in the initial pose is {} (optimal_length {} m, slack_length {} m)",
+                s.fibre_length[i], model.muscles[i].params.optimal_length, model.muscles[i].params.slack_length
+            ),
+            "give optimal_length and slack_length the lengths of a real muscle (centimetres, not 1e-300 m)",
+        ));
+    }
+    if !s.is_finite() {
+        return Err(invalid(
+            "model",
+            "the initial state is not finite",
+            "check the bodies' positions, angles and velocities and the nodes' positions",
+        ));
+    }
+    Ok(())
+}

@@ -1,5 +1,6 @@
 //! Typed errors: model loading (user input) and step outcomes (numerics).
 
+use crate::qp::QpStatus;
 use std::path::PathBuf;
 use thiserror::Error;
 
@@ -261,13 +262,15 @@ pub enum StepError {
         /// Which vector has which length.
         what: String,
     },
-    /// Both the fast path and Clarabel failed to solve the velocity QP.
+    /// The velocity QP was not solved: Clarabel failed after the fast path (or alone, in
+    /// [`crate::SolverMode::Clarabel`]), or the fast path failed in
+    /// [`crate::SolverMode::FastOnly`].
     #[error("velocity QP not solved at t = {time} s: {status}")]
     SolverFailed {
         /// Simulated time, s.
         time: f64,
-        /// Clarabel's status or the failure seen.
-        status: String,
+        /// What became of the last solve: Clarabel's status, or the fast path's.
+        status: QpStatus,
     },
     /// A non-finite or exploding value appeared (diverging simulation).
     #[error("simulation diverged at t = {time} s: {what}")]
@@ -280,12 +283,14 @@ pub enum StepError {
     /// Post-stabilisation could not project the positions onto the constraints: dependent
     /// constraint rows (an over-constrained pose, e.g. a closed loop of hinges) ask for
     /// inconsistent corrections, or the correction is not finite.
-    #[error("post-stabilisation failed at t = {time} s: {what}")]
+    #[error("post-stabilisation failed at t = {time} s: {what} ({status})")]
     StabilizationFailed {
         /// Simulated time, s.
         time: f64,
         /// Which check failed, with the values seen.
         what: String,
+        /// The projection's status: [`QpStatus::InconsistentRows`] or [`QpStatus::NonFinite`].
+        status: QpStatus,
     },
     /// A hinge gap or a ground penetration larger than the limit
     /// ([`MAX_CONSTRAINT_ERROR_M`]) remained at the end of the step.

@@ -4,7 +4,7 @@
 //! and the same models stepped gently must not trip the checks.
 
 use strand_sim::error::MAX_CONSTRAINT_ERROR_M;
-use strand_sim::{observe, step, Model, State, StepError, Workspace};
+use strand_sim::{observe, step, Model, QpStatus, State, StepError, Workspace};
 
 /// Step once and require an error that left `state` untouched; returns the error.
 fn failing_step(model: &Model, state: &mut State, ws: &mut Workspace, u: &[f64]) -> StepError {
@@ -61,9 +61,10 @@ fn over_constrained_pose_off_the_loop_is_a_stabilization_failure() {
     let gap = max_gap(&model, &state);
     assert!((gap - 0.5 * (2.0 * (1.0 - c)).sqrt()).abs() < 1e-12);
     match failing_step(&model, &mut state, &mut ws, &[]) {
-        StepError::StabilizationFailed { time, what } => {
+        StepError::StabilizationFailed { time, what, status } => {
             assert_eq!(time, state.time);
             assert!(what.contains("inconsistent"), "{what}");
+            assert_eq!(status, QpStatus::InconsistentRows);
         }
         e => panic!("expected a stabilisation failure, got {e}"),
     }

@@ -11,7 +11,7 @@ pub(crate) mod strands;
 
 use crate::error::StepError;
 use crate::model::Model;
-use crate::qp::QpOutcome;
+use crate::qp::QpStatus;
 use crate::state::State;
 use crate::workspace::Workspace;
 
@@ -147,11 +147,11 @@ fn sub_step(
     }
     ws.active_scratch = active;
     Ok(match outcome {
-        QpOutcome::Fast(it) => StepInfo {
+        QpStatus::Converged { iterations } => StepInfo {
             fast_path: true,
-            iterations: it,
+            iterations,
         },
-        QpOutcome::Fallback => StepInfo {
+        _ => StepInfo {
             fast_path: false,
             iterations: 0,
         },

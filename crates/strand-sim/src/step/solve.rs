@@ -2,18 +2,19 @@
 
 use crate::error::StepError;
 use crate::model::Model;
-use crate::qp::{solve_clarabel, QpOutcome, SolverMode};
+use crate::qp::{clarabel, QpProblem, QpStatus, SolverMode};
 use crate::state::State;
 use crate::workspace::Workspace;
 
-/// Solve the velocity QP into `ws.v_new`; the new active set goes to `active`.
+/// Solve the velocity QP into `ws.v_new`; the new active set goes to `active`. The status
+/// returned is solved: [`QpStatus::Converged`] (the fast path) or [`QpStatus::Clarabel`].
 #[inline(never)]
 pub(crate) fn velocity(
     model: &Model,
     state: &State,
     ws: &mut Workspace,
     active: &mut Vec<u32>,
-) -> Result<QpOutcome, StepError> {
+) -> Result<QpStatus, StepError> {
     let mode = ws.mode;
     let factored = ws.h_factor.factor(&ws.hess);
     if !factored {
@@ -23,53 +24,46 @@ pub(crate) fn velocity(
                 .into(),
         });
     }
+    let problem = QpProblem {
+        hessian: &ws.hess,
+        factor: &ws.h_factor,
+        rhs: &ws.rhs,
+        eq: &ws.eq,
+        ineq: &ws.ineq,
+    };
+    let (max_iter, tol) = (model.solver.active_set_iterations, model.solver.kkt_tolerance);
     if mode != SolverMode::Clarabel {
-        let r = ws.qp.solve_fast(
-            &ws.h_factor,
-            &ws.rhs,
-            &ws.eq,
-            &ws.ineq,
-            &state.active_rows,
-            model.solver.active_set_iterations,
-            model.solver.kkt_tolerance,
-            &mut ws.v_new,
-            active,
-        );
-        if let Some(it) = r {
+        let status =
+            ws.qp
+                .solve_active_set(&problem, &state.active_rows, max_iter, tol, &mut ws.v_new, active);
+        if let QpStatus::Converged { iterations } = status {
             ws.stats.fast_path += 1;
-            ws.stats.active_set_iterations += u64::from(it);
-            return Ok(QpOutcome::Fast(it));
+            ws.stats.active_set_iterations += u64::from(iterations);
+            return Ok(status);
         }
         if mode == SolverMode::FastOnly {
             return Err(StepError::SolverFailed {
                 time: state.time,
-                status: "active-set fast path did not converge (fast-only mode)".into(),
+                status,
             });
         }
     }
-    let out = solve_clarabel(ws.n, &ws.hess, &ws.rhs, &ws.eq, &ws.ineq, &mut ws.v_new, active).map_err(
-        |status| StepError::SolverFailed {
+    let status = clarabel::solve(&problem, &mut ws.v_new, active);
+    if !status.is_solved() {
+        return Err(StepError::SolverFailed {
             time: state.time,
             status,
-        },
-    )?;
+        });
+    }
     ws.stats.fallbacks += 1;
     if mode == SolverMode::Auto {
         // Polish: the exact KKT solve on Clarabel's active set (kept only if it verifies).
         let guess = std::mem::take(active);
         let mut polished = std::mem::take(&mut ws.active_polish);
-        let r = ws.qp.solve_fast(
-            &ws.h_factor,
-            &ws.rhs,
-            &ws.eq,
-            &ws.ineq,
-            &guess,
-            model.solver.active_set_iterations,
-            model.solver.kkt_tolerance,
-            &mut ws.v_polish,
-            &mut polished,
-        );
-        if r.is_some() {
+        let r = ws
+            .qp
+            .solve_active_set(&problem, &guess, max_iter, tol, &mut ws.v_polish, &mut polished);
+        if r.is_solved() {
             ws.v_new.copy_from_slice(&ws.v_polish);
             *active = polished;
             ws.active_polish = guess;
@@ -78,5 +72,5 @@ pub(crate) fn velocity(
             ws.active_polish = polished;
         }
     }
-    Ok(out)
+    Ok(status)
 }

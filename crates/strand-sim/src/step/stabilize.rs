@@ -27,6 +27,7 @@
 use crate::error::{StepError, MAX_CONSTRAINT_ERROR_M};
 use crate::geometry::{body_point_sc, rotations};
 use crate::model::{Model, Node};
+use crate::qp::QpProblem;
 use crate::spec::NodeKind;
 use crate::state::State;
 use crate::workspace::Workspace;
@@ -47,16 +48,17 @@ pub(crate) fn project(model: &Model, state: &State, h: f64, ws: &mut Workspace) 
     if worst <= PROJECT_ABOVE {
         return Ok(());
     }
-    let ok = ws.qp.project(
-        &ws.h_factor,
-        &ws.eq,
-        &ws.ineq,
-        &ws.proj_b,
-        &ws.proj_extra,
-        1e-9,
-        &mut ws.dq,
-    );
-    if !ok {
+    let problem = QpProblem {
+        hessian: &ws.hess,
+        factor: &ws.h_factor,
+        rhs: &ws.rhs,
+        eq: &ws.eq,
+        ineq: &ws.ineq,
+    };
+    let projected = ws
+        .qp
+        .project(&problem, &ws.proj_b, &ws.proj_extra, 1e-9, &mut ws.dq);
+    if let Err(status) = projected {
         let dq_max = ws.dq.iter().fold(0.0f64, |a, x| a.max(x.abs()));
         return Err(StepError::StabilizationFailed {
             time: state.time,
@@ -65,6 +67,7 @@ pub(crate) fn project(model: &Model, state: &State, h: f64, ws: &mut Workspace) 
                  different targets: an over-constrained pose?) or the correction is not finite; \
                  largest error {worst:.3e}, largest correction {dq_max:.3e}"
             ),
+            status,
         });
     }
     ws.stats.projections += 1;

@@ -206,3 +206,18 @@ impl Workspace {
         self.segments[range].iter().map(|s| s.strain)
     }
 }
+
+/// The step's velocity QP as a [`crate::qp::QpProblem`] borrowed from workspace `$ws` field by
+/// field (so the solver scratch `$ws.qp` and the output buffers stay free to borrow mutably).
+macro_rules! qp_problem {
+    ($ws:expr) => {
+        $crate::qp::QpProblem {
+            hessian: &$ws.hess,
+            factor: &$ws.h_factor,
+            rhs: &$ws.rhs,
+            eq: &$ws.eq,
+            ineq: &$ws.ineq,
+        }
+    };
+}
+pub(crate) use qp_problem;

@@ -2,9 +2,9 @@
 
 use crate::error::StepError;
 use crate::model::Model;
-use crate::qp::{clarabel, QpProblem, QpStatus, SolverMode};
+use crate::qp::{clarabel, QpStatus, SolverMode};
 use crate::state::State;
-use crate::workspace::Workspace;
+use crate::workspace::{qp_problem, Workspace};
 
 /// Solve the velocity QP into `ws.v_new`; the new active set goes to `active`. The status
 /// returned is solved: [`QpStatus::Converged`] (the fast path) or [`QpStatus::Clarabel`].
@@ -24,13 +24,7 @@ pub(crate) fn velocity(
                 .into(),
         });
     }
-    let problem = QpProblem {
-        hessian: &ws.hess,
-        factor: &ws.h_factor,
-        rhs: &ws.rhs,
-        eq: &ws.eq,
-        ineq: &ws.ineq,
-    };
+    let problem = qp_problem!(ws);
     let (max_iter, tol) = (model.solver.active_set_iterations, model.solver.kkt_tolerance);
     if mode != SolverMode::Clarabel {
         let status =

@@ -27,10 +27,9 @@
 use crate::error::{StepError, MAX_CONSTRAINT_ERROR_M};
 use crate::geometry::{body_point_sc, rotations};
 use crate::model::{Model, Node};
-use crate::qp::QpProblem;
 use crate::spec::NodeKind;
 use crate::state::State;
-use crate::workspace::Workspace;
+use crate::workspace::{qp_problem, Workspace};
 
 /// Error above which the projection runs: metres for hinge gaps, the pin, penetration, fixed
 /// bodies and material lengths; radians for joint limits; strain for strain limits. Below the
@@ -48,13 +47,7 @@ pub(crate) fn project(model: &Model, state: &State, h: f64, ws: &mut Workspace) 
     if worst <= PROJECT_ABOVE {
         return Ok(());
     }
-    let problem = QpProblem {
-        hessian: &ws.hess,
-        factor: &ws.h_factor,
-        rhs: &ws.rhs,
-        eq: &ws.eq,
-        ineq: &ws.ineq,
-    };
+    let problem = qp_problem!(ws);
     let projected = ws
         .qp
         .project(&problem, &ws.proj_b, &ws.proj_extra, 1e-9, &mut ws.dq);

@@ -87,7 +87,9 @@ pub fn step(
 }
 
 /// The stages over `h` (the whole step, or the part before or after an impact), ending at
-/// time `t_end`. On error `state` is unchanged.
+/// time `t_end`: kinematics, strands, forces, constraints, the velocity solve (re-linearised
+/// where the force-velocity law needs it), integration, post-stabilisation, contact events,
+/// then the commit into `state`. On error `state` is unchanged.
 fn sub_step(
     model: &Model,
     state: &mut State,
@@ -126,6 +128,24 @@ fn sub_step(
         return Err(e);
     }
     events::update_contact(model, &ws.q_new, &active, t_end, &mut state.contact);
+    commit(state, ws, active, t_end);
+    Ok(match outcome {
+        QpStatus::Converged { iterations } => StepInfo {
+            fast_path: true,
+            iterations,
+        },
+        _ => StepInfo {
+            fast_path: false,
+            iterations: 0,
+        },
+    })
+}
+
+/// The sub-step's results into `state` (the stages all succeeded): q, v, activations, fibre
+/// lengths, the momentum `M(q_n) v_{n+1}` the step produced (M at the start of the step), the
+/// time, and the active set for the next warm start; `active`'s buffer goes back to `ws`.
+#[inline]
+fn commit(state: &mut State, ws: &mut Workspace, mut active: Vec<u32>, t_end: f64) {
     state.q.copy_from_slice(&ws.q_new);
     state.v.copy_from_slice(&ws.v_new);
     state.activation.copy_from_slice(&ws.act_new);
@@ -146,16 +166,6 @@ fn sub_step(
         std::mem::swap(&mut state.active_rows, &mut active);
     }
     ws.active_scratch = active;
-    Ok(match outcome {
-        QpStatus::Converged { iterations } => StepInfo {
-            fast_path: true,
-            iterations,
-        },
-        _ => StepInfo {
-            fast_path: false,
-            iterations: 0,
-        },
-    })
 }
 
 fn check_shape(model: &Model, state: &State) -> Result<(), StepError> {

@@ -44,6 +44,9 @@
 
 pub(crate) mod dense;
 pub mod error;
+pub(crate) mod geometry;
+pub(crate) mod initial;
+pub(crate) mod loader;
 pub mod model;
 pub mod muscle_law;
 pub mod observe;
@@ -57,7 +60,7 @@ pub mod workspace;
 pub use error::{ModelError, StepError};
 pub use model::Model;
 pub use muscle_law::MuscleParams;
-pub use qp::SolverMode;
+pub use qp::{QpStatus, SolverMode};
 pub use simulator::Simulator;
 pub use spec::ModelSpec;
 pub use state::{ContactState, Momentum, State};

@@ -11,7 +11,7 @@ pub(crate) mod strands;
 
 use crate::error::StepError;
 use crate::model::Model;
-use crate::qp::QpOutcome;
+use crate::qp::QpStatus;
 use crate::state::State;
 use crate::workspace::Workspace;
 
@@ -87,7 +87,9 @@ pub fn step(
 }
 
 /// The stages over `h` (the whole step, or the part before or after an impact), ending at
-/// time `t_end`. On error `state` is unchanged.
+/// time `t_end`: kinematics, strands, forces, constraints, the velocity solve (re-linearised
+/// where the force-velocity law needs it), integration, post-stabilisation, contact events,
+/// then the commit into `state`. On error `state` is unchanged.
 fn sub_step(
     model: &Model,
     state: &mut State,
@@ -96,23 +98,23 @@ fn sub_step(
     h: f64,
     t_end: f64,
 ) -> Result<StepInfo, StepError> {
-    kinematics::run(model, &state.q, ws);
-    strands::run(model, &state.v, ws);
-    forces::run(model, state, excitation, h, ws);
-    constraints::run(model, state, h, ws);
+    kinematics::update(model, &state.q, ws);
+    strands::measure(model, &state.v, ws);
+    forces::assemble(model, state, excitation, h, ws);
+    constraints::build(model, state, h, ws);
     let mut active = std::mem::take(&mut ws.active_scratch);
     if active.capacity() < ws.ineq.len {
         active.reserve(ws.ineq.len);
     }
-    let mut solved = solve::run(model, state, ws, &mut active);
+    let mut solved = solve::velocity(model, state, ws, &mut active);
     // Newton steps on the force-velocity law where its linearisation missed (at most
     // MAX_RELINEARIZATIONS; the last solve stands).
     let mut again = 0;
     while solved.is_ok() && again < MAX_RELINEARIZATIONS && forces::needs_relinearization(model, ws, again) {
         again += 1;
         ws.stats.relinearizations += 1;
-        forces::run(model, state, excitation, h, ws);
-        solved = solve::run(model, state, ws, &mut active);
+        forces::assemble(model, state, excitation, h, ws);
+        solved = solve::velocity(model, state, ws, &mut active);
     }
     let outcome = match solved {
         Ok(o) => o,
@@ -121,11 +123,29 @@ fn sub_step(
             return Err(e);
         }
     };
-    if let Err(e) = integrate::run(state, h, ws).and_then(|_| stabilize::run(model, state, h, ws)) {
+    if let Err(e) = integrate::advance(state, h, ws).and_then(|_| stabilize::project(model, state, h, ws)) {
         ws.active_scratch = active;
         return Err(e);
     }
-    events::run(model, &ws.q_new, &active, t_end, &mut state.contact);
+    events::update_contact(model, &ws.q_new, &active, t_end, &mut state.contact);
+    commit(state, ws, active, t_end);
+    Ok(match outcome {
+        QpStatus::Converged { iterations } => StepInfo {
+            fast_path: true,
+            iterations,
+        },
+        _ => StepInfo {
+            fast_path: false,
+            iterations: 0,
+        },
+    })
+}
+
+/// The sub-step's results into `state` (the stages all succeeded): q, v, activations, fibre
+/// lengths, the momentum `M(q_n) v_{n+1}` the step produced (M at the start of the step), the
+/// time, and the active set for the next warm start; `active`'s buffer goes back to `ws`.
+#[inline]
+fn commit(state: &mut State, ws: &mut Workspace, mut active: Vec<u32>, t_end: f64) {
     state.q.copy_from_slice(&ws.q_new);
     state.v.copy_from_slice(&ws.v_new);
     state.activation.copy_from_slice(&ws.act_new);
@@ -146,16 +166,6 @@ fn sub_step(
         std::mem::swap(&mut state.active_rows, &mut active);
     }
     ws.active_scratch = active;
-    Ok(match outcome {
-        QpOutcome::Fast(it) => StepInfo {
-            fast_path: true,
-            iterations: it,
-        },
-        QpOutcome::Fallback => StepInfo {
-            fast_path: false,
-            iterations: 0,
-        },
-    })
 }
 
 fn check_shape(model: &Model, state: &State) -> Result<(), StepError> {

@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Every measurement of docs/VALIDATION.md with one build, into OUT (default /tmp/val2); about
 # 8 minutes on 2 cores. Run from the repository root after
-#   cargo build --release && cargo build --release -p jump-opt --example validate
+#   cargo build --release && cargo build --release -p jump-report --example validate
 set -euxo pipefail
 O=${1:-/tmp/val2}; rm -rf "$O"; mkdir -p "$O"
 J=${J:-./target/release/jump}; V=${V:-./target/release/examples/validate}

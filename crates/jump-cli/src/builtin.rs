@@ -23,8 +23,8 @@ pub struct LoadedModel {
 /// Load a built-in model by name, or a JSON file by path.
 pub fn load(name_or_path: &str) -> Result<LoadedModel> {
     if let Some((name, json)) = BUILTIN.iter().find(|(n, _)| *n == name_or_path) {
-        let model =
-            Model::from_json_str(json).map_err(|e| e.with_origin(&format!("built-in model {name}")))?;
+        let model = Model::from_json_str(json)
+            .map_err(|e| crate::Error::from(e.with_origin(&format!("built-in model {name}"))))?;
         warn(&format!("built-in model {name}"), &model);
         return Ok(LoadedModel {
             model,
@@ -34,13 +34,13 @@ pub fn load(name_or_path: &str) -> Result<LoadedModel> {
     let path = Path::new(name_or_path);
     if !path.exists() && !name_or_path.contains('/') && !name_or_path.ends_with(".json") {
         let names: Vec<&str> = BUILTIN.iter().map(|(n, _)| *n).collect();
-        return Err(crate::UsageError(format!(
+        return Err(crate::Error::Input(format!(
             "no built-in model named \"{name_or_path}\" and no such file; built-in models: {}",
             names.join(", ")
         ))
         .into());
     }
-    let model = Model::from_file(path)?;
+    let model = Model::from_file(path).map_err(crate::Error::from)?;
     warn(&path.display().to_string(), &model);
     Ok(LoadedModel {
         model,

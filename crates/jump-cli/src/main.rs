@@ -1,9 +1,12 @@
 //! `jump`: optimise, simulate, sweep and benchmark muscle-driven jumps.
 //!
-//! The binary is thin: `main` calls [`run`], prints the whole error chain and maps failures to
-//! exit codes (0 success, 1 failure, 2 bad input: model file, flags, parameters, a run folder
-//! in use; 130 and 143 for a `jump optimize` or `jump sweep` stopped by SIGINT or SIGTERM). Standard output closed early (`jump models | head -1`) ends the program quietly
-//! instead of panicking.
+//! The binary is thin: argument parsing and printing. The run folders, their files and the
+//! recording of the best rollout are jump-report's. `main` calls [`run`], prints the whole
+//! error chain and ends with the exit code of the error's type (0 success, 1 failure, 2 bad
+//! input: model file, flags, parameters, a run folder in use, see
+//! [`jump_report::Error::exit_code`]; 130 and 143 for a `jump optimize` or `jump sweep`
+//! stopped by SIGINT or SIGTERM). Standard output closed early (`jump models | head -1`) ends
+//! the program quietly instead of panicking.
 
 /// `println!` that returns a [`StdoutError`] instead of panicking when stdout is closed; use
 /// with `?` inside a function returning `anyhow::Result`. Defined before the modules so
@@ -27,35 +30,23 @@ macro_rules! errln {
 mod bench_cmd;
 mod builtin;
 mod cli;
-mod export;
-mod json_input;
+mod events;
 mod models_cmd;
 mod optimize_cmd;
 mod progress;
-mod result_json;
 mod settings;
 mod signals;
 mod simulate_cmd;
 mod sweep_case;
 mod sweep_cmd;
 mod sweep_plan;
-mod trajectory;
 mod view_cmd;
 
 use clap::Parser;
 use std::process::ExitCode;
 
 /// An error in what the user gave (flags, files): exit code 2.
-#[derive(Debug)]
-pub struct UsageError(pub String);
-
-impl std::fmt::Display for UsageError {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.write_str(&self.0)
-    }
-}
-
-impl std::error::Error for UsageError {}
+pub use jump_report::Error;
 
 /// Writing to standard output failed (e.g. the reader of a pipe went away).
 #[derive(Debug)]
@@ -69,25 +60,7 @@ impl std::fmt::Display for StdoutError {
 
 impl std::error::Error for StdoutError {}
 
-/// `x` with `decimals` decimals, without the sign of a negative zero: `-0.0001` prints as
-/// `0.000`, not `-0.000`.
-pub fn fixed(x: f64, decimals: usize) -> String {
-    let s = format!("{x:.decimals$}");
-    match s.strip_prefix('-') {
-        Some(rest) if rest.chars().all(|c| c == '0' || c == '.') => rest.to_string(),
-        _ => s,
-    }
-}
-
-/// Like [`fixed`] with an explicit sign (`+0.000` for a negative zero).
-pub fn signed(x: f64, decimals: usize) -> String {
-    let s = fixed(x, decimals);
-    if s.starts_with('-') {
-        s
-    } else {
-        format!("+{s}")
-    }
-}
+pub use jump_report::format::{fixed, signed};
 
 /// The command's work; `Some(signal)` if a signal stopped it (its exit code is then 128 + the
 /// signal's number).
@@ -103,15 +76,12 @@ fn run() -> anyhow::Result<Option<signals::StopSignal>> {
     }
 }
 
-fn is_input_error(e: &anyhow::Error) -> bool {
-    e.chain().any(|c| {
-        c.is::<UsageError>()
-            || c.is::<strand_sim::ModelError>()
-            || c.is::<export::RunDirError>()
-            || c.is::<export::LockError>()
-            || c.downcast_ref::<jump_opt::journal::JournalError>()
-                .is_some_and(|j| matches!(j, jump_opt::journal::JournalError::Parse { .. }))
-    })
+/// The exit code of a failure: that of the first error of the chain whose type knows it
+/// ([`jump_report::Error::exit_code`]), else 1.
+fn exit_code(e: &anyhow::Error) -> u8 {
+    e.chain()
+        .find_map(|c| c.downcast_ref::<Error>())
+        .map_or(jump_report::error::EXIT_FAILURE, Error::exit_code)
 }
 
 fn main() -> ExitCode {
@@ -132,11 +102,7 @@ fn main() -> ExitCode {
             for cause in e.chain().skip(1) {
                 errln!("  caused by: {cause}");
             }
-            if is_input_error(&e) {
-                ExitCode::from(2)
-            } else {
-                ExitCode::FAILURE
-            }
+            ExitCode::from(exit_code(&e))
         }
     }
 }

@@ -1,21 +1,11 @@
 //! Progress reporting: a bar on a terminal, plain lines otherwise, JSON Lines with `--json`.
 //!
-//! JSON events (one object per line on stdout), keyed by `type`:
-//! - `start`: `model`, `measure`, `seed`, `population`, `generations`, `threads`, `dim`,
-//!   `replayed` (generations rebuilt from the journal), `out`;
-//! - `generation`: `generation` (numbered from 1), `replayed`, `best` (of the generation),
-//!   `best_so_far`, `mean`, `median`, `sigma`,
-//!   `evaluations`, `elapsed_s`;
-//! - `finish`: `out`, `objective`, `height_m`, `com_rise_m`, `takeoff_time_s`, `evaluations`,
-//!   `wall_time_s`, `interrupted` (a signal stopped the run before its budget was spent),
-//!   `interrupted_by` (`"SIGINT"`, `"SIGTERM"` or null), `resume` (the command that goes on,
-//!   or null). A run stopped before its first generation has only `out`, `interrupted`,
-//!   `interrupted_by`, `generations` (0) and `resume`.
+//! The JSON events are [`crate::events::Event`]s.
 
+use crate::events::Event;
 use indicatif::{ProgressBar, ProgressStyle};
 use jump_opt::observer::{GenerationStats, Observer, StartInfo};
-use serde_json::json;
-use std::io::{IsTerminal, Write};
+use std::io::IsTerminal;
 
 /// How progress is shown.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -45,13 +35,6 @@ impl Mode {
             Mode::Lines
         }
     }
-}
-
-/// Emit one JSON event line on stdout.
-pub fn emit(event: serde_json::Value) {
-    let mut out = std::io::stdout().lock();
-    let _ = writeln!(out, "{event}");
-    let _ = out.flush();
 }
 
 /// Observer printing progress.
@@ -119,18 +102,18 @@ impl Observer for Progress {
         let number = g.generation + 1;
         match self.mode {
             Mode::Quiet | Mode::Silent => {}
-            Mode::Json => emit(json!({
-                "type": "generation",
-                "generation": number,
-                "replayed": replayed,
-                "best": g.best,
-                "best_so_far": g.best_so_far,
-                "mean": g.mean,
-                "median": g.median,
-                "sigma": g.sigma,
-                "evaluations": g.evaluations,
-                "elapsed_s": g.elapsed_s,
-            })),
+            Mode::Json => Event::Generation {
+                generation: number,
+                replayed,
+                best: g.best,
+                best_so_far: g.best_so_far,
+                mean: g.mean,
+                median: g.median,
+                sigma: g.sigma,
+                evaluations: g.evaluations,
+                elapsed_s: g.elapsed_s,
+            }
+            .emit(),
             Mode::Bar => {
                 if let Some(b) = &self.bar {
                     b.set_position(number as u64);

@@ -7,16 +7,16 @@
 //! with its error for `--merge`. A stop request (SIGINT, SIGTERM) ends the case at its next
 //! generation boundary, its result.json marked as interrupted.
 
-use crate::export::{LockError, RunLock};
 use crate::optimize_cmd::{
     after_lock, execute, finished_result, make_problem, open_journal, read_run_json, write_json,
 };
 use crate::progress::Mode;
-use crate::result_json::ResultJson;
 use crate::signals::{StopRequest, StopSignal};
-use crate::sweep_plan::FAILED_JSON;
-use crate::UsageError;
+use crate::Error;
 use anyhow::{Context, Result};
+use jump_report::export::{LockError, RunLock};
+use jump_report::files::FAILED_JSON;
+use jump_report::ResultJson;
 use serde::{Deserialize, Serialize};
 use std::path::Path;
 use std::sync::Arc;
@@ -79,7 +79,7 @@ pub fn run_case(
 ) -> Result<CaseEnd> {
     let dir = sweep.join(case);
     if !dir.is_dir() {
-        return Err(UsageError(format!(
+        return Err(Error::Input(format!(
             "{case}: no folder {}; plan the sweep again with `jump sweep MODEL --set ... --out {} --plan`",
             dir.display(),
             sweep.display()
@@ -90,13 +90,13 @@ pub fn run_case(
         return Ok(CaseEnd::NotStarted(signal));
     }
     let lock = RunLock::acquire(&dir).map_err(|e| match e {
-        LockError::Held { pid, .. } => anyhow::Error::from(UsageError(format!(
+        LockError::Held { pid, .. } => anyhow::Error::from(Error::Input(format!(
             "{case} is being run by another jump process{} (its folder {} is locked); wait for it \
              to finish, or stop it and run the case again",
             pid.map_or(String::new(), |p| format!(" (pid {p})")),
             dir.display()
         ))),
-        other => anyhow::Error::from(other),
+        other => anyhow::Error::from(Error::from(other)),
     })?;
     after_lock(&lock, &dir);
     if let Some(result) = finished_result(&dir) {

@@ -15,17 +15,19 @@
 //! so a sweep run in one go, resumed after a kill, or run through Slurm gives the same bytes.
 
 use crate::cli::{OptimizeFlags, SweepArgs};
-use crate::export::{write_atomic, CsvWriter, LinePlot, RunLock, Series};
-use crate::optimize_cmd::{after_lock, finished_result, fixed_on_resume, JOURNAL, RESULT_JSON};
-use crate::progress::{emit, Mode};
-use crate::result_json::ResultJson;
+use crate::events::{CaseDetail, Event};
+use crate::optimize_cmd::{after_lock, finished_result, fixed_on_resume};
+use crate::progress::Mode;
 use crate::settings::default_threads;
 use crate::signals::{shell_word, StopRequest, StopSignal};
 use crate::sweep_case::{run_case, CaseEnd, CaseFailure};
 use crate::sweep_plan::{self, case_name, read_plan, SweepPlan, FAILED_JSON, SBATCH};
-use crate::UsageError;
+use crate::Error;
 use anyhow::{Context, Result};
-use serde_json::{json, Value};
+use jump_report::export::{write_atomic, CsvWriter, LinePlot, RunLock, Series};
+use jump_report::files::{JOURNAL, RESULT_JSON, SWEEP_CSV};
+use jump_report::ResultJson;
+use serde_json::Value;
 use std::path::Path;
 use std::sync::atomic::{AtomicUsize, Ordering};
 
@@ -55,7 +57,7 @@ pub fn run(args: SweepArgs) -> Result<Option<StopSignal>> {
         let model = args
             .model
             .as_deref()
-            .ok_or_else(|| UsageError("give a MODEL and --set PATH=V1,V2,...".into()))?;
+            .ok_or_else(|| Error::Input("give a MODEL and --set PATH=V1,V2,...".into()))?;
         let (plan, built) = sweep_plan::build(model, &args.set, &args.flags)?;
         sweep_plan::check_slurm(&args.slurm)?;
         let stem = format!("{}-sweep", plan.model.name);
@@ -88,11 +90,15 @@ pub fn run(args: SweepArgs) -> Result<Option<StopSignal>> {
             shell_word(&dir.display().to_string())
         );
         if mode == Mode::Json {
-            emit(json!({
-                "type": "finish", "out": dir.display().to_string(), "cases": plan.cases.len(),
-                "finished": done, "interrupted": true, "interrupted_by": signal.name(),
-                "resume": resume,
-            }));
+            Event::SweepInterrupted {
+                out: dir.display().to_string(),
+                cases: plan.cases.len(),
+                finished: done,
+                interrupted: true,
+                interrupted_by: signal.name(),
+                resume: resume.clone(),
+            }
+            .emit();
         }
         errln!(
             "interrupted by {} with {done} of {} cases finished; resume with: {resume}",
@@ -131,7 +137,7 @@ fn refuse_settings(flags: &OptimizeFlags, what: &str, dir: &Path, merge: bool) -
     if fixed.is_empty() {
         return Ok(());
     }
-    Err(UsageError(format!(
+    Err(Error::Input(format!(
         "{what} {}: {} cannot be given: every case keeps the settings of its run.json, written \
          when the sweep was planned; {}drop {}, or plan a new sweep with another --out",
         dir.display(),
@@ -149,7 +155,7 @@ fn refuse_settings(flags: &OptimizeFlags, what: &str, dir: &Path, merge: bool) -
 /// Lock the sweep folder (its plan and merged files have one writer; each case has its own
 /// lock).
 fn lock_sweep(dir: &Path) -> Result<RunLock> {
-    let lock = RunLock::acquire(dir)?;
+    let lock = RunLock::acquire(dir).map_err(Error::from)?;
     after_lock(&lock, dir);
     Ok(lock)
 }
@@ -157,10 +163,12 @@ fn lock_sweep(dir: &Path) -> Result<RunLock> {
 fn report_plan(dir: &Path, plan: &SweepPlan, mode: Mode) -> Result<()> {
     let sbatch = dir.join(SBATCH);
     match mode {
-        Mode::Json => emit(json!({
-            "type": "plan", "out": dir.display().to_string(), "cases": plan.cases.len(),
-            "sbatch": sbatch.display().to_string(),
-        })),
+        Mode::Json => Event::Plan {
+            out: dir.display().to_string(),
+            cases: plan.cases.len(),
+            sbatch: sbatch.display().to_string(),
+        }
+        .emit(),
         Mode::Quiet | Mode::Silent => outln!("{}", dir.display())?,
         _ => {
             outln!("planned {} cases in {}", plan.cases.len(), dir.display())?;
@@ -194,10 +202,14 @@ fn run_here(
 ) -> Result<Option<StopSignal>> {
     let n = plan.cases.len();
     match mode {
-        Mode::Json => emit(json!({
-            "type": "start", "model": plan.model.name, "cases": n, "threads": threads,
-            "axes": plan.axes, "out": dir.display().to_string(),
-        })),
+        Mode::Json => Event::SweepStart {
+            model: plan.model.name.clone(),
+            cases: n,
+            threads,
+            axes: serde_json::to_value(&plan.axes).context("serialising the sweep's axes")?,
+            out: dir.display().to_string(),
+        }
+        .emit(),
         Mode::Quiet | Mode::Silent => {}
         _ => errln!("sweep: {n} cases on {threads} threads into {}", dir.display()),
     }
@@ -209,7 +221,7 @@ fn run_here(
         match (mode, &end) {
             (Mode::Json, _) => {
                 if let Some(event) = case_event(plan, i, &end) {
-                    emit(event);
+                    event.emit();
                 }
             }
             (Mode::Quiet | Mode::Silent, _) => {}
@@ -243,33 +255,47 @@ fn run_here(
 }
 
 /// The `case` JSON event of a case that ended (none for a case a signal kept from starting).
-fn case_event(plan: &SweepPlan, i: usize, end: &Result<CaseEnd>) -> Option<Value> {
+fn case_event(plan: &SweepPlan, i: usize, end: &Result<CaseEnd>) -> Option<Event> {
     let values: serde_json::Map<String, Value> = plan
         .axes
         .iter()
         .zip(&plan.cases[i].values)
         .map(|(a, v)| (a.path.clone(), v.clone()))
         .collect();
-    let case = case_name(i);
-    Some(match end {
+    let (status, detail) = match end {
         Ok(CaseEnd::NotStarted(_)) => return None,
-        Ok(CaseEnd::Interrupted { generations, .. }) => json!({
-            "type": "case", "case": case, "status": "interrupted", "values": values,
-            "generations": generations,
-        }),
+        Ok(CaseEnd::Interrupted { generations, .. }) => (
+            "interrupted",
+            CaseDetail::Interrupted {
+                generations: *generations,
+            },
+        ),
         Ok(e) => {
             let rr = e.result()?;
-            json!({
-                "type": "case", "case": case, "status": "ok", "values": values,
-                "height_m": rr.height_m, "com_rise_m": rr.com_rise_m, "objective": rr.objective,
-                "evaluations": rr.evaluations, "stop_reason": rr.stop_reason,
-                "already_done": matches!(e, CaseEnd::AlreadyDone(_)),
-            })
+            (
+                "ok",
+                CaseDetail::Ok {
+                    height_m: rr.height_m,
+                    com_rise_m: rr.com_rise_m,
+                    objective: rr.objective,
+                    evaluations: rr.evaluations,
+                    stop_reason: rr.stop_reason.clone(),
+                    already_done: matches!(e, CaseEnd::AlreadyDone(_)),
+                },
+            )
         }
-        Err(e) => json!({
-            "type": "case", "case": case, "status": "failed", "values": values,
-            "error": format!("{e:#}"),
-        }),
+        Err(e) => (
+            "failed",
+            CaseDetail::Failed {
+                error: format!("{e:#}"),
+            },
+        ),
+    };
+    Some(Event::Case {
+        case: case_name(i),
+        status,
+        values,
+        detail,
     })
 }
 
@@ -281,7 +307,7 @@ fn run_cases(dir: &Path, args: &SweepArgs, mode: Mode, stop: &StopRequest) -> Re
         (Some(k), _) => vec![pick_case(k, n, dir)?],
         (None, Some(s)) => shard(s, n)?,
         (None, None) => {
-            return Err(UsageError(format!(
+            return Err(Error::Input(format!(
                 "--run-case {}: give the case to run: --case K (1 to {n}), --case env (from \
                  SLURM_ARRAY_TASK_ID or JOB_COMPLETION_INDEX) or --shard I/N",
                 dir.display()
@@ -308,10 +334,12 @@ fn run_cases(dir: &Path, args: &SweepArgs, mode: Mode, stop: &StopRequest) -> Re
         );
         match run_case(dir, &case, threads, mode, stop) {
             Ok(CaseEnd::AlreadyDone(_)) => match mode {
-                Mode::Json => emit(json!({
-                    "type": "finish", "out": dir.join(&case).display().to_string(),
-                    "nothing_to_do": true,
-                })),
+                Mode::Json => Event::NothingToDo {
+                    out: dir.join(&case).display().to_string(),
+                    nothing_to_do: true,
+                    generations: None,
+                }
+                .emit(),
                 Mode::Quiet | Mode::Silent => {}
                 _ => errln!("{case} was finished before: nothing to do"),
             },
@@ -365,7 +393,7 @@ fn pick_case(k: &str, n: usize, dir: &Path) -> Result<usize> {
             let k = v.trim().parse::<usize>().ok().and_then(|x| x.checked_add(1));
             (k, format!("JOB_COMPLETION_INDEX={v}"))
         } else {
-            return Err(UsageError(
+            return Err(Error::Input(
                 "--case env: neither SLURM_ARRAY_TASK_ID (a Slurm array task) nor \
                  JOB_COMPLETION_INDEX (a Kubernetes indexed job) is set; give the case as --case K"
                     .into(),
@@ -378,7 +406,7 @@ fn pick_case(k: &str, n: usize, dir: &Path) -> Result<usize> {
     };
     match number {
         Some(k) if (1..=n).contains(&k) => Ok(k - 1),
-        _ => Err(UsageError(format!(
+        _ => Err(Error::Input(format!(
             "{source}: not a case of the sweep in {}, which has {n} (case-001 to {}); give K \
              from 1 to {n}",
             dir.display(),
@@ -395,7 +423,7 @@ fn shard(s: &str, n: usize) -> Result<Vec<usize>> {
         .and_then(|(i, m)| Some((i.trim().parse::<usize>().ok()?, m.trim().parse::<usize>().ok()?)))
         .filter(|&(i, m)| m >= 1 && (1..=m).contains(&i));
     let (i, m) = parsed.ok_or_else(|| {
-        UsageError(format!(
+        Error::Input(format!(
             "--shard {s}: expected I/N with 1 <= I <= N, e.g. --shard 2/8 for cases 2, 10, 18, ..."
         ))
     })?;
@@ -496,7 +524,7 @@ pub fn merge(dir: &Path, plan: &SweepPlan, mode: Mode) -> Result<Merged> {
         text.push(status);
         w.row(&[number, f64::NAN, f64::NAN, f64::NAN, 0.0], &text)?;
     }
-    write_atomic(dir.join("sweep.csv"), w.finish()).context("writing sweep.csv")?;
+    write_atomic(dir.join(SWEEP_CSV), w.finish()).context("writing sweep.csv")?;
     for (ai, a) in plan.axes.iter().enumerate() {
         let pts: Vec<(f64, f64)> = plan
             .cases
@@ -523,13 +551,13 @@ pub fn merge(dir: &Path, plan: &SweepPlan, mode: Mode) -> Result<Merged> {
             format!("{}={}", a.path, vals.join(","))
         })
         .collect();
-    crate::export::sweep_index::write_sweep_index(
+    jump_report::export::sweep_index::write_sweep_index(
         dir,
         &format!("Sweep of {}: {}", plan.model.name, axes_text.join(" ")),
         &states
             .iter()
             .enumerate()
-            .map(|(i, st)| crate::export::sweep_index::IndexCase {
+            .map(|(i, st)| jump_report::export::sweep_index::IndexCase {
                 name: case_name(i),
                 description: plan.describe(i),
                 result: match st {
@@ -554,14 +582,18 @@ pub fn merge(dir: &Path, plan: &SweepPlan, mode: Mode) -> Result<Merged> {
                 })
                 .max_by(|a, b| a.1.total_cmp(&b.1));
             let names = |v: &[usize]| v.iter().map(|&i| case_name(i)).collect::<Vec<_>>();
-            emit(json!({
-                "type": "finish", "out": dir.display().to_string(), "cases": merged.cases,
-                "failed": merged.failed.len(),
-                "failed_cases": merged.failed.iter().map(|(i, _)| case_name(*i)).collect::<Vec<_>>(),
-                "unfinished_cases": names(&merged.unfinished), "missing_cases": names(&merged.missing),
-                "sweep_csv": dir.join("sweep.csv").display().to_string(),
-                "highest_case": best.map(|(i, _)| case_name(i)), "highest_height_m": best.map(|b| b.1),
-            }))
+            Event::SweepMerged {
+                out: dir.display().to_string(),
+                cases: merged.cases,
+                failed: merged.failed.len(),
+                failed_cases: merged.failed.iter().map(|(i, _)| case_name(*i)).collect(),
+                unfinished_cases: names(&merged.unfinished),
+                missing_cases: names(&merged.missing),
+                sweep_csv: dir.join(SWEEP_CSV).display().to_string(),
+                highest_case: best.map(|(i, _)| case_name(i)),
+                highest_height_m: best.map(|b| b.1),
+            }
+            .emit()
         }
         Mode::Quiet | Mode::Silent => outln!("{}", dir.display())?,
         _ => outln!(

@@ -13,34 +13,29 @@
 //! run.json of the cases that were not.
 
 use crate::cli::{OptimizeFlags, SlurmFlags};
-use crate::export::{create_run_dir, LockError, RunLock};
-use crate::optimize_cmd::{after_lock, make_problem, write_json, JOURNAL, RESULT_JSON, RUN_JSON};
-use crate::settings::{RunJson, RunSettings};
+use crate::optimize_cmd::{after_lock, make_problem, write_json};
+use crate::settings::{FromFlags, RunJson, RunSettings};
 use crate::signals::shell_word;
-use crate::{builtin, json_input, UsageError};
+use crate::{builtin, Error};
 use anyhow::{Context, Result};
+use jump_report::export::{create_run_dir, LockError, RunLock};
+pub use jump_report::files::{case_name, FAILED_JSON, LOGS, PLAN_JSON, SBATCH};
+use jump_report::files::{CONVERGENCE_SVG, FILMSTRIP_SVG, JOURNAL, RESULT_JSON, RUN_JSON, TRAJECTORY_CSV};
+use jump_report::json_input;
 use serde::{Deserialize, Serialize};
 use serde_json::Value;
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 use strand_sim::{Model, ModelSpec};
 
-/// The plan of a sweep, in its folder.
-pub const PLAN_JSON: &str = "plan.json";
-/// The Slurm array script.
-pub const SBATCH: &str = "sweep.sbatch";
-/// The folder of the array tasks' logs.
-pub const LOGS: &str = "logs";
-/// What a case that failed leaves in its folder: the error, for `--merge`.
-pub const FAILED_JSON: &str = "failed.json";
 /// The files a case's run writes (removed by `--force`, which starts every case over).
 const CASE_OUTPUTS: &[&str] = &[
     JOURNAL,
     RESULT_JSON,
     FAILED_JSON,
-    "trajectory.csv",
-    "convergence.svg",
-    "filmstrip.svg",
+    TRAJECTORY_CSV,
+    CONVERGENCE_SVG,
+    FILMSTRIP_SVG,
 ];
 
 /// One swept parameter.
@@ -124,19 +119,14 @@ pub struct BuiltCase {
     pub settings: RunSettings,
 }
 
-/// The name of case `i` (from 0), as its folder is called: `case-001`.
-pub fn case_name(i: usize) -> String {
-    format!("case-{:03}", i + 1)
-}
-
 fn parse_set(s: &str) -> Result<Axis> {
     let (path, vals) = s.split_once('=').ok_or_else(|| {
-        UsageError(format!(
+        Error::Input(format!(
             "--set {s}: expected PATH=V1,V2,... e.g. muscles.VAS.max_force=4000,6000"
         ))
     })?;
     if path.is_empty() || vals.is_empty() {
-        return Err(UsageError(format!("--set {s}: expected PATH=V1,V2,...")).into());
+        return Err(Error::Input(format!("--set {s}: expected PATH=V1,V2,...")).into());
     }
     let values = vals
         .split(',')
@@ -215,14 +205,15 @@ pub fn build(model: &str, sets: &[String], flags: &OptimizeFlags) -> Result<(Swe
                 } else {
                     (&mut spec, a.path.clone())
                 };
-            set_path(target, &path, v).map_err(|e| UsageError(format!("{case}: --set {}: {e}", a.path)))?;
+            set_path(target, &path, v).map_err(|e| Error::Input(format!("{case}: --set {}: {e}", a.path)))?;
         }
         let what = describe(&axes, &values);
         let spec: ModelSpec = serde_json::from_value(spec)
-            .map_err(|e| UsageError(format!("sweep {case} ({what}): model: {e}")))?;
-        let model = Model::from_spec(spec).map_err(|e| e.with_origin(&format!("sweep {case} ({what})")))?;
+            .map_err(|e| Error::Input(format!("sweep {case} ({what}): model: {e}")))?;
+        let model = Model::from_spec(spec)
+            .map_err(|e| Error::from(e.with_origin(&format!("sweep {case} ({what})"))))?;
         let settings: RunSettings = serde_json::from_value(sv)
-            .map_err(|e| UsageError(format!("sweep {case} ({what}): settings: {e}")))?;
+            .map_err(|e| Error::Input(format!("sweep {case} ({what}): settings: {e}")))?;
         let model = Arc::new(model);
         make_problem(&model, &settings).with_context(|| format!("sweep {case} ({what})"))?;
         cases.push(PlannedCase { case, values });
@@ -261,7 +252,7 @@ pub fn read_plan(dir: &Path) -> Result<SweepPlan> {
     )?;
     let plan: SweepPlan = json_input::parse(&path, &text, None)?;
     if plan.cases.is_empty() {
-        return Err(UsageError(format!(
+        return Err(Error::Input(format!(
             "{}: the plan has no cases; plan the sweep again with `jump sweep MODEL --set ... --out {}`",
             path.display(),
             dir.display()
@@ -270,7 +261,7 @@ pub fn read_plan(dir: &Path) -> Result<SweepPlan> {
     }
     for (i, c) in plan.cases.iter().enumerate() {
         if c.case != case_name(i) || c.values.len() != plan.axes.len() {
-            return Err(UsageError(format!(
+            return Err(Error::Input(format!(
                 "{}: cases[{i}] should be {} with one value per axis ({}), not {} with {}; \
                  restore the file, or plan the sweep again with --force",
                 path.display(),
@@ -305,7 +296,7 @@ pub fn prepare_dir(out: Option<&Path>, force: bool, plan: &SweepPlan, stem: &str
                 ))
             })?;
             if let Some(what) = plan.differs_from(&old) {
-                return Err(UsageError(format!(
+                return Err(Error::Input(format!(
                     "{} holds another sweep (its {PLAN_JSON} differs in {what}); to go on with it \
                      use `jump sweep --resume {}`, to start this one over there give --force, or \
                      choose another --out",
@@ -334,13 +325,13 @@ pub fn write(
     let script = sbatch_script(dir, plan, slurm)?;
     for (i, (case, b)) in plan.cases.iter().zip(built).enumerate() {
         let case_dir = dir.join(&case.case);
-        create_run_dir(&case_dir, true).map_err(|e| UsageError(format!("{}: {e}", case.case)))?;
+        create_run_dir(&case_dir, true).map_err(|e| Error::Input(format!("{}: {e}", case.case)))?;
         // The case's own lock: a case being run by another process (an array task) was
         // started, so the plan has nothing to write there; starting it over is refused.
         let lock = match RunLock::acquire(&case_dir) {
             Ok(lock) => lock,
             Err(LockError::Held { .. }) if !force => continue,
-            Err(e) => return Err(UsageError(format!("{}: {e}", case.case)).into()),
+            Err(e) => return Err(Error::Input(format!("{}: {e}", case.case)).into()),
         };
         after_lock(&lock, &case_dir);
         if force {
@@ -374,7 +365,7 @@ pub fn write(
     let logs = dir.join(LOGS);
     std::fs::create_dir_all(&logs).with_context(|| format!("creating {}", logs.display()))?;
     write_json(&dir.join(PLAN_JSON), plan)?;
-    crate::export::write_atomic(dir.join(SBATCH), script)
+    jump_report::export::write_atomic(dir.join(SBATCH), script)
         .with_context(|| format!("writing {}", dir.join(SBATCH).display()))
 }
 
@@ -390,7 +381,7 @@ fn check_time_limit(t: &str) -> Result<()> {
     if ok {
         Ok(())
     } else {
-        Err(UsageError(format!(
+        Err(Error::Input(format!(
             "--time-limit {t}: not a Slurm time limit; use minutes (`90`), `HH:MM:SS` (`1:30:00`) \
              or `D-HH:MM` (`2-00:00`)"
         ))
@@ -403,7 +394,7 @@ pub fn check_slurm(slurm: &SlurmFlags) -> Result<()> {
     if let Some(p) = &slurm.partition {
         let plain = !p.is_empty() && p.chars().all(|c| c.is_ascii_alphanumeric() || "-_.,".contains(c));
         if !plain {
-            return Err(UsageError(format!(
+            return Err(Error::Input(format!(
                 "--partition {p}: not a partition name (letters, digits, `-`, `_`, `.`; a list \
                  separated by `,`)"
             ))
@@ -416,7 +407,7 @@ pub fn check_slurm(slurm: &SlurmFlags) -> Result<()> {
 /// `text` in a `#SBATCH` line: as it is when it needs no quoting, else in double quotes.
 fn sbatch_word(text: &str) -> Result<String> {
     if text.contains(['"', '\n', '\r']) {
-        return Err(UsageError(format!(
+        return Err(Error::Input(format!(
             "{text}: a path or name with a quote or a line break cannot go into {SBATCH}; choose \
              another --out"
         ))

@@ -30,12 +30,6 @@
 //! assert_eq!(best.objective, result.best_fitness);
 //! ```
 
-/// The README's Rust snippet ("Embedding the crates"), compiled as a doctest so that it keeps
-/// compiling as written.
-#[cfg(doctest)]
-#[doc = include_str!("../../../README.md")]
-pub struct ReadmeDoctests;
-
 pub mod cmaes_driver;
 pub mod journal;
 pub mod observer;

@@ -5,7 +5,7 @@
 //! exported items rather than dead code.
 
 use serde_json::Value;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::process::{Child, Command, Output, Stdio};
 use std::time::{Duration, Instant};
 
@@ -21,42 +21,8 @@ pub const TINY: &[&str] = &[
 ];
 
 /// A folder under the system temp folder, unique per test and process, removed on drop unless
-/// the test is failing (then it is kept for inspection and its path is printed).
-pub struct TempDir {
-    path: PathBuf,
-}
-
-impl TempDir {
-    /// A fresh, empty folder named after `test`.
-    pub fn new(test: &str) -> TempDir {
-        let path = std::env::temp_dir().join(format!("jump-cli-test-{test}-{}", std::process::id()));
-        if path.exists() {
-            std::fs::remove_dir_all(&path).expect("removing a leftover test folder");
-        }
-        std::fs::create_dir_all(&path).expect("creating the test folder");
-        TempDir { path }
-    }
-
-    /// The folder.
-    pub fn path(&self) -> &Path {
-        &self.path
-    }
-
-    /// A path inside the folder.
-    pub fn join(&self, rel: &str) -> PathBuf {
-        self.path.join(rel)
-    }
-}
-
-impl Drop for TempDir {
-    fn drop(&mut self) {
-        if std::thread::panicking() {
-            eprintln!("test folder kept for inspection: {}", self.path.display());
-        } else {
-            let _ = std::fs::remove_dir_all(&self.path);
-        }
-    }
-}
+/// the test is failing (the workspace's shared fixture).
+pub use jump_tests::TempDir;
 
 /// A `jump` command running in `cwd`, with a backtrace requested so that a panic would show it.
 pub fn jump(cwd: &Path) -> Command {

@@ -5,29 +5,8 @@
 
 use strand_sim::Model;
 
-pub const LEG: &str = r#"{ "name": "leg", "bodies": [
-    { "name": "foot", "mass": 1.2, "inertia": 0.01, "size": [0.2, 0.05], "position": [0, 0.025] },
-    { "name": "shank", "mass": 3.5, "inertia": 0.07, "size": [0.45, 0.08], "angle": 1.45 },
-    { "name": "thigh", "mass": 8.0, "inertia": 0.2, "size": [0.45, 0.1], "angle": 1.75 } ],
-  "joints": [
-    { "name": "ankle", "parent": "foot", "child": "shank", "parent_anchor": [-0.05, 0.025],
-      "child_anchor": [-0.225, 0], "limits": [0.5, 2.6] },
-    { "name": "knee", "parent": "shank", "child": "thigh", "parent_anchor": [0.225, 0],
-      "child_anchor": [-0.225, 0], "limits": [-0.05, 2.4] } ],
-  "ground": { "friction_body": "foot", "friction_point": [0.1, -0.025] },
-  "muscles": [
-    { "name": "SOL", "max_force": 1500, "optimal_length": 0.05, "slack_length": 0.2, "mass": 0.3,
-      "nodes": [ { "body": "shank", "point": [0.0, -0.04] }, { "body": "foot", "point": [-0.1, 0.0] } ] },
-    { "name": "TA", "max_force": 600, "optimal_length": 0.08, "slack_length": 0.17, "mass": 0.2,
-      "nodes": [ { "body": "shank", "point": [0.05, 0.04] }, { "body": "foot", "point": [0.05, 0.025] } ] },
-    { "name": "VAS", "max_force": 3000, "optimal_length": 0.09, "slack_length": 0.16, "mass": 0.8,
-      "activation_dynamics": { "tau_act": 0.01, "tau_deact": 0.04 },
-      "nodes": [ { "body": "thigh", "point": [0.0, -0.05] },
-                 { "body": "thigh", "point": [-0.225, -0.06], "kind": "sliding" },
-                 { "body": "shank", "point": [0.15, 0.04] } ] },
-    { "name": "HAM", "max_force": 1200, "optimal_length": 0.1, "slack_length": 0.2, "mass": 0.4,
-      "nodes": [ { "body": "thigh", "point": [0.1, 0.05] }, { "body": "shank", "point": [0.1, -0.04] } ] } ],
-  "measures": [ { "name": "hip", "body": "thigh", "point": [0.225, 0] } ] }"#;
+/// `tests/fixtures/models/leg.json` of the workspace (shared with the `jump-tests` crate).
+pub const LEG: &str = include_str!("../../../../tests/fixtures/models/leg.json");
 
 pub fn leg() -> Model {
     Model::from_json_str(LEG).unwrap()

@@ -5,8 +5,8 @@
 //! axis labels, a title and a legend to the right of the plot area. Odd input never panics:
 //! non-finite points are skipped and break the line, empty series draw nothing but keep their
 //! legend entry, a single point or constant values get a padded range, and no `NaN` ever
-//! reaches the output. [`LinePlot::layout`] places everything first; the drawing goes through
-//! the shared [`super::svg::SvgWriter`].
+//! reaches the output. `LinePlot::layout` places everything first; the drawing goes through
+//! the shared `SvgWriter` (`svg.rs`).
 
 use super::svg::{points, px, text_width, SvgWriter};
 

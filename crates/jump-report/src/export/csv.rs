@@ -69,10 +69,13 @@ impl std::error::Error for CsvError {}
 /// Builds a CSV document in memory. Write it out with
 /// [`write_atomic`](super::atomic::write_atomic).
 ///
-/// ```ignore
+/// ```
+/// use jump_report::export::CsvWriter;
 /// let mut w = CsvWriter::new(&["time_s", "com_y_m"], &["phase"]);
 /// w.row(&[0.0, 0.93], &["stance"])?;
 /// let text = w.finish();
+/// assert!(text.starts_with("time_s,com_y_m,phase\n"));
+/// # Ok::<(), jump_report::export::CsvError>(())
 /// ```
 #[derive(Debug, Clone)]
 pub struct CsvWriter {

@@ -68,7 +68,7 @@ pub fn sweep_index_html(dir: &Path, title: &str, cases: &[IndexCase<'_>], plots:
         "<table>\n<tr><th class=\"l\">case</th><th class=\"l\">values</th><th>height (m)</th>\
          <th>CoM rise (m)</th><th>objective</th><th>takeoff (s)</th><th class=\"l\">stop</th></tr>\n",
     );
-    let num = |x: f64| crate::fixed(x, 3);
+    let num = |x: f64| crate::format::fixed(x, 3);
     for c in cases {
         let (name, what) = (xml_escape(&c.name), xml_escape(&c.description));
         let link = url_segment(&c.name);
@@ -80,7 +80,7 @@ pub fn sweep_index_html(dir: &Path, title: &str, cases: &[IndexCase<'_>], plots:
                      <td>{}</td><td>{}</td><td>{}</td><td>{}</td><td class=\"l\">{}</td></tr>",
                     num(r.height_m),
                     num(r.com_rise_m),
-                    crate::fixed(r.objective, 4),
+                    crate::format::fixed(r.objective, 4),
                     r.takeoff_time_s.map_or("-".to_string(), num),
                     xml_escape(&r.stop_reason)
                 );
@@ -107,7 +107,7 @@ pub fn sweep_index_html(dir: &Path, title: &str, cases: &[IndexCase<'_>], plots:
                     "<p>height {} m, CoM rise {} m, objective {}, {} evaluations, stop {}",
                     num(r.height_m),
                     num(r.com_rise_m),
-                    crate::fixed(r.objective, 4),
+                    crate::format::fixed(r.objective, 4),
                     r.evaluations,
                     xml_escape(&r.stop_reason)
                 );

@@ -4,13 +4,13 @@
 //! ballistic flight, and the massless-strand blow-up that a 1 e-6 kg mass floor allowed.
 //!
 //! The measurements behind the bands and the fixed parameter vectors come from
-//! `cargo run --release -p jump-opt --example validate -- ...` (see docs/VALIDATION.md).
+//! `cargo run --release -p jump-report --example validate -- ...` (see docs/VALIDATION.md).
 
 use jump_opt::rollout::{JumpProblem, JumpSettings, RolloutStopReason};
 use std::sync::Arc;
 use strand_sim::{observe, Model, Simulator, State};
 
-const HUMAN: &str = include_str!("../../../models/human.json");
+const HUMAN: &str = include_str!("../models/human.json");
 
 /// Best parameters of `jump optimize human --seed 1` (default settings) at the time of
 /// docs/VALIDATION.md, muscle-major in model order SOL, GAS, OPF, TA, VAS, RF, HAMS, GMAX.

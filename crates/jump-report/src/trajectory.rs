@@ -3,13 +3,32 @@
 //! figures of `result.json`.
 
 use crate::export::{self, write_atomic, BoxShape, CsvWriter, Filmstrip, FilmstripFrame, MusclePath, Viewer};
-use anyhow::Context;
+use crate::files::{FILMSTRIP_SVG, TRAJECTORY_CSV, TRAJECTORY_STO, VIEWER_HTML};
+use crate::{Error, Result};
 use jump_opt::rollout::{JumpProblem, Phase, RolloutReport};
 use std::collections::BTreeMap;
 use std::path::Path;
 use strand_sim::{observe, spec::NodeKind, Model, State, Workspace};
 
-/// A recorded rollout: every state of it.
+/// A recorded rollout: every state of it, and the observables every exporter reads, computed
+/// once when it is recorded.
+///
+/// ```
+/// use jump_opt::rollout::{JumpProblem, JumpSettings};
+/// use jump_report::Trajectory;
+/// use std::sync::Arc;
+///
+/// let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../../models/fish.json");
+/// let model = Arc::new(strand_sim::Model::from_file(path).unwrap());
+/// let settings = JumpSettings { measure: Some("head".into()), ..JumpSettings::default() };
+/// let problem = JumpProblem::new(model.clone(), settings).unwrap();
+/// let params = vec![0.5; problem.dim()];
+/// let rec = Trajectory::record(&problem, &params).unwrap();
+/// assert_eq!(rec.states.len(), rec.com.len());
+/// assert_eq!(rec.report.objective, problem.rollout(&params).unwrap().objective);
+/// let csv = jump_report::trajectory::trajectory_csv(&model, &rec).unwrap();
+/// assert!(csv.starts_with("time_s,"));
+/// ```
 pub struct Trajectory {
     /// States after each step, with the initial state first.
     pub states: Vec<State>,
@@ -17,15 +36,19 @@ pub struct Trajectory {
     pub phases: Vec<Phase>,
     /// First-segment tension of each muscle at each state, N.
     pub forces: Vec<Vec<f64>>,
-    /// Measurement point height at each state.
+    /// Measurement point height at each state (as the rollout measured it).
     pub measure_y: Vec<f64>,
+    /// Measurement point position at each state, m.
+    pub measure: Vec<[f64; 2]>,
+    /// Centre of mass at each state, m.
+    pub com: Vec<[f64; 2]>,
     /// The rollout's report.
     pub report: RolloutReport,
 }
 
 impl Trajectory {
     /// Rolls out `params` and keeps every state.
-    pub fn record(problem: &JumpProblem, params: &[f64]) -> anyhow::Result<Trajectory> {
+    pub fn record(problem: &JumpProblem, params: &[f64]) -> Result<Trajectory> {
         let model = problem.model().clone();
         let init = model.initial_state();
         let nm = model.muscles.len();
@@ -55,18 +78,28 @@ impl Trajectory {
             );
             measure_y.push(f.measure_y);
         })?;
+        let measure = states
+            .iter()
+            .map(|s| observe::measure_position(&model, s, problem.measure()))
+            .collect();
+        let com = states
+            .iter()
+            .map(|s| observe::center_of_mass(&model, s))
+            .collect();
         Ok(Trajectory {
             states,
             phases,
             forces,
             measure_y,
+            measure,
+            com,
             report,
         })
     }
 }
 
 /// `trajectory.csv`: one row per state.
-pub fn trajectory_csv(model: &Model, rec: &Trajectory) -> anyhow::Result<String> {
+pub fn trajectory_csv(model: &Model, rec: &Trajectory) -> Result<String> {
     let mut cols = vec!["time_s".to_string()];
     for b in &model.bodies {
         cols.push(format!("{}_x_m", b.name));
@@ -90,8 +123,7 @@ pub fn trajectory_csv(model: &Model, rec: &Trajectory) -> anyhow::Result<String>
         }
         row.extend_from_slice(&s.activation);
         row.extend_from_slice(&rec.forces[k]);
-        let com = observe::center_of_mass(model, s);
-        row.extend_from_slice(&com);
+        row.extend_from_slice(&rec.com[k]);
         row.push(rec.measure_y[k]);
         w.row(&row, &[rec.phases[k].name()])?;
     }
@@ -126,7 +158,7 @@ pub fn params_by_muscle(model: &Model, knots: usize, params: &[f64]) -> BTreeMap
 /// The moments the filmstrip and the viewer mark, in this order: takeoff, apex, and the deepest
 /// point of the countermovement (the lowest centre of mass before takeoff, if it is not the
 /// first state), as `(time, label)`.
-fn key_moments(model: &Model, rec: &Trajectory) -> Vec<(f64, &'static str)> {
+fn key_moments(rec: &Trajectory) -> Vec<(f64, &'static str)> {
     let mut moments = Vec::new();
     if let Some(t) = rec.report.takeoff_time_s {
         moments.push((t, "takeoff"));
@@ -139,7 +171,7 @@ fn key_moments(model: &Model, rec: &Trajectory) -> Vec<(f64, &'static str)> {
         .iter()
         .enumerate()
         .take_while(|(_, s)| rec.report.takeoff_time_s.is_none_or(|t| s.time < t))
-        .map(|(k, s)| (k, observe::center_of_mass(model, s)[1]))
+        .map(|(k, _)| (k, rec.com[k][1]))
         .min_by(|a, b| a.1.total_cmp(&b.1))
     {
         if k > 0 {
@@ -150,7 +182,7 @@ fn key_moments(model: &Model, rec: &Trajectory) -> Vec<(f64, &'static str)> {
 }
 
 /// State `k` of `rec` as the filmstrip and the viewer draw it (without a label).
-fn scene_frame(model: &Model, problem: &JumpProblem, rec: &Trajectory, k: usize) -> FilmstripFrame {
+fn scene_frame(model: &Model, rec: &Trajectory, k: usize) -> FilmstripFrame {
     let s = &rec.states[k];
     let bodies = (0..model.bodies.len())
         .map(|b| {
@@ -185,16 +217,16 @@ fn scene_frame(model: &Model, problem: &JumpProblem, rec: &Trajectory, k: usize)
         time_s: s.time,
         bodies,
         muscles,
-        measure: Some(observe::measure_position(model, s, problem.measure())),
-        com: Some(observe::center_of_mass(model, s)),
+        measure: Some(rec.measure[k]),
+        com: Some(rec.com[k]),
         label: None,
     }
 }
 
 /// `filmstrip.svg` of a trajectory.
-pub fn filmstrip(model: &Model, problem: &JumpProblem, rec: &Trajectory, title: &str) -> String {
+pub fn filmstrip(model: &Model, rec: &Trajectory, title: &str) -> String {
     let times: Vec<f64> = rec.states.iter().map(|s| s.time).collect();
-    let labels = key_moments(model, rec);
+    let labels = key_moments(rec);
     let keys: Vec<f64> = labels.iter().map(|(t, _)| *t).collect();
     let picks = export::pick_frame_indices(&times, 8, &keys);
     let frames = picks
@@ -206,7 +238,7 @@ pub fn filmstrip(model: &Model, problem: &JumpProblem, rec: &Trajectory, title: 
                 .map(|(_, l)| l.to_string());
             FilmstripFrame {
                 label,
-                ..scene_frame(model, problem, rec, k)
+                ..scene_frame(model, rec, k)
             }
         })
         .collect();
@@ -215,16 +247,16 @@ pub fn filmstrip(model: &Model, problem: &JumpProblem, rec: &Trajectory, title: 
 
 /// `viewer.html` of a trajectory: every state, with the muscles' tensions, the phases and the
 /// key moments of the filmstrip.
-pub fn viewer_html(model: &Model, problem: &JumpProblem, rec: &Trajectory, title: &str) -> String {
+pub fn viewer_html(model: &Model, rec: &Trajectory, title: &str) -> String {
     Viewer {
         title: title.to_string(),
         frames: (0..rec.states.len())
-            .map(|k| scene_frame(model, problem, rec, k))
+            .map(|k| scene_frame(model, rec, k))
             .collect(),
         forces: rec.forces.clone(),
         max_forces: model.muscles.iter().map(|m| m.params.max_force).collect(),
         phases: rec.phases.iter().map(|p| p.name().to_string()).collect(),
-        events: key_moments(model, rec)
+        events: key_moments(rec)
             .into_iter()
             .map(|(t, l)| (l.to_string(), t))
             .collect(),
@@ -264,7 +296,7 @@ pub fn coordinate_names(model: &Model) -> Vec<String> {
 /// the step that ended at the row's time, the simulator's leapfrog velocity),
 /// `<muscle>.activation`, and the centre of mass `com_x`, `com_y`. Lengths in m, angles in
 /// radians.
-pub fn trajectory_sto(model: &Model, rec: &Trajectory) -> anyhow::Result<String> {
+pub fn trajectory_sto(model: &Model, rec: &Trajectory) -> Result<String> {
     let coords = coordinate_names(model);
     let mut cols: Vec<String> = coords.clone();
     cols.extend(coords.iter().map(|c| format!("{c}_u")));
@@ -273,13 +305,14 @@ pub fn trajectory_sto(model: &Model, rec: &Trajectory) -> anyhow::Result<String>
     let rows: Vec<Vec<f64>> = rec
         .states
         .iter()
-        .map(|s| {
+        .zip(&rec.com)
+        .map(|(s, com)| {
             let mut row = Vec::with_capacity(cols.len() + 1);
             row.push(s.time);
             row.extend_from_slice(&s.q);
             row.extend_from_slice(&s.v);
             row.extend_from_slice(&s.activation);
-            row.extend_from_slice(&observe::center_of_mass(model, s));
+            row.extend_from_slice(com);
             row
         })
         .collect();
@@ -293,8 +326,8 @@ pub fn run_title(model: &Model, measure: &str, rec: &Trajectory, interrupted: bo
         "{} ({}): height {} m, CoM rise {} m{}",
         model.name(),
         measure,
-        crate::fixed(rec.report.height_m, 3),
-        crate::fixed(rec.report.com_rise_m, 3),
+        crate::format::fixed(rec.report.height_m, 3),
+        crate::format::fixed(rec.report.com_rise_m, 3),
         if interrupted {
             " (best so far: run interrupted)"
         } else {
@@ -305,22 +338,15 @@ pub fn run_title(model: &Model, measure: &str, rec: &Trajectory, interrupted: bo
 
 /// Writes the files of a rollout into the run folder `out`: `trajectory.csv`,
 /// `trajectory.sto`, `filmstrip.svg` and `viewer.html` (both titled `title`).
-pub fn write_motion_files(
-    out: &Path,
-    model: &Model,
-    problem: &JumpProblem,
-    rec: &Trajectory,
-    title: &str,
-) -> anyhow::Result<()> {
+pub fn write_motion_files(out: &Path, model: &Model, rec: &Trajectory, title: &str) -> Result<()> {
     let files = [
-        ("trajectory.csv", trajectory_csv(model, rec)?),
-        ("trajectory.sto", trajectory_sto(model, rec)?),
-        ("filmstrip.svg", filmstrip(model, problem, rec, title)),
-        ("viewer.html", viewer_html(model, problem, rec, title)),
+        (TRAJECTORY_CSV, trajectory_csv(model, rec)?),
+        (TRAJECTORY_STO, trajectory_sto(model, rec)?),
+        (FILMSTRIP_SVG, filmstrip(model, rec, title)),
+        (VIEWER_HTML, viewer_html(model, rec, title)),
     ];
     for (name, text) in files {
-        write_atomic(out.join(name), text)
-            .with_context(|| format!("writing {}", out.join(name).display()))?;
+        write_atomic(out.join(name), text).map_err(|e| Error::writing(out.join(name), e))?;
     }
     Ok(())
 }

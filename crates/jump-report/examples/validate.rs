@@ -1,17 +1,18 @@
 //! Physics validation of the engine and the models (docs/VALIDATION.md).
 //!
 //! ```sh
-//! cargo run --release -p jump-opt --example validate -- moment-arms [MODEL] [OUT.csv]
-//! cargo run --release -p jump-opt --example validate -- static [MODEL]
-//! cargo run --release -p jump-opt --example validate -- convergence RUN_DIR [T_MAX]
-//! cargo run --release -p jump-opt --example validate -- energy [MODEL]
-//! cargo run --release -p jump-opt --example validate -- trace RUN_DIR [FROM_STEP] [TO_STEP]
-//! cargo run --release -p jump-opt --example validate -- audit RUN_DIR [N_RANDOM]
-//! cargo run --release -p jump-opt --example validate -- restep RUN_DIR STEP
+//! cargo run --release -p jump-report --example validate -- moment-arms [MODEL] [OUT.csv]
+//! cargo run --release -p jump-report --example validate -- static [MODEL]
+//! cargo run --release -p jump-report --example validate -- convergence RUN_DIR [T_MAX]
+//! cargo run --release -p jump-report --example validate -- energy [MODEL]
+//! cargo run --release -p jump-report --example validate -- trace RUN_DIR [FROM_STEP] [TO_STEP]
+//! cargo run --release -p jump-report --example validate -- audit RUN_DIR [N_RANDOM]
+//! cargo run --release -p jump-report --example validate -- restep RUN_DIR STEP
 //! ```
 //!
 //! `MODEL` defaults to `models/human.json`; `RUN_DIR` is a `jump optimize` run folder (its
-//! `run.json` model copy and jump settings, its `result.json` best_params are used).
+//! `run.json` model copy and jump settings, its `result.json` best_params are used), read
+//! through jump-report's typed records ([`jump_report::run_folder::from_run`]).
 
 use jump_opt::cmaes_driver::{CmaesSettings, Objective, Optimizer};
 use jump_opt::rollout::{JumpProblem, JumpSettings};
@@ -378,21 +379,12 @@ fn time_steps_ms(list: &str) -> Result<Vec<f64>, std::num::ParseFloatError> {
         .collect()
 }
 
+/// The model copy and jump settings of the run folder `run` (its run.json) and its best
+/// parameters (its result.json), checked against the model.
 fn run_params(run: &str) -> Res<(Model, JumpSettings, Vec<f64>)> {
-    let meta: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(format!("{run}/run.json"))?)?;
-    let res: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(format!("{run}/result.json"))?)?;
-    let spec: ModelSpec = serde_json::from_value(meta["model"].clone())?;
-    let model = Model::from_spec(spec)?;
-    let settings: JumpSettings = serde_json::from_value(meta["settings"]["jump"].clone())?;
-    let mut x = Vec::new();
-    for m in &model.muscles {
-        let knots = res["best_params"][&m.name]
-            .as_array()
-            .ok_or_else(|| format!("result.json best_params has no {}", m.name))?;
-        x.extend(knots.iter().map(|v| v.as_f64().unwrap()));
-    }
-    Ok((model, settings, x))
+    let replay = jump_report::run_folder::from_run(std::path::Path::new(run))?;
+    let model = Arc::unwrap_or_clone(replay.model);
+    Ok((model, replay.settings.jump, replay.params))
 }
 
 fn convergence(run: &str, t_max: Option<f64>) -> Res<()> {

@@ -83,7 +83,7 @@ impl ResultJson {
     /// failures, wall time, generations).
     pub fn from_trajectory(
         model: &Model,
-        settings: &crate::settings::RunSettings,
+        settings: &crate::RunSettings,
         params: &[f64],
         rec: &Trajectory,
     ) -> ResultJson {

@@ -1,4 +1,4 @@
-//! Exporters for the `jump` binary: each takes plain data (no simulator or optimizer types) and
+//! Exporters of a run folder's files: each takes plain data (no simulator or optimizer types) and
 //! produces bytes; [`atomic::write_atomic`] puts them on disk.
 //!
 //! - [`atomic`]: crash-safe file writes.
@@ -22,8 +22,9 @@ pub mod sweep_index;
 pub mod viewer;
 
 pub use atomic::{remove_leftover_temp_files, write_atomic};
-pub use csv::CsvWriter;
+pub use csv::{CsvError, CsvWriter};
 pub use filmstrip::{pick_frame_indices, BoxShape, Filmstrip, FilmstripFrame, MusclePath, NodeKind};
 pub use run_dir::{create_run_dir, create_unique_run_dir, LockError, RunDirError, RunLock};
+pub use sto::StoError;
 pub use svg_plot::{LinePlot, Series};
 pub use viewer::Viewer;

@@ -1,0 +1,250 @@
+//! An optimisation into a run folder, and the recording of its best rollout: the generation
+//! loop (with a look at a stop request between generations), then every output file.
+
+use crate::export::{write_atomic, LinePlot, Series};
+use crate::files::{CONVERGENCE_SVG, RESULT_JSON, RUN_JSON};
+use crate::run_folder::write_json;
+use crate::trajectory::{self, Trajectory};
+use crate::{Error, Result, ResultGeneration, ResultJson, RunJson, Session};
+use jump_opt::cmaes_driver::{DriverError, OptimizeResult, Optimizer};
+use jump_opt::journal::{JournalLine, JournalWriter};
+use jump_opt::observer::{Observer, RunStopReason};
+use jump_opt::rollout::{JumpProblem, RolloutReport};
+use std::path::Path;
+
+/// What [`optimize_into`] did.
+#[derive(Debug)]
+pub struct Outcome {
+    /// The result written; `None` if the run was stopped before its first generation (then
+    /// only run.json's session was written).
+    pub result: Option<ResultJson>,
+    /// The best rollout's report (with `result`).
+    pub report: Option<RolloutReport>,
+    /// Whether a stop request ended the run before its budget was spent.
+    pub interrupted: bool,
+    /// Generations the run has (replayed ones included).
+    pub generations: usize,
+    /// Its generation budget.
+    pub budget: usize,
+    /// Generations rebuilt from the journal.
+    pub replayed_generations: usize,
+    /// Evaluations rebuilt from the journal.
+    pub replayed_evaluations: usize,
+    /// Generations evaluated by this process.
+    pub new_generations: usize,
+    /// Objective evaluations made by this process.
+    pub new_evaluations: usize,
+    /// Wall-clock time of this process's work, s (not reproducible).
+    pub session_wall_time_s: f64,
+    /// Wall-clock time summed over every session of the run, s (not reproducible).
+    pub wall_time_s: f64,
+    /// What a program may want to tell its user (e.g. a best rollout that replayed to another
+    /// objective).
+    pub warnings: Vec<String>,
+}
+
+/// Run (or finish) the optimisation of `problem` in the run folder `out`, whose run.json is
+/// `manifest`, and write every output file: run.json (with this process's session, whose
+/// command line is `command`), result.json, the motion files of the best rollout and
+/// convergence.svg. `replay` holds the journal's lines to replay (none for a fresh run),
+/// `journal` is where the generations go, `observer` sees the run. Between generations it
+/// calls `stop`: once that names a reason (e.g. `"SIGINT"`), the run ends at that boundary and
+/// the files hold the best so far, marked as interrupted by it.
+///
+/// A journal that does not belong to the run's settings is [`Error::Input`].
+#[allow(clippy::too_many_arguments)]
+pub fn optimize_into(
+    problem: &JumpProblem,
+    manifest: &mut RunJson,
+    out: &Path,
+    replay: &[JournalLine],
+    journal: &mut JournalWriter,
+    observer: &mut dyn Observer,
+    stop: &dyn Fn() -> Option<&'static str>,
+    command: &[String],
+) -> Result<Outcome> {
+    let settings = &manifest.settings.clone();
+    let model = problem.model().clone();
+    let c = &settings.cmaes;
+    let label = format!("{}/{}", model.name(), settings.measure());
+    let started = std::time::Instant::now();
+    let x0 = settings
+        .initial_mean
+        .vector(model.muscles.len(), settings.jump.knots, settings.jump.duration);
+    let journal_path = journal.path().to_path_buf();
+    let optimizer = Optimizer::new(problem, &x0)
+        .settings(c.clone())
+        .replay(replay)
+        .journal(journal)
+        .observer(observer);
+    // The generation loop of `Optimizer::run`, with a look at the stop request between
+    // generations.
+    let result = (|| {
+        let mut run = optimizer.start()?;
+        loop {
+            if stop().is_some() {
+                return run.interrupt();
+            }
+            let more = run.run_generation()?.is_some();
+            if !more {
+                return run.finish();
+            }
+        }
+    })();
+    let result = result.map_err(|e| match e {
+        // The journal does not belong to this run's settings, model or jump version: bad input.
+        DriverError::SampleCountMismatch { .. }
+        | DriverError::ReplayMismatch { .. }
+        | DriverError::ReplayVerification { .. } => Error::Input(format!(
+            "{}: {e}; the journal does not match {RUN_JSON} (edited, or written by another \
+             version of jump): restore it, or move it away to start the run over",
+            journal_path.display()
+        )),
+        other => Error::Optimize(other),
+    })?;
+    let interrupted = result.stop_reason == RunStopReason::Interrupted;
+    let budget = c.max_generations;
+    let done = result.generations.len();
+    let new_generations = done - result.replayed_generations;
+    let replayed_evaluations: usize = result.generations[..result.replayed_generations]
+        .iter()
+        .map(|g| g.population)
+        .sum();
+    let new_evaluations = result.evaluations - replayed_evaluations;
+    let session = |wall_time_s: f64| Session {
+        command: command.to_vec(),
+        replayed_generations: result.replayed_generations,
+        new_generations,
+        new_evaluations,
+        wall_time_s,
+    };
+    let mut outcome = Outcome {
+        result: None,
+        report: None,
+        interrupted,
+        generations: done,
+        budget,
+        replayed_generations: result.replayed_generations,
+        replayed_evaluations,
+        new_generations,
+        new_evaluations,
+        session_wall_time_s: 0.0,
+        wall_time_s: 0.0,
+        warnings: Vec::new(),
+    };
+    if done == 0 {
+        // Stopped before its first generation: no best so far to write; the session is recorded.
+        outcome.session_wall_time_s = started.elapsed().as_secs_f64();
+        manifest.sessions.push(session(outcome.session_wall_time_s));
+        outcome.wall_time_s = manifest.sessions.iter().map(|s| s.wall_time_s).sum();
+        write_json(&out.join(RUN_JSON), &*manifest)?;
+        return Ok(outcome);
+    }
+    let interrupted_by = stop().filter(|_| interrupted);
+    // What the plots say of an interrupted run.
+    let cut = if interrupted {
+        format!(", interrupted after {done} of {budget} generations")
+    } else {
+        String::new()
+    };
+    let rec = Trajectory::record(problem, &result.best_x)?;
+    if rec.report.objective.to_bits() != result.best_fitness.to_bits() {
+        outcome.warnings.push(format!(
+            "replaying the best parameters gave objective {} instead of {} (non-deterministic objective?)",
+            rec.report.objective, result.best_fitness
+        ));
+    }
+    let title = trajectory::run_title(&model, settings.measure(), &rec, interrupted);
+    trajectory::write_motion_files(out, &model, &rec, &title)?;
+    let convergence = out.join(CONVERGENCE_SVG);
+    write_atomic(&convergence, convergence_svg(&result, &format!("{label}{cut}")))
+        .map_err(|e| Error::writing(convergence, e))?;
+    let wall = started.elapsed().as_secs_f64();
+    manifest.sessions.push(session(wall));
+    let total_wall: f64 = manifest.sessions.iter().map(|s| s.wall_time_s).sum();
+    write_json(&out.join(RUN_JSON), &*manifest)?;
+    let result_json = ResultJson {
+        threads: c.threads,
+        objective: result.best_fitness,
+        evaluations: result.evaluations,
+        failed_evaluations: failed_evaluations(&result, settings.jump.failure_penalty),
+        wall_time_s: total_wall,
+        sessions: manifest.sessions.len(),
+        interrupted,
+        interrupted_by: interrupted_by.map(String::from),
+        generations: result
+            .generations
+            .iter()
+            .map(|g| ResultGeneration {
+                generation: g.generation + 1,
+                best: g.best,
+                mean: g.mean,
+                median: g.median,
+                sigma: g.sigma,
+            })
+            .collect(),
+        ..ResultJson::from_trajectory(&model, settings, &result.best_x, &rec)
+    };
+    write_json(&out.join(RESULT_JSON), &result_json)?;
+    outcome.session_wall_time_s = wall;
+    outcome.wall_time_s = total_wall;
+    outcome.result = Some(result_json);
+    outcome.report = Some(rec.report);
+    Ok(outcome)
+}
+
+/// Evaluations that hit the failure penalty (diverged or solver failure).
+pub fn failed_evaluations(result: &OptimizeResult, penalty: f64) -> usize {
+    result
+        .generations
+        .iter()
+        .flat_map(|g| g.fitness.iter())
+        .filter(|f| f.to_bits() == penalty.to_bits())
+        .count()
+}
+/// Best-so-far, generation best and generation mean objective per generation (the paper's
+/// Figure 10), generations numbered from 1, the start of every restart marked by a vertical
+/// line. The y-range is chosen for the best-so-far line: it fills at least a third of the
+/// height, however far a generation's mean (or a failure penalty) lies above it.
+pub fn convergence_svg(result: &OptimizeResult, label: &str) -> String {
+    let gens = &result.generations;
+    let x = |g: usize| (g + 1) as f64;
+    let best: Vec<(f64, f64)> = gens.iter().map(|g| (x(g.generation), g.best)).collect();
+    let so_far: Vec<(f64, f64)> = gens.iter().map(|g| (x(g.generation), g.best_so_far)).collect();
+    let mean: Vec<(f64, f64)> = gens.iter().map(|g| (x(g.generation), g.mean)).collect();
+    let lo = so_far.iter().map(|p| p.1).fold(f64::INFINITY, f64::min);
+    let first = so_far.first().map_or(lo + 1.0, |p| p.1);
+    let span = (first - lo).max(1e-3);
+    // The medians give context above the best-so-far line, but never squash it.
+    let median_hi = gens
+        .iter()
+        .map(|g| g.median)
+        .filter(|m| m.is_finite())
+        .fold(first, f64::max);
+    let hi = median_hi.min(first + 2.0 * span).max(lo + 1e-3);
+    let pad = 0.1 * (hi - lo);
+    let (ylo, yhi) = (lo - pad, hi + pad);
+    let mut plot = LinePlot::new(
+        format!("Convergence: {label}"),
+        "generation",
+        "objective (lower is better)",
+    )
+    .with_series(Series::new("best so far", so_far))
+    .with_series(Series::new("generation best", best).with_dashes())
+    .with_series(Series::new("generation mean", mean));
+    // A vertical line where each restart after the first begins (a break between lines).
+    let marks: Vec<(f64, f64)> = result
+        .restarts
+        .iter()
+        .skip(1)
+        .flat_map(|r| {
+            let at = x(r.first_generation) - 0.5;
+            [(at, ylo), (at, yhi), (f64::NAN, f64::NAN)]
+        })
+        .collect();
+    if !marks.is_empty() {
+        plot = plot.with_series(Series::new("restart", marks).with_color("#999999").with_dashes());
+    }
+    plot.y_range = Some((ylo, yhi));
+    plot.to_svg()
+}

@@ -1,0 +1,234 @@
+//! The run-folder protocol: create a run folder and lock it, write and read its `run.json`,
+//! open its journal to go on from where it ends, read the best parameters of a finished run.
+//! The file names are those of [`crate::files`].
+
+use crate::export::{self, write_atomic, RunLock};
+use crate::files::{JOURNAL, RESULT_JSON, RUN_JSON};
+use crate::json_input;
+use crate::{Error, Result, ResultJson, RunJson, RunSettings};
+use jump_opt::journal::{JournalContents, JournalError, JournalWriter};
+use jump_opt::rollout::JumpProblem;
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
+use strand_sim::Model;
+
+/// Validate `settings` against `model` and build the jump problem; an error is bad input.
+pub fn make_problem(model: &Arc<Model>, settings: &RunSettings) -> Result<JumpProblem> {
+    settings
+        .cmaes
+        .validate()
+        .map_err(|e| Error::Input(e.to_string()))?;
+    JumpProblem::new(model.clone(), settings.jump.clone()).map_err(|e| Error::Input(e.to_string()))
+}
+
+/// Create the run folder: `out` (refused if it holds files, unless `force`) or a fresh
+/// `runs/<stem>[-N]` under the working directory.
+pub fn prepare_out(out: Option<&Path>, force: bool, stem: &str) -> Result<PathBuf> {
+    match out {
+        Some(p) => {
+            export::create_run_dir(p, force).map_err(|e| Error::Input(e.to_string()))?;
+            Ok(p.to_path_buf())
+        }
+        None => {
+            std::fs::create_dir_all("runs").map_err(|source| Error::Write {
+                what: "creating the folder",
+                path: PathBuf::from("runs"),
+                source,
+            })?;
+            Ok(export::create_unique_run_dir(Path::new("runs"), stem)?)
+        }
+    }
+}
+
+/// Start a new run in the folder `out` (made by [`prepare_out`]): lock it, write `manifest`
+/// as its run.json and start a fresh journal (an old one is removed). The run holds the
+/// folder as long as the returned lock lives.
+pub fn start_run(out: &Path, manifest: &RunJson) -> Result<(RunLock, JournalWriter)> {
+    let lock = RunLock::acquire(out)?;
+    write_json(&out.join(RUN_JSON), manifest)?;
+    let journal_path = out.join(JOURNAL);
+    if journal_path.exists() {
+        std::fs::remove_file(&journal_path).map_err(|source| Error::Write {
+            what: "removing old",
+            path: journal_path.clone(),
+            source,
+        })?;
+    }
+    let journal = JournalWriter::create(&journal_path)?;
+    Ok((lock, journal))
+}
+
+/// Read and check `<dir>/run.json`: its contents and its validated model.
+pub fn read_run_json(dir: &Path) -> Result<(RunJson, Model)> {
+    let run_json = dir.join(RUN_JSON);
+    let text = json_input::read_text(
+        &run_json,
+        "run record",
+        &format!("is {} a run folder made by `jump optimize`?", dir.display()),
+    )?;
+    let manifest: RunJson = json_input::parse(&run_json, &text, None)?;
+    let model = Model::from_spec(manifest.model.clone())
+        .map_err(|e| e.with_origin(&run_json.display().to_string()))?;
+    Ok((manifest, model))
+}
+
+/// The journal of the run in `dir`, opened to go on from where it ends: its lines to replay (a
+/// damaged last line dropped, with a warning in the contents), or a fresh journal if there is
+/// none yet. Damage anywhere else is bad input (the message says how to repair it).
+pub fn open_journal(dir: &Path) -> Result<(JournalWriter, JournalContents)> {
+    let journal_path = dir.join(JOURNAL);
+    if !journal_path.exists() {
+        let fresh = JournalContents {
+            lines: Vec::new(),
+            warning: None,
+            valid_len: 0,
+            missing_newline: false,
+        };
+        return Ok((JournalWriter::create(&journal_path)?, fresh));
+    }
+    JournalWriter::resume(&journal_path).map_err(|e| match e {
+        JournalError::Parse { .. } => Error::Input(format!(
+            "{}: {e}; only a damaged last line is repaired on resume: restore the file, or cut \
+             it after the last good line to resume from there",
+            journal_path.display()
+        )),
+        other => other.into(),
+    })
+}
+
+/// `<dir>/result.json` if it is there, readable and not that of an interrupted run: the
+/// result of a finished run.
+pub fn finished_result(dir: &Path) -> Option<ResultJson> {
+    let text = std::fs::read_to_string(dir.join(RESULT_JSON)).ok()?;
+    let result: ResultJson = serde_json::from_str(&text).ok()?;
+    (!result.interrupted).then_some(result)
+}
+
+/// Serialise `value` as pretty JSON (with a final newline) and write it atomically.
+pub fn write_json<T: serde::Serialize>(path: &Path, value: &T) -> Result<()> {
+    let mut text = serde_json::to_string_pretty(value).map_err(|source| Error::Serialize {
+        what: path.display().to_string(),
+        source,
+    })?;
+    text.push('\n');
+    write_atomic(path, text).map_err(|e| Error::writing(path, e))
+}
+
+/// What a run folder holds to replay its best rollout.
+pub struct RunReplay {
+    /// The run's own model copy (from run.json).
+    pub model: Arc<Model>,
+    /// The run's settings (from run.json).
+    pub settings: RunSettings,
+    /// The best parameters (result.json's `best_params`), muscle-major.
+    pub params: Vec<f64>,
+    /// Whether result.json is that of an interrupted run (its best so far).
+    pub interrupted: bool,
+}
+
+/// Read the model, the settings and the best parameters of the run folder `dir`.
+pub fn from_run(dir: &Path) -> Result<RunReplay> {
+    let (manifest, model) = read_run_json(dir)?;
+    let result_path = dir.join(RESULT_JSON);
+    let result = read_result(&result_path)?;
+    let by_muscle = check_params(result.best_params, &model, &result_path)?;
+    let params = model
+        .muscles
+        .iter()
+        .flat_map(|m| by_muscle[&m.name].iter().copied())
+        .collect();
+    Ok(RunReplay {
+        model: Arc::new(model),
+        settings: manifest.settings,
+        params,
+        interrupted: result.interrupted,
+    })
+}
+
+/// The parts of `result.json` needed to replay it (other fields are ignored).
+#[derive(serde::Deserialize)]
+struct BestParams {
+    best_params: BTreeMap<String, Vec<f64>>,
+    #[serde(default)]
+    interrupted: bool,
+}
+
+fn read_result(path: &Path) -> Result<BestParams> {
+    let text = json_input::read_text(
+        path,
+        "result file",
+        "has the run finished? (resume it with `jump optimize --resume`)",
+    )?;
+    json_input::parse(path, &text, None)
+}
+
+fn read_params_from_result(path: &Path, model: &Model) -> Result<BTreeMap<String, Vec<f64>>> {
+    check_params(read_result(path)?.best_params, model, path)
+}
+
+/// Read a params file `{"<MUSCLE>": [knots...]}`, or a `result.json` (its `best_params`), and
+/// check it against the model.
+pub fn read_params(path: &Path, model: &Model) -> Result<BTreeMap<String, Vec<f64>>> {
+    let text = json_input::read_text(path, "params file", "check the path")?;
+    let is_result = serde_json::from_str::<serde_json::Value>(&text)
+        .ok()
+        .is_some_and(|v| v.get("best_params").is_some());
+    if is_result {
+        return read_params_from_result(path, model);
+    }
+    let map: BTreeMap<String, Vec<f64>> =
+        json_input::parse(path, &text, Some("{\"<MUSCLE>\": [knot values], ...}"))?;
+    check_params(map, model, path)
+}
+
+fn check_params(
+    map: BTreeMap<String, Vec<f64>>,
+    model: &Model,
+    path: &Path,
+) -> Result<BTreeMap<String, Vec<f64>>> {
+    let names: Vec<&str> = model.muscles.iter().map(|m| m.name.as_str()).collect();
+    for k in map.keys() {
+        if !names.contains(&k.as_str()) {
+            return Err(Error::Input(format!(
+                "{}: muscle \"{k}\" is not in model \"{}\" (muscles: {})",
+                path.display(),
+                model.name(),
+                names.join(", ")
+            )));
+        }
+    }
+    let mut knots = None;
+    for n in &names {
+        let Some(v) = map.get(*n) else {
+            return Err(Error::Input(format!(
+                "{}: no knot values for muscle \"{n}\"",
+                path.display()
+            )));
+        };
+        if v.is_empty() {
+            return Err(Error::Input(format!(
+                "{}: muscle \"{n}\" has no knot values",
+                path.display()
+            )));
+        }
+        if let Some((i, x)) = v.iter().enumerate().find(|(_, x)| !x.is_finite()) {
+            return Err(Error::Input(format!(
+                "{}: {n}[{i}] = {x} is not finite",
+                path.display()
+            )));
+        }
+        match knots {
+            None => knots = Some(v.len()),
+            Some(k) if k != v.len() => {
+                return Err(Error::Input(format!(
+                    "{}: muscle \"{n}\" has {} knots but others have {k}; every muscle needs the same number",
+                    path.display(),
+                    v.len()
+                )))
+            }
+            _ => {}
+        }
+    }
+    Ok(map)
+}

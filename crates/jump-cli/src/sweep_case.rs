@@ -16,8 +16,8 @@ use crate::Error;
 use anyhow::{Context, Result};
 use jump_report::export::{LockError, RunLock};
 use jump_report::files::FAILED_JSON;
+use jump_report::sweep::CaseFailure;
 use jump_report::ResultJson;
-use serde::{Deserialize, Serialize};
 use std::path::Path;
 use std::sync::Arc;
 
@@ -54,18 +54,6 @@ impl CaseEnd {
             _ => None,
         }
     }
-}
-
-/// `failed.json`: why the last attempt at a case failed.
-#[derive(Debug, Clone, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct CaseFailure {
-    /// The case.
-    pub case: String,
-    /// The error, with its causes.
-    pub error: String,
-    /// The command of the attempt.
-    pub command: Vec<String>,
 }
 
 /// Run (or resume, or leave as it is) the case `case` of the sweep in `sweep`, with `threads`

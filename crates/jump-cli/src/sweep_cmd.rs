@@ -20,13 +20,13 @@ use crate::optimize_cmd::{after_lock, finished_result, fixed_on_resume};
 use crate::progress::Mode;
 use crate::settings::default_threads;
 use crate::signals::{shell_word, StopRequest, StopSignal};
-use crate::sweep_case::{run_case, CaseEnd, CaseFailure};
+use crate::sweep_case::{run_case, CaseEnd};
 use crate::sweep_plan::{self, case_name, read_plan, SweepPlan, FAILED_JSON, SBATCH};
 use crate::Error;
 use anyhow::{Context, Result};
 use jump_report::export::{write_atomic, CsvWriter, LinePlot, RunLock, Series};
-use jump_report::files::{JOURNAL, RESULT_JSON, SWEEP_CSV};
-use jump_report::ResultJson;
+use jump_report::files::SWEEP_CSV;
+use jump_report::sweep::{case_state, CaseState};
 use serde_json::Value;
 use std::path::Path;
 use std::sync::atomic::{AtomicUsize, Ordering};
@@ -441,36 +441,6 @@ pub struct Merged {
     pub unfinished: Vec<usize>,
     /// Cases never started.
     pub missing: Vec<usize>,
-}
-
-/// Where a case of the plan stands, from the files of its folder.
-enum CaseState {
-    Done(Box<ResultJson>),
-    Failed(String),
-    Unfinished,
-    Missing,
-}
-
-fn case_state(dir: &Path) -> CaseState {
-    if let Some(r) = finished_result(dir) {
-        return CaseState::Done(Box::new(r));
-    }
-    let failed = dir.join(FAILED_JSON);
-    if failed.exists() {
-        let error = std::fs::read_to_string(&failed)
-            .ok()
-            .and_then(|t| serde_json::from_str::<CaseFailure>(&t).ok())
-            .map_or_else(
-                || format!("{} is there but cannot be read", failed.display()),
-                |f| f.error,
-            );
-        return CaseState::Failed(error);
-    }
-    if dir.join(JOURNAL).exists() || dir.join(RESULT_JSON).exists() {
-        CaseState::Unfinished
-    } else {
-        CaseState::Missing
-    }
 }
 
 /// Write `sweep.csv` and the plots of the sweep in `dir` from its cases' results, and report

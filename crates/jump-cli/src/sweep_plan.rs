@@ -21,8 +21,7 @@ use anyhow::{Context, Result};
 use jump_report::export::{create_run_dir, LockError, RunLock};
 pub use jump_report::files::{case_name, FAILED_JSON, LOGS, PLAN_JSON, SBATCH};
 use jump_report::files::{CONVERGENCE_SVG, FILMSTRIP_SVG, JOURNAL, RESULT_JSON, RUN_JSON, TRAJECTORY_CSV};
-use jump_report::json_input;
-use serde::{Deserialize, Serialize};
+pub use jump_report::sweep::{read_plan, Axis, PlannedCase, SweepPlan};
 use serde_json::Value;
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
@@ -37,79 +36,6 @@ const CASE_OUTPUTS: &[&str] = &[
     CONVERGENCE_SVG,
     FILMSTRIP_SVG,
 ];
-
-/// One swept parameter.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct Axis {
-    /// The `--set` path.
-    pub path: String,
-    /// Its values, in the order given.
-    pub values: Vec<Value>,
-}
-
-/// One case of the plan.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct PlannedCase {
-    /// Its name, the name of its folder: `case-001`.
-    pub case: String,
-    /// Its value of each axis, in the order of `axes`.
-    pub values: Vec<Value>,
-}
-
-/// `plan.json`: the sweep's axes, base model and settings, and its cases (the first axis
-/// varies slowest). Each case's own model and settings are in its run folder's run.json.
-#[derive(Debug, Clone, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct SweepPlan {
-    /// Version of `jump` that planned the sweep.
-    pub jump_version: String,
-    /// The command that planned it.
-    pub command: Vec<String>,
-    /// `builtin:<name>` or the model file path.
-    pub model_source: String,
-    /// The settings every case starts from (before its `--set` values).
-    pub settings: RunSettings,
-    /// The model every case starts from.
-    pub model: ModelSpec,
-    /// The swept parameters.
-    pub axes: Vec<Axis>,
-    /// The cases, case-001 first.
-    pub cases: Vec<PlannedCase>,
-}
-
-impl SweepPlan {
-    /// `PATH=VALUE ...` of case `i` (from 0).
-    pub fn describe(&self, i: usize) -> String {
-        self.axes
-            .iter()
-            .zip(&self.cases[i].values)
-            .map(|(a, v)| format!("{}={v}", a.path))
-            .collect::<Vec<_>>()
-            .join(" ")
-    }
-
-    /// What makes `self` another sweep than `other` (the plans of one sweep differ only in
-    /// the command and the thread count), or `None`.
-    pub fn differs_from(&self, other: &SweepPlan) -> Option<&'static str> {
-        let mut a = self.settings.clone();
-        let mut b = other.settings.clone();
-        a.cmaes.threads = 1;
-        b.cmaes.threads = 1;
-        if self.jump_version != other.jump_version {
-            Some("the version of jump")
-        } else if self.axes != other.axes {
-            Some("the swept paths or values (--set)")
-        } else if a != b {
-            Some("the settings (optimize flags)")
-        } else if serde_json::to_value(&self.model).ok() != serde_json::to_value(&other.model).ok() {
-            Some("the model")
-        } else {
-            None
-        }
-    }
-}
 
 /// A case's model and settings, validated.
 pub struct BuiltCase {
@@ -239,43 +165,6 @@ fn describe(axes: &[Axis], values: &[Value]) -> String {
         .join(" ")
 }
 
-/// Read `<dir>/plan.json`.
-pub fn read_plan(dir: &Path) -> Result<SweepPlan> {
-    let path = dir.join(PLAN_JSON);
-    let text = json_input::read_text(
-        &path,
-        "sweep plan",
-        &format!(
-            "is {} a sweep folder made by `jump sweep` (or `jump sweep --plan`)?",
-            dir.display()
-        ),
-    )?;
-    let plan: SweepPlan = json_input::parse(&path, &text, None)?;
-    if plan.cases.is_empty() {
-        return Err(Error::Input(format!(
-            "{}: the plan has no cases; plan the sweep again with `jump sweep MODEL --set ... --out {}`",
-            path.display(),
-            dir.display()
-        ))
-        .into());
-    }
-    for (i, c) in plan.cases.iter().enumerate() {
-        if c.case != case_name(i) || c.values.len() != plan.axes.len() {
-            return Err(Error::Input(format!(
-                "{}: cases[{i}] should be {} with one value per axis ({}), not {} with {}; \
-                 restore the file, or plan the sweep again with --force",
-                path.display(),
-                case_name(i),
-                plan.axes.len(),
-                c.case,
-                c.values.len()
-            ))
-            .into());
-        }
-    }
-    Ok(plan)
-}
-
 /// Whether the case in `dir` was ever started (it has a journal or a result): its run.json is
 /// then the one it runs with and is never rewritten by a plan.
 fn started(dir: &Path) -> bool {
@@ -289,7 +178,7 @@ pub fn prepare_dir(out: Option<&Path>, force: bool, plan: &SweepPlan, stem: &str
     if let Some(dir) = out {
         if !force && dir.join(PLAN_JSON).is_file() {
             let old = read_plan(dir).map_err(|e| {
-                e.context(format!(
+                anyhow::Error::from(e).context(format!(
                     "{} holds a sweep whose plan cannot be read; give --force to start the sweep \
                      over there, or choose another --out",
                     dir.display()

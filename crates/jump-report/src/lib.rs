@@ -9,6 +9,8 @@
 //! - [`record`]: an optimisation into a run folder ([`record::optimize_into`]) and the
 //!   recording of its best rollout ([`Trajectory`]) into result.json ([`ResultJson`]),
 //!   trajectory.csv, trajectory.sto, filmstrip.svg, viewer.html and convergence.svg.
+//! - [`sweep`]: the records of a sweep folder (its plan, a failed case, where each case
+//!   stands).
 //! - [`export`]: one exporter per format (CSV, SVG plots, the filmstrip, the viewer, OpenSim
 //!   Storage, a sweep's index page, crash-safe writes, the lock).
 //! - [`Error`]: every error names the file, the field or the item and its fix, and tells the
@@ -71,6 +73,7 @@ pub mod record;
 pub mod result_json;
 pub mod run_folder;
 pub mod settings;
+pub mod sweep;
 pub mod trajectory;
 
 pub use error::{Error, Result};

@@ -22,6 +22,27 @@ fn result(dir: &Path) -> ResultJson {
     serde_json::from_str(&read(&dir.join(RESULT_JSON))).expect("result.json is a ResultJson")
 }
 
+/// Resume the run in `dir` from its journal to a budget of `generations`.
+fn resume(dir: &Path, generations: usize) -> jump_report::record::Outcome {
+    let (mut manifest, model) = read_run_json(dir).expect("its run.json reads");
+    manifest.settings.cmaes.max_generations = generations;
+    let problem = make_problem(&Arc::new(model), &manifest.settings).expect("a problem");
+    let (mut journal, contents) = open_journal(dir).expect("its journal opens");
+    assert_eq!(contents.lines.len(), 2);
+    assert!(contents.warning.is_none(), "{:?}", contents.warning);
+    optimize_into(
+        &problem,
+        &mut manifest,
+        dir,
+        &contents.lines,
+        &mut journal,
+        &mut Silent,
+        &|| None,
+        &["test".to_string()],
+    )
+    .expect("the run resumes")
+}
+
 #[test]
 fn the_best_rollout_replays_to_the_committed_trajectory_csv_byte_for_byte() {
     let golden = golden_run();
@@ -47,23 +68,7 @@ fn an_old_journal_still_resumes() {
     let old_journal = read(&dir.join(JOURNAL));
     let old = result(&dir);
 
-    let (mut manifest, model) = read_run_json(&dir).expect("its run.json reads");
-    manifest.settings.cmaes.max_generations = 3;
-    let problem = make_problem(&Arc::new(model), &manifest.settings).expect("a problem");
-    let (mut journal, contents) = open_journal(&dir).expect("its journal opens");
-    assert_eq!(contents.lines.len(), 2);
-    assert!(contents.warning.is_none(), "{:?}", contents.warning);
-    let outcome = optimize_into(
-        &problem,
-        &mut manifest,
-        &dir,
-        &contents.lines,
-        &mut journal,
-        &mut Silent,
-        &|| None,
-        &["test".to_string()],
-    )
-    .expect("the run resumes");
+    let outcome = resume(&dir, 3);
     assert_eq!((outcome.replayed_generations, outcome.new_generations), (2, 1));
 
     // The journal goes on from its two lines, untouched.
@@ -83,20 +88,7 @@ fn replaying_the_journal_to_its_own_budget_writes_the_same_trajectory() {
     let t = TempDir::new("replaying_the_journal_to_its_own_budget");
     let dir = t.join("run");
     copy_run(&golden_run(), &dir);
-    let (mut manifest, model) = read_run_json(&dir).expect("its run.json reads");
-    let problem = make_problem(&Arc::new(model), &manifest.settings).expect("a problem");
-    let (mut journal, contents) = open_journal(&dir).expect("its journal opens");
-    let outcome = optimize_into(
-        &problem,
-        &mut manifest,
-        &dir,
-        &contents.lines,
-        &mut journal,
-        &mut Silent,
-        &|| None,
-        &["test".to_string()],
-    )
-    .expect("the replay runs");
+    let outcome = resume(&dir, 2);
     assert_eq!((outcome.replayed_generations, outcome.new_generations), (2, 0));
     assert!(read(&dir.join(TRAJECTORY_CSV)) == read(&golden_run().join(TRAJECTORY_CSV)));
     let (old, new) = (result(&golden_run()), result(&dir));

@@ -2,16 +2,14 @@
 //! `jump simulate --from` reproduces its `trajectory.csv` byte for byte, and `jump optimize
 //! --resume` goes on from its journal.
 
+pub mod common;
+
 use jump_tests::{copy_run, golden_run, TempDir};
 use std::path::Path;
-use std::process::{Command, Output};
+use std::process::Output;
 
 fn jump(args: &[&str], cwd: &Path) -> Output {
-    let out = Command::new(env!("CARGO_BIN_EXE_jump"))
-        .args(args)
-        .current_dir(cwd)
-        .output()
-        .expect("running jump");
+    let out = common::jump(cwd).args(args).output().expect("running jump");
     assert!(
         out.status.success(),
         "jump {args:?} failed: {}",

@@ -24,9 +24,9 @@ use crate::sweep_case::{run_case, CaseEnd};
 use crate::sweep_plan::{self, case_name, read_plan, SweepPlan, FAILED_JSON, SBATCH};
 use crate::Error;
 use anyhow::{Context, Result};
-use jump_report::export::{write_atomic, CsvWriter, LinePlot, RunLock, Series};
+use jump_report::export::RunLock;
 use jump_report::files::SWEEP_CSV;
-use jump_report::sweep::{case_state, CaseState};
+use jump_report::sweep::Merged;
 use serde_json::Value;
 use std::path::Path;
 use std::sync::atomic::{AtomicUsize, Ordering};
@@ -430,127 +430,13 @@ fn shard(s: &str, n: usize) -> Result<Vec<usize>> {
     Ok((i - 1..n).step_by(m).collect())
 }
 
-/// What the merge found.
-#[derive(Debug, Default)]
-pub struct Merged {
-    /// Cases in the plan.
-    pub cases: usize,
-    /// Cases whose last attempt failed, with the error.
-    pub failed: Vec<(usize, String)>,
-    /// Cases started but not finished (interrupted, killed, or running now).
-    pub unfinished: Vec<usize>,
-    /// Cases never started.
-    pub missing: Vec<usize>,
-}
-
-/// Write `sweep.csv` and the plots of the sweep in `dir` from its cases' results, and report
-/// what was merged.
+/// Merge the sweep in `dir` ([`jump_report::sweep::merge`]) and report what was merged.
 pub fn merge(dir: &Path, plan: &SweepPlan, mode: Mode) -> Result<Merged> {
-    let states: Vec<CaseState> = (0..plan.cases.len())
-        .map(|i| case_state(&dir.join(case_name(i))))
-        .collect();
-    let mut numeric: Vec<String> = vec!["case".into()];
-    numeric.extend(["height_m", "com_rise_m", "objective", "evaluations"].map(String::from));
-    let mut text_cols: Vec<String> = plan.axes.iter().map(|a| a.path.clone()).collect();
-    text_cols.extend(["stop_reason", "status"].map(String::from));
-    let mut w = CsvWriter::new(&numeric, &text_cols);
-    let mut merged = Merged {
-        cases: plan.cases.len(),
-        ..Merged::default()
-    };
-    for (i, (case, state)) in plan.cases.iter().zip(&states).enumerate() {
-        let mut text: Vec<String> = case.values.iter().map(Value::to_string).collect();
-        let number = (i + 1) as f64;
-        let status = match state {
-            CaseState::Done(rr) => {
-                text.push(rr.stop_reason.clone());
-                text.push("ok".into());
-                w.row(
-                    &[
-                        number,
-                        rr.height_m,
-                        rr.com_rise_m,
-                        rr.objective,
-                        rr.evaluations as f64,
-                    ],
-                    &text,
-                )?;
-                continue;
-            }
-            CaseState::Failed(e) => {
-                merged.failed.push((i, e.clone()));
-                format!("failed: {}", e.replace([',', '\n'], ";"))
-            }
-            CaseState::Unfinished => {
-                merged.unfinished.push(i);
-                "unfinished".to_string()
-            }
-            CaseState::Missing => {
-                merged.missing.push(i);
-                "not run".to_string()
-            }
-        };
-        text.push(String::new());
-        text.push(status);
-        w.row(&[number, f64::NAN, f64::NAN, f64::NAN, 0.0], &text)?;
-    }
-    write_atomic(dir.join(SWEEP_CSV), w.finish()).context("writing sweep.csv")?;
-    for (ai, a) in plan.axes.iter().enumerate() {
-        let pts: Vec<(f64, f64)> = plan
-            .cases
-            .iter()
-            .zip(&states)
-            .filter_map(|(c, s)| match s {
-                CaseState::Done(rr) => Some((c.values[ai].as_f64()?, rr.height_m)),
-                _ => None,
-            })
-            .collect();
-        let plot = LinePlot {
-            markers: true,
-            ..LinePlot::new(format!("Sweep of {}", a.path), a.path.clone(), "height (m)")
-        }
-        .with_series(Series::new("height_m", pts));
-        let file = format!("sweep_{}.svg", a.path.replace(['.', '/'], "_"));
-        write_atomic(dir.join(&file), plot.to_svg()).with_context(|| format!("writing {file}"))?;
-    }
-    let axes_text: Vec<String> = plan
-        .axes
-        .iter()
-        .map(|a| {
-            let vals: Vec<String> = a.values.iter().map(Value::to_string).collect();
-            format!("{}={}", a.path, vals.join(","))
-        })
-        .collect();
-    jump_report::export::sweep_index::write_sweep_index(
-        dir,
-        &format!("Sweep of {}: {}", plan.model.name, axes_text.join(" ")),
-        &states
-            .iter()
-            .enumerate()
-            .map(|(i, st)| jump_report::export::sweep_index::IndexCase {
-                name: case_name(i),
-                description: plan.describe(i),
-                result: match st {
-                    CaseState::Done(rr) => Ok(rr.as_ref()),
-                    CaseState::Failed(e) => Err(format!("failed: {e}")),
-                    CaseState::Unfinished => Err("unfinished".to_string()),
-                    CaseState::Missing => Err("not run".to_string()),
-                },
-            })
-            .collect::<Vec<_>>(),
-    )
-    .context("writing index.html")?;
+    let merged = jump_report::sweep::merge(dir, plan)?;
     let not_done = merged.failed.len() + merged.unfinished.len() + merged.missing.len();
     match mode {
         Mode::Json => {
-            let best = states
-                .iter()
-                .enumerate()
-                .filter_map(|(i, s)| match s {
-                    CaseState::Done(rr) => Some((i, rr.height_m)),
-                    _ => None,
-                })
-                .max_by(|a, b| a.1.total_cmp(&b.1));
+            let best = merged.highest;
             let names = |v: &[usize]| v.iter().map(|&i| case_name(i)).collect::<Vec<_>>();
             Event::SweepMerged {
                 out: dir.display().to_string(),

@@ -1,6 +1,7 @@
 //! The records of a sweep folder: its plan (`plan.json`: [`SweepPlan`]), what a case that
 //! failed leaves ([`CaseFailure`], `failed.json`), and where each case stands from its files
-//! alone ([`case_state`]), which the merge of a sweep reads however its cases were run.
+//! alone ([`case_state`]), from which [`merge`] writes the sweep's `sweep.csv`, plots and
+//! `index.html` however its cases were run.
 //!
 //! ```
 //! use jump_report::sweep::{case_state, CaseState};
@@ -12,7 +13,8 @@
 //! std::fs::remove_dir_all(&dir).unwrap();
 //! ```
 
-use crate::files::{case_name, FAILED_JSON, JOURNAL, PLAN_JSON, RESULT_JSON};
+use crate::export::{write_atomic, CsvWriter, LinePlot, Series};
+use crate::files::{case_name, FAILED_JSON, INDEX_HTML, JOURNAL, PLAN_JSON, RESULT_JSON, SWEEP_CSV};
 use crate::run_folder::finished_result;
 use crate::{json_input, Error, Result, ResultJson, RunSettings};
 use serde::{Deserialize, Serialize};
@@ -172,4 +174,129 @@ pub fn case_state(dir: &Path) -> CaseState {
     } else {
         CaseState::Missing
     }
+}
+
+/// What the merge found.
+#[derive(Debug, Default)]
+pub struct Merged {
+    /// Cases in the plan.
+    pub cases: usize,
+    /// Cases whose last attempt failed, with the error.
+    pub failed: Vec<(usize, String)>,
+    /// Cases started but not finished (interrupted, killed, or running now).
+    pub unfinished: Vec<usize>,
+    /// Cases never started.
+    pub missing: Vec<usize>,
+    /// The finished case of the highest jump and its height, m.
+    pub highest: Option<(usize, f64)>,
+}
+
+/// Merge the sweep in `dir`: `sweep.csv` (no wall time, no thread count: the same bytes
+/// however the cases were run), a plot of the height against each axis (`sweep_<path>.svg`)
+/// and `index.html`, from its cases' files alone ([`case_state`]); what it found.
+pub fn merge(dir: &Path, plan: &SweepPlan) -> Result<Merged> {
+    let states: Vec<CaseState> = (0..plan.cases.len())
+        .map(|i| case_state(&dir.join(case_name(i))))
+        .collect();
+    let mut numeric: Vec<String> = vec!["case".into()];
+    numeric.extend(["height_m", "com_rise_m", "objective", "evaluations"].map(String::from));
+    let mut text_cols: Vec<String> = plan.axes.iter().map(|a| a.path.clone()).collect();
+    text_cols.extend(["stop_reason", "status"].map(String::from));
+    let mut w = CsvWriter::new(&numeric, &text_cols);
+    let mut merged = Merged {
+        cases: plan.cases.len(),
+        ..Merged::default()
+    };
+    for (i, (case, state)) in plan.cases.iter().zip(&states).enumerate() {
+        let mut text: Vec<String> = case.values.iter().map(Value::to_string).collect();
+        let number = (i + 1) as f64;
+        let status = match state {
+            CaseState::Done(rr) => {
+                text.push(rr.stop_reason.clone());
+                text.push("ok".into());
+                w.row(
+                    &[
+                        number,
+                        rr.height_m,
+                        rr.com_rise_m,
+                        rr.objective,
+                        rr.evaluations as f64,
+                    ],
+                    &text,
+                )?;
+                continue;
+            }
+            CaseState::Failed(e) => {
+                merged.failed.push((i, e.clone()));
+                format!("failed: {}", e.replace([',', '\n'], ";"))
+            }
+            CaseState::Unfinished => {
+                merged.unfinished.push(i);
+                "unfinished".to_string()
+            }
+            CaseState::Missing => {
+                merged.missing.push(i);
+                "not run".to_string()
+            }
+        };
+        text.push(String::new());
+        text.push(status);
+        w.row(&[number, f64::NAN, f64::NAN, f64::NAN, 0.0], &text)?;
+    }
+    let csv = dir.join(SWEEP_CSV);
+    write_atomic(&csv, w.finish()).map_err(|e| Error::writing(csv, e))?;
+    for (ai, a) in plan.axes.iter().enumerate() {
+        let pts: Vec<(f64, f64)> = plan
+            .cases
+            .iter()
+            .zip(&states)
+            .filter_map(|(c, s)| match s {
+                CaseState::Done(rr) => Some((c.values[ai].as_f64()?, rr.height_m)),
+                _ => None,
+            })
+            .collect();
+        let plot = LinePlot {
+            markers: true,
+            ..LinePlot::new(format!("Sweep of {}", a.path), a.path.clone(), "height (m)")
+        }
+        .with_series(Series::new("height_m", pts));
+        let file = format!("sweep_{}.svg", a.path.replace(['.', '/'], "_"));
+        write_atomic(dir.join(&file), plot.to_svg()).map_err(|e| Error::writing(dir.join(&file), e))?;
+    }
+    let axes_text: Vec<String> = plan
+        .axes
+        .iter()
+        .map(|a| {
+            let vals: Vec<String> = a.values.iter().map(Value::to_string).collect();
+            format!("{}={}", a.path, vals.join(","))
+        })
+        .collect();
+    crate::export::sweep_index::write_sweep_index(
+        dir,
+        &format!("Sweep of {}: {}", plan.model.name, axes_text.join(" ")),
+        &states
+            .iter()
+            .enumerate()
+            .map(|(i, st)| crate::export::sweep_index::IndexCase {
+                name: case_name(i),
+                description: plan.describe(i),
+                result: match st {
+                    CaseState::Done(rr) => Ok(rr.as_ref()),
+                    CaseState::Failed(e) => Err(format!("failed: {e}")),
+                    CaseState::Unfinished => Err("unfinished".to_string()),
+                    CaseState::Missing => Err("not run".to_string()),
+                },
+            })
+            .collect::<Vec<_>>(),
+    )
+    .map_err(|e| Error::writing(dir.join(INDEX_HTML), e))?;
+    merged.highest = states
+        .iter()
+        .enumerate()
+        .filter_map(|(i, s)| match s {
+            CaseState::Done(rr) => Some((i, rr.height_m)),
+            _ => None,
+        })
+        .max_by(|a, b| a.1.total_cmp(&b.1));
+    Ok(merged)
 }

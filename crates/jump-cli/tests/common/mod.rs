@@ -179,7 +179,7 @@ pub fn write_json(path: &Path, value: &Value) {
 
 /// A model file of the repository (`models/<name>.json`) as a JSON value.
 pub fn repo_model(name: &str) -> Value {
-    read_json(&Path::new(env!("CARGO_MANIFEST_DIR")).join(format!("../../models/{name}.json")))
+    read_json(&jump_tests::builtin_model_path(name))
 }
 
 /// The `name` of every item of `model[list]` (bodies, muscles, ...), in file order.

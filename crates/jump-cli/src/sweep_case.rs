@@ -7,17 +7,17 @@
 //! with its error for `--merge`. A stop request (SIGINT, SIGTERM) ends the case at its next
 //! generation boundary, its result.json marked as interrupted.
 
-use crate::export::{LockError, RunLock};
 use crate::optimize_cmd::{
     after_lock, execute, finished_result, make_problem, open_journal, read_run_json, write_json,
 };
 use crate::progress::Mode;
-use crate::result_json::ResultJson;
 use crate::signals::{StopRequest, StopSignal};
-use crate::sweep_plan::FAILED_JSON;
-use crate::UsageError;
+use crate::Error;
 use anyhow::{Context, Result};
-use serde::{Deserialize, Serialize};
+use jump_report::export::{LockError, RunLock};
+use jump_report::files::FAILED_JSON;
+use jump_report::sweep::CaseFailure;
+use jump_report::ResultJson;
 use std::path::Path;
 use std::sync::Arc;
 
@@ -56,18 +56,6 @@ impl CaseEnd {
     }
 }
 
-/// `failed.json`: why the last attempt at a case failed.
-#[derive(Debug, Clone, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct CaseFailure {
-    /// The case.
-    pub case: String,
-    /// The error, with its causes.
-    pub error: String,
-    /// The command of the attempt.
-    pub command: Vec<String>,
-}
-
 /// Run (or resume, or leave as it is) the case `case` of the sweep in `sweep`, with `threads`
 /// worker threads if given (else its run.json's), progress as `mode`.
 pub fn run_case(
@@ -79,7 +67,7 @@ pub fn run_case(
 ) -> Result<CaseEnd> {
     let dir = sweep.join(case);
     if !dir.is_dir() {
-        return Err(UsageError(format!(
+        return Err(Error::Input(format!(
             "{case}: no folder {}; plan the sweep again with `jump sweep MODEL --set ... --out {} --plan`",
             dir.display(),
             sweep.display()
@@ -90,13 +78,13 @@ pub fn run_case(
         return Ok(CaseEnd::NotStarted(signal));
     }
     let lock = RunLock::acquire(&dir).map_err(|e| match e {
-        LockError::Held { pid, .. } => anyhow::Error::from(UsageError(format!(
+        LockError::Held { pid, .. } => anyhow::Error::from(Error::Input(format!(
             "{case} is being run by another jump process{} (its folder {} is locked); wait for it \
              to finish, or stop it and run the case again",
             pid.map_or(String::new(), |p| format!(" (pid {p})")),
             dir.display()
         ))),
-        other => anyhow::Error::from(other),
+        other => anyhow::Error::from(Error::from(other)),
     })?;
     after_lock(&lock, &dir);
     if let Some(result) = finished_result(&dir) {

@@ -3,8 +3,11 @@
 //! them on jumps of the three built-in models.
 
 mod common;
+#[path = "common/rng.rs"]
+mod rng;
 
-use common::{excitation, leg, Rng};
+use common::{excitation, leg};
+use rng::Rng;
 use strand_sim::{step, SolverMode, State, Workspace};
 
 #[test]

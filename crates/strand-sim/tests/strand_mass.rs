@@ -11,9 +11,10 @@
 //! kinematics in the first check and from finite differences of the material point's position
 //! (nothing of u's formula) in the second.
 
-mod common;
+#[path = "common/rng.rs"]
+mod rng;
 
-use common::Rng;
+use rng::Rng;
 use strand_sim::spec::NodeKind;
 use strand_sim::{observe, Model, State, Workspace};
 

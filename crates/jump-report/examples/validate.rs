@@ -440,9 +440,19 @@ fn convergence(run: &str, t_max: Option<f64>) -> Res<()> {
         let mut sim = Simulator::new(m.clone());
         let n = (0.3 / h).round() as usize;
         let mut u = vec![0.0; m.muscles.len()];
+        let mut failed = None;
         for _ in 0..n {
             controls.excitations_into(sim.state().time, &mut u);
-            sim.step(&u)?;
+            if let Err(e) = sim.step(&u) {
+                failed = Some(e);
+                break;
+            }
+        }
+        // The rollout may have ended (a landing) before 0.3 s: a step failing after it is
+        // reported for this h, and the other time steps still print.
+        if let Some(e) = failed {
+            println!("  h {:.3} ms: no state at 0.3 s: {e}", h * 1e3);
+            continue;
         }
         let c = observe::center_of_mass(&m, sim.state());
         let y = observe::measure_position(&m, sim.state(), measure)[1];

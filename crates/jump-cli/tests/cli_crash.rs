@@ -4,84 +4,14 @@
 
 pub mod common;
 
-use common::{assert_same_bits, jump, read_json, run, run_ok, Run, TempDir};
+use common::{
+    assert_same_bits, journal_lines, jump, read_json, run, run_ok, wait_for_lines_within as wait_for_lines,
+    Run, Running, TempDir,
+};
 use serde_json::Value;
 use std::path::Path;
-use std::process::{Child, Stdio};
+use std::process::Stdio;
 use std::time::{Duration, Instant};
-
-/// A running `jump`, killed (SIGKILL) and reaped when dropped, so a failing test leaves no
-/// process behind and no zombie keeps its lock alive.
-struct Running {
-    child: Child,
-    line: String,
-}
-
-impl Running {
-    fn spawn(cwd: &Path, args: &[String]) -> Running {
-        let child = jump(cwd)
-            .args(args)
-            .stdin(Stdio::null())
-            .stdout(Stdio::null())
-            .stderr(Stdio::null())
-            .spawn()
-            .expect("starting the jump binary");
-        Running {
-            child,
-            line: args.join(" "),
-        }
-    }
-
-    fn pid(&self) -> u32 {
-        self.child.id()
-    }
-
-    /// Has it exited (and with which code)?
-    fn exited(&mut self) -> Option<Option<i32>> {
-        self.child
-            .try_wait()
-            .expect("polling the child")
-            .map(|s| s.code())
-    }
-
-    /// SIGKILL (std's `Child::kill` on Unix) and reap.
-    fn kill(mut self) {
-        let _ = self.child.kill();
-        let _ = self.child.wait();
-    }
-}
-
-impl Drop for Running {
-    fn drop(&mut self) {
-        let _ = self.child.kill();
-        let _ = self.child.wait();
-    }
-}
-
-/// Complete lines of the journal now (0 if it does not exist yet).
-fn journal_lines(dir: &Path) -> usize {
-    std::fs::read(dir.join("journal.jsonl")).map_or(0, |b| b.iter().filter(|&&c| c == b'\n').count())
-}
-
-/// Wait until the journal of `dir` has at least `n` complete lines, polling every millisecond;
-/// panics if `r` exits first or after `timeout`.
-fn wait_for_lines(r: &mut Running, dir: &Path, n: usize, timeout: Duration) {
-    let t0 = Instant::now();
-    while journal_lines(dir) < n {
-        if let Some(code) = r.exited() {
-            panic!(
-                "`jump {}` exited ({code:?}) before its journal had {n} lines",
-                r.line
-            );
-        }
-        assert!(
-            t0.elapsed() < timeout,
-            "`jump {}`: no {n} journal lines after {timeout:?}",
-            r.line
-        );
-        std::thread::sleep(Duration::from_millis(1));
-    }
-}
 
 /// Budget of the runs that get killed: 14 generations of 6 fish rollouts (about 30 ms each on
 /// one thread), two restarts so that a resume also crosses a restart boundary.
@@ -171,7 +101,7 @@ fn killed_runs_resume_to_the_uninterrupted_result() {
     }
     let t0 = Instant::now();
     loop {
-        if let Some(code) = r.exited() {
+        if let Some(code) = r.exit_status() {
             assert_eq!(code, Some(0), "the last resume failed");
             break;
         }
@@ -278,7 +208,7 @@ fn a_run_folder_in_use_is_refused_and_a_stale_lock_is_not() {
         run_json,
         "run.json untouched"
     );
-    assert!(long.exited().is_none(), "the long run goes on");
+    assert!(long.exit_status().is_none(), "the long run goes on");
 
     // Killed, it leaves a stale lock that a resume takes over.
     long.kill();

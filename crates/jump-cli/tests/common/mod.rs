@@ -275,8 +275,28 @@ impl Running {
         assert!(s.success(), "kill -{signal} failed");
     }
 
+    pub fn pid(&mut self) -> u32 {
+        self.child().id()
+    }
+
+    /// Has it exited, and with which code (`Some(None)`: killed by a signal)?
+    pub fn exit_status(&mut self) -> Option<Option<i32>> {
+        self.child()
+            .try_wait()
+            .expect("polling the child")
+            .map(|s| s.code())
+    }
+
     pub fn exited(&mut self) -> bool {
-        self.child().try_wait().expect("polling the child").is_some()
+        self.exit_status().is_some()
+    }
+
+    /// SIGKILL (std's `Child::kill` on Unix) and reap.
+    pub fn kill(mut self) {
+        if let Some(mut c) = self.child.take() {
+            let _ = c.kill();
+            let _ = c.wait();
+        }
     }
 
     /// Wait for the end (at most `timeout`) and collect the exit code and stderr.
@@ -313,16 +333,27 @@ pub fn journal_lines(dir: &Path) -> usize {
     std::fs::read(dir.join("journal.jsonl")).map_or(0, |b| b.iter().filter(|&&c| c == b'\n').count())
 }
 
-/// Wait until the journal of `dir` has at least `n` complete lines.
+/// Wait until the journal of `dir` has at least `n` complete lines (at most 120 s).
 pub fn wait_for_lines(r: &mut Running, dir: &Path, n: usize) {
+    wait_for_lines_within(r, dir, n, Duration::from_secs(120));
+}
+
+/// Wait until the journal of `dir` has at least `n` complete lines, polling every millisecond;
+/// panics if `r` exits first or after `timeout`.
+pub fn wait_for_lines_within(r: &mut Running, dir: &Path, n: usize, timeout: Duration) {
     let t0 = Instant::now();
     while journal_lines(dir) < n {
+        if let Some(code) = r.exit_status() {
+            panic!(
+                "`jump {}` exited ({code:?}) before its journal had {n} lines",
+                r.line
+            );
+        }
         assert!(
-            !r.exited(),
-            "`jump {}` ended before its journal had {n} lines",
+            t0.elapsed() < timeout,
+            "`jump {}`: no {n} journal lines after {timeout:?}",
             r.line
         );
-        assert!(t0.elapsed() < Duration::from_secs(120), "no {n} journal lines");
         std::thread::sleep(Duration::from_millis(1));
     }
 }

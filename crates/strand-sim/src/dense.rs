@@ -197,24 +197,51 @@ pub(crate) fn dot(a: &[f64], b: &[f64]) -> f64 {
     s
 }
 
+/// The first column row `i` of a factor can hold a nonzero in: `env[i]` for an envelope
+/// factor, 0 for a dense one.
+#[inline(always)]
+fn env_start(env: Option<&[usize]>, i: usize) -> usize {
+    env.map_or(0, |e| e[i])
+}
+
 /// Column `j` of L below the diagonal, rows `from..n` (`from > j`), for a factorisation whose
 /// columns before `j` are final: `L_ij = (A_ij - sum_{k<j} L_ik L_jk) * inv_d`, four rows at a
-/// time.
+/// time. With an envelope `env` (row i's entries before `env[i]` are structural zeros), every
+/// sum starts at the first column where both of its rows can be nonzero (the four rows of a
+/// pass at the lowest of theirs), and rows whose envelope starts after `j` (L_ij = 0) are
+/// left as they are: the skipped terms are exact zeros, so every value is bitwise that of the
+/// dense sum.
 #[inline(always)]
-fn cholesky_column(a: &mut [f64], n: usize, stride: usize, j: usize, from: usize, inv_d: f64) {
-    assert!(j < from && n <= stride);
+fn cholesky_column(
+    a: &mut [f64],
+    n: usize,
+    stride: usize,
+    env: Option<&[usize]>,
+    j: usize,
+    from: usize,
+    inv_d: f64,
+) {
+    assert!(j < from && n <= stride && env.is_none_or(|e| e.len() >= n));
+    let fj = env_start(env, j);
     let (top, bottom) = a.split_at_mut((j + 1) * stride);
     let lj = &top[j * stride..j * stride + j];
     let rows = &mut bottom[(from - j - 1) * stride..(n - j - 1).max(from - j - 1) * stride];
     let mut blocks = rows.chunks_exact_mut(4 * stride);
+    let mut i = from;
     for blk in &mut blocks {
+        let lo = (i..i + 4).map(|r| env_start(env, r)).min().unwrap_or(0);
+        i += 4;
+        if lo > j {
+            continue;
+        }
+        let k0 = lo.max(fj);
         let (r0, rest) = blk.split_at_mut(stride);
         let (r1, rest) = rest.split_at_mut(stride);
         let (r2, r3) = rest.split_at_mut(stride);
         let s = sub_dot4(
             [r0[j], r1[j], r2[j], r3[j]],
-            lj,
-            [&r0[..j], &r1[..j], &r2[..j], &r3[..j]],
+            &lj[k0..],
+            [&r0[k0..j], &r1[k0..j], &r2[k0..j], &r3[k0..j]],
         );
         r0[j] = s[0] * inv_d;
         r1[j] = s[1] * inv_d;
@@ -222,7 +249,13 @@ fn cholesky_column(a: &mut [f64], n: usize, stride: usize, j: usize, from: usize
         r3[j] = s[3] * inv_d;
     }
     for r in blocks.into_remainder().chunks_exact_mut(stride) {
-        let s = sub_dot(r[j], &r[..j], lj);
+        let fr = env_start(env, i);
+        i += 1;
+        if fr > j {
+            continue;
+        }
+        let k0 = fr.max(fj);
+        let s = sub_dot(r[j], &r[k0..j], &lj[k0..]);
         r[j] = s * inv_d;
     }
 }
@@ -234,10 +267,22 @@ fn cholesky_column(a: &mut [f64], n: usize, stride: usize, j: usize, from: usize
 /// Column by column: `L_jj = sqrt(A_jj - sum_{k<j} L_jk^2)`, then
 /// `L_ij = (A_ij - sum_{k<j} L_ik L_jk) / L_jj` four rows at a time, every sum over contiguous
 /// row prefixes, subtracted in column order.
-pub(crate) fn cholesky(a: &mut [f64], n: usize, stride: usize, inv_diag: &mut [f64]) -> bool {
+///
+/// With an envelope `env` (`Some`: row i of A is zero before column `env[i]`, and so is row i
+/// of L), the sums skip the structural zeros and the rows outside the envelope are not
+/// computed (their entries below the diagonal before `env[i]` keep A's zeros): every entry
+/// inside the envelope is bitwise the dense factorisation's, at the cost of the envelope.
+pub(crate) fn cholesky(
+    a: &mut [f64],
+    n: usize,
+    stride: usize,
+    env: Option<&[usize]>,
+    inv_diag: &mut [f64],
+) -> bool {
     for j in 0..n {
+        let fj = env_start(env, j);
         let rj = &a[j * stride..j * stride + j + 1];
-        let d = sub_dot(rj[j], &rj[..j], &rj[..j]);
+        let d = sub_dot(rj[j], &rj[fj..j], &rj[fj..j]);
         if !(d > 0.0 && d < f64::INFINITY) {
             return false;
         }
@@ -245,7 +290,7 @@ pub(crate) fn cholesky(a: &mut [f64], n: usize, stride: usize, inv_diag: &mut [f
         a[j * stride + j] = d;
         let inv = 1.0 / d;
         inv_diag[j] = inv;
-        cholesky_column(a, n, stride, j, j + 1, inv);
+        cholesky_column(a, n, stride, env, j, j + 1, inv);
     }
     true
 }
@@ -274,7 +319,7 @@ pub(crate) fn cholesky_semidefinite(
                     a[i * stride + j] = 0.0;
                 }
             } else {
-                cholesky_column(a, n, stride, j, start, inv_diag[j]);
+                cholesky_column(a, n, stride, None, j, start, inv_diag[j]);
             }
             continue;
         }
@@ -295,7 +340,7 @@ pub(crate) fn cholesky_semidefinite(
         a[j * stride + j] = d;
         let inv = 1.0 / d;
         inv_diag[j] = inv;
-        cholesky_column(a, n, stride, j, j + 1, inv);
+        cholesky_column(a, n, stride, None, j, j + 1, inv);
     }
 }
 
@@ -309,39 +354,36 @@ pub(crate) fn axpy_sub(x: &mut [f64], w: f64, y: &[f64]) {
 }
 
 // The triangular solves take L (lower triangle of a row-major buffer with row stride
-// `stride`) and `inv[i] = 1 / L_ii` (the factorisations return it), and multiply by it.
+// `stride`) and `inv[i] = 1 / L_ii` (the factorisations return it), and multiply by it. With an
+// envelope (`Some(env)`, as [`cholesky`] takes it) they skip row i's structural zeros before
+// `env[i]`: exact zeros, so the results are bitwise those of the dense solves.
 
-/// Solve `L y = b` in place (forward substitution), for a right side whose entries before
-/// `first` are zero (so are those of the solution; they are not touched).
+/// Solve `L y = b` in place (forward substitution).
 #[inline]
-pub(crate) fn forward_from(l: &[f64], inv: &[f64], n: usize, stride: usize, first: usize, x: &mut [f64]) {
+pub(crate) fn forward(l: &[f64], inv: &[f64], n: usize, stride: usize, env: Option<&[usize]>, x: &mut [f64]) {
     if n == 0 {
         return;
     }
-    assert!(n <= stride && x.len() >= n && inv.len() >= n);
-    for (i, row) in l.chunks_exact(stride).enumerate().take(n).skip(first) {
-        let s = sub_dot(x[i], &row[first..i], &x[first..i]);
+    assert!(n <= stride && x.len() >= n && inv.len() >= n && env.is_none_or(|e| e.len() >= n));
+    for (i, row) in l.chunks_exact(stride).enumerate().take(n) {
+        let k0 = env_start(env, i);
+        let s = sub_dot(x[i], &row[k0..i], &x[k0..i]);
         x[i] = s * inv[i];
     }
 }
 
-/// Solve `L y = b` in place (forward substitution).
-#[inline]
-pub(crate) fn forward(l: &[f64], inv: &[f64], n: usize, stride: usize, x: &mut [f64]) {
-    forward_from(l, inv, n, stride, 0, x)
-}
-
 /// Solve `L^T y = b` in place (backward substitution), row by row of L from the last:
 /// `y_i = x_i / L_ii`, then `x_k -= L_ik y_i` for k < i (contiguous, no reduction).
-pub(crate) fn backward(l: &[f64], inv: &[f64], n: usize, stride: usize, x: &mut [f64]) {
+pub(crate) fn backward(l: &[f64], inv: &[f64], n: usize, stride: usize, env: Option<&[usize]>, x: &mut [f64]) {
     if n == 0 {
         return;
     }
-    assert!(n <= stride && x.len() >= n && inv.len() >= n);
+    assert!(n <= stride && x.len() >= n && inv.len() >= n && env.is_none_or(|e| e.len() >= n));
     for (i, row) in l.chunks_exact(stride).enumerate().take(n).rev() {
         let yi = x[i] * inv[i];
         x[i] = yi;
-        axpy_sub(&mut x[..i], yi, &row[..i]);
+        let k0 = env_start(env, i);
+        axpy_sub(&mut x[k0..i], yi, &row[k0..i]);
     }
 }
 
@@ -354,11 +396,11 @@ mod tests {
         let a0 = [4.0, 2.0, 0.4, 2.0, 5.0, 1.0, 0.4, 1.0, 3.0];
         let mut a = a0;
         let mut inv = [0.0; 3];
-        assert!(cholesky(&mut a, 3, 3, &mut inv));
+        assert!(cholesky(&mut a, 3, 3, None, &mut inv));
         let b = [1.0, -2.0, 0.5];
         let mut x = b;
-        forward(&a, &inv, 3, 3, &mut x);
-        backward(&a, &inv, 3, 3, &mut x);
+        forward(&a, &inv, 3, 3, None, &mut x);
+        backward(&a, &inv, 3, 3, None, &mut x);
         for i in 0..3 {
             let r: f64 = (0..3).map(|j| a0[i * 3 + j] * x[j]).sum();
             assert!((r - b[i]).abs() < 1e-14);
@@ -380,7 +422,7 @@ mod tests {
     fn cholesky_rejects_indefinite() {
         let mut a = [1.0, 2.0, 2.0, 1.0];
         let mut inv = [0.0; 2];
-        assert!(!cholesky(&mut a, 2, 2, &mut inv));
+        assert!(!cholesky(&mut a, 2, 2, None, &mut inv));
     }
 
     #[test]

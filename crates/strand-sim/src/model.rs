@@ -258,6 +258,53 @@ pub(crate) struct Layout {
     pub base_mass_diag: Vec<f64>,
     /// The constant part of f: gravity on the bodies.
     pub base_force: Vec<f64>,
+    /// The envelope of H = M + hD + h^2K (and of its Cholesky factor, which fills only inside
+    /// it): `h_envelope[i]` is the first column of row i's lower triangle that can be nonzero
+    /// (see [`hessian_envelope`]).
+    pub h_envelope: Vec<usize>,
+}
+
+/// The columns of `q` a node's position depends on: its body's `(x, y, theta)` and, on a
+/// sliding node, its `s`; on a free node its own `(x, y)`.
+fn node_columns(node: &Node) -> ([usize; 4], usize) {
+    match (node.kind, node.dof) {
+        (NodeKind::Free, Some(c)) => ([c, c + 1, 0, 0], 2),
+        (NodeKind::Sliding, Some(c)) => {
+            let b = 3 * node.body;
+            ([b, b + 1, b + 2, c], 4)
+        }
+        _ => {
+            let b = 3 * node.body;
+            ([b, b + 1, b + 2, 0], 3)
+        }
+    }
+}
+
+/// The symbolic analysis of H, computed once per model: the first structurally nonzero
+/// column of every row's lower triangle. H couples a body's own three coordinates (its mass
+/// block) and, per strand segment, every column either end node depends on (the segment's
+/// inertia block, its `w g g'` term): nothing else is ever written into M or H. A Cholesky
+/// factor of H fills only inside this envelope (row i's entries before `h_envelope[i]` stay
+/// exact zeros), which the factorisation and the triangular solves skip.
+pub(crate) fn hessian_envelope(bodies: &[Body], muscles: &[Muscle], n_dof: usize) -> Vec<usize> {
+    let mut first: Vec<usize> = (0..n_dof).collect();
+    for b in 0..bodies.len() {
+        for i in 3 * b..3 * b + 3 {
+            first[i] = first[i].min(3 * b);
+        }
+    }
+    for m in muscles {
+        for pair in m.nodes.windows(2) {
+            let (ca, la) = node_columns(&pair[0]);
+            let (cb, lb) = node_columns(&pair[1]);
+            let cols = ca[..la].iter().chain(&cb[..lb]);
+            let low = cols.clone().copied().min().unwrap_or(0);
+            for &c in cols {
+                first[c] = first[c].min(low);
+            }
+        }
+    }
+    first
 }
 
 /// Does a segment between nodes `a` and `b` have a varying material length (one of them
@@ -316,6 +363,7 @@ impl Layout {
             ground_row_base,
             base_mass_diag,
             base_force,
+            h_envelope: hessian_envelope(bodies, muscles, n_dof),
         }
     }
 }

@@ -140,7 +140,7 @@ impl Workspace {
             dv: vec![0.0; n],
             eq: RowSet::new(n_eq),
             ineq: RowSet::new(n_in),
-            h_factor: Factor::new(n),
+            h_factor: Factor::new(&layout.h_envelope),
             qp: QpWorkspace::new(n, n_eq + n_in),
             v_new: vec![0.0; n],
             q_new: vec![0.0; n],

@@ -4,7 +4,6 @@
 
 use super::kkt::row;
 use super::{QpProblem, QpStatus, QpWorkspace};
-use crate::dense::forward;
 
 impl QpWorkspace {
     /// Active-set fast path for `problem` (its factor of H is used; H itself is not read).
@@ -30,7 +29,7 @@ impl QpWorkspace {
         let m_tot = m_eq + ineq.len;
         debug_assert!(m_tot <= self.cap);
         self.z.copy_from_slice(&c[..n]);
-        forward(&fac.l, &fac.inv_diag, n, n, &mut self.z);
+        fac.forward(&mut self.z);
         self.in_active[..m_tot].fill(false);
         self.active.clear();
         for id in 0..m_eq {

@@ -1,37 +1,131 @@
-//! H => its Cholesky factor `H = L L'` (dense, row-major): the factorisation every QP solve of
-//! a step shares. A banded or sparse LDL would replace this file.
+//! H => its Cholesky factor `H = L L'` (row-major), the factorisation every QP solve of a step
+//! shares, on H's envelope (the model's symbolic analysis, `Layout::h_envelope`): row i of L
+//! starts at column `env[i]`, and the factorisation and every triangular solve with L skip the
+//! structural zeros before it. The sums are the dense kernel's with exact zeros left out, so
+//! the factor and the solves are bitwise those of a dense Cholesky; a chain's H (banded, plus
+//! the sliding-node rows) costs its envelope instead of n^3 / 6.
 
-use crate::dense::cholesky;
+use crate::dense::{backward, cholesky, forward};
 
-/// A dense Cholesky factor `A = L L'` of an n x n matrix (row-major, lower triangle).
+/// A Cholesky factor `A = L L'` of an n x n matrix (row-major, lower triangle) on an envelope.
 #[derive(Debug, Clone)]
 pub(crate) struct Factor {
     pub(super) n: usize,
-    /// L, row-major n x n (lower triangle).
+    /// L, row-major n x n (lower triangle; row i read from column `env[i]` on).
     pub(super) l: Vec<f64>,
     /// 1 / L_ii.
     pub(super) inv_diag: Vec<f64>,
+    /// First column of each row of L that can be nonzero (`env[i] <= i`).
+    pub(super) env: Vec<usize>,
     /// Bumped by every [`Factor::factor`]: solves cached against an older factor are stale.
     pub(super) epoch: u64,
 }
 
 impl Factor {
-    pub fn new(n: usize) -> Self {
+    /// A factor for n x n matrices whose row i is zero before column `env[i]` (n = `env.len()`).
+    pub fn new(env: &[usize]) -> Self {
+        let n = env.len();
+        debug_assert!(env.iter().enumerate().all(|(i, &e)| e <= i));
         Self {
             n,
             l: vec![0.0; n * n],
             inv_diag: vec![0.0; n],
+            env: env.to_vec(),
             epoch: 0,
         }
     }
 
-    /// Factor `a` (n x n, row-major; only its lower triangle is read). Returns false if `a` is
-    /// not positive definite.
+    /// Factor `a` (n x n, row-major; only its lower triangle inside the envelope is read, the
+    /// rest must be zero). Returns false if `a` is not positive definite.
     #[inline(never)]
     pub fn factor(&mut self, a: &[f64]) -> bool {
         let n = self.n;
         self.epoch = self.epoch.wrapping_add(1);
         self.l.copy_from_slice(&a[..n * n]);
-        cholesky(&mut self.l, n, n, &mut self.inv_diag)
+        cholesky(&mut self.l, n, n, Some(&self.env), &mut self.inv_diag)
+    }
+
+    /// Solve `L y = x` in place.
+    #[inline]
+    pub(super) fn forward(&self, x: &mut [f64]) {
+        forward(&self.l, &self.inv_diag, self.n, self.n, Some(&self.env), x)
+    }
+
+    /// Solve `L' y = x` in place.
+    #[inline]
+    pub(super) fn backward(&self, x: &mut [f64]) {
+        backward(&self.l, &self.inv_diag, self.n, self.n, Some(&self.env), x)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use crate::dense::cholesky;
+    use crate::{step, Model, Workspace};
+
+    /// Three bodies without joints; muscles with every node kind, one of them between the
+    /// first and the last body only (so H has zeros inside its lower triangle).
+    const NODE_KINDS: &str = r#"{ "name": "kinds", "gravity": [0, -9.81], "bodies": [
+        { "name": "a", "mass": 2.0, "inertia": 0.05, "size": [0.5, 0.06], "position": [0, 0], "angle": 0.3 },
+        { "name": "b", "mass": 1.0, "inertia": 0.02, "size": [0.4, 0.05], "position": [0.6, 0.3], "angle": 1.2 },
+        { "name": "c", "mass": 1.5, "inertia": 0.03, "size": [0.4, 0.05], "position": [1.2, 0.1], "angle": 0.2 } ],
+      "muscles": [
+        { "name": "ab", "max_force": 300, "optimal_length": 0.3, "slack_length": 0.15, "mass": 0.4,
+          "nodes": [ { "body": "a", "point": [-0.2, 0.03] },
+                     { "body": "a", "point": [0.25, 0.05], "kind": "sliding" },
+                     { "body": "b", "point": [0.15, 0.025] } ] },
+        { "name": "bc", "max_force": 200, "optimal_length": 0.3, "slack_length": 0.2, "mass": 0.3,
+          "nodes": [ { "body": "b", "point": [0.1, -0.025] },
+                     { "body": "b", "point": [0.2, -0.02], "kind": "free" },
+                     { "body": "c", "point": [-0.1, 0.02], "kind": "sliding" },
+                     { "body": "c", "point": [0.15, -0.025] } ] },
+        { "name": "ac", "max_force": 100, "optimal_length": 0.5, "slack_length": 0.4, "mass": 0.2,
+          "nodes": [ { "body": "a", "point": [0.2, -0.03] }, { "body": "c", "point": [0.0, 0.025] } ] } ] }"#;
+
+    /// Over a stretch of steps of each model: H (and M) are zero outside the model's envelope,
+    /// and the envelope factor equals the dense Cholesky's bit for bit inside it.
+    #[test]
+    fn hessian_stays_in_its_envelope_and_the_factor_is_the_dense_one() {
+        let models = [
+            Model::from_json_str(NODE_KINDS).expect("node kinds model"),
+            Model::from_json_str(include_str!("../../../../models/human.json")).expect("human"),
+            Model::from_json_str(include_str!("../../../../models/ostrich.json")).expect("ostrich"),
+            Model::from_json_str(include_str!("../../../../models/fish.json")).expect("fish"),
+        ];
+        for model in &models {
+            let n = model.n_dof();
+            let env = &model.layout.h_envelope;
+            let skipped: usize = env.iter().sum();
+            assert!(model.name() != "kinds" || skipped > 0, "the test model has no envelope");
+            let mut state = model.initial_state();
+            let mut ws = Workspace::new(model);
+            let mut dense = vec![0.0; n * n];
+            let mut inv = vec![0.0; n];
+            for k in 0..300 {
+                let u: Vec<f64> = (0..model.muscles.len())
+                    .map(|i| 0.5 + 0.5 * (0.01 * k as f64 + i as f64).sin())
+                    .collect();
+                step(model, &mut state, &mut ws, &u).expect("step");
+                for i in 0..n {
+                    for j in 0..env[i] {
+                        assert_eq!(ws.hess[i * n + j], 0.0, "{} H[{i}][{j}] at step {k}", model.name());
+                        assert_eq!(ws.mass[i * n + j], 0.0, "{} M[{i}][{j}] at step {k}", model.name());
+                    }
+                }
+                dense.copy_from_slice(&ws.hess);
+                assert!(cholesky(&mut dense, n, n, None, &mut inv));
+                let fac = &ws.h_factor;
+                for i in 0..n {
+                    assert_eq!(fac.inv_diag[i].to_bits(), inv[i].to_bits());
+                    for j in env[i]..=i {
+                        let (a, b) = (fac.l[i * n + j], dense[i * n + j]);
+                        assert_eq!(a.to_bits(), b.to_bits(), "{} L[{i}][{j}] at step {k}", model.name());
+                    }
+                    for j in 0..env[i] {
+                        assert_eq!(dense[i * n + j], 0.0, "{} dense L[{i}][{j}] fills", model.name());
+                    }
+                }
+            }
+        }
     }
 }

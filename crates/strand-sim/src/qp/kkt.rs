@@ -6,6 +6,7 @@
 use super::{Factor, QpWorkspace, LANES};
 use crate::dense::{backward, cholesky_semidefinite, forward, RowSet, SparseRow};
 
+
 #[inline]
 pub(super) fn row<'a>(eq: &'a RowSet, ineq: &'a RowSet, id: usize) -> (&'a SparseRow, f64) {
     if id < eq.len {
@@ -36,25 +37,27 @@ pub(super) fn solve_schur(
         }
     };
     zero_dropped(lam);
-    forward(s, inv, m, stride, lam);
+    forward(s, inv, m, stride, None, lam);
     zero_dropped(lam);
-    backward(s, inv, m, stride, lam);
+    backward(s, inv, m, stride, None, lam);
     zero_dropped(lam);
 }
 
 /// Forward substitution `L x = b` on one group of LANES interleaved right sides (`x[k LANES
 /// + r]`), all zero before `first`: each lane is computed exactly as a single solve would be,
-/// `x_i = (b_i - sum_k L_ik x_k) / L_ii` with k ascending.
+/// `x_i = (b_i - sum_k L_ik x_k) / L_ii` with k ascending (from row i's envelope `env[i]` on:
+/// the terms before it are exact zeros).
 #[inline]
-pub(super) fn forward_group(l: &[f64], inv: &[f64], n: usize, first: usize, x: &mut [f64]) {
-    assert!(l.len() >= n * n && inv.len() >= n && x.len() >= n * LANES);
+pub(super) fn forward_group(l: &[f64], inv: &[f64], env: &[usize], n: usize, first: usize, x: &mut [f64]) {
+    assert!(l.len() >= n * n && inv.len() >= n && env.len() >= n && x.len() >= n * LANES);
     for (i, lrow) in l.chunks_exact(n).enumerate().take(n).skip(first) {
         let (done, rest) = x.split_at_mut(i * LANES);
         let xi = &mut rest[..LANES];
         let mut acc = [xi[0], xi[1], xi[2], xi[3]];
-        for (lk, xk) in lrow[first..i]
+        let k0 = first.max(env[i]);
+        for (lk, xk) in lrow[k0..i]
             .iter()
-            .zip(done[first * LANES..].chunks_exact(LANES))
+            .zip(done[k0 * LANES..].chunks_exact(LANES))
         {
             acc[0] -= lk * xk[0];
             acc[1] -= lk * xk[1];
@@ -74,22 +77,25 @@ pub(super) fn forward_group(l: &[f64], inv: &[f64], n: usize, first: usize, x: &
 pub(super) fn forward_groups2(
     l: &[f64],
     inv: &[f64],
+    env: &[usize],
     n: usize,
     first: usize,
     x0: &mut [f64],
     x1: &mut [f64],
 ) {
-    assert!(l.len() >= n * n && inv.len() >= n && x0.len() >= n * LANES && x1.len() >= n * LANES);
+    assert!(l.len() >= n * n && inv.len() >= n && env.len() >= n);
+    assert!(x0.len() >= n * LANES && x1.len() >= n * LANES);
     for (i, lrow) in l.chunks_exact(n).enumerate().take(n).skip(first) {
+        let k0 = first.max(env[i]);
         let (done0, rest0) = x0.split_at_mut(i * LANES);
         let (done1, rest1) = x1.split_at_mut(i * LANES);
         let (xi0, xi1) = (&mut rest0[..LANES], &mut rest1[..LANES]);
         let mut a0 = [xi0[0], xi0[1], xi0[2], xi0[3]];
         let mut a1 = [xi1[0], xi1[1], xi1[2], xi1[3]];
-        let ks = done0[first * LANES..]
+        let ks = done0[k0 * LANES..]
             .chunks_exact(LANES)
-            .zip(done1[first * LANES..].chunks_exact(LANES));
-        for (lk, (y0, y1)) in lrow[first..i].iter().zip(ks) {
+            .zip(done1[k0 * LANES..].chunks_exact(LANES));
+        for (lk, (y0, y1)) in lrow[k0..i].iter().zip(ks) {
             a0[0] -= lk * y0[0];
             a0[1] -= lk * y0[1];
             a0[2] -= lk * y0[2];
@@ -111,14 +117,23 @@ pub(super) fn forward_groups2(
 
 /// [`forward_group`] for lane `r` alone (the other lanes are left as they are).
 #[inline]
-pub(super) fn forward_lane(l: &[f64], inv: &[f64], n: usize, first: usize, r: usize, x: &mut [f64]) {
-    assert!(l.len() >= n * n && inv.len() >= n && x.len() >= n * LANES && r < LANES);
+pub(super) fn forward_lane(
+    l: &[f64],
+    inv: &[f64],
+    env: &[usize],
+    n: usize,
+    first: usize,
+    r: usize,
+    x: &mut [f64],
+) {
+    assert!(l.len() >= n * n && inv.len() >= n && env.len() >= n && x.len() >= n * LANES && r < LANES);
     for (i, lrow) in l.chunks_exact(n).enumerate().take(n).skip(first) {
         let (done, rest) = x.split_at_mut(i * LANES);
         let mut acc = rest[r];
-        for (lk, xk) in lrow[first..i]
+        let k0 = first.max(env[i]);
+        for (lk, xk) in lrow[k0..i]
             .iter()
-            .zip(done[first * LANES..].chunks_exact(LANES))
+            .zip(done[k0 * LANES..].chunks_exact(LANES))
         {
             acc -= lk * xk[r];
         }
@@ -184,15 +199,15 @@ impl QpWorkspace {
             if g + 1 < g1 {
                 let first = self.group_first[g].min(self.group_first[g + 1]);
                 let (b0, b1) = self.y[g * gs..(g + 2) * gs].split_at_mut(gs);
-                forward_groups2(&fac.l, &fac.inv_diag, n, first, b0, b1);
+                forward_groups2(&fac.l, &fac.inv_diag, &fac.env, n, first, b0, b1);
                 g += 2;
                 continue;
             }
             let block = &mut self.y[g * gs..(g + 1) * gs];
             if slot - g * LANES == 1 {
-                forward_lane(&fac.l, &fac.inv_diag, n, self.group_first[g], 0, block);
+                forward_lane(&fac.l, &fac.inv_diag, &fac.env, n, self.group_first[g], 0, block);
             } else {
-                forward_group(&fac.l, &fac.inv_diag, n, self.group_first[g], block);
+                forward_group(&fac.l, &fac.inv_diag, &fac.env, n, self.group_first[g], block);
             }
             g += 1;
         }
@@ -341,7 +356,7 @@ impl QpWorkspace {
                 }
             }
         }
-        backward(&fac.l, &fac.inv_diag, n, n, out);
+        fac.backward(out);
     }
     /// Solve the equality-constrained KKT system for the rows in `self.active`, writing v.
     pub(super) fn solve_active(&mut self, fac: &Factor, eq: &RowSet, ineq: &RowSet, v: &mut [f64]) {

@@ -7,6 +7,9 @@
 
 use crate::dense::{backward, cholesky, forward};
 
+/// Least share of the lower triangle an envelope must leave out to be used.
+pub(crate) const ENVELOPE_MIN_SKIP: f64 = 0.25;
+
 /// A Cholesky factor `A = L L'` of an n x n matrix (row-major, lower triangle) on an envelope.
 #[derive(Debug, Clone)]
 pub(crate) struct Factor {
@@ -15,8 +18,11 @@ pub(crate) struct Factor {
     pub(super) l: Vec<f64>,
     /// 1 / L_ii.
     pub(super) inv_diag: Vec<f64>,
-    /// First column of each row of L that can be nonzero (`env[i] <= i`).
-    pub(super) env: Vec<usize>,
+    /// First column of each row of L that can be nonzero (`env[i] <= i`); `None` where the
+    /// envelope leaves out less than [`ENVELOPE_MIN_SKIP`] of the lower triangle (a small,
+    /// nearly dense H such as the built-in models': the dense kernels, without the envelope's
+    /// bookkeeping, are faster there).
+    pub(super) env: Option<Vec<usize>>,
     /// Bumped by every [`Factor::factor`]: solves cached against an older factor are stale.
     pub(super) epoch: u64,
 }
@@ -26,11 +32,14 @@ impl Factor {
     pub fn new(env: &[usize]) -> Self {
         let n = env.len();
         debug_assert!(env.iter().enumerate().all(|(i, &e)| e <= i));
+        let skipped: usize = env.iter().sum();
+        let lower = n * (n + 1) / 2;
+        let sparse = skipped as f64 >= ENVELOPE_MIN_SKIP * lower as f64;
         Self {
             n,
             l: vec![0.0; n * n],
             inv_diag: vec![0.0; n],
-            env: env.to_vec(),
+            env: sparse.then(|| env.to_vec()),
             epoch: 0,
         }
     }
@@ -42,19 +51,24 @@ impl Factor {
         let n = self.n;
         self.epoch = self.epoch.wrapping_add(1);
         self.l.copy_from_slice(&a[..n * n]);
-        cholesky(&mut self.l, n, n, Some(&self.env), &mut self.inv_diag)
+        cholesky(&mut self.l, n, n, self.env.as_deref(), &mut self.inv_diag)
+    }
+
+    /// The envelope, `None` for a dense factor.
+    pub(super) fn envelope(&self) -> Option<&[usize]> {
+        self.env.as_deref()
     }
 
     /// Solve `L y = x` in place.
     #[inline]
     pub(super) fn forward(&self, x: &mut [f64]) {
-        forward(&self.l, &self.inv_diag, self.n, self.n, Some(&self.env), x)
+        forward(&self.l, &self.inv_diag, self.n, self.n, self.env.as_deref(), x)
     }
 
     /// Solve `L' y = x` in place.
     #[inline]
     pub(super) fn backward(&self, x: &mut [f64]) {
-        backward(&self.l, &self.inv_diag, self.n, self.n, Some(&self.env), x)
+        backward(&self.l, &self.inv_diag, self.n, self.n, self.env.as_deref(), x)
     }
 }
 
@@ -63,8 +77,8 @@ mod tests {
     use crate::dense::cholesky;
     use crate::{step, Model, Workspace};
 
-    /// Three bodies without joints; muscles with every node kind, one of them between the
-    /// first and the last body only (so H has zeros inside its lower triangle).
+    /// Three bodies without joints; muscles with every node kind from the first body to the
+    /// second and from the second to the third (so H has zeros inside its lower triangle).
     const NODE_KINDS: &str = r#"{ "name": "kinds", "gravity": [0, -9.81], "bodies": [
         { "name": "a", "mass": 2.0, "inertia": 0.05, "size": [0.5, 0.06], "position": [0, 0], "angle": 0.3 },
         { "name": "b", "mass": 1.0, "inertia": 0.02, "size": [0.4, 0.05], "position": [0.6, 0.3], "angle": 1.2 },
@@ -78,9 +92,11 @@ mod tests {
           "nodes": [ { "body": "b", "point": [0.1, -0.025] },
                      { "body": "b", "point": [0.2, -0.02], "kind": "free" },
                      { "body": "c", "point": [-0.1, 0.02], "kind": "sliding" },
-                     { "body": "c", "point": [0.15, -0.025] } ] },
-        { "name": "ac", "max_force": 100, "optimal_length": 0.5, "slack_length": 0.4, "mass": 0.2,
-          "nodes": [ { "body": "a", "point": [0.2, -0.03] }, { "body": "c", "point": [0.0, 0.025] } ] } ] }"#;
+                     { "body": "c", "point": [0.15, -0.025] } ] } ] }"#;
+
+    fn ws_uses_envelope(model: &Model) -> bool {
+        Workspace::new(model).h_factor.envelope().is_some()
+    }
 
     /// Over a stretch of steps of each model: H (and M) are zero outside the model's envelope,
     /// and the envelope factor equals the dense Cholesky's bit for bit inside it.
@@ -95,8 +111,7 @@ mod tests {
         for model in &models {
             let n = model.n_dof();
             let env = &model.layout.h_envelope;
-            let skipped: usize = env.iter().sum();
-            assert!(model.name() != "kinds" || skipped > 0, "the test model has no envelope");
+            assert!(model.name() != "kinds" || ws_uses_envelope(model), "the test model has no envelope");
             let mut state = model.initial_state();
             let mut ws = Workspace::new(model);
             let mut dense = vec![0.0; n * n];
@@ -115,6 +130,8 @@ mod tests {
                 dense.copy_from_slice(&ws.hess);
                 assert!(cholesky(&mut dense, n, n, None, &mut inv));
                 let fac = &ws.h_factor;
+                let dense_env = vec![0; n];
+                let env = fac.envelope().unwrap_or(&dense_env);
                 for i in 0..n {
                     assert_eq!(fac.inv_diag[i].to_bits(), inv[i].to_bits());
                     for j in env[i]..=i {

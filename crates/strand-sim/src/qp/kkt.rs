@@ -48,13 +48,13 @@ pub(super) fn solve_schur(
 /// `x_i = (b_i - sum_k L_ik x_k) / L_ii` with k ascending (from row i's envelope `env[i]` on:
 /// the terms before it are exact zeros).
 #[inline]
-pub(super) fn forward_group(l: &[f64], inv: &[f64], env: &[usize], n: usize, first: usize, x: &mut [f64]) {
-    assert!(l.len() >= n * n && inv.len() >= n && env.len() >= n && x.len() >= n * LANES);
+pub(super) fn forward_group(l: &[f64], inv: &[f64], env: Option<&[usize]>, n: usize, first: usize, x: &mut [f64]) {
+    assert!(l.len() >= n * n && inv.len() >= n && env.is_none_or(|e| e.len() >= n) && x.len() >= n * LANES);
     for (i, lrow) in l.chunks_exact(n).enumerate().take(n).skip(first) {
         let (done, rest) = x.split_at_mut(i * LANES);
         let xi = &mut rest[..LANES];
         let mut acc = [xi[0], xi[1], xi[2], xi[3]];
-        let k0 = first.max(env[i]);
+        let k0 = first.max(env.map_or(0, |e| e[i]));
         for (lk, xk) in lrow[k0..i]
             .iter()
             .zip(done[k0 * LANES..].chunks_exact(LANES))
@@ -77,16 +77,16 @@ pub(super) fn forward_group(l: &[f64], inv: &[f64], env: &[usize], n: usize, fir
 pub(super) fn forward_groups2(
     l: &[f64],
     inv: &[f64],
-    env: &[usize],
+    env: Option<&[usize]>,
     n: usize,
     first: usize,
     x0: &mut [f64],
     x1: &mut [f64],
 ) {
-    assert!(l.len() >= n * n && inv.len() >= n && env.len() >= n);
+    assert!(l.len() >= n * n && inv.len() >= n && env.is_none_or(|e| e.len() >= n));
     assert!(x0.len() >= n * LANES && x1.len() >= n * LANES);
     for (i, lrow) in l.chunks_exact(n).enumerate().take(n).skip(first) {
-        let k0 = first.max(env[i]);
+        let k0 = first.max(env.map_or(0, |e| e[i]));
         let (done0, rest0) = x0.split_at_mut(i * LANES);
         let (done1, rest1) = x1.split_at_mut(i * LANES);
         let (xi0, xi1) = (&mut rest0[..LANES], &mut rest1[..LANES]);
@@ -120,17 +120,17 @@ pub(super) fn forward_groups2(
 pub(super) fn forward_lane(
     l: &[f64],
     inv: &[f64],
-    env: &[usize],
+    env: Option<&[usize]>,
     n: usize,
     first: usize,
     r: usize,
     x: &mut [f64],
 ) {
-    assert!(l.len() >= n * n && inv.len() >= n && env.len() >= n && x.len() >= n * LANES && r < LANES);
+    assert!(l.len() >= n * n && inv.len() >= n && env.is_none_or(|e| e.len() >= n) && x.len() >= n * LANES && r < LANES);
     for (i, lrow) in l.chunks_exact(n).enumerate().take(n).skip(first) {
         let (done, rest) = x.split_at_mut(i * LANES);
         let mut acc = rest[r];
-        let k0 = first.max(env[i]);
+        let k0 = first.max(env.map_or(0, |e| e[i]));
         for (lk, xk) in lrow[k0..i]
             .iter()
             .zip(done[k0 * LANES..].chunks_exact(LANES))
@@ -199,15 +199,15 @@ impl QpWorkspace {
             if g + 1 < g1 {
                 let first = self.group_first[g].min(self.group_first[g + 1]);
                 let (b0, b1) = self.y[g * gs..(g + 2) * gs].split_at_mut(gs);
-                forward_groups2(&fac.l, &fac.inv_diag, &fac.env, n, first, b0, b1);
+                forward_groups2(&fac.l, &fac.inv_diag, fac.envelope(), n, first, b0, b1);
                 g += 2;
                 continue;
             }
             let block = &mut self.y[g * gs..(g + 1) * gs];
             if slot - g * LANES == 1 {
-                forward_lane(&fac.l, &fac.inv_diag, &fac.env, n, self.group_first[g], 0, block);
+                forward_lane(&fac.l, &fac.inv_diag, fac.envelope(), n, self.group_first[g], 0, block);
             } else {
-                forward_group(&fac.l, &fac.inv_diag, &fac.env, n, self.group_first[g], block);
+                forward_group(&fac.l, &fac.inv_diag, fac.envelope(), n, self.group_first[g], block);
             }
             g += 1;
         }

@@ -1,0 +1,259 @@
+#!/usr/bin/env python3
+"""MuJoCo beside jump: a planar 4-segment, 8-muscle jumper stepped in MuJoCo's C rollout loop,
+and the 2000-rollout CMA-ES jump optimisation (pycma) on 2 processes. Prints one JSON object.
+
+    python3 tools/perf/mujoco_compare.py [--rollouts 20] [--popsize 40] [--generations 50]
+                                         [--processes 2] [--seed 1] [--timestep 0.0005]
+
+Needs the Python packages `mujoco` and `cma` (not a dependency of the workspace; see
+docs/PERFORMANCE.md for the venv). Not run by CI.
+
+The model (built here as MJCF): foot, shank, thigh and trunk (the human's lumped two legs:
+segment lengths and masses as models/human.json) on planar root joints (slide x, slide z,
+hinge y), ankle, knee and hip hinges with limits, and 8 MuJoCo muscle actuators on spatial
+tendons through sites: soleus, tibialis anterior, gastrocnemius (knee and ankle), vastus,
+rectus femoris (hip and knee), hamstrings (hip and knee), gluteus, iliopsoas. The foot is a box
+on a ground plane (soft contact, MuJoCo's default solver, pyramidal friction cones).
+
+Controls, as in jump: per muscle a natural cubic spline... here a piecewise-linear excitation
+through 5 knots over 0.6 s (40 parameters in [0, 1]), then held. Objective: the highest
+centre-of-mass height over a 1 s rollout (2000 steps at 0.5 ms), a simpler stand-in for jump's
+apex height (no takeoff detection).
+
+Timing: `steps_per_s_rollout` is mujoco.rollout (C loop, one thread) over `--rollouts` rollouts
+of 2000 steps each with distinct controls; `steps_per_s_python_loop` is mj_step called from
+Python, for reference. The optimisation runs pycma's ask/tell with a multiprocessing pool of
+`--processes` workers, each evaluating its share of a generation with mujoco.rollout.
+"""
+
+import argparse
+import json
+import multiprocessing as mp
+import os
+import platform
+import time
+
+import numpy as np
+
+import cma
+import mujoco
+
+try:
+    from mujoco import rollout as mj_rollout
+except ImportError:  # older mujoco: the plain loop only
+    mj_rollout = None
+
+KNOTS = 5
+T_CONTROL = 0.6
+T_ROLLOUT = 1.0
+
+MJCF = """
+<mujoco model="jumper4">
+  <compiler angle="radian" inertiafromgeom="false"/>
+  <option timestep="{h}" gravity="0 0 -9.81" integrator="implicitfast"/>
+  <default>
+    <geom contype="1" conaffinity="1" friction="1.0 0.005 0.0001" rgba="0.7 0.7 0.7 1"/>
+    <site size="0.01"/>
+    <muscle ctrllimited="true" ctrlrange="0 1"/>
+  </default>
+  <worldbody>
+    <geom name="ground" type="plane" size="5 5 0.1" pos="0 0 0"/>
+    <body name="foot" pos="0 0 0.03">
+      <joint name="root_x" type="slide" axis="1 0 0"/>
+      <joint name="root_z" type="slide" axis="0 0 1"/>
+      <joint name="root_rot" type="hinge" axis="0 1 0"/>
+      <inertial pos="0.04 0 0" mass="2.2" diaginertia="0.004 0.004 0.004"/>
+      <geom name="foot" type="box" size="0.11 0.05 0.03" pos="0.04 0 0"/>
+      <site name="heel" pos="-0.06 0 0.02"/>
+      <site name="toe_top" pos="0.1 0 0.03"/>
+      <body name="shank" pos="0 0 0.02">
+        <joint name="ankle" type="hinge" axis="0 1 0" range="-0.8 0.8" limited="true"/>
+        <inertial pos="0 0 0.22" mass="7.0" diaginertia="0.1 0.1 0.01"/>
+        <geom type="capsule" fromto="0 0 0 0 0 0.43" size="0.04" contype="0" conaffinity="0"/>
+        <site name="shank_back_low" pos="-0.04 0 0.1"/>
+        <site name="shank_back_high" pos="-0.04 0 0.3"/>
+        <site name="shank_front_low" pos="0.04 0 0.1"/>
+        <site name="shank_front_high" pos="0.045 0 0.36"/>
+        <site name="tibial_tub" pos="0.05 0 0.38"/>
+        <body name="thigh" pos="0 0 0.43">
+          <joint name="knee" type="hinge" axis="0 1 0" range="-0.05 2.4" limited="true"/>
+          <inertial pos="0 0 0.2" mass="17.0" diaginertia="0.3 0.3 0.03"/>
+          <geom type="capsule" fromto="0 0 0 0 0 0.42" size="0.06" contype="0" conaffinity="0"/>
+          <site name="thigh_back_low" pos="-0.05 0 0.05"/>
+          <site name="thigh_back_mid" pos="-0.06 0 0.2"/>
+          <site name="thigh_front_low" pos="0.06 0 0.1"/>
+          <site name="thigh_front_mid" pos="0.06 0 0.25"/>
+          <site name="knee_front" pos="0.07 0 0.0"/>
+          <body name="trunk" pos="0 0 0.42">
+            <joint name="hip" type="hinge" axis="0 1 0" range="-2.2 0.5" limited="true"/>
+            <inertial pos="0 0 0.3" mass="50.0" diaginertia="2.0 2.0 0.3"/>
+            <geom type="capsule" fromto="0 0 0 0 0 0.6" size="0.12" contype="0" conaffinity="0"/>
+            <site name="pelvis_back" pos="-0.1 0 0.08"/>
+            <site name="pelvis_front" pos="0.1 0 0.1"/>
+            <site name="pelvis_front_low" pos="0.08 0 0.02"/>
+          </body>
+        </body>
+      </body>
+    </body>
+  </worldbody>
+  <tendon>
+    <spatial name="SOL"><site site="shank_back_high"/><site site="heel"/></spatial>
+    <spatial name="TA"><site site="shank_front_high"/><site site="toe_top"/></spatial>
+    <spatial name="GAS"><site site="thigh_back_low"/><site site="shank_back_low"/><site site="heel"/></spatial>
+    <spatial name="VAS"><site site="thigh_front_mid"/><site site="knee_front"/><site site="tibial_tub"/></spatial>
+    <spatial name="RF"><site site="pelvis_front_low"/><site site="knee_front"/><site site="tibial_tub"/></spatial>
+    <spatial name="HAM"><site site="pelvis_back"/><site site="thigh_back_low"/><site site="shank_back_high"/></spatial>
+    <spatial name="GLU"><site site="pelvis_back"/><site site="thigh_back_mid"/></spatial>
+    <spatial name="ILI"><site site="pelvis_front"/><site site="thigh_front_low"/></spatial>
+  </tendon>
+  <actuator>
+    <muscle name="SOL" tendon="SOL" force="8000" lengthrange="0.1 0.4"/>
+    <muscle name="TA" tendon="TA" force="2000" lengthrange="0.1 0.4"/>
+    <muscle name="GAS" tendon="GAS" force="3000" lengthrange="0.2 0.6"/>
+    <muscle name="VAS" tendon="VAS" force="12000" lengthrange="0.1 0.4"/>
+    <muscle name="RF" tendon="RF" force="2000" lengthrange="0.3 0.7"/>
+    <muscle name="HAM" tendon="HAM" force="5000" lengthrange="0.3 0.8"/>
+    <muscle name="GLU" tendon="GLU" force="3000" lengthrange="0.1 0.4"/>
+    <muscle name="ILI" tendon="ILI" force="2000" lengthrange="0.1 0.4"/>
+  </actuator>
+  <sensor>
+    <subtreecom name="com" body="foot"/>
+  </sensor>
+  <keyframe>
+    <key name="crouch" qpos="0 0 0 0.35 0.7 -0.5"/>
+  </keyframe>
+</mujoco>
+"""
+
+
+def build(h):
+    model = mujoco.MjModel.from_xml_string(MJCF.format(h=h))
+    return model
+
+
+def controls(params, h):
+    """(n_steps, 8) excitations: piecewise linear through KNOTS knots over T_CONTROL, held after."""
+    p = np.clip(np.asarray(params, dtype=float).reshape(8, KNOTS), 0.0, 1.0)
+    n = int(round(T_ROLLOUT / h))
+    t = np.minimum(np.arange(n) * h, T_CONTROL)
+    knots_t = np.linspace(0.0, T_CONTROL, KNOTS)
+    return np.stack([np.interp(t, knots_t, p[m]) for m in range(8)], axis=1)
+
+
+def initial_state(model, data):
+    mujoco.mj_resetDataKeyframe(model, data, 0)
+    mujoco.mj_forward(model, data)
+    size = mujoco.mj_stateSize(model, mujoco.mjtState.mjSTATE_FULLPHYSICS)
+    st = np.empty(size)
+    mujoco.mj_getState(model, data, st, mujoco.mjtState.mjSTATE_FULLPHYSICS)
+    return st
+
+
+def run_batch(model, data, x0, ctrl):
+    """Roll out len(ctrl) control sequences from x0; returns the COM sensor (nroll, nstep, 3)."""
+    nroll, nstep = ctrl.shape[0], ctrl.shape[1]
+    if mj_rollout is not None:
+        init = np.tile(x0, (nroll, 1))
+        _state, sens = mj_rollout.rollout(model, data, init, ctrl)
+        return sens.reshape(nroll, nstep, -1)
+    out = np.empty((nroll, nstep, 3))
+    for r in range(nroll):
+        mujoco.mj_setState(model, data, x0, mujoco.mjtState.mjSTATE_FULLPHYSICS)
+        for k in range(nstep):
+            data.ctrl[:] = ctrl[r, k]
+            mujoco.mj_step(model, data)
+            out[r, k] = data.sensordata[:3]
+    return out
+
+
+_WORKER = {}
+
+
+def _init_worker(h):
+    model = build(h)
+    data = mujoco.MjData(model)
+    _WORKER.update(model=model, data=data, x0=initial_state(model, data), h=h)
+
+
+def _evaluate(chunk):
+    w = _WORKER
+    ctrl = np.stack([controls(p, w["h"]) for p in chunk])
+    com = run_batch(w["model"], w["data"], w["x0"], ctrl)
+    return [-float(c[:, 2].max()) for c in com]
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap.add_argument("--rollouts", type=int, default=20)
+    ap.add_argument("--popsize", type=int, default=40)
+    ap.add_argument("--generations", type=int, default=50)
+    ap.add_argument("--processes", type=int, default=2)
+    ap.add_argument("--seed", type=int, default=1)
+    ap.add_argument("--timestep", type=float, default=0.0005)
+    args = ap.parse_args()
+    h = args.timestep
+    model = build(h)
+    data = mujoco.MjData(model)
+    x0 = initial_state(model, data)
+    rng = np.random.default_rng(args.seed)
+    n_steps = int(round(T_ROLLOUT / h))
+
+    # Steps per second, one thread: the C rollout loop, then mj_step from Python.
+    ctrl = np.stack([controls(rng.uniform(0.2, 0.6, 8 * KNOTS), h) for _ in range(args.rollouts)])
+    run_batch(model, data, x0, ctrl[:1])  # warm-up
+    t0 = time.perf_counter()
+    run_batch(model, data, x0, ctrl)
+    t_roll = time.perf_counter() - t0
+    n_loop = max(1, args.rollouts // 4)
+    t0 = time.perf_counter()
+    for r in range(n_loop):
+        mujoco.mj_setState(model, data, x0, mujoco.mjtState.mjSTATE_FULLPHYSICS)
+        for k in range(n_steps):
+            data.ctrl[:] = ctrl[r, k]
+            mujoco.mj_step(model, data)
+    t_loop = time.perf_counter() - t0
+
+    # The optimisation: popsize x generations rollouts, a pool of `processes` workers.
+    es = cma.CMAEvolutionStrategy(
+        [0.3] * (8 * KNOTS), 0.2,
+        {"popsize": args.popsize, "bounds": [0.0, 1.0], "seed": args.seed, "verbose": -9},
+    )
+    ctx = mp.get_context("fork")
+    with ctx.Pool(args.processes, initializer=_init_worker, initargs=(h,)) as pool:
+        pool.map(_evaluate, [[[0.3] * (8 * KNOTS)]] * args.processes)  # start the workers
+        t0 = time.perf_counter()
+        evals = 0
+        for _ in range(args.generations):
+            xs = es.ask()
+            chunks = [xs[i :: args.processes] for i in range(args.processes)]
+            parts = pool.map(_evaluate, chunks)
+            f = [0.0] * len(xs)
+            for i, part in enumerate(parts):
+                for j, v in enumerate(part):
+                    f[i + j * args.processes] = v
+            es.tell(xs, f)
+            evals += len(xs)
+        t_opt = time.perf_counter() - t0
+    print(json.dumps({
+        "mujoco": mujoco.__version__,
+        "cma": cma.__version__,
+        "machine": platform.processor() or platform.machine(),
+        "cpus": os.cpu_count(),
+        "load_average": os.getloadavg(),
+        "timestep": h,
+        "nv": int(model.nv),
+        "nu": int(model.nu),
+        "c_rollout_loop": mj_rollout is not None,
+        "rollout_steps": args.rollouts * n_steps,
+        "steps_per_s_rollout": args.rollouts * n_steps / t_roll,
+        "us_per_step_rollout": 1e6 * t_roll / (args.rollouts * n_steps),
+        "steps_per_s_python_loop": n_loop * n_steps / t_loop,
+        "optimisation_rollouts": evals,
+        "optimisation_processes": args.processes,
+        "optimisation_wall_s": t_opt,
+        "best_com_height_m": -float(es.result.fbest),
+    }, indent=1))
+
+
+if __name__ == "__main__":
+    main()

@@ -374,7 +374,14 @@ pub(crate) fn forward(l: &[f64], inv: &[f64], n: usize, stride: usize, env: Opti
 
 /// Solve `L^T y = b` in place (backward substitution), row by row of L from the last:
 /// `y_i = x_i / L_ii`, then `x_k -= L_ik y_i` for k < i (contiguous, no reduction).
-pub(crate) fn backward(l: &[f64], inv: &[f64], n: usize, stride: usize, env: Option<&[usize]>, x: &mut [f64]) {
+pub(crate) fn backward(
+    l: &[f64],
+    inv: &[f64],
+    n: usize,
+    stride: usize,
+    env: Option<&[usize]>,
+    x: &mut [f64],
+) {
     if n == 0 {
         return;
     }

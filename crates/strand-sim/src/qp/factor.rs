@@ -111,7 +111,10 @@ mod tests {
         for model in &models {
             let n = model.n_dof();
             let env = &model.layout.h_envelope;
-            assert!(model.name() != "kinds" || ws_uses_envelope(model), "the test model has no envelope");
+            assert!(
+                model.name() != "kinds" || ws_uses_envelope(model),
+                "the test model has no envelope"
+            );
             let mut state = model.initial_state();
             let mut ws = Workspace::new(model);
             let mut dense = vec![0.0; n * n];
@@ -123,8 +126,18 @@ mod tests {
                 step(model, &mut state, &mut ws, &u).expect("step");
                 for i in 0..n {
                     for j in 0..env[i] {
-                        assert_eq!(ws.hess[i * n + j], 0.0, "{} H[{i}][{j}] at step {k}", model.name());
-                        assert_eq!(ws.mass[i * n + j], 0.0, "{} M[{i}][{j}] at step {k}", model.name());
+                        assert_eq!(
+                            ws.hess[i * n + j],
+                            0.0,
+                            "{} H[{i}][{j}] at step {k}",
+                            model.name()
+                        );
+                        assert_eq!(
+                            ws.mass[i * n + j],
+                            0.0,
+                            "{} M[{i}][{j}] at step {k}",
+                            model.name()
+                        );
                     }
                 }
                 dense.copy_from_slice(&ws.hess);
@@ -136,7 +149,12 @@ mod tests {
                     assert_eq!(fac.inv_diag[i].to_bits(), inv[i].to_bits());
                     for j in env[i]..=i {
                         let (a, b) = (fac.l[i * n + j], dense[i * n + j]);
-                        assert_eq!(a.to_bits(), b.to_bits(), "{} L[{i}][{j}] at step {k}", model.name());
+                        assert_eq!(
+                            a.to_bits(),
+                            b.to_bits(),
+                            "{} L[{i}][{j}] at step {k}",
+                            model.name()
+                        );
                     }
                     for j in 0..env[i] {
                         assert_eq!(dense[i * n + j], 0.0, "{} dense L[{i}][{j}] fills", model.name());

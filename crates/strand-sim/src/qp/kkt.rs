@@ -6,7 +6,6 @@
 use super::{Factor, QpWorkspace, LANES};
 use crate::dense::{backward, cholesky_semidefinite, forward, RowSet, SparseRow};
 
-
 #[inline]
 pub(super) fn row<'a>(eq: &'a RowSet, ineq: &'a RowSet, id: usize) -> (&'a SparseRow, f64) {
     if id < eq.len {
@@ -48,17 +47,21 @@ pub(super) fn solve_schur(
 /// `x_i = (b_i - sum_k L_ik x_k) / L_ii` with k ascending (from row i's envelope `env[i]` on:
 /// the terms before it are exact zeros).
 #[inline]
-pub(super) fn forward_group(l: &[f64], inv: &[f64], env: Option<&[usize]>, n: usize, first: usize, x: &mut [f64]) {
+pub(super) fn forward_group(
+    l: &[f64],
+    inv: &[f64],
+    env: Option<&[usize]>,
+    n: usize,
+    first: usize,
+    x: &mut [f64],
+) {
     assert!(l.len() >= n * n && inv.len() >= n && env.is_none_or(|e| e.len() >= n) && x.len() >= n * LANES);
     for (i, lrow) in l.chunks_exact(n).enumerate().take(n).skip(first) {
         let (done, rest) = x.split_at_mut(i * LANES);
         let xi = &mut rest[..LANES];
         let mut acc = [xi[0], xi[1], xi[2], xi[3]];
         let k0 = first.max(env.map_or(0, |e| e[i]));
-        for (lk, xk) in lrow[k0..i]
-            .iter()
-            .zip(done[k0 * LANES..].chunks_exact(LANES))
-        {
+        for (lk, xk) in lrow[k0..i].iter().zip(done[k0 * LANES..].chunks_exact(LANES)) {
             acc[0] -= lk * xk[0];
             acc[1] -= lk * xk[1];
             acc[2] -= lk * xk[2];
@@ -126,15 +129,18 @@ pub(super) fn forward_lane(
     r: usize,
     x: &mut [f64],
 ) {
-    assert!(l.len() >= n * n && inv.len() >= n && env.is_none_or(|e| e.len() >= n) && x.len() >= n * LANES && r < LANES);
+    assert!(
+        l.len() >= n * n
+            && inv.len() >= n
+            && env.is_none_or(|e| e.len() >= n)
+            && x.len() >= n * LANES
+            && r < LANES
+    );
     for (i, lrow) in l.chunks_exact(n).enumerate().take(n).skip(first) {
         let (done, rest) = x.split_at_mut(i * LANES);
         let mut acc = rest[r];
         let k0 = first.max(env.map_or(0, |e| e[i]));
-        for (lk, xk) in lrow[k0..i]
-            .iter()
-            .zip(done[k0 * LANES..].chunks_exact(LANES))
-        {
+        for (lk, xk) in lrow[k0..i].iter().zip(done[k0 * LANES..].chunks_exact(LANES)) {
             acc -= lk * xk[r];
         }
         rest[r] = acc * inv[i];
@@ -205,9 +211,24 @@ impl QpWorkspace {
             }
             let block = &mut self.y[g * gs..(g + 1) * gs];
             if slot - g * LANES == 1 {
-                forward_lane(&fac.l, &fac.inv_diag, fac.envelope(), n, self.group_first[g], 0, block);
+                forward_lane(
+                    &fac.l,
+                    &fac.inv_diag,
+                    fac.envelope(),
+                    n,
+                    self.group_first[g],
+                    0,
+                    block,
+                );
             } else {
-                forward_group(&fac.l, &fac.inv_diag, fac.envelope(), n, self.group_first[g], block);
+                forward_group(
+                    &fac.l,
+                    &fac.inv_diag,
+                    fac.envelope(),
+                    n,
+                    self.group_first[g],
+                    block,
+                );
             }
             g += 1;
         }

@@ -272,6 +272,7 @@ fn cholesky_column(
 /// of L), the sums skip the structural zeros and the rows outside the envelope are not
 /// computed (their entries below the diagonal before `env[i]` keep A's zeros): every entry
 /// inside the envelope is bitwise the dense factorisation's, at the cost of the envelope.
+#[inline(always)]
 pub(crate) fn cholesky(
     a: &mut [f64],
     n: usize,
@@ -359,7 +360,7 @@ pub(crate) fn axpy_sub(x: &mut [f64], w: f64, y: &[f64]) {
 // `env[i]`: exact zeros, so the results are bitwise those of the dense solves.
 
 /// Solve `L y = b` in place (forward substitution).
-#[inline]
+#[inline(always)]
 pub(crate) fn forward(l: &[f64], inv: &[f64], n: usize, stride: usize, env: Option<&[usize]>, x: &mut [f64]) {
     if n == 0 {
         return;
@@ -374,6 +375,7 @@ pub(crate) fn forward(l: &[f64], inv: &[f64], n: usize, stride: usize, env: Opti
 
 /// Solve `L^T y = b` in place (backward substitution), row by row of L from the last:
 /// `y_i = x_i / L_ii`, then `x_k -= L_ik y_i` for k < i (contiguous, no reduction).
+#[inline(always)]
 pub(crate) fn backward(
     l: &[f64],
     inv: &[f64],

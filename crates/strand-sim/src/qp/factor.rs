@@ -51,7 +51,11 @@ impl Factor {
         let n = self.n;
         self.epoch = self.epoch.wrapping_add(1);
         self.l.copy_from_slice(&a[..n * n]);
-        cholesky(&mut self.l, n, n, self.env.as_deref(), &mut self.inv_diag)
+        // One copy of the kernel per case (the dense one without the envelope's bookkeeping).
+        match self.env.as_deref() {
+            None => cholesky(&mut self.l, n, n, None, &mut self.inv_diag),
+            Some(env) => cholesky(&mut self.l, n, n, Some(env), &mut self.inv_diag),
+        }
     }
 
     /// The envelope, `None` for a dense factor.
@@ -62,13 +66,19 @@ impl Factor {
     /// Solve `L y = x` in place.
     #[inline]
     pub(super) fn forward(&self, x: &mut [f64]) {
-        forward(&self.l, &self.inv_diag, self.n, self.n, self.env.as_deref(), x)
+        match self.env.as_deref() {
+            None => forward(&self.l, &self.inv_diag, self.n, self.n, None, x),
+            Some(env) => forward(&self.l, &self.inv_diag, self.n, self.n, Some(env), x),
+        }
     }
 
     /// Solve `L' y = x` in place.
     #[inline]
     pub(super) fn backward(&self, x: &mut [f64]) {
-        backward(&self.l, &self.inv_diag, self.n, self.n, self.env.as_deref(), x)
+        match self.env.as_deref() {
+            None => backward(&self.l, &self.inv_diag, self.n, self.n, None, x),
+            Some(env) => backward(&self.l, &self.inv_diag, self.n, self.n, Some(env), x),
+        }
     }
 }
 

@@ -46,7 +46,7 @@ pub(super) fn solve_schur(
 /// + r]`), all zero before `first`: each lane is computed exactly as a single solve would be,
 /// `x_i = (b_i - sum_k L_ik x_k) / L_ii` with k ascending (from row i's envelope `env[i]` on:
 /// the terms before it are exact zeros).
-#[inline]
+#[inline(always)]
 pub(super) fn forward_group(
     l: &[f64],
     inv: &[f64],
@@ -76,7 +76,7 @@ pub(super) fn forward_group(
 
 /// [`forward_group`] on two groups at once (`x0`, `x1`), both zero before `first`: one pass
 /// over L for eight right sides, each lane bitwise as [`forward_group`] computes it.
-#[inline]
+#[inline(always)]
 pub(super) fn forward_groups2(
     l: &[f64],
     inv: &[f64],
@@ -119,7 +119,7 @@ pub(super) fn forward_groups2(
 }
 
 /// [`forward_group`] for lane `r` alone (the other lanes are left as they are).
-#[inline]
+#[inline(always)]
 pub(super) fn forward_lane(
     l: &[f64],
     inv: &[f64],
@@ -205,30 +205,21 @@ impl QpWorkspace {
             if g + 1 < g1 {
                 let first = self.group_first[g].min(self.group_first[g + 1]);
                 let (b0, b1) = self.y[g * gs..(g + 2) * gs].split_at_mut(gs);
-                forward_groups2(&fac.l, &fac.inv_diag, fac.envelope(), n, first, b0, b1);
+                match fac.envelope() {
+                    None => forward_groups2(&fac.l, &fac.inv_diag, None, n, first, b0, b1),
+                    Some(e) => forward_groups2(&fac.l, &fac.inv_diag, Some(e), n, first, b0, b1),
+                }
                 g += 2;
                 continue;
             }
             let block = &mut self.y[g * gs..(g + 1) * gs];
-            if slot - g * LANES == 1 {
-                forward_lane(
-                    &fac.l,
-                    &fac.inv_diag,
-                    fac.envelope(),
-                    n,
-                    self.group_first[g],
-                    0,
-                    block,
-                );
-            } else {
-                forward_group(
-                    &fac.l,
-                    &fac.inv_diag,
-                    fac.envelope(),
-                    n,
-                    self.group_first[g],
-                    block,
-                );
+            let (l, inv, f) = (&fac.l[..], &fac.inv_diag[..], self.group_first[g]);
+            // One copy of each kernel per case (the dense one without the envelope's bookkeeping).
+            match (slot - g * LANES == 1, fac.envelope()) {
+                (true, None) => forward_lane(l, inv, None, n, f, 0, block),
+                (true, Some(e)) => forward_lane(l, inv, Some(e), n, f, 0, block),
+                (false, None) => forward_group(l, inv, None, n, f, block),
+                (false, Some(e)) => forward_group(l, inv, Some(e), n, f, block),
             }
             g += 1;
         }

@@ -42,10 +42,10 @@ pub(super) fn solve_schur(
     zero_dropped(lam);
 }
 
-/// Forward substitution `L x = b` on one group of LANES interleaved right sides (`x[k LANES
-/// + r]`), all zero before `first`: each lane is computed exactly as a single solve would be,
-/// `x_i = (b_i - sum_k L_ik x_k) / L_ii` with k ascending (from row i's envelope `env[i]` on:
-/// the terms before it are exact zeros).
+/// Forward substitution `L x = b` on one group of LANES interleaved right sides
+/// (`x[k LANES + r]`), all zero before `first`: each lane is computed exactly as a single
+/// solve would be, `x_i = (b_i - sum_k L_ik x_k) / L_ii` with k ascending (from row i's
+/// envelope `env[i]` on: the terms before it are exact zeros).
 #[inline(always)]
 pub(super) fn forward_group(
     l: &[f64],

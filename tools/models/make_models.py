@@ -163,7 +163,25 @@ def mass_once(spec):
 TENDON_STRAIN = 0.04
 
 
-def finish_compliant(spec, poses):
+# Shape of the human's torque-angle curves, calibrated per muscle group by
+# `python3 tools/models/calibrate_strength.py --fit-shape` (on the model generated with every
+# factor 1) against the one-leg dynamometry of men aged 18-25 (Anderson, Madigan & Nussbaum 2007,
+# J Biomech 40:3105, Table 3): for each group, on a grid (w 1.0-4.0 by 0.25, s 0.60-1.30 by
+# 0.05), the pair whose isometric curve with its best force scale is closest to twice the data
+# (least squares relative to the data peak, where the data are above half their peak).
+#   w: effective optimal fibre length = w x the literature L_opt (the width of the curve);
+#      max_velocity = 10 / w L_opt/s keeps the literature fibres' absolute 10 L_opt/s.
+#   s: relaxed-fibre length l~ at the middle of the functional range (where the curve peaks).
+# Fitted (rms residual of the group's curve, of the data peak): plantarflexors w 4.0 (the grid's
+# edge: the data are broader still), s 0.70 (0.052); dorsiflexor w 1.0, s 1.30 (the edge;
+# 0.340); knee extensors w 2.25, s 0.85 (0.019); hip extensors w 1.25, s 1.10 (0.088).
+HUMAN_FIBRE_SCALE = {"SOL": 4.0, "GAS": 4.0, "OPF": 4.0, "TA": 1.0, "VAS": 2.25, "RF": 2.25,
+                     "HAMS": 1.25, "GMAX": 1.25}
+HUMAN_RELAXED_AT_MID = {"SOL": 0.70, "GAS": 0.70, "OPF": 0.70, "TA": 1.30, "VAS": 0.85,
+                        "RF": 0.85, "HAMS": 1.10, "GMAX": 1.10}
+
+
+def finish_compliant(spec, poses, relaxed_at_mid=None, fibre_scale=None):
     """Give every muscle a compliant tendon and its literature fibres: L_opt as given (the
     literature value), max_velocity 10 L_opt/s (the default), tendon_strain TENDON_STRAIN, and
     the slack length that puts the relaxed fibre (tendon at slack length) at its optimum l~ = 1
@@ -177,19 +195,33 @@ def finish_compliant(spec, poses):
     their passive force lifts the relaxed model onto its toes; the rigid-tendon fit with
     effective fibres, finish_functional, gives tendons too short to store energy.)"""
     e0 = TENDON_STRAIN
+    relaxed_at_mid = relaxed_at_mid or {}
+    fibre_scale = fibre_scale or {}
     for m, lengths in functional_path_lengths(spec, poses):
         lo, hi = min(lengths), max(lengths)
-        lopt = m["optimal_length"]
+        lit = m["optimal_length"]
+        w = fibre_scale.get(m["name"], 1.0)
+        lopt = r4(w * lit)
+        m["optimal_length"] = lopt
         mid = 0.5 * (lo + hi)
-        m["slack_length"] = r4(mid - lopt)
+        s_mid = relaxed_at_mid.get(m["name"], 1.0)
+        m["slack_length"] = r4(mid - s_mid * lopt)
         m["tendon_strain"] = e0
         m.pop("max_velocity", None)
+        if w != 1.0:
+            m["max_velocity"] = r4(10.0 / w)
         span = (hi - lo) / lopt
         m["source"] = (m["source"].replace("{L0}", f"{lengths[0]:.3f}").replace("{lt}", "see below")
                        + f" Compliant tendon (tools/models/make_models.py, finish_compliant): "
-                       f"literature L_opt {lopt} m and 10 L_opt/s; path length {lo:.3f}-{hi:.3f} m "
+                       + (f"literature L_opt {lit} m and 10 L_opt/s; " if w == 1.0 else
+                          f"CALIBRATED effective L_opt {lopt} m = {w:g} x the literature {lit} m "
+                          f"(HUMAN_FIBRE_SCALE: the width of the measured torque-angle curve), "
+                          f"max_velocity {10.0 / w:.4g} L_opt/s keeps the literature fibres' "
+                          f"{10 * lit:.2f} m/s; ")
+                       + f"path length {lo:.3f}-{hi:.3f} m "
                        f"over the functional range (excursion {span:.2f} L_opt); slack "
-                       f"{m['slack_length']} m puts the relaxed fibre at l~ = 1 at its middle; "
+                       f"{m['slack_length']} m puts the relaxed fibre at l~ = {s_mid:g} at its "
+                       f"middle{' (calibrated: HUMAN_RELAXED_AT_MID)' if s_mid != 1.0 else ''}; "
                        f"tendon strain {e0:g} at F_max (van Soest & Bobbert 1993).")
     return spec
 
@@ -221,6 +253,39 @@ def lump_legs(muscles):
         m["max_force"] = r4(LEGS * f)
         m["source"] += (f" F_max x{LEGS:g} for the two lumped legs ({f:g} N per leg; see LEGS in "
                         f"tools/models/make_models.py).")
+    return muscles
+
+
+# Force scale of each human muscle group, fitted so that the model's isometric torque-angle
+# curves (both legs, full activation, the other joints at the initial pose) are closest to
+# twice the one-leg maximum voluntary torque of men aged 18-25 (Anderson, Madigan & Nussbaum
+# 2007, Table 3) by `python3 tools/models/calibrate_strength.py TORQUE.csv --fit` on the model
+# with HUMAN_FIBRE_SCALE and HUMAN_RELAXED_AT_MID: --fit-shape's scale of each group (fitted
+# with the other groups unchanged) times the scale `--fit` then finds with every group's shape
+# in place (plantarflexors 0.759 x 1.046, dorsiflexor 1.056 x 0.568, knee extensors 0.816 x
+# 0.999, hip extensors 0.532 x 1.000: the passive moments of the reshaped antagonists move the
+# dorsiflexor's curve). Inside a group the forces keep the ratios
+# of their Pandy-like values. None of these numbers was chosen for the jump it produces.
+HUMAN_STRENGTH_SCALE = {
+    "plantarflexors": (("SOL", "GAS", "OPF"), 0.794),
+    "dorsiflexor": (("TA",), 0.600),
+    "knee extensors": (("VAS", "RF"), 0.815),
+    "hip extensors": (("GMAX", "HAMS"), 0.532),
+}
+
+
+def calibrate_strength(muscles):
+    """Scale the lumped forces by HUMAN_STRENGTH_SCALE, with the calibration in each source."""
+    scale = {m: (g, k) for g, (ms, k) in HUMAN_STRENGTH_SCALE.items() for m in ms}
+    for m in muscles:
+        g, k = scale[m["name"]]
+        f = m["max_force"]
+        m["max_force"] = r4(round(k * f))
+        m["source"] += (f" CALIBRATED: F_max {m['max_force']:g} N (both legs) = {k:g} x {f:g} N, "
+                        f"the {g}' force scale that fits the model's isometric torque-angle curve "
+                        f"to twice the one-leg dynamometry of men aged 18-25 (Anderson, Madigan & "
+                        f"Nussbaum 2007, J Biomech 40:3105, Table 3; tools/models/"
+                        f"calibrate_strength.py, HUMAN_STRENGTH_SCALE in make_models.py).")
     return muscles
 
 
@@ -382,7 +447,7 @@ def human(compliant=True):
     ]
     # initial l~ targets: extensors near or slightly above optimum in the upright pose so they
     # stay inside the force-producing range both in a squat and near takeoff
-    lump_legs(muscles)
+    calibrate_strength(lump_legs(muscles))
     targets = {"SOL": 1.1, "GAS": 1.05, "OPF": 1.1, "TA": 0.85, "VAS": 0.68, "RF": 0.9,
                "HAMS": 0.85, "GMAX": 0.72}
     spec = {
@@ -392,14 +457,21 @@ def human(compliant=True):
         "HAT), 3 hinges, 8 Hill muscles (SOL, GAS, OPF, TA, VAS, RF, HAMS, GMAX), VAS sliding "
         "over the knee (RF also slides over the same patella node and GMAX over a posterior "
         "hip node, this model's additions), Toe-Ground friction joint at the toe. Segment inertial data from the "
-        "van Soest/Bobbert 4-segment model, both legs lumped; peak forces from Pandy-like "
-        "re-implementations (unchecked against Pandy et al. 1990's tables); optimal fibre lengths from Delp et al. 1990 (OpenSim gait2392) quoted from memory "
-        "(Pandy 1990's own parameter table was not available; the GMAX values were "
-        "cross-checked against a gait2392 parameter listing, the others not); "
-        "attachment points chosen to give textbook moment arms (see each muscle); compliant "
-        "tendons (4% strain at F_max, van Soest & Bobbert 1993) with slack lengths fitted to "
-        "this geometry so the relaxed fibres sit at their optimum mid-way through the "
-        "functional range of motion. Starts upright: foot flat, knee 5 deg flexed, trunk "
+        "van Soest/Bobbert 4-segment model, both legs lumped, so every actuator stands for "
+        "both legs (Pandy et al. 1990's and Anderson & Pandy 1999's own tables could not be "
+        "consulted). Strength CALIBRATED to dynamometry: the peak forces (the ratios inside "
+        "each group from Pandy-like re-implementations, unchecked), effective fibre lengths "
+        "and slack lengths of the plantarflexors, dorsiflexor, knee and hip extensors are "
+        "fitted so that the isometric torque-angle curves match twice the one-leg maximum "
+        "voluntary torque of men aged 18-25 (Anderson, Madigan & Nussbaum 2007, J Biomech "
+        "40:3105, Table 3; tools/models/calibrate_strength.py; HUMAN_STRENGTH_SCALE, "
+        "HUMAN_FIBRE_SCALE, HUMAN_RELAXED_AT_MID in tools/models/make_models.py; model "
+        "against data: docs/validation/human_strength.svg). Literature optimal fibre lengths "
+        "from Delp et al. 1990 (OpenSim gait2392) quoted from memory (the GMAX values were "
+        "cross-checked against a gait2392 parameter listing, the others not); attachment "
+        "points chosen to give textbook moment arms (see each muscle, unchanged by the "
+        "calibration); compliant tendons (4% strain at F_max, van Soest & Bobbert 1993). "
+        "Starts upright: foot flat, knee 5 deg flexed, trunk "
         "3 deg forward. Faces +x. Generated by tools/models/make_models.py, checked by "
         "tools/models/check_models.py.",
         "bodies": bodies,
@@ -416,7 +488,7 @@ def human(compliant=True):
         ],
     }
     if compliant:
-        return mass_once(finish_compliant(spec, []))
+        return mass_once(finish_compliant(spec, [], HUMAN_RELAXED_AT_MID, HUMAN_FIBRE_SCALE))
     return mass_once(finish_functional(spec, []))
 
 

@@ -513,15 +513,16 @@ impl crate::cmaes_driver::Objective for JumpProblem {
     }
 }
 
-/// Time (s) before which the default initial mean keeps every muscle relaxed.
+/// Time (s) before which the relax-then-push initial mean keeps every muscle relaxed.
 pub const RELAX_UNTIL_S: f64 = 0.25;
-/// Knot value of the default initial mean after [`RELAX_UNTIL_S`].
+/// Knot value of the relax-then-push initial mean after [`RELAX_UNTIL_S`].
 pub const PUSH_LEVEL: f64 = 0.5;
 
-/// The default CMA-ES initial mean, the same shape for every muscle (so it carries no
-/// anatomical knowledge): knots before 0.25 s at 0 (let the body sink), the others at 0.5
-/// (co-contract). Plain CMA-ES from a constant mean mostly finds a toe hop, the local minimum
-/// the paper warns about; from this mean it finds the countermovement.
+/// The relax-then-push CMA-ES initial mean (`jump optimize --initial-mean relax-then-push`;
+/// the CLI's default before it became a constant), the same shape for every muscle (so it
+/// carries no anatomical knowledge, but a timing prior): knots before 0.25 s at 0 (let the
+/// body sink), the others at 0.5 (co-contract). docs/VALIDATION.md compares it with the
+/// constant default.
 ///
 /// ```
 /// let x0 = jump_opt::rollout::relax_then_push_mean(2, 6, 0.8);

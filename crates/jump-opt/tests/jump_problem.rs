@@ -3,7 +3,7 @@
 
 use jump_opt::cmaes_driver::{CmaesSettings, Optimizer};
 use jump_opt::journal::JournalLine;
-use jump_opt::rollout::{relax_then_push_mean, JumpProblem, JumpSettings, RolloutStopReason};
+use jump_opt::rollout::{JumpProblem, JumpSettings, RolloutStopReason};
 use std::sync::Arc;
 
 fn human() -> Arc<strand_sim::Model> {
@@ -46,32 +46,38 @@ fn relaxed_model_sinks_and_the_report_is_consistent() {
     assert_eq!(r.activation_cost, 0.0);
 }
 
+/// The default optimum of the calibrated human (the fixture of tests/discretisation.rs) takes
+/// off and stops at its apex. (The hand-made control this test used before, relax then push
+/// with SOL, GAS, OPF, VAS and GMAX at full activation, no longer leaves the ground on the
+/// calibrated human: measured H 1.799 m, CoM rise 0.060 m, time limit.)
 #[test]
-fn squat_then_push_takes_off_and_stops_at_the_apex() {
+fn the_default_optimum_takes_off_and_stops_at_the_apex() {
     let p = JumpProblem::new(human(), JumpSettings::default()).unwrap();
-    // Relax, then push with the extensors only (plantarflexors, vasti, gluteus) at full
-    // activation; the flexors stay off.
-    let extensors = ["SOL", "GAS", "OPF", "VAS", "GMAX"];
-    let muscles = &p.model().muscles;
-    let knots = 6;
-    let x = relax_then_push_mean(muscles.len(), knots, 0.8)
+    let path = format!(
+        "{}/tests/fixtures/human_default_optimum.json",
+        env!("CARGO_MANIFEST_DIR")
+    );
+    let v: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap();
+    let x: Vec<f64> = p
+        .model()
+        .muscles
         .iter()
-        .enumerate()
-        .map(|(i, v)| {
-            let extensor = extensors.contains(&muscles[i / knots].name.as_str());
-            if *v > 0.0 && extensor {
-                1.0
-            } else {
-                0.0
-            }
+        .flat_map(|m| {
+            v["best_params"][&m.name]
+                .as_array()
+                .unwrap()
+                .iter()
+                .map(|k| k.as_f64().unwrap())
+                .collect::<Vec<_>>()
         })
-        .collect::<Vec<_>>();
+        .collect();
     let r = p.rollout(&x).unwrap();
     assert!(r.takeoff_time_s.is_some(), "{r:?}");
     assert_eq!(r.stop_reason, RolloutStopReason::Apex);
     assert!(r.apex_time_s.unwrap() > r.takeoff_time_s.unwrap());
+    // measured: CoM rise 0.116 m, takeoff at 1.20 m/s
     assert!(r.com_rise_m > 0.05, "{r:?}");
-    assert!(r.takeoff_com_vy_m_s.unwrap() > 0.0);
+    assert!(r.takeoff_com_vy_m_s.unwrap() > 0.5, "{r:?}");
 }
 
 fn settings(threads: usize, generations: usize) -> CmaesSettings {

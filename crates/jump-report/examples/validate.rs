@@ -2,6 +2,7 @@
 //!
 //! ```sh
 //! cargo run --release -p jump-report --example validate -- moment-arms [MODEL] [OUT.csv]
+//! cargo run --release -p jump-report --example validate -- torque-angle [MODEL] [OUT.csv]
 //! cargo run --release -p jump-report --example validate -- static [MODEL]
 //! cargo run --release -p jump-report --example validate -- convergence RUN_DIR [T_MAX]
 //! cargo run --release -p jump-report --example validate -- energy [MODEL]
@@ -186,6 +187,112 @@ fn moment_arms(path: &str, out: Option<&str>) -> Res<()> {
     if let Some(out) = out {
         std::fs::write(out, csv)?;
         println!("\nwrote {out}");
+    }
+    Ok(())
+}
+
+// ------------------------------------------------------------------------------------------
+// 1b. joint strength: torque against angle and angular velocity, per muscle
+// ------------------------------------------------------------------------------------------
+
+/// Fibre length l~ (and tension, N) of a compliant-tendon muscle at MTU length `l` under full
+/// activation while its fibre shortens at the normalised velocity `v` (< 0 shortening): the
+/// fibre-tendon equilibrium `f_T(e(l~)) = f_L(l~) f_V(v) + f_P(l~)`, by bisection. The tendon's
+/// own rate of stretch is neglected (the fibre takes the whole MTU velocity): exact at `v = 0`.
+fn equilibrium_at_velocity(p: &strand_sim::muscle_law::MuscleParams, l: f64, v: f64) -> (f64, f64) {
+    let fv = p.force_velocity(v);
+    let resid = |lm: f64| {
+        p.tendon_force_with_slope(p.tendon_strain_at(l, lm)).0 - fv * p.force_length(lm) - p.passive(lm)
+    };
+    let mut hi = (l - p.slack_length) / p.optimal_length;
+    if resid(hi) >= 0.0 {
+        let lm = hi.max(p.fl_min);
+        return (lm, p.max_force * (fv * p.force_length(lm) + p.passive(lm)));
+    }
+    let mut lo = hi - 0.05;
+    let mut tries = 0;
+    while resid(lo) <= 0.0 && tries < 60 {
+        hi = lo;
+        lo -= 0.05 * 2f64.powi(tries);
+        tries += 1;
+    }
+    for _ in 0..200 {
+        let mid = 0.5 * (lo + hi);
+        if resid(mid) > 0.0 {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+    }
+    let lm = 0.5 * (lo + hi);
+    (lm, p.max_force * (fv * p.force_length(lm) + p.passive(lm)))
+}
+
+/// Every muscle's moment about every joint it spans over the joint's range (2.5 deg steps, the
+/// other joints at their initial angles): active at full activation, isometric and shortening
+/// at joint angular velocities of 1 to 8 rad/s in the direction of its own moment (concentric),
+/// and passive (activation 0). Written as CSV for `tools/models/calibrate_strength.py`, which
+/// fits the peak forces to dynamometry and plots model against data.
+fn torque_angle(path: &str, out: Option<&str>) -> Res<()> {
+    let model = load(path)?;
+    let base = model.initial_state();
+    let deg = std::f64::consts::PI / 180.0;
+    let mut csv = String::from(
+        "joint,angle_deg,muscle,max_force_n,moment_arm_m,omega_rad_s,fibre_length_norm,active_moment_nm,passive_moment_nm\n",
+    );
+    for (j, jt) in model.joints.iter().enumerate() {
+        let q0 = joint_angle(&model, &base, j);
+        let [lo, hi] = jt.limits.unwrap_or([q0 - 1.5, q0 + 1.5]);
+        let n = ((hi - lo) / (2.5 * deg)).floor() as usize;
+        for k in 0..=n {
+            let q = lo + k as f64 * 2.5 * deg;
+            let s = posed_state(&model, &base, &[(j, q)]);
+            for (m, mu) in model.muscles.iter().enumerate() {
+                let r = observe::moment_arm(&model, &s, m, j);
+                if r.abs() < 1e-6 {
+                    continue;
+                }
+                let l = observe::muscle_length(&model, &s, m);
+                let p = &mu.params;
+                let eps = l / p.rest_length - 1.0;
+                let passive = if p.compliant_tendon() {
+                    let lm = p.equilibrium_fibre_length(l, 0.0);
+                    p.tendon_tension(eps, lm).force
+                } else {
+                    p.tension(eps, 0.0, 0.0).force
+                };
+                for w in [0.0, 1.0, 2.0, 3.0, 4.0, 5.0, 6.0, 8.0] {
+                    // shortening speed of the MTU, m/s, in fibre units
+                    let v = -r.abs() * w / (p.optimal_length * p.max_velocity);
+                    let (lm, t) = if p.compliant_tendon() {
+                        equilibrium_at_velocity(p, l, v)
+                    } else {
+                        let lm = p.normalized_length(eps);
+                        let rate = -r.abs() * w / p.rest_length;
+                        (lm, p.tension(eps, rate, 1.0).force)
+                    };
+                    csv.push_str(&format!(
+                        "{},{:.3},{},{},{:.6},{},{:.4},{:.3},{:.3}\n",
+                        jt.name,
+                        q / deg,
+                        mu.name,
+                        p.max_force,
+                        r,
+                        w,
+                        lm,
+                        t * r,
+                        passive * r
+                    ));
+                }
+            }
+        }
+    }
+    match out {
+        Some(out) => {
+            std::fs::write(out, csv)?;
+            println!("wrote {out}");
+        }
+        None => print!("{csv}"),
     }
     Ok(())
 }
@@ -859,6 +966,7 @@ fn main() -> Res<()> {
     let arg = |i: usize| args.get(i).map(String::as_str);
     match arg(1) {
         Some("moment-arms") => moment_arms(arg(2).unwrap_or("models/human.json"), arg(3)),
+        Some("torque-angle") => torque_angle(arg(2).unwrap_or("models/human.json"), arg(3)),
         Some("static") => static_checks(arg(2).unwrap_or("models/human.json")),
         Some("convergence") => convergence(
             arg(2).ok_or("convergence RUN_DIR [T_MAX]")?,
@@ -890,7 +998,7 @@ fn main() -> Res<()> {
             arg(3).ok_or("restep RUN_DIR STEP")?.parse()?,
         ),
         _ => Err(
-            "usage: validate moment-arms|static|convergence|energy|trace|events|samples|audit|restep ..."
+            "usage: validate moment-arms|torque-angle|static|convergence|energy|trace|events|samples|audit|restep ..."
                 .into(),
         ),
     }

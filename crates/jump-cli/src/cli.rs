@@ -59,10 +59,11 @@ pub struct OptimizeFlags {
     /// [default: 0.8].
     #[arg(long)]
     pub duration: Option<f64>,
-    /// Initial mean of every knot value [default: relax-then-push: 0 for knots before 0.25 s,
-    /// 0.5 after].
-    #[arg(long)]
-    pub initial_mean: Option<f64>,
+    /// Initial mean of the knot values: a number for every knot of every muscle, or
+    /// `relax-then-push` (0 for knots before 0.25 s, 0.5 after: a timing prior)
+    /// [default: 0.3 for every knot, no timing].
+    #[arg(long, value_name = "X|relax-then-push")]
+    pub initial_mean: Option<String>,
     /// Worker threads; results do not depend on it [default: all cores].
     #[arg(long, value_parser = clap::value_parser!(u64).range(1..=1024))]
     pub threads: Option<u64>,

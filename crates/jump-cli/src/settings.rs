@@ -83,14 +83,20 @@ impl FromFlags for RunSettings {
         if let Some(g) = flags.run_generations {
             cmaes.max_generations_per_restart = Some(g as usize);
         }
-        let initial_mean = match flags.initial_mean {
-            None => InitialMean::RelaxThenPush,
-            Some(v) => {
+        let initial_mean = match flags.initial_mean.as_deref() {
+            None => InitialMean::Constant(jump_report::DEFAULT_INITIAL_MEAN),
+            Some("relax-then-push") => InitialMean::RelaxThenPush,
+            Some(text) => {
+                let v: f64 = text.trim().parse().map_err(|_| {
+                    crate::Error::Input(format!(
+                        "--initial-mean {text}: use a number near [0, 1] or relax-then-push"
+                    ))
+                })?;
                 check(
                     "initial-mean",
                     v,
                     (-5.0..=5.0).contains(&v),
-                    "use a value near [0, 1]",
+                    "use a value near [0, 1] or relax-then-push",
                 )?;
                 InitialMean::Constant(v)
             }

@@ -484,11 +484,14 @@ fn the_library_defaults_are_the_commands_defaults() {
 fn the_first_trajectory_row_reports_the_initial_forces() {
     let t = TempDir::new("the_first_trajectory_row_reports_the_initial_forces");
     let human = repo_model("human");
+    // Relaxed: the passive force of a stretched fibre. Since the strength calibration (issue
+    // 12) the upright human's relaxed soleus is slack (0 N) and its tibialis anterior is
+    // stretched (measured 399.5 N in the first two rows).
     let (m, p) = model_and_params(&t, "human", &human, 0.0);
     simulate(&t, &m, &p, "sim");
     let traj = std::fs::read_to_string(t.join("sim/trajectory.csv")).unwrap();
-    let sol = column(&traj, "force_SOL_n");
-    assert!(sol[1] > 10.0, "SOL pulls from the first step: {}", sol[1]);
+    let sol = column(&traj, "force_TA_n");
+    assert!(sol[1] > 10.0, "TA pulls from the first step: {}", sol[1]);
     assert!(
         (sol[0] - sol[1]).abs() < 0.1 * sol[1],
         "the initial row shows {} N, the next {} N",
@@ -511,7 +514,7 @@ fn help_shows_every_default_the_readme_lists() {
         "[default: 0.4]",
         "[default: 6]",
         "[default: 0.8]",
-        "[default: relax-then-push",
+        "[default: 0.3 for every knot",
         "[default: 30]",
         "[default: as many as the budget allows]",
         "[default: all cores]",

@@ -78,5 +78,5 @@ pub mod trajectory;
 
 pub use error::{Error, Result};
 pub use result_json::{ResultGeneration, ResultJson};
-pub use settings::{InitialMean, RunJson, RunSettings, Session};
+pub use settings::{InitialMean, DEFAULT_INITIAL_MEAN, RunJson, RunSettings, Session};
 pub use trajectory::Trajectory;

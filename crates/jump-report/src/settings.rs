@@ -5,14 +5,20 @@ use jump_opt::rollout::JumpSettings;
 use serde::{Deserialize, Serialize};
 use strand_sim::Model;
 
+/// The default initial mean: this constant for every knot of every muscle (no timing prior).
+/// Chosen by measurement on the calibrated human (docs/VALIDATION.md, section "A jump
+/// discovered without hints").
+pub const DEFAULT_INITIAL_MEAN: f64 = 0.3;
+
 /// The CMA-ES initial mean.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum InitialMean {
     /// [`jump_opt::rollout::relax_then_push_mean`]: every muscle relaxed before 0.25 s, 0.5
-    /// after (the same shape for every muscle). The default.
+    /// after (the same shape for every muscle): a timing prior (`--initial-mean
+    /// relax-then-push`).
     RelaxThenPush,
-    /// Every knot at this value.
+    /// Every knot at this value (the default: [`DEFAULT_INITIAL_MEAN`]).
     Constant(f64),
 }
 

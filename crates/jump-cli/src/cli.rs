@@ -75,6 +75,10 @@ pub struct OptimizeFlags {
     /// [default: 30].
     #[arg(long, value_parser = clap::value_parser!(u64).range(1..=100_000))]
     pub run_generations: Option<u64>,
+    /// Population growth factor per restart: 2 doubles it each restart (IPOP-CMA-ES), 1 keeps
+    /// it (a multi-start) [default: 1].
+    #[arg(long, value_parser = clap::value_parser!(u64).range(1..=16))]
+    pub restart_growth: Option<u64>,
     /// Most restarts after the first run [default: as many as the budget allows].
     #[arg(long, value_parser = clap::value_parser!(u64).range(0..=1000))]
     pub restarts: Option<u64>,

@@ -118,6 +118,7 @@ pub fn fixed_on_resume(flags: &OptimizeFlags) -> Vec<&'static str> {
         threads: _,
         landings,
         restarts,
+        restart_growth,
         run_generations,
         w_activation,
         quiet: _,
@@ -133,6 +134,7 @@ pub fn fixed_on_resume(flags: &OptimizeFlags) -> Vec<&'static str> {
         ("--initial-mean", initial_mean.is_some()),
         ("--landings", landings.is_some()),
         ("--restarts", restarts.is_some()),
+        ("--restart-growth", restart_growth.is_some()),
         ("--run-generations", run_generations.is_some()),
         ("--w-activation", w_activation.is_some()),
     ]
@@ -349,6 +351,17 @@ pub fn execute(
                 fmt_t(r.takeoff_time_s),
                 result_json.stop_reason
             )?;
+            if let Some(sc) = &result_json.step_check {
+                if let Some(c) = sc.reported() {
+                    outln!(
+                        "at half the time step: height {} m ({:+.2} mm{}; {} of the run's best samples checked)",
+                        crate::fixed(c.half_step_height_m, 3),
+                        1e3 * (c.half_step_height_m - c.height_m),
+                        if sc.holds { ", holds" } else { ", does NOT hold" },
+                        sc.checked.len()
+                    )?;
+                }
+            }
             if o.replayed_generations > 0 {
                 outln!(
                     "{} evaluations ({} failed): {} replayed from the journal ({} generations), {} new \

@@ -77,8 +77,24 @@ impl FromFlags for RunSettings {
             check("sigma", s, s > 0.0 && s <= 10.0, "use a step size in (0, 10]")?;
             cmaes.sigma = s;
         }
+        if let Some(g) = flags.restart_growth {
+            cmaes.restart_growth = g as usize;
+        }
         if let Some(r) = flags.restarts {
             cmaes.ipop_restarts = r as usize;
+        } else if cmaes.restart_growth > 1 {
+            // As many restarts as the budget allows, but no more than a growing population
+            // can have without overflowing.
+            let fits = |r: usize| {
+                u32::try_from(r)
+                    .ok()
+                    .and_then(|r| cmaes.restart_growth.checked_pow(r))
+                    .and_then(|g| g.checked_mul(cmaes.population))
+                    .is_some()
+            };
+            while cmaes.ipop_restarts > 0 && !fits(cmaes.ipop_restarts) {
+                cmaes.ipop_restarts -= 1;
+            }
         }
         if let Some(g) = flags.run_generations {
             cmaes.max_generations_per_restart = Some(g as usize);

@@ -43,6 +43,7 @@ pub fn run(args: SimulateArgs) -> Result<()> {
                 threads: Some(1),
                 landings: args.landings,
                 restarts: None,
+                restart_growth: None,
                 run_generations: None,
                 w_activation: None,
                 quiet: true,

@@ -3,7 +3,7 @@
 //! Learning to jump with muscles: per-muscle natural-spline excitations ([`spline`]), the jump
 //! rollout and its objective ([`rollout`]) through an explicit phase machine ([`phase`]), a reproducible,
 //! resumable CMA-ES driver evaluating each generation in parallel ([`cmaes_driver`]), its
-//! durable journal ([`journal`]) and progress hooks ([`observer`]).
+//! durable journal ([`journal`]) and progress hooks ([`observer`]), and the half-step check of an optimum ([`step_check`]).
 //!
 //! ```
 //! use std::sync::Arc;
@@ -36,3 +36,4 @@ pub mod observer;
 pub mod phase;
 pub mod rollout;
 pub mod spline;
+pub mod step_check;

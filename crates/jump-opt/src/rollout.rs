@@ -183,6 +183,14 @@ pub enum JumpError {
     /// Parameters of the wrong shape.
     #[error(transparent)]
     Controls(#[from] ControlsError),
+    /// The model could not be rebuilt at another time step (the half-step check).
+    #[error("the model at time step {h} s: {detail}")]
+    Timestep {
+        /// The time step asked for, s.
+        h: f64,
+        /// Why the model refused it.
+        detail: String,
+    },
 }
 
 /// A jump task: model, initial state, settings. Evaluate parameter vectors with

@@ -77,6 +77,6 @@ pub mod sweep;
 pub mod trajectory;
 
 pub use error::{Error, Result};
-pub use result_json::{ResultGeneration, ResultJson};
-pub use settings::{InitialMean, DEFAULT_INITIAL_MEAN, RunJson, RunSettings, Session};
+pub use result_json::{ResultGeneration, ResultJson, StepCheckCandidate, StepCheckJson};
+pub use settings::{InitialMean, RunJson, RunSettings, Session, DEFAULT_INITIAL_MEAN};
 pub use trajectory::Trajectory;

@@ -5,11 +5,14 @@ use crate::export::{write_atomic, LinePlot, Series};
 use crate::files::{CONVERGENCE_SVG, RESULT_JSON, RUN_JSON};
 use crate::run_folder::write_json;
 use crate::trajectory::{self, Trajectory};
-use crate::{Error, Result, ResultGeneration, ResultJson, RunJson, Session};
+use crate::{
+    Error, Result, ResultGeneration, ResultJson, RunJson, Session, StepCheckCandidate, StepCheckJson,
+};
 use jump_opt::cmaes_driver::{DriverError, OptimizeResult, Optimizer};
 use jump_opt::journal::{JournalLine, JournalWriter};
 use jump_opt::observer::{Observer, RunStopReason};
 use jump_opt::rollout::{JumpProblem, RolloutReport};
+use jump_opt::step_check::{self, Candidate};
 use std::path::Path;
 
 /// What [`optimize_into`] did.
@@ -147,11 +150,13 @@ pub fn optimize_into(
     } else {
         String::new()
     };
-    let rec = Trajectory::record(problem, &result.best_x)?;
-    if rec.report.objective.to_bits() != result.best_fitness.to_bits() {
+    // The reported optimum: the best restart whose height holds at half the time step.
+    let (best_x, best_fitness, step_check) = choose_optimum(problem, &result, &mut outcome.warnings)?;
+    let rec = Trajectory::record(problem, best_x)?;
+    if rec.report.objective.to_bits() != best_fitness.to_bits() {
         outcome.warnings.push(format!(
             "replaying the best parameters gave objective {} instead of {} (non-deterministic objective?)",
-            rec.report.objective, result.best_fitness
+            rec.report.objective, best_fitness
         ));
     }
     let title = trajectory::run_title(&model, settings.measure(), &rec, interrupted);
@@ -165,7 +170,7 @@ pub fn optimize_into(
     write_json(&out.join(RUN_JSON), &*manifest)?;
     let result_json = ResultJson {
         threads: c.threads,
-        objective: result.best_fitness,
+        objective: best_fitness,
         evaluations: result.evaluations,
         failed_evaluations: failed_evaluations(&result, settings.jump.failure_penalty),
         wall_time_s: total_wall,
@@ -183,7 +188,8 @@ pub fn optimize_into(
                 sigma: g.sigma,
             })
             .collect(),
-        ..ResultJson::from_trajectory(&model, settings, &result.best_x, &rec)
+        step_check: Some(step_check),
+        ..ResultJson::from_trajectory(&model, settings, best_x, &rec)
     };
     write_json(&out.join(RESULT_JSON), &result_json)?;
     outcome.session_wall_time_s = wall;
@@ -191,6 +197,71 @@ pub fn optimize_into(
     outcome.result = Some(result_json);
     outcome.report = Some(rec.report);
     Ok(outcome)
+}
+
+/// The optimum to report: of the run's best samples ([`OptimizeResult::elite`]) and every
+/// restart's best, in order of objective, the first whose jump height moves by at most
+/// [`step_check::DEFAULT_TOLERANCE_M`] at half the model's time step (an optimum that only
+/// exists at one time step lives in the discretisation error). If none holds, the best by
+/// objective, and a warning in `warnings`.
+fn choose_optimum<'a>(
+    problem: &JumpProblem,
+    result: &'a OptimizeResult,
+    warnings: &mut Vec<String>,
+) -> Result<(&'a [f64], f64, StepCheckJson)> {
+    // (restart, generation or None for a restart's best, x, fitness), without repeats.
+    let mut pool: Vec<(usize, Option<usize>, &[f64], f64)> = Vec::new();
+    for e in &result.elite {
+        pool.push((e.restart, Some(e.generation), &e.x, e.fitness));
+    }
+    for r in result.restarts.iter().filter(|r| !r.best_x.is_empty()) {
+        if !pool.iter().any(|p| p.2 == r.best_x.as_slice()) {
+            pool.push((r.restart, None, &r.best_x, r.best_fitness));
+        }
+    }
+    if pool.is_empty() {
+        pool.push((0, None, &result.best_x, result.best_fitness));
+    }
+    let candidates: Vec<Candidate> = pool.iter().map(|p| Candidate { x: p.2, fitness: p.3 }).collect();
+    let tolerance = step_check::DEFAULT_TOLERANCE_M;
+    let sel = step_check::select(problem, &candidates, tolerance)?;
+    let h = problem.model().spec.timestep;
+    if !sel.holds {
+        let c = sel.chosen_check();
+        warnings.push(format!(
+            "none of the run's {} best samples holds at half the time step: the best's height \
+             moves by {:.1} mm ({:.5} m at {} ms, {:.5} m at {} ms), more than {:.0} mm; it \
+             lives in the discretisation error: try a smaller `timestep` in the model, or \
+             more generations",
+            sel.checked.len(),
+            1e3 * c.change_m(),
+            c.height_m,
+            1e3 * h,
+            c.half_step_height_m,
+            0.5e3 * h,
+            1e3 * tolerance
+        ));
+    }
+    let json = StepCheckJson {
+        time_step_s: h,
+        tolerance_m: tolerance,
+        holds: sel.holds,
+        restart: pool[sel.chosen].0,
+        generation: pool[sel.chosen].1,
+        checked: sel
+            .checked
+            .iter()
+            .map(|&(i, c)| StepCheckCandidate {
+                restart: pool[i].0,
+                generation: pool[i].1,
+                objective: pool[i].3,
+                height_m: c.height_m,
+                half_step_height_m: c.half_step_height_m,
+            })
+            .collect(),
+    };
+    let chosen = &pool[sel.chosen];
+    Ok((chosen.2, chosen.3, json))
 }
 
 /// Evaluations that hit the failure penalty (diverged or solver failure).

@@ -74,6 +74,58 @@ pub struct ResultJson {
     pub best_params: BTreeMap<String, Vec<f64>>,
     /// First time each muscle's activation exceeds 0.5, s.
     pub onsets_s: BTreeMap<String, Option<f64>>,
+    /// The half-step check that chose the reported optimum among the restarts' bests (`jump
+    /// optimize`; absent for `jump simulate`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub step_check: Option<StepCheckJson>,
+}
+
+/// How the reported optimum was chosen: of the run's best samples and every restart's best,
+/// the best whose jump height holds to within `tolerance_m` when replayed at half the model's
+/// time step ([`jump_opt::step_check::select`]).
+#[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
+pub struct StepCheckJson {
+    /// The model's time step, s (the check replays at half of it).
+    pub time_step_s: f64,
+    /// Largest accepted height change, m.
+    pub tolerance_m: f64,
+    /// Whether the reported optimum holds; false: no candidate did, and the best by
+    /// objective is reported (with a warning).
+    pub holds: bool,
+    /// The restart of the reported optimum.
+    pub restart: usize,
+    /// The generation it was drawn in (null: a restart's best outside the run's best samples).
+    pub generation: Option<usize>,
+    /// Every candidate checked, in the order checked (best objective first); the last is the
+    /// reported one when `holds`.
+    pub checked: Vec<StepCheckCandidate>,
+}
+
+impl StepCheckJson {
+    /// The reported candidate's check: the last checked if it holds, else the first (the best
+    /// by objective).
+    pub fn reported(&self) -> Option<&StepCheckCandidate> {
+        if self.holds {
+            self.checked.last()
+        } else {
+            self.checked.first()
+        }
+    }
+}
+
+/// One candidate in [`StepCheckJson::checked`].
+#[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
+pub struct StepCheckCandidate {
+    /// Restart index.
+    pub restart: usize,
+    /// Generation (null: a restart's best outside the run's best samples).
+    pub generation: Option<usize>,
+    /// Its objective.
+    pub objective: f64,
+    /// Its height at the model's time step, m.
+    pub height_m: f64,
+    /// Its height at half the time step, m.
+    pub half_step_height_m: f64,
 }
 
 impl ResultJson {
@@ -114,6 +166,7 @@ impl ResultJson {
             generations: Vec::new(),
             best_params: params_by_muscle(model, settings.jump.knots, params),
             onsets_s: onsets(model, rec),
+            step_check: None,
         }
     }
 }

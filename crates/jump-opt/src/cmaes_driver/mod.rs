@@ -74,7 +74,7 @@ mod run;
 mod settings;
 
 pub use error::DriverError;
-pub use run::{OptimizeResult, Optimizer, Run};
+pub use run::{EliteSample, OptimizeResult, Optimizer, Run, ELITE_SIZE};
 pub use settings::{
     default_threads, CmaesSettings, DEFAULT_GENERATIONS, DEFAULT_POPULATION, DEFAULT_RUN_GENERATIONS,
     DEFAULT_SEED, DEFAULT_SIGMA, UNLIMITED_RESTARTS,

@@ -44,8 +44,49 @@ pub struct OptimizeResult {
     pub unused_replay_lines: usize,
     /// Distribution mean at the end of the last restart (often as good as `best_x`).
     pub final_mean: Vec<f64>,
+    /// The [`ELITE_SIZE`] best samples of the whole run, best first (ties: in global sample
+    /// order); the first is `best_x`. Candidates for a check of the optimum that the objective
+    /// cannot make itself, such as [`crate::step_check::select`].
+    pub elite: Vec<EliteSample>,
     /// Wall-clock seconds, for display only.
     pub elapsed_s: f64,
+}
+
+/// How many of the best samples a run keeps ([`OptimizeResult::elite`]).
+pub const ELITE_SIZE: usize = 12;
+
+/// One of the best samples of a run.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct EliteSample {
+    /// Its fitness.
+    pub fitness: f64,
+    /// Global generation it was drawn in.
+    pub generation: usize,
+    /// Its restart.
+    pub restart: usize,
+    /// The sample.
+    pub x: Vec<f64>,
+}
+
+/// Insert the samples of one generation into `elite` (sorted best first, at most
+/// [`ELITE_SIZE`]); a sample ties after every earlier one, so the order is that of the run.
+fn keep_elite(elite: &mut Vec<EliteSample>, generation: usize, restart: usize, samples: &[(Vec<f64>, f64)]) {
+    for (x, f) in samples {
+        if elite.len() == ELITE_SIZE && elite.last().is_some_and(|w| w.fitness <= *f) {
+            continue;
+        }
+        let at = elite.partition_point(|e| e.fitness <= *f);
+        elite.insert(
+            at,
+            EliteSample {
+                fitness: *f,
+                generation,
+                restart,
+                x: x.clone(),
+            },
+        );
+        elite.truncate(ELITE_SIZE);
+    }
 }
 
 impl OptimizeResult {
@@ -224,6 +265,7 @@ impl<'a, O: Objective + ?Sized> Optimizer<'a, O> {
             evaluations: 0,
             best_x: x0.to_vec(),
             best_fitness: f64::INFINITY,
+            elite: Vec::new(),
             replayed: 0,
             verified: false,
             final_mean: x0.to_vec(),
@@ -260,6 +302,8 @@ pub struct Run<'a, O: ?Sized> {
     evaluations: usize,
     best_x: Vec<f64>,
     best_fitness: f64,
+    /// The best samples so far ([`OptimizeResult::elite`]).
+    elite: Vec<EliteSample>,
     /// Generations rebuilt from the journal so far.
     replayed: usize,
     /// Whether the best replayed sample was re-evaluated (once replay is over).
@@ -358,6 +402,7 @@ impl<'a, O: Objective + ?Sized> Run<'a, O> {
             info.best_fitness = gen_best;
             info.best_x = drawn.samples[gen_best_idx].0.clone();
         }
+        keep_elite(&mut self.elite, g, info.restart, &drawn.samples);
         self.evaluations += population;
         info.evaluations += population;
         info.generations += 1;
@@ -434,6 +479,7 @@ impl<'a, O: Objective + ?Sized> Run<'a, O> {
             restarts: self.restarts,
             stop_reason: self.stop_reason.unwrap_or(RunStopReason::RestartsExhausted),
             final_mean: self.final_mean,
+            elite: self.elite,
             elapsed_s: self.start_time.elapsed().as_secs_f64(),
         };
         let summary = result.summary();

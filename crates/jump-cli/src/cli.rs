@@ -4,7 +4,7 @@
 // literally there, not as HTML.
 #![allow(rustdoc::invalid_html_tags)]
 
-use clap::{Args, Parser, Subcommand};
+use clap::{Args, Parser, Subcommand, ValueEnum};
 use std::path::PathBuf;
 
 /// Discover by simulation and optimisation how a musculoskeletal model must fire its muscles
@@ -34,9 +34,32 @@ pub enum Command {
     View(ViewArgs),
 }
 
+/// What a jump is scored by (`--objective`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum ObjectiveFlag {
+    /// The highest point of the measurement point; the rollout stops at the apex.
+    Height,
+    /// The standing long jump: from the toes at t = 0 to the rearmost foot point at
+    /// touchdown, a fall backwards penalised; the rollout stops at the touchdown.
+    Distance,
+}
+
+impl ObjectiveFlag {
+    /// The jump-opt objective.
+    pub fn objective(self) -> jump_opt::rollout::Objective {
+        match self {
+            ObjectiveFlag::Height => jump_opt::rollout::Objective::Height,
+            ObjectiveFlag::Distance => jump_opt::rollout::Objective::Distance,
+        }
+    }
+}
+
 /// Settings shared by `optimize` and `sweep`.
 #[derive(Debug, Clone, Args)]
 pub struct OptimizeFlags {
+    /// What the jump is scored by [default: height].
+    #[arg(long, value_enum)]
+    pub objective: Option<ObjectiveFlag>,
     /// Measurement point whose height is maximised [default: the model's first].
     #[arg(long)]
     pub measure: Option<String>,
@@ -125,6 +148,9 @@ pub struct SimulateArgs {
     /// Output folder (default: runs/<model>-simulate, suffixed if it exists).
     #[arg(long)]
     pub out: Option<PathBuf>,
+    /// What the rollout is scored by (with --params) [default: height].
+    #[arg(long, value_enum, conflicts_with = "from")]
+    pub objective: Option<ObjectiveFlag>,
     /// Measurement point (with --params).
     #[arg(long)]
     pub measure: Option<String>,

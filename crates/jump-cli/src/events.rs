@@ -14,6 +14,8 @@ use std::io::Write;
 pub enum Event {
     /// `jump optimize` starts (or resumes) a run.
     Start {
+        /// What the jump is scored by: `"height"` or `"distance"`.
+        objective: &'static str,
         /// Model name.
         model: String,
         /// Measurement point.
@@ -63,6 +65,9 @@ pub enum Event {
         objective: f64,
         /// Highest point of the measurement point, m.
         height_m: f64,
+        /// The distance objective's D, m (absent for the height objective).
+        #[serde(skip_serializing_if = "Option::is_none")]
+        distance_m: Option<f64>,
         /// CoM rise, m.
         com_rise_m: f64,
         /// Takeoff time, s.
@@ -183,6 +188,12 @@ pub enum Event {
         highest_case: Option<String>,
         /// Its height, m.
         highest_height_m: Option<f64>,
+        /// The case of the longest jump, if a distance case finished (absent otherwise).
+        #[serde(skip_serializing_if = "Option::is_none")]
+        longest_case: Option<String>,
+        /// Its distance, m.
+        #[serde(skip_serializing_if = "Option::is_none")]
+        longest_distance_m: Option<f64>,
     },
 }
 
@@ -194,6 +205,9 @@ pub enum CaseDetail {
     Ok {
         /// Height, m.
         height_m: f64,
+        /// The distance objective's D, m (absent for the height objective).
+        #[serde(skip_serializing_if = "Option::is_none")]
+        distance_m: Option<f64>,
         /// CoM rise, m.
         com_rise_m: f64,
         /// Objective.

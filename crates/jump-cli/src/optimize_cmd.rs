@@ -9,7 +9,7 @@ use crate::signals::{shell_word, StopRequest, StopSignal};
 use crate::{builtin, Error};
 use anyhow::{Context, Result};
 use jump_opt::journal::{JournalLine, JournalWriter};
-use jump_opt::rollout::JumpProblem;
+use jump_opt::rollout::{JumpProblem, Objective};
 use jump_report::export::{self, LockError, RunLock};
 use jump_report::files::{JOURNAL, RUN_JSON};
 use jump_report::record::optimize_into;
@@ -107,6 +107,7 @@ pub fn after_lock(lock: &RunLock, dir: &Path) {
 /// settings are fixed in its run.json; only the budget and the thread count may change).
 pub fn fixed_on_resume(flags: &OptimizeFlags) -> Vec<&'static str> {
     let OptimizeFlags {
+        objective,
         measure,
         seed,
         generations: _,
@@ -124,6 +125,7 @@ pub fn fixed_on_resume(flags: &OptimizeFlags) -> Vec<&'static str> {
         json: _,
     } = flags;
     [
+        ("--objective", objective.is_some()),
         ("--measure", measure.is_some()),
         ("--seed", seed.is_some()),
         ("--population", population.is_some()),
@@ -142,7 +144,25 @@ pub fn fixed_on_resume(flags: &OptimizeFlags) -> Vec<&'static str> {
 }
 
 fn resume(dir: &Path, flags: &OptimizeFlags, stop: &StopRequest) -> Result<Option<StopSignal>> {
-    let fixed = fixed_on_resume(flags);
+    // The objective may be repeated, not changed: a mismatch names run.json's field.
+    if let Some(asked) = flags.objective.map(|o| o.objective()) {
+        let (manifest, _) = read_run_json(dir)?;
+        let has = manifest.settings.jump.objective;
+        if asked != has {
+            return Err(Error::Input(format!(
+                "--resume {}: --objective {} differs from the run's objective, {} in {}'s                  settings.jump.objective; a run keeps its objective (its journal was scored by                  it): drop --objective, or start a new run with --out",
+                dir.display(),
+                asked.name(),
+                has.name(),
+                dir.join(RUN_JSON).display()
+            ))
+            .into());
+        }
+    }
+    let fixed: Vec<&str> = fixed_on_resume(flags)
+        .into_iter()
+        .filter(|f| *f != "--objective")
+        .collect();
     if !fixed.is_empty() {
         return Err(Error::Input(format!(
             "--resume {}: {} cannot be changed on resume (the run keeps the settings of its \
@@ -231,6 +251,15 @@ fn resume(dir: &Path, flags: &OptimizeFlags, stop: &StopRequest) -> Result<Optio
     Ok(report_stop(&outcome, dir))
 }
 
+/// The label of a run's progress and convergence plot: `model/measure` (height) or
+/// `model/distance`.
+pub fn run_label(model: &strand_sim::Model, settings: &RunSettings) -> String {
+    match settings.jump.objective {
+        Objective::Height => format!("{}/{}", model.name(), settings.measure()),
+        Objective::Distance => format!("{}/distance", model.name()),
+    }
+}
+
 /// What [`execute`] did.
 #[derive(Debug)]
 pub struct Outcome {
@@ -262,9 +291,10 @@ pub fn execute(
     let settings = &manifest.settings.clone();
     let model = problem.model().clone();
     let c = &settings.cmaes;
-    let label = format!("{}/{}", model.name(), settings.measure());
+    let label = run_label(&model, settings);
     if mode == Mode::Json {
         Event::Start {
+            objective: settings.jump.objective.name(),
             model: model.name().to_string(),
             measure: settings.measure().to_string(),
             seed: c.seed,
@@ -321,6 +351,7 @@ pub fn execute(
             out: out.display().to_string(),
             objective: result_json.objective,
             height_m: r.height_m,
+            distance_m: r.distance_m,
             com_rise_m: r.com_rise_m,
             takeoff_time_s: r.takeoff_time_s,
             evaluations: result_json.evaluations,
@@ -340,6 +371,9 @@ pub fn execute(
             outln!("run folder: {}", out.display())?;
             if interrupted {
                 outln!("interrupted after {done} of {budget} generations: the best so far")?;
+            }
+            if settings.jump.objective == Objective::Distance {
+                outln!("{}", jump_report::trajectory::score_caption(&r))?;
             }
             outln!(
                 "height {} m  CoM rise {} m  CoM dip {} m  takeoff {}  stop {}",

@@ -33,6 +33,7 @@ impl FromFlags for RunSettings {
                     crate::Error::Input(format!("model \"{}\" has no measurement point", model.name()))
                 })?,
             }),
+            objective: flags.objective.map(|o| o.objective()).unwrap_or_default(),
             ..JumpSettings::default()
         };
         if let Some(k) = flags.knots {

@@ -5,6 +5,7 @@ use crate::cli::SimulateArgs;
 use crate::settings::{FromFlags, RunSettings};
 use crate::{builtin, Error};
 use anyhow::Result;
+use jump_opt::rollout::Objective;
 use jump_report::files::RESULT_JSON;
 pub use jump_report::run_folder::{from_run, read_params};
 use jump_report::run_folder::{make_problem, prepare_out, write_json};
@@ -32,6 +33,7 @@ pub fn run(args: SimulateArgs) -> Result<()> {
             let by_muscle = read_params(path, &loaded.model)?;
             let knots = by_muscle.values().next().map_or(0, Vec::len);
             let flags = crate::cli::OptimizeFlags {
+                objective: args.objective,
                 measure: args.measure.clone(),
                 seed: Some(0),
                 generations: None,
@@ -65,17 +67,23 @@ pub fn run(args: SimulateArgs) -> Result<()> {
         &format!("{}-simulate", model.name()),
     )?;
     let rec = Trajectory::record(&problem, &params)?;
-    let title = format!(
-        "{} ({}): height {} m",
-        model.name(),
-        settings.measure(),
-        crate::fixed(rec.report.height_m, 3)
-    );
-    trajectory::write_motion_files(&out, &model, &rec, &title)?;
     let r = &rec.report;
+    let title = match settings.jump.objective {
+        Objective::Height => format!(
+            "{} ({}): height {} m",
+            model.name(),
+            settings.measure(),
+            crate::fixed(r.height_m, 3)
+        ),
+        Objective::Distance => format!("{}: {}", model.name(), trajectory::score_caption(r)),
+    };
+    trajectory::write_motion_files(&out, &model, &rec, &title)?;
     let result = ResultJson::from_trajectory(&model, &settings, &params, &rec);
     write_json(&out.join(RESULT_JSON), &result)?;
     outln!("output folder: {}", out.display())?;
+    if settings.jump.objective == Objective::Distance {
+        outln!("{}", trajectory::score_caption(r))?;
+    }
     outln!(
         "height {} m  CoM rise {} m  stop {}{}",
         crate::fixed(r.height_m, 3),

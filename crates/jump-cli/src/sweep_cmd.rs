@@ -276,6 +276,7 @@ fn case_event(plan: &SweepPlan, i: usize, end: &Result<CaseEnd>) -> Option<Event
                 "ok",
                 CaseDetail::Ok {
                     height_m: rr.height_m,
+                    distance_m: rr.distance.as_ref().and_then(|d| d.distance_m),
                     com_rise_m: rr.com_rise_m,
                     objective: rr.objective,
                     evaluations: rr.evaluations,
@@ -448,6 +449,8 @@ pub fn merge(dir: &Path, plan: &SweepPlan, mode: Mode) -> Result<Merged> {
                 sweep_csv: dir.join(SWEEP_CSV).display().to_string(),
                 highest_case: best.map(|(i, _)| case_name(i)),
                 highest_height_m: best.map(|b| b.1),
+                longest_case: merged.longest.map(|(i, _)| case_name(i)),
+                longest_distance_m: merged.longest.map(|b| b.1),
             }
             .emit()
         }

@@ -581,6 +581,15 @@ fn resume_refuses_settings_that_cannot_change() {
 }
 
 #[test]
+fn unknown_objective_names_the_flag_and_the_choices() {
+    optimize_flags(
+        "unknown_objective",
+        &["--objective", "sideways"],
+        &["--objective", "sideways", "height", "distance"],
+    );
+}
+
+#[test]
 fn zero_threads() {
     optimize_flags("zero_threads", &["--threads", "0"], &["--threads"]);
 }

@@ -1,7 +1,8 @@
 //! # jump-opt
 //!
 //! Learning to jump with muscles: per-muscle natural-spline excitations ([`spline`]), the jump
-//! rollout and its objective ([`rollout`]) through an explicit phase machine ([`phase`]), a reproducible,
+//! rollout and its objective ([`rollout`]: the height, or the standing long jump's distance of
+//! [`distance`]) through an explicit phase machine ([`phase`]), a reproducible,
 //! resumable CMA-ES driver evaluating each generation in parallel ([`cmaes_driver`]), its
 //! durable journal ([`journal`]) and progress hooks ([`observer`]).
 //!
@@ -31,6 +32,7 @@
 //! ```
 
 pub mod cmaes_driver;
+pub mod distance;
 pub mod journal;
 pub mod observer;
 pub mod phase;

@@ -16,7 +16,9 @@
 //!
 //! Stops: at the apex of a flight once `landings - 1` touchdowns have happened (with the
 //! default `landings = 1`: the first apex); at the `landings`-th touchdown (reached only by a
-//! flight whose apex was not seen before it touched down); when the model has fallen.
+//! flight whose apex was not seen before it touched down); when the model has fallen. A
+//! machine made [`PhaseMachine::until_touchdown`] (the distance objective, which is scored
+//! where the feet land) does not stop at an apex: it stops at the `landings`-th touchdown.
 
 use crate::rollout::RolloutStopReason;
 use serde::{Deserialize, Serialize};
@@ -63,6 +65,8 @@ pub struct Observation {
     pub measure_y: f64,
     /// Height of the centre of mass, m.
     pub com_y: f64,
+    /// Horizontal velocity of the centre of mass, m/s.
+    pub com_vx: f64,
     /// Vertical velocity of the centre of mass, m/s.
     pub com_vy: f64,
     /// Are the feet (the friction body) on the ground?
@@ -78,6 +82,8 @@ pub struct Takeoff {
     pub time: f64,
     /// Centre-of-mass height then, m.
     pub com_y: f64,
+    /// Centre-of-mass horizontal velocity then, m/s.
+    pub com_vx: f64,
     /// Centre-of-mass vertical velocity then, m/s.
     pub com_vy: f64,
 }
@@ -95,6 +101,9 @@ pub struct Transition {
 #[derive(Debug, Clone, PartialEq)]
 pub struct PhaseMachine {
     landings: u32,
+    /// Whether the apex of the last allowed flight stops the rollout (the height objective);
+    /// false: only the touchdown does (the distance objective).
+    stop_at_apex: bool,
     timestep: f64,
     phase: Phase,
     /// Takeoff candidate, committed as [`Takeoff`] once the flight is real.
@@ -113,6 +122,7 @@ impl PhaseMachine {
     pub fn new(measure_y: f64, on_ground: bool, timestep: f64, landings: u32) -> Self {
         Self {
             landings,
+            stop_at_apex: true,
             timestep,
             phase: Phase::Stance,
             pending: None,
@@ -122,6 +132,33 @@ impl PhaseMachine {
             takeoff: None,
             apex_time: None,
         }
+    }
+
+    /// The same machine, stopping at the `landings`-th touchdown instead of at the apex of the
+    /// last allowed flight (the apex is still dated): the distance objective, scored where the
+    /// feet land.
+    ///
+    /// ```
+    /// use jump_opt::phase::{Observation, PhaseMachine, Phase};
+    /// let mut pm = PhaseMachine::new(1.0, false, 0.001, 1).until_touchdown();
+    /// let (mut y, mut vy) = (1.0, 2.0);
+    /// let mut t = 0.0;
+    /// loop {
+    ///     t += 0.001;
+    ///     vy -= 9.81 * 0.001;
+    ///     y += vy * 0.001;
+    ///     let on_ground = y <= 0.5;
+    ///     let o = Observation { time: t, measure_y: y, com_y: y, com_vx: 1.0, com_vy: vy, on_ground, fallen: false };
+    ///     if pm.update(&o).stop.is_some() {
+    ///         assert_eq!(pm.phase(), Phase::Landing);
+    ///         assert!(pm.apex_time().is_some());
+    ///         break;
+    ///     }
+    /// }
+    /// ```
+    pub fn until_touchdown(mut self) -> Self {
+        self.stop_at_apex = false;
+        self
     }
 
     /// The current phase.
@@ -154,6 +191,7 @@ impl PhaseMachine {
                     self.pending = Some(Takeoff {
                         time: o.time,
                         com_y: o.com_y,
+                        com_vx: o.com_vx,
                         com_vy: o.com_vy,
                     });
                     Phase::Flight
@@ -165,6 +203,7 @@ impl PhaseMachine {
                 let off = self.pending.unwrap_or(Takeoff {
                     time: o.time,
                     com_y: o.com_y,
+                    com_vx: o.com_vx,
                     com_vy: o.com_vy,
                 });
                 let flown = o.time - off.time;
@@ -184,7 +223,7 @@ impl PhaseMachine {
                         Phase::Landing
                     } else if self.phase == Phase::Flight && descending && real {
                         self.apex_time.get_or_insert(o.time - self.timestep);
-                        if self.touchdowns + 1 >= self.landings {
+                        if self.stop_at_apex && self.touchdowns + 1 >= self.landings {
                             stop = Some(RolloutStopReason::Apex);
                         }
                         Phase::Apex
@@ -240,6 +279,7 @@ mod tests {
                 time: self.t,
                 measure_y,
                 com_y,
+                com_vx: 0.0,
                 com_vy,
                 on_ground,
                 fallen: false,
@@ -453,6 +493,44 @@ mod tests {
     }
 
     #[test]
+    fn until_touchdown_the_apex_is_dated_and_the_touchdown_stops() {
+        let mut d = Driver::new(1);
+        d.pm = PhaseMachine::new(1.0, true, H, 1).until_touchdown();
+        d.step(true, 1.0, 0.9, 0.1);
+        let t_off = d.t + H;
+        d.step(false, 1.0, 0.9, 1.0);
+        // 1 m/s: the apex after 0.102 s, back at the takeoff height after 0.204 s (408 steps).
+        let tr = d.fly(400, t_off, 0.9, 1.0);
+        assert_eq!(
+            tr,
+            Transition {
+                phase: Phase::Descent,
+                stop: None
+            }
+        );
+        let apex = d.pm.apex_time().expect("the apex is dated") - t_off;
+        assert!((apex - 1.0 / 9.81).abs() < 2.0 * H, "apex after {apex} s");
+        let tr = d.step(true, 1.0, 0.9, -1.0);
+        assert_eq!(
+            tr,
+            Transition {
+                phase: Phase::Landing,
+                stop: Some(RolloutStopReason::Landing)
+            }
+        );
+        assert_eq!(
+            d.phases(),
+            [
+                Phase::Stance,
+                Phase::Flight,
+                Phase::Apex,
+                Phase::Descent,
+                Phase::Landing
+            ]
+        );
+    }
+
+    #[test]
     fn a_touchdown_before_any_apex_is_the_landing_that_stops() {
         // The measurement point keeps rising until the feet hit (e.g. the body pitching up):
         // no apex, so the first touchdown is the landing that ends a 1-landing rollout.
@@ -481,6 +559,7 @@ mod tests {
             time,
             measure_y: 1.0,
             com_y: 0.9,
+            com_vx: 0.0,
             com_vy: -0.5,
             on_ground,
             fallen,

@@ -1,7 +1,9 @@
 //! One rollout => the jump driving the simulator from a snapshot of the initial state under
 //! spline excitations, through the phase machine of [`crate::phase`], and the named score
-//! components.
+//! components: the height of the measurement point ([`Objective::Height`]) or the standing long
+//! jump's distance of [`crate::distance`] ([`Objective::Distance`]).
 
+use crate::distance::{self, FootPoints, Landing};
 use crate::phase::{Observation, PhaseMachine};
 use crate::spline::{Controls, ControlsError};
 use serde::{Deserialize, Serialize};
@@ -24,12 +26,47 @@ pub const MAX_BODY_SPEED_M_S: f64 = 50.0;
 
 pub use crate::phase::{Phase, MIN_FLIGHT_S};
 
+/// What a jump is scored by.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Objective {
+    /// H, the highest point of the measurement point; the rollout stops at the apex (the
+    /// default).
+    #[default]
+    Height,
+    /// D, the standing long jump's distance ([`crate::distance`]): from the foremost foot point
+    /// at t = 0 to the rearmost foot point at touchdown, less the fall backwards; the rollout
+    /// stops at the touchdown.
+    Distance,
+}
+
+impl Objective {
+    /// Every objective, in the order of `--objective`'s help.
+    pub const ALL: [Objective; 2] = [Objective::Height, Objective::Distance];
+
+    /// Its name: `"height"` or `"distance"` (as in run.json and `--objective`).
+    ///
+    /// ```
+    /// use jump_opt::rollout::Objective;
+    /// assert_eq!(Objective::default().name(), "height");
+    /// assert_eq!(Objective::Distance.name(), "distance");
+    /// ```
+    pub fn name(self) -> &'static str {
+        match self {
+            Objective::Height => "height",
+            Objective::Distance => "distance",
+        }
+    }
+}
+
 /// Jump task settings, all with documented defaults.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct JumpSettings {
     /// Name of the measurement point whose height is maximised. Default: the model's first.
     pub measure: Option<String>,
+    /// What the jump is scored by: the height (default) or the distance.
+    pub objective: Objective,
     /// Spline knots per muscle, uniformly spaced over `[0, duration]`. Default 6.
     pub knots: usize,
     /// Time span of the control splines, s. After it the excitation holds its last value.
@@ -37,17 +74,20 @@ pub struct JumpSettings {
     pub duration: f64,
     /// Hard time limit of a rollout, s. Default 1.5 s.
     pub t_max: f64,
-    /// Weight w1 of the height H (m) in the objective `-w1 H + w2 mean(a)`. Default 1.
+    /// Weight w1 of the height H (m) in the objective `-w1 H + w2 mean(a)` (with
+    /// [`Objective::Distance`], of the scored distance: `-w1 (D - fall back) + w2 mean(a)`).
+    /// Default 1.
     pub w_height: f64,
     /// Weight w2 of the mean activation. Default 0.05.
     pub w_activation: f64,
     /// Touchdowns that end the rollout. 1 (default): stop at the apex of the first flight (the
     /// next event would be the second collision). N > 1: keep going through N - 1 landings (the
     /// ostrich's small hops) and stop at the apex of the N-th flight, or at the N-th touchdown
-    /// if that flight touches down before its apex is seen (see [`crate::phase`]).
+    /// if that flight touches down before its apex is seen (see [`crate::phase`]). With
+    /// [`Objective::Distance`]: stop at the N-th touchdown, where the distance is measured.
     pub landings: u32,
     /// Added to the objective when the model falls (a body that started off the ground touches
-    /// it), in metres of height. Default 1.
+    /// it), in metres of height (of distance with [`Objective::Distance`]). Default 1.
     pub fall_penalty: f64,
     /// Objective of a failed rollout (diverged, solver failure). Default 10.
     pub failure_penalty: f64,
@@ -57,6 +97,7 @@ impl Default for JumpSettings {
     fn default() -> Self {
         Self {
             measure: None,
+            objective: Objective::Height,
             knots: 6,
             duration: 0.8,
             t_max: 1.5,
@@ -120,6 +161,22 @@ pub struct RolloutReport {
     pub takeoff_com_y_m: Option<f64>,
     /// CoM vertical velocity at takeoff, m/s.
     pub takeoff_com_vy_m_s: Option<f64>,
+    /// CoM horizontal velocity at takeoff, m/s.
+    pub takeoff_com_vx_m_s: Option<f64>,
+    /// With [`Objective::Distance`] (and a rollout that did not fail): D, the rearmost foot
+    /// point's x where the feet land minus the foremost foot point's x at t = 0, m (after a
+    /// fall: the rearmost point on the ground; at the time limit in the air: the projected
+    /// landing, [`distance::Landing::projected`]).
+    pub distance_m: Option<f64>,
+    /// With [`Objective::Distance`]: how far the extrapolated centre of mass lies behind the
+    /// landing mark (a fall backwards; 0 when the body carries over its feet), m.
+    pub fall_back_m: Option<f64>,
+    /// With [`Objective::Distance`]: the time of the touchdown (of the fall; of the projected
+    /// landing at the time limit), s.
+    pub landing_time_s: Option<f64>,
+    /// With [`Objective::Distance`]: whether the landing was projected (the time limit came
+    /// with the feet in the air).
+    pub landing_projected: bool,
     /// Lowest CoM height before takeoff minus the initial CoM height (the countermovement), m.
     pub com_dip_m: f64,
     /// Why it stopped.
@@ -192,6 +249,10 @@ pub struct JumpProblem {
     initial: State,
     settings: JumpSettings,
     measure: usize,
+    /// The foot points of the distance objective.
+    feet: FootPoints,
+    /// The start line of the distance objective: the foremost foot point's x at t = 0, m.
+    start_x: f64,
     /// Bodies that may not touch the ground: every body that starts clear of it, whether it is
     /// a contact body or not (one that is not passes through the ground, which is a fall too).
     fall_bodies: Vec<usize>,
@@ -282,11 +343,15 @@ impl JumpProblem {
             }
         }
         let initial_com_y = observe::center_of_mass(&model, &initial)[1];
+        let feet = FootPoints::of(&model).ok_or_else(|| JumpError::NoGround(name.clone()))?;
+        let start_x = feet.foremost_x(&initial);
         Ok(Self {
             model,
             initial,
             settings,
             measure,
+            feet,
+            start_x,
             fall_bodies,
             initial_com_y,
             pool: Mutex::new(Vec::new()),
@@ -346,6 +411,9 @@ impl JumpProblem {
         let mut u = vec![0.0; nm];
         let mut height = observe::measure_position(model, &state, self.measure)[1];
         let mut machine = PhaseMachine::new(height, state.contact.on_ground, h, s.landings);
+        if s.objective == Objective::Distance {
+            machine = machine.until_touchdown();
+        }
         let mut max_com = self.initial_com_y;
         let mut min_com_before_takeoff = self.initial_com_y;
         let (mut act_sum, mut act_count) = (0.0, 0u64);
@@ -385,6 +453,7 @@ impl JumpProblem {
                 time: state.time,
                 measure_y: my,
                 com_y: com[1],
+                com_vx: com_v[0],
                 com_vy: com_v[1],
                 on_ground: state.contact.on_ground,
                 fallen,
@@ -408,13 +477,36 @@ impl JumpProblem {
         } else {
             0.0
         };
-        let mut objective = -s.w_height * height + s.w_activation * activation_cost;
+        // A distance landing on the feet and another body at once is a fall.
+        if s.objective == Objective::Distance
+            && stop == RolloutStopReason::Landing
+            && self
+                .fall_bodies
+                .iter()
+                .any(|&b| b != self.feet.body() && self.lowest_corner(&state, b) <= 1e-4)
+        {
+            stop = RolloutStopReason::Fallen;
+        }
+        let landing = match s.objective {
+            Objective::Distance if !stop.is_failure() => Some(self.landing(&state, stop)),
+            _ => None,
+        };
+        let scored = match (s.objective, &landing) {
+            (Objective::Distance, Some((l, _, _))) => {
+                distance::score(self.start_x, l, -model.gravity[1]).scored_m()
+            }
+            _ => height,
+        };
+        let mut objective = -s.w_height * scored + s.w_activation * activation_cost;
         if stop == RolloutStopReason::Fallen {
             objective += s.w_height * s.fall_penalty;
         }
         if stop.is_failure() || !objective.is_finite() {
             objective = s.failure_penalty;
         }
+        let score = landing
+            .as_ref()
+            .map(|(l, _, _)| distance::score(self.start_x, l, -model.gravity[1]));
         Ok(RolloutReport {
             objective,
             height_m: height,
@@ -424,12 +516,50 @@ impl JumpProblem {
             com_rise_m: max_com - self.initial_com_y,
             takeoff_com_y_m: takeoff.map(|t| t.com_y),
             takeoff_com_vy_m_s: takeoff.map(|t| t.com_vy),
+            takeoff_com_vx_m_s: takeoff.map(|t| t.com_vx),
+            distance_m: score.map(|d| d.distance_m),
+            fall_back_m: score.map(|d| d.fall_back_m),
+            landing_time_s: landing.as_ref().map(|(_, t, _)| *t),
+            landing_projected: landing.as_ref().is_some_and(|(_, _, projected)| *projected),
             com_dip_m: min_com_before_takeoff - self.initial_com_y,
             stop_reason: stop,
             detail,
             steps: state.steps,
             fallbacks: ws.stats().fallbacks - fallbacks0,
         })
+    }
+
+    /// The landing a distance rollout that stopped for `stop` in `state` is scored by, its time
+    /// and whether it was projected: at a touchdown, where the feet are; after a fall, the
+    /// rearmost point on the ground (a foot point if the feet are on it, a corner of a body
+    /// that touched it); at the time limit with the feet in the air, the projected landing
+    /// ([`Landing::projected`]), else where the feet stand.
+    fn landing(&self, state: &State, stop: RolloutStopReason) -> (Landing, f64, bool) {
+        let model = &*self.model;
+        let here = Landing::at(&self.feet, model, state);
+        match stop {
+            RolloutStopReason::Fallen => {
+                let mut mark = if state.contact.on_ground {
+                    here.mark_x
+                } else {
+                    f64::INFINITY
+                };
+                for &b in &self.fall_bodies {
+                    for c in observe::body_corners(model, state, b) {
+                        if c[1] <= 1e-4 {
+                            mark = mark.min(c[0]);
+                        }
+                    }
+                }
+                let mark_x = if mark.is_finite() { mark } else { here.mark_x };
+                (Landing { mark_x, ..here }, state.time, false)
+            }
+            RolloutStopReason::TimeLimit if !state.contact.on_ground => {
+                let (l, ahead) = Landing::projected(&self.feet, model, state, -model.gravity[1]);
+                (l, state.time + ahead, ahead > 0.0)
+            }
+            _ => (here, state.time, false),
+        }
     }
 
     /// Why the state after a step is outside the physical range, if it is: a segment tension

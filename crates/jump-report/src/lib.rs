@@ -77,6 +77,6 @@ pub mod sweep;
 pub mod trajectory;
 
 pub use error::{Error, Result};
-pub use result_json::{ResultGeneration, ResultJson};
+pub use result_json::{DistanceFigures, ResultGeneration, ResultJson};
 pub use settings::{InitialMean, RunJson, RunSettings, Session};
 pub use trajectory::Trajectory;

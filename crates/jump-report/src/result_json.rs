@@ -1,6 +1,7 @@
 //! `result.json`: the figures of a run's best rollout and of its optimisation.
 
 use crate::trajectory::{onsets, params_by_muscle, Trajectory};
+use jump_opt::rollout::Objective;
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 use strand_sim::Model;
@@ -18,6 +19,45 @@ pub struct ResultGeneration {
     pub median: f64,
     /// Step size after the update.
     pub sigma: f64,
+}
+
+/// The figures of a standing long jump in `result.json` (the distance objective): keys
+/// `distance_m`, `fall_back_m`, `landing_time_s`, `landing_projected`,
+/// `takeoff_com_vx_m_s`, `takeoff_speed_m_s`, `takeoff_angle_deg`.
+#[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
+pub struct DistanceFigures {
+    /// D: the rearmost foot point's x at touchdown minus the foremost foot point's x at t = 0,
+    /// m (see `jump_opt::distance`; null for a failed rollout).
+    pub distance_m: Option<f64>,
+    /// How far the extrapolated centre of mass lies behind the landing mark (a fall backwards;
+    /// the objective scores `distance_m - fall_back_m`), m.
+    pub fall_back_m: Option<f64>,
+    /// Time of the touchdown (of a fall, or of the projected landing), s.
+    pub landing_time_s: Option<f64>,
+    /// Whether the landing was projected ballistically (the time limit came in the air).
+    pub landing_projected: bool,
+    /// CoM horizontal velocity at takeoff, m/s.
+    pub takeoff_com_vx_m_s: Option<f64>,
+    /// CoM speed at takeoff, m/s.
+    pub takeoff_speed_m_s: Option<f64>,
+    /// Angle of the CoM velocity at takeoff above the horizontal, degrees.
+    pub takeoff_angle_deg: Option<f64>,
+}
+
+impl DistanceFigures {
+    /// The figures of a rollout's report.
+    pub fn of(r: &jump_opt::rollout::RolloutReport) -> DistanceFigures {
+        let v = r.takeoff_com_vx_m_s.zip(r.takeoff_com_vy_m_s);
+        DistanceFigures {
+            distance_m: r.distance_m,
+            fall_back_m: r.fall_back_m,
+            landing_time_s: r.landing_time_s,
+            landing_projected: r.landing_projected,
+            takeoff_com_vx_m_s: r.takeoff_com_vx_m_s,
+            takeoff_speed_m_s: v.map(|(vx, vy)| vx.hypot(vy)),
+            takeoff_angle_deg: v.map(|(vx, vy)| vy.atan2(vx).to_degrees()),
+        }
+    }
 }
 
 /// `result.json`: the best rollout's figures and the optimisation's.
@@ -45,6 +85,10 @@ pub struct ResultJson {
     pub apex_time_s: Option<f64>,
     /// CoM vertical velocity at takeoff, m/s.
     pub takeoff_com_vy_m_s: Option<f64>,
+    /// The distance objective's figures (`--objective distance`; absent for the height
+    /// objective).
+    #[serde(flatten)]
+    pub distance: Option<DistanceFigures>,
     /// Mean activation.
     pub activation_cost: f64,
     /// Why the best rollout stopped.
@@ -100,6 +144,7 @@ impl ResultJson {
             takeoff_time_s: r.takeoff_time_s,
             apex_time_s: r.apex_time_s,
             takeoff_com_vy_m_s: r.takeoff_com_vy_m_s,
+            distance: (settings.jump.objective == Objective::Distance).then(|| DistanceFigures::of(r)),
             activation_cost: r.activation_cost,
             stop_reason: serde_json::to_value(r.stop_reason)
                 .ok()

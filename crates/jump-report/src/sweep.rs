@@ -17,6 +17,7 @@ use crate::export::{write_atomic, CsvWriter, LinePlot, Series};
 use crate::files::{case_name, FAILED_JSON, INDEX_HTML, JOURNAL, PLAN_JSON, RESULT_JSON, SWEEP_CSV};
 use crate::run_folder::finished_result;
 use crate::{json_input, Error, Result, ResultJson, RunSettings};
+use jump_opt::rollout::Objective;
 use serde::{Deserialize, Serialize};
 use serde_json::Value;
 use std::path::Path;
@@ -72,6 +73,17 @@ impl SweepPlan {
             .map(|(a, v)| format!("{}={v}", a.path))
             .collect::<Vec<_>>()
             .join(" ")
+    }
+
+    /// Whether some case may be scored by the distance: the base settings' objective is
+    /// `distance`, or an axis sets the objective (`objective.objective`, `jump.objective`).
+    /// Then `sweep.csv` has a `distance_m` column and the plots show the distance.
+    pub fn scores_distance(&self) -> bool {
+        self.settings.jump.objective == Objective::Distance
+            || self
+                .axes
+                .iter()
+                .any(|a| a.path == "objective.objective" || a.path == "jump.objective")
     }
 
     /// What makes `self` another sweep than `other` (the plans of one sweep differ only in
@@ -189,17 +201,39 @@ pub struct Merged {
     pub missing: Vec<usize>,
     /// The finished case of the highest jump and its height, m.
     pub highest: Option<(usize, f64)>,
+    /// The finished case of the longest jump and its distance, m (distance cases only).
+    pub longest: Option<(usize, f64)>,
+}
+
+/// The distance of a finished case's best rollout, if it was scored by the distance.
+fn case_distance(r: &ResultJson) -> Option<f64> {
+    r.distance.as_ref().and_then(|d| d.distance_m)
 }
 
 /// Merge the sweep in `dir`: `sweep.csv` (no wall time, no thread count: the same bytes
-/// however the cases were run), a plot of the height against each axis (`sweep_<path>.svg`)
-/// and `index.html`, from its cases' files alone ([`case_state`]); what it found.
+/// however the cases were run; a `distance_m` column after `height_m` when
+/// [`SweepPlan::scores_distance`]), a plot of the height (of the distance) against each axis
+/// (`sweep_<path>.svg`) and `index.html`, from its cases' files alone ([`case_state`]); what
+/// it found.
 pub fn merge(dir: &Path, plan: &SweepPlan) -> Result<Merged> {
     let states: Vec<CaseState> = (0..plan.cases.len())
         .map(|i| case_state(&dir.join(case_name(i))))
         .collect();
-    let mut numeric: Vec<String> = vec!["case".into()];
-    numeric.extend(["height_m", "com_rise_m", "objective", "evaluations"].map(String::from));
+    let distance = plan.scores_distance();
+    let mut numeric: Vec<String> = vec!["case".into(), "height_m".into()];
+    if distance {
+        numeric.push("distance_m".into());
+    }
+    numeric.extend(["com_rise_m", "objective", "evaluations"].map(String::from));
+    // A row's numbers in the order of `numeric`.
+    let numbers = |case: f64, height: f64, d: f64, rest: [f64; 3]| {
+        let mut row = vec![case, height];
+        if distance {
+            row.push(d);
+        }
+        row.extend(rest);
+        row
+    };
     let mut text_cols: Vec<String> = plan.axes.iter().map(|a| a.path.clone()).collect();
     text_cols.extend(["stop_reason", "status"].map(String::from));
     let mut w = CsvWriter::new(&numeric, &text_cols);
@@ -215,13 +249,12 @@ pub fn merge(dir: &Path, plan: &SweepPlan) -> Result<Merged> {
                 text.push(rr.stop_reason.clone());
                 text.push("ok".into());
                 w.row(
-                    &[
+                    &numbers(
                         number,
                         rr.height_m,
-                        rr.com_rise_m,
-                        rr.objective,
-                        rr.evaluations as f64,
-                    ],
+                        case_distance(rr).unwrap_or(f64::NAN),
+                        [rr.com_rise_m, rr.objective, rr.evaluations as f64],
+                    ),
                     &text,
                 )?;
                 continue;
@@ -241,7 +274,10 @@ pub fn merge(dir: &Path, plan: &SweepPlan) -> Result<Merged> {
         };
         text.push(String::new());
         text.push(status);
-        w.row(&[number, f64::NAN, f64::NAN, f64::NAN, 0.0], &text)?;
+        w.row(
+            &numbers(number, f64::NAN, f64::NAN, [f64::NAN, f64::NAN, 0.0]),
+            &text,
+        )?;
     }
     let csv = dir.join(SWEEP_CSV);
     write_atomic(&csv, w.finish()).map_err(|e| Error::writing(csv, e))?;
@@ -251,15 +287,21 @@ pub fn merge(dir: &Path, plan: &SweepPlan) -> Result<Merged> {
             .iter()
             .zip(&states)
             .filter_map(|(c, s)| match s {
+                CaseState::Done(rr) if distance => Some((c.values[ai].as_f64()?, case_distance(rr)?)),
                 CaseState::Done(rr) => Some((c.values[ai].as_f64()?, rr.height_m)),
                 _ => None,
             })
             .collect();
+        let (y_label, series) = if distance {
+            ("distance (m)", "distance_m")
+        } else {
+            ("height (m)", "height_m")
+        };
         let plot = LinePlot {
             markers: true,
-            ..LinePlot::new(format!("Sweep of {}", a.path), a.path.clone(), "height (m)")
+            ..LinePlot::new(format!("Sweep of {}", a.path), a.path.clone(), y_label)
         }
-        .with_series(Series::new("height_m", pts));
+        .with_series(Series::new(series, pts));
         let file = format!("sweep_{}.svg", a.path.replace(['.', '/'], "_"));
         write_atomic(dir.join(&file), plot.to_svg()).map_err(|e| Error::writing(dir.join(&file), e))?;
     }
@@ -295,6 +337,14 @@ pub fn merge(dir: &Path, plan: &SweepPlan) -> Result<Merged> {
         .enumerate()
         .filter_map(|(i, s)| match s {
             CaseState::Done(rr) => Some((i, rr.height_m)),
+            _ => None,
+        })
+        .max_by(|a, b| a.1.total_cmp(&b.1));
+    merged.longest = states
+        .iter()
+        .enumerate()
+        .filter_map(|(i, s)| match s {
+            CaseState::Done(rr) => Some((i, case_distance(rr)?)),
             _ => None,
         })
         .max_by(|a, b| a.1.total_cmp(&b.1));

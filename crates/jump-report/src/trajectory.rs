@@ -5,7 +5,8 @@
 use crate::export::{self, write_atomic, BoxShape, CsvWriter, Filmstrip, FilmstripFrame, MusclePath, Viewer};
 use crate::files::{FILMSTRIP_SVG, TRAJECTORY_CSV, TRAJECTORY_STO, VIEWER_HTML};
 use crate::{Error, Result};
-use jump_opt::rollout::{JumpProblem, Phase, RolloutReport};
+use jump_opt::distance::FootPoints;
+use jump_opt::rollout::{JumpProblem, Objective, Phase, RolloutReport};
 use std::collections::BTreeMap;
 use std::path::Path;
 use strand_sim::{observe, spec::NodeKind, Model, State, Workspace};
@@ -42,6 +43,11 @@ pub struct Trajectory {
     pub measure: Vec<[f64; 2]>,
     /// Centre of mass at each state, m.
     pub com: Vec<[f64; 2]>,
+    /// With the distance objective: the rearmost foot point's x at each state, m (empty for the
+    /// height objective).
+    pub rear_foot_x: Vec<f64>,
+    /// What the rollout was scored by.
+    pub objective: Objective,
     /// The rollout's report.
     pub report: RolloutReport,
 }
@@ -86,6 +92,11 @@ impl Trajectory {
             .iter()
             .map(|s| observe::center_of_mass(&model, s))
             .collect();
+        let objective = problem.settings().objective;
+        let rear_foot_x = match (objective, FootPoints::of(&model)) {
+            (Objective::Distance, Some(feet)) => states.iter().map(|s| feet.rearmost_x(s)).collect(),
+            _ => Vec::new(),
+        };
         Ok(Trajectory {
             states,
             phases,
@@ -93,12 +104,15 @@ impl Trajectory {
             measure_y,
             measure,
             com,
+            rear_foot_x,
+            objective,
             report,
         })
     }
 }
 
-/// `trajectory.csv`: one row per state.
+/// `trajectory.csv`: one row per state (with the distance objective, a last numeric column
+/// `rear_foot_x_m`: the rearmost foot point's x).
 pub fn trajectory_csv(model: &Model, rec: &Trajectory) -> Result<String> {
     let mut cols = vec!["time_s".to_string()];
     for b in &model.bodies {
@@ -113,6 +127,9 @@ pub fn trajectory_csv(model: &Model, rec: &Trajectory) -> Result<String> {
         cols.push(format!("force_{}_n", m.name));
     }
     cols.extend(["com_x_m", "com_y_m", "measure_y_m"].map(String::from));
+    if !rec.rear_foot_x.is_empty() {
+        cols.push("rear_foot_x_m".to_string());
+    }
     let mut w = CsvWriter::new(&cols, &["phase"]);
     let mut row = Vec::with_capacity(cols.len());
     for (k, s) in rec.states.iter().enumerate() {
@@ -125,6 +142,9 @@ pub fn trajectory_csv(model: &Model, rec: &Trajectory) -> Result<String> {
         row.extend_from_slice(&rec.forces[k]);
         row.extend_from_slice(&rec.com[k]);
         row.push(rec.measure_y[k]);
+        if let Some(x) = rec.rear_foot_x.get(k) {
+            row.push(*x);
+        }
         w.row(&row, &[rec.phases[k].name()])?;
     }
     Ok(w.finish())
@@ -155,9 +175,10 @@ pub fn params_by_muscle(model: &Model, knots: usize, params: &[f64]) -> BTreeMap
         .collect()
 }
 
-/// The moments the filmstrip and the viewer mark, in this order: takeoff, apex, and the deepest
-/// point of the countermovement (the lowest centre of mass before takeoff, if it is not the
-/// first state), as `(time, label)`.
+/// The moments the filmstrip and the viewer mark, in this order: takeoff, apex, the landing of
+/// a distance rollout (a touchdown or a fall; not a projected one, which no state shows), and
+/// the deepest point of the countermovement (the lowest centre of mass before takeoff, if it is
+/// not the first state), as `(time, label)`.
 fn key_moments(rec: &Trajectory) -> Vec<(f64, &'static str)> {
     let mut moments = Vec::new();
     if let Some(t) = rec.report.takeoff_time_s {
@@ -165,6 +186,13 @@ fn key_moments(rec: &Trajectory) -> Vec<(f64, &'static str)> {
     }
     if let Some(t) = rec.report.apex_time_s {
         moments.push((t, "apex"));
+    }
+    if let Some(t) = rec
+        .report
+        .landing_time_s
+        .filter(|_| !rec.report.landing_projected)
+    {
+        moments.push((t, "landing"));
     }
     if let Some((k, _)) = rec
         .states
@@ -319,21 +347,71 @@ pub fn trajectory_sto(model: &Model, rec: &Trajectory) -> Result<String> {
     Ok(export::sto::storage("trajectory", &cols, &rows)?)
 }
 
-/// The title of a run's filmstrip and viewer: model, measurement point, height and CoM rise,
-/// and whether the run was interrupted (its best so far).
+/// The title of a run's filmstrip and viewer: model, measurement point, height and CoM rise
+/// (with the distance objective: [`score_caption`]), and whether the run was interrupted (its
+/// best so far).
 pub fn run_title(model: &Model, measure: &str, rec: &Trajectory, interrupted: bool) -> String {
+    let what = match rec.objective {
+        Objective::Height => format!(
+            "{} ({}): height {} m, CoM rise {} m",
+            model.name(),
+            measure,
+            crate::format::fixed(rec.report.height_m, 3),
+            crate::format::fixed(rec.report.com_rise_m, 3),
+        ),
+        Objective::Distance => format!("{}: {}", model.name(), score_caption(&rec.report)),
+    };
     format!(
-        "{} ({}): height {} m, CoM rise {} m{}",
-        model.name(),
-        measure,
-        crate::format::fixed(rec.report.height_m, 3),
-        crate::format::fixed(rec.report.com_rise_m, 3),
+        "{what}{}",
         if interrupted {
             " (best so far: run interrupted)"
         } else {
             ""
         }
     )
+}
+
+/// The figures of a distance rollout in one line, as the titles and the terminal show them:
+/// `distance 1.234 m (falls back 0.050 m; projected landing), takeoff 3.10 m/s at 32.0 deg`,
+/// the parts in parentheses only when they apply.
+///
+/// ```
+/// let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../../models/fish.json");
+/// let model = std::sync::Arc::new(strand_sim::Model::from_file(path).unwrap());
+/// let settings = jump_opt::rollout::JumpSettings {
+///     objective: jump_opt::rollout::Objective::Distance,
+///     ..Default::default()
+/// };
+/// let problem = jump_opt::rollout::JumpProblem::new(model, settings).unwrap();
+/// let report = problem.rollout(&vec![0.0; problem.dim()]).unwrap();
+/// assert!(jump_report::trajectory::score_caption(&report).starts_with("distance "));
+/// ```
+pub fn score_caption(r: &RolloutReport) -> String {
+    let fixed = crate::format::fixed;
+    let mut notes = Vec::new();
+    if let Some(b) = r.fall_back_m.filter(|b| *b > 0.0) {
+        notes.push(format!("falls back {} m", fixed(b, 3)));
+    }
+    if r.landing_projected {
+        notes.push("projected landing".to_string());
+    }
+    let notes = if notes.is_empty() {
+        String::new()
+    } else {
+        format!(" ({})", notes.join("; "))
+    };
+    let takeoff = match r.takeoff_com_vx_m_s.zip(r.takeoff_com_vy_m_s) {
+        Some((vx, vy)) => format!(
+            ", takeoff {} m/s at {} deg",
+            fixed(vx.hypot(vy), 2),
+            fixed(vy.atan2(vx).to_degrees(), 1)
+        ),
+        None => ", no takeoff".to_string(),
+    };
+    let d = r
+        .distance_m
+        .map_or("none".to_string(), |d| format!("{} m", fixed(d, 3)));
+    format!("distance {d}{notes}{takeoff}")
 }
 
 /// Writes the files of a rollout into the run folder `out`: `trajectory.csv`,

@@ -64,11 +64,26 @@ pub fn sweep_index_html(dir: &Path, title: &str, cases: &[IndexCase<'_>], plots:
             xml_escape(p)
         );
     }
-    h.push_str(
-        "<table>\n<tr><th class=\"l\">case</th><th class=\"l\">values</th><th>height (m)</th>\
-         <th>CoM rise (m)</th><th>objective</th><th>takeoff (s)</th><th class=\"l\">stop</th></tr>\n",
-    );
+    // A distance column when some case was scored by the distance.
+    let distance = |r: &ResultJson| r.distance.as_ref().map(|d| d.distance_m);
+    let with_distance = cases
+        .iter()
+        .any(|c| c.result.as_ref().is_ok_and(|r| distance(r).is_some()));
     let num = |x: f64| crate::format::fixed(x, 3);
+    let distance_cell = |r: &ResultJson| match distance(r) {
+        _ if !with_distance => String::new(),
+        Some(Some(d)) => format!("<td>{}</td>", num(d)),
+        _ => "<td>-</td>".to_string(),
+    };
+    h.push_str(&format!(
+        "<table>\n<tr><th class=\"l\">case</th><th class=\"l\">values</th><th>height (m)</th>{}\
+         <th>CoM rise (m)</th><th>objective</th><th>takeoff (s)</th><th class=\"l\">stop</th></tr>\n",
+        if with_distance {
+            "<th>distance (m)</th>"
+        } else {
+            ""
+        }
+    ));
     for c in cases {
         let (name, what) = (xml_escape(&c.name), xml_escape(&c.description));
         let link = url_segment(&c.name);
@@ -77,8 +92,9 @@ pub fn sweep_index_html(dir: &Path, title: &str, cases: &[IndexCase<'_>], plots:
                 let _ = writeln!(
                     h,
                     "<tr><td class=\"l\"><a href=\"#{link}\">{name}</a></td><td class=\"l\">{what}</td>\
-                     <td>{}</td><td>{}</td><td>{}</td><td>{}</td><td class=\"l\">{}</td></tr>",
+                     <td>{}</td>{}<td>{}</td><td>{}</td><td>{}</td><td class=\"l\">{}</td></tr>",
                     num(r.height_m),
+                    distance_cell(r),
                     num(r.com_rise_m),
                     crate::format::fixed(r.objective, 4),
                     r.takeoff_time_s.map_or("-".to_string(), num),
@@ -89,7 +105,8 @@ pub fn sweep_index_html(dir: &Path, title: &str, cases: &[IndexCase<'_>], plots:
                 let _ = writeln!(
                     h,
                     "<tr><td class=\"l\"><a href=\"#{link}\">{name}</a></td><td class=\"l\">{what}</td>\
-                     <td colspan=\"5\" class=\"l failed\">{}</td></tr>",
+                     <td colspan=\"{}\" class=\"l failed\">{}</td></tr>",
+                    if with_distance { 6 } else { 5 },
                     xml_escape(e)
                 );
             }
@@ -104,7 +121,11 @@ pub fn sweep_index_html(dir: &Path, title: &str, cases: &[IndexCase<'_>], plots:
             Ok(r) => {
                 let _ = write!(
                     h,
-                    "<p>height {} m, CoM rise {} m, objective {}, {} evaluations, stop {}",
+                    "<p>{}height {} m, CoM rise {} m, objective {}, {} evaluations, stop {}",
+                    match distance(r) {
+                        Some(Some(d)) => format!("distance {} m, ", num(d)),
+                        _ => String::new(),
+                    },
                     num(r.height_m),
                     num(r.com_rise_m),
                     crate::format::fixed(r.objective, 4),

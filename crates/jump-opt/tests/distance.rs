@@ -1,0 +1,147 @@
+//! The distance objective on the simulator: a rigid body thrown with a known velocity lands at
+//! the ballistic distance, and the rollout stops at its touchdown; the objective's terms and
+//! its determinism on a real model.
+
+use jump_opt::rollout::{JumpProblem, JumpSettings, Objective, RolloutStopReason};
+use std::sync::Arc;
+
+/// A 0.2 m x 0.1 m box, its lowest side 0.45 m up, thrown at (vx, vy); its one muscle spans the
+/// box itself (no effect on its motion).
+fn thrown_box(vx: f64, vy: f64) -> Arc<strand_sim::Model> {
+    let json = format!(
+        r#"{{ "name": "box",
+      "bodies": [ {{ "name": "box", "mass": 5.0, "inertia": 0.05, "size": [0.2, 0.1],
+                     "position": [0, 0.5], "velocity": [{vx}, {vy}, 0] }} ],
+      "ground": {{ "friction_body": "box", "friction_point": [0.1, -0.05] }},
+      "muscles": [ {{ "name": "M", "max_force": 100, "optimal_length": 0.08, "slack_length": 0.1,
+        "nodes": [ {{ "body": "box", "point": [-0.09, 0.0] }}, {{ "body": "box", "point": [0.09, 0.0] }} ] }} ],
+      "measures": [ {{ "name": "top", "body": "box", "point": [0, 0.05] }} ] }}"#
+    );
+    Arc::new(strand_sim::Model::from_json_str(&json).unwrap())
+}
+
+fn distance_problem(model: Arc<strand_sim::Model>) -> JumpProblem {
+    JumpProblem::new(
+        model,
+        JumpSettings {
+            objective: Objective::Distance,
+            knots: 2,
+            ..JumpSettings::default()
+        },
+    )
+    .unwrap()
+}
+
+#[test]
+fn a_thrown_body_lands_at_the_ballistic_distance() {
+    for (vx, vy) in [(2.0, 1.5), (3.0, 0.5), (-1.0, 2.0)] {
+        let model = thrown_box(vx, vy);
+        let g = -model.gravity[1];
+        let h = model.timestep;
+        let p = distance_problem(model);
+        let r = p.rollout(&vec![0.0; p.dim()]).unwrap();
+        assert_eq!(r.stop_reason, RolloutStopReason::Landing, "v ({vx}, {vy})");
+        assert!(!r.landing_projected);
+        // The lowest side falls 0.45 m: it lands after t, the rear edge (0.2 m behind the
+        // front edge, which is the start line) at vx t - 0.2 past the start line.
+        let t = (vy + (vy * vy + 2.0 * g * 0.45).sqrt()) / g;
+        let d = r.distance_m.expect("a distance");
+        let exact = vx * t - 0.2;
+        // The touchdown is seen at the end of the step of the impact: one step of travel.
+        assert!(
+            (d - exact).abs() <= vx.abs() * h + 1e-6,
+            "v ({vx}, {vy}): D {d} vs ballistic {exact} (h {h})"
+        );
+        let landed = r.landing_time_s.unwrap();
+        assert!((landed - t).abs() <= h + 1e-9, "landed at {landed} s vs {t} s");
+        assert_eq!(r.takeoff_time_s, Some(h), "airborne from the first step");
+        assert!((r.takeoff_com_vx_m_s.unwrap() - vx).abs() < 1e-9);
+        // The box lands flat, its CoM 0.1 m ahead of its rear edge, its sliding stopped by the
+        // friction joint in the impact step (backwards too): nothing falls back.
+        let fall_back = r.fall_back_m.unwrap();
+        assert_eq!(fall_back, 0.0, "v ({vx}, {vy})");
+        let expected = -(d - fall_back) + p.settings().w_activation * r.activation_cost;
+        assert_eq!(r.objective.to_bits(), expected.to_bits());
+    }
+}
+
+#[test]
+fn a_body_still_in_the_air_at_the_time_limit_is_scored_by_its_projected_landing() {
+    let (vx, vy) = (2.0, 1.5);
+    let model = thrown_box(vx, vy);
+    let g = -model.gravity[1];
+    let p = JumpProblem::new(
+        model,
+        JumpSettings {
+            objective: Objective::Distance,
+            knots: 2,
+            t_max: 0.1,
+            ..JumpSettings::default()
+        },
+    )
+    .unwrap();
+    let r = p.rollout(&vec![0.0; p.dim()]).unwrap();
+    assert_eq!(r.stop_reason, RolloutStopReason::TimeLimit);
+    assert!(r.landing_projected);
+    let t = (vy + (vy * vy + 2.0 * g * 0.45).sqrt()) / g;
+    let exact = vx * t - 0.2;
+    let d = r.distance_m.unwrap();
+    // The simulated 0.1 s (symplectic Euler) and the projection's closed form: within a few
+    // steps' worth of travel.
+    assert!((d - exact).abs() < 1e-3, "projected D {d} vs ballistic {exact}");
+    assert!((r.landing_time_s.unwrap() - t).abs() < 1e-3);
+}
+
+fn human() -> Arc<strand_sim::Model> {
+    Arc::new(strand_sim::Model::from_json_str(include_str!("../../../models/human.json")).unwrap())
+}
+
+#[test]
+fn the_height_objective_is_untouched_by_the_distance_figures() {
+    // The same parameters under both objectives: the height rollout reports no distance, the
+    // distance rollout does.
+    let settings = JumpSettings {
+        knots: 4,
+        t_max: 0.6,
+        ..JumpSettings::default()
+    };
+    let height = JumpProblem::new(human(), settings.clone()).unwrap();
+    let x = vec![0.3; height.dim()];
+    let r = height.rollout(&x).unwrap();
+    assert_eq!(r.distance_m, None);
+    assert_eq!(r.fall_back_m, None);
+    assert_eq!(r.landing_time_s, None);
+    let distance = JumpProblem::new(
+        human(),
+        JumpSettings {
+            objective: Objective::Distance,
+            ..settings
+        },
+    )
+    .unwrap();
+    let rd = distance.rollout(&x).unwrap();
+    assert!(rd.distance_m.is_some() && rd.fall_back_m.is_some());
+}
+
+#[test]
+fn a_relaxed_human_sits_down_and_scores_below_the_start_line() {
+    // No activation: the human sinks and falls (a body off the ground touches it) or stands
+    // at the time limit; either way the heel is behind the toes' start line.
+    let p = distance_problem(human());
+    let r = p.rollout(&vec![0.0; p.dim()]).unwrap();
+    assert!(r.takeoff_time_s.is_none());
+    let d = r.distance_m.unwrap();
+    assert!(
+        d <= -0.2,
+        "D {d}: the 0.21 m foot's heel stays behind the start line"
+    );
+    let fallen = r.stop_reason == RolloutStopReason::Fallen;
+    let expected = -(d - r.fall_back_m.unwrap())
+        + p.settings().w_activation * r.activation_cost
+        + if fallen { p.settings().fall_penalty } else { 0.0 };
+    assert!(
+        (r.objective - expected).abs() < 1e-12,
+        "{} vs {expected}",
+        r.objective
+    );
+}

@@ -238,3 +238,60 @@ fn simulate_from_a_distance_run_reproduces_its_distance() {
         std::fs::read(sim.join("trajectory.csv")).unwrap()
     );
 }
+
+#[test]
+fn a_distance_sweep_has_a_distance_column_and_plot() {
+    let t = TempDir::new("a_distance_sweep");
+    let out = t.join("sweep");
+    let o = out.display().to_string();
+    let r = run_ok(
+        t.path(),
+        &[
+            "sweep",
+            "fish",
+            "--objective",
+            "distance",
+            "--set",
+            "objective.w_activation=0,0.1",
+            "--generations",
+            "1",
+            "--restarts",
+            "0",
+            "--population",
+            "4",
+            "--threads",
+            "2",
+            "--json",
+            "--out",
+            &o,
+        ],
+    );
+    let csv = std::fs::read_to_string(out.join("sweep.csv")).unwrap();
+    let mut lines = csv.lines();
+    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    let col = header
+        .iter()
+        .position(|c| *c == "distance_m")
+        .expect("sweep.csv has a distance_m column");
+    assert_eq!(header[col - 1], "height_m");
+    let mut longest = f64::NEG_INFINITY;
+    for (i, line) in lines.enumerate() {
+        let case = out.join(format!("case-{:03}", i + 1));
+        let d = read_json(&case.join("result.json"))["distance_m"]
+            .as_f64()
+            .unwrap();
+        let cell: f64 = line.split(',').nth(col).unwrap().parse().unwrap();
+        assert_eq!(cell.to_bits(), d.to_bits(), "case {}", i + 1);
+        assert_eq!(
+            read_json(&case.join("run.json"))["settings"]["jump"]["objective"],
+            "distance"
+        );
+        longest = longest.max(d);
+    }
+    let plot = std::fs::read_to_string(out.join("sweep_objective_w_activation.svg")).unwrap();
+    assert!(plot.contains("distance (m)"), "the plot shows the distance");
+    let finish: Value = serde_json::from_str(r.stdout.lines().last().unwrap()).unwrap();
+    assert_eq!(finish["longest_distance_m"].as_f64(), Some(longest));
+    let index = std::fs::read_to_string(out.join("index.html")).unwrap();
+    assert!(index.contains("<th>distance (m)</th>"));
+}

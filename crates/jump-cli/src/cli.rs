@@ -121,7 +121,8 @@ pub struct OptimizeArgs {
     #[command(flatten)]
     pub flags: OptimizeFlags,
     /// Run folder; an existing non-empty one is refused unless --force [default:
-    /// runs/<model>-<measure>-seed<N>, with a numeric suffix if it exists].
+    /// runs/<model>-<measure>-seed<N> (<model>-distance-seed<N> with --objective distance), with
+    /// a numeric suffix if it exists].
     #[arg(long)]
     pub out: Option<PathBuf>,
     /// Reuse an existing --out folder.

@@ -41,7 +41,10 @@ pub fn run(args: OptimizeArgs) -> Result<Option<StopSignal>> {
         &format!(
             "{}-{}-seed{}",
             model.name(),
-            settings.measure(),
+            match settings.jump.objective {
+                Objective::Height => settings.measure(),
+                Objective::Distance => "distance",
+            },
             settings.cmaes.seed
         ),
     )?;
@@ -251,15 +254,6 @@ fn resume(dir: &Path, flags: &OptimizeFlags, stop: &StopRequest) -> Result<Optio
     Ok(report_stop(&outcome, dir))
 }
 
-/// The label of a run's progress and convergence plot: `model/measure` (height) or
-/// `model/distance`.
-pub fn run_label(model: &strand_sim::Model, settings: &RunSettings) -> String {
-    match settings.jump.objective {
-        Objective::Height => format!("{}/{}", model.name(), settings.measure()),
-        Objective::Distance => format!("{}/distance", model.name()),
-    }
-}
-
 /// What [`execute`] did.
 #[derive(Debug)]
 pub struct Outcome {
@@ -291,7 +285,7 @@ pub fn execute(
     let settings = &manifest.settings.clone();
     let model = problem.model().clone();
     let c = &settings.cmaes;
-    let label = run_label(&model, settings);
+    let label = settings.label(model.name());
     if mode == Mode::Json {
         Event::Start {
             objective: settings.jump.objective.name(),

@@ -66,7 +66,7 @@ pub fn optimize_into(
     let settings = &manifest.settings.clone();
     let model = problem.model().clone();
     let c = &settings.cmaes;
-    let label = format!("{}/{}", model.name(), settings.measure());
+    let label = settings.label(model.name());
     let started = std::time::Instant::now();
     let x0 = settings
         .initial_mean

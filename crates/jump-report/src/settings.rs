@@ -43,6 +43,27 @@ impl RunSettings {
     pub fn measure(&self) -> &str {
         self.jump.measure.as_deref().unwrap_or("")
     }
+
+    /// The label of a run of model `model` in its progress and convergence plot:
+    /// `model/measure` for the height, `model/distance` for the distance.
+    ///
+    /// ```
+    /// let mut settings = jump_report::RunSettings {
+    ///     jump: Default::default(),
+    ///     cmaes: Default::default(),
+    ///     initial_mean: jump_report::InitialMean::RelaxThenPush,
+    /// };
+    /// settings.jump.measure = Some("head".into());
+    /// assert_eq!(settings.label("human"), "human/head");
+    /// settings.jump.objective = jump_opt::rollout::Objective::Distance;
+    /// assert_eq!(settings.label("human"), "human/distance");
+    /// ```
+    pub fn label(&self, model: &str) -> String {
+        match self.jump.objective {
+            jump_opt::rollout::Objective::Height => format!("{model}/{}", self.measure()),
+            jump_opt::rollout::Objective::Distance => format!("{model}/distance"),
+        }
+    }
 }
 
 /// `run.json`: what is needed to reproduce a run.

@@ -51,6 +51,11 @@ opt s_ostrich_A ostrich --measure A
 opt s_ostrich_A_land3 ostrich --measure A --landings 3
 opt s_fish fish
 opt s_fish_gen1 fish --generations 1
+# Row 8a: the standing long jump (--objective distance), seeds 1-3 and 4x the budget.
+for s in 1 2 3; do
+  $J optimize human --objective distance --seed "$s" --out "$O/s_human_distance_seed$s" --quiet
+done
+$J optimize human --objective distance --generations 480 --run-generations 60 --out "$O/s_human_distance_big" --quiet
 # The same human with the rigid-tendon fit (effective fibres, tools/models/make_models.py
 # finish_functional): the ablation of the compliant tendon.
 mkdir -p "$O/rigid"

@@ -491,12 +491,11 @@ impl JumpProblem {
             Objective::Distance if !stop.is_failure() => Some(self.landing(&state, stop)),
             _ => None,
         };
-        let scored = match (s.objective, &landing) {
-            (Objective::Distance, Some((l, _, _))) => {
-                distance::score(self.start_x, l, -model.gravity[1]).scored_m()
-            }
-            _ => height,
-        };
+        let score = landing
+            .as_ref()
+            .map(|(l, _, _)| distance::score(self.start_x, l, -model.gravity[1]));
+        // The length scored: the distance less its fall backwards, or the height.
+        let scored = score.map_or(height, |d| d.scored_m());
         let mut objective = -s.w_height * scored + s.w_activation * activation_cost;
         if stop == RolloutStopReason::Fallen {
             objective += s.w_height * s.fall_penalty;
@@ -504,9 +503,6 @@ impl JumpProblem {
         if stop.is_failure() || !objective.is_finite() {
             objective = s.failure_penalty;
         }
-        let score = landing
-            .as_ref()
-            .map(|(l, _, _)| distance::score(self.start_x, l, -model.gravity[1]));
         Ok(RolloutReport {
             objective,
             height_m: height,

@@ -1,6 +1,7 @@
-//! The half-step check of an optimum: an optimum whose jump height moves by more than a couple
-//! of millimetres when it is replayed at half the model's time step lives in the
-//! discretisation error, not in the physics.
+//! The half-step check of an optimum: an optimum whose jump height (or distance) moves by more
+//! than a couple of millimetres when it is replayed at half the model's time step lives in the
+//! discretisation error, not in the physics. The length compared is the one the objective
+//! scores ([`RolloutReport::scored_m`](crate::rollout::RolloutReport::scored_m)).
 //!
 //! [`half_step`] replays one parameter vector at the model's time step and at half of it.
 //! [`select`] takes an optimisation's candidates (for example the best sample of every
@@ -28,7 +29,7 @@
 //! let problem = JumpProblem::new(model, settings).unwrap();
 //! let x = vec![0.5; problem.dim()];
 //! let check = step_check::half_step(&problem, &x).unwrap();
-//! println!("H {:.5} m, at half the step {:.5} m", check.height_m, check.half_step_height_m);
+//! println!("H {:.5} m, at half the step {:.5} m", check.score_m, check.half_step_score_m);
 //!
 //! let fitness = problem.rollout(&x).unwrap().objective;
 //! let picked = step_check::select(&problem, &[Candidate { x: &x, fitness }], 0.002).unwrap();
@@ -40,22 +41,23 @@ use crate::rollout::{JumpError, JumpProblem};
 use std::sync::Arc;
 use strand_sim::Model;
 
-/// The default tolerance of [`select`]: 2 mm of jump height.
+/// The default tolerance of [`select`]: 2 mm of jump height (or distance).
 pub const DEFAULT_TOLERANCE_M: f64 = 0.002;
 
-/// One parameter vector's jump height at the model's time step and at half of it.
+/// The length one parameter vector's rollout scores (H, or D less the fall backwards) at the
+/// model's time step and at half of it.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct HalfStep {
-    /// Height at the model's time step, m.
-    pub height_m: f64,
-    /// Height at half the time step, m.
-    pub half_step_height_m: f64,
+    /// Scored length at the model's time step, m.
+    pub score_m: f64,
+    /// Scored length at half the time step, m.
+    pub half_step_score_m: f64,
 }
 
 impl HalfStep {
     /// `|H(h / 2) - H(h)|`, m.
     pub fn change_m(&self) -> f64 {
-        (self.half_step_height_m - self.height_m).abs()
+        (self.half_step_score_m - self.score_m).abs()
     }
 }
 
@@ -106,8 +108,8 @@ pub fn at_timestep(problem: &JumpProblem, h: f64) -> Result<JumpProblem, JumpErr
 pub fn half_step(problem: &JumpProblem, x: &[f64]) -> Result<HalfStep, JumpError> {
     let fine = at_timestep(problem, 0.5 * problem.model().spec.timestep)?;
     Ok(HalfStep {
-        height_m: problem.rollout(x)?.height_m,
-        half_step_height_m: fine.rollout(x)?.height_m,
+        score_m: problem.rollout(x)?.scored_m(),
+        half_step_score_m: fine.rollout(x)?.scored_m(),
     })
 }
 
@@ -139,8 +141,8 @@ pub fn select(
     for &i in &order {
         let x = candidates[i].x;
         let check = HalfStep {
-            height_m: problem.rollout(x)?.height_m,
-            half_step_height_m: fine.rollout(x)?.height_m,
+            score_m: problem.rollout(x)?.scored_m(),
+            half_step_score_m: fine.rollout(x)?.scored_m(),
         };
         checked.push((i, check));
         if check.change_m() <= tolerance_m {

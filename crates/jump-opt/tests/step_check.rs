@@ -42,13 +42,13 @@ fn the_check_measures_the_height_at_half_the_step() {
     assert_eq!(problem.rollout(&x).unwrap().objective, objective);
     let c = step_check::half_step(&problem, &x).unwrap();
     // Measured with `validate convergence`: 1.92401 m at 0.5 ms, 1.90063 m at 0.25 ms.
-    assert!((c.height_m - 1.92401).abs() < 1e-5, "{c:?}");
-    assert!((c.half_step_height_m - 1.90063).abs() < 1e-5, "{c:?}");
+    assert!((c.score_m - 1.92401).abs() < 1e-5, "{c:?}");
+    assert!((c.half_step_score_m - 1.90063).abs() < 1e-5, "{c:?}");
     assert!(c.change_m() > 0.02, "{c:?}");
     // The half-step problem really runs at half the step.
     let fine = step_check::at_timestep(&problem, 2.5e-4).unwrap();
     assert_eq!(fine.model().spec.timestep, 2.5e-4);
-    assert_eq!(fine.rollout(&x).unwrap().height_m, c.half_step_height_m);
+    assert_eq!(fine.rollout(&x).unwrap().height_m, c.half_step_score_m);
 }
 
 #[test]

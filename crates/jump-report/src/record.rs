@@ -69,7 +69,7 @@ pub fn optimize_into(
     let settings = &manifest.settings.clone();
     let model = problem.model().clone();
     let c = &settings.cmaes;
-    let label = format!("{}/{}", model.name(), settings.measure());
+    let label = settings.label(model.name());
     let started = std::time::Instant::now();
     let x0 = settings
         .initial_mean
@@ -229,15 +229,15 @@ fn choose_optimum<'a>(
     if !sel.holds {
         let c = sel.chosen_check();
         warnings.push(format!(
-            "none of the run's {} best samples holds at half the time step: the best's height \
+            "none of the run's {} best samples holds at half the time step: the best's score \
              moves by {:.1} mm ({:.5} m at {} ms, {:.5} m at {} ms), more than {:.0} mm; it \
              lives in the discretisation error: try a smaller `timestep` in the model, or \
              more generations",
             sel.checked.len(),
             1e3 * c.change_m(),
-            c.height_m,
+            c.score_m,
             1e3 * h,
-            c.half_step_height_m,
+            c.half_step_score_m,
             0.5e3 * h,
             1e3 * tolerance
         ));
@@ -255,8 +255,8 @@ fn choose_optimum<'a>(
                 restart: pool[i].0,
                 generation: pool[i].1,
                 objective: pool[i].3,
-                height_m: c.height_m,
-                half_step_height_m: c.half_step_height_m,
+                score_m: c.score_m,
+                half_step_score_m: c.half_step_score_m,
             })
             .collect(),
     };

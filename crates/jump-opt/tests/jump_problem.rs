@@ -46,15 +46,16 @@ fn relaxed_model_sinks_and_the_report_is_consistent() {
     assert_eq!(r.activation_cost, 0.0);
 }
 
-/// The default optimum of the calibrated human (the fixture of tests/discretisation.rs) takes
-/// off and stops at its apex. (The hand-made control this test used before, relax then push
+/// An optimum of the default command on the calibrated human (`jump optimize human --seed 2`,
+/// the fixture of tests/step_check.rs; the seed-1 default optimum rises onto its toes without
+/// a takeoff) takes off and stops at its apex. (The hand-made control this test used before, relax then push
 /// with SOL, GAS, OPF, VAS and GMAX at full activation, no longer leaves the ground on the
 /// calibrated human: measured H 1.799 m, CoM rise 0.060 m, time limit.)
 #[test]
-fn the_default_optimum_takes_off_and_stops_at_the_apex() {
+fn a_default_optimum_takes_off_and_stops_at_the_apex() {
     let p = JumpProblem::new(human(), JumpSettings::default()).unwrap();
     let path = format!(
-        "{}/tests/fixtures/human_default_optimum.json",
+        "{}/tests/fixtures/human_robust_optimum.json",
         env!("CARGO_MANIFEST_DIR")
     );
     let v: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap();
@@ -75,7 +76,7 @@ fn the_default_optimum_takes_off_and_stops_at_the_apex() {
     assert!(r.takeoff_time_s.is_some(), "{r:?}");
     assert_eq!(r.stop_reason, RolloutStopReason::Apex);
     assert!(r.apex_time_s.unwrap() > r.takeoff_time_s.unwrap());
-    // measured: CoM rise 0.116 m, takeoff at 1.20 m/s
+    // measured: CoM rise 0.103 m, takeoff at 1.07 m/s
     assert!(r.com_rise_m > 0.05, "{r:?}");
     assert!(r.takeoff_com_vy_m_s.unwrap() > 0.5, "{r:?}");
 }

@@ -8,7 +8,8 @@ docs/experiments/ and print the README table (markdown) of what was measured.
 Each case runs `jump optimize` with its defaults (plus the case's flags) into
 runs/paper/<case>; the command is recorded in the table. With --reuse a case whose folder
 already holds a finished, uninterrupted run of the same command (the first command line in
-its run.json, up to --out, --threads, --force and --quiet) is not run again: its files are
+its run.json, up to --out, --threads, --force and --quiet and the order of the flags) is not
+run again: its files are
 copied and its recorded wall time is shown.
 """
 import json
@@ -54,7 +55,17 @@ def reusable(out, args, seed):
         if a in ("--force", "--quiet"):
             continue
         kept.append(a)
-    return kept == ["optimize", *args, "--seed", seed]
+    return options(kept) == options(["optimize", *args, "--seed", seed])
+
+
+def options(argv):
+    """The words before the first flag, and the flags with their values in any order."""
+    words = []
+    while argv and not argv[0].startswith("--"):
+        words.append(argv[0])
+        argv = argv[1:]
+    pairs = sorted(zip(argv[0::2], argv[1::2]))
+    return words, pairs
 
 
 def main(argv):

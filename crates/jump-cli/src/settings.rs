@@ -81,19 +81,33 @@ impl FromFlags for RunSettings {
         if let Some(g) = flags.restart_growth {
             cmaes.restart_growth = g as usize;
         }
+        // The largest population a restart may reach: that of `--population`'s range.
+        let max_population = 100_000usize;
+        let last_population = |r: usize| {
+            u32::try_from(r)
+                .ok()
+                .and_then(|r| cmaes.restart_growth.checked_pow(r))
+                .and_then(|g| g.checked_mul(cmaes.population))
+        };
         if let Some(r) = flags.restarts {
             cmaes.ipop_restarts = r as usize;
+            if cmaes.restart_growth > 1
+                && last_population(cmaes.ipop_restarts).is_none_or(|p| p > max_population)
+            {
+                return Err(crate::Error::Input(format!(
+                    "--restarts {r} with --restart-growth {}: the last restart's population \
+                     {} x {}^{r} exceeds {max_population}; use fewer restarts or a smaller growth",
+                    cmaes.restart_growth, cmaes.population, cmaes.restart_growth
+                ))
+                .into());
+            }
         } else if cmaes.restart_growth > 1 {
-            // As many restarts as the budget allows, but no more than a growing population
-            // can have without overflowing.
-            let fits = |r: usize| {
-                u32::try_from(r)
-                    .ok()
-                    .and_then(|r| cmaes.restart_growth.checked_pow(r))
-                    .and_then(|g| g.checked_mul(cmaes.population))
-                    .is_some()
-            };
-            while cmaes.ipop_restarts > 0 && !fits(cmaes.ipop_restarts) {
+            // As many restarts as the budget allows while the population stays within
+            // --population's range (the count does not depend on the budget, so a resume to a
+            // larger --generations keeps it).
+            while cmaes.ipop_restarts > 0
+                && last_population(cmaes.ipop_restarts).is_none_or(|p| p > max_population)
+            {
                 cmaes.ipop_restarts -= 1;
             }
         }

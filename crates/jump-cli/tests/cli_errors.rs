@@ -590,6 +590,15 @@ fn unknown_objective_names_the_flag_and_the_choices() {
 }
 
 #[test]
+fn restarts_whose_population_grows_too_large_name_both_flags() {
+    optimize_flags(
+        "restart_growth_too_large",
+        &["--restart-growth", "2", "--restarts", "20"],
+        &["--restarts 20", "--restart-growth 2", "100000"],
+    );
+}
+
+#[test]
 fn zero_threads() {
     optimize_flags("zero_threads", &["--threads", "0"], &["--threads"]);
 }

@@ -4,9 +4,9 @@
 //! scores ([`RolloutReport::scored_m`](crate::rollout::RolloutReport::scored_m)).
 //!
 //! [`half_step`] replays one parameter vector at the model's time step and at half of it.
-//! [`select`] takes an optimisation's candidates (for example the best sample of every
-//! restart), checks them in order of fitness and returns the first whose height holds to
-//! within a tolerance; if none does, it returns the best one and says so, so that a caller can
+//! [`select`] takes an optimisation's candidates (`jump optimize` gives it the run's 12 best
+//! samples and every restart's best), checks them in order of fitness and returns the first
+//! that holds ([`HalfStep::holds`]); if none does, it returns the best one and says so, so that a caller can
 //! warn. Everything is deterministic: the same candidates give the same choice.
 //!
 //! ```
@@ -34,30 +34,53 @@
 //! let fitness = problem.rollout(&x).unwrap().objective;
 //! let picked = step_check::select(&problem, &[Candidate { x: &x, fitness }], 0.002).unwrap();
 //! assert_eq!(picked.checked.len(), 1);
-//! assert_eq!(picked.holds, check.change_m() <= 0.002);
+//! assert_eq!(picked.holds, check.holds(0.002));
 //! ```
 
-use crate::rollout::{JumpError, JumpProblem};
+use crate::rollout::{JumpError, JumpProblem, RolloutStopReason};
 use std::sync::Arc;
 use strand_sim::Model;
 
-/// The default tolerance of [`select`]: 2 mm of jump height (or distance).
+/// The default tolerance of [`select`]: 2 mm of the scored length (the jump height, or the
+/// distance less the fall backwards).
 pub const DEFAULT_TOLERANCE_M: f64 = 0.002;
 
 /// The length one parameter vector's rollout scores (H, or D less the fall backwards) at the
-/// model's time step and at half of it.
+/// model's time step and at half of it, and how each rollout stopped.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct HalfStep {
     /// Scored length at the model's time step, m.
     pub score_m: f64,
     /// Scored length at half the time step, m.
     pub half_step_score_m: f64,
+    /// Why the rollout at the model's time step stopped.
+    pub stop: RolloutStopReason,
+    /// Why the rollout at half the time step stopped.
+    pub half_step_stop: RolloutStopReason,
 }
 
 impl HalfStep {
-    /// `|H(h / 2) - H(h)|`, m.
+    /// `|score(h / 2) - score(h)|`, m.
     pub fn change_m(&self) -> f64 {
         (self.half_step_score_m - self.score_m).abs()
+    }
+
+    /// Whether the optimum holds: the half-step rollout did not fail, falls exactly when the
+    /// other does, and its score moves by at most `tolerance_m`.
+    pub fn holds(&self, tolerance_m: f64) -> bool {
+        !self.half_step_stop.is_failure()
+            && (self.half_step_stop == RolloutStopReason::Fallen) == (self.stop == RolloutStopReason::Fallen)
+            && self.change_m() <= tolerance_m
+    }
+
+    fn of(problem: &JumpProblem, fine: &JumpProblem, x: &[f64]) -> Result<HalfStep, JumpError> {
+        let (coarse, half) = (problem.rollout(x)?, fine.rollout(x)?);
+        Ok(HalfStep {
+            score_m: coarse.scored_m(),
+            half_step_score_m: half.scored_m(),
+            stop: coarse.stop_reason,
+            half_step_stop: half.stop_reason,
+        })
     }
 }
 
@@ -107,15 +130,13 @@ pub fn at_timestep(problem: &JumpProblem, h: f64) -> Result<JumpProblem, JumpErr
 /// Replay `x` at the model's time step and at half of it.
 pub fn half_step(problem: &JumpProblem, x: &[f64]) -> Result<HalfStep, JumpError> {
     let fine = at_timestep(problem, 0.5 * problem.model().spec.timestep)?;
-    Ok(HalfStep {
-        score_m: problem.rollout(x)?.scored_m(),
-        half_step_score_m: fine.rollout(x)?.scored_m(),
-    })
+    HalfStep::of(problem, &fine, x)
 }
 
-/// Check `candidates` in order of fitness (ties: in the order given) and choose the first whose
-/// height moves by at most `tolerance_m` at half the time step; if none does, the best by
-/// fitness, with [`Selection::holds`] false. An empty list is an error of the caller
+/// Check `candidates` in order of fitness (ties: in the order given) and choose the first that
+/// holds at half the time step ([`HalfStep::holds`]: its score moves by at most `tolerance_m`,
+/// and the half-step rollout neither fails nor falls where the other does not); if none does,
+/// the best by fitness, with [`Selection::holds`] false. An empty list is an error of the caller
 /// ([`JumpError::Setting`]).
 pub fn select(
     problem: &JumpProblem,
@@ -139,13 +160,9 @@ pub fn select(
     let fine = at_timestep(problem, 0.5 * problem.model().spec.timestep)?;
     let mut checked = Vec::new();
     for &i in &order {
-        let x = candidates[i].x;
-        let check = HalfStep {
-            score_m: problem.rollout(x)?.scored_m(),
-            half_step_score_m: fine.rollout(x)?.scored_m(),
-        };
+        let check = HalfStep::of(problem, &fine, candidates[i].x)?;
         checked.push((i, check));
-        if check.change_m() <= tolerance_m {
+        if check.holds(tolerance_m) {
             return Ok(Selection {
                 chosen: i,
                 holds: true,

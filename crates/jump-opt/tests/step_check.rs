@@ -79,6 +79,7 @@ fn a_worse_optimum_that_holds_beats_a_better_one_that_does_not() {
         sel.checked.iter().map(|(i, _)| *i).collect::<Vec<_>>(),
         vec![1, 0]
     );
+    assert!(sel.chosen_check().holds(0.002), "{:?}", sel.chosen_check());
     assert!(sel.chosen_check().change_m() <= 0.002, "{:?}", sel.chosen_check());
 
     // Nothing holds within 0.1 mm: the best by objective, flagged.

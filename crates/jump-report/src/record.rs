@@ -150,7 +150,8 @@ pub fn optimize_into(
     } else {
         String::new()
     };
-    // The reported optimum: the best restart whose height holds at half the time step.
+    // The reported optimum: of the run's 12 best samples and every restart's best, the best
+    // whose scored length holds at half the time step.
     let (best_x, best_fitness, step_check) = choose_optimum(problem, &result, &mut outcome.warnings)?;
     let rec = Trajectory::record(problem, best_x)?;
     if rec.report.objective.to_bits() != best_fitness.to_bits() {
@@ -212,7 +213,8 @@ fn choose_optimum<'a>(
     // (restart, generation or None for a restart's best, x, fitness), without repeats.
     let mut pool: Vec<(usize, Option<usize>, &[f64], f64)> = Vec::new();
     for e in &result.elite {
-        pool.push((e.restart, Some(e.generation), &e.x, e.fitness));
+        // Generations numbered from 1, as in result.json's `generations`.
+        pool.push((e.restart, Some(e.generation + 1), &e.x, e.fitness));
     }
     for r in result.restarts.iter().filter(|r| !r.best_x.is_empty()) {
         if !pool.iter().any(|p| p.2 == r.best_x.as_slice()) {
@@ -229,8 +231,8 @@ fn choose_optimum<'a>(
     if !sel.holds {
         let c = sel.chosen_check();
         warnings.push(format!(
-            "none of the run's {} best samples holds at half the time step: the best's score \
-             moves by {:.1} mm ({:.5} m at {} ms, {:.5} m at {} ms), more than {:.0} mm; it \
+            "none of the {} candidates (the run's best samples and every restart's best) holds \
+             at half the time step: the best's score moves by {:.1} mm ({:.5} m at {} ms, {:.5} m at {} ms), more than {:.0} mm; it \
              lives in the discretisation error: try a smaller `timestep` in the model, or \
              more generations",
             sel.checked.len(),
@@ -257,6 +259,7 @@ fn choose_optimum<'a>(
                 objective: pool[i].3,
                 score_m: c.score_m,
                 half_step_score_m: c.half_step_score_m,
+                half_step_stop: crate::result_json::stop_name(c.half_step_stop),
             })
             .collect(),
     };

@@ -118,8 +118,8 @@ pub struct ResultJson {
     pub best_params: BTreeMap<String, Vec<f64>>,
     /// First time each muscle's activation exceeds 0.5, s.
     pub onsets_s: BTreeMap<String, Option<f64>>,
-    /// The half-step check that chose the reported optimum among the restarts' bests (`jump
-    /// optimize`; absent for `jump simulate`).
+    /// The half-step check that chose the reported optimum among the run's 12 best samples and
+    /// every restart's best (`jump optimize`; absent for `jump simulate`).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub step_check: Option<StepCheckJson>,
 }
@@ -131,14 +131,15 @@ pub struct ResultJson {
 pub struct StepCheckJson {
     /// The model's time step, s (the check replays at half of it).
     pub time_step_s: f64,
-    /// Largest accepted height change, m.
+    /// Largest accepted change of the scored length (H, or D less the fall backwards), m.
     pub tolerance_m: f64,
     /// Whether the reported optimum holds; false: no candidate did, and the best by
     /// objective is reported (with a warning).
     pub holds: bool,
     /// The restart of the reported optimum.
     pub restart: usize,
-    /// The generation it was drawn in (null: a restart's best outside the run's best samples).
+    /// The generation it was drawn in, numbered from 1 as `generations` (null: a restart's best
+    /// outside the run's best samples).
     pub generation: Option<usize>,
     /// Every candidate checked, in the order checked (best objective first); the last is the
     /// reported one when `holds`.
@@ -162,7 +163,8 @@ impl StepCheckJson {
 pub struct StepCheckCandidate {
     /// Restart index.
     pub restart: usize,
-    /// Generation (null: a restart's best outside the run's best samples).
+    /// Generation, numbered from 1 as `generations` (null: a restart's best outside the run's
+    /// best samples).
     pub generation: Option<usize>,
     /// Its objective.
     pub objective: f64,
@@ -171,6 +173,9 @@ pub struct StepCheckCandidate {
     pub score_m: f64,
     /// The same at half the time step, m.
     pub half_step_score_m: f64,
+    /// Why the half-step rollout stopped (as `stop_reason`; a failure, or a fall where the
+    /// other rollout does not fall, rejects the candidate whatever its score).
+    pub half_step_stop: String,
 }
 
 impl ResultJson {
@@ -199,10 +204,7 @@ impl ResultJson {
             takeoff_com_vy_m_s: r.takeoff_com_vy_m_s,
             distance: (settings.jump.objective == Objective::Distance).then(|| DistanceFigures::of(r)),
             activation_cost: r.activation_cost,
-            stop_reason: serde_json::to_value(r.stop_reason)
-                .ok()
-                .and_then(|v| v.as_str().map(String::from))
-                .unwrap_or_default(),
+            stop_reason: stop_name(r.stop_reason),
             evaluations: 1,
             failed_evaluations: usize::from(r.stop_reason.is_failure()),
             wall_time_s: 0.0,
@@ -215,4 +217,12 @@ impl ResultJson {
             step_check: None,
         }
     }
+}
+
+/// The snake_case name of a stop reason, as `result.json`'s `stop_reason` writes it.
+pub(crate) fn stop_name(r: jump_opt::rollout::RolloutStopReason) -> String {
+    serde_json::to_value(r)
+        .ok()
+        .and_then(|v| v.as_str().map(String::from))
+        .unwrap_or_default()
 }

@@ -1,7 +1,9 @@
 //! Optima that lived in the discretisation error stay fixed: replayed at half the time step,
 //! their jump height moves by less than 2 mm.
 
-use jump_opt::rollout::{JumpProblem, JumpSettings};
+mod common;
+
+use jump_opt::rollout::JumpProblem;
 use std::sync::Arc;
 use strand_sim::{observe, Model, ModelSpec};
 
@@ -12,40 +14,18 @@ fn model_at(name: &str, h: f64) -> Model {
     Model::from_spec(spec).unwrap()
 }
 
-fn fixture(file: &str) -> (JumpSettings, serde_json::Value) {
-    let path = format!("{}/tests/fixtures/{file}", env!("CARGO_MANIFEST_DIR"));
-    let v: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap();
-    (
-        serde_json::from_value(v["settings"].clone()).unwrap(),
-        v["best_params"].clone(),
-    )
-}
-
-fn params(model: &Model, best: &serde_json::Value) -> Vec<f64> {
-    model
-        .muscles
-        .iter()
-        .flat_map(|m| {
-            best[&m.name]
-                .as_array()
-                .unwrap()
-                .iter()
-                .map(|x| x.as_f64().unwrap())
-        })
-        .collect()
-}
-
 /// Replays a fixture of `model` at h = 0.5 and 0.25 ms: (heights, number of steps at 0.5 ms
 /// whose tension gap across the sliding node of `node_muscle`, if given, exceeds half its
 /// max_force).
 fn replay(model_name: &str, file: &str, node_muscle: Option<&str>) -> ([f64; 2], usize) {
-    let (settings, best) = fixture(file);
+    let v = common::fixture(file);
+    let settings = common::settings(&v);
     let mut heights = [0.0; 2];
     let mut gap_steps = 0usize;
     for (k, h) in [5e-4, 2.5e-4].into_iter().enumerate() {
         let model = Arc::new(model_at(model_name, h));
         let watched = node_muscle.map(|n| model.muscle_index(n).unwrap());
-        let x = params(&model, &best);
+        let x = common::params(&model, &v);
         let p = JumpProblem::new(model.clone(), settings.clone()).unwrap();
         let mut ws = strand_sim::Workspace::new(&model);
         let mut seg_ws = strand_sim::Workspace::new(&model);

@@ -1,6 +1,8 @@
 //! The jump objective end to end: the phase machine on a real model, and the determinism
 //! contract (threads, repeated runs, resume) with real rollouts instead of a toy function.
 
+mod common;
+
 use jump_opt::cmaes_driver::{CmaesSettings, Optimizer};
 use jump_opt::journal::JournalLine;
 use jump_opt::rollout::{JumpProblem, JumpSettings, RolloutStopReason};
@@ -53,25 +55,10 @@ fn relaxed_model_sinks_and_the_report_is_consistent() {
 /// calibrated human: measured H 1.799 m, CoM rise 0.060 m, time limit.)
 #[test]
 fn a_default_optimum_takes_off_and_stops_at_the_apex() {
-    let p = JumpProblem::new(human(), JumpSettings::default()).unwrap();
-    let path = format!(
-        "{}/tests/fixtures/human_robust_optimum.json",
-        env!("CARGO_MANIFEST_DIR")
-    );
-    let v: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap();
-    let x: Vec<f64> = p
-        .model()
-        .muscles
-        .iter()
-        .flat_map(|m| {
-            v["best_params"][&m.name]
-                .as_array()
-                .unwrap()
-                .iter()
-                .map(|k| k.as_f64().unwrap())
-                .collect::<Vec<_>>()
-        })
-        .collect();
+    let v = common::fixture("human_robust_optimum.json");
+    // The settings it was found with: the defaults, recorded in the fixture.
+    let p = JumpProblem::new(human(), common::settings(&v)).unwrap();
+    let x = common::params(p.model(), &v);
     let r = p.rollout(&x).unwrap();
     assert!(r.takeoff_time_s.is_some(), "{r:?}");
     assert_eq!(r.stop_reason, RolloutStopReason::Apex);

@@ -1,6 +1,8 @@
 //! The half-step check chooses an optimum that holds at half the time step over a better one
 //! that lives in the discretisation error.
 
+mod common;
+
 use jump_opt::rollout::{JumpProblem, JumpSettings};
 use jump_opt::step_check::{self, Candidate};
 use std::sync::Arc;
@@ -13,23 +15,10 @@ fn human() -> Arc<Model> {
 
 /// (settings, parameters, objective) of a fixture.
 fn fixture(model: &Model, file: &str) -> (JumpSettings, Vec<f64>, f64) {
-    let path = format!("{}/tests/fixtures/{file}", env!("CARGO_MANIFEST_DIR"));
-    let v: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap();
-    let x = model
-        .muscles
-        .iter()
-        .flat_map(|m| {
-            v["best_params"][&m.name]
-                .as_array()
-                .unwrap()
-                .iter()
-                .map(|x| x.as_f64().unwrap())
-                .collect::<Vec<_>>()
-        })
-        .collect();
+    let v = common::fixture(file);
     (
-        serde_json::from_value(v["settings"].clone()).unwrap(),
-        x,
+        common::settings(&v),
+        common::params(model, &v),
         v["objective"].as_f64().unwrap(),
     )
 }

@@ -1,0 +1,32 @@
+//! Shared by jump-opt's tests: reading an optimum kept in `tests/fixtures/`.
+
+use jump_opt::rollout::JumpSettings;
+use strand_sim::Model;
+
+/// The fixture `tests/fixtures/<file>`, parsed.
+pub fn fixture(file: &str) -> serde_json::Value {
+    let path = format!("{}/tests/fixtures/{file}", env!("CARGO_MANIFEST_DIR"));
+    serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap()
+}
+
+/// A fixture's jump settings (its `settings`).
+pub fn settings(v: &serde_json::Value) -> JumpSettings {
+    serde_json::from_value(v["settings"].clone()).unwrap()
+}
+
+/// A fixture's `best_params` (knot values per muscle name) as one parameter vector in the
+/// model's muscle order.
+pub fn params(model: &Model, v: &serde_json::Value) -> Vec<f64> {
+    model
+        .muscles
+        .iter()
+        .flat_map(|m| {
+            v["best_params"][&m.name]
+                .as_array()
+                .unwrap()
+                .iter()
+                .map(|x| x.as_f64().unwrap())
+                .collect::<Vec<_>>()
+        })
+        .collect()
+}

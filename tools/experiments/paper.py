@@ -1,7 +1,9 @@
 #!/usr/bin/env python3
 """Reproduce the paper's experiments (human; ostrich A; ostrich B; fish; ostrich with several
-landings) with the `jump` binary, copy their convergence plots and filmstrips to
-docs/experiments/ and print the README table (markdown) of what was measured.
+landings) and its future work (the human with arms and a spine, human-full; the standing long
+jump of both humans) with the `jump` binary, copy their convergence plots and filmstrips (and
+the future work's viewers) to docs/experiments/ and print the README tables (markdown) of what
+was measured: heights, and the distances of the forward jumps.
 
     cargo build --release && python3 tools/experiments/paper.py [--seed N] [--reuse] [CASE...]
 
@@ -30,7 +32,12 @@ CASES = [
     ("ostrich-B", ["ostrich", "--measure", "B"]),
     ("fish", ["fish"]),
     ("ostrich-A-hops", ["ostrich", "--landings", "3", "--duration", "1.6"]),
+    ("human-full", ["human-full"]),
+    ("human-distance", ["human", "--objective", "distance"]),
+    ("human-full-distance", ["human-full", "--objective", "distance"]),
 ]
+# Cases whose viewer.html is copied too (about 2 MB each).
+VIEWERS = {"human-full", "human-distance", "human-full-distance"}
 
 
 def reusable(out, args, seed):
@@ -90,7 +97,7 @@ def main(argv):
             wall = time.time() - t0
             r = json.load(open(os.path.join(out, "result.json")))
         first = r["generations"][0]["best"] if r["generations"] else float("nan")
-        for f in ("convergence.svg", "filmstrip.svg"):
+        for f in ("convergence.svg", "filmstrip.svg") + (("viewer.html",) if name in VIEWERS else ()):
             shutil.copy(os.path.join(out, f), os.path.join(DOCS, f"{name}-{f}"))
         shutil.copy(os.path.join(out, "result.json"), os.path.join(DOCS, f"{name}-result.json"))
         shown = " ".join(["jump", "optimize", *args, "--seed", seed])
@@ -98,6 +105,16 @@ def main(argv):
         print(f"{name}: height {r['height_m']:.3f} m, CoM rise {r['com_rise_m']:.3f} m, "
               f"dip {r['com_dip_m']:.3f} m, {r['evaluations']} evaluations, {wall:.1f} s",
               file=sys.stderr)
+    heights = [row for row in rows if row[1].get("distance_m") is None]
+    distances = [row for row in rows if row[1].get("distance_m") is not None]
+    if heights:
+        print_heights(heights)
+    if distances:
+        print()
+        print_distances(distances)
+
+
+def print_heights(rows):
     print("| case | height H (m) | CoM rise (m) | CoM dip before takeoff (m) | takeoff (s) | "
           "stop | best of gen 1 -> final objective | evaluations | wall (s) | command |")
     print("| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |")
@@ -106,6 +123,21 @@ def main(argv):
         print(f"| {name} | {r['height_m']:.3f} | {r['com_rise_m']:.3f} | {r['com_dip_m']:.3f} | "
               f"{'-' if t is None else f'{t:.3f}'} | {r['stop_reason']} | {first:.3f} -> "
               f"{r['objective']:.3f} | {r['evaluations']} | {wall:.1f} | `{shown}` |")
+
+
+def print_distances(rows):
+    print("| case | D: heel past the toes' start line (m) | falls back (m) | scored D - fall back "
+          "(m) | takeoff speed (m/s) at angle (deg) | takeoff / landing (s) | stop | best of gen "
+          "1 -> final objective | wall (s) | command |")
+    print("| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |")
+    for name, r, first, wall, shown in rows:
+        t, land = r["takeoff_time_s"], r.get("landing_time_s")
+        speed, angle = r.get("takeoff_speed_m_s"), r.get("takeoff_angle_deg")
+        fmt = lambda x, f: "-" if x is None else format(x, f)  # noqa: E731
+        print(f"| {name} | {r['distance_m']:.3f} | {r['fall_back_m']:.3f} | "
+              f"{r['distance_m'] - r['fall_back_m']:.3f} | {fmt(speed, '.2f')} at "
+              f"{fmt(angle, '.1f')} | {fmt(t, '.3f')} / {fmt(land, '.3f')} | {r['stop_reason']} | "
+              f"{first:+.3f} -> {r['objective']:+.3f} | {wall:.1f} | `{shown}` |")
 
 
 if __name__ == "__main__":

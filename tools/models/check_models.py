@@ -55,6 +55,29 @@ ANNOTATIONS = {
             "takeoff": {"ankle": (90 + 30) * DEG, "knee": 10 * DEG, "hip": -5 * DEG},
         },
     },
+    "human-full": {
+        "joints": {
+            "ankle": "+q = plantarflexion (q = 90 deg: shank perpendicular to foot)",
+            "knee": "+q = flexion (q = 0: straight)",
+            "hip": "+q = extension (q = 0: pelvis in line with thigh; flexion is negative)",
+            "lumbar": "+q = extension (q = 0: torso in line with pelvis; flexion is negative)",
+            "shoulder": "+q = flexion (arms raised forward; q = 0: arms along the torso)",
+        },
+        "poses": {
+            # the human's three poses (the leg muscles' ranges are the human's) ...
+            "deep squat": {"ankle": (90 - 25) * DEG, "knee": 95 * DEG, "hip": -85 * DEG},
+            "half squat": {"ankle": (90 - 18) * DEG, "knee": 60 * DEG, "hip": -50 * DEG},
+            "takeoff": {"ankle": (90 + 30) * DEG, "knee": 10 * DEG, "hip": -5 * DEG},
+            # ... and the arm swing and trunk of a countermovement jump with arms: arms back
+            # at the bottom of the dip, forward and up at takeoff; the trunk flexed in the dip
+            "arms back": {"shoulder": -45 * DEG, "lumbar": -30 * DEG},
+            "arms up": {"shoulder": 120 * DEG, "lumbar": 10 * DEG},
+        },
+        # muscle -> (joint, sign): the moment arm must keep this sign over the joint's whole
+        # range (checked at every degree)
+        "keeps_sign": {"SFLEX": ("shoulder", +1), "SEXT": ("shoulder", -1),
+                       "ES": ("lumbar", +1), "ABD": ("lumbar", -1)},
+    },
     "ostrich": {
         "joints": {
             "mtp": "+q = tarsometatarsus tilts back (human 'plantarflexion' sense)",
@@ -476,6 +499,19 @@ def check_model(path, out=print):
                 lt = ltilde(m, model.length_at(q, m))
                 cells.append(f"{100 * r:+6.2f}/{lt:5.2f}")
             out("      " + f"{qv / DEG:7.1f} " + "".join(f"{c:>13}" for c in cells))
+
+    # moment arms that must keep their sign over the whole range
+    byname = {m["name"]: m for m in muscles}
+    for mn, (jn, sign) in ann.get("keeps_sign", {}).items():
+        lo, hi = model.range_of(model.joints[model.jidx[jn]])
+        n = max(1, math.ceil((hi - lo) / DEG))
+        worst = min(sign * model.moment_arm({**model.q0, jn: lo + (hi - lo) * i / n},
+                                            byname[mn], jn) for i in range(n + 1))
+        if worst <= 0.0:
+            fail(f"muscle {mn}: its moment arm about {jn} changes sign inside the joint's "
+                 f"limits (smallest {sign:+d} x r = {100 * worst:.2f} cm)")
+        else:
+            out(f"  {mn} keeps its sign about {jn} over the range (|r| >= {100 * worst:.2f} cm)")
 
     # reference poses
     for pn, pq in ann["poses"].items():

@@ -8,6 +8,7 @@ initial normalised fibre length is the stated target; the literature slack lengt
 each muscle's `source` for comparison. Check the result with check_models.py.
 
 Usage:  python3 tools/models/make_models.py          (writes into models/)
+        python3 tools/models/make_models.py --check  (exit 1 if a model file differs)
 """
 
 import json
@@ -22,6 +23,7 @@ sys.dont_write_bytecode = True
 from check_models import Model, norm, sub  # noqa: E402
 
 PI2 = math.pi / 2
+DEG = math.pi / 180
 
 
 def r4(x):
@@ -214,16 +216,28 @@ def finish_compliant(spec, poses, relaxed_at_mid=None, fibre_scale=None):
         m["source"] = (m["source"].replace("{L0}", f"{lengths[0]:.3f}").replace("{lt}", "see below")
                        + f" Compliant tendon (tools/models/make_models.py, finish_compliant): "
                        + (f"literature L_opt {lit} m and 10 L_opt/s; " if w == 1.0 else
-                          f"CALIBRATED effective L_opt {lopt} m = {w:g} x the literature {lit} m "
-                          f"(HUMAN_FIBRE_SCALE: the width of the measured torque-angle curve), "
-                          f"max_velocity {10.0 / w:.4g} L_opt/s keeps the literature fibres' "
+                          (f"CALIBRATED effective L_opt {lopt} m = {w:g} x the literature {lit} m "
+                           f"(HUMAN_FIBRE_SCALE: the width of the measured torque-angle curve), "
+                           if m["name"] in HUMAN_FIBRE_SCALE else
+                           f"effective L_opt {lopt} m = {w:g} x the literature {lit} m "
+                           f"(HUMAN_FULL_FIBRE_SCALE: this model's choice, not calibrated), ")
+                          + f"max_velocity {10.0 / w:.4g} L_opt/s keeps the literature fibres' "
                           f"{10 * lit:.2f} m/s; ")
                        + f"path length {lo:.3f}-{hi:.3f} m "
                        f"over the functional range (excursion {span:.2f} L_opt); slack "
                        f"{m['slack_length']} m puts the relaxed fibre at l~ = {s_mid:g} at its "
-                       f"middle{' (calibrated: HUMAN_RELAXED_AT_MID)' if s_mid != 1.0 else ''}; "
+                       f"middle{relaxed_note(m['name'], s_mid)}; "
                        f"tendon strain {e0:g} at F_max (van Soest & Bobbert 1993).")
     return spec
+
+
+def relaxed_note(name, s_mid):
+    """Where a muscle's relaxed length at mid-range comes from, for its source."""
+    if s_mid == 1.0:
+        return ""
+    if name in HUMAN_RELAXED_AT_MID:
+        return " (calibrated: HUMAN_RELAXED_AT_MID)"
+    return " (HUMAN_FULL_RELAXED_AT_MID: this model's choice, not calibrated)"
 
 
 def finish(spec, targets):
@@ -303,6 +317,22 @@ def muscle(name, fmax, lopt, mass, nodes, source, vmax=None):
 # Human (Pandy et al. 1990 muscle set; van Soest / Bobbert segment data, both legs lumped)
 # --------------------------------------------------------------------------------------------
 def human(compliant=True):
+    """The human: the raw spec of human_spec(), finished (tendons, calibration, mass once)."""
+    return finish_human(human_spec(), compliant)
+
+
+def finish_human(spec, compliant=True, relaxed_at_mid=None, fibre_scale=None):
+    """Tendon and slack lengths for every muscle (the calibrated shapes of the leg muscles by
+    name, and the given extra shapes; other muscles keep their literature fibres and l~ = 1 at
+    the middle of their range), then the strands' mass taken out of the segments."""
+    if compliant:
+        return mass_once(finish_compliant(spec, [], {**HUMAN_RELAXED_AT_MID, **(relaxed_at_mid or {})},
+                                          {**HUMAN_FIBRE_SCALE, **(fibre_scale or {})}))
+    return mass_once(finish_functional(spec, []))
+
+
+def human_spec():
+    """The human before its tendons are fitted: segments, joints and the calibrated forces."""
     # segment frames: foot local x points to the toes, local y up. Shank, thigh and trunk:
     # local x runs along the segment from the distal joint to the proximal end, so an upright
     # segment has angle pi/2 and its local +y axis points backwards (-x, posterior).
@@ -487,9 +517,267 @@ def human(compliant=True):
             {"name": "toe", "body": "foot", "point": [foot_size[0] / 2, -foot_size[1] / 2]},
         ],
     }
-    if compliant:
-        return mass_once(finish_compliant(spec, [], HUMAN_RELAXED_AT_MID, HUMAN_FIBRE_SCALE))
-    return mass_once(finish_functional(spec, []))
+    return spec
+
+
+# --------------------------------------------------------------------------------------------
+# Human with arms and a bendable spine (issue: the paper's future work): the human's legs, the
+# HAT split into pelvis, torso (thorax, abdomen, head) and both arms
+# --------------------------------------------------------------------------------------------
+# Zatsiorsky-Seluyanov segment parameters as adjusted by de Leva 1996 (J Biomech 29:1223),
+# males: mass fraction of the body, centre of mass from the proximal end point and sagittal
+# radius of gyration, both as fractions of the segment length; and the segment length (m).
+# The fractions are those of de Leva's Table 4 (as tabulated in BMClab's BSPmale_ZdeLeva.txt);
+# the lengths are de Leva's mean lengths for males (stature 1.741 m), quoted from memory.
+DE_LEVA_MALE = {
+    # segment: (mass fraction, CM from proximal, Rg sagittal, length m, end points)
+    "head": (0.0694, 0.5002, 0.303, 0.2429, "vertex-cervicale"),
+    "upper trunk": (0.1596, 0.2999, 0.716, 0.1707, "suprasternale-xiphion"),
+    "middle trunk": (0.1633, 0.4502, 0.482, 0.2155, "xiphion-omphalion"),
+    "lower trunk": (0.1117, 0.6115, 0.615, 0.1457, "omphalion-mid-hip"),
+    "upper arm": (0.0271, 0.5772, 0.285, 0.2817, "shoulder-elbow joint centres"),
+    "forearm": (0.0162, 0.4574, 0.276, 0.2689, "elbow-wrist joint centres"),
+    "hand": (0.0061, 0.7900, 0.628, 0.0862, "wrist-3rd metacarpale"),
+}
+# The lumbar joint lies this far behind the hip-shoulder axis (the L3/L4 disc behind the
+# abdomen's centre; this model's choice), and the shoulder joint centre this far below the
+# suprasternale (the glenohumeral centre a few cm below the acromion; this model's choice).
+LUMBAR_BEHIND_AXIS = 0.05
+# Shoulder range, deg (q = 0: arms along the torso, + flexion): the arm swing of a jump (arms
+# back to about 50 deg of extension in the dip, forward and up to 120 deg at takeoff) inside
+# the AAOS normal range (60 deg extension, 180 deg flexion); planar straight-line muscles keep
+# the sign of their moment arm over at most half a turn (see human_full_muscles).
+SHOULDER_RANGE = (-50.0, 120.0)
+# The shoulder flexors' path changes by 0.8 literature L_opt over SHOULDER_RANGE, which would
+# leave them on their passive limb with the arms hanging (l~ 1.25) and without active force
+# above 90 deg: their effective fibres are twice the literature's (as HUMAN_FIBRE_SCALE widens
+# the leg muscles' curves) and relaxed at l~ 0.9 at the middle of the range, so that hanging
+# arms are relaxed (l~ 1.03). This model's choice, not calibrated: no shoulder dynamometry
+# was at hand.
+HUMAN_FULL_FIBRE_SCALE = {"SFLEX": 2.0}
+HUMAN_FULL_RELAXED_AT_MID = {"SFLEX": 0.9}
+SHOULDER_BELOW_SUPRASTERNALE = 0.03
+
+
+def human_full():
+    """The human with arms and a lumbar joint: the human's feet, shanks, thighs and leg muscles
+    unchanged; its HAT (mass, total height, initial pose) split by de Leva's fractions into a
+    pelvis, a torso and both arms lumped (elbow locked straight), joined at a lumbar joint
+    (erector spinae and abdominals) and a shoulder joint (flexors and extensors)."""
+    spec = human_spec()
+    bodies = {b["name"]: b for b in spec["bodies"]}
+    hat = bodies["trunk"]
+    hip = next(j for j in spec["joints"] if j["name"] == "hip")
+    hip_on_hat = hip["child_anchor"]
+    hat_top = hat["size"][0] / 2 - hip_on_hat[0]  # vertex height above the hip, 0.78 m
+    a_hat = hat["angle"]
+    d = DE_LEVA_MALE
+    arm_frac = d["upper arm"][0] + d["forearm"][0] + d["hand"][0]
+    hat_frac = (d["head"][0] + d["upper trunk"][0] + d["middle trunk"][0]
+                + d["lower trunk"][0] + 2 * arm_frac)
+    kg = hat["mass"] / hat_frac  # the human's HAT mass, shared out by de Leva's fractions
+    # heights above the hip along the trunk axis; de Leva's lengths scaled so that hip to
+    # vertex is the human's 0.78 m (the cervicale taken at the suprasternale's height)
+    k = hat_top / (d["lower trunk"][3] + d["middle trunk"][3] + d["upper trunk"][3]
+                   + d["head"][3])
+    h_lumbar = k * d["lower trunk"][3]
+    h_xyph = h_lumbar + k * d["middle trunk"][3]
+    h_supr = h_xyph + k * d["upper trunk"][3]
+    h_shoulder = h_supr - SHOULDER_BELOW_SUPRASTERNALE
+
+    def part(name, top):
+        """(mass, CM height above the hip, own inertia) of a trunk part whose proximal end
+        point is its top at height `top`."""
+        f, cm, rg, length, _ = d[name]
+        L = k * length
+        return f * kg, top - cm * L, f * kg * (rg * L) ** 2
+
+    def lump(parts):
+        m = sum(p[0] for p in parts)
+        c = sum(p[0] * p[1] for p in parts) / m
+        i = sum(p[2] + p[0] * (p[1] - c) ** 2 for p in parts)
+        return m, c, i
+
+    m_pel, c_pel, i_pel = part("lower trunk", h_lumbar)
+    m_tor, c_tor, i_tor = lump([part("middle trunk", h_xyph), part("upper trunk", h_supr),
+                                part("head", hat_top)])
+    # both arms hanging straight from the shoulder: distances below the shoulder centre
+    arm_parts = []
+    top = 0.0
+    for name in ("upper arm", "forearm", "hand"):
+        f, cm, rg, length, _ = d[name]
+        L = k * length
+        arm_parts.append((2 * f * kg, -(top + cm * L), 2 * f * kg * (rg * L) ** 2))
+        top += L
+    m_arm, c_arm, i_arm = lump(arm_parts)  # c_arm < 0: below the shoulder
+    arm_len = 2 * -c_arm  # box from the shoulder to twice the CM distance (about the knuckles)
+
+    pelvis_size = [r4(2 * (c_pel + (hat["size"][0] / 2 + hip_on_hat[0]))), hat["size"][1]]
+    torso_size = [r4(2 * (hat_top - c_tor)), hat["size"][1]]
+    arm_size = [r4(arm_len), 0.09]
+    src = ("de Leva 1996 (J Biomech 29:1223) male fractions of the human's HAT (55.767 kg, "
+           "tools/models/make_models.py DE_LEVA_MALE; lengths scaled so that hip to vertex is "
+           f"the human's {hat_top:.2f} m): ")
+    new_bodies = [
+        {"name": "pelvis", "mass": r6(m_pel), "inertia": r6(i_pel), "size": pelvis_size,
+         "angle": a_hat,
+         "source": src + f"lower trunk (omphalion to the hip joints), {m_pel:.3f} kg, CM "
+         f"{c_pel:.4f} m above the hip, I {i_pel:.4f} kg m^2 (its sagittal radius of gyration). "
+         "The box reaches 8 cm below the hip as the human's HAT box does (contact)."},
+        {"name": "torso", "mass": r6(m_tor), "inertia": r6(i_tor), "size": torso_size,
+         "angle": a_hat,
+         "source": src + f"middle trunk, upper trunk and head lumped (omphalion to vertex), "
+         f"{m_tor:.3f} kg, CM {c_tor:.4f} m above the hip, I {i_tor:.4f} kg m^2 about its CM "
+         "(the parts' radii of gyration and the parallel-axis terms). The box top is the "
+         "human's HAT top, so the `head` measure starts where the human's does."},
+        {"name": "arms", "mass": r6(m_arm), "inertia": r6(i_arm), "size": arm_size,
+         "angle": r4(PI2),
+         "source": src + f"both arms lumped (upper arm, forearm, hand; the elbow locked "
+         f"straight, this model's choice), {m_arm:.3f} kg, CM {-c_arm:.4f} m below the "
+         f"shoulder centre, I {i_arm:.4f} kg m^2 about its CM. Hanging vertically at the "
+         "start. Box to about the knuckles (display and contact)."},
+    ]
+    spec["bodies"] = [b for b in spec["bodies"] if b["name"] != "trunk"] + new_bodies
+    hip_on_pelvis = [r4(-c_pel), 0.0]
+    lumbar = [h_lumbar, LUMBAR_BEHIND_AXIS]  # in hip-relative trunk coordinates
+    shoulder = [h_shoulder, 0.0]
+
+    def on(body, p):
+        """A point given in hip-relative trunk coordinates (x up the axis from the hip, +y
+        posterior), in the local frame of the pelvis or the torso."""
+        c = {"pelvis": c_pel, "torso": c_tor}[body]
+        return [r4(p[0] - c), r4(p[1])]
+
+    hip["child"] = "pelvis"
+    hip["child_anchor"] = hip_on_pelvis
+    spec["joints"] += [
+        {"name": "lumbar", "parent": "pelvis", "child": "torso",
+         "parent_anchor": on("pelvis", lumbar), "child_anchor": on("torso", lumbar),
+         # q = torso - pelvis, flexion negative as at the hip: 50 deg flexion .. 20 deg
+         # extension (the lumbar spine's sagittal range, L1-S1, about 50 and 15-20 deg;
+         # Pearcy, Portek & Shepherd 1984, Spine 9:294, quoted from memory)
+         "limits": [r4(-50 * DEG), r4(20 * DEG)]},
+        {"name": "shoulder", "parent": "torso", "child": "arms",
+         "parent_anchor": on("torso", shoulder), "child_anchor": [r4(-c_arm), 0.0],
+         # q = arms - torso, +q = flexion (arms raised forward): 60 deg extension .. 180 deg
+         # flexion (AAOS normal range of motion)
+         "limits": [r4(SHOULDER_RANGE[0] * DEG), r4(SHOULDER_RANGE[1] * DEG)]},
+    ]
+    # the leg muscles' hip attachments move from the HAT to the pelvis (same world points)
+    for m in spec["muscles"]:
+        for n in m["nodes"]:
+            if n["body"] == "trunk":
+                n["body"] = "pelvis"
+                n["point"] = on("pelvis", [n["point"][0] - hip_on_hat[0], n["point"][1]])
+    spec["muscles"] += human_full_muscles(on, lumbar, shoulder, -c_arm)
+    spec["name"] = "human-full"
+    spec["ground"]["contact_bodies"] = ["foot", "shank", "thigh", "pelvis", "torso", "arms"]
+    spec["measures"] = [
+        {"name": "head", "body": "torso", "point": [r4(torso_size[0] / 2), hat["size"][1] / 2]},
+        {"name": "hat_top", "body": "torso", "point": [r4(torso_size[0] / 2), 0.0]},
+        {"name": "toe", "body": "foot",
+         "point": [bodies["foot"]["size"][0] / 2, -bodies["foot"]["size"][1] / 2]},
+    ]
+    spec["source"] = HUMAN_FULL_SOURCE
+    return finish_human(spec, True, HUMAN_FULL_RELAXED_AT_MID, HUMAN_FULL_FIBRE_SCALE)
+
+
+HUMAN_FULL_SOURCE = (
+    "The human (models/human.json) with arms and a bendable spine, the report's future work: "
+    "feet, shanks, thighs and the 8 leg muscles as in the human (strength calibrated to "
+    "dynamometry); the human's HAT split by de Leva's (1996) male mass fractions into a pelvis "
+    "(lower trunk), a torso (middle and upper trunk with the head) and both arms lumped with "
+    "the elbow locked straight, with the HAT's total mass and height. A lumbar joint (L3/L4, at "
+    "the omphalion) with the erector spinae (ES) and the abdominals (ABD); a shoulder joint "
+    "with the flexors (SFLEX: anterior deltoid, clavicular pectoralis major, coracobrachialis) "
+    "and the extensors (SEXT: latissimus dorsi, teres major, posterior deltoid). Every "
+    "new value names its source in the body or muscle. Same initial pose and `head` measure "
+    "as the human, arms hanging. Generated by tools/models/make_models.py, checked by "
+    "tools/models/check_models.py.")
+
+
+def human_full_muscles(on, lumbar, shoulder, arm_cm):
+    """The four muscles of human_full: points in hip-relative trunk coordinates (torso and
+    pelvis) or arm coordinates (local x from the hand towards the shoulder, +y posterior)."""
+    lx, ly = lumbar
+    sx, sy = shoulder
+    # A straight line from a torso point to an arm point changes the sign of its moment arm
+    # where the arm point crosses the line through the torso point and the joint, so each
+    # shoulder muscle's torso point lies on the line through the joint at the direction the
+    # arm takes 5 deg beyond either end of SHOULDER_RANGE (at -55 and +125 deg): its moment arm
+    # keeps its sign over the whole range and is largest in the middle.
+    # The arm's direction at shoulder angle q is (up, forward) = (-cos q, sin q) in the torso's
+    # frame; at q_mid +- 90 deg it is +-(sin q_mid, cos q_mid).
+    assert abs(SHOULDER_RANGE[1] - SHOULDER_RANGE[0] - 170.0) < 1e-9
+    q_mid = (SHOULDER_RANGE[0] + SHOULDER_RANGE[1]) / 2 * DEG
+    up, fwd = math.sin(q_mid), math.cos(q_mid)
+
+    def arm(below_shoulder, y):
+        return [r4(arm_cm - below_shoulder), r4(y)]
+
+    ho = "Holzbaur, Murray & Delp 2005 (Ann Biomed Eng 33:829) upper-limb model, per arm, " \
+         "quoted from memory; x2 for the two lumped arms"
+    return [
+        muscle("SFLEX", 2 * 1749.0, 0.10, 0.7, [
+            node("torso", on("torso", [sx + 0.02, sy - 0.11])),
+            node("torso", on("torso", [sx + 0.04 * up, sy - 0.04 * fwd]), "sliding"),
+            node("arms", arm(0.13, 0.0))],
+            "Shoulder flexors lumped: anterior deltoid, clavicular pectoralis major and "
+            f"coracobrachialis. F_max {2 * 1749:g} N = 2 x (1142.6 + 364.4 + 242.5) N "
+            f"(DELT1, PECM1, CORB; {ho}). L_opt 0.10 m: their force-weighted optimal fibre "
+            "length (0.098, 0.144, 0.068 m, same source). Mass 0.7 kg both arms (approximate). "
+            "Origin on the medial clavicle (the clavicular pectoralis' origin, 11 cm in front "
+            "of and 2 cm above the shoulder centre), a SLIDING node over the coracoid and "
+            "acromion 4 cm from the shoulder centre, in front of and above it (the direction "
+            "of the arm at 125 deg of flexion; see human_full_muscles), insertion at the "
+            "deltoid tuberosity, 13 cm below the shoulder: flexion moment arm 2.7 cm hanging, 4.0 cm at 50 deg, 0.5 cm at the "
+            "range's ends. Peak isometric moment of both arms about 128 N m (validate "
+            "torque-angle), i.e. about 64 N m per arm, of the order of the 60-75 N m of "
+            "isometric shoulder flexion in young men (quoted from memory; not calibrated)."),
+        muscle("SEXT", 2 * 1745.0, 0.21, 1.1, [
+            node("torso", on("torso", [lx + 0.04, 0.13])),
+            node("torso", on("torso", [sx - 0.10 * up, sy + 0.10 * fwd]), "sliding"),
+            node("arms", arm(0.05, 0.0))],
+            "Shoulder extensors lumped: latissimus dorsi, teres major and posterior deltoid. "
+            f"F_max {2 * 1745:g} N = 2 x (389.1 + 389.1 + 281.7 + 425.4 + 259.9) N (LAT1-3, "
+            f"TMAJ, DELT3; {ho}). L_opt 0.21 m: their force-weighted optimal fibre length "
+            "(LAT 0.23-0.28, TMAJ 0.16, DELT3 0.14 m, same source). Mass 1.1 kg both arms "
+            "(approximate). Origin on the lower posterior thorax 4 cm above the lumbar joint "
+            "(the latissimus' thoracic part; its lumbar and iliac origins are not modelled, so "
+            "it does not span the lumbar joint), a SLIDING node 10 cm behind and below the "
+            "shoulder centre (the scapula's lower angle, in the direction of the arm at 55 deg "
+            "of extension; see human_full_muscles), insertion on the proximal humerus 5 cm "
+            "below the shoulder: extension moment arm 5.0 cm hanging, 0.3-1.7 cm at the "
+            "range's ends. Peak isometric moment of both arms about 168 N m, about 84 N m per "
+            "arm, of the order of the 80-100 N m of isometric shoulder extension in young men "
+            "(quoted from memory; not calibrated)."),
+        muscle("ES", 5000.0, 0.12, 1.4, [
+            node("pelvis", on("pelvis", [lx - 0.07, ly + 0.055])),
+            node("torso", on("torso", [lx + 0.03, ly + 0.055]), "sliding"),
+            node("torso", on("torso", [lx + 0.16, ly + 0.055]))],
+            "Lumbar erector spinae and multifidus lumped, both sides (trunk extensors). "
+            "F_max 5000 N: chosen so that the peak isometric extension moment at the lumbar "
+            "joint is about 257 N m (validate torque-angle), inside the 200-300 N m of maximal trunk extension in "
+            "young men (e.g. McGill 1998 and the dynamometry reviewed there; quoted from "
+            "memory, not checked against a table), with its 5.5 cm moment arm at L3/L4 (the "
+            "erector spinae's moment arm of 5-6 cm, Bogduk, Macintosh & Pearcy 1992, quoted "
+            "from memory). L_opt 0.12 m: the lumbar fascicles of longissimus and iliocostalis "
+            "(of order 0.1-0.2 m; approximate). Mass 1.4 kg (approximate). Sacrum and iliac "
+            "crest, 7 cm below the lumbar joint, to the lower ribs, 16 cm above it, 5.5 cm "
+            "behind the joint."),
+        muscle("ABD", 1500.0, 0.28, 0.9, [
+            node("pelvis", on("pelvis", [0.03, ly - 0.095])),
+            node("torso", on("torso", [lx + 0.22, ly - 0.095]))],
+            "Abdominals lumped, both sides: rectus abdominis and the flexor share of the "
+            "obliques (trunk flexors). F_max 1500 N: chosen so that the peak isometric "
+            "flexion moment is about 174 N m (at 22 deg of flexion, where the moment arm has "
+            "grown to 11.5 cm; validate torque-angle), inside the 140-200 N m of maximal trunk "
+            "flexion in young men (quoted from memory, not checked against a table), with "
+            "its 9.5 cm moment arm at L3/L4 (rectus abdominis 8-10 cm, McGill, Patt & Norman "
+            "1988, quoted from memory). L_opt 0.28 m: the rectus' long fibres (approximate). "
+            "Mass 0.9 kg (approximate). Pubic crest, 3 cm above the hip, to the costal "
+            "cartilages 22 cm above the lumbar joint, 9.5 cm in front of it."),
+    ]
 
 
 # --------------------------------------------------------------------------------------------
@@ -739,18 +1027,35 @@ def dumps(obj, indent=0):
     return pad + json.dumps(obj)
 
 
-def write(spec):
+def write(spec, check=False):
+    """Write models/<name>.json, or with `check` only compare: True if the file holds exactly
+    what this script generates."""
     path = os.path.join(ROOT, "models", spec["name"] + ".json")
+    text = dumps(spec) + "\n"
+    rel = os.path.relpath(path, ROOT)
+    if check:
+        try:
+            with open(path) as f:
+                same = f.read() == text
+        except FileNotFoundError:
+            same = False
+        print(("up to date: " if same else "DIFFERS from what make_models.py generates: ") + rel)
+        return same
     with open(path, "w") as f:
-        f.write(dumps(spec) + "\n")
-    print("wrote", os.path.relpath(path, ROOT))
+        f.write(text)
+    print("wrote", rel)
+    return True
 
 
 def main(argv):
-    builders = {"human": human, "ostrich": ostrich, "fish": fish}
-    for b in builders.values():
-        write(b())
-    return 0
+    """`make_models.py` writes every model; `make_models.py --check` writes nothing and exits 1
+    if a model file differs from what this script generates (edit the script, not the file)."""
+    check = "--check" in argv[1:]
+    builders = {"human": human, "human-full": human_full, "ostrich": ostrich, "fish": fish}
+    ok = all([write(b(), check) for b in builders.values()])
+    if not ok:
+        print("regenerate with: python3 tools/models/make_models.py")
+    return 0 if ok else 1
 
 
 if __name__ == "__main__":

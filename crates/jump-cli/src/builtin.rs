@@ -7,6 +7,7 @@ use strand_sim::Model;
 /// (name, JSON) of every built-in model.
 pub const BUILTIN: &[(&str, &str)] = &[
     ("human", include_str!("../../../models/human.json")),
+    ("human-full", include_str!("../../../models/human-full.json")),
     ("ostrich", include_str!("../../../models/ostrich.json")),
     ("fish", include_str!("../../../models/fish.json")),
 ];

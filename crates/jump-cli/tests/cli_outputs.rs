@@ -193,7 +193,7 @@ fn trajectory_csv_has_every_column_and_one_row_per_state() {
 #[test]
 fn trajectory_csv_header_for_every_builtin_model() {
     let t = TempDir::new("trajectory_csv_header_for_every_builtin_model");
-    for model in ["human", "ostrich", "fish"] {
+    for model in ["human", "human-full", "ostrich", "fish"] {
         let out = t.join(model);
         let o = out.display().to_string();
         run_ok(
@@ -461,7 +461,12 @@ fn models_lists_builtin_models_with_their_muscles() {
         }
     }
     let listed: Vec<&str> = paragraphs.iter().map(|p| p.0.as_str()).collect();
-    assert_eq!(listed, ["human", "ostrich", "fish"], "{}", r.describe());
+    assert_eq!(
+        listed,
+        ["human", "human-full", "ostrich", "fish"],
+        "{}",
+        r.describe()
+    );
     for (model, body) in &paragraphs {
         let muscle_line = body
             .lines()

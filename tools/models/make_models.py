@@ -569,7 +569,7 @@ def human_full():
     hat = bodies["trunk"]
     hip = next(j for j in spec["joints"] if j["name"] == "hip")
     hip_on_hat = hip["child_anchor"]
-    hat_top = hat["size"][0] / 2 - hip_on_hat[0]  # vertex height above the hip, 0.78 m
+    hat_top = hat["size"][0] / 2 - hip_on_hat[0]  # the HAT box top above the hip, 0.77 m
     a_hat = hat["angle"]
     d = DE_LEVA_MALE
     arm_frac = d["upper arm"][0] + d["forearm"][0] + d["hand"][0]
@@ -577,7 +577,7 @@ def human_full():
                 + d["lower trunk"][0] + 2 * arm_frac)
     kg = hat["mass"] / hat_frac  # the human's HAT mass, shared out by de Leva's fractions
     # heights above the hip along the trunk axis; de Leva's lengths scaled so that hip to
-    # vertex is the human's 0.78 m (the cervicale taken at the suprasternale's height)
+    # vertex is the human's 0.77 m (the cervicale taken at the suprasternale's height)
     k = hat_top / (d["lower trunk"][3] + d["middle trunk"][3] + d["upper trunk"][3]
                    + d["head"][3])
     h_lumbar = k * d["lower trunk"][3]
@@ -623,7 +623,8 @@ def human_full():
          "angle": a_hat,
          "source": src + f"lower trunk (omphalion to the hip joints), {m_pel:.3f} kg, CM "
          f"{c_pel:.4f} m above the hip, I {i_pel:.4f} kg m^2 (its sagittal radius of gyration). "
-         "The box reaches 8 cm below the hip as the human's HAT box does (contact)."},
+         f"The box reaches {hip_on_hat[0] + hat['size'][0] / 2:.2f} m below the hip as the "
+         "human's HAT box does (contact)."},
         {"name": "torso", "mass": r6(m_tor), "inertia": r6(i_tor), "size": torso_size,
          "angle": a_hat,
          "source": src + f"middle trunk, upper trunk and head lumped (omphalion to vertex), "

@@ -20,6 +20,10 @@
 //!   extrapolated CoM's, `fall_back_m` = how far it lies behind the heel. The objective scores
 //!   `D - fall_back_m`: continuous in the landing state (zero while the CoM carries over), so a
 //!   candidate gains nothing by throwing its feet further forward than its CoM can follow.
+//! - A fall (a body other than the feet reaches the ground first, or with them) scores no
+//!   distance ahead of the start line: its objective counts only `min(D - fall_back_m, 0)`,
+//!   plus the fall penalty, so a dive forward never beats standing still (the calibrated human
+//!   found one: falling forward like a plank put its feet 1.9 m past the line).
 //! - No touchdown within the time limit ([`Landing::projected`]): the foot is carried on
 //!   ballistically with its centre's velocity (its rotation frozen) until its lowest point
 //!   reaches the ground, and the centre of mass with it; a foot still on the ground is scored

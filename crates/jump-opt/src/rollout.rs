@@ -87,7 +87,9 @@ pub struct JumpSettings {
     /// [`Objective::Distance`]: stop at the N-th touchdown, where the distance is measured.
     pub landings: u32,
     /// Added to the objective when the model falls (a body that started off the ground touches
-    /// it), in metres of height (of distance with [`Objective::Distance`]). Default 1.
+    /// it), in metres of height (of distance with [`Objective::Distance`]). Default 1. With
+    /// [`Objective::Distance`] a fall also scores no distance ahead of the start line (only a
+    /// distance behind it counts), so no fall outscores standing still.
     pub fall_penalty: f64,
     /// Objective of a failed rollout (diverged, solver failure). Default 10.
     pub failure_penalty: f64,
@@ -513,9 +515,16 @@ impl JumpProblem {
         let score = landing
             .as_ref()
             .map(|(l, _, _)| distance::score(self.start_x, l, -model.gravity[1]));
-        // The length scored: the distance less its fall backwards, or the height.
+        // The length scored: the distance less its fall backwards, or the height. A fall in a
+        // distance jump scores no distance ahead of the start line (a dive forward is not a
+        // long jump), only what lies behind it.
         let scored = score.map_or(height, |d| d.scored_m());
-        let mut objective = -s.w_height * scored + s.w_activation * activation_cost;
+        let counted = if s.objective == Objective::Distance && stop == RolloutStopReason::Fallen {
+            scored.min(0.0)
+        } else {
+            scored
+        };
+        let mut objective = -s.w_height * counted + s.w_activation * activation_cost;
         if stop == RolloutStopReason::Fallen {
             objective += s.w_height * s.fall_penalty;
         }

@@ -5,6 +5,8 @@
 use jump_opt::rollout::{JumpProblem, JumpSettings, Objective, RolloutStopReason};
 use std::sync::Arc;
 
+mod common;
+
 /// A 0.2 m x 0.1 m box, its lowest side 0.45 m up, thrown at (vx, vy); its one muscle spans the
 /// box itself (no effect on its motion).
 fn thrown_box(vx: f64, vy: f64) -> Arc<strand_sim::Model> {
@@ -136,12 +138,67 @@ fn a_relaxed_human_sits_down_and_scores_below_the_start_line() {
         "D {d}: the 0.21 m foot's heel stays behind the start line"
     );
     let fallen = r.stop_reason == RolloutStopReason::Fallen;
-    let expected = -(d - r.fall_back_m.unwrap())
+    let expected = -(d - r.fall_back_m.unwrap()).min(0.0)
         + p.settings().w_activation * r.activation_cost
         + if fallen { p.settings().fall_penalty } else { 0.0 };
     assert!(
         (r.objective - expected).abs() < 1e-12,
         "{} vs {expected}",
         r.objective
+    );
+}
+
+#[test]
+fn a_dive_forward_scores_worse_than_standing_still() {
+    // The calibrated human's best distance "jump" under the objective that still counted a
+    // fall's distance: it falls forward like a plank and its feet land far past the start line
+    // after its trunk has reached the ground.
+    let v = common::fixture("human_distance_dive.json");
+    let settings = common::settings(&v);
+    assert_eq!(settings.objective, Objective::Distance);
+    let model = human();
+    let p = JumpProblem::new(model.clone(), settings).unwrap();
+    let dive = p.rollout(&common::params(&model, &v)).unwrap();
+    assert_eq!(dive.stop_reason, RolloutStopReason::Fallen);
+    let d = dive.distance_m.unwrap();
+    assert!(
+        (d - v["distance_m"].as_f64().unwrap()).abs() < 1e-9,
+        "the fixture's dive lands at {d} m"
+    );
+    assert!(d > 1.5, "the dive's feet land {d} m past the line");
+    // Its objective counts no distance, only the fall penalty and the activation.
+    let expected = p.settings().fall_penalty + p.settings().w_activation * dive.activation_cost;
+    assert!(
+        (dive.objective - expected).abs() < 1e-12,
+        "{} vs {expected}",
+        dive.objective
+    );
+    assert!(dive.objective > v["objective_before"].as_f64().unwrap() + 1.0);
+    // Standing still scores better: every muscle at 0.4 holds the calibrated human up for
+    // half a second (swaying back by 3 cm; later it falls back), its heel 0.21 m behind the
+    // toes' start line.
+    let still = JumpProblem::new(
+        model,
+        JumpSettings {
+            t_max: 0.5,
+            ..p.settings().clone()
+        },
+    )
+    .unwrap();
+    let stand = still.rollout(&vec![0.4; still.dim()]).unwrap();
+    assert_eq!(stand.stop_reason, RolloutStopReason::TimeLimit);
+    let (d_stand, back) = (stand.distance_m.unwrap(), stand.fall_back_m.unwrap());
+    assert!(
+        back < 0.05 && d_stand > -0.22,
+        "standing: D {d_stand}, back {back}"
+    );
+    assert!(
+        stand.objective < dive.objective,
+        "standing {} (D {:?}, back {:?}, {:?}) vs the dive {}",
+        stand.objective,
+        stand.distance_m,
+        stand.fall_back_m,
+        stand.stop_reason,
+        dive.objective
     );
 }

@@ -2,7 +2,8 @@
 //!
 //! Learning to jump with muscles: per-muscle natural-spline excitations ([`spline`]), the jump
 //! rollout and its objective ([`rollout`]) through an explicit phase machine ([`phase`]), a reproducible,
-//! resumable CMA-ES driver evaluating each generation in parallel ([`cmaes_driver`]), its
+//! resumable CMA-ES driver evaluating each generation in parallel ([`cmaes_driver`]) with a
+//! load-balanced schedule ([`balance`]), its
 //! durable journal ([`journal`]) and progress hooks ([`observer`]).
 //!
 //! ```
@@ -30,6 +31,7 @@
 //! assert_eq!(best.objective, result.best_fitness);
 //! ```
 
+pub mod balance;
 pub mod cmaes_driver;
 pub mod journal;
 pub mod observer;

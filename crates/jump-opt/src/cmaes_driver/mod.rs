@@ -17,7 +17,9 @@
 //! - `cmaes` exposes neither the samples nor the order it drew them in (it sorts the evaluated
 //!   points by fitness internally, and a parallel evaluation runs in no particular order). The
 //!   driver therefore runs **two identical `cmaes` instances in lock step**: the *leader*
-//!   evaluates the generation with `next_parallel()`, recording `exact bits of x -> fitness`;
+//!   hands the generation's samples to the driver from inside `next_parallel()`, which
+//!   evaluates them with its own load-balanced schedule and records `exact bits of x ->
+//!   fitness` (see `parallel.rs` and `gate.rs`);
 //!   the *follower* then runs the same generation with the serial `next()`, whose objective
 //!   calls arrive in sample order and are answered from the leader's record. So the follower
 //!   sees the samples in sample order (this is the order of `GenerationStats::fitness` and of
@@ -63,11 +65,15 @@
 //! - `error.rs`: [`DriverError`].
 //! - `parallel.rs`: the leader/follower pair of `cmaes` instances and the bridge that
 //!   evaluates a generation in parallel and hands the values back in sample order.
+//! - `gate.rs`: where the leader's objective calls hand their samples to the driver and wait
+//!   for the values of its balanced evaluation
+//!   ([`balance::map_balanced`](crate::balance::map_balanced)).
 //! - `replay.rs`: the checks of a resume from a journal.
 //! - `run.rs`: the builder [`Optimizer`], the run state [`Run`] with its
 //!   [`Run::run_generation`], and [`OptimizeResult`].
 
 mod error;
+mod gate;
 mod parallel;
 mod replay;
 mod run;

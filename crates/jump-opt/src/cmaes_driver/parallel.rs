@@ -1,11 +1,24 @@
-//! The parallel bridge: a leader `cmaes` instance evaluates a generation on the rayon pool, a
-//! follower instance runs the same generation serially and is answered from the leader's
-//! values, so the samples come out in sample order whatever the thread schedule (see the
-//! [module documentation](super)).
+//! The parallel bridge: a leader `cmaes` instance hands a generation's samples to the driver,
+//! which evaluates them on the rayon pool with its own scheduling; a follower instance runs the
+//! same generation serially and is answered from the leader's values, so the samples come out
+//! in sample order whatever the thread schedule (see the [module documentation](super)).
 //!
 //! [`Pair`] is the two instances of one restart; [`Pair::evaluate`] runs a generation with
 //! the objective, [`Pair::replay`] one with journaled values, and both check that the two
 //! instances agree bit for bit before handing back the [`Drawn`] samples.
+//!
+//! # Scheduling
+//!
+//! `cmaes` 0.2 has no ask/tell interface: its `next_parallel()` draws the samples, evaluates
+//! them with its own `par_iter` and updates the distribution in one call. The leader's
+//! `next_parallel()` therefore runs on a *gate pool* of `population` threads whose objective
+//! calls only register their sample and wait ([`gate`](super::gate)); the driver's thread
+//! meanwhile collects the samples, evaluates them on the run's pool with
+//! [`map_balanced`] (one rollout per scheduling step, any thread takes the next one, so the
+//! generation's tail is at most one rollout per thread instead of one of rayon's chunks) and
+//! publishes the values, which the waiting calls hand back to `cmaes`. Every value is the
+//! objective's at the exact bits of its sample, so no result depends on the thread count, on
+//! the evaluation order or on which batch a sample was evaluated in.
 
 use std::collections::HashMap;
 use std::panic::{catch_unwind, AssertUnwindSafe};
@@ -14,12 +27,17 @@ use std::sync::{Arc, Mutex, MutexGuard, PoisonError};
 use cmaes::{CMAESOptions, DVector, ObjectiveFunction, ParallelObjectiveFunction, CMAES};
 
 use super::error::{panic_message, DriverError};
+use super::gate::Gate;
 use super::Objective;
+use crate::balance::map_balanced;
 
 /// Where a [`Bridge`] gets fitness values from.
 enum Feed {
-    /// Evaluate the objective (parallel calls); record `(x bits, f)` in call order.
-    Live,
+    /// No generation in progress: any call is a fault.
+    Idle,
+    /// Register each sample at the gate and return the value the driver publishes there
+    /// (parallel calls).
+    Gated(Arc<Gate>),
     /// Return these values in call order (serial calls come in sample order).
     Replay { values: Vec<f64>, next: usize },
     /// Return the value recorded for the exact bits of `x`.
@@ -28,8 +46,6 @@ enum Feed {
 
 struct BridgeState {
     feed: Feed,
-    /// Live evaluations, in completion order (not deterministic; only used as a lookup table).
-    live: Vec<(Vec<u64>, f64)>,
     /// Serial calls `(x, f)`, in call order = sample order.
     serial: Vec<(Vec<f64>, f64)>,
     /// First inconsistency seen, reported after the generation.
@@ -44,8 +60,7 @@ struct Shared(Arc<Mutex<BridgeState>>);
 impl Shared {
     fn new() -> Self {
         Shared(Arc::new(Mutex::new(BridgeState {
-            feed: Feed::Live,
-            live: Vec::new(),
+            feed: Feed::Idle,
             serial: Vec::new(),
             fault: None,
         })))
@@ -58,7 +73,6 @@ impl Shared {
     fn set_feed(&self, feed: Feed) {
         let mut st = self.lock();
         st.feed = feed;
-        st.live.clear();
         st.serial.clear();
         st.fault = None;
     }
@@ -70,7 +84,6 @@ impl Shared {
             _ => 0,
         };
         Taken {
-            live: std::mem::take(&mut st.live),
             serial: std::mem::take(&mut st.serial),
             fault: st.fault.take(),
             unread,
@@ -80,8 +93,6 @@ impl Shared {
 
 /// What a [`Bridge`] recorded during one generation.
 struct Taken {
-    /// Live evaluations `(x bits, f)`, in completion order.
-    live: Vec<(Vec<u64>, f64)>,
     /// Serial calls `(x, f)`, in sample order.
     serial: Vec<(Vec<f64>, f64)>,
     /// First inconsistency seen.
@@ -91,8 +102,7 @@ struct Taken {
 }
 
 /// The objective function a `cmaes` instance calls: answers from its [`Feed`].
-struct Bridge<'a, O: ?Sized> {
-    objective: &'a O,
+struct Bridge {
     penalty: f64,
     state: Shared,
 }
@@ -101,27 +111,25 @@ fn bits(x: &[f64]) -> Vec<u64> {
     x.iter().map(|v| v.to_bits()).collect()
 }
 
-impl<O: Objective + ?Sized> Bridge<'_, O> {
-    fn eval_objective(&self, x: &[f64]) -> f64 {
-        let f = self.objective.evaluate(x);
-        if f.is_finite() {
-            f
-        } else {
-            self.penalty
-        }
+/// The objective's value at `x`, non-finite values replaced by `penalty`.
+fn eval_objective<O: Objective + ?Sized>(objective: &O, penalty: f64, x: &[f64]) -> f64 {
+    let f = objective.evaluate(x);
+    if f.is_finite() {
+        f
+    } else {
+        penalty
     }
+}
 
+impl Bridge {
     /// Called by `next()`: serial, in sample order.
     fn serial_eval(&self, x: &DVector<f64>) -> f64 {
         let xs = x.as_slice();
-        let live = matches!(self.state.lock().feed, Feed::Live);
-        let f = if live {
-            self.eval_objective(xs)
-        } else {
+        let f = {
             let mut st = self.state.lock();
             let st = &mut *st;
             let got = match &mut st.feed {
-                Feed::Live => None,
+                Feed::Idle | Feed::Gated(_) => None,
                 Feed::Replay { values, next } => {
                     let v = values.get(*next).copied();
                     *next += 1;
@@ -134,6 +142,9 @@ impl<O: Objective + ?Sized> Bridge<'_, O> {
                 None => {
                     if st.fault.is_none() {
                         st.fault = Some(match st.feed {
+                            Feed::Idle | Feed::Gated(_) => {
+                                "serial evaluation outside replay or lookup mode".to_string()
+                            }
                             Feed::Replay { .. } => {
                                 "cmaes asked for more samples than the journal line holds".to_string()
                             }
@@ -151,29 +162,34 @@ impl<O: Objective + ?Sized> Bridge<'_, O> {
         f
     }
 
-    /// Called by `next_parallel()`: any thread, any order.
+    /// Called by `next_parallel()` on a gate thread: any order.
     fn parallel_eval(&self, x: &DVector<f64>) -> f64 {
-        let xs = x.as_slice();
-        if !matches!(self.state.lock().feed, Feed::Live) {
+        let gate = {
             let mut st = self.state.lock();
-            if st.fault.is_none() {
-                st.fault = Some("parallel evaluation outside live mode".to_string());
+            match &st.feed {
+                Feed::Gated(gate) => gate.clone(),
+                _ => {
+                    if st.fault.is_none() {
+                        st.fault = Some("parallel evaluation outside gated mode".to_string());
+                    }
+                    return self.penalty;
+                }
             }
-            return self.penalty;
-        }
-        let f = self.eval_objective(xs);
-        self.state.lock().live.push((bits(xs), f));
-        f
+        };
+        let slot = gate.register(x.as_slice());
+        // `None`: the evaluation failed and the driver reports it after the generation; any
+        // finite value lets cmaes finish the call.
+        gate.wait(slot).unwrap_or(self.penalty)
     }
 }
 
-impl<O: Objective + ?Sized> ObjectiveFunction for Bridge<'_, O> {
+impl ObjectiveFunction for Bridge {
     fn evaluate(&mut self, x: &DVector<f64>) -> f64 {
         self.serial_eval(x)
     }
 }
 
-impl<O: Objective + ?Sized> ParallelObjectiveFunction for Bridge<'_, O> {
+impl ParallelObjectiveFunction for Bridge {
     fn evaluate_parallel(&self, x: &DVector<f64>) -> f64 {
         self.parallel_eval(x)
     }
@@ -189,10 +205,14 @@ pub(super) struct Drawn {
 
 /// The leader and follower `cmaes` instances of one restart.
 pub(super) struct Pair<'a, O: ?Sized> {
-    leader: CMAES<Bridge<'a, O>>,
-    follower: CMAES<Bridge<'a, O>>,
+    objective: &'a O,
+    penalty: f64,
+    leader: CMAES<Bridge>,
+    follower: CMAES<Bridge>,
     lead_state: Shared,
     fol_state: Shared,
+    /// The gate pool of the leader's `next_parallel()`, built at the first generation.
+    gate_pool: Option<rayon::ThreadPool>,
 }
 
 impl<'a, O: Objective + ?Sized> Pair<'a, O> {
@@ -200,7 +220,6 @@ impl<'a, O: Objective + ?Sized> Pair<'a, O> {
     pub fn new(objective: &'a O, options: CMAESOptions, penalty: f64) -> Result<Self, DriverError> {
         let (lead_state, fol_state) = (Shared::new(), Shared::new());
         let bridge = |state: &Shared| Bridge {
-            objective,
             penalty,
             state: state.clone(),
         };
@@ -212,10 +231,13 @@ impl<'a, O: Objective + ?Sized> Pair<'a, O> {
             .build(bridge(&fol_state))
             .map_err(|e| DriverError::Cmaes(format!("{e:?}")))?;
         Ok(Pair {
+            objective,
+            penalty,
             leader,
             follower,
             lead_state,
             fol_state,
+            gate_pool: None,
         })
     }
 
@@ -229,26 +251,60 @@ impl<'a, O: Objective + ?Sized> Pair<'a, O> {
         self.follower.sigma()
     }
 
-    /// Generation `g` with the objective: the leader evaluates in parallel on `pool`, the
-    /// follower is answered from the leader's values.
+    /// Generation `g` with the objective: the leader hands its samples over through the gate,
+    /// the driver evaluates them on `pool`, and the follower is answered from their values.
     pub fn evaluate(
         &mut self,
         pool: &rayon::ThreadPool,
         g: usize,
         population: usize,
     ) -> Result<Drawn, DriverError> {
-        self.lead_state.set_feed(Feed::Live);
-        let leader = &mut self.leader;
-        let lead_term = catch_unwind(AssertUnwindSafe(|| pool.install(|| leader.next_parallel())))
+        if self.gate_pool.is_none() {
+            // Idle threads that only wait at the gate: a small stack is plenty.
+            let built = rayon::ThreadPoolBuilder::new()
+                .num_threads(population)
+                .thread_name(|i| format!("jump-gate-{i}"))
+                .stack_size(256 * 1024)
+                .build()
+                .map_err(|e| DriverError::Internal(format!("gate pool: {e}")))?;
+            self.gate_pool = Some(built);
+        }
+        let Pair {
+            objective,
+            penalty,
+            leader,
+            lead_state,
+            gate_pool: Some(gate_pool),
+            ..
+        } = self
+        else {
+            return Err(DriverError::Internal("no gate pool".to_string()));
+        };
+        let (objective, penalty) = (*objective, *penalty);
+        let gate = Arc::new(Gate::new(population));
+        lead_state.set_feed(Feed::Gated(gate.clone()));
+        let (lead_term, evaluated) = std::thread::scope(|s| {
+            let gate_l = &*gate;
+            let lead = s.spawn(move || {
+                let term = catch_unwind(AssertUnwindSafe(|| gate_pool.install(|| leader.next_parallel())));
+                gate_l.finish();
+                term
+            });
+            let evaluated = evaluate_batches(pool, &gate, objective, penalty);
+            (lead.join(), evaluated)
+        });
+        lead_state.set_feed(Feed::Idle);
+        evaluated?;
+        let lead_term = lead_term
+            .map_err(|p| DriverError::ObjectivePanicked(panic_message(p)))?
             .map_err(|p| DriverError::ObjectivePanicked(panic_message(p)))?;
         let Taken {
-            live,
-            fault: lead_fault,
-            ..
+            fault: lead_fault, ..
         } = self.lead_state.take();
         if let Some(f) = lead_fault {
             return Err(DriverError::Internal(f));
         }
+        let live = gate.take_evaluated();
         if live.len() != population {
             return Err(DriverError::Internal(format!(
                 "generation {g}: {} evaluations for a population of {population}",
@@ -256,8 +312,13 @@ impl<'a, O: Objective + ?Sized> Pair<'a, O> {
             )));
         }
         let mut map: HashMap<Vec<u64>, f64> = HashMap::with_capacity(live.len());
-        for (key, f) in live {
-            if let Some(old) = map.insert(key, f) {
+        for (x, f) in live {
+            let Some(f) = f else {
+                return Err(DriverError::Internal(format!(
+                    "generation {g}: a sample registered at the gate was never evaluated"
+                )));
+            };
+            if let Some(old) = map.insert(bits(&x), f) {
                 if old.to_bits() != f.to_bits() {
                     return Err(DriverError::Internal(format!(
                         "generation {g}: the objective returned {old:e} and {f:e} for \
@@ -266,7 +327,7 @@ impl<'a, O: Objective + ?Sized> Pair<'a, O> {
                 }
             }
         }
-        self.fol_state.set_feed(Feed::Lookup { map });
+                self.fol_state.set_feed(Feed::Lookup { map });
         let fol_term = self.follower.next();
         let fol = self.fol_state.take();
         if let Some(f) = fol.fault {
@@ -334,6 +395,33 @@ impl<'a, O: Objective + ?Sized> Pair<'a, O> {
             end_reasons: fol_reasons,
         })
     }
+}
+
+/// Evaluates the samples arriving at `gate`, batch by batch, on `pool` and publishes their
+/// values; on a panic of the objective, aborts the gate (so the leader's calls return) and
+/// reports it.
+fn evaluate_batches<O: Objective + ?Sized>(
+    pool: &rayon::ThreadPool,
+    gate: &Gate,
+    objective: &O,
+    penalty: f64,
+) -> Result<(), DriverError> {
+    while let Some((first, xs)) = gate.next_batch() {
+        // A fixed order (by the samples' bits) so that the schedule does not depend on the
+        // order in which the gate threads happened to register.
+        let keys: Vec<Vec<u64>> = xs.iter().map(|x| bits(x)).collect();
+        let mut order: Vec<usize> = (0..xs.len()).collect();
+        order.sort_by(|&a, &b| keys[a].cmp(&keys[b]));
+        let run = || map_balanced(pool, &xs, &order, |_, x| eval_objective(objective, penalty, x));
+        match catch_unwind(AssertUnwindSafe(run)) {
+            Ok(values) => gate.publish(first, &values),
+            Err(p) => {
+                gate.abort();
+                return Err(DriverError::ObjectivePanicked(panic_message(p)));
+            }
+        }
+    }
+    Ok(())
 }
 
 fn same_bits(a: &[f64], b: &[f64]) -> bool {

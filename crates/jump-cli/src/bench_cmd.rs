@@ -1,14 +1,24 @@
-//! `jump bench`: steps/s, us per step, rollouts/s on 1 thread and on all threads, the speedup
-//! and the share of steps that fell back to Clarabel, per model.
+//! `jump bench`: steps/s, us per step, rollouts/s on 1 thread and on `--threads` threads, the
+//! speedup, the parallel run's idle share and the share of steps that fell back to Clarabel,
+//! per model.
+//!
+//! The idle share is a load-independent measure of the schedule's balance: each parallel
+//! rollout's cost is its step count (a proxy for its CPU time, which the standard library does
+//! not expose), summed per pool thread and generation, and
+//! `idle = 1 - sum(busy) / (threads * max(busy))` is the share of the generation's makespan in
+//! steps that threads spent without a rollout, averaged over the generations. Which thread ran
+//! which rollout can depend on load; no cost does.
 
 use crate::builtin;
-use crate::cli::BenchArgs;
+use crate::cli::{BenchArgs, BenchSamples, BenchSchedule};
 use crate::settings::default_threads;
 use anyhow::Result;
+use jump_opt::balance::map_balanced;
+use jump_opt::cmaes_driver::{CmaesSettings, Objective, Optimizer};
 use jump_opt::rollout::{JumpProblem, JumpSettings};
 use rayon::prelude::*;
 use serde::Serialize;
-use std::sync::Arc;
+use std::sync::{Arc, Mutex, PoisonError};
 use std::time::Instant;
 
 /// Figures for one model.
@@ -28,8 +38,13 @@ pub struct BenchRow {
     pub rollouts_per_s_all: f64,
     /// Threads used for the parallel figure.
     pub threads: usize,
+    /// How the parallel figure scheduled the rollouts.
+    pub schedule: BenchSchedule,
     /// rollouts_per_s_all / rollouts_per_s_1.
     pub speedup: f64,
+    /// Mean over generations of the parallel run's idle share of the makespan in steps
+    /// (module documentation).
+    pub idle_fraction: f64,
     /// Share of steps solved by the Clarabel fallback.
     pub fallback_fraction: f64,
 }
@@ -41,6 +56,44 @@ fn params(dim: usize, k: usize) -> Vec<f64> {
         .collect()
 }
 
+/// The points a CMA-ES run (population `n`, `gens` generations, from all knots 0.3, the
+/// default seed and step size) evaluates, generation by generation: rollout lengths as uneven
+/// as in `jump optimize`.
+fn cmaes_samples(problem: &JumpProblem, n: usize, gens: usize) -> Result<Vec<Vec<f64>>> {
+    let recorder = Recorder {
+        problem,
+        seen: Mutex::new(Vec::with_capacity(n * gens)),
+    };
+    let settings = CmaesSettings {
+        population: n,
+        max_generations: gens,
+        threads: 1,
+        ..CmaesSettings::default()
+    };
+    Optimizer::new(&recorder, &vec![0.3; problem.dim()])
+        .settings(settings)
+        .run()?;
+    let seen = recorder.seen.into_inner().unwrap_or_else(PoisonError::into_inner);
+    anyhow::ensure!(seen.len() == n * gens, "the CMA-ES run stopped after {} samples", seen.len());
+    Ok(seen)
+}
+
+/// The jump objective, recording every point it is asked for.
+struct Recorder<'a> {
+    problem: &'a JumpProblem,
+    seen: Mutex<Vec<Vec<f64>>>,
+}
+
+impl Objective for Recorder<'_> {
+    fn dim(&self) -> usize {
+        self.problem.dim()
+    }
+    fn evaluate(&self, x: &[f64]) -> f64 {
+        self.seen.lock().unwrap_or_else(PoisonError::into_inner).push(x.to_vec());
+        Objective::evaluate(self.problem, x)
+    }
+}
+
 /// Entry point of `jump bench`.
 pub fn run(args: BenchArgs) -> Result<()> {
     let names = if args.models.is_empty() {
@@ -48,7 +101,7 @@ pub fn run(args: BenchArgs) -> Result<()> {
     } else {
         args.models.clone()
     };
-    let threads = default_threads();
+    let threads = args.threads.map_or_else(default_threads, |t| t as usize);
     let mut rows = Vec::new();
     for name in &names {
         let loaded = builtin::load(name)?;
@@ -58,6 +111,10 @@ pub fn run(args: BenchArgs) -> Result<()> {
         let gens = args.generations.max(1);
         let total = n * gens;
         let dim = problem.dim();
+        let xs: Vec<Vec<f64>> = match args.samples {
+            BenchSamples::Synthetic => (0..total).map(|k| params(dim, k)).collect(),
+            BenchSamples::Cmaes => cmaes_samples(&problem, n, gens)?,
+        };
         let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build()?;
         // Warm up the caches and the pool's threads.
         let _ = problem.rollout(&params(dim, 0))?;
@@ -72,7 +129,7 @@ pub fn run(args: BenchArgs) -> Result<()> {
         let t0 = Instant::now();
         for k in 0..total {
             let t = Instant::now();
-            let r = problem.rollout(&params(dim, k))?;
+            let r = problem.rollout(&xs[k])?;
             per_step.push(t.elapsed().as_secs_f64() / r.steps.max(1) as f64);
             steps += r.steps;
             fallbacks += r.fallbacks;
@@ -81,15 +138,28 @@ pub fn run(args: BenchArgs) -> Result<()> {
         per_step.sort_by(f64::total_cmp);
         // All threads: one generation at a time, each a parallel batch of n rollouts, so the
         // tail of every generation (its longest rollout) counts as in `jump optimize`.
+        let timed = |k: usize| {
+            let r = problem.rollout(&xs[k]);
+            Timed {
+                ok: r.is_ok(),
+                thread: rayon::current_thread_index().unwrap_or(0),
+                steps: r.map_or(0, |r| r.steps),
+            }
+        };
         let t1 = Instant::now();
         let mut ok = true;
+        let mut idle = 0.0;
         for g in 0..gens {
-            ok &= pool.install(|| {
-                (g * n..(g + 1) * n)
-                    .into_par_iter()
-                    .map(|k| problem.rollout(&params(dim, k)).is_ok())
-                    .reduce(|| true, |a, b| a && b)
-            });
+            let ks: Vec<usize> = (g * n..(g + 1) * n).collect();
+            let done: Vec<Timed> = match args.schedule {
+                BenchSchedule::Balanced => {
+                    let order: Vec<usize> = (0..n).collect();
+                    map_balanced(&pool, &ks, &order, |_, &k| timed(k))
+                }
+                BenchSchedule::Rayon => pool.install(|| ks.par_iter().map(|&k| timed(k)).collect()),
+            };
+            ok &= done.iter().all(|t| t.ok);
+            idle += idle_share(&done, threads);
         }
         let parallel = t1.elapsed().as_secs_f64();
         anyhow::ensure!(ok, "a rollout failed during the benchmark");
@@ -101,7 +171,9 @@ pub fn run(args: BenchArgs) -> Result<()> {
             rollouts_per_s_1: total as f64 / serial,
             rollouts_per_s_all: total as f64 / parallel,
             threads,
+            schedule: args.schedule,
             speedup: serial / parallel,
+            idle_fraction: idle / gens as f64,
             fallback_fraction: fallbacks as f64 / steps.max(1) as f64,
         });
     }
@@ -109,7 +181,7 @@ pub fn run(args: BenchArgs) -> Result<()> {
         outln!("{}", serde_json::to_string_pretty(&rows)?)?;
     } else {
         outln!(
-            "{:<8} {:>12} {:>10} {:>10} {:>12} {:>14} {:>8} {:>10}",
+            "{:<8} {:>12} {:>10} {:>10} {:>12} {:>14} {:>8} {:>6} {:>10}",
             "model",
             "steps/s",
             "us/step",
@@ -117,11 +189,12 @@ pub fn run(args: BenchArgs) -> Result<()> {
             "rollouts/s 1",
             format!("rollouts/s {threads}"),
             "speedup",
+            "idle",
             "fallback"
         )?;
         for r in &rows {
             outln!(
-                "{:<8} {:>12.0} {:>10.2} {:>10.0} {:>12.1} {:>14.1} {:>8.2} {:>9.3}%",
+                "{:<8} {:>12.0} {:>10.2} {:>10.0} {:>12.1} {:>14.1} {:>8.2} {:>6} {:>9.3}%",
                 r.model,
                 r.steps_per_s,
                 r.us_per_step,
@@ -129,9 +202,31 @@ pub fn run(args: BenchArgs) -> Result<()> {
                 r.rollouts_per_s_1,
                 r.rollouts_per_s_all,
                 r.speedup,
+                format!("{:.1}%", 100.0 * r.idle_fraction),
                 100.0 * r.fallback_fraction
             )?;
         }
     }
     Ok(())
+}
+
+/// One parallel rollout: whether it succeeded, the pool thread that ran it and its steps.
+struct Timed {
+    ok: bool,
+    thread: usize,
+    steps: u64,
+}
+
+/// `1 - sum(busy) / (threads * max(busy))` over one generation, busy = steps per thread.
+fn idle_share(done: &[Timed], threads: usize) -> f64 {
+    let n = threads.max(1);
+    let mut busy = vec![0u64; n];
+    for t in done {
+        busy[t.thread.min(n - 1)] += t.steps;
+    }
+    let max = busy.iter().copied().max().unwrap_or(0);
+    if max == 0 {
+        return 0.0;
+    }
+    1.0 - busy.iter().sum::<u64>() as f64 / (busy.len() as f64 * max as f64)
 }

@@ -254,10 +254,40 @@ pub struct BenchArgs {
     #[arg(long, default_value_t = 40)]
     pub rollouts: usize,
     /// Generations to time, each a batch of `--rollouts` distinct parameter vectors evaluated
-    /// one after the other (1 thread) and in parallel (all threads), as the optimiser does.
+    /// one after the other (1 thread) and in parallel (`--threads`), as the optimiser does.
     #[arg(long, default_value_t = 5)]
     pub generations: usize,
+    /// Threads of the parallel figure [default: all cores].
+    #[arg(long, value_parser = clap::value_parser!(u64).range(1..=1024))]
+    pub threads: Option<u64>,
+    /// How the parallel figure spreads a generation over the threads.
+    #[arg(long, value_enum, default_value_t = BenchSchedule::Balanced)]
+    pub schedule: BenchSchedule,
+    /// Which parameter vectors the generations evaluate.
+    #[arg(long, value_enum, default_value_t = BenchSamples::Synthetic)]
+    pub samples: BenchSamples,
     /// Machine-readable output.
     #[arg(long)]
     pub json: bool,
+}
+
+/// `jump bench --samples`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum BenchSamples {
+    /// Fixed vectors spread around all knots 0.3 (rollouts of similar length).
+    Synthetic,
+    /// The generations of a CMA-ES run from all knots 0.3 (recorded on one thread first), as
+    /// uneven in length as those of `jump optimize`.
+    Cmaes,
+}
+
+/// `jump bench --schedule`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum, serde::Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum BenchSchedule {
+    /// One rollout at a time, any thread takes the next (`jump optimize`'s schedule).
+    Balanced,
+    /// rayon's `par_iter` over the generation (contiguous chunks per thread), the schedule of
+    /// the `cmaes` crate's own `next_parallel()`.
+    Rayon,
 }

@@ -74,7 +74,11 @@ fn cmaes_samples(problem: &JumpProblem, n: usize, gens: usize) -> Result<Vec<Vec
         .settings(settings)
         .run()?;
     let seen = recorder.seen.into_inner().unwrap_or_else(PoisonError::into_inner);
-    anyhow::ensure!(seen.len() == n * gens, "the CMA-ES run stopped after {} samples", seen.len());
+    anyhow::ensure!(
+        seen.len() == n * gens,
+        "the CMA-ES run stopped after {} samples",
+        seen.len()
+    );
     Ok(seen)
 }
 
@@ -89,7 +93,10 @@ impl Objective for Recorder<'_> {
         self.problem.dim()
     }
     fn evaluate(&self, x: &[f64]) -> f64 {
-        self.seen.lock().unwrap_or_else(PoisonError::into_inner).push(x.to_vec());
+        self.seen
+            .lock()
+            .unwrap_or_else(PoisonError::into_inner)
+            .push(x.to_vec());
         Objective::evaluate(self.problem, x)
     }
 }
@@ -127,9 +134,9 @@ pub fn run(args: BenchArgs) -> Result<()> {
         let mut per_step = Vec::with_capacity(total);
         let (mut steps, mut fallbacks) = (0u64, 0u64);
         let t0 = Instant::now();
-        for k in 0..total {
+        for x in &xs {
             let t = Instant::now();
-            let r = problem.rollout(&xs[k])?;
+            let r = problem.rollout(x)?;
             per_step.push(t.elapsed().as_secs_f64() / r.steps.max(1) as f64);
             steps += r.steps;
             fallbacks += r.fallbacks;

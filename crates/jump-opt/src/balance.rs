@@ -30,7 +30,10 @@ where
     R: Send,
     F: Fn(usize, &T) -> R + Sync,
 {
-    assert!(is_permutation(order, items.len()), "order is not a permutation of the items");
+    assert!(
+        is_permutation(order, items.len()),
+        "order is not a permutation of the items"
+    );
     let cursor = AtomicUsize::new(0);
     let per_worker: Vec<Vec<(usize, R)>> = pool.broadcast(|_| {
         let mut done = Vec::new();
@@ -65,7 +68,10 @@ mod tests {
     use std::sync::Mutex;
 
     fn pool(threads: usize) -> rayon::ThreadPool {
-        rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap()
+        rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap()
     }
 
     #[test]

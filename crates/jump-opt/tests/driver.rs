@@ -202,6 +202,96 @@ fn bitwise_identical_across_thread_counts_and_runs() {
     }
 }
 
+/// Sphere whose cost varies by three orders of magnitude from sample to sample (as rollouts
+/// do: a fall stops early, a jump runs to its apex), and whose value depends on every
+/// iteration of its work loop, so the work cannot be skipped.
+struct Uneven {
+    dim: usize,
+    calls: AtomicUsize,
+    /// Calls at the cheapest and at the dearest cost.
+    light: AtomicUsize,
+    heavy: AtomicUsize,
+}
+
+impl Uneven {
+    /// Work-loop iterations at `x`: 100 to 100 000, set by the low bits of `x[0]`.
+    fn iterations(x: &[f64]) -> u64 {
+        let spread = [100, 300, 1_000, 3_000, 10_000, 30_000, 100_000];
+        spread[(x[0].to_bits() % spread.len() as u64) as usize]
+    }
+}
+
+impl Objective for Uneven {
+    fn dim(&self) -> usize {
+        self.dim
+    }
+    fn evaluate(&self, x: &[f64]) -> f64 {
+        self.calls.fetch_add(1, Ordering::Relaxed);
+        let n = Self::iterations(x);
+        match n {
+            100 => self.light.fetch_add(1, Ordering::Relaxed),
+            100_000 => self.heavy.fetch_add(1, Ordering::Relaxed),
+            _ => 0,
+        };
+        let mut acc = 0.0f64;
+        for k in 0..n {
+            acc = (acc + (k as f64).sqrt()).sin();
+        }
+        x.iter().map(|v| (v - 0.2) * (v - 0.2)).sum::<f64>() + 1e-9 * acc
+    }
+}
+
+#[test]
+fn uneven_costs_give_identical_fitness_and_journal_for_one_two_and_three_threads() {
+    // Two restarts, the second with a doubled population (40 to 80 gate threads).
+    let base = CmaesSettings {
+        max_generations_per_restart: Some(3),
+        ipop_restarts: 1,
+        ..settings(17, 40, 6)
+    };
+    let mut outputs = Vec::new();
+    for threads in [1, 2, 3] {
+        let obj = Uneven {
+            dim: 6,
+            calls: AtomicUsize::new(0),
+            light: AtomicUsize::new(0),
+            heavy: AtomicUsize::new(0),
+        };
+        let s = CmaesSettings {
+            threads,
+            ..base.clone()
+        };
+        let path = tmp(&format!("uneven-{threads}.jsonl"));
+        let mut w = JournalWriter::create(&path).unwrap();
+        let r = run(&obj, &[0.5; 6], &s, &[], Some(&mut w));
+        drop(w);
+        assert_eq!(r.generations.len(), 6);
+        assert_eq!(r.restarts.len(), 2);
+        assert_eq!(r.generations[5].population, 80);
+        // Every sample evaluated exactly once: 3 x 40 + 3 x 80.
+        assert_eq!(obj.calls.load(Ordering::Relaxed), 360);
+        // The costs really are uneven: both extremes occur (about 1 in 7 samples each).
+        assert!(obj.light.load(Ordering::Relaxed) > 20);
+        assert!(obj.heavy.load(Ordering::Relaxed) > 20);
+        let fitness: Vec<Vec<u64>> = r
+            .generations
+            .iter()
+            .map(|g| g.fitness.iter().map(|f| f.to_bits()).collect())
+            .collect();
+        outputs.push((fitness, fs::read(&path).unwrap(), fingerprint(&r)));
+    }
+    assert_eq!(
+        outputs[0].1.iter().filter(|&&b| b == b'\n').count(),
+        6,
+        "journal lines"
+    );
+    for (threads, out) in [2, 3].iter().zip(&outputs[1..]) {
+        assert_eq!(out.0, outputs[0].0, "fitness bits, {threads} threads");
+        assert_eq!(out.1, outputs[0].1, "journal bytes, {threads} threads");
+        assert_eq!(out.2, outputs[0].2, "result, {threads} threads");
+    }
+}
+
 #[test]
 fn a_run_stepped_generation_by_generation_equals_run() {
     // Restarts (cap 4 per run), a resume from a journal's first 6 lines, the budget in the

@@ -327,7 +327,7 @@ impl<'a, O: Objective + ?Sized> Pair<'a, O> {
                 }
             }
         }
-                self.fol_state.set_feed(Feed::Lookup { map });
+        self.fol_state.set_feed(Feed::Lookup { map });
         let fol_term = self.follower.next();
         let fol = self.fol_state.take();
         if let Some(f) = fol.fault {

@@ -2,12 +2,16 @@
 //! speedup, the parallel run's idle share and the share of steps that fell back to Clarabel,
 //! per model.
 //!
-//! The idle share is a load-independent measure of the schedule's balance: each parallel
-//! rollout's cost is its step count (a proxy for its CPU time, which the standard library does
-//! not expose), summed per pool thread and generation, and
-//! `idle = 1 - sum(busy) / (threads * max(busy))` is the share of the generation's makespan in
-//! steps that threads spent without a rollout, averaged over the generations. Which thread ran
-//! which rollout can depend on load; no cost does.
+//! Two idle shares describe the schedule's balance, both in rollout steps (a proxy for CPU time,
+//! which the standard library does not expose), averaged over the generations, each
+//! `idle = 1 - sum(busy) / (threads * max(busy))` with `busy` the steps per thread:
+//!
+//! - `idle` (as run): `busy` from which pool thread actually ran which rollout. Under other
+//!   load this mixes the schedule's imbalance with preemption (a thread the kernel preempts
+//!   takes fewer rollouts under the balanced schedule, which shows here as imbalance);
+//! - `ideal idle`: the balanced schedule (one rollout at a time, the next to the first free
+//!   thread, in sample order) simulated on an otherwise idle machine from the step counts. It
+//!   does not depend on load at all.
 
 use crate::builtin;
 use crate::cli::{BenchArgs, BenchSamples, BenchSchedule};
@@ -45,6 +49,9 @@ pub struct BenchRow {
     /// Mean over generations of the parallel run's idle share of the makespan in steps
     /// (module documentation).
     pub idle_fraction: f64,
+    /// Mean over generations of the balanced schedule's idle share on an idle machine,
+    /// simulated from the step counts (module documentation).
+    pub ideal_idle_fraction: f64,
     /// Share of steps solved by the Clarabel fallback.
     pub fallback_fraction: f64,
 }
@@ -155,7 +162,7 @@ pub fn run(args: BenchArgs) -> Result<()> {
         };
         let t1 = Instant::now();
         let mut ok = true;
-        let mut idle = 0.0;
+        let (mut idle, mut ideal_idle) = (0.0, 0.0);
         for g in 0..gens {
             let ks: Vec<usize> = (g * n..(g + 1) * n).collect();
             let done: Vec<Timed> = match args.schedule {
@@ -167,6 +174,8 @@ pub fn run(args: BenchArgs) -> Result<()> {
             };
             ok &= done.iter().all(|t| t.ok);
             idle += idle_share(&done, threads);
+            let steps: Vec<u64> = done.iter().map(|t| t.steps).collect();
+            ideal_idle += list_schedule_idle(&steps, threads);
         }
         let parallel = t1.elapsed().as_secs_f64();
         anyhow::ensure!(ok, "a rollout failed during the benchmark");
@@ -181,6 +190,7 @@ pub fn run(args: BenchArgs) -> Result<()> {
             schedule: args.schedule,
             speedup: serial / parallel,
             idle_fraction: idle / gens as f64,
+            ideal_idle_fraction: ideal_idle / gens as f64,
             fallback_fraction: fallbacks as f64 / steps.max(1) as f64,
         });
     }
@@ -188,7 +198,7 @@ pub fn run(args: BenchArgs) -> Result<()> {
         outln!("{}", serde_json::to_string_pretty(&rows)?)?;
     } else {
         outln!(
-            "{:<8} {:>12} {:>10} {:>10} {:>12} {:>14} {:>8} {:>6} {:>10}",
+            "{:<8} {:>12} {:>10} {:>10} {:>12} {:>14} {:>8} {:>6} {:>11} {:>10}",
             "model",
             "steps/s",
             "us/step",
@@ -197,11 +207,12 @@ pub fn run(args: BenchArgs) -> Result<()> {
             format!("rollouts/s {threads}"),
             "speedup",
             "idle",
+            "ideal idle",
             "fallback"
         )?;
         for r in &rows {
             outln!(
-                "{:<8} {:>12.0} {:>10.2} {:>10.0} {:>12.1} {:>14.1} {:>8.2} {:>6} {:>9.3}%",
+                "{:<8} {:>12.0} {:>10.2} {:>10.0} {:>12.1} {:>14.1} {:>8.2} {:>6} {:>11} {:>9.3}%",
                 r.model,
                 r.steps_per_s,
                 r.us_per_step,
@@ -210,6 +221,7 @@ pub fn run(args: BenchArgs) -> Result<()> {
                 r.rollouts_per_s_all,
                 r.speedup,
                 format!("{:.1}%", 100.0 * r.idle_fraction),
+                format!("{:.1}%", 100.0 * r.ideal_idle_fraction),
                 100.0 * r.fallback_fraction
             )?;
         }
@@ -231,6 +243,22 @@ fn idle_share(done: &[Timed], threads: usize) -> f64 {
     for t in done {
         busy[t.thread.min(n - 1)] += t.steps;
     }
+    idle_of(&busy)
+}
+
+/// The idle share of one generation under the balanced schedule on an idle machine: each
+/// rollout (cost `steps`, in sample order) goes to the thread that is free first.
+fn list_schedule_idle(steps: &[u64], threads: usize) -> f64 {
+    let mut busy = vec![0u64; threads.max(1)];
+    for &s in steps {
+        let first_free = (0..busy.len()).min_by_key(|&t| busy[t]).unwrap_or(0);
+        busy[first_free] += s;
+    }
+    idle_of(&busy)
+}
+
+/// `1 - sum(busy) / (threads * max(busy))`; 0 for no work.
+fn idle_of(busy: &[u64]) -> f64 {
     let max = busy.iter().copied().max().unwrap_or(0);
     if max == 0 {
         return 0.0;

@@ -644,4 +644,39 @@ fn bench_json_reports_consistent_figures() {
     assert!((speedup / ratio - 1.0).abs() < 1e-9);
     let f = num(r, "fallback_fraction");
     assert!((0.0..=1.0).contains(&f));
+    for key in ["idle_fraction", "ideal_idle_fraction"] {
+        let idle = num(r, key);
+        assert!((0.0..1.0).contains(&idle), "{key} {idle}");
+    }
+    assert_eq!(r["schedule"], "balanced");
+}
+
+#[test]
+fn bench_on_cmaes_samples_with_the_rayon_schedule() {
+    let tmp = TempDir::new("bench_cmaes");
+    let out = run_ok(
+        tmp.path(),
+        &[
+            "bench",
+            "fish",
+            "--rollouts",
+            "4",
+            "--generations",
+            "2",
+            "--threads",
+            "2",
+            "--samples",
+            "cmaes",
+            "--schedule",
+            "rayon",
+            "--json",
+        ],
+    );
+    let rows: Value = serde_json::from_str(&out.stdout).expect("bench --json is one JSON array");
+    let r = &rows.as_array().expect("an array of rows")[0];
+    assert_eq!(r["threads"], 2);
+    assert_eq!(r["schedule"], "rayon");
+    // Two threads, four rollouts of at least one step: the ideal schedule idles less than half.
+    let ideal = num(r, "ideal_idle_fraction");
+    assert!((0.0..0.5).contains(&ideal), "ideal idle {ideal}");
 }

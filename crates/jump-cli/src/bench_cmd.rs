@@ -80,12 +80,17 @@ fn cmaes_samples(problem: &JumpProblem, n: usize, gens: usize) -> Result<Vec<Vec
     Optimizer::new(&recorder, &vec![0.3; problem.dim()])
         .settings(settings)
         .run()?;
-    let seen = recorder.seen.into_inner().unwrap_or_else(PoisonError::into_inner);
+    let mut seen = recorder.seen.into_inner().unwrap_or_else(PoisonError::into_inner);
     anyhow::ensure!(
         seen.len() == n * gens,
         "the CMA-ES run stopped after {} samples",
         seen.len()
     );
+    // The driver's evaluation order is not the sample order: a fixed order per generation.
+    let key = |x: &Vec<f64>| x.iter().map(|v| v.to_bits()).collect::<Vec<u64>>();
+    for generation in seen.chunks_mut(n) {
+        generation.sort_by_key(key);
+    }
     Ok(seen)
 }
 

@@ -21,7 +21,7 @@ use std::sync::{Condvar, Mutex, MutexGuard, PoisonError};
 use std::time::{Duration, Instant};
 
 /// How long the driver waits for a further sample before it evaluates an incomplete batch.
-pub(super) const STALL: Duration = Duration::from_millis(50);
+pub(super) const STALL: Duration = Duration::from_millis(200);
 
 /// A registered sample's slot, its index in registration order.
 pub(super) type Slot = usize;

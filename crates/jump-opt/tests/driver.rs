@@ -293,6 +293,27 @@ fn uneven_costs_give_identical_fitness_and_journal_for_one_two_and_three_threads
 }
 
 #[test]
+fn populations_above_the_gate_limit_are_bitwise_identical_across_threads_too() {
+    // 600 samples: past the gate's 512 threads, cmaes evaluates in its own chunks.
+    let obj = Rosenbrock { dim: 4 };
+    let base = settings(5, 600, 3);
+    let prints: Vec<String> = [1, 2, 3]
+        .into_iter()
+        .map(|threads| {
+            let s = CmaesSettings {
+                threads,
+                ..base.clone()
+            };
+            let r = run(&obj, &[0.2; 4], &s, &[], None);
+            assert_eq!(r.evaluations, 1800);
+            fingerprint(&r)
+        })
+        .collect();
+    assert_eq!(prints[1], prints[0]);
+    assert_eq!(prints[2], prints[0]);
+}
+
+#[test]
 fn a_run_stepped_generation_by_generation_equals_run() {
     // Restarts (cap 4 per run), a resume from a journal's first 6 lines, the budget in the
     // middle of a restart: every branch of run_generation().

@@ -11,6 +11,10 @@
 //! evaluates them on the run's pool with [`map_balanced`](crate::balance::map_balanced) and
 //! [publishes](Gate::publish) the values, which the waiting calls return to `cmaes`.
 //!
+//! Populations above [`GATE_MAX_THREADS`](super::parallel::GATE_MAX_THREADS) (or when the gate
+//! threads cannot be started) skip the gate: `cmaes` evaluates them on the run's pool in its own
+//! chunks, and the gate only records `(x, f)`.
+//!
 //! A batch is normally the whole generation. If rayon ever started fewer calls at once (another
 //! rayon version, a machine so loaded that the gate threads are not scheduled), the driver
 //! takes what has arrived once no new sample came for [`STALL`]: the run goes on with smaller

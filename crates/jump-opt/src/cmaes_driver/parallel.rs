@@ -38,6 +38,9 @@ enum Feed {
     /// Register each sample at the gate and return the value the driver publishes there
     /// (parallel calls).
     Gated(Arc<Gate>),
+    /// Evaluate the objective in the call and record `(x, f)` at the gate (parallel calls,
+    /// scheduled by `cmaes`' own `par_iter`: populations above [`GATE_MAX_THREADS`]).
+    Live(Arc<Gate>),
     /// Return these values in call order (serial calls come in sample order).
     Replay { values: Vec<f64>, next: usize },
     /// Return the value recorded for the exact bits of `x`.
@@ -101,8 +104,13 @@ struct Taken {
     unread: usize,
 }
 
+/// The largest population evaluated through the gate (one gate thread per sample); larger
+/// ones are evaluated by `cmaes`' `par_iter` directly, in its chunks.
+pub(super) const GATE_MAX_THREADS: usize = 512;
+
 /// The objective function a `cmaes` instance calls: answers from its [`Feed`].
-struct Bridge {
+struct Bridge<'a, O: ?Sized> {
+    objective: &'a O,
     penalty: f64,
     state: Shared,
 }
@@ -121,7 +129,7 @@ fn eval_objective<O: Objective + ?Sized>(objective: &O, penalty: f64, x: &[f64])
     }
 }
 
-impl Bridge {
+impl<O: Objective + ?Sized> Bridge<'_, O> {
     /// Called by `next()`: serial, in sample order.
     fn serial_eval(&self, x: &DVector<f64>) -> f64 {
         let xs = x.as_slice();
@@ -129,7 +137,7 @@ impl Bridge {
             let mut st = self.state.lock();
             let st = &mut *st;
             let got = match &mut st.feed {
-                Feed::Idle | Feed::Gated(_) => None,
+                Feed::Idle | Feed::Gated(_) | Feed::Live(_) => None,
                 Feed::Replay { values, next } => {
                     let v = values.get(*next).copied();
                     *next += 1;
@@ -142,7 +150,7 @@ impl Bridge {
                 None => {
                     if st.fault.is_none() {
                         st.fault = Some(match st.feed {
-                            Feed::Idle | Feed::Gated(_) => {
+                            Feed::Idle | Feed::Gated(_) | Feed::Live(_) => {
                                 "serial evaluation outside replay or lookup mode".to_string()
                             }
                             Feed::Replay { .. } => {
@@ -164,18 +172,25 @@ impl Bridge {
 
     /// Called by `next_parallel()` on a gate thread: any order.
     fn parallel_eval(&self, x: &DVector<f64>) -> f64 {
-        let gate = {
+        let (gate, live) = {
             let mut st = self.state.lock();
             match &st.feed {
-                Feed::Gated(gate) => gate.clone(),
+                Feed::Gated(gate) => (gate.clone(), false),
+                Feed::Live(gate) => (gate.clone(), true),
                 _ => {
                     if st.fault.is_none() {
-                        st.fault = Some("parallel evaluation outside gated mode".to_string());
+                        st.fault = Some("parallel evaluation outside gated or live mode".to_string());
                     }
                     return self.penalty;
                 }
             }
         };
+        if live {
+            let f = eval_objective(self.objective, self.penalty, x.as_slice());
+            let slot = gate.register(x.as_slice());
+            gate.publish(slot, &[f]);
+            return f;
+        }
         let slot = gate.register(x.as_slice());
         // `None`: the evaluation failed and the driver reports it after the generation; any
         // finite value lets cmaes finish the call.
@@ -183,13 +198,13 @@ impl Bridge {
     }
 }
 
-impl ObjectiveFunction for Bridge {
+impl<O: Objective + ?Sized> ObjectiveFunction for Bridge<'_, O> {
     fn evaluate(&mut self, x: &DVector<f64>) -> f64 {
         self.serial_eval(x)
     }
 }
 
-impl ParallelObjectiveFunction for Bridge {
+impl<O: Objective + ?Sized> ParallelObjectiveFunction for Bridge<'_, O> {
     fn evaluate_parallel(&self, x: &DVector<f64>) -> f64 {
         self.parallel_eval(x)
     }
@@ -207,12 +222,15 @@ pub(super) struct Drawn {
 pub(super) struct Pair<'a, O: ?Sized> {
     objective: &'a O,
     penalty: f64,
-    leader: CMAES<Bridge>,
-    follower: CMAES<Bridge>,
+    leader: CMAES<Bridge<'a, O>>,
+    follower: CMAES<Bridge<'a, O>>,
     lead_state: Shared,
     fol_state: Shared,
-    /// The gate pool of the leader's `next_parallel()`, built at the first generation.
+    /// The gate pool of the leader's `next_parallel()`, built at the first generation;
+    /// `None` after that if the population is above [`GATE_MAX_THREADS`] or the threads could
+    /// not be started (then `cmaes` evaluates on the run's pool in its own chunks).
     gate_pool: Option<rayon::ThreadPool>,
+    gate_tried: bool,
 }
 
 impl<'a, O: Objective + ?Sized> Pair<'a, O> {
@@ -220,6 +238,7 @@ impl<'a, O: Objective + ?Sized> Pair<'a, O> {
     pub fn new(objective: &'a O, options: CMAESOptions, penalty: f64) -> Result<Self, DriverError> {
         let (lead_state, fol_state) = (Shared::new(), Shared::new());
         let bridge = |state: &Shared| Bridge {
+            objective,
             penalty,
             state: state.clone(),
         };
@@ -238,6 +257,7 @@ impl<'a, O: Objective + ?Sized> Pair<'a, O> {
             lead_state,
             fol_state,
             gate_pool: None,
+            gate_tried: false,
         })
     }
 
@@ -259,40 +279,51 @@ impl<'a, O: Objective + ?Sized> Pair<'a, O> {
         g: usize,
         population: usize,
     ) -> Result<Drawn, DriverError> {
-        if self.gate_pool.is_none() {
+        if !self.gate_tried {
+            self.gate_tried = true;
             // Idle threads that only wait at the gate: a small stack is plenty.
-            let built = rayon::ThreadPoolBuilder::new()
-                .num_threads(population)
-                .thread_name(|i| format!("jump-gate-{i}"))
-                .stack_size(256 * 1024)
-                .build()
-                .map_err(|e| DriverError::Internal(format!("gate pool: {e}")))?;
-            self.gate_pool = Some(built);
+            self.gate_pool = (population <= GATE_MAX_THREADS)
+                .then(|| {
+                    rayon::ThreadPoolBuilder::new()
+                        .num_threads(population)
+                        .thread_name(|i| format!("jump-gate-{i}"))
+                        .stack_size(256 * 1024)
+                        .build()
+                        .ok()
+                })
+                .flatten();
         }
         let Pair {
             objective,
             penalty,
             leader,
             lead_state,
-            gate_pool: Some(gate_pool),
+            gate_pool,
             ..
-        } = self
-        else {
-            return Err(DriverError::Internal("no gate pool".to_string()));
-        };
+        } = self;
         let (objective, penalty) = (*objective, *penalty);
         let gate = Arc::new(Gate::new(population));
-        lead_state.set_feed(Feed::Gated(gate.clone()));
-        let (lead_term, evaluated) = std::thread::scope(|s| {
-            let gate_l = &*gate;
-            let lead = s.spawn(move || {
-                let term = catch_unwind(AssertUnwindSafe(|| gate_pool.install(|| leader.next_parallel())));
-                gate_l.finish();
-                term
-            });
-            let evaluated = evaluate_batches(pool, &gate, objective, penalty);
-            (lead.join(), evaluated)
-        });
+        let (lead_term, evaluated) = match gate_pool {
+            Some(gate_pool) => {
+                lead_state.set_feed(Feed::Gated(gate.clone()));
+                std::thread::scope(|s| {
+                    let gate_l = &*gate;
+                    let lead = s.spawn(move || {
+                        let run = || gate_pool.install(|| leader.next_parallel());
+                        let term = catch_unwind(AssertUnwindSafe(run));
+                        gate_l.finish();
+                        term
+                    });
+                    let evaluated = evaluate_batches(pool, &gate, objective, penalty);
+                    (lead.join(), evaluated)
+                })
+            }
+            None => {
+                lead_state.set_feed(Feed::Live(gate.clone()));
+                let run = || pool.install(|| leader.next_parallel());
+                (Ok(catch_unwind(AssertUnwindSafe(run))), Ok(()))
+            }
+        };
         lead_state.set_feed(Feed::Idle);
         evaluated?;
         let lead_term = lead_term
@@ -315,7 +346,7 @@ impl<'a, O: Objective + ?Sized> Pair<'a, O> {
         for (x, f) in live {
             let Some(f) = f else {
                 return Err(DriverError::Internal(format!(
-                    "generation {g}: a sample registered at the gate was never evaluated"
+                    "generation {g}: a sample of the parallel instance was never evaluated"
                 )));
             };
             if let Some(old) = map.insert(bits(&x), f) {

@@ -324,14 +324,15 @@ impl<'a, O: Objective + ?Sized> Pair<'a, O> {
                 (Ok(catch_unwind(AssertUnwindSafe(run))), Ok(()))
             }
         };
+        // Take the leader's fault before the feed is reset (which clears it).
+        let Taken {
+            fault: lead_fault, ..
+        } = lead_state.take();
         lead_state.set_feed(Feed::Idle);
         evaluated?;
         let lead_term = lead_term
             .map_err(|p| DriverError::ObjectivePanicked(panic_message(p)))?
             .map_err(|p| DriverError::ObjectivePanicked(panic_message(p)))?;
-        let Taken {
-            fault: lead_fault, ..
-        } = self.lead_state.take();
         if let Some(f) = lead_fault {
             return Err(DriverError::Internal(f));
         }

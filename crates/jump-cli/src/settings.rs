@@ -33,6 +33,7 @@ impl FromFlags for RunSettings {
                     crate::Error::Input(format!("model \"{}\" has no measurement point", model.name()))
                 })?,
             }),
+            objective: flags.objective.map(|o| o.objective()).unwrap_or_default(),
             ..JumpSettings::default()
         };
         if let Some(k) = flags.knots {
@@ -77,20 +78,56 @@ impl FromFlags for RunSettings {
             check("sigma", s, s > 0.0 && s <= 10.0, "use a step size in (0, 10]")?;
             cmaes.sigma = s;
         }
+        if let Some(g) = flags.restart_growth {
+            cmaes.restart_growth = g as usize;
+        }
+        // The largest population a restart may reach: that of `--population`'s range.
+        let max_population = 100_000usize;
+        let last_population = |r: usize| {
+            u32::try_from(r)
+                .ok()
+                .and_then(|r| cmaes.restart_growth.checked_pow(r))
+                .and_then(|g| g.checked_mul(cmaes.population))
+        };
         if let Some(r) = flags.restarts {
             cmaes.ipop_restarts = r as usize;
+            if cmaes.restart_growth > 1
+                && last_population(cmaes.ipop_restarts).is_none_or(|p| p > max_population)
+            {
+                return Err(crate::Error::Input(format!(
+                    "--restarts {r} with --restart-growth {}: the last restart's population \
+                     {} x {}^{r} exceeds {max_population}; use fewer restarts or a smaller growth",
+                    cmaes.restart_growth, cmaes.population, cmaes.restart_growth
+                ))
+                .into());
+            }
+        } else if cmaes.restart_growth > 1 {
+            // As many restarts as the budget allows while the population stays within
+            // --population's range (the count does not depend on the budget, so a resume to a
+            // larger --generations keeps it).
+            while cmaes.ipop_restarts > 0
+                && last_population(cmaes.ipop_restarts).is_none_or(|p| p > max_population)
+            {
+                cmaes.ipop_restarts -= 1;
+            }
         }
         if let Some(g) = flags.run_generations {
             cmaes.max_generations_per_restart = Some(g as usize);
         }
-        let initial_mean = match flags.initial_mean {
-            None => InitialMean::RelaxThenPush,
-            Some(v) => {
+        let initial_mean = match flags.initial_mean.as_deref() {
+            None => InitialMean::Constant(jump_report::DEFAULT_INITIAL_MEAN),
+            Some("relax-then-push") => InitialMean::RelaxThenPush,
+            Some(text) => {
+                let v: f64 = text.trim().parse().map_err(|_| {
+                    crate::Error::Input(format!(
+                        "--initial-mean {text}: use a number near [0, 1] or relax-then-push"
+                    ))
+                })?;
                 check(
                     "initial-mean",
                     v,
                     (-5.0..=5.0).contains(&v),
-                    "use a value near [0, 1]",
+                    "use a value near [0, 1] or relax-then-push",
                 )?;
                 InitialMean::Constant(v)
             }

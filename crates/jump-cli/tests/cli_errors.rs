@@ -581,6 +581,24 @@ fn resume_refuses_settings_that_cannot_change() {
 }
 
 #[test]
+fn unknown_objective_names_the_flag_and_the_choices() {
+    optimize_flags(
+        "unknown_objective",
+        &["--objective", "sideways"],
+        &["--objective", "sideways", "height", "distance"],
+    );
+}
+
+#[test]
+fn restarts_whose_population_grows_too_large_name_both_flags() {
+    optimize_flags(
+        "restart_growth_too_large",
+        &["--restart-growth", "2", "--restarts", "20"],
+        &["--restarts 20", "--restart-growth 2", "100000"],
+    );
+}
+
+#[test]
 fn zero_threads() {
     optimize_flags("zero_threads", &["--threads", "0"], &["--threads"]);
 }

@@ -1,10 +1,11 @@
 //! # jump-opt
 //!
 //! Learning to jump with muscles: per-muscle natural-spline excitations ([`spline`]), the jump
-//! rollout and its objective ([`rollout`]) through an explicit phase machine ([`phase`]), a reproducible,
+//! rollout and its objective ([`rollout`]: the height, or the standing long jump's distance of
+//! [`distance`]) through an explicit phase machine ([`phase`]), a reproducible,
 //! resumable CMA-ES driver evaluating each generation in parallel ([`cmaes_driver`]) with a
 //! load-balanced schedule ([`balance`]), its
-//! durable journal ([`journal`]) and progress hooks ([`observer`]).
+//! durable journal ([`journal`]) and progress hooks ([`observer`]), and the half-step check of an optimum ([`step_check`]).
 //!
 //! ```
 //! use std::sync::Arc;
@@ -33,8 +34,10 @@
 
 pub mod balance;
 pub mod cmaes_driver;
+pub mod distance;
 pub mod journal;
 pub mod observer;
 pub mod phase;
 pub mod rollout;
 pub mod spline;
+pub mod step_check;

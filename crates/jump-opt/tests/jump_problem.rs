@@ -1,9 +1,11 @@
 //! The jump objective end to end: the phase machine on a real model, and the determinism
 //! contract (threads, repeated runs, resume) with real rollouts instead of a toy function.
 
+mod common;
+
 use jump_opt::cmaes_driver::{CmaesSettings, Optimizer};
 use jump_opt::journal::JournalLine;
-use jump_opt::rollout::{relax_then_push_mean, JumpProblem, JumpSettings, RolloutStopReason};
+use jump_opt::rollout::{JumpProblem, JumpSettings, RolloutStopReason};
 use std::sync::Arc;
 
 fn human() -> Arc<strand_sim::Model> {
@@ -46,32 +48,24 @@ fn relaxed_model_sinks_and_the_report_is_consistent() {
     assert_eq!(r.activation_cost, 0.0);
 }
 
+/// An optimum of the default command on the calibrated human (`jump optimize human --seed 2`,
+/// the fixture of tests/step_check.rs; the seed-1 default optimum rises onto its toes without
+/// a takeoff) takes off and stops at its apex. (The hand-made control this test used before, relax then push
+/// with SOL, GAS, OPF, VAS and GMAX at full activation, no longer leaves the ground on the
+/// calibrated human: measured H 1.799 m, CoM rise 0.060 m, time limit.)
 #[test]
-fn squat_then_push_takes_off_and_stops_at_the_apex() {
-    let p = JumpProblem::new(human(), JumpSettings::default()).unwrap();
-    // Relax, then push with the extensors only (plantarflexors, vasti, gluteus) at full
-    // activation; the flexors stay off.
-    let extensors = ["SOL", "GAS", "OPF", "VAS", "GMAX"];
-    let muscles = &p.model().muscles;
-    let knots = 6;
-    let x = relax_then_push_mean(muscles.len(), knots, 0.8)
-        .iter()
-        .enumerate()
-        .map(|(i, v)| {
-            let extensor = extensors.contains(&muscles[i / knots].name.as_str());
-            if *v > 0.0 && extensor {
-                1.0
-            } else {
-                0.0
-            }
-        })
-        .collect::<Vec<_>>();
+fn a_default_optimum_takes_off_and_stops_at_the_apex() {
+    let v = common::fixture("human_robust_optimum.json");
+    // The settings it was found with: the defaults, recorded in the fixture.
+    let p = JumpProblem::new(human(), common::settings(&v)).unwrap();
+    let x = common::params(p.model(), &v);
     let r = p.rollout(&x).unwrap();
     assert!(r.takeoff_time_s.is_some(), "{r:?}");
     assert_eq!(r.stop_reason, RolloutStopReason::Apex);
     assert!(r.apex_time_s.unwrap() > r.takeoff_time_s.unwrap());
+    // measured: CoM rise 0.103 m, takeoff at 1.07 m/s
     assert!(r.com_rise_m > 0.05, "{r:?}");
-    assert!(r.takeoff_com_vy_m_s.unwrap() > 0.0);
+    assert!(r.takeoff_com_vy_m_s.unwrap() > 0.5, "{r:?}");
 }
 
 fn settings(threads: usize, generations: usize) -> CmaesSettings {

@@ -1,6 +1,7 @@
 //! `result.json`: the figures of a run's best rollout and of its optimisation.
 
 use crate::trajectory::{onsets, params_by_muscle, Trajectory};
+use jump_opt::rollout::Objective;
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 use strand_sim::Model;
@@ -18,6 +19,45 @@ pub struct ResultGeneration {
     pub median: f64,
     /// Step size after the update.
     pub sigma: f64,
+}
+
+/// The figures of a standing long jump in `result.json` (the distance objective): keys
+/// `distance_m`, `fall_back_m`, `landing_time_s`, `landing_projected`,
+/// `takeoff_com_vx_m_s`, `takeoff_speed_m_s`, `takeoff_angle_deg`.
+#[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
+pub struct DistanceFigures {
+    /// D: the rearmost foot point's x at touchdown minus the foremost foot point's x at t = 0,
+    /// m (see `jump_opt::distance`; null for a failed rollout).
+    pub distance_m: Option<f64>,
+    /// How far the extrapolated centre of mass lies behind the landing mark (a fall backwards;
+    /// the objective scores `distance_m - fall_back_m`), m.
+    pub fall_back_m: Option<f64>,
+    /// Time of the touchdown (of a fall, or of the projected landing), s.
+    pub landing_time_s: Option<f64>,
+    /// Whether the landing was projected ballistically (the time limit came in the air).
+    pub landing_projected: bool,
+    /// CoM horizontal velocity at takeoff, m/s.
+    pub takeoff_com_vx_m_s: Option<f64>,
+    /// CoM speed at takeoff, m/s.
+    pub takeoff_speed_m_s: Option<f64>,
+    /// Angle of the CoM velocity at takeoff above the horizontal, degrees.
+    pub takeoff_angle_deg: Option<f64>,
+}
+
+impl DistanceFigures {
+    /// The figures of a rollout's report.
+    pub fn of(r: &jump_opt::rollout::RolloutReport) -> DistanceFigures {
+        let v = r.takeoff_com_vx_m_s.zip(r.takeoff_com_vy_m_s);
+        DistanceFigures {
+            distance_m: r.distance_m,
+            fall_back_m: r.fall_back_m,
+            landing_time_s: r.landing_time_s,
+            landing_projected: r.landing_projected,
+            takeoff_com_vx_m_s: r.takeoff_com_vx_m_s,
+            takeoff_speed_m_s: v.map(|(vx, vy)| vx.hypot(vy)),
+            takeoff_angle_deg: v.map(|(vx, vy)| vy.atan2(vx).to_degrees()),
+        }
+    }
 }
 
 /// `result.json`: the best rollout's figures and the optimisation's.
@@ -45,6 +85,10 @@ pub struct ResultJson {
     pub apex_time_s: Option<f64>,
     /// CoM vertical velocity at takeoff, m/s.
     pub takeoff_com_vy_m_s: Option<f64>,
+    /// The distance objective's figures (`--objective distance`; absent for the height
+    /// objective).
+    #[serde(flatten)]
+    pub distance: Option<DistanceFigures>,
     /// Mean activation.
     pub activation_cost: f64,
     /// Why the best rollout stopped.
@@ -74,6 +118,64 @@ pub struct ResultJson {
     pub best_params: BTreeMap<String, Vec<f64>>,
     /// First time each muscle's activation exceeds 0.5, s.
     pub onsets_s: BTreeMap<String, Option<f64>>,
+    /// The half-step check that chose the reported optimum among the run's 12 best samples and
+    /// every restart's best (`jump optimize`; absent for `jump simulate`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub step_check: Option<StepCheckJson>,
+}
+
+/// How the reported optimum was chosen: of the run's best samples and every restart's best,
+/// the best whose jump height holds to within `tolerance_m` when replayed at half the model's
+/// time step ([`jump_opt::step_check::select`]).
+#[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
+pub struct StepCheckJson {
+    /// The model's time step, s (the check replays at half of it).
+    pub time_step_s: f64,
+    /// Largest accepted change of the scored length (H, or D less the fall backwards), m.
+    pub tolerance_m: f64,
+    /// Whether the reported optimum holds; false: no candidate did, and the best by
+    /// objective is reported (with a warning).
+    pub holds: bool,
+    /// The restart of the reported optimum.
+    pub restart: usize,
+    /// The generation it was drawn in, numbered from 1 as `generations` (null: a restart's best
+    /// outside the run's best samples).
+    pub generation: Option<usize>,
+    /// Every candidate checked, in the order checked (best objective first); the last is the
+    /// reported one when `holds`.
+    pub checked: Vec<StepCheckCandidate>,
+}
+
+impl StepCheckJson {
+    /// The reported candidate's check: the last checked if it holds, else the first (the best
+    /// by objective).
+    pub fn reported(&self) -> Option<&StepCheckCandidate> {
+        if self.holds {
+            self.checked.last()
+        } else {
+            self.checked.first()
+        }
+    }
+}
+
+/// One candidate in [`StepCheckJson::checked`].
+#[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
+pub struct StepCheckCandidate {
+    /// Restart index.
+    pub restart: usize,
+    /// Generation, numbered from 1 as `generations` (null: a restart's best outside the run's
+    /// best samples).
+    pub generation: Option<usize>,
+    /// Its objective.
+    pub objective: f64,
+    /// The length it scores (H; with `--objective distance`, D less the fall backwards) at the
+    /// model's time step, m.
+    pub score_m: f64,
+    /// The same at half the time step, m.
+    pub half_step_score_m: f64,
+    /// Why the half-step rollout stopped (as `stop_reason`; a failure, or a fall where the
+    /// other rollout does not fall, rejects the candidate whatever its score).
+    pub half_step_stop: String,
 }
 
 impl ResultJson {
@@ -100,11 +202,9 @@ impl ResultJson {
             takeoff_time_s: r.takeoff_time_s,
             apex_time_s: r.apex_time_s,
             takeoff_com_vy_m_s: r.takeoff_com_vy_m_s,
+            distance: (settings.jump.objective == Objective::Distance).then(|| DistanceFigures::of(r)),
             activation_cost: r.activation_cost,
-            stop_reason: serde_json::to_value(r.stop_reason)
-                .ok()
-                .and_then(|v| v.as_str().map(String::from))
-                .unwrap_or_default(),
+            stop_reason: stop_name(r.stop_reason),
             evaluations: 1,
             failed_evaluations: usize::from(r.stop_reason.is_failure()),
             wall_time_s: 0.0,
@@ -114,6 +214,15 @@ impl ResultJson {
             generations: Vec::new(),
             best_params: params_by_muscle(model, settings.jump.knots, params),
             onsets_s: onsets(model, rec),
+            step_check: None,
         }
     }
+}
+
+/// The snake_case name of a stop reason, as `result.json`'s `stop_reason` writes it.
+pub(crate) fn stop_name(r: jump_opt::rollout::RolloutStopReason) -> String {
+    serde_json::to_value(r)
+        .ok()
+        .and_then(|v| v.as_str().map(String::from))
+        .unwrap_or_default()
 }

@@ -5,14 +5,20 @@ use jump_opt::rollout::JumpSettings;
 use serde::{Deserialize, Serialize};
 use strand_sim::Model;
 
+/// The default initial mean: this constant for every knot of every muscle (no timing prior).
+/// Chosen by measurement on the calibrated human (docs/VALIDATION.md, section "A jump
+/// discovered without hints").
+pub const DEFAULT_INITIAL_MEAN: f64 = 0.3;
+
 /// The CMA-ES initial mean.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum InitialMean {
     /// [`jump_opt::rollout::relax_then_push_mean`]: every muscle relaxed before 0.25 s, 0.5
-    /// after (the same shape for every muscle). The default.
+    /// after (the same shape for every muscle): a timing prior (`--initial-mean
+    /// relax-then-push`).
     RelaxThenPush,
-    /// Every knot at this value.
+    /// Every knot at this value (the default: [`DEFAULT_INITIAL_MEAN`]).
     Constant(f64),
 }
 
@@ -42,6 +48,27 @@ impl RunSettings {
     /// The measurement point's name.
     pub fn measure(&self) -> &str {
         self.jump.measure.as_deref().unwrap_or("")
+    }
+
+    /// The label of a run of model `model` in its progress and convergence plot:
+    /// `model/measure` for the height, `model/distance` for the distance.
+    ///
+    /// ```
+    /// let mut settings = jump_report::RunSettings {
+    ///     jump: Default::default(),
+    ///     cmaes: Default::default(),
+    ///     initial_mean: jump_report::InitialMean::RelaxThenPush,
+    /// };
+    /// settings.jump.measure = Some("head".into());
+    /// assert_eq!(settings.label("human"), "human/head");
+    /// settings.jump.objective = jump_opt::rollout::Objective::Distance;
+    /// assert_eq!(settings.label("human"), "human/distance");
+    /// ```
+    pub fn label(&self, model: &str) -> String {
+        match self.jump.objective {
+            jump_opt::rollout::Objective::Height => format!("{model}/{}", self.measure()),
+            jump_opt::rollout::Objective::Distance => format!("{model}/distance"),
+        }
     }
 }
 

@@ -3,8 +3,9 @@
 use std::fs;
 use std::path::PathBuf;
 use std::sync::atomic::{AtomicUsize, Ordering};
+use std::time::Duration;
 
-use jump_opt::cmaes_driver::{CmaesSettings, DriverError, Objective, OptimizeResult, Optimizer};
+use jump_opt::cmaes_driver::{CmaesSettings, DriverError, GateProbe, Objective, OptimizeResult, Optimizer};
 use jump_opt::journal::{
     parse_journal, read_journal, to_json_line, JournalError, JournalLine, JournalWriter,
 };
@@ -241,54 +242,106 @@ impl Objective for Uneven {
     }
 }
 
-#[test]
-fn uneven_costs_give_identical_fitness_and_journal_for_one_two_and_three_threads() {
-    // Two restarts, the second with a doubled population (40 to 80 gate threads).
-    let base = CmaesSettings {
+/// What a run of [`uneven_run`] is compared by: every generation's fitness bits in sample
+/// order, the journal's bytes and the result's [`fingerprint`].
+type UnevenOutput = (Vec<Vec<u64>>, Vec<u8>, String);
+
+/// The [`Uneven`] problem over two restarts, the second with a doubled population (40 to 80
+/// gate threads), 3 generations each, on `threads` threads, through `probe` if given; the
+/// journal is written to `journal` (a file name under the test's temp dir).
+fn uneven_run(threads: usize, probe: Option<&GateProbe>, journal: &str) -> UnevenOutput {
+    let s = CmaesSettings {
         max_generations_per_restart: Some(3),
         ipop_restarts: 1,
+        threads,
         ..settings(17, 40, 6)
     };
-    let mut outputs = Vec::new();
-    for threads in [1, 2, 3] {
-        let obj = Uneven {
-            dim: 6,
-            calls: AtomicUsize::new(0),
-            light: AtomicUsize::new(0),
-            heavy: AtomicUsize::new(0),
-        };
-        let s = CmaesSettings {
-            threads,
-            ..base.clone()
-        };
-        let path = tmp(&format!("uneven-{threads}.jsonl"));
-        let mut w = JournalWriter::create(&path).unwrap();
-        let r = run(&obj, &[0.5; 6], &s, &[], Some(&mut w));
-        drop(w);
-        assert_eq!(r.generations.len(), 6);
-        assert_eq!(r.restarts.len(), 2);
-        assert_eq!(r.generations[5].population, 80);
-        // Every sample evaluated exactly once: 3 x 40 + 3 x 80.
-        assert_eq!(obj.calls.load(Ordering::Relaxed), 360);
-        // The costs really are uneven: both extremes occur (about 1 in 7 samples each).
-        assert!(obj.light.load(Ordering::Relaxed) > 20);
-        assert!(obj.heavy.load(Ordering::Relaxed) > 20);
-        let fitness: Vec<Vec<u64>> = r
-            .generations
-            .iter()
-            .map(|g| g.fitness.iter().map(|f| f.to_bits()).collect())
-            .collect();
-        outputs.push((fitness, fs::read(&path).unwrap(), fingerprint(&r)));
+    let obj = Uneven {
+        dim: 6,
+        calls: AtomicUsize::new(0),
+        light: AtomicUsize::new(0),
+        heavy: AtomicUsize::new(0),
+    };
+    let path = tmp(journal);
+    let mut w = JournalWriter::create(&path).unwrap();
+    let optimizer = Optimizer::new(&obj, &[0.5; 6]).settings(s).journal(&mut w);
+    let r = match probe {
+        Some(p) => optimizer.gate_probe(p).run(),
+        None => optimizer.run(),
     }
+    .expect("optimize");
+    drop(w);
+    assert_eq!(r.generations.len(), 6);
+    assert_eq!(r.restarts.len(), 2);
+    assert_eq!(r.generations[5].population, 80);
+    // Every sample evaluated exactly once: 3 x 40 + 3 x 80.
+    assert_eq!(obj.calls.load(Ordering::Relaxed), 360);
+    // The costs really are uneven: both extremes occur (about 1 in 7 samples each).
+    assert!(obj.light.load(Ordering::Relaxed) > 20);
+    assert!(obj.heavy.load(Ordering::Relaxed) > 20);
+    let fitness: Vec<Vec<u64>> = r
+        .generations
+        .iter()
+        .map(|g| g.fitness.iter().map(|f| f.to_bits()).collect())
+        .collect();
+    let journal = fs::read(&path).unwrap();
     assert_eq!(
-        outputs[0].1.iter().filter(|&&b| b == b'\n').count(),
+        journal.iter().filter(|&&b| b == b'\n').count(),
         6,
         "journal lines"
     );
-    for (threads, out) in [2, 3].iter().zip(&outputs[1..]) {
-        assert_eq!(out.0, outputs[0].0, "fitness bits, {threads} threads");
-        assert_eq!(out.1, outputs[0].1, "journal bytes, {threads} threads");
-        assert_eq!(out.2, outputs[0].2, "result, {threads} threads");
+    (fitness, journal, fingerprint(&r))
+}
+
+fn assert_same_run(out: &UnevenOutput, reference: &UnevenOutput, what: &str) {
+    assert_eq!(out.0, reference.0, "fitness bits, {what}");
+    assert_eq!(out.1, reference.1, "journal bytes, {what}");
+    assert_eq!(out.2, reference.2, "result, {what}");
+}
+
+#[test]
+fn uneven_costs_give_identical_fitness_and_journal_for_one_two_and_three_threads() {
+    let reference = uneven_run(1, None, "uneven-1.jsonl");
+    for threads in [2, 3] {
+        let out = uneven_run(threads, None, &format!("uneven-{threads}.jsonl"));
+        assert_same_run(&out, &reference, &format!("{threads} threads"));
+    }
+}
+
+#[test]
+fn forced_partial_batches_change_no_fitness_journal_byte_or_result() {
+    // The reference: normal batching (no probe, as every real run), one thread.
+    let reference = uneven_run(1, None, "partial-normal-1.jsonl");
+    for threads in [2, 3] {
+        let out = uneven_run(threads, None, &format!("partial-normal-{threads}.jsonl"));
+        assert_same_run(&out, &reference, &format!("normal batching, {threads} threads"));
+    }
+    // The stall fallback, forced: the gate threads beyond the first `hold` of a generation
+    // wait until the driver has timed out (after 1 ms without a new sample) and taken what
+    // had arrived, and the rest come in one or more later batches (how many depends on
+    // timing). Hold 1: a first batch of one sample; hold 13: 13 of 40 and of 80.
+    for hold in [1, 13] {
+        for threads in [1, 2, 3] {
+            let probe = GateProbe::forcing_partial_batches(Duration::from_millis(1), hold);
+            let out = uneven_run(
+                threads,
+                Some(&probe),
+                &format!("partial-hold{hold}-{threads}.jsonl"),
+            );
+            let what = format!("partial batches (hold {hold}), {threads} threads");
+            eprintln!(
+                "{what}: {} gated generations, {} batches, {} taken by the stall fallback",
+                probe.gated_generations(),
+                probe.batches(),
+                probe.stalled_batches()
+            );
+            // The fallback really ran: every generation went through the gate, its first
+            // batch was taken by the stall timeout, and the held samples came later.
+            assert_eq!(probe.gated_generations(), 6, "{what}");
+            assert!(probe.stalled_batches() >= 6, "{what}");
+            assert!(probe.batches() >= 12, "{what}");
+            assert_same_run(&out, &reference, &what);
+        }
     }
 }
 

@@ -67,7 +67,8 @@
 //!   evaluates a generation in parallel and hands the values back in sample order.
 //! - `gate.rs`: where the leader's objective calls hand their samples to the driver and wait
 //!   for the values of its balanced evaluation
-//!   ([`balance::map_balanced`](crate::balance::map_balanced)).
+//!   ([`balance::map_balanced`](crate::balance::map_balanced)), and the test seam that forces
+//!   its stall fallback (`GateProbe`, hidden).
 //! - `replay.rs`: the checks of a resume from a journal.
 //! - `run.rs`: the builder [`Optimizer`], the run state [`Run`] with its
 //!   [`Run::run_generation`], and [`OptimizeResult`].
@@ -80,6 +81,8 @@ mod run;
 mod settings;
 
 pub use error::DriverError;
+#[doc(hidden)]
+pub use gate::GateProbe;
 pub use run::{EliteSample, OptimizeResult, Optimizer, Run, ELITE_SIZE};
 pub use settings::{
     default_threads, CmaesSettings, DEFAULT_GENERATIONS, DEFAULT_POPULATION, DEFAULT_RUN_GENERATIONS,

@@ -27,7 +27,7 @@ use std::sync::{Arc, Mutex, MutexGuard, PoisonError};
 use cmaes::{CMAESOptions, DVector, ObjectiveFunction, ParallelObjectiveFunction, CMAES};
 
 use super::error::{panic_message, DriverError};
-use super::gate::Gate;
+use super::gate::{Gate, GateProbe, GateTiming};
 use super::Objective;
 use crate::balance::map_balanced;
 
@@ -273,11 +273,13 @@ impl<'a, O: Objective + ?Sized> Pair<'a, O> {
 
     /// Generation `g` with the objective: the leader hands its samples over through the gate,
     /// the driver evaluates them on `pool`, and the follower is answered from their values.
+    /// A `probe` (tests only) sets the gate's timing and is told how the batches were taken.
     pub fn evaluate(
         &mut self,
         pool: &rayon::ThreadPool,
         g: usize,
         population: usize,
+        probe: Option<&GateProbe>,
     ) -> Result<Drawn, DriverError> {
         if !self.gate_tried {
             self.gate_tried = true;
@@ -302,11 +304,12 @@ impl<'a, O: Objective + ?Sized> Pair<'a, O> {
             ..
         } = self;
         let (objective, penalty) = (*objective, *penalty);
-        let gate = Arc::new(Gate::new(population));
+        let timing = probe.map_or_else(GateTiming::default, GateProbe::timing);
+        let gate = Arc::new(Gate::new(population, timing));
         let (lead_term, evaluated) = match gate_pool {
             Some(gate_pool) => {
                 lead_state.set_feed(Feed::Gated(gate.clone()));
-                std::thread::scope(|s| {
+                let gated = std::thread::scope(|s| {
                     let gate_l = &*gate;
                     let lead = s.spawn(move || {
                         let run = || gate_pool.install(|| leader.next_parallel());
@@ -316,7 +319,11 @@ impl<'a, O: Objective + ?Sized> Pair<'a, O> {
                     });
                     let evaluated = evaluate_batches(pool, &gate, objective, penalty);
                     (lead.join(), evaluated)
-                })
+                });
+                if let Some(probe) = probe {
+                    probe.record(gate.counts());
+                }
+                gated
             }
             None => {
                 lead_state.set_feed(Feed::Live(gate.clone()));

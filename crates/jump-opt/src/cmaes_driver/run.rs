@@ -14,6 +14,7 @@ use cmaes::CMAESOptions;
 use serde::{Deserialize, Serialize};
 
 use super::error::DriverError;
+use super::gate::GateProbe;
 use super::parallel::Pair;
 use super::replay;
 use super::settings::CmaesSettings;
@@ -159,6 +160,7 @@ pub struct Optimizer<'a, O: ?Sized> {
     replay: &'a [JournalLine],
     journal: Option<&'a mut JournalWriter>,
     observers: Vec<&'a mut dyn Observer>,
+    gate_probe: Option<&'a GateProbe>,
 }
 
 impl<'a, O: Objective + ?Sized> Optimizer<'a, O> {
@@ -172,6 +174,7 @@ impl<'a, O: Objective + ?Sized> Optimizer<'a, O> {
             replay: &[],
             journal: None,
             observers: Vec::new(),
+            gate_probe: None,
         }
     }
 
@@ -199,6 +202,15 @@ impl<'a, O: Objective + ?Sized> Optimizer<'a, O> {
         self
     }
 
+    /// Test seam, not for normal runs: evaluate through the gate with `probe`'s timing (which
+    /// forces the stall fallback) and count its batches there. Results are the same as without
+    /// it; see [`GateProbe`].
+    #[doc(hidden)]
+    pub fn gate_probe(mut self, probe: &'a GateProbe) -> Self {
+        self.gate_probe = Some(probe);
+        self
+    }
+
     /// Runs the optimisation to its end: [`Optimizer::start`], [`Run::run_generation`] until
     /// the run stops, [`Run::finish`].
     pub fn run(self) -> Result<OptimizeResult, DriverError> {
@@ -218,6 +230,7 @@ impl<'a, O: Objective + ?Sized> Optimizer<'a, O> {
             replay,
             journal,
             mut observers,
+            gate_probe,
         } = self;
         settings.validate()?;
         let dim = objective.dim();
@@ -258,6 +271,7 @@ impl<'a, O: Objective + ?Sized> Optimizer<'a, O> {
             replay_lines_given: replay.len(),
             journal,
             observers,
+            gate_probe,
             pool,
             start_time,
             generations: Vec::new(),
@@ -295,6 +309,8 @@ pub struct Run<'a, O: ?Sized> {
     replay_lines_given: usize,
     journal: Option<&'a mut JournalWriter>,
     observers: Vec<&'a mut dyn Observer>,
+    /// The test seam of [`Optimizer::gate_probe`] (`None` in normal runs).
+    gate_probe: Option<&'a GateProbe>,
     pool: rayon::ThreadPool,
     start_time: Instant,
     generations: Vec<GenerationStats>,
@@ -381,7 +397,7 @@ impl<'a, O: Objective + ?Sized> Run<'a, O> {
                 replay::check_line(line, g, info.restart, population)?;
                 pair.replay(&line.fitness, g, population)?
             }
-            None => pair.evaluate(&self.pool, g, population)?,
+            None => pair.evaluate(&self.pool, g, population, self.gate_probe)?,
         };
 
         // 3. Bookkeeping, in sample order (the first minimum wins ties).

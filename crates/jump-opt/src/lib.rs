@@ -3,7 +3,8 @@
 //! Learning to jump with muscles: per-muscle natural-spline excitations ([`spline`]), the jump
 //! rollout and its objective ([`rollout`]: the height, or the standing long jump's distance of
 //! [`distance`]) through an explicit phase machine ([`phase`]), a reproducible,
-//! resumable CMA-ES driver evaluating each generation in parallel ([`cmaes_driver`]), its
+//! resumable CMA-ES driver evaluating each generation in parallel ([`cmaes_driver`]) with a
+//! load-balanced schedule ([`balance`]), its
 //! durable journal ([`journal`]) and progress hooks ([`observer`]), and the half-step check of an optimum ([`step_check`]).
 //!
 //! ```
@@ -31,6 +32,7 @@
 //! assert_eq!(best.objective, result.best_fitness);
 //! ```
 
+pub mod balance;
 pub mod cmaes_driver;
 pub mod distance;
 pub mod journal;

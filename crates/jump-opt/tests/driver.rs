@@ -3,8 +3,9 @@
 use std::fs;
 use std::path::PathBuf;
 use std::sync::atomic::{AtomicUsize, Ordering};
+use std::time::Duration;
 
-use jump_opt::cmaes_driver::{CmaesSettings, DriverError, Objective, OptimizeResult, Optimizer};
+use jump_opt::cmaes_driver::{CmaesSettings, DriverError, GateProbe, Objective, OptimizeResult, Optimizer};
 use jump_opt::journal::{
     parse_journal, read_journal, to_json_line, JournalError, JournalLine, JournalWriter,
 };
@@ -200,6 +201,169 @@ fn bitwise_identical_across_thread_counts_and_runs() {
     for p in &prints[1..] {
         assert_eq!(p, &prints[0]);
     }
+}
+
+/// Sphere whose cost varies by three orders of magnitude from sample to sample (as rollouts
+/// do: a fall stops early, a jump runs to its apex), and whose value depends on every
+/// iteration of its work loop, so the work cannot be skipped.
+struct Uneven {
+    dim: usize,
+    calls: AtomicUsize,
+    /// Calls at the cheapest and at the dearest cost.
+    light: AtomicUsize,
+    heavy: AtomicUsize,
+}
+
+impl Uneven {
+    /// Work-loop iterations at `x`: 100 to 100 000, set by the low bits of `x[0]`.
+    fn iterations(x: &[f64]) -> u64 {
+        let spread = [100, 300, 1_000, 3_000, 10_000, 30_000, 100_000];
+        spread[(x[0].to_bits() % spread.len() as u64) as usize]
+    }
+}
+
+impl Objective for Uneven {
+    fn dim(&self) -> usize {
+        self.dim
+    }
+    fn evaluate(&self, x: &[f64]) -> f64 {
+        self.calls.fetch_add(1, Ordering::Relaxed);
+        let n = Self::iterations(x);
+        match n {
+            100 => self.light.fetch_add(1, Ordering::Relaxed),
+            100_000 => self.heavy.fetch_add(1, Ordering::Relaxed),
+            _ => 0,
+        };
+        let mut acc = 0.0f64;
+        for k in 0..n {
+            acc = (acc + (k as f64).sqrt()).sin();
+        }
+        x.iter().map(|v| (v - 0.2) * (v - 0.2)).sum::<f64>() + 1e-9 * acc
+    }
+}
+
+/// What a run of [`uneven_run`] is compared by: every generation's fitness bits in sample
+/// order, the journal's bytes and the result's [`fingerprint`].
+type UnevenOutput = (Vec<Vec<u64>>, Vec<u8>, String);
+
+/// The [`Uneven`] problem over two restarts, the second with a doubled population (40 to 80
+/// gate threads), 3 generations each, on `threads` threads, through `probe` if given; the
+/// journal is written to `journal` (a file name under the test's temp dir).
+fn uneven_run(threads: usize, probe: Option<&GateProbe>, journal: &str) -> UnevenOutput {
+    let s = CmaesSettings {
+        max_generations_per_restart: Some(3),
+        ipop_restarts: 1,
+        threads,
+        ..settings(17, 40, 6)
+    };
+    let obj = Uneven {
+        dim: 6,
+        calls: AtomicUsize::new(0),
+        light: AtomicUsize::new(0),
+        heavy: AtomicUsize::new(0),
+    };
+    let path = tmp(journal);
+    let mut w = JournalWriter::create(&path).unwrap();
+    let optimizer = Optimizer::new(&obj, &[0.5; 6]).settings(s).journal(&mut w);
+    let r = match probe {
+        Some(p) => optimizer.gate_probe(p).run(),
+        None => optimizer.run(),
+    }
+    .expect("optimize");
+    drop(w);
+    assert_eq!(r.generations.len(), 6);
+    assert_eq!(r.restarts.len(), 2);
+    assert_eq!(r.generations[5].population, 80);
+    // Every sample evaluated exactly once: 3 x 40 + 3 x 80.
+    assert_eq!(obj.calls.load(Ordering::Relaxed), 360);
+    // The costs really are uneven: both extremes occur (about 1 in 7 samples each).
+    assert!(obj.light.load(Ordering::Relaxed) > 20);
+    assert!(obj.heavy.load(Ordering::Relaxed) > 20);
+    let fitness: Vec<Vec<u64>> = r
+        .generations
+        .iter()
+        .map(|g| g.fitness.iter().map(|f| f.to_bits()).collect())
+        .collect();
+    let journal = fs::read(&path).unwrap();
+    assert_eq!(
+        journal.iter().filter(|&&b| b == b'\n').count(),
+        6,
+        "journal lines"
+    );
+    (fitness, journal, fingerprint(&r))
+}
+
+fn assert_same_run(out: &UnevenOutput, reference: &UnevenOutput, what: &str) {
+    assert_eq!(out.0, reference.0, "fitness bits, {what}");
+    assert_eq!(out.1, reference.1, "journal bytes, {what}");
+    assert_eq!(out.2, reference.2, "result, {what}");
+}
+
+#[test]
+fn uneven_costs_give_identical_fitness_and_journal_for_one_two_and_three_threads() {
+    let reference = uneven_run(1, None, "uneven-1.jsonl");
+    for threads in [2, 3] {
+        let out = uneven_run(threads, None, &format!("uneven-{threads}.jsonl"));
+        assert_same_run(&out, &reference, &format!("{threads} threads"));
+    }
+}
+
+#[test]
+fn forced_partial_batches_change_no_fitness_journal_byte_or_result() {
+    // The reference: normal batching (no probe, as every real run), one thread.
+    let reference = uneven_run(1, None, "partial-normal-1.jsonl");
+    for threads in [2, 3] {
+        let out = uneven_run(threads, None, &format!("partial-normal-{threads}.jsonl"));
+        assert_same_run(&out, &reference, &format!("normal batching, {threads} threads"));
+    }
+    // The stall fallback, forced: the gate threads beyond the first `hold` of a generation
+    // wait until the driver has timed out (after 1 ms without a new sample) and taken what
+    // had arrived, and the rest come in one or more later batches (how many depends on
+    // timing). Hold 1: a first batch of one sample; hold 13: 13 of 40 and of 80.
+    for hold in [1, 13] {
+        for threads in [1, 2, 3] {
+            let probe = GateProbe::forcing_partial_batches(Duration::from_millis(1), hold);
+            let out = uneven_run(
+                threads,
+                Some(&probe),
+                &format!("partial-hold{hold}-{threads}.jsonl"),
+            );
+            let what = format!("partial batches (hold {hold}), {threads} threads");
+            eprintln!(
+                "{what}: {} gated generations, {} batches, {} taken by the stall fallback",
+                probe.gated_generations(),
+                probe.batches(),
+                probe.stalled_batches()
+            );
+            // The fallback really ran: every generation went through the gate, its first
+            // batch was taken by the stall timeout, and the held samples came later.
+            assert_eq!(probe.gated_generations(), 6, "{what}");
+            assert!(probe.stalled_batches() >= 6, "{what}");
+            assert!(probe.batches() >= 12, "{what}");
+            assert_same_run(&out, &reference, &what);
+        }
+    }
+}
+
+#[test]
+fn populations_above_the_gate_limit_are_bitwise_identical_across_threads_too() {
+    // 600 samples: past the gate's 512 threads, cmaes evaluates in its own chunks.
+    let obj = Rosenbrock { dim: 4 };
+    let base = settings(5, 600, 3);
+    let prints: Vec<String> = [1, 2, 3]
+        .into_iter()
+        .map(|threads| {
+            let s = CmaesSettings {
+                threads,
+                ..base.clone()
+            };
+            let r = run(&obj, &[0.2; 4], &s, &[], None);
+            assert_eq!(r.evaluations, 1800);
+            fingerprint(&r)
+        })
+        .collect();
+    assert_eq!(prints[1], prints[0]);
+    assert_eq!(prints[2], prints[0]);
 }
 
 #[test]

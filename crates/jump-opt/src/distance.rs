@@ -27,7 +27,9 @@
 //! - No touchdown within the time limit ([`Landing::projected`]): the foot is carried on
 //!   ballistically with its centre's velocity (its rotation frozen) until its lowest point
 //!   reaches the ground, and the centre of mass with it; a foot still on the ground is scored
-//!   where it stands.
+//!   where it stands. If another body, carried on the same way, would reach the ground before
+//!   the feet, the body is falling: a fall (the calibrated human found that hole too, diving
+//!   forward so that the time limit came before its trunk reached the ground).
 
 use strand_sim::{observe, Model, State};
 
@@ -149,7 +151,7 @@ impl Landing {
         if !(low > 0.0 && g > 0.0) {
             return (now, 0.0);
         }
-        let t = (vy + (vy * vy + 2.0 * g * low).sqrt()) / g;
+        let t = time_to_ground(low, vy, g);
         let [cx, cy] = now.com;
         let [cvx, cvy] = now.com_v;
         let landing = Landing {
@@ -159,6 +161,25 @@ impl Landing {
         };
         (landing, t)
     }
+}
+
+/// Seconds until a point at height `y` (m) moving up at `vy` (m/s) falls to y = 0 under
+/// gravity `g` (m/s^2, downwards): 0 for a point on or below the ground, infinite without
+/// gravity for a point above it.
+///
+/// ```
+/// // Dropped from 4.905 m it lands after 1 s; thrown up at 9.81 m/s from the ground, after 2 s.
+/// assert!((jump_opt::distance::time_to_ground(4.905, 0.0, 9.81) - 1.0).abs() < 1e-12);
+/// assert!((jump_opt::distance::time_to_ground(0.0, 9.81, 9.81) - 2.0).abs() < 1e-12);
+/// ```
+pub fn time_to_ground(y: f64, vy: f64, g: f64) -> f64 {
+    if y < 0.0 || (y == 0.0 && vy <= 0.0) {
+        return 0.0;
+    }
+    if g <= 0.0 {
+        return f64::INFINITY;
+    }
+    (vy + (vy * vy + 2.0 * g * y).sqrt()) / g
 }
 
 /// A landing's distance and its fall backwards, m.

@@ -512,6 +512,11 @@ impl JumpProblem {
             Objective::Distance if !stop.is_failure() => Some(self.landing(&state, stop)),
             _ => None,
         };
+        // A body in the air at the time limit whose other body would reach the ground before
+        // its feet is falling, not landing.
+        if landing.as_ref().is_some_and(|(_, _, projected)| *projected) && self.falls_first(&state) {
+            stop = RolloutStopReason::Fallen;
+        }
         let score = landing
             .as_ref()
             .map(|(l, _, _)| distance::score(self.start_x, l, -model.gravity[1]));
@@ -584,6 +589,19 @@ impl JumpProblem {
             }
             _ => (here, state.time, false),
         }
+    }
+
+    /// Whether, carried on ballistically from `state` as [`Landing::projected`] carries the foot
+    /// (each body with its centre's velocity, its rotation frozen), a fall body other than the
+    /// feet would reach the ground before the feet do.
+    fn falls_first(&self, state: &State) -> bool {
+        let g = -self.model.gravity[1];
+        let foot = self.feet.body();
+        let t_feet = distance::time_to_ground(self.feet.lowest_y(state), state.v[3 * foot + 1], g);
+        self.fall_bodies.iter().any(|&b| {
+            b != foot
+                && distance::time_to_ground(self.lowest_corner(state, b), state.v[3 * b + 1], g) < t_feet
+        })
     }
 
     /// Why the state after a step is outside the physical range, if it is: a segment tension

@@ -94,6 +94,67 @@ fn a_body_still_in_the_air_at_the_time_limit_is_scored_by_its_projected_landing(
     assert!((r.landing_time_s.unwrap() - t).abs() < 1e-3);
 }
 
+/// The thrown box with a second body hinged to its front edge, pointing `angle` rad from the
+/// horizontal (negative: down and forward), both thrown at (vx, vy).
+fn thrown_pair(angle: f64, vx: f64, vy: f64) -> Arc<strand_sim::Model> {
+    let json = format!(
+        r#"{{ "name": "pair",
+      "bodies": [ {{ "name": "box", "mass": 5.0, "inertia": 0.05, "size": [0.2, 0.1],
+                     "position": [0, 0.5], "velocity": [{vx}, {vy}, 0] }},
+                  {{ "name": "head", "mass": 2.0, "inertia": 0.02, "size": [0.3, 0.05],
+                     "angle": {angle}, "velocity": [{vx}, {vy}, 0] }} ],
+      "joints": [ {{ "name": "neck", "parent": "box", "child": "head", "parent_anchor": [0.1, 0],
+                     "child_anchor": [-0.15, 0] }} ],
+      "ground": {{ "friction_body": "box", "friction_point": [0.1, -0.05] }},
+      "muscles": [ {{ "name": "M", "max_force": 100, "optimal_length": 0.08, "slack_length": 0.1,
+        "nodes": [ {{ "body": "box", "point": [-0.09, 0.0] }}, {{ "body": "box", "point": [0.09, 0.0] }} ] }} ],
+      "measures": [ {{ "name": "top", "body": "box", "point": [0, 0.05] }} ] }}"#
+    );
+    Arc::new(strand_sim::Model::from_json_str(&json).unwrap())
+}
+
+#[test]
+fn a_body_whose_head_would_reach_the_ground_first_at_the_time_limit_is_falling() {
+    for (angle, falls) in [(-1.2, true), (1.2, false)] {
+        let p = JumpProblem::new(
+            thrown_pair(angle, 2.0, 0.5),
+            JumpSettings {
+                objective: Objective::Distance,
+                knots: 2,
+                t_max: 0.05,
+                ..JumpSettings::default()
+            },
+        )
+        .unwrap();
+        let r = p.rollout(&vec![0.0; p.dim()]).unwrap();
+        assert!(r.landing_projected, "angle {angle}: in the air at the time limit");
+        let d = r.distance_m.unwrap();
+        assert!(
+            d > 0.2,
+            "angle {angle}: the feet are projected {d} m past the line"
+        );
+        let cost = p.settings().w_activation * r.activation_cost;
+        if falls {
+            // The head, pointing down, is 0.28 m below the box's lowest side: it lands first.
+            assert_eq!(r.stop_reason, RolloutStopReason::Fallen, "angle {angle}");
+            let expected = p.settings().fall_penalty + cost;
+            assert!(
+                (r.objective - expected).abs() < 1e-12,
+                "{} vs {expected}",
+                r.objective
+            );
+        } else {
+            assert_eq!(r.stop_reason, RolloutStopReason::TimeLimit, "angle {angle}");
+            let expected = -(d - r.fall_back_m.unwrap()) + cost;
+            assert!(
+                (r.objective - expected).abs() < 1e-12,
+                "{} vs {expected}",
+                r.objective
+            );
+        }
+    }
+}
+
 fn human() -> Arc<strand_sim::Model> {
     Arc::new(strand_sim::Model::from_json_str(include_str!("../../../models/human.json")).unwrap())
 }

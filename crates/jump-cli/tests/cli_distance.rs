@@ -43,18 +43,21 @@ fn optimize_fish_for_distance_writes_and_prints_the_distance() {
     ] {
         assert!(result.get(key).is_some(), "result.json has no `{key}`");
     }
-    // The objective is the scored distance with the activation term.
+    // The objective is the scored distance with the activation term: D less the fall back,
+    // of which nothing ahead of where the heel stood counts after a fall or without a flight
+    // (the fish stands on its 0.24 m tail: its rear end starts 0.24 m behind the start line).
     let w = 0.05 * result["activation_cost"].as_f64().unwrap();
-    let fell = if result["stop_reason"] == "fallen" {
-        1.0
+    let fell = result["stop_reason"] == "fallen";
+    let flew = result["takeoff_com_vy_m_s"].as_f64().is_some_and(|vy| vy > 0.0);
+    let scored = result["scored_m"].as_f64().expect("scored_m");
+    if fell || !flew {
+        assert!(scored <= -0.2 && scored <= d - fall_back, "{result}");
     } else {
-        0.0
-    };
+        assert_eq!(scored, d - fall_back, "{result}");
+    }
     let objective = result["objective"].as_f64().unwrap();
-    assert!(
-        (objective - (-(d - fall_back) + w + fell)).abs() < 1e-12,
-        "{result}"
-    );
+    let penalty = if fell { 1.0 } else { 0.0 };
+    assert!((objective - (-scored + w + penalty)).abs() < 1e-12, "{result}");
     // The terminal says it, to the millimetre.
     assert!(
         r.stdout.contains(&format!("distance {d:.3} m")),

@@ -21,9 +21,15 @@
 //!   `D - fall_back_m`: continuous in the landing state (zero while the CoM carries over), so a
 //!   candidate gains nothing by throwing its feet further forward than its CoM can follow.
 //! - A fall (a body other than the feet reaches the ground first, or with them) scores no
-//!   distance ahead of the start line: its objective counts only `min(D - fall_back_m, 0)`,
-//!   plus the fall penalty, so a dive forward never beats standing still (the calibrated human
+//!   distance ahead of where the heel stood at t = 0: its objective counts only
+//!   `min(D - fall_back_m, D0)`, with D0 the heel's starting D (minus the foot's length), plus
+//!   the fall penalty, so a dive forward never beats standing still (the calibrated human
 //!   found one: falling forward like a plank put its feet 1.9 m past the line).
+//! - No flight (no takeoff with the centre of mass rising): the same `min(D - fall_back_m,
+//!   D0)`, without the penalty. Feet that slide, tip over their toes or leave the ground while
+//!   the body topples forward have not jumped (the calibrated human found both: kneeling
+//!   forward onto its face, its tipped feet put the rearmost foot point 0.12-0.16 m past the
+//!   line).
 //! - No touchdown within the time limit ([`Landing::projected`]): the foot is carried on
 //!   ballistically with its centre's velocity (its rotation frozen) until its lowest point
 //!   reaches the ground, and the centre of mass with it; a foot still on the ground is scored

@@ -88,8 +88,8 @@ pub struct JumpSettings {
     pub landings: u32,
     /// Added to the objective when the model falls (a body that started off the ground touches
     /// it), in metres of height (of distance with [`Objective::Distance`]). Default 1. With
-    /// [`Objective::Distance`] a fall also scores no distance ahead of the start line (only a
-    /// distance behind it counts), so no fall outscores standing still.
+    /// [`Objective::Distance`] a fall also scores no distance ahead of where the heel stood at
+    /// t = 0 (only a distance behind it counts), so no fall outscores standing still.
     pub fall_penalty: f64,
     /// Objective of a failed rollout (diverged, solver failure). Default 10.
     pub failure_penalty: f64,
@@ -189,16 +189,22 @@ pub struct RolloutReport {
     pub steps: u64,
     /// Steps whose QP fell back to Clarabel.
     pub fallbacks: u64,
+    /// The length the objective counted, m: the height H, or with [`Objective::Distance`] D
+    /// less the fall backwards, of which nothing ahead of where the heel stood at t = 0 counts
+    /// after a fall or without a flight (no takeoff with the centre of mass rising).
+    pub counted_m: f64,
 }
 
 impl RolloutReport {
-    /// The length the objective scores, m: D less the fall backwards with
-    /// [`Objective::Distance`], else the height H.
+    /// The length the objective scores, m: [`RolloutReport::counted_m`].
     pub fn scored_m(&self) -> f64 {
-        match self.distance_m {
-            Some(d) => d - self.fall_back_m.unwrap_or(0.0),
-            None => self.height_m,
-        }
+        self.counted_m
+    }
+
+    /// With [`Objective::Distance`]: D less the fall backwards, before a fall or a missing
+    /// flight takes away what lies ahead of the heel's start ([`RolloutReport::counted_m`]).
+    pub fn scored_distance_m(&self) -> f64 {
+        self.distance_m.unwrap_or(f64::NAN) - self.fall_back_m.unwrap_or(0.0)
     }
 }
 
@@ -274,6 +280,9 @@ pub struct JumpProblem {
     feet: FootPoints,
     /// The start line of the distance objective: the foremost foot point's x at t = 0, m.
     start_x: f64,
+    /// Where the heel stands at t = 0 (the rearmost foot point's x less `start_x`, negative),
+    /// m: the most a distance rollout after a fall or without a flight counts.
+    start_heel_m: f64,
     /// Bodies that may not touch the ground: every body that starts clear of it, whether it is
     /// a contact body or not (one that is not passes through the ground, which is a fall too).
     fall_bodies: Vec<usize>,
@@ -366,6 +375,7 @@ impl JumpProblem {
         let initial_com_y = observe::center_of_mass(&model, &initial)[1];
         let feet = FootPoints::of(&model).ok_or_else(|| JumpError::NoGround(name.clone()))?;
         let start_x = feet.foremost_x(&initial);
+        let start_heel_m = feet.rearmost_x(&initial) - start_x;
         Ok(Self {
             model,
             initial,
@@ -373,6 +383,7 @@ impl JumpProblem {
             measure,
             feet,
             start_x,
+            start_heel_m,
             fall_bodies,
             initial_com_y,
             pool: Mutex::new(Vec::new()),
@@ -520,12 +531,16 @@ impl JumpProblem {
         let score = landing
             .as_ref()
             .map(|(l, _, _)| distance::score(self.start_x, l, -model.gravity[1]));
-        // The length scored: the distance less its fall backwards, or the height. A fall in a
-        // distance jump scores no distance ahead of the start line (a dive forward is not a
-        // long jump), only what lies behind it.
+        // The length scored: the distance less its fall backwards, or the height. After a
+        // fall (a dive forward is not a long jump) or without a flight (no takeoff with the
+        // centre of mass rising: feet that slide, tip over their toes or are pulled up while
+        // the body topples forward have not jumped), a distance jump scores nothing ahead of
+        // where its heel stood at the start, only what lies behind it: neither outscores
+        // standing still.
         let scored = score.map_or(height, |d| d.scored_m());
-        let counted = if s.objective == Objective::Distance && stop == RolloutStopReason::Fallen {
-            scored.min(0.0)
+        let flew = takeoff.is_some_and(|t| t.com_vy > 0.0);
+        let counted = if s.objective == Objective::Distance && (stop == RolloutStopReason::Fallen || !flew) {
+            scored.min(self.start_heel_m)
         } else {
             scored
         };
@@ -555,6 +570,7 @@ impl JumpProblem {
             detail,
             steps: state.steps,
             fallbacks: ws.stats().fallbacks - fallbacks0,
+            counted_m: counted,
         })
     }
 

@@ -137,7 +137,10 @@ fn a_body_whose_head_would_reach_the_ground_first_at_the_time_limit_is_falling()
         if falls {
             // The head, pointing down, is 0.28 m below the box's lowest side: it lands first.
             assert_eq!(r.stop_reason, RolloutStopReason::Fallen, "angle {angle}");
-            let expected = p.settings().fall_penalty + cost;
+            // Nothing ahead of where the box's rear edge (the heel) stood, 0.2 m behind the
+            // start line, counts.
+            assert!((r.counted_m + 0.2).abs() < 1e-12, "counted {}", r.counted_m);
+            let expected = 0.2 + p.settings().fall_penalty + cost;
             assert!(
                 (r.objective - expected).abs() < 1e-12,
                 "{} vs {expected}",
@@ -152,6 +155,78 @@ fn a_body_whose_head_would_reach_the_ground_first_at_the_time_limit_is_falling()
                 r.objective
             );
         }
+    }
+}
+
+/// D of the heel at t = 0: the rearmost foot point's x less the start line's (the foremost's).
+fn heel_at_start(p: &JumpProblem) -> f64 {
+    let model = p.model();
+    let feet = jump_opt::distance::FootPoints::of(model).unwrap();
+    let s = model.initial_state();
+    feet.rearmost_x(&s) - feet.foremost_x(&s)
+}
+
+#[test]
+fn a_body_whose_feet_leave_the_ground_falling_has_not_jumped() {
+    // The thrown box, moving down from its first step: it lands at the ballistic distance,
+    // which is reported, but without a flight (a takeoff with the CoM rising) nothing ahead of
+    // where its rear edge stood counts. Thrown upwards at the same speed, it has jumped.
+    for vy in [-0.5, 0.5] {
+        let p = distance_problem(thrown_box(2.0, vy));
+        let r = p.rollout(&vec![0.0; p.dim()]).unwrap();
+        assert_eq!(r.stop_reason, RolloutStopReason::Landing, "vy {vy}");
+        let d = r.distance_m.unwrap();
+        assert!(d > 0.2, "vy {vy}: lands {d} m past the line");
+        let scored = d - r.fall_back_m.unwrap();
+        let counted = if vy < 0.0 { -0.2 } else { scored };
+        assert!((heel_at_start(&p) + 0.2).abs() < 1e-12);
+        assert_eq!(r.counted_m, counted, "vy {vy}");
+        assert_eq!(r.scored_distance_m(), scored);
+        let expected = -counted + p.settings().w_activation * r.activation_cost;
+        assert_eq!(r.objective.to_bits(), expected.to_bits(), "vy {vy}");
+    }
+}
+
+#[test]
+fn a_human_toppling_forward_without_a_flight_scores_no_distance() {
+    // Two best distance "jumps" of the calibrated human under the objective before a distance
+    // needed a flight: toppling forward onto its face, its feet pulled off the ground 34 ms
+    // before the time limit while its CoM fell, and kneeling forward, its feet tipped over
+    // their toes and just off the ground at the time limit (no takeoff). The projected landing
+    // of both puts the rearmost foot point past the start line; neither now scores better than
+    // standing still.
+    for (file, took_off) in [
+        ("human_distance_topple.json", true),
+        ("human_distance_kneel.json", false),
+    ] {
+        let v = common::fixture(file);
+        let model = human();
+        let p = JumpProblem::new(model.clone(), common::settings(&v)).unwrap();
+        let r = p.rollout(&common::params(&model, &v)).unwrap();
+        assert_eq!(r.stop_reason, RolloutStopReason::TimeLimit, "{file}");
+        assert!(r.landing_projected, "{file}");
+        let d = r.distance_m.unwrap();
+        assert!(
+            (d - v["distance_m"].as_f64().unwrap()).abs() < 1e-9,
+            "{file}: D {d}"
+        );
+        assert!(d > 0.1, "{file}: the rearmost foot point {d} m past the line");
+        assert_eq!(r.takeoff_time_s.is_some(), took_off, "{file}");
+        if let Some(vy) = r.takeoff_com_vy_m_s {
+            assert!(
+                vy < -1.0,
+                "{file}: the feet leave the ground as the CoM falls at {vy} m/s"
+            );
+        }
+        let d0 = heel_at_start(&p);
+        assert!(d0 < -0.2, "the heel starts {d0} m behind the line");
+        assert_eq!(r.counted_m, d0, "{file}");
+        let expected = -d0 + p.settings().w_activation * r.activation_cost;
+        assert!((r.objective - expected).abs() < 1e-12, "{file}");
+        assert!(
+            r.objective > v["objective_before"].as_f64().unwrap() + 0.3,
+            "{file}"
+        );
     }
 }
 
@@ -199,7 +274,8 @@ fn a_relaxed_human_sits_down_and_scores_below_the_start_line() {
         "D {d}: the 0.21 m foot's heel stays behind the start line"
     );
     let fallen = r.stop_reason == RolloutStopReason::Fallen;
-    let expected = -(d - r.fall_back_m.unwrap()).min(0.0)
+    // Without a flight nothing ahead of where the heel stood counts.
+    let expected = -(d - r.fall_back_m.unwrap()).min(heel_at_start(&p))
         + p.settings().w_activation * r.activation_cost
         + if fallen { p.settings().fall_penalty } else { 0.0 };
     assert!(
@@ -227,8 +303,11 @@ fn a_dive_forward_scores_worse_than_standing_still() {
         "the fixture's dive lands at {d} m"
     );
     assert!(d > 1.5, "the dive's feet land {d} m past the line");
-    // Its objective counts no distance, only the fall penalty and the activation.
-    let expected = p.settings().fall_penalty + p.settings().w_activation * dive.activation_cost;
+    // Its objective counts no distance ahead of where its heel stood, only the fall penalty and
+    // the activation.
+    let d0 = heel_at_start(&p);
+    assert_eq!(dive.counted_m, d0);
+    let expected = -d0 + p.settings().fall_penalty + p.settings().w_activation * dive.activation_cost;
     assert!(
         (dive.objective - expected).abs() < 1e-12,
         "{} vs {expected}",

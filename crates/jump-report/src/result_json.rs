@@ -22,7 +22,7 @@ pub struct ResultGeneration {
 }
 
 /// The figures of a standing long jump in `result.json` (the distance objective): keys
-/// `distance_m`, `fall_back_m`, `landing_time_s`, `landing_projected`,
+/// `distance_m`, `fall_back_m`, `scored_m`, `landing_time_s`, `landing_projected`,
 /// `takeoff_com_vx_m_s`, `takeoff_speed_m_s`, `takeoff_angle_deg`.
 #[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
 pub struct DistanceFigures {
@@ -32,6 +32,11 @@ pub struct DistanceFigures {
     /// How far the extrapolated centre of mass lies behind the landing mark (a fall backwards;
     /// the objective scores `distance_m - fall_back_m`), m.
     pub fall_back_m: Option<f64>,
+    /// What the objective counted, m: `distance_m - fall_back_m`, of which nothing ahead of
+    /// where the heel stood at the start counts after a fall or without a flight (null for a
+    /// failed rollout, and in files written before it was recorded).
+    #[serde(default)]
+    pub scored_m: Option<f64>,
     /// Time of the touchdown (of a fall, or of the projected landing), s.
     pub landing_time_s: Option<f64>,
     /// Whether the landing was projected ballistically (the time limit came in the air).
@@ -51,6 +56,7 @@ impl DistanceFigures {
         DistanceFigures {
             distance_m: r.distance_m,
             fall_back_m: r.fall_back_m,
+            scored_m: r.distance_m.map(|_| r.counted_m),
             landing_time_s: r.landing_time_s,
             landing_projected: r.landing_projected,
             takeoff_com_vx_m_s: r.takeoff_com_vx_m_s,

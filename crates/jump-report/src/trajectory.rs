@@ -373,7 +373,8 @@ pub fn run_title(model: &Model, measure: &str, rec: &Trajectory, interrupted: bo
 
 /// The figures of a distance rollout in one line, as the titles and the terminal show them:
 /// `distance 1.234 m (falls back 0.050 m; projected landing), takeoff 3.10 m/s at 32.0 deg`,
-/// the parts in parentheses only when they apply.
+/// the parts in parentheses only when they apply (`scored 0.000 m` when the objective counted
+/// less than D less the fall back: after a fall, or without a flight).
 ///
 /// ```
 /// let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../../models/fish.json");
@@ -394,6 +395,9 @@ pub fn score_caption(r: &RolloutReport) -> String {
     }
     if r.landing_projected {
         notes.push("projected landing".to_string());
+    }
+    if r.distance_m.is_some() && r.counted_m != r.scored_distance_m() {
+        notes.push(format!("scored {} m", fixed(r.counted_m, 3)));
     }
     let notes = if notes.is_empty() {
         String::new()

@@ -35,9 +35,17 @@ CASES = [
     ("human-full", ["human-full"]),
     ("human-distance", ["human", "--objective", "distance"]),
     ("human-full-distance", ["human-full", "--objective", "distance"]),
+    # The standing long jump with the timing prior and 4x the budget: the default budget from
+    # the neutral mean finds only small hops (docs/VALIDATION.md, issue 17).
+    ("human-distance-long", ["human", "--objective", "distance", "--initial-mean",
+                             "relax-then-push", "--generations", "480", "--run-generations", "60"]),
+    ("human-full-distance-long", ["human-full", "--objective", "distance", "--initial-mean",
+                                  "relax-then-push", "--generations", "480",
+                                  "--run-generations", "60"]),
 ]
 # Cases whose viewer.html is copied too (about 2 MB each).
-VIEWERS = {"human-full", "human-distance", "human-full-distance"}
+VIEWERS = {"human-full", "human-distance", "human-full-distance", "human-distance-long",
+           "human-full-distance-long"}
 
 
 def reusable(out, args, seed):
@@ -126,18 +134,36 @@ def print_heights(rows):
 
 
 def print_distances(rows):
-    print("| case | D: heel past the toes' start line (m) | falls back (m) | scored D - fall back "
-          "(m) | takeoff speed (m/s) at angle (deg) | takeoff / landing (s) | stop | best of gen "
-          "1 -> final objective | wall (s) | command |")
-    print("| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |")
+    print("| case | D: heel past the toes' start line (m) | falls back (m) | scored (m) | "
+          "takeoff speed (m/s) at angle (deg) | takeoff / landing (s) | stop | at half the step "
+          "| best of gen 1 -> final objective | wall (s) | command |")
+    print("| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |")
     for name, r, first, wall, shown in rows:
         t, land = r["takeoff_time_s"], r.get("landing_time_s")
         speed, angle = r.get("takeoff_speed_m_s"), r.get("takeoff_angle_deg")
         fmt = lambda x, f: "-" if x is None else format(x, f)  # noqa: E731
-        print(f"| {name} | {r['distance_m']:.3f} | {r['fall_back_m']:.3f} | "
-              f"{r['distance_m'] - r['fall_back_m']:.3f} | {fmt(speed, '.2f')} at "
-              f"{fmt(angle, '.1f')} | {fmt(t, '.3f')} / {fmt(land, '.3f')} | {r['stop_reason']} | "
+        # What the objective counted (D less the fall back, bounded after a fall or without a
+        # flight); older result.json files lack it.
+        scored = r.get("scored_m", r["distance_m"] - r["fall_back_m"])
+        print(f"| {name} | {r['distance_m']:.3f} | {r['fall_back_m']:.3f} | {scored:.3f} | "
+              f"{fmt(speed, '.2f')} at {fmt(angle, '.1f')} | {fmt(t, '.3f')} / "
+              f"{fmt(land, '.3f')} | {r['stop_reason']} | {half_step(r)} | "
               f"{first:+.3f} -> {r['objective']:+.3f} | {wall:.1f} | `{shown}` |")
+
+
+def half_step(r):
+    """Whether the reported optimum holds at half the time step, or how far it moves."""
+    check = r.get("step_check")
+    if not check:
+        return "-"
+    if check["holds"]:
+        return "holds"
+    c = next((c for c in check["checked"] if c["restart"] == check["restart"]
+              and c["generation"] == check["generation"]), None)
+    if c is None or c["half_step_score_m"] is None:
+        return "does not hold"
+    return f"moves {1000 * abs(c['half_step_score_m'] - c['score_m']):.0f} mm"
+
 
 
 if __name__ == "__main__":

@@ -515,7 +515,7 @@ impl JumpProblem {
             && self
                 .fall_bodies
                 .iter()
-                .any(|&b| b != self.feet.body() && self.lowest_corner(&state, b) <= 1e-4)
+                .any(|&b| self.lowest_corner(&state, b) <= 1e-4)
         {
             stop = RolloutStopReason::Fallen;
         }
@@ -608,16 +608,15 @@ impl JumpProblem {
     }
 
     /// Whether, carried on ballistically from `state` as [`Landing::projected`] carries the foot
-    /// (each body with its centre's velocity, its rotation frozen), a fall body other than the
-    /// feet would reach the ground before the feet do.
+    /// (each body with its centre's velocity, its rotation frozen), a fall body (never the
+    /// feet: they start on the ground) would reach the ground before the feet do.
     fn falls_first(&self, state: &State) -> bool {
         let g = -self.model.gravity[1];
         let foot = self.feet.body();
         let t_feet = distance::time_to_ground(self.feet.lowest_y(state), state.v[3 * foot + 1], g);
-        self.fall_bodies.iter().any(|&b| {
-            b != foot
-                && distance::time_to_ground(self.lowest_corner(state, b), state.v[3 * b + 1], g) < t_feet
-        })
+        self.fall_bodies
+            .iter()
+            .any(|&b| distance::time_to_ground(self.lowest_corner(state, b), state.v[3 * b + 1], g) < t_feet)
     }
 
     /// Why the state after a step is outside the physical range, if it is: a segment tension

@@ -158,9 +158,9 @@ def half_step(r):
         return "-"
     if check["holds"]:
         return "holds"
-    c = next((c for c in check["checked"] if c["restart"] == check["restart"]
-              and c["generation"] == check["generation"]), None)
-    if c is None or c["half_step_score_m"] is None:
+    # None held: the chosen one is the best by fitness, the first checked.
+    c = check["checked"][0]
+    if c["half_step_score_m"] is None:
         return "does not hold"
     return f"moves {1000 * abs(c['half_step_score_m'] - c['score_m']):.0f} mm"
 

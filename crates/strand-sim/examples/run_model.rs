@@ -1,8 +1,11 @@
 //! Load a model file and step it for a while under a constant excitation, printing a summary.
 //!
-//! `cargo run --release -p strand-sim --example run_model -- models/human.json 1.0 0.0`
+//! `cargo run --release -p strand-sim --example run_model -- models/human.json 1.0 0.0 [range|sparse]`
+//!
+//! The optional fourth argument chooses the KKT method (default: the model's,
+//! `KktMethod::for_dofs`).
 use std::sync::Arc;
-use strand_sim::{observe, Model, Simulator};
+use strand_sim::{observe, KktMethod, Model, Simulator};
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let args: Vec<String> = std::env::args().collect();
@@ -11,6 +14,12 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let level: f64 = args.get(3).map(|s| s.parse()).transpose()?.unwrap_or(0.0);
     let model = Arc::new(Model::from_file(path)?);
     let mut sim = Simulator::new(model.clone());
+    match args.get(4).map(String::as_str) {
+        None => {}
+        Some("range") => sim.workspace_mut().set_kkt_method(&model, KktMethod::RangeSpace),
+        Some("sparse") => sim.workspace_mut().set_kkt_method(&model, KktMethod::SparseLdl),
+        Some(other) => return Err(format!("unknown KKT method `{other}`: give `range` or `sparse`").into()),
+    }
     let u = vec![level; model.muscles.len()];
     let t0 = std::time::Instant::now();
     let mut k = 0;

@@ -60,7 +60,7 @@ pub mod workspace;
 pub use error::{ModelError, StepError};
 pub use model::Model;
 pub use muscle_law::MuscleParams;
-pub use qp::{QpStatus, SolverMode};
+pub use qp::{KktMethod, QpStatus, SolverMode};
 pub use simulator::Simulator;
 pub use spec::ModelSpec;
 pub use state::{ContactState, Momentum, State};

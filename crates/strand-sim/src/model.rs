@@ -262,6 +262,22 @@ pub(crate) struct Layout {
     /// it): `h_envelope[i]` is the first column of row i's lower triangle that can be nonzero
     /// (see [`hessian_envelope`]).
     pub h_envelope: Vec<usize>,
+    /// The pattern of H's lower triangle: `h_pattern[i]` lists the columns below i that row i
+    /// can be nonzero in (see [`hessian_pattern`]); the sparse KKT method's graph of H.
+    pub h_pattern: Vec<Vec<usize>>,
+    /// The pattern of M (and of H) as a whole, row by row: row i's columns (sorted, the
+    /// diagonal included) are `m_cols[m_row_ptr[i]..m_row_ptr[i + 1]]`. The sparse KKT method
+    /// clears, sums and multiplies M and H over these entries alone.
+    pub m_row_ptr: Vec<usize>,
+    pub m_cols: Vec<usize>,
+}
+
+impl Layout {
+    /// The columns row i of M can be nonzero in (sorted).
+    #[inline]
+    pub(crate) fn mass_row_cols(&self, i: usize) -> &[usize] {
+        &self.m_cols[self.m_row_ptr[i]..self.m_row_ptr[i + 1]]
+    }
 }
 
 /// The columns of `q` a node's position depends on: its body's `(x, y, theta)` and, on a
@@ -305,6 +321,30 @@ pub(crate) fn hessian_envelope(bodies: &[Body], muscles: &[Muscle], n_dof: usize
         }
     }
     first
+}
+
+/// The pattern of H's lower triangle, computed once per model: for every row, the columns
+/// below the diagonal it can be nonzero in (sorted). From the same couplings as
+/// [`hessian_envelope`]: a body's own three coordinates, and per strand segment every column
+/// either end node depends on.
+pub(crate) fn hessian_pattern(bodies: &[Body], muscles: &[Muscle], n_dof: usize) -> Vec<Vec<usize>> {
+    let mut rows: Vec<std::collections::BTreeSet<usize>> = vec![Default::default(); n_dof];
+    for b in 0..bodies.len() {
+        for i in 3 * b..3 * b + 3 {
+            rows[i].extend(3 * b..i);
+        }
+    }
+    for m in muscles {
+        for pair in m.nodes.windows(2) {
+            let (ca, la) = node_columns(&pair[0]);
+            let (cb, lb) = node_columns(&pair[1]);
+            let cols: Vec<usize> = ca[..la].iter().chain(&cb[..lb]).copied().collect();
+            for &i in &cols {
+                rows[i].extend(cols.iter().copied().filter(|&j| j < i));
+            }
+        }
+    }
+    rows.into_iter().map(|r| r.into_iter().collect()).collect()
 }
 
 /// Does a segment between nodes `a` and `b` have a varying material length (one of them
@@ -356,6 +396,20 @@ impl Layout {
                 }
             }
         }
+        let h_pattern = hessian_pattern(bodies, muscles, n_dof);
+        let mut full: Vec<Vec<usize>> = (0..n_dof).map(|i| vec![i]).collect();
+        for (i, cols) in h_pattern.iter().enumerate() {
+            for &j in cols {
+                full[i].push(j);
+                full[j].push(i);
+            }
+        }
+        let (mut m_row_ptr, mut m_cols) = (vec![0], Vec::new());
+        for mut row in full {
+            row.sort_unstable();
+            m_cols.extend(row);
+            m_row_ptr.push(m_cols.len());
+        }
         Layout {
             segments,
             max_equality_rows,
@@ -364,6 +418,9 @@ impl Layout {
             base_mass_diag,
             base_force,
             h_envelope: hessian_envelope(bodies, muscles, n_dof),
+            m_row_ptr,
+            m_cols,
+            h_pattern,
         }
     }
 }

@@ -2,7 +2,7 @@
 
 use crate::dense::{RowSet, SparseRow};
 use crate::model::Model;
-use crate::qp::{Factor, QpWorkspace, SolverMode};
+use crate::qp::{Factor, KktMethod, QpWorkspace, SolverMode};
 use crate::state::State;
 
 /// Velocity Jacobian of a strand node: `xdot = sum_k cols[k].1 * v[cols[k].0]`, and the column
@@ -115,6 +115,8 @@ pub struct Workspace {
     /// The state before a step that is split at an impact (restored if a sub-step fails).
     pub(crate) backup: State,
     pub(crate) mode: SolverMode,
+    /// How the KKT systems are solved (the factor of H and `qp` are built for it).
+    pub(crate) kkt: KktMethod,
     pub(crate) v_polish: Vec<f64>,
     pub(crate) active_polish: Vec<u32>,
 }
@@ -126,6 +128,7 @@ impl Workspace {
         let nn = model.n_nodes();
         let layout = &model.layout;
         let (n_eq, n_in) = (layout.max_equality_rows, layout.inequality_rows);
+        let kkt = KktMethod::for_dofs(n);
         Workspace {
             n,
             rot: vec![(0.0, 1.0); model.bodies.len()],
@@ -140,8 +143,9 @@ impl Workspace {
             dv: vec![0.0; n],
             eq: RowSet::new(n_eq),
             ineq: RowSet::new(n_in),
-            h_factor: Factor::new(&layout.h_envelope),
-            qp: QpWorkspace::new(n, n_eq + n_in),
+            h_factor: Factor::new(&layout.h_envelope, kkt),
+            qp: QpWorkspace::new(n, n_eq + n_in, kkt, &layout.h_pattern),
+            kkt,
             v_new: vec![0.0; n],
             q_new: vec![0.0; n],
             act_new: vec![0.0; model.muscles.len()],
@@ -184,6 +188,35 @@ impl Workspace {
     /// Choose the QP solver (default [`SolverMode::Auto`]).
     pub fn set_solver_mode(&mut self, mode: SolverMode) {
         self.mode = mode;
+    }
+
+    /// Choose how the KKT systems of `model` (the model this workspace was made for) are
+    /// solved; the default is [`KktMethod::for_dofs`] of its coordinates. Both methods give
+    /// the same motion up to round-off (not bit for bit): results are reproducible for a given
+    /// method.
+    ///
+    /// ```
+    /// use strand_sim::{qp::KktMethod, step, Model, Workspace};
+    /// let json = r#"{ "name": "ball", "bodies": [
+    ///     { "name": "box", "mass": 1.0, "inertia": 0.01, "size": [0.1, 0.1], "position": [0, 1] } ] }"#;
+    /// let model = Model::from_json_str(json).unwrap();
+    /// let mut ws = Workspace::new(&model);
+    /// assert_eq!(ws.kkt_method(), KktMethod::RangeSpace);
+    /// ws.set_kkt_method(&model, KktMethod::SparseLdl);
+    /// let mut state = model.initial_state();
+    /// step(&model, &mut state, &mut ws, &[]).unwrap();
+    /// ```
+    pub fn set_kkt_method(&mut self, model: &Model, method: KktMethod) {
+        let layout = &model.layout;
+        let cap = layout.max_equality_rows + layout.inequality_rows;
+        self.kkt = method;
+        self.h_factor = Factor::new(&layout.h_envelope, method);
+        self.qp = QpWorkspace::new(self.n, cap, method, &layout.h_pattern);
+    }
+
+    /// How this workspace solves its KKT systems.
+    pub fn kkt_method(&self) -> KktMethod {
+        self.kkt
     }
 
     /// What the solver did so far.

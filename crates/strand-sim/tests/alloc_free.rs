@@ -68,13 +68,33 @@ fn excitation(t: f64, u: &mut [f64]) {
 #[test]
 fn human_steps_do_not_allocate() {
     let model = Model::from_json_str(include_str!("../../../models/human.json")).expect("models/human.json");
+    steps_do_not_allocate(&model, excitation);
+}
+
+/// A 16-segment fish lying on the ground: the sparse KKT factorisation (the default at its
+/// size), whose buffers grow to the largest factor in the warm-up and are reused after it.
+#[test]
+fn sparse_kkt_steps_do_not_allocate() {
+    let model = Model::from_json_str(include_str!("fixtures/fish_16s.json")).expect("fish_16s fixture");
+    assert_eq!(
+        Workspace::new(&model).kkt_method(),
+        strand_sim::KktMethod::SparseLdl
+    );
+    // A steady 0.3 on every muscle (the benchmark's): the smooth excitations above drive this
+    // generated chain's thin tail segments into the ground faster than the step resolves
+    // (2.4 mm at 0.85 s, with either KKT method).
+    steps_do_not_allocate(&model, |_, u| u.fill(0.3));
+}
+
+/// Warm up, then count the allocations of 2000 steps of `model` under `excitation`.
+fn steps_do_not_allocate(model: &Model, excitation: impl Fn(f64, &mut [f64])) {
     let mut state = model.initial_state();
-    let mut ws = Workspace::new(&model);
+    let mut ws = Workspace::new(model);
     let mut u = vec![0.0; model.muscles.len()];
     // Warm-up: the state's and the workspace's active-set vectors reach their capacity.
     for _ in 0..200 {
         excitation(state.time, &mut u);
-        step(&model, &mut state, &mut ws, &u).expect("warm-up step");
+        step(model, &mut state, &mut ws, &u).expect("warm-up step");
     }
     let before = ws.stats();
     let steps = 2000;
@@ -82,7 +102,7 @@ fn human_steps_do_not_allocate() {
     let allocations = allocations_in(|| {
         for _ in 0..steps {
             excitation(state.time, &mut u);
-            if let Err(e) = step(&model, &mut state, &mut ws, &u) {
+            if let Err(e) = step(model, &mut state, &mut ws, &u) {
                 failure = Some(e);
                 break;
             }

@@ -9,8 +9,9 @@ impl QpWorkspace {
     /// Active-set fast path for `problem` (its factor of H is used; H itself is not read).
     /// `warm` lists inequality rows believed active. On [`QpStatus::Converged`] writes v, the
     /// multipliers, and the new active inequality rows into `active_out`; otherwise
-    /// [`QpStatus::IterationLimit`] or [`QpStatus::InconsistentRows`] (inconsistent dependent
-    /// equality rows), and `v` is not to be used.
+    /// [`QpStatus::IterationLimit`], [`QpStatus::InconsistentRows`] (inconsistent dependent
+    /// equality rows) or, with the sparse KKT method, [`QpStatus::HessianNotPositiveDefinite`],
+    /// and `v` is not to be used.
     #[inline(never)]
     pub fn solve_active_set(
         &mut self,
@@ -29,7 +30,9 @@ impl QpWorkspace {
         let m_tot = m_eq + ineq.len;
         debug_assert!(m_tot <= self.cap);
         self.z.copy_from_slice(&c[..n]);
-        fac.forward(&mut self.z);
+        if self.sparse.is_none() {
+            fac.forward(&mut self.z);
+        }
         self.in_active[..m_tot].fill(false);
         self.active.clear();
         for id in 0..m_eq {
@@ -45,7 +48,9 @@ impl QpWorkspace {
         }
         let mut vmax;
         for iter in 1..=max_iter as u32 {
-            self.solve_active(fac, eq, ineq, v);
+            if let Err(status) = self.solve_active(problem, v) {
+                return status;
+            }
             vmax = v.iter().fold(0.0f64, |a, x| a.max(x.abs()));
             let lam_max = self.lam[..self.active.len()]
                 .iter()

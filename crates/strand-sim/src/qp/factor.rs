@@ -25,12 +25,26 @@ pub(crate) struct Factor {
     pub(super) env: Option<Vec<usize>>,
     /// Bumped by every [`Factor::factor`]: solves cached against an older factor are stale.
     pub(super) epoch: u64,
+    /// No factor of H of its own: the sparse KKT factorisation factors H with the rows
+    /// ([`super::KktMethod::SparseLdl`]); [`Factor::factor`] only starts a new epoch.
+    pub(super) unused: bool,
 }
 
 impl Factor {
-    /// A factor for n x n matrices whose row i is zero before column `env[i]` (n = `env.len()`).
-    pub fn new(env: &[usize]) -> Self {
+    /// A factor for n x n matrices whose row i is zero before column `env[i]` (n = `env.len()`),
+    /// for a workspace solving its KKT systems by `method`.
+    pub fn new(env: &[usize], method: super::KktMethod) -> Self {
         let n = env.len();
+        if method == super::KktMethod::SparseLdl {
+            return Self {
+                n,
+                l: Vec::new(),
+                inv_diag: Vec::new(),
+                env: None,
+                epoch: 0,
+                unused: true,
+            };
+        }
         debug_assert!(env.iter().enumerate().all(|(i, &e)| e <= i));
         let skipped: usize = env.iter().sum();
         let lower = n * (n + 1) / 2;
@@ -41,15 +55,20 @@ impl Factor {
             inv_diag: vec![0.0; n],
             env: sparse.then(|| env.to_vec()),
             epoch: 0,
+            unused: false,
         }
     }
 
     /// Factor `a` (n x n, row-major; only its lower triangle inside the envelope is read, the
-    /// rest must be zero). Returns false if `a` is not positive definite.
+    /// rest must be zero). Returns false if `a` is not positive definite (always true for a
+    /// factor the sparse KKT method does not use, which checks H itself).
     #[inline(never)]
     pub fn factor(&mut self, a: &[f64]) -> bool {
         let n = self.n;
         self.epoch = self.epoch.wrapping_add(1);
+        if self.unused {
+            return true;
+        }
         self.l.copy_from_slice(&a[..n * n]);
         // One copy of the kernel per case (the dense one without the envelope's bookkeeping).
         match self.env.as_deref() {
@@ -108,8 +127,9 @@ mod tests {
         Workspace::new(model).h_factor.envelope().is_some()
     }
 
-    /// Over a stretch of steps of each model: H (and M) are zero outside the model's envelope,
-    /// and the envelope factor equals the dense Cholesky's bit for bit inside it.
+    /// Over a stretch of steps of each model: H (and M) are zero outside the model's envelope
+    /// and outside its pattern, and the envelope factor equals the dense Cholesky's bit for bit
+    /// inside it.
     #[test]
     fn hessian_stays_in_its_envelope_and_the_factor_is_the_dense_one() {
         let models = [
@@ -149,6 +169,31 @@ mod tests {
                             model.name()
                         );
                     }
+                }
+                // ... and in its pattern (what the sparse KKT method reads of them).
+                for i in 0..n {
+                    let cols = model.layout.mass_row_cols(i);
+                    for j in 0..n {
+                        if cols.binary_search(&j).is_err() {
+                            assert_eq!(
+                                ws.mass[i * n + j],
+                                0.0,
+                                "{} M[{i}][{j}] off its pattern",
+                                model.name()
+                            );
+                            if j < i {
+                                assert_eq!(
+                                    ws.hess[i * n + j],
+                                    0.0,
+                                    "{} H[{i}][{j}] off its pattern",
+                                    model.name()
+                                );
+                            }
+                        }
+                    }
+                    assert!(model.layout.h_pattern[i]
+                        .iter()
+                        .all(|&j| j < i && cols.contains(&j)));
                 }
                 dense.copy_from_slice(&ws.hess);
                 assert!(cholesky(&mut dense, n, n, None, &mut inv));

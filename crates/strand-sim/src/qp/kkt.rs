@@ -3,7 +3,7 @@
 //! set of rows, its semidefinite solve (dependent rows take no multiplier), the residuals of
 //! the unconstrained solution and the combination `v = L^-T (z + Y' lam)`.
 
-use super::{Factor, QpWorkspace, LANES};
+use super::{Factor, QpProblem, QpStatus, QpWorkspace, LANES};
 use crate::dense::{backward, cholesky_semidefinite, forward, RowSet, SparseRow};
 
 #[inline]
@@ -370,9 +370,21 @@ impl QpWorkspace {
         }
         fac.backward(out);
     }
-    /// Solve the equality-constrained KKT system for the rows in `self.active`, writing v.
-    pub(super) fn solve_active(&mut self, fac: &Factor, eq: &RowSet, ineq: &RowSet, v: &mut [f64]) {
+    /// Solve the equality-constrained KKT system for the rows in `self.active`, writing v and
+    /// the multipliers `self.lam` (`self.z` holds `L^-1 c`, or c itself for the sparse
+    /// method). Fails only in the sparse method, on an H that is not positive definite.
+    pub(super) fn solve_active(&mut self, problem: &QpProblem, v: &mut [f64]) -> Result<(), QpStatus> {
+        let (fac, eq, ineq) = (problem.factor, problem.eq, problem.ineq);
         let m = self.active.len();
+        if let Some(sp) = self.sparse.as_mut() {
+            sp.factor(problem.hessian, eq, ineq, &self.active)
+                .map_err(|_| QpStatus::HessianNotPositiveDefinite)?;
+            for (l, &id) in self.lam[..m].iter_mut().zip(&self.active) {
+                *l = row(eq, ineq, id).1;
+            }
+            sp.solve(Some(&self.z), &mut self.lam[..m], v, &mut self.dropped[..m]);
+            return Ok(());
+        }
         self.pending.clear();
         self.pending.extend_from_slice(&self.active);
         self.prepare(fac, eq, ineq);
@@ -389,5 +401,6 @@ impl QpWorkspace {
         // v = L^-T (z + Y' lam)
         v.copy_from_slice(&self.z);
         self.combine(fac, &self.active, &self.lam[..m], v);
+        Ok(())
     }
 }

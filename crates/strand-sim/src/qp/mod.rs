@@ -25,11 +25,14 @@ mod active_set;
 pub(crate) mod clarabel;
 mod factor;
 mod kkt;
+mod ldl;
 mod projection;
+mod sparse_kkt;
 
 use crate::dense::RowSet;
 pub(crate) use factor::Factor;
 use serde::{Deserialize, Serialize};
+use sparse_kkt::SparseKkt;
 
 /// Which QP solver a [`crate::Workspace`] uses.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
@@ -41,6 +44,44 @@ pub enum SolverMode {
     FastOnly,
     /// Clarabel only (the reference).
     Clarabel,
+}
+
+/// How the fast path and the projection solve their KKT systems.
+///
+/// Both give the same solution up to round-off; they differ in cost. A model's default
+/// ([`KktMethod::for_dofs`]) is the range-space method below [`SPARSE_KKT_MIN_DOFS`]
+/// coordinates (every built-in model) and the sparse factorisation from there on.
+///
+/// ```
+/// use strand_sim::qp::KktMethod;
+/// assert_eq!(KktMethod::for_dofs(15), KktMethod::RangeSpace);
+/// assert_eq!(KktMethod::for_dofs(111), KktMethod::SparseLdl);
+/// ```
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub enum KktMethod {
+    /// The Cholesky factor of H (on its envelope) and the Schur complement `A H^-1 A'` of the
+    /// active rows, with the row solves `L^-1 a_i` cached over a step's active-set iterations:
+    /// fastest for small, densely coupled models; O(m^2 n) in the active rows m.
+    RangeSpace,
+    /// One sparse `L D L'` factorisation of the whole KKT matrix `[H A'; A 0]` per active set,
+    /// in a fill-reducing order computed once per model: linear in the bodies of a chain or a
+    /// tree.
+    SparseLdl,
+}
+
+/// Coordinates from which [`KktMethod::for_dofs`] chooses the sparse factorisation (measured:
+/// docs/PERFORMANCE.md, "The sparse KKT factorisation").
+pub const SPARSE_KKT_MIN_DOFS: usize = 64;
+
+impl KktMethod {
+    /// The default method for a model with `n_dof` coordinates.
+    pub fn for_dofs(n_dof: usize) -> Self {
+        if n_dof >= SPARSE_KKT_MIN_DOFS {
+            KktMethod::SparseLdl
+        } else {
+            KktMethod::RangeSpace
+        }
+    }
 }
 
 /// What became of a QP (the velocity solve or post-stabilisation's projection).
@@ -74,6 +115,9 @@ pub enum QpStatus {
     InconsistentRows,
     /// The solution (or the projection's correction) is not finite.
     NonFinite,
+    /// The sparse KKT factorisation met a coordinate pivot that is not positive: H is not
+    /// positive definite (non-finite or degenerate masses).
+    HessianNotPositiveDefinite,
     /// Clarabel's own status at the tolerance it ended with: `Solved` (or `AlmostSolved` at the
     /// loosest tolerance) when accepted, else why the last attempt stopped.
     Clarabel {
@@ -117,6 +161,9 @@ impl std::fmt::Display for QpStatus {
                 write!(f, "dependent constraint rows with inconsistent right-hand sides")
             }
             QpStatus::NonFinite => write!(f, "the solution is not finite"),
+            QpStatus::HessianNotPositiveDefinite => {
+                write!(f, "the QP Hessian is not positive definite")
+            }
             QpStatus::Clarabel { status, tolerance } => {
                 write!(f, "Clarabel status {status:?} at tolerance {tolerance:e}")
             }
@@ -194,11 +241,19 @@ pub(crate) struct QpWorkspace {
     p_dropped: Vec<bool>,
     /// Multiplier of every row (eq then ineq) after the last solve.
     pub multipliers: Vec<f64>,
+    /// The sparse KKT factorisation, when the workspace uses [`KktMethod::SparseLdl`] (then
+    /// the row-solve cache and the Schur factors above are not used).
+    sparse: Option<Box<SparseKkt>>,
 }
 
 impl QpWorkspace {
-    pub fn new(n: usize, cap: usize) -> Self {
+    /// Scratch for `method`, n coordinates and at most `cap` rows; `pattern` is H's (see
+    /// `Layout::h_pattern`), read by the sparse method alone.
+    pub fn new(n: usize, cap: usize, method: KktMethod, pattern: &[Vec<usize>]) -> Self {
         let cap = cap.max(1);
+        // The range-space buffers (row solves, Schur factors) only where they are used.
+        let dense = method == KktMethod::RangeSpace;
+        let sq = if dense { cap * cap } else { 0 };
         // Enough groups for every row at once, plus room for a few batches (when they run out,
         // the cache starts over).
         let groups = cap.div_ceil(LANES) + 4;
@@ -207,7 +262,7 @@ impl QpWorkspace {
             cap,
             epoch: None,
             z: vec![0.0; n],
-            y: vec![0.0; groups * n * LANES],
+            y: vec![0.0; if dense { groups * n * LANES } else { 0 }],
             groups,
             group_first: vec![0; groups],
             y_slot: vec![0; cap],
@@ -218,7 +273,7 @@ impl QpWorkspace {
             active: Vec::with_capacity(cap),
             next: Vec::with_capacity(cap),
             in_active: vec![false; cap],
-            s: vec![0.0; cap * cap],
+            s: vec![0.0; sq],
             s_m: 0,
             s_valid: false,
             s_inv: vec![0.0; cap],
@@ -226,10 +281,11 @@ impl QpWorkspace {
             dropped: vec![false; cap],
             p_rows: Vec::with_capacity(cap),
             p_b: vec![0.0; cap],
-            p_s: vec![0.0; cap * cap],
+            p_s: vec![0.0; sq],
             p_inv: vec![0.0; cap],
             p_dropped: vec![false; cap],
             multipliers: vec![0.0; cap],
+            sparse: (method == KktMethod::SparseLdl).then(|| Box::new(SparseKkt::new(n, pattern))),
         }
     }
 }

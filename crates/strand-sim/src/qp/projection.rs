@@ -3,7 +3,7 @@
 
 use super::kkt::{row, solve_schur};
 use super::{QpProblem, QpStatus, QpWorkspace};
-use crate::dense::cholesky_semidefinite;
+use crate::dense::{cholesky_semidefinite, RowSet};
 
 impl QpWorkspace {
     /// Post-stabilisation projection `dq = argmin 1/2 dq' H dq  s.t.  a_i . dq = t_i` over all
@@ -34,6 +34,21 @@ impl QpWorkspace {
         self.p_b[..m_eq].copy_from_slice(&b_eq[..m_eq]);
         for (b, &(_, t)) in self.p_b[m_eq..m].iter_mut().zip(extra) {
             *b = t;
+        }
+        if let Some(sp) = self.sparse.as_mut() {
+            // One factorisation of H with these rows; the right-hand side is (0, t).
+            let factored = sp.factor(problem.hessian, eq, ineq, &rows);
+            if factored.is_err() {
+                self.p_rows = rows;
+                return Err(QpStatus::HessianNotPositiveDefinite);
+            }
+            let mut lam = std::mem::take(&mut self.lam);
+            lam[..m].copy_from_slice(&self.p_b[..m]);
+            sp.solve(None, &mut lam[..m], dq, &mut self.p_dropped[..m]);
+            self.lam = lam;
+            let outcome = self.check_projection(eq, ineq, &rows, &self.p_dropped, tol, dq);
+            self.p_rows = rows;
+            return outcome;
         }
         self.pending.clear();
         self.pending.extend_from_slice(&rows);
@@ -74,7 +89,23 @@ impl QpWorkspace {
         solve_schur(s, inv, m, stride, dropped, &mut lam);
         dq.fill(0.0);
         self.combine(fac, &rows, &lam[..m], dq);
-        // Dependent rows carry no multiplier: their targets must hold anyway.
+        let outcome = self.check_projection(eq, ineq, &rows, dropped, tol, dq);
+        self.lam = lam;
+        self.p_rows = rows;
+        outcome
+    }
+
+    /// A projection's correction `dq` is finite, and dependent rows (`dropped`: no
+    /// multiplier) meet their targets `p_b` anyway.
+    fn check_projection(
+        &self,
+        eq: &RowSet,
+        ineq: &RowSet,
+        rows: &[usize],
+        dropped: &[bool],
+        tol: f64,
+        dq: &[f64],
+    ) -> Result<(), QpStatus> {
         let vmax = dq.iter().fold(0.0f64, |a, x| a.max(x.abs()));
         let finite = dq.iter().all(|x| x.is_finite());
         let mut consistent = true;
@@ -87,8 +118,6 @@ impl QpWorkspace {
                 }
             }
         }
-        self.lam = lam;
-        self.p_rows = rows;
         if !finite {
             Err(QpStatus::NonFinite)
         } else if !consistent {

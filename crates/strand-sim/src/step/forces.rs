@@ -20,6 +20,7 @@
 //! setting `tendon_stiffness_damping`): little numerical damping of its recoil.
 
 use crate::model::Model;
+use crate::qp::KktMethod;
 use crate::state::State;
 use crate::workspace::Workspace;
 
@@ -54,13 +55,25 @@ pub(crate) fn assemble(model: &Model, state: &State, excitation: &[f64], h: f64,
     // Bodies: diagonal mass and gravity; the strand coordinates' mass floor (constant parts,
     // computed once by the model: `Layout`).
     let g = model.gravity;
-    ws.mass.fill(0.0);
+    // With the sparse KKT method (large models) M and H are cleared, summed and multiplied on
+    // their pattern alone (`Layout::mass_row_cols`): linear in the model, not quadratic.
+    let sparse = ws.kkt == KktMethod::SparseLdl;
+    if sparse {
+        for i in 0..n {
+            for &c in model.layout.mass_row_cols(i) {
+                ws.mass[i * n + c] = 0.0;
+                ws.hess[i * n + c] = 0.0;
+            }
+        }
+    } else {
+        ws.mass.fill(0.0);
+        ws.hess.fill(0.0);
+    }
     for (i, &d) in model.layout.base_mass_diag.iter().enumerate() {
         ws.mass[i * n + i] = d;
     }
     ws.force.copy_from_slice(&model.layout.base_force);
     // Strands: inertia, gravity on the strand material, tensions.
-    ws.hess.fill(0.0);
     ws.dv.fill(0.0);
     let implicit = model.solver.implicit_strands;
     for (mi, m) in model.muscles.iter().enumerate() {
@@ -130,19 +143,44 @@ pub(crate) fn assemble(model: &Model, state: &State, excitation: &[f64], h: f64,
     }
     // H = M + (hD + h^2 K already in hess's lower triangle, all that is read of H);
     // c = M v + h f + h D v (already partly in rhs).
-    for (hij, mij) in ws.hess.iter_mut().zip(&ws.mass) {
-        *hij += mij;
+    if sparse {
+        for i in 0..n {
+            for &c in model.layout.mass_row_cols(i) {
+                ws.hess[i * n + c] += ws.mass[i * n + c];
+            }
+        }
+    } else {
+        for (hij, mij) in ws.hess.iter_mut().zip(&ws.mass) {
+            *hij += mij;
+        }
     }
     // The momentum the last step carried, M(q_{n-1}) v_n, where the state has it for its
     // velocities; otherwise (a fresh or hand-edited state) M(q_n) v_n.
     let carried = state.momentum.applies_to(&state.v[..n]);
-    for (i, row) in ws.mass.chunks_exact(n).enumerate() {
+    for i in 0..n {
         let p = if carried {
             state.momentum.p[i]
         } else {
-            crate::dense::dot(row, &state.v[..n])
+            mass_row_dot(model, ws.kkt, &ws.mass, i, &state.v[..n])
         };
         ws.rhs[i] = p + h * ws.force[i] + ws.dv[i];
+    }
+}
+
+/// Row i of M (n x n, row-major) times `v`: the dense dot, or with the sparse KKT method the
+/// sum over M's pattern (the same terms but the structural zeros, in the same order).
+#[inline]
+pub(crate) fn mass_row_dot(model: &Model, kkt: KktMethod, mass: &[f64], i: usize, v: &[f64]) -> f64 {
+    let n = v.len();
+    let row = &mass[i * n..i * n + n];
+    if kkt == KktMethod::SparseLdl {
+        let mut s = 0.0;
+        for &c in model.layout.mass_row_cols(i) {
+            s += row[c] * v[c];
+        }
+        s
+    } else {
+        crate::dense::dot(row, v)
     }
 }
 

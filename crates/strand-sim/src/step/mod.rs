@@ -128,7 +128,7 @@ fn sub_step(
         return Err(e);
     }
     events::update_contact(model, &ws.q_new, &active, t_end, &mut state.contact);
-    commit(state, ws, active, t_end);
+    commit(model, state, ws, active, t_end);
     Ok(match outcome {
         QpStatus::Converged { iterations } => StepInfo {
             fast_path: true,
@@ -145,7 +145,7 @@ fn sub_step(
 /// lengths, the momentum `M(q_n) v_{n+1}` the step produced (M at the start of the step), the
 /// time, and the active set for the next warm start; `active`'s buffer goes back to `ws`.
 #[inline]
-fn commit(state: &mut State, ws: &mut Workspace, mut active: Vec<u32>, t_end: f64) {
+fn commit(model: &Model, state: &mut State, ws: &mut Workspace, mut active: Vec<u32>, t_end: f64) {
     state.q.copy_from_slice(&ws.q_new);
     state.v.copy_from_slice(&ws.v_new);
     state.activation.copy_from_slice(&ws.act_new);
@@ -154,8 +154,8 @@ fn commit(state: &mut State, ws: &mut Workspace, mut active: Vec<u32>, t_end: f6
     let mom = &mut state.momentum;
     mom.p.resize(n, 0.0);
     mom.v.resize(n, 0.0);
-    for (i, row) in ws.mass.chunks_exact(n).enumerate() {
-        mom.p[i] = crate::dense::dot(row, &ws.v_new);
+    for i in 0..n {
+        mom.p[i] = forces::mass_row_dot(model, ws.kkt, &ws.mass, i, &ws.v_new);
     }
     mom.v.copy_from_slice(&ws.v_new);
     state.time = t_end;

@@ -18,11 +18,7 @@ pub(crate) fn velocity(
     let mode = ws.mode;
     let factored = ws.h_factor.factor(&ws.hess);
     if !factored {
-        return Err(StepError::Diverged {
-            time: state.time,
-            what: "the QP Hessian M + hD + h^2K is not positive definite (non-finite or degenerate masses)"
-                .into(),
-        });
+        return Err(not_positive_definite(state));
     }
     let problem = qp_problem!(ws);
     let (max_iter, tol) = (model.solver.active_set_iterations, model.solver.kkt_tolerance);
@@ -34,6 +30,9 @@ pub(crate) fn velocity(
             ws.stats.fast_path += 1;
             ws.stats.active_set_iterations += u64::from(iterations);
             return Ok(status);
+        }
+        if status == QpStatus::HessianNotPositiveDefinite {
+            return Err(not_positive_definite(state));
         }
         if mode == SolverMode::FastOnly {
             return Err(StepError::SolverFailed {
@@ -67,4 +66,12 @@ pub(crate) fn velocity(
         }
     }
     Ok(status)
+}
+
+fn not_positive_definite(state: &State) -> StepError {
+    StepError::Diverged {
+        time: state.time,
+        what: "the QP Hessian M + hD + h^2K is not positive definite (non-finite or degenerate masses)"
+            .into(),
+    }
 }

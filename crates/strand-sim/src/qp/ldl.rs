@@ -1,0 +1,292 @@
+//! A symmetric matrix (upper triangle, compressed columns) => its sparse factor `K = L D L'`
+//! (L unit lower triangular), for the quasidefinite KKT matrices of `sparse_kkt.rs`.
+//!
+//! Up-looking: row k of L is the sparse triangular solve of `L[..k, ..k] y = K[..k, k]`, whose
+//! pattern is the reach of column k's entries in the elimination tree. The tree and the column
+//! counts (the symbolic factorisation) are recomputed for every matrix: they cost one pass
+//! over the pattern of L, no more than the numeric factorisation, so the pattern is free to
+//! change from one factorisation to the next (the active rows of a KKT system do). Each pivot
+//! has an expected sign: positive for a coordinate of H, negative for a constraint row.
+//!
+//! A constraint row whose pivot vanishes (relative to the part of it its coordinates
+//! contribute) depends linearly on the rows before it: it is dropped, as the range-space
+//! solve's semidefinite Cholesky drops a vanishing pivot of the Schur complement. Its row of
+//! L is removed and its pivot set to -1, so it neither takes a multiplier nor changes any
+//! other unknown (its entry of every solution is 0).
+//!
+//! Buffers grow to the largest factor seen and are reused: no allocation once they have.
+
+/// No parent in the elimination tree.
+const NONE: usize = usize::MAX;
+
+/// A sparse `L D L'` factor with its scratch.
+#[derive(Debug, Clone, Default)]
+pub(crate) struct Ldl {
+    n: usize,
+    parent: Vec<usize>,
+    /// Entries per column of L (the symbolic count, then filled up by the numeric pass).
+    lnz: Vec<usize>,
+    flag: Vec<usize>,
+    /// Column starts of L.
+    lp: Vec<usize>,
+    li: Vec<usize>,
+    lx: Vec<f64>,
+    d: Vec<f64>,
+    y: Vec<f64>,
+    pattern: Vec<usize>,
+    dropped: Vec<bool>,
+}
+
+/// A pivot of the wrong sign: the matrix is not quasidefinite (H is not positive definite).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(crate) struct NotQuasidefinite {
+    /// The column whose pivot failed.
+    pub column: usize,
+}
+
+impl Ldl {
+    /// Factor the n x n matrix whose column k holds the entries `(ki[p], kx[p])` for
+    /// `p in kp[k]..kp[k + 1]`: row indices at most k (the upper triangle and the diagonal;
+    /// repeated indices add, a missing diagonal is 0). `negative[k]` marks a pivot expected
+    /// negative (a constraint row), which is dropped when it is not below
+    /// `-drop_tol * s`, `s` the sum of what the positive pivots before it contribute.
+    pub fn factor(
+        &mut self,
+        n: usize,
+        kp: &[usize],
+        ki: &[usize],
+        kx: &[f64],
+        negative: &[bool],
+        drop_tol: f64,
+    ) -> Result<(), NotQuasidefinite> {
+        self.n = n;
+        for v in [&mut self.parent, &mut self.lnz, &mut self.flag, &mut self.pattern] {
+            v.resize(n, 0);
+        }
+        self.lp.resize(n + 1, 0);
+        self.d.resize(n, 0.0);
+        self.y.resize(n, 0.0);
+        self.dropped.resize(n, false);
+        // Symbolic: the elimination tree and the entries of every column of L.
+        for k in 0..n {
+            self.parent[k] = NONE;
+            self.flag[k] = k;
+            self.lnz[k] = 0;
+            for &i0 in &ki[kp[k]..kp[k + 1]] {
+                let mut i = i0;
+                if i >= k {
+                    continue;
+                }
+                while self.flag[i] != k {
+                    if self.parent[i] == NONE {
+                        self.parent[i] = k;
+                    }
+                    self.lnz[i] += 1;
+                    self.flag[i] = k;
+                    i = self.parent[i];
+                }
+            }
+        }
+        self.lp[0] = 0;
+        for k in 0..n {
+            self.lp[k + 1] = self.lp[k] + self.lnz[k];
+        }
+        let total = self.lp[n];
+        if self.li.len() < total {
+            self.li.resize(total, 0);
+            self.lx.resize(total, 0.0);
+        }
+        // Numeric, row by row.
+        for k in 0..n {
+            self.y[k] = 0.0;
+            let mut top = n;
+            self.flag[k] = k;
+            self.lnz[k] = 0;
+            for p in kp[k]..kp[k + 1] {
+                let mut i = ki[p];
+                self.y[i] += kx[p];
+                let mut len = 0;
+                while i < k && self.flag[i] != k {
+                    self.pattern[len] = i;
+                    len += 1;
+                    self.flag[i] = k;
+                    i = self.parent[i];
+                }
+                while len > 0 {
+                    top -= 1;
+                    len -= 1;
+                    self.pattern[top] = self.pattern[len];
+                }
+            }
+            let mut dk = self.y[k];
+            self.y[k] = 0.0;
+            let mut scale = 0.0;
+            for t in top..n {
+                let i = self.pattern[t];
+                let yi = self.y[i];
+                self.y[i] = 0.0;
+                let (start, end) = (self.lp[i], self.lp[i] + self.lnz[i]);
+                for p in start..end {
+                    self.y[self.li[p]] -= self.lx[p] * yi;
+                }
+                let lki = yi / self.d[i];
+                let term = lki * yi;
+                dk -= term;
+                if !negative[i] {
+                    scale += term;
+                }
+                self.li[end] = k;
+                self.lx[end] = lki;
+                self.lnz[i] += 1;
+            }
+            self.dropped[k] = false;
+            if !negative[k] {
+                if !(dk > 0.0 && dk.is_finite()) {
+                    return Err(NotQuasidefinite { column: k });
+                }
+            } else if !(-dk > drop_tol * scale) || !dk.is_finite() {
+                // Dependent on the rows before it: remove its row of L (the entries just
+                // appended to the columns of its pattern).
+                for t in top..n {
+                    self.lnz[self.pattern[t]] -= 1;
+                }
+                self.dropped[k] = true;
+                dk = -1.0;
+            }
+            self.d[k] = dk;
+        }
+        Ok(())
+    }
+
+    /// Was pivot `k` of the last factorisation dropped (a dependent constraint row)?
+    pub fn dropped(&self, k: usize) -> bool {
+        self.dropped[k]
+    }
+
+    /// Solve `L D L' x = b` in place (b in, x out; a dropped pivot's entry comes out 0).
+    pub fn solve(&self, x: &mut [f64]) {
+        let n = self.n;
+        let x = &mut x[..n];
+        for j in 0..n {
+            let xj = x[j];
+            for p in self.lp[j]..self.lp[j] + self.lnz[j] {
+                x[self.li[p]] -= self.lx[p] * xj;
+            }
+        }
+        for j in 0..n {
+            x[j] = if self.dropped[j] { 0.0 } else { x[j] / self.d[j] };
+        }
+        for j in (0..n).rev() {
+            let mut s = x[j];
+            for p in self.lp[j]..self.lp[j] + self.lnz[j] {
+                s -= self.lx[p] * x[self.li[p]];
+            }
+            x[j] = if self.dropped[j] { 0.0 } else { s };
+        }
+    }
+
+    /// Entries of L in the last factorisation.
+    pub fn nnz(&self) -> usize {
+        self.lnz[..self.n].iter().sum()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Upper-triangle CSC of a dense symmetric matrix (entries that are exactly zero left out).
+    fn csc(a: &[Vec<f64>]) -> (Vec<usize>, Vec<usize>, Vec<f64>) {
+        let n = a.len();
+        let (mut kp, mut ki, mut kx) = (vec![0], vec![], vec![]);
+        for k in 0..n {
+            for (i, row) in a.iter().enumerate().take(k + 1) {
+                if row[k] != 0.0 {
+                    ki.push(i);
+                    kx.push(row[k]);
+                }
+            }
+            kp.push(ki.len());
+        }
+        (kp, ki, kx)
+    }
+
+    fn mul(a: &[Vec<f64>], x: &[f64]) -> Vec<f64> {
+        a.iter()
+            .map(|r| r.iter().zip(x).map(|(p, q)| p * q).sum())
+            .collect()
+    }
+
+    /// A KKT matrix [H A'; A 0] of a 3-link chain (H tridiagonal-by-blocks, two hinge-like
+    /// rows placed after the coordinates they touch), solved against a known solution.
+    #[test]
+    fn solves_a_quasidefinite_kkt_system() {
+        // order: x0, x1, r0 (x0 - x1), x2, r1 (x1 - x2)
+        let a = vec![
+            vec![4.0, 1.0, 1.0, 0.0, 0.0],
+            vec![1.0, 5.0, -1.0, 1.0, 1.0],
+            vec![1.0, -1.0, 0.0, 0.0, 0.0],
+            vec![0.0, 1.0, 0.0, 3.0, -1.0],
+            vec![0.0, 1.0, 0.0, -1.0, 0.0],
+        ];
+        let neg = [false, false, true, false, true];
+        let (kp, ki, kx) = csc(&a);
+        let mut f = Ldl::default();
+        f.factor(5, &kp, &ki, &kx, &neg, 1e-11).expect("quasidefinite");
+        let x_true = [0.3, -1.2, 2.0, 0.7, -0.4];
+        let mut x = mul(&a, &x_true);
+        f.solve(&mut x);
+        for (p, q) in x.iter().zip(x_true) {
+            assert!((p - q).abs() < 1e-12, "{x:?}");
+        }
+        assert!((0..5).all(|k| !f.dropped(k)));
+    }
+
+    /// A row repeated: the second copy is dropped (multiplier 0), and the first carries the
+    /// whole multiplier of the row; the coordinates are those of the single-row system.
+    #[test]
+    fn drops_a_dependent_row() {
+        let h = [[2.0, 0.5], [0.5, 1.0]];
+        let row = [1.0, -2.0];
+        let b = 0.3;
+        let c = [1.0, -0.5];
+        let single = vec![
+            vec![h[0][0], h[0][1], row[0]],
+            vec![h[1][0], h[1][1], row[1]],
+            vec![row[0], row[1], 0.0],
+        ];
+        let double = vec![
+            vec![h[0][0], h[0][1], row[0], row[0]],
+            vec![h[1][0], h[1][1], row[1], row[1]],
+            vec![row[0], row[1], 0.0, 0.0],
+            vec![row[0], row[1], 0.0, 0.0],
+        ];
+        let mut f = Ldl::default();
+        let (kp, ki, kx) = csc(&single);
+        f.factor(3, &kp, &ki, &kx, &[false, false, true], 1e-11).unwrap();
+        let mut x1 = vec![c[0], c[1], b];
+        f.solve(&mut x1);
+        let (kp, ki, kx) = csc(&double);
+        f.factor(4, &kp, &ki, &kx, &[false, false, true, true], 1e-11)
+            .unwrap();
+        assert!(!f.dropped(2) && f.dropped(3));
+        let mut x2 = vec![c[0], c[1], b, b];
+        f.solve(&mut x2);
+        for k in 0..3 {
+            assert!((x1[k] - x2[k]).abs() < 1e-12, "{x1:?} {x2:?}");
+        }
+        assert_eq!(x2[3], 0.0);
+    }
+
+    /// A coordinate block that is not positive definite is refused, naming its column.
+    #[test]
+    fn refuses_an_indefinite_hessian() {
+        let a = vec![vec![1.0, 2.0], vec![2.0, 1.0]];
+        let (kp, ki, kx) = csc(&a);
+        let mut f = Ldl::default();
+        assert_eq!(
+            f.factor(2, &kp, &ki, &kx, &[false, false], 1e-11),
+            Err(NotQuasidefinite { column: 1 })
+        );
+    }
+}

@@ -1,39 +1,46 @@
 //! A symmetric matrix (upper triangle, compressed columns) => its sparse factor `K = L D L'`
 //! (L unit lower triangular), for the quasidefinite KKT matrices of `sparse_kkt.rs`.
 //!
-//! Up-looking: row k of L is the sparse triangular solve of `L[..k, ..k] y = K[..k, k]`, whose
-//! pattern is the reach of column k's entries in the elimination tree. The tree and the column
-//! counts (the symbolic factorisation) are recomputed for every matrix: they cost one pass
-//! over the pattern of L, no more than the numeric factorisation, so the pattern is free to
-//! change from one factorisation to the next (the active rows of a KKT system do). Each pivot
-//! has an expected sign: positive for a coordinate of H, negative for a constraint row.
+//! Two phases. [`Ldl::analyse`] takes the matrix's pattern: its elimination tree, the pattern
+//! of every row of L (the reach of the row's entries in the tree, sorted) and the column
+//! layout of L. [`Ldl::refactor`] then takes the values, as often as they change on the same
+//! pattern (the caller keeps one analysis per active set it meets): up-looking, row k of L is
+//! the sparse triangular solve of `L[..k, ..k] y = K[..k, k]` over that row's pattern, every
+//! entry written to its fixed place. Each pivot has an expected sign: positive for a
+//! coordinate of H, negative for a constraint row.
 //!
 //! A constraint row whose pivot vanishes (relative to the part of it its coordinates
 //! contribute) depends linearly on the rows before it: it is dropped, as the range-space
 //! solve's semidefinite Cholesky drops a vanishing pivot of the Schur complement. Its row of
-//! L is removed and its pivot set to -1, so it neither takes a multiplier nor changes any
-//! other unknown (its entry of every solution is 0).
+//! L is zeroed and its pivot set to -1, so it neither takes a multiplier nor changes any other
+//! unknown (its entry of every solution is 0).
 //!
 //! Buffers grow to the largest factor seen and are reused: no allocation once they have.
 
 /// No parent in the elimination tree.
 const NONE: usize = usize::MAX;
 
-/// A sparse `L D L'` factor with its scratch.
+/// A sparse `L D L'` factor: the analysis of a pattern and the values of its last factorisation.
 #[derive(Debug, Clone, Default)]
 pub(crate) struct Ldl {
     n: usize,
+    /// The matrix's pattern: column k's row indices `ki[kp[k]..kp[k + 1]]`.
+    kp: Vec<usize>,
+    ki: Vec<usize>,
+    negative: Vec<bool>,
     parent: Vec<usize>,
-    /// Entries per column of L (the symbolic count, then filled up by the numeric pass).
+    /// Entries per column of L (the analysis), then filled up again by each factorisation.
     lnz: Vec<usize>,
     flag: Vec<usize>,
-    /// Column starts of L.
+    /// Column starts of L, and each entry's row.
     lp: Vec<usize>,
     li: Vec<usize>,
     lx: Vec<f64>,
+    /// Row k of L's columns (ascending): `rj[rp[k]..rp[k + 1]]`.
+    rp: Vec<usize>,
+    rj: Vec<usize>,
     d: Vec<f64>,
     y: Vec<f64>,
-    pattern: Vec<usize>,
     dropped: Vec<bool>,
 }
 
@@ -45,84 +52,80 @@ pub(crate) struct NotQuasidefinite {
 }
 
 impl Ldl {
-    /// Factor the n x n matrix whose column k holds the entries `(ki[p], kx[p])` for
-    /// `p in kp[k]..kp[k + 1]`: row indices at most k (the upper triangle and the diagonal;
-    /// repeated indices add, a missing diagonal is 0). `negative[k]` marks a pivot expected
-    /// negative (a constraint row), which is dropped when it is not below
-    /// `-drop_tol * s`, `s` the sum of what the positive pivots before it contribute.
-    pub fn factor(
-        &mut self,
-        n: usize,
-        kp: &[usize],
-        ki: &[usize],
-        kx: &[f64],
-        negative: &[bool],
-        drop_tol: f64,
-    ) -> Result<(), NotQuasidefinite> {
+    /// Analyse the n x n pattern whose column k holds the row indices `ki[kp[k]..kp[k + 1]]`
+    /// (at most k: the upper triangle and the diagonal; repeats allowed). `negative[k]` marks
+    /// a pivot expected negative (a constraint row).
+    pub fn analyse(&mut self, n: usize, kp: &[usize], ki: &[usize], negative: &[bool]) {
         self.n = n;
-        for v in [&mut self.parent, &mut self.lnz, &mut self.flag, &mut self.pattern] {
+        for v in [&mut self.parent, &mut self.lnz, &mut self.flag] {
             v.resize(n, 0);
         }
+        self.kp.clear();
+        self.kp.extend_from_slice(&kp[..=n]);
+        self.ki.clear();
+        self.ki.extend_from_slice(&ki[..kp[n]]);
+        self.negative.clear();
+        self.negative.extend_from_slice(&negative[..n]);
         self.lp.resize(n + 1, 0);
+        self.rp.resize(n + 1, 0);
         self.d.resize(n, 0.0);
         self.y.resize(n, 0.0);
         self.dropped.resize(n, false);
-        // Symbolic: the elimination tree and the entries of every column of L.
+        // The elimination tree, the entries of every column of L, and every row's pattern.
+        self.rj.clear();
+        self.rp[0] = 0;
         for k in 0..n {
             self.parent[k] = NONE;
             self.flag[k] = k;
             self.lnz[k] = 0;
+            let row_start = self.rj.len();
             for &i0 in &ki[kp[k]..kp[k + 1]] {
                 let mut i = i0;
-                if i >= k {
-                    continue;
-                }
-                while self.flag[i] != k {
+                while i < k && self.flag[i] != k {
                     if self.parent[i] == NONE {
                         self.parent[i] = k;
                     }
                     self.lnz[i] += 1;
                     self.flag[i] = k;
+                    self.rj.push(i);
                     i = self.parent[i];
                 }
             }
+            self.rj[row_start..].sort_unstable();
+            self.rp[k + 1] = self.rj.len();
         }
         self.lp[0] = 0;
         for k in 0..n {
             self.lp[k + 1] = self.lp[k] + self.lnz[k];
         }
         let total = self.lp[n];
-        if self.li.len() < total {
-            self.li.resize(total, 0);
-            self.lx.resize(total, 0.0);
-        }
-        // Numeric, row by row.
+        self.li.resize(total, 0);
+        self.lx.resize(total, 0.0);
+        // Column i's entries in row order: rows k walk in order, each appending to its columns.
+        self.lnz[..n].fill(0);
         for k in 0..n {
-            self.y[k] = 0.0;
-            let mut top = n;
-            self.flag[k] = k;
-            self.lnz[k] = 0;
-            for p in kp[k]..kp[k + 1] {
-                let mut i = ki[p];
-                self.y[i] += kx[p];
-                let mut len = 0;
-                while i < k && self.flag[i] != k {
-                    self.pattern[len] = i;
-                    len += 1;
-                    self.flag[i] = k;
-                    i = self.parent[i];
-                }
-                while len > 0 {
-                    top -= 1;
-                    len -= 1;
-                    self.pattern[top] = self.pattern[len];
-                }
+            for &i in &self.rj[self.rp[k]..self.rp[k + 1]] {
+                self.li[self.lp[i] + self.lnz[i]] = k;
+                self.lnz[i] += 1;
+            }
+        }
+    }
+
+    /// Factor the analysed pattern with the values `kx` (one per entry of `ki`, in its
+    /// order). A constraint row is dropped when its pivot is not below `-drop_tol * s`, `s`
+    /// the sum of what the positive pivots before it contribute.
+    pub fn refactor(&mut self, kx: &[f64], drop_tol: f64) -> Result<(), NotQuasidefinite> {
+        let n = self.n;
+        self.lnz[..n].fill(0);
+        for k in 0..n {
+            for p in self.kp[k]..self.kp[k + 1] {
+                self.y[self.ki[p]] += kx[p];
             }
             let mut dk = self.y[k];
             self.y[k] = 0.0;
             let mut scale = 0.0;
-            for t in top..n {
-                let i = self.pattern[t];
+            for t in self.rp[k]..self.rp[k + 1] {
+                let i = self.rj[t];
                 let yi = self.y[i];
                 self.y[i] = 0.0;
                 let (start, end) = (self.lp[i], self.lp[i] + self.lnz[i]);
@@ -132,23 +135,23 @@ impl Ldl {
                 let lki = yi / self.d[i];
                 let term = lki * yi;
                 dk -= term;
-                if !negative[i] {
+                if !self.negative[i] {
                     scale += term;
                 }
-                self.li[end] = k;
                 self.lx[end] = lki;
                 self.lnz[i] += 1;
             }
             self.dropped[k] = false;
-            if !negative[k] {
+            if !self.negative[k] {
                 if !(dk > 0.0 && dk.is_finite()) {
                     return Err(NotQuasidefinite { column: k });
                 }
             } else if !(-dk > drop_tol * scale) || !dk.is_finite() {
-                // Dependent on the rows before it: remove its row of L (the entries just
-                // appended to the columns of its pattern).
-                for t in top..n {
-                    self.lnz[self.pattern[t]] -= 1;
+                // Dependent on the rows before it: zero its row of L (the entries just written
+                // to the columns of its pattern).
+                for t in self.rp[k]..self.rp[k + 1] {
+                    let i = self.rj[t];
+                    self.lx[self.lp[i] + self.lnz[i] - 1] = 0.0;
                 }
                 self.dropped[k] = true;
                 dk = -1.0;
@@ -169,7 +172,7 @@ impl Ldl {
         let x = &mut x[..n];
         for j in 0..n {
             let xj = x[j];
-            for p in self.lp[j]..self.lp[j] + self.lnz[j] {
+            for p in self.lp[j]..self.lp[j + 1] {
                 x[self.li[p]] -= self.lx[p] * xj;
             }
         }
@@ -178,16 +181,16 @@ impl Ldl {
         }
         for j in (0..n).rev() {
             let mut s = x[j];
-            for p in self.lp[j]..self.lp[j] + self.lnz[j] {
+            for p in self.lp[j]..self.lp[j + 1] {
                 s -= self.lx[p] * x[self.li[p]];
             }
             x[j] = if self.dropped[j] { 0.0 } else { s };
         }
     }
 
-    /// Entries of L in the last factorisation.
+    /// Entries of L.
     pub fn nnz(&self) -> usize {
-        self.lnz[..self.n].iter().sum()
+        self.lp.get(self.n).copied().unwrap_or(0)
     }
 }
 
@@ -232,7 +235,8 @@ mod tests {
         let neg = [false, false, true, false, true];
         let (kp, ki, kx) = csc(&a);
         let mut f = Ldl::default();
-        f.factor(5, &kp, &ki, &kx, &neg, 1e-11).expect("quasidefinite");
+        f.analyse(5, &kp, &ki, &neg);
+        f.refactor(&kx, 1e-11).expect("quasidefinite");
         let x_true = [0.3, -1.2, 2.0, 0.7, -0.4];
         let mut x = mul(&a, &x_true);
         f.solve(&mut x);
@@ -263,12 +267,13 @@ mod tests {
         ];
         let mut f = Ldl::default();
         let (kp, ki, kx) = csc(&single);
-        f.factor(3, &kp, &ki, &kx, &[false, false, true], 1e-11).unwrap();
+        f.analyse(3, &kp, &ki, &[false, false, true]);
+        f.refactor(&kx, 1e-11).unwrap();
         let mut x1 = vec![c[0], c[1], b];
         f.solve(&mut x1);
         let (kp, ki, kx) = csc(&double);
-        f.factor(4, &kp, &ki, &kx, &[false, false, true, true], 1e-11)
-            .unwrap();
+        f.analyse(4, &kp, &ki, &[false, false, true, true]);
+        f.refactor(&kx, 1e-11).unwrap();
         assert!(!f.dropped(2) && f.dropped(3));
         let mut x2 = vec![c[0], c[1], b, b];
         f.solve(&mut x2);
@@ -284,9 +289,7 @@ mod tests {
         let a = vec![vec![1.0, 2.0], vec![2.0, 1.0]];
         let (kp, ki, kx) = csc(&a);
         let mut f = Ldl::default();
-        assert_eq!(
-            f.factor(2, &kp, &ki, &kx, &[false, false], 1e-11),
-            Err(NotQuasidefinite { column: 1 })
-        );
+        f.analyse(2, &kp, &ki, &[false, false]);
+        assert_eq!(f.refactor(&kx, 1e-11), Err(NotQuasidefinite { column: 1 }));
     }
 }

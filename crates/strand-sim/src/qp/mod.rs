@@ -71,7 +71,7 @@ pub enum KktMethod {
 
 /// Coordinates from which [`KktMethod::for_dofs`] chooses the sparse factorisation (measured:
 /// docs/PERFORMANCE.md, "The sparse KKT factorisation").
-pub const SPARSE_KKT_MIN_DOFS: usize = 64;
+pub const SPARSE_KKT_MIN_DOFS: usize = 32;
 
 impl KktMethod {
     /// The default method for a model with `n_dof` coordinates.

@@ -20,8 +20,9 @@ use std::collections::BTreeSet;
 /// the range-space solve's semidefinite Cholesky uses the same.
 const DROP_TOL: f64 = 1e-11;
 
-/// The sparse KKT solver of one model: H's graph, the coordinate order, and the buffers of the
-/// assembled matrix and its factor.
+/// The sparse KKT solver of one model: H's graph, the coordinate order, and the analyses of
+/// the last two row sets it factored (a step alternates between the velocity solve's active
+/// set and the projection's rows, and both mostly repeat from step to step).
 #[derive(Debug, Clone)]
 pub(crate) struct SparseKkt {
     n: usize,
@@ -33,25 +34,40 @@ pub(crate) struct SparseKkt {
     order: Vec<usize>,
     /// Per coordinate, its place in `order`.
     rank: Vec<usize>,
-    /// Per place of the assembled matrix: a coordinate `< n`, or `n + p` for row `p` of the
-    /// row list.
-    node: Vec<usize>,
-    /// Per coordinate and per row of the list: its place.
-    place: Vec<usize>,
-    row_place: Vec<usize>,
     /// Per row of the list: the rank of its last coordinate; per rank: rows placed after it.
     key: Vec<usize>,
     count: Vec<usize>,
     /// The rows of the list bucketed by `key`, in list order within a bucket.
     bucket: Vec<usize>,
+    /// The pattern signature of the row set being factored (scratch).
+    signature: Vec<usize>,
+    /// Values of the assembled matrix (scratch) and the solve's right-hand side.
+    kx: Vec<f64>,
+    x: Vec<f64>,
+    slots: [Slot; 2],
+    /// The slot of the last factorisation.
+    current: usize,
+    /// Factorisations so far (the slots' recency).
+    clock: u64,
+}
+
+/// One row set's analysis: where every coordinate and row sits, the pattern of the KKT matrix
+/// and its `L D L'` factor.
+#[derive(Debug, Clone, Default)]
+struct Slot {
+    /// The row set's signature (`SparseKkt::signature`); empty: unused.
+    signature: Vec<usize>,
+    /// Per place: a coordinate `< n`, or `n + p` for row `p` of the row list.
+    node: Vec<usize>,
+    /// Per coordinate and per row of the list: its place.
+    place: Vec<usize>,
+    row_place: Vec<usize>,
     kp: Vec<usize>,
     ki: Vec<usize>,
-    kx: Vec<f64>,
     negative: Vec<bool>,
     ldl: Ldl,
-    x: Vec<f64>,
-    /// Rows in the last factorisation.
     m: usize,
+    used: u64,
 }
 
 impl SparseKkt {
@@ -79,19 +95,15 @@ impl SparseKkt {
             adj,
             order: Vec::new(),
             rank: vec![0; n],
-            node: Vec::new(),
-            place: vec![0; n],
-            row_place: Vec::new(),
             key: Vec::new(),
             count: vec![0; n + 1],
             bucket: Vec::new(),
-            kp: Vec::new(),
-            ki: Vec::new(),
+            signature: Vec::new(),
             kx: Vec::new(),
-            negative: Vec::new(),
-            ldl: Ldl::default(),
             x: Vec::new(),
-            m: 0,
+            slots: Default::default(),
+            current: 0,
+            clock: 0,
         }
     }
 
@@ -145,7 +157,8 @@ impl SparseKkt {
 
     /// Assemble and factor the KKT matrix of H (`hess`, n x n row-major, lower triangle read)
     /// and the rows `rows` (ids: `< eq.len` an equality row, else inequality row
-    /// `id - eq.len`).
+    /// `id - eq.len`). A row set whose pattern was analysed by one of the last two
+    /// factorisations reuses that analysis.
     pub fn factor(
         &mut self,
         hess: &[f64],
@@ -157,8 +170,63 @@ impl SparseKkt {
         if self.order.len() != n {
             self.compute_order(eq, ineq);
         }
+        let row_of = |id: usize| {
+            if id < eq.len {
+                eq.row(id)
+            } else {
+                ineq.row(id - eq.len)
+            }
+        };
+        // The signature: every row's columns, in list order.
+        self.signature.clear();
+        self.signature.push(rows.len());
+        for &id in rows {
+            let (idx, _) = row_of(id).entries();
+            self.signature.push(idx.len());
+            self.signature.extend_from_slice(idx);
+        }
+        self.clock += 1;
+        let hit = (0..2).find(|&k| self.slots[k].signature == self.signature);
+        let k = match hit {
+            Some(k) => k,
+            None => {
+                let k = if self.slots[0].used <= self.slots[1].used {
+                    0
+                } else {
+                    1
+                };
+                self.analyse(k, eq, ineq, rows);
+                k
+            }
+        };
+        self.current = k;
+        let slot = &mut self.slots[k];
+        slot.used = self.clock;
+        // The values, in the pattern's order (as `analyse` laid it out).
+        self.kx.clear();
+        for &node in &slot.node {
+            if node < n {
+                let i = node;
+                let at = slot.place[i];
+                self.kx.push(hess[i * n + i]);
+                for &j in &self.adj[self.adj_ptr[i]..self.adj_ptr[i + 1]] {
+                    if slot.place[j] < at {
+                        let (hi, lo) = if i > j { (i, j) } else { (j, i) };
+                        self.kx.push(hess[hi * n + lo]);
+                    }
+                }
+            } else {
+                let (_, val) = row_of(rows[node - n]).entries();
+                self.kx.extend_from_slice(val);
+            }
+        }
+        slot.ldl.refactor(&self.kx, DROP_TOL)
+    }
+
+    /// Lay out the KKT matrix of `rows` in slot `k` and analyse its pattern.
+    fn analyse(&mut self, k: usize, eq: &RowSet, ineq: &RowSet, rows: &[usize]) {
+        let n = self.n;
         let m = rows.len();
-        self.m = m;
         let total = n + m;
         let row_of = |id: usize| {
             if id < eq.len {
@@ -167,100 +235,100 @@ impl SparseKkt {
                 ineq.row(id - eq.len)
             }
         };
+        let slot = &mut self.slots[k];
+        slot.signature.clear();
+        slot.signature.extend_from_slice(&self.signature);
+        slot.m = m;
         // Places: each row right after the last of its coordinates (an empty row at the end),
         // rows of the same coordinate in list order.
         self.key.resize(m, 0);
-        self.row_place.resize(m, 0);
+        slot.row_place.resize(m, 0);
+        slot.place.resize(n, 0);
         self.count[..=n].fill(0);
         for (p, &id) in rows.iter().enumerate() {
             let (idx, _) = row_of(id).entries();
-            let k = idx.iter().map(|&c| self.rank[c]).max().unwrap_or(n - 1);
-            self.key[p] = k;
-            self.count[k + 1] += 1;
+            let r = idx.iter().map(|&c| self.rank[c]).max().unwrap_or(n - 1);
+            self.key[p] = r;
+            self.count[r + 1] += 1;
         }
-        self.node.resize(total, 0);
-        let mut at = 0;
-        let mut next_row = 0;
         // count[r + 1] = rows after rank r; into the start of rank r's rows.
         for r in 0..n {
             self.count[r + 1] += self.count[r];
         }
         // Bucket the rows by rank (stable).
-        self.x.resize(total, 0.0);
         self.bucket.resize(m, 0);
-        for (p, &k) in self.key.iter().enumerate() {
-            self.bucket[self.count[k]] = p;
-            self.count[k] += 1;
+        for (p, &r) in self.key.iter().enumerate() {
+            self.bucket[self.count[r]] = p;
+            self.count[r] += 1;
         }
-        // count[k] is now the end of rank k's rows; walk ranks in order.
+        // count[r] is now the end of rank r's rows; walk the ranks in order.
+        slot.node.resize(total, 0);
+        let (mut at, mut next_row) = (0, 0);
         for r in 0..n {
             let i = self.order[r];
-            self.node[at] = i;
-            self.place[i] = at;
+            slot.node[at] = i;
+            slot.place[i] = at;
             at += 1;
             while next_row < self.count[r] {
                 let p = self.bucket[next_row];
-                self.node[at] = n + p;
-                self.row_place[p] = at;
+                slot.node[at] = n + p;
+                slot.row_place[p] = at;
                 at += 1;
                 next_row += 1;
             }
         }
         debug_assert_eq!(at, total);
-        // Columns of the upper triangle, place by place.
-        self.kp.clear();
-        self.ki.clear();
-        self.kx.clear();
-        self.negative.resize(total, false);
-        self.kp.push(0);
-        for k in 0..total {
-            let node = self.node[k];
+        // The upper triangle's pattern, column by column (the order `factor` fills values in).
+        slot.kp.clear();
+        slot.ki.clear();
+        slot.negative.resize(total, false);
+        slot.kp.push(0);
+        for at in 0..total {
+            let node = slot.node[at];
             if node < n {
                 let i = node;
-                self.ki.push(k);
-                self.kx.push(hess[i * n + i]);
+                slot.ki.push(at);
                 for &j in &self.adj[self.adj_ptr[i]..self.adj_ptr[i + 1]] {
-                    let pj = self.place[j];
-                    if pj < k {
-                        let (hi, lo) = if i > j { (i, j) } else { (j, i) };
-                        self.ki.push(pj);
-                        self.kx.push(hess[hi * n + lo]);
+                    let pj = slot.place[j];
+                    if pj < at {
+                        slot.ki.push(pj);
                     }
                 }
-                self.negative[k] = false;
+                slot.negative[at] = false;
             } else {
-                let (idx, val) = row_of(rows[node - n]).entries();
-                for (&c, &a) in idx.iter().zip(val) {
-                    self.ki.push(self.place[c]);
-                    self.kx.push(a);
+                let (idx, _) = row_of(rows[node - n]).entries();
+                for &c in idx {
+                    slot.ki.push(slot.place[c]);
                 }
-                self.negative[k] = true;
+                slot.negative[at] = true;
             }
-            self.kp.push(self.ki.len());
+            slot.kp.push(slot.ki.len());
         }
-        self.ldl
-            .factor(total, &self.kp, &self.ki, &self.kx, &self.negative, DROP_TOL)
+        slot.ldl.analyse(total, &slot.kp, &slot.ki, &slot.negative);
+        self.x.resize(self.x.len().max(total), 0.0);
     }
 
     /// With the last factorisation: solve for `v` and the rows' multipliers. `c` is the
     /// linear term (`None`: zero), `lam` holds the rows' right-hand sides b on entry and their
     /// multipliers on exit (0 for a dropped row, whose `dropped` entry is set).
     pub fn solve(&mut self, c: Option<&[f64]>, lam: &mut [f64], v: &mut [f64], dropped: &mut [bool]) {
-        let (n, m) = (self.n, self.m);
+        let n = self.n;
+        let slot = &self.slots[self.current];
+        let m = slot.m;
         let x = &mut self.x[..n + m];
         for i in 0..n {
-            x[self.place[i]] = c.map_or(0.0, |c| c[i]);
+            x[slot.place[i]] = c.map_or(0.0, |c| c[i]);
         }
         for p in 0..m {
-            x[self.row_place[p]] = lam[p];
+            x[slot.row_place[p]] = lam[p];
         }
-        self.ldl.solve(x);
+        slot.ldl.solve(x);
         for i in 0..n {
-            v[i] = x[self.place[i]];
+            v[i] = x[slot.place[i]];
         }
         for p in 0..m {
-            let k = self.row_place[p];
-            dropped[p] = self.ldl.dropped(k);
+            let k = slot.row_place[p];
+            dropped[p] = slot.ldl.dropped(k);
             // The system's unknown is -lam.
             lam[p] = if dropped[p] { 0.0 } else { -x[k] };
         }
@@ -269,6 +337,6 @@ impl SparseKkt {
     /// Entries of the last factor's L.
     #[allow(dead_code)]
     pub fn factor_nnz(&self) -> usize {
-        self.ldl.nnz()
+        self.slots[self.current].ldl.nnz()
     }
 }

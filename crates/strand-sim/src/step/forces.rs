@@ -157,13 +157,24 @@ pub(crate) fn assemble(model: &Model, state: &State, excitation: &[f64], h: f64,
     // The momentum the last step carried, M(q_{n-1}) v_n, where the state has it for its
     // velocities; otherwise (a fresh or hand-edited state) M(q_n) v_n.
     let carried = state.momentum.applies_to(&state.v[..n]);
-    for i in 0..n {
-        let p = if carried {
-            state.momentum.p[i]
-        } else {
-            mass_row_dot(model, ws.kkt, &ws.mass, i, &state.v[..n])
-        };
-        ws.rhs[i] = p + h * ws.force[i] + ws.dv[i];
+    if sparse {
+        for i in 0..n {
+            let p = if carried {
+                state.momentum.p[i]
+            } else {
+                mass_row_dot(model, ws.kkt, &ws.mass, i, &state.v[..n])
+            };
+            ws.rhs[i] = p + h * ws.force[i] + ws.dv[i];
+        }
+    } else {
+        for (i, row) in ws.mass.chunks_exact(n).enumerate() {
+            let p = if carried {
+                state.momentum.p[i]
+            } else {
+                crate::dense::dot(row, &state.v[..n])
+            };
+            ws.rhs[i] = p + h * ws.force[i] + ws.dv[i];
+        }
     }
 }
 

@@ -154,8 +154,14 @@ fn commit(model: &Model, state: &mut State, ws: &mut Workspace, mut active: Vec<
     let mom = &mut state.momentum;
     mom.p.resize(n, 0.0);
     mom.v.resize(n, 0.0);
-    for i in 0..n {
-        mom.p[i] = forces::mass_row_dot(model, ws.kkt, &ws.mass, i, &ws.v_new);
+    if ws.kkt == crate::qp::KktMethod::SparseLdl {
+        for i in 0..n {
+            mom.p[i] = forces::mass_row_dot(model, ws.kkt, &ws.mass, i, &ws.v_new);
+        }
+    } else {
+        for (i, row) in ws.mass.chunks_exact(n).enumerate() {
+            mom.p[i] = crate::dense::dot(row, &ws.v_new);
+        }
     }
     mom.v.copy_from_slice(&ws.v_new);
     state.time = t_end;

@@ -4,8 +4,10 @@
 Reads criterion's median estimates from
     <criterion dir>/scaling_muscles/<count>/new/estimates.json
     <criterion dir>/scaling_bodies/<count>/new/estimates.json
-(written by `cargo bench -p strand-sim`), prints a markdown table and writes an SVG with two
-panels: step time vs muscle count (4-body chain) and vs body count (2 muscles per joint), each
+    <criterion dir>/scaling_fish/<count>/new/estimates.json
+(written by `cargo bench -p strand-sim`), prints a markdown table and writes an SVG with three
+panels: step time vs muscle count (4-body chain), vs body count (2 muscles per joint) and vs
+segment count (a many-segment fish lying on the ground), each
 with the measured medians (error bars: criterion's 95% interval of the median), a dashed
 line of slope 1 (linear scaling) through the first point, and a dotted slope-3 line.
 
@@ -21,6 +23,7 @@ import sys
 GROUPS = [
     ("scaling_muscles", "muscles (4-body chain)"),
     ("scaling_bodies", "bodies (2 muscles per joint)"),
+    ("scaling_fish", "segments (fish on the ground)"),
 ]
 
 
@@ -119,7 +122,7 @@ def main():
         for x, med, lo, hi in pts:
             print(f"| {x} | {med:.2f} us | {lo:.2f} - {hi:.2f} us |")
     pw, ph, left, top, gap = 360, 280, 80, 50, 110
-    width = left + 2 * pw + gap + 30
+    width = left + len(GROUPS) * pw + (len(GROUPS) - 1) * gap + 30
     height = top + ph + 60
     el = [
         f'<svg xmlns="http://www.w3.org/2000/svg" width="{width}" height="{height}" '

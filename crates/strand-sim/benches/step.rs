@@ -9,7 +9,10 @@
 //! * `scaling_muscles/{8,16,32,64}`: one step of a generated 4-body planar chain with that many
 //!   muscles; `scaling_bodies/{2,4,8,16,32}`: chains of that many bodies, 2 muscles per joint;
 //! * `scaling_fish/{4,8,16,32}`: a many-segment fish lying on the ground (`fish_chain`), two
-//!   muscles with a sliding node per joint.
+//!   muscles with a sliding node per joint;
+//! * `kkt_{chain,fish}_{range,sparse}/{4,8,16,32}`: the chains and fish of those sizes with the
+//!   range-space and the sparse KKT method each (the `scaling_*` groups use the model's
+//!   default, `KktMethod::for_dofs`).
 //!
 //! Before the timings each case prints one line to stderr with its size and what the solver did
 //! (fast path / Clarabel fallback counts), which docs/PERFORMANCE.md quotes. With
@@ -22,7 +25,7 @@ use serde_json::{json, Value};
 use std::f64::consts::FRAC_PI_2;
 use std::hint::black_box;
 use std::time::Duration;
-use strand_sim::{observe, step, Model, ModelSpec, SolverMode, State, Workspace};
+use strand_sim::{observe, step, KktMethod, Model, ModelSpec, SolverMode, State, Workspace};
 
 const HUMAN_JSON: &str = include_str!("../../../models/human.json");
 /// Excitation on every muscle, all benchmarks.
@@ -317,8 +320,19 @@ fn scaling_case(
     param: usize,
     model: &Model,
 ) {
+    scaling_case_with(g, param, model, KktMethod::for_dofs(model.n_dof()));
+}
+
+/// [`scaling_case`] with the KKT method `kkt` (the model's default: `KktMethod::for_dofs`).
+fn scaling_case_with(
+    g: &mut criterion::BenchmarkGroup<'_, criterion::measurement::WallTime>,
+    param: usize,
+    model: &Model,
+    kkt: KktMethod,
+) {
     let u = vec![EXCITATION; model.muscles.len()];
     let mut ws = Workspace::new(model);
+    ws.set_kkt_method(model, kkt);
     // The warm-up runs lazily, on the first call (criterion calls the closure once per sample,
     // and not at all when the benchmark is filtered out).
     let mut mid: Option<State> = None;
@@ -328,7 +342,7 @@ fn scaling_case(
             let mut warm_ws = Workspace::new(model);
             advance(model, &mut state, &mut warm_ws, &u, WARMUP);
             eprintln!(
-                "[{}] n_dof {}, {} bodies, {} muscles, {} segments; warm-up {} s: {}; active rows at t: {}",
+                "[{}] n_dof {}, {} bodies, {} muscles, {} segments, KKT {kkt:?}; warm-up {} s: {}; active rows at t: {}",
                 model.name(),
                 model.n_dof(),
                 model.bodies.len(),
@@ -372,6 +386,26 @@ fn scaling(c: &mut Criterion) {
         scaling_case(&mut g, nb, &fish_chain(nb));
     }
     g.finish();
+    // Both KKT methods on every size (the default groups above take the faster one).
+    for (name, sizes, make) in [
+        (
+            "kkt_chain",
+            [4, 8, 16, 32],
+            (|nb| chain(nb, 2 * (nb - 1))) as fn(usize) -> Model,
+        ),
+        ("kkt_fish", [4, 8, 16, 32], fish_chain as fn(usize) -> Model),
+    ] {
+        for (method, tag) in [(KktMethod::RangeSpace, "range"), (KktMethod::SparseLdl, "sparse")] {
+            let mut g = c.benchmark_group(format!("{name}_{tag}"));
+            g.warm_up_time(Duration::from_millis(500))
+                .measurement_time(Duration::from_secs(3))
+                .sample_size(40);
+            for nb in sizes {
+                scaling_case_with(&mut g, nb, &make(nb), method);
+            }
+            g.finish();
+        }
+    }
 }
 
 criterion_group!(benches, human, scaling);

@@ -335,8 +335,67 @@ impl SparseKkt {
     }
 
     /// Entries of the last factor's L.
-    #[allow(dead_code)]
+    #[cfg(test)]
     pub fn factor_nnz(&self) -> usize {
         self.slots[self.current].ldl.nnz()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use crate::qp::KktMethod;
+    use crate::{step, Model, Workspace};
+
+    /// A chain of `links` rods hanging from a fixed anchor, swinging.
+    fn hanging_chain(links: usize) -> Model {
+        let mut bodies = vec![
+            r#"{ "name": "b0", "mass": 1e9, "inertia": 1e9, "size": [0.1, 0.1],
+            "position": [0, 10], "fixed": true }"#
+                .to_string(),
+        ];
+        let mut joints = Vec::new();
+        for i in 1..=links {
+            bodies.push(format!(
+                r#"{{ "name": "b{i}", "mass": 1.0, "inertia": 0.01, "size": [0.2, 0.02], "angle": 0.4 }}"#
+            ));
+            let parent_anchor = if i == 1 { "[0, 0]" } else { "[-0.1, 0]" };
+            joints.push(format!(
+                r#"{{ "name": "j{i}", "parent": "b{}", "child": "b{i}", "parent_anchor": {parent_anchor},
+                    "child_anchor": [0.1, 0] }}"#,
+                i - 1
+            ));
+        }
+        let json = format!(
+            r#"{{ "name": "chain", "bodies": [{}], "joints": [{}] }}"#,
+            bodies.join(","),
+            joints.join(",")
+        );
+        Model::from_json_str(&json).expect("hanging chain")
+    }
+
+    /// The factor of a chain's KKT matrix is banded: its entries per unknown stay the same
+    /// from 8 to 64 links (the Schur complement of the range-space method would be dense in
+    /// the 2 rows per hinge).
+    #[test]
+    fn a_chains_factor_grows_linearly() {
+        let mut per_unknown = Vec::new();
+        for links in [8, 16, 32, 64] {
+            let model = hanging_chain(links);
+            let mut ws = Workspace::new(&model);
+            ws.set_kkt_method(&model, KktMethod::SparseLdl);
+            let mut state = model.initial_state();
+            for _ in 0..20 {
+                step(&model, &mut state, &mut ws, &[]).expect("step");
+            }
+            let sp = ws.qp.sparse.as_ref().expect("sparse method");
+            let unknowns = model.n_dof() + ws.eq.len;
+            per_unknown.push(sp.factor_nnz() as f64 / unknowns as f64);
+        }
+        eprintln!("entries of L per unknown, 8 / 16 / 32 / 64 links: {per_unknown:?}");
+        assert!(per_unknown.iter().all(|&r| r > 1.0), "{per_unknown:?}");
+        assert!(
+            per_unknown[3] < 1.2 * per_unknown[0],
+            "L per unknown: {per_unknown:?}"
+        );
     }
 }

@@ -189,6 +189,7 @@ impl Ldl {
     }
 
     /// Entries of L.
+    #[cfg(test)]
     pub fn nnz(&self) -> usize {
         self.lp.get(self.n).copied().unwrap_or(0)
     }

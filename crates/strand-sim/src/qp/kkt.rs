@@ -377,7 +377,7 @@ impl QpWorkspace {
         let (fac, eq, ineq) = (problem.factor, problem.eq, problem.ineq);
         let m = self.active.len();
         if let Some(sp) = self.sparse.as_mut() {
-            sp.factor(problem.hessian, eq, ineq, &self.active)
+            sp.factor(problem.hessian, fac.epoch, eq, ineq, &self.active)
                 .map_err(|_| QpStatus::HessianNotPositiveDefinite)?;
             for (l, &id) in self.lam[..m].iter_mut().zip(&self.active) {
                 *l = row(eq, ineq, id).1;

@@ -118,8 +118,9 @@ impl Ldl {
         let n = self.n;
         self.lnz[..n].fill(0);
         for k in 0..n {
-            for p in self.kp[k]..self.kp[k + 1] {
-                self.y[self.ki[p]] += kx[p];
+            let (a, b) = (self.kp[k], self.kp[k + 1]);
+            for (&i, &v) in self.ki[a..b].iter().zip(&kx[a..b]) {
+                self.y[i] += v;
             }
             let mut dk = self.y[k];
             self.y[k] = 0.0;
@@ -129,8 +130,8 @@ impl Ldl {
                 let yi = self.y[i];
                 self.y[i] = 0.0;
                 let (start, end) = (self.lp[i], self.lp[i] + self.lnz[i]);
-                for p in start..end {
-                    self.y[self.li[p]] -= self.lx[p] * yi;
+                for (&r, &l) in self.li[start..end].iter().zip(&self.lx[start..end]) {
+                    self.y[r] -= l * yi;
                 }
                 let lki = yi / self.d[i];
                 let term = lki * yi;
@@ -170,19 +171,27 @@ impl Ldl {
     pub fn solve(&self, x: &mut [f64]) {
         let n = self.n;
         let x = &mut x[..n];
-        for j in 0..n {
+        let columns = |j: usize| {
+            let (a, b) = (self.lp[j], self.lp[j + 1]);
+            self.li[a..b].iter().zip(&self.lx[a..b])
+        };
+        // Forward from the first nonzero (a unit right-hand side starts late).
+        let first = x.iter().position(|&v| v != 0.0).unwrap_or(n);
+        for j in first..n {
             let xj = x[j];
-            for p in self.lp[j]..self.lp[j + 1] {
-                x[self.li[p]] -= self.lx[p] * xj;
+            if xj != 0.0 {
+                for (&r, &l) in columns(j) {
+                    x[r] -= l * xj;
+                }
             }
         }
-        for j in 0..n {
-            x[j] = if self.dropped[j] { 0.0 } else { x[j] / self.d[j] };
+        for ((xj, &d), &dropped) in x.iter_mut().zip(&self.d[..n]).zip(&self.dropped[..n]) {
+            *xj = if dropped { 0.0 } else { *xj / d };
         }
         for j in (0..n).rev() {
             let mut s = x[j];
-            for p in self.lp[j]..self.lp[j + 1] {
-                s -= self.lx[p] * x[self.li[p]];
+            for (&r, &l) in columns(j) {
+                s -= l * x[r];
             }
             x[j] = if self.dropped[j] { 0.0 } else { s };
         }

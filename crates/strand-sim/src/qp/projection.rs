@@ -36,15 +36,19 @@ impl QpWorkspace {
             *b = t;
         }
         if let Some(sp) = self.sparse.as_mut() {
-            // One factorisation of H with these rows; the right-hand side is (0, t).
-            let factored = sp.factor(problem.hessian, eq, ineq, &rows);
-            if factored.is_err() {
-                self.p_rows = rows;
-                return Err(QpStatus::HessianNotPositiveDefinite);
-            }
+            // The velocity solve's factorisation where these rows are among its rows, else one
+            // factorisation of H with these rows; the right-hand side is (0, t).
             let mut lam = std::mem::take(&mut self.lam);
             lam[..m].copy_from_slice(&self.p_b[..m]);
-            sp.solve(None, &mut lam[..m], dq, &mut self.p_dropped[..m]);
+            if !sp.solve_subset(fac.epoch, &rows, &mut lam[..m], dq, &mut self.p_dropped[..m]) {
+                if sp.factor(problem.hessian, fac.epoch, eq, ineq, &rows).is_err() {
+                    self.lam = lam;
+                    self.p_rows = rows;
+                    return Err(QpStatus::HessianNotPositiveDefinite);
+                }
+                lam[..m].copy_from_slice(&self.p_b[..m]);
+                sp.solve(None, &mut lam[..m], dq, &mut self.p_dropped[..m]);
+            }
             self.lam = lam;
             let outcome = self.check_projection(eq, ineq, &rows, &self.p_dropped, tol, dq);
             self.p_rows = rows;

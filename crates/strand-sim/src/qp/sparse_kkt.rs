@@ -49,7 +49,22 @@ pub(crate) struct SparseKkt {
     current: usize,
     /// Factorisations so far (the slots' recency).
     clock: u64,
+    /// The rows of the last factorisation (ids) and the epoch of H it factored
+    /// (`Factor::epoch`), for [`SparseKkt::solve_subset`].
+    last_rows: Vec<usize>,
+    last_epoch: Option<u64>,
+    /// Scratch of `solve_subset`: per row id, 1 + its position in `last_rows` (0: absent);
+    /// per row of `last_rows`, 1 + its position in the subset (0: removed); the removed rows;
+    /// their solves `K^-1 e_r`; the Schur complement on them.
+    mark: Vec<usize>,
+    in_subset: Vec<usize>,
+    removed: Vec<usize>,
+    zs: Vec<f64>,
+    schur: [[f64; MAX_REMOVED + 1]; MAX_REMOVED],
 }
+
+/// Most rows [`SparseKkt::solve_subset`] frees before a refactorisation is the cheaper way.
+const MAX_REMOVED: usize = 4;
 
 /// One row set's analysis: where every coordinate and row sits, the pattern of the KKT matrix
 /// and its `L D L'` factor.
@@ -64,6 +79,9 @@ struct Slot {
     row_place: Vec<usize>,
     kp: Vec<usize>,
     ki: Vec<usize>,
+    /// Per entry of `ki` in a coordinate's column: where in H (row-major, lower triangle) its
+    /// value is (unused in a row's column).
+    hsrc: Vec<usize>,
     negative: Vec<bool>,
     ldl: Ldl,
     m: usize,
@@ -104,6 +122,13 @@ impl SparseKkt {
             slots: Default::default(),
             current: 0,
             clock: 0,
+            last_rows: Vec::new(),
+            last_epoch: None,
+            mark: Vec::new(),
+            in_subset: Vec::new(),
+            removed: Vec::new(),
+            zs: Vec::new(),
+            schur: [[0.0; MAX_REMOVED + 1]; MAX_REMOVED],
         }
     }
 
@@ -157,16 +182,20 @@ impl SparseKkt {
 
     /// Assemble and factor the KKT matrix of H (`hess`, n x n row-major, lower triangle read)
     /// and the rows `rows` (ids: `< eq.len` an equality row, else inequality row
-    /// `id - eq.len`). A row set whose pattern was analysed by one of the last two
-    /// factorisations reuses that analysis.
+    /// `id - eq.len`); `epoch` names this H (`Factor::epoch`). A row set whose pattern was
+    /// analysed by one of the last two factorisations reuses that analysis.
     pub fn factor(
         &mut self,
         hess: &[f64],
+        epoch: u64,
         eq: &RowSet,
         ineq: &RowSet,
         rows: &[usize],
     ) -> Result<(), NotQuasidefinite> {
         let n = self.n;
+        self.last_rows.clear();
+        self.last_rows.extend_from_slice(rows);
+        self.last_epoch = None;
         if self.order.len() != n {
             self.compute_order(eq, ineq);
         }
@@ -203,24 +232,21 @@ impl SparseKkt {
         let slot = &mut self.slots[k];
         slot.used = self.clock;
         // The values, in the pattern's order (as `analyse` laid it out).
-        self.kx.clear();
-        for &node in &slot.node {
+        self.kx.resize(slot.ki.len(), 0.0);
+        for (at, &node) in slot.node.iter().enumerate() {
+            let (a, b) = (slot.kp[at], slot.kp[at + 1]);
             if node < n {
-                let i = node;
-                let at = slot.place[i];
-                self.kx.push(hess[i * n + i]);
-                for &j in &self.adj[self.adj_ptr[i]..self.adj_ptr[i + 1]] {
-                    if slot.place[j] < at {
-                        let (hi, lo) = if i > j { (i, j) } else { (j, i) };
-                        self.kx.push(hess[hi * n + lo]);
-                    }
+                for (x, &o) in self.kx[a..b].iter_mut().zip(&slot.hsrc[a..b]) {
+                    *x = hess[o];
                 }
             } else {
                 let (_, val) = row_of(rows[node - n]).entries();
-                self.kx.extend_from_slice(val);
+                self.kx[a..b].copy_from_slice(val);
             }
         }
-        slot.ldl.refactor(&self.kx, DROP_TOL)
+        slot.ldl.refactor(&self.kx, DROP_TOL)?;
+        self.last_epoch = Some(epoch);
+        Ok(())
     }
 
     /// Lay out the KKT matrix of `rows` in slot `k` and analyse its pattern.
@@ -281,6 +307,7 @@ impl SparseKkt {
         // The upper triangle's pattern, column by column (the order `factor` fills values in).
         slot.kp.clear();
         slot.ki.clear();
+        slot.hsrc.clear();
         slot.negative.resize(total, false);
         slot.kp.push(0);
         for at in 0..total {
@@ -288,10 +315,13 @@ impl SparseKkt {
             if node < n {
                 let i = node;
                 slot.ki.push(at);
+                slot.hsrc.push(i * n + i);
                 for &j in &self.adj[self.adj_ptr[i]..self.adj_ptr[i + 1]] {
                     let pj = slot.place[j];
                     if pj < at {
+                        let (hi, lo) = if i > j { (i, j) } else { (j, i) };
                         slot.ki.push(pj);
+                        slot.hsrc.push(hi * n + lo);
                     }
                 }
                 slot.negative[at] = false;
@@ -299,6 +329,7 @@ impl SparseKkt {
                 let (idx, _) = row_of(rows[node - n]).entries();
                 for &c in idx {
                     slot.ki.push(slot.place[c]);
+                    slot.hsrc.push(0);
                 }
                 slot.negative[at] = true;
             }
@@ -332,6 +363,131 @@ impl SparseKkt {
             // The system's unknown is -lam.
             lam[p] = if dropped[p] { 0.0 } else { -x[k] };
         }
+    }
+
+    /// With the last factorisation (of H at `epoch`, rows V): solve the KKT system of H and a
+    /// subset W of V (`rows`, in any order) for c = 0 without factoring again. `lam` holds W's
+    /// right-hand sides on entry and their multipliers on exit, `v` the solution, `dropped`
+    /// is cleared. The rows of V outside W are freed: with `K_V x = r + E t`, E their unit
+    /// columns, t is chosen so that their unknowns vanish (a Schur complement of their
+    /// `K_V^-1` block, negative definite for independent rows), which leaves exactly W's system:
+    /// 1 + |V \ W| solves. Returns false, writing nothing, where it does not apply: another
+    /// H, W not inside V, a dropped row in V (removing a row may make it independent), or more
+    /// than [`MAX_REMOVED`] rows to free.
+    pub fn solve_subset(
+        &mut self,
+        epoch: u64,
+        rows: &[usize],
+        lam: &mut [f64],
+        v: &mut [f64],
+        dropped: &mut [bool],
+    ) -> bool {
+        if self.last_epoch != Some(epoch) {
+            return false;
+        }
+        let n = self.n;
+        let slot = &self.slots[self.current];
+        let m = slot.m;
+        if (0..m).any(|p| slot.ldl.dropped(slot.row_place[p])) {
+            return false;
+        }
+        let top = self
+            .last_rows
+            .iter()
+            .chain(rows)
+            .copied()
+            .max()
+            .map_or(0, |t| t + 1);
+        if self.mark.len() < top {
+            self.mark.resize(top, 0);
+        }
+        for (p, &id) in self.last_rows.iter().enumerate() {
+            self.mark[id] = p + 1;
+        }
+        self.in_subset.clear();
+        self.in_subset.resize(m, 0);
+        let mut inside = true;
+        for (w, &id) in rows.iter().enumerate() {
+            match self.mark[id] {
+                0 => inside = false,
+                p => self.in_subset[p - 1] = w + 1,
+            }
+        }
+        for &id in &self.last_rows {
+            self.mark[id] = 0;
+        }
+        self.removed.clear();
+        self.removed.extend((0..m).filter(|&p| self.in_subset[p] == 0));
+        let k = self.removed.len();
+        if !inside || k > MAX_REMOVED || m - k != rows.len() {
+            return false;
+        }
+        let total = n + m;
+        // x0 = K^-1 (0, b_W, 0 on the freed rows); z_j = K^-1 e_{r_j}.
+        let x = &mut self.x[..total];
+        x.fill(0.0);
+        for p in 0..m {
+            if let Some(w) = self.in_subset[p].checked_sub(1) {
+                x[slot.row_place[p]] = lam[w];
+            }
+        }
+        slot.ldl.solve(x);
+        self.zs.resize(total * MAX_REMOVED, 0.0);
+        for (j, &r) in self.removed.iter().enumerate() {
+            let z = &mut self.zs[j * total..(j + 1) * total];
+            z.fill(0.0);
+            z[slot.row_place[r]] = 1.0;
+            slot.ldl.solve(z);
+        }
+        // S t = -x0 on the freed rows (Gaussian elimination with partial pivoting, k <= 4).
+        let s = &mut self.schur;
+        for (a, &ra) in self.removed.iter().enumerate() {
+            let at = slot.row_place[ra];
+            for b in 0..k {
+                s[a][b] = self.zs[b * total + at];
+            }
+            s[a][k] = -x[at];
+        }
+        for col in 0..k {
+            let piv = (col..k)
+                .max_by(|&a, &b| s[a][col].abs().total_cmp(&s[b][col].abs()))
+                .unwrap_or(col);
+            s.swap(col, piv);
+            let d = s[col][col];
+            if !(d.abs() > 0.0) || !d.is_finite() {
+                return false;
+            }
+            for r in col + 1..k {
+                let f = s[r][col] / d;
+                for c in col..=k {
+                    s[r][c] -= f * s[col][c];
+                }
+            }
+        }
+        let mut t = [0.0; MAX_REMOVED];
+        for a in (0..k).rev() {
+            let mut acc = s[a][k];
+            for b in a + 1..k {
+                acc -= s[a][b] * t[b];
+            }
+            t[a] = acc / s[a][a];
+        }
+        for (j, &tj) in t.iter().enumerate().take(k) {
+            let z = &self.zs[j * total..(j + 1) * total];
+            for (xi, zi) in x.iter_mut().zip(z) {
+                *xi += tj * zi;
+            }
+        }
+        for i in 0..n {
+            v[i] = x[slot.place[i]];
+        }
+        for p in 0..m {
+            if let Some(w) = self.in_subset[p].checked_sub(1) {
+                lam[w] = -x[slot.row_place[p]];
+                dropped[w] = false;
+            }
+        }
+        true
     }
 
     /// Entries of the last factor's L.

@@ -529,6 +529,58 @@ mod tests {
         Model::from_json_str(&json).expect("hanging chain")
     }
 
+    /// `solve_subset` on the velocity solve's factor gives the projection's system (a subset
+    /// of the rows, in another order, two rows freed) as a factorisation of that system does.
+    #[test]
+    fn a_subset_of_the_rows_solves_as_its_own_factorisation() {
+        use super::SparseKkt;
+        use crate::dense::RowSet;
+        let n = 6;
+        // H: diagonally dominant, coupling everything (the pattern says so).
+        let mut hess = vec![0.0; n * n];
+        for i in 0..n {
+            for j in 0..=i {
+                hess[i * n + j] = if i == j {
+                    4.0 + i as f64
+                } else {
+                    0.3 + 0.1 * (i + 2 * j) as f64 / n as f64
+                };
+            }
+        }
+        let pattern: Vec<Vec<usize>> = (0..n).map(|i| (0..i).collect()).collect();
+        let eq = RowSet::new(1);
+        let mut ineq = RowSet::new(4);
+        ineq.push(0.0, [0, 2], [1.0, -0.5]);
+        ineq.push(0.0, [1, 4], [0.7, 1.0]);
+        ineq.push(0.0, [3], [1.0]);
+        ineq.push(0.0, [2, 5], [-1.0, 0.4]);
+        let mut kkt = SparseKkt::new(n, &pattern);
+        kkt.factor(&hess, 7, &eq, &ineq, &[0, 1, 2, 3]).expect("factor V");
+        let subset = [3, 0];
+        let b = [0.25, -0.4];
+        let (mut lam, mut v, mut dropped) = (b, [0.0; 6], [true; 2]);
+        assert!(kkt.solve_subset(7, &subset, &mut lam, &mut v, &mut dropped));
+        assert!(
+            !kkt.solve_subset(8, &subset, &mut b.clone(), &mut [0.0; 6], &mut [false; 2]),
+            "another H"
+        );
+        assert!(
+            !kkt.solve_subset(7, &[0, 4], &mut [0.0; 2], &mut [0.0; 6], &mut [false; 2]),
+            "row 4 not in V"
+        );
+        kkt.factor(&hess, 7, &eq, &ineq, &subset).expect("factor W");
+        let (mut lam2, mut v2, mut dropped2) = (b, [0.0; 6], [true; 2]);
+        kkt.solve(None, &mut lam2, &mut v2, &mut dropped2);
+        for (x, y) in v.iter().zip(&v2).chain(lam.iter().zip(&lam2)) {
+            assert!((x - y).abs() < 1e-13, "{v:?} {lam:?} against {v2:?} {lam2:?}");
+        }
+        assert_eq!(dropped, [false; 2]);
+        // The rows hold: a . v = b.
+        for (w, &id) in subset.iter().enumerate() {
+            assert!((ineq.row(id).dot(&v) - b[w]).abs() < 1e-13);
+        }
+    }
+
     /// The factor of a chain's KKT matrix is banded: its entries per unknown stay the same
     /// from 8 to 64 links (the Schur complement of the range-space method would be dense in
     /// the 2 rows per hinge).

@@ -53,8 +53,12 @@ pub fn run(models: &[String]) -> Result<()> {
                 .collect::<Vec<_>>()
                 .join(", ")
         )?;
+        let kkt = match strand_sim::KktMethod::for_dofs(m.n_dof()) {
+            strand_sim::KktMethod::RangeSpace => "range-space KKT solve",
+            strand_sim::KktMethod::SparseLdl => "sparse KKT factorisation",
+        };
         outln!(
-            "  mass {:.2} kg ({:.2} kg bodies + {:.2} kg strands), {} coordinates, time step {} s",
+            "  mass {:.2} kg ({:.2} kg bodies + {:.2} kg strands), {} coordinates ({kkt}), time step {} s",
             strand_sim::observe::total_mass(&m),
             m.total_body_mass(),
             strand_sim::observe::total_mass(&m) - m.total_body_mass(),

@@ -482,7 +482,23 @@ fn models_lists_builtin_models_with_their_muscles() {
                 "{model}: muscle {m} not listed in `{muscle_line}`"
             );
         }
+        // The built-in models are small: the range-space solve.
+        assert!(
+            body.contains("coordinates (range-space KKT solve)"),
+            "{model}: {body}"
+        );
     }
+    // A 16-segment fish (78 coordinates) gets the sparse factorisation.
+    let big = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../strand-sim/tests/fixtures/fish_16s.json"
+    );
+    let r = run_ok(t.path(), &["models", big]);
+    assert!(
+        r.stdout.contains("78 coordinates (sparse KKT factorisation)"),
+        "{}",
+        r.describe()
+    );
 }
 
 #[test]

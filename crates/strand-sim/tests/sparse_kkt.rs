@@ -181,3 +181,43 @@ fn the_built_in_models_keep_the_range_space_solve_and_large_models_get_the_spars
     let fish = Model::from_json_str(include_str!("fixtures/fish_16s.json")).expect("fixture");
     assert_eq!(Workspace::new(&fish).kkt_method(), KktMethod::SparseLdl);
 }
+
+/// A 16-segment fish driven hard until its mass matrix turns indefinite (a sliding node's
+/// segment collapses, at step 2672 under these excitations): both methods refuse the same step
+/// with the same error. (The KKT factor's coordinate pivots alone would not: a coordinate
+/// placed after a row sees H restricted by that row, positive where H is positive definite on
+/// the row's null space; the sparse method factors H by itself as well.)
+#[test]
+fn both_methods_refuse_the_same_indefinite_hessian() {
+    let model = Model::from_json_str(include_str!("fixtures/fish_16s.json")).expect("fixture");
+    let nm = model.muscles.len();
+    let mut a = model.initial_state();
+    let mut b = a.clone();
+    let mut wa = Workspace::new(&model);
+    wa.set_kkt_method(&model, KktMethod::RangeSpace);
+    let mut wb = Workspace::new(&model);
+    wb.set_kkt_method(&model, KktMethod::SparseLdl);
+    for k in 0..4000 {
+        let u = excitation(a.time, 2, nm);
+        let ra = step(&model, &mut a, &mut wa, &u);
+        let rb = step(&model, &mut b, &mut wb, &u);
+        match (ra, rb) {
+            (Ok(_), Ok(_)) => {
+                let scale = 1.0 + max_abs(&a.v);
+                assert!(max_diff(&a.v, &b.v) < 1e-8 * scale, "velocities part at step {k}");
+            }
+            (Err(ea), Err(eb)) => {
+                eprintln!("step {k}: both failed: {ea}");
+                assert_eq!(
+                    std::mem::discriminant(&ea),
+                    std::mem::discriminant(&eb),
+                    "{ea} / {eb}"
+                );
+                assert!(matches!(ea, strand_sim::StepError::Diverged { .. }), "{ea}");
+                return;
+            }
+            (ra, rb) => panic!("step {k}: range-space {ra:?}, sparse {rb:?}"),
+        }
+    }
+    panic!("no step failed: the fixture or the excitation changed, pick another failing case");
+}

@@ -6,6 +6,14 @@
 use super::{Factor, QpProblem, QpStatus, QpWorkspace, LANES};
 use crate::dense::{backward, cholesky_semidefinite, forward, RowSet, SparseRow};
 
+/// The status of a failed sparse KKT factorisation.
+pub(super) fn failure_status(f: super::ldl::LdlFailure) -> QpStatus {
+    match f {
+        super::ldl::LdlFailure::NotPositive { .. } => QpStatus::HessianNotPositiveDefinite,
+        super::ldl::LdlFailure::NonFinite { .. } => QpStatus::NonFinite,
+    }
+}
+
 #[inline]
 pub(super) fn row<'a>(eq: &'a RowSet, ineq: &'a RowSet, id: usize) -> (&'a SparseRow, f64) {
     if id < eq.len {
@@ -378,7 +386,7 @@ impl QpWorkspace {
         let m = self.active.len();
         if let Some(sp) = self.sparse.as_mut() {
             sp.factor(problem.hessian, fac.epoch, eq, ineq, &self.active)
-                .map_err(|_| QpStatus::HessianNotPositiveDefinite)?;
+                .map_err(failure_status)?;
             for (l, &id) in self.lam[..m].iter_mut().zip(&self.active) {
                 *l = row(eq, ineq, id).1;
             }

@@ -13,7 +13,9 @@
 //! contribute) depends linearly on the rows before it: it is dropped, as the range-space
 //! solve's semidefinite Cholesky drops a vanishing pivot of the Schur complement. Its row of
 //! L is zeroed and its pivot set to -1, so it neither takes a multiplier nor changes any other
-//! unknown (its entry of every solution is 0).
+//! unknown (its entry of every solution is 0). This needs what the KKT layout guarantees: a
+//! row's entries are all coordinates placed before it (checked in debug builds). A non-finite
+//! pivot fails the factorisation ([`LdlFailure`]).
 //!
 //! Buffers grow to the largest factor seen and are reused: no allocation once they have.
 
@@ -44,11 +46,19 @@ pub(crate) struct Ldl {
     dropped: Vec<bool>,
 }
 
-/// A pivot of the wrong sign: the matrix is not quasidefinite (H is not positive definite).
+/// Why a factorisation failed, and at which column.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub(crate) struct NotQuasidefinite {
-    /// The column whose pivot failed.
-    pub column: usize,
+pub(crate) enum LdlFailure {
+    /// A coordinate's pivot is not positive: the matrix is not quasidefinite.
+    NotPositive {
+        /// The column whose pivot failed.
+        column: usize,
+    },
+    /// A constraint row's pivot is not finite (a non-finite row).
+    NonFinite {
+        /// The column whose pivot failed.
+        column: usize,
+    },
 }
 
 impl Ldl {
@@ -71,6 +81,9 @@ impl Ldl {
         self.d.resize(n, 0.0);
         self.y.resize(n, 0.0);
         self.dropped.resize(n, false);
+        // The dropped-row rule (a dropped row changes no other unknown) needs every constraint
+        // row's entries in its own column: no later column has an entry in a row's row.
+        debug_assert!((0..n).all(|k| ki[kp[k]..kp[k + 1]].iter().all(|&i| i == k || !negative[i])));
         // The elimination tree, the entries of every column of L, and every row's pattern.
         self.rj.clear();
         self.rp[0] = 0;
@@ -114,7 +127,7 @@ impl Ldl {
     /// Factor the analysed pattern with the values `kx` (one per entry of `ki`, in its
     /// order). A constraint row is dropped when its pivot is not below `-drop_tol * s`, `s`
     /// the sum of what the positive pivots before it contribute.
-    pub fn refactor(&mut self, kx: &[f64], drop_tol: f64) -> Result<(), NotQuasidefinite> {
+    pub fn refactor(&mut self, kx: &[f64], drop_tol: f64) -> Result<(), LdlFailure> {
         let n = self.n;
         self.lnz[..n].fill(0);
         for k in 0..n {
@@ -145,9 +158,11 @@ impl Ldl {
             self.dropped[k] = false;
             if !self.negative[k] {
                 if !(dk > 0.0 && dk.is_finite()) {
-                    return Err(NotQuasidefinite { column: k });
+                    return Err(LdlFailure::NotPositive { column: k });
                 }
-            } else if !(-dk > drop_tol * scale) || !dk.is_finite() {
+            } else if !dk.is_finite() {
+                return Err(LdlFailure::NonFinite { column: k });
+            } else if !(-dk > drop_tol * scale) {
                 // Dependent on the rows before it: zero its row of L (the entries just written
                 // to the columns of its pattern).
                 for t in self.rp[k]..self.rp[k + 1] {
@@ -293,6 +308,20 @@ mod tests {
         assert_eq!(x2[3], 0.0);
     }
 
+    /// A non-finite constraint row fails the factorisation (it is not dropped as dependent).
+    #[test]
+    fn refuses_a_non_finite_row() {
+        let a = vec![
+            vec![2.0, 0.0, 1.0],
+            vec![0.0, 1.0, f64::NAN],
+            vec![1.0, f64::NAN, 0.0],
+        ];
+        let (kp, ki, kx) = csc(&a);
+        let mut f = Ldl::default();
+        f.analyse(3, &kp, &ki, &[false, false, true]);
+        assert_eq!(f.refactor(&kx, 1e-11), Err(LdlFailure::NonFinite { column: 2 }));
+    }
+
     /// A coordinate block that is not positive definite is refused, naming its column.
     #[test]
     fn refuses_an_indefinite_hessian() {
@@ -300,6 +329,6 @@ mod tests {
         let (kp, ki, kx) = csc(&a);
         let mut f = Ldl::default();
         f.analyse(2, &kp, &ki, &[false, false]);
-        assert_eq!(f.refactor(&kx, 1e-11), Err(NotQuasidefinite { column: 1 }));
+        assert_eq!(f.refactor(&kx, 1e-11), Err(LdlFailure::NotPositive { column: 1 }));
     }
 }

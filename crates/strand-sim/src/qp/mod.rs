@@ -115,8 +115,10 @@ pub enum QpStatus {
     InconsistentRows,
     /// The solution (or the projection's correction) is not finite.
     NonFinite,
-    /// The sparse KKT factorisation met a coordinate pivot that is not positive: H is not
-    /// positive definite (non-finite or degenerate masses).
+    /// The sparse KKT factorisation met a coordinate pivot that is not positive: the KKT
+    /// matrix is not quasidefinite (H is not positive definite on the rows' null space; the
+    /// step checks H itself before, and fails with `StepError::Diverged` where it is not
+    /// positive definite).
     HessianNotPositiveDefinite,
     /// Clarabel's own status at the tolerance it ended with: `Solved` (or `AlmostSolved` at the
     /// loosest tolerance) when accepted, else why the last attempt stopped.
@@ -247,6 +249,15 @@ pub(crate) struct QpWorkspace {
 }
 
 impl QpWorkspace {
+    /// With the sparse KKT method: is H positive definite (its own sparse factorisation)? The
+    /// range-space method's factor of H checks that itself: always true there.
+    pub(crate) fn sparse_hessian_ok(&mut self, hess: &[f64], eq: &RowSet, ineq: &RowSet) -> bool {
+        match self.sparse.as_mut() {
+            Some(sp) => sp.hessian_is_positive_definite(hess, eq, ineq),
+            None => true,
+        }
+    }
+
     /// Scratch for `method`, n coordinates and at most `cap` rows; `pattern` is H's (see
     /// `Layout::h_pattern`), read by the sparse method alone.
     pub fn new(n: usize, cap: usize, method: KktMethod, pattern: &[Vec<usize>]) -> Self {

@@ -1,7 +1,7 @@
 //! Post-stabilisation's projection: `dq = argmin 1/2 dq' H dq  s.t.  a_i . dq = t_i` on the
 //! velocity QP's factor and rows, reusing the fast path's Schur factor where it can.
 
-use super::kkt::{row, solve_schur};
+use super::kkt::{failure_status, row, solve_schur};
 use super::{QpProblem, QpStatus, QpWorkspace};
 use crate::dense::{cholesky_semidefinite, RowSet};
 
@@ -40,11 +40,15 @@ impl QpWorkspace {
             // factorisation of H with these rows; the right-hand side is (0, t).
             let mut lam = std::mem::take(&mut self.lam);
             lam[..m].copy_from_slice(&self.p_b[..m]);
-            if !sp.solve_subset(fac.epoch, &rows, &mut lam[..m], dq, &mut self.p_dropped[..m]) {
-                if sp.factor(problem.hessian, fac.epoch, eq, ineq, &rows).is_err() {
+            // The subset solve loses digits where a freed row is nearly dependent on the
+            // wanted ones: its result stands only if the wanted rows hold to the tolerance.
+            let by_subset = sp.solve_subset(fac.epoch, &rows, &mut lam[..m], dq, &mut self.p_dropped[..m])
+                && rows_hold(eq, ineq, &rows, &self.p_b[..m], tol, dq);
+            if !by_subset {
+                if let Err(f) = sp.factor(problem.hessian, fac.epoch, eq, ineq, &rows) {
                     self.lam = lam;
                     self.p_rows = rows;
-                    return Err(QpStatus::HessianNotPositiveDefinite);
+                    return Err(failure_status(f));
                 }
                 lam[..m].copy_from_slice(&self.p_b[..m]);
                 sp.solve(None, &mut lam[..m], dq, &mut self.p_dropped[..m]);
@@ -128,6 +132,68 @@ impl QpWorkspace {
             Err(QpStatus::InconsistentRows)
         } else {
             Ok(())
+        }
+    }
+}
+
+/// Do the rows `rows` (targets `b`) hold at `dq` to `tol * (1 + |b| + max |dq|)`?
+fn rows_hold(eq: &RowSet, ineq: &RowSet, rows: &[usize], b: &[f64], tol: f64, dq: &[f64]) -> bool {
+    let vmax = dq.iter().fold(0.0f64, |a, x| a.max(x.abs()));
+    rows.iter()
+        .zip(b)
+        .all(|(&id, &t)| (row(eq, ineq, id).0.dot(dq) - t).abs() <= tol * (1.0 + t.abs() + vmax))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::super::{Factor, KktMethod, QpProblem, QpWorkspace};
+    use crate::dense::RowSet;
+
+    /// The velocity solve's rows are `a` and a row nearly parallel to it; the projection wants
+    /// `a` alone. Freeing the near-parallel row on the velocity solve's factor loses digits
+    /// (the residual of `a` came out 1.5e-6 at eps = 1e-5); the projection then factors its
+    /// own rows, and `a . dq = t` holds to round-off.
+    #[test]
+    fn a_nearly_dependent_freed_row_falls_back_to_a_factorisation() {
+        let n = 3;
+        let mut hess = vec![0.0; n * n];
+        for (i, d) in [2.0, 3.0, 4.0].into_iter().enumerate() {
+            hess[i * n + i] = d;
+        }
+        hess[n] = 0.5; // H[1][0]
+        let pattern: Vec<Vec<usize>> = (0..n).map(|i| (0..i).collect()).collect();
+        let eq = RowSet::new(1);
+        let mut ineq = RowSet::new(2);
+        let eps = 1e-5;
+        ineq.push(0.0, [0, 1, 2], [1.0, 1.0, 0.5]);
+        ineq.push(0.0, [0, 1, 2], [1.0, 1.0 + eps, 0.5]);
+        let mut fac = Factor::new(&[0, 0, 0], KktMethod::SparseLdl);
+        assert!(fac.factor(&hess));
+        let mut qp = QpWorkspace::new(n, 2, KktMethod::SparseLdl, &pattern);
+        qp.sparse
+            .as_mut()
+            .expect("sparse")
+            .factor(&hess, fac.epoch, &eq, &ineq, &[0, 1])
+            .expect("factor the velocity solve's rows");
+        let c = [0.0; 3];
+        let problem = QpProblem {
+            hessian: &hess,
+            factor: &fac,
+            rhs: &c,
+            eq: &eq,
+            ineq: &ineq,
+        };
+        let t = 0.3;
+        let mut dq = [0.0; 3];
+        qp.project(&problem, &[], &[(0, t)], 1e-9, &mut dq)
+            .expect("projection");
+        let residual = ineq.row(0).dot(&dq) - t;
+        assert!(residual.abs() < 1e-14, "a . dq - t = {residual:e}");
+        // dq = H^-1 a' lam: H dq is parallel to a.
+        let hd = [2.0 * dq[0] + 0.5 * dq[1], 0.5 * dq[0] + 3.0 * dq[1], 4.0 * dq[2]];
+        let lam = hd[0];
+        for (x, a) in hd.iter().zip([1.0, 1.0, 0.5]) {
+            assert!((x - lam * a).abs() < 1e-14, "{hd:?}");
         }
     }
 }

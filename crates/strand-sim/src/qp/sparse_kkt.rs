@@ -12,7 +12,7 @@
 //! H is positive definite. For a chain the factor is banded, for a tree it follows the tree:
 //! the cost is linear in the number of bodies.
 
-use super::ldl::{Ldl, NotQuasidefinite};
+use super::ldl::{Ldl, LdlFailure};
 use crate::dense::RowSet;
 use std::collections::BTreeSet;
 
@@ -45,6 +45,10 @@ pub(crate) struct SparseKkt {
     kx: Vec<f64>,
     x: Vec<f64>,
     slots: [Slot; 2],
+    /// H alone (no rows), analysed once: the check that H is positive definite, which the KKT
+    /// factor's coordinate pivots do not make (a coordinate after a row has a pivot of H
+    /// restricted by that row, positive when H is positive definite on the row's null space).
+    h_alone: Slot,
     /// The slot of the last factorisation.
     current: usize,
     /// Factorisations so far (the slots' recency).
@@ -120,6 +124,7 @@ impl SparseKkt {
             kx: Vec::new(),
             x: Vec::new(),
             slots: Default::default(),
+            h_alone: Slot::default(),
             current: 0,
             clock: 0,
             last_rows: Vec::new(),
@@ -133,7 +138,10 @@ impl SparseKkt {
     }
 
     /// The coordinate order: minimum degree on H's graph plus a clique per row of `eq` and
-    /// `ineq` (ties to the lowest coordinate, so the order is a function of the model).
+    /// `ineq` at the first factorisation (ties to the lowest coordinate). Every inequality row
+    /// is always present and its columns are fixed by the model, so the order is a function of
+    /// the model (the friction pin's row, present or not, couples one body's own coordinates,
+    /// already a clique of H). Any order gives a correct factor; this one keeps it sparse.
     fn compute_order(&mut self, eq: &RowSet, ineq: &RowSet) {
         let n = self.n;
         let mut sets: Vec<BTreeSet<usize>> = (0..n)
@@ -191,7 +199,7 @@ impl SparseKkt {
         eq: &RowSet,
         ineq: &RowSet,
         rows: &[usize],
-    ) -> Result<(), NotQuasidefinite> {
+    ) -> Result<(), LdlFailure> {
         let n = self.n;
         self.last_rows.clear();
         self.last_rows.extend_from_slice(rows);
@@ -244,9 +252,52 @@ impl SparseKkt {
                 self.kx[a..b].copy_from_slice(val);
             }
         }
-        slot.ldl.refactor(&self.kx, DROP_TOL)?;
+        slot.ldl.refactor(&self.kx[..slot.ki.len()], DROP_TOL)?;
         self.last_epoch = Some(epoch);
         Ok(())
+    }
+
+    /// Is H (`hess`, n x n row-major, lower triangle read) positive definite? Its own
+    /// `L D L'` in the coordinate order (analysed on the first call): every pivot positive.
+    pub fn hessian_is_positive_definite(&mut self, hess: &[f64], eq: &RowSet, ineq: &RowSet) -> bool {
+        let n = self.n;
+        if self.order.len() != n {
+            self.compute_order(eq, ineq);
+        }
+        let h = &mut self.h_alone;
+        if h.node.len() != n {
+            h.node.clear();
+            h.node.extend_from_slice(&self.order);
+            h.place.resize(n, 0);
+            for (at, &i) in self.order.iter().enumerate() {
+                h.place[i] = at;
+            }
+            h.kp.clear();
+            h.ki.clear();
+            h.hsrc.clear();
+            h.kp.push(0);
+            for (at, &i) in self.order.iter().enumerate() {
+                h.ki.push(at);
+                h.hsrc.push(i * n + i);
+                for &j in &self.adj[self.adj_ptr[i]..self.adj_ptr[i + 1]] {
+                    let pj = h.place[j];
+                    if pj < at {
+                        let (hi, lo) = if i > j { (i, j) } else { (j, i) };
+                        h.ki.push(pj);
+                        h.hsrc.push(hi * n + lo);
+                    }
+                }
+                h.kp.push(h.ki.len());
+            }
+            h.negative.clear();
+            h.negative.resize(n, false);
+            h.ldl.analyse(n, &h.kp, &h.ki, &h.negative);
+        }
+        self.kx.resize(h.ki.len(), 0.0);
+        for (x, &o) in self.kx.iter_mut().zip(&h.hsrc) {
+            *x = hess[o];
+        }
+        h.ldl.refactor(&self.kx[..h.ki.len()], DROP_TOL).is_ok()
     }
 
     /// Lay out the KKT matrix of `rows` in slot `k` and analyse its pattern.

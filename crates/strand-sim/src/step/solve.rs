@@ -16,7 +16,7 @@ pub(crate) fn velocity(
     active: &mut Vec<u32>,
 ) -> Result<QpStatus, StepError> {
     let mode = ws.mode;
-    let factored = ws.h_factor.factor(&ws.hess);
+    let factored = ws.h_factor.factor(&ws.hess) && ws.qp.sparse_hessian_ok(&ws.hess, &ws.eq, &ws.ineq);
     if !factored {
         return Err(not_positive_definite(state));
     }

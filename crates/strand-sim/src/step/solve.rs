@@ -16,7 +16,16 @@ pub(crate) fn velocity(
     active: &mut Vec<u32>,
 ) -> Result<QpStatus, StepError> {
     let mode = ws.mode;
-    let factored = ws.h_factor.factor(&ws.hess) && ws.qp.sparse_hessian_ok(&ws.hess, &ws.eq, &ws.ineq);
+    // The range-space method's factor of H fails on an H that is not positive definite. The
+    // sparse method's KKT factor would not notice (docs/PHYSICS.md, "Solvers"): it factors H by
+    // itself, unless every segment's material length is positive. Then H is positive definite
+    // by construction: M is the bodies' masses and inertias and the strand coordinates' mass
+    // floor (all positive, checked by the loader) on the diagonal plus the segments'
+    // (mu ds / 6) U'[[2I, I], [I, 2I]]U blocks, and hD + h^2 K is a sum of w g g' with
+    // w = ds (h max(dT/d eps_dot, 0) + h^2 max(dT/d eps, 0)) >= 0.
+    let factored = ws.h_factor.factor(&ws.hess)
+        && (ws.segments.iter().all(|s| s.ds > 0.0 && s.ds.is_finite())
+            || ws.qp.sparse_hessian_ok(&ws.hess, &ws.eq, &ws.ineq));
     if !factored {
         return Err(not_positive_definite(state));
     }

@@ -2,7 +2,7 @@
 
 use crate::error::StepError;
 use crate::model::Model;
-use crate::qp::{clarabel, QpStatus, SolverMode};
+use crate::qp::{clarabel, KktMethod, QpStatus, SolverMode};
 use crate::state::State;
 use crate::workspace::{qp_problem, Workspace};
 
@@ -24,7 +24,8 @@ pub(crate) fn velocity(
     // (mu ds / 6) U'[[2I, I], [I, 2I]]U blocks, and hD + h^2 K is a sum of w g g' with
     // w = ds (h max(dT/d eps_dot, 0) + h^2 max(dT/d eps, 0)) >= 0.
     let factored = ws.h_factor.factor(&ws.hess)
-        && (ws.segments.iter().all(|s| s.ds > 0.0 && s.ds.is_finite())
+        && (ws.kkt == KktMethod::RangeSpace
+            || ws.segments.iter().all(|s| s.ds > 0.0 && s.ds.is_finite())
             || ws.qp.sparse_hessian_ok(&ws.hess, &ws.eq, &ws.ineq));
     if !factored {
         return Err(not_positive_definite(state));

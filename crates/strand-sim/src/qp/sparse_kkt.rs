@@ -237,71 +237,44 @@ impl SparseKkt {
             }
         };
         self.current = k;
+        self.slots[k].used = self.clock;
         let slot = &mut self.slots[k];
-        slot.used = self.clock;
-        // The values, in the pattern's order (as `analyse` laid it out).
-        self.kx.resize(slot.ki.len(), 0.0);
-        for (at, &node) in slot.node.iter().enumerate() {
-            let (a, b) = (slot.kp[at], slot.kp[at + 1]);
-            if node < n {
-                for (x, &o) in self.kx[a..b].iter_mut().zip(&slot.hsrc[a..b]) {
-                    *x = hess[o];
-                }
-            } else {
-                let (_, val) = row_of(rows[node - n]).entries();
-                self.kx[a..b].copy_from_slice(val);
-            }
-        }
+        fill_values(&mut self.kx, slot, n, hess, eq, ineq, rows);
         slot.ldl.refactor(&self.kx[..slot.ki.len()], DROP_TOL)?;
         self.last_epoch = Some(epoch);
         Ok(())
     }
 
     /// Is H (`hess`, n x n row-major, lower triangle read) positive definite? Its own
-    /// `L D L'` in the coordinate order (analysed on the first call): every pivot positive.
+    /// `L D L'` in the coordinate order (the KKT layout without rows, analysed on the first
+    /// call): every pivot positive.
     pub fn hessian_is_positive_definite(&mut self, hess: &[f64], eq: &RowSet, ineq: &RowSet) -> bool {
         let n = self.n;
         if self.order.len() != n {
             self.compute_order(eq, ineq);
         }
-        let h = &mut self.h_alone;
+        let mut h = std::mem::take(&mut self.h_alone);
         if h.node.len() != n {
-            h.node.clear();
-            h.node.extend_from_slice(&self.order);
-            h.place.resize(n, 0);
-            for (at, &i) in self.order.iter().enumerate() {
-                h.place[i] = at;
-            }
-            h.kp.clear();
-            h.ki.clear();
-            h.hsrc.clear();
-            h.kp.push(0);
-            for (at, &i) in self.order.iter().enumerate() {
-                h.ki.push(at);
-                h.hsrc.push(i * n + i);
-                for &j in &self.adj[self.adj_ptr[i]..self.adj_ptr[i + 1]] {
-                    let pj = h.place[j];
-                    if pj < at {
-                        let (hi, lo) = if i > j { (i, j) } else { (j, i) };
-                        h.ki.push(pj);
-                        h.hsrc.push(hi * n + lo);
-                    }
-                }
-                h.kp.push(h.ki.len());
-            }
-            h.negative.clear();
-            h.negative.resize(n, false);
-            h.ldl.analyse(n, &h.kp, &h.ki, &h.negative);
+            self.signature.clear();
+            self.signature.push(0);
+            self.analyse_into(&mut h, eq, ineq, &[]);
         }
-        self.kx.resize(h.ki.len(), 0.0);
-        for (x, &o) in self.kx.iter_mut().zip(&h.hsrc) {
-            *x = hess[o];
-        }
-        h.ldl.refactor(&self.kx[..h.ki.len()], DROP_TOL).is_ok()
+        fill_values(&mut self.kx, &h, n, hess, eq, ineq, &[]);
+        let ok = h.ldl.refactor(&self.kx[..h.ki.len()], DROP_TOL).is_ok();
+        self.h_alone = h;
+        ok
     }
 
     /// Lay out the KKT matrix of `rows` in slot `k` and analyse its pattern.
     fn analyse(&mut self, k: usize, eq: &RowSet, ineq: &RowSet, rows: &[usize]) {
+        let mut slot = std::mem::take(&mut self.slots[k]);
+        self.analyse_into(&mut slot, eq, ineq, rows);
+        self.slots[k] = slot;
+    }
+
+    /// Lay out the KKT matrix of `rows` in `slot` (signed with `self.signature`) and analyse
+    /// its pattern.
+    fn analyse_into(&mut self, slot: &mut Slot, eq: &RowSet, ineq: &RowSet, rows: &[usize]) {
         let n = self.n;
         let m = rows.len();
         let total = n + m;
@@ -312,7 +285,6 @@ impl SparseKkt {
                 ineq.row(id - eq.len)
             }
         };
-        let slot = &mut self.slots[k];
         slot.signature.clear();
         slot.signature.extend_from_slice(&self.signature);
         slot.m = m;
@@ -545,6 +517,36 @@ impl SparseKkt {
     #[cfg(test)]
     pub fn factor_nnz(&self) -> usize {
         self.slots[self.current].ldl.nnz()
+    }
+}
+
+/// The values of the KKT matrix laid out in `slot` for H (`hess`) and `rows`, into `kx` in
+/// the pattern's order: a coordinate's column from H through `hsrc`, a row's from its entries.
+fn fill_values(
+    kx: &mut Vec<f64>,
+    slot: &Slot,
+    n: usize,
+    hess: &[f64],
+    eq: &RowSet,
+    ineq: &RowSet,
+    rows: &[usize],
+) {
+    kx.resize(slot.ki.len(), 0.0);
+    for (at, &node) in slot.node.iter().enumerate() {
+        let (a, b) = (slot.kp[at], slot.kp[at + 1]);
+        if node < n {
+            for (x, &o) in kx[a..b].iter_mut().zip(&slot.hsrc[a..b]) {
+                *x = hess[o];
+            }
+        } else {
+            let id = rows[node - n];
+            let row = if id < eq.len {
+                eq.row(id)
+            } else {
+                ineq.row(id - eq.len)
+            };
+            kx[a..b].copy_from_slice(row.entries().1);
+        }
     }
 }
 

@@ -162,7 +162,7 @@ pub(crate) fn assemble(model: &Model, state: &State, excitation: &[f64], h: f64,
             let p = if carried {
                 state.momentum.p[i]
             } else {
-                mass_row_dot(model, ws.kkt, &ws.mass, i, &state.v[..n])
+                pattern_row_dot(model, &ws.mass, i, &state.v[..n])
             };
             ws.rhs[i] = p + h * ws.force[i] + ws.dv[i];
         }
@@ -178,21 +178,19 @@ pub(crate) fn assemble(model: &Model, state: &State, excitation: &[f64], h: f64,
     }
 }
 
-/// Row i of M (n x n, row-major) times `v`: the dense dot, or with the sparse KKT method the
-/// sum over M's pattern (the same terms but the structural zeros, in the same order).
+/// Row i of M (n x n, row-major) times `v`, summed over M's pattern
+/// (`Layout::mass_row_cols`): the dense dot's terms but the structural zeros, in the same order.
+/// The sparse KKT method's product; the range-space path keeps the dense `dense::dot` loops
+/// (as before this existed, to the instruction).
 #[inline]
-pub(crate) fn mass_row_dot(model: &Model, kkt: KktMethod, mass: &[f64], i: usize, v: &[f64]) -> f64 {
+pub(crate) fn pattern_row_dot(model: &Model, mass: &[f64], i: usize, v: &[f64]) -> f64 {
     let n = v.len();
     let row = &mass[i * n..i * n + n];
-    if kkt == KktMethod::SparseLdl {
-        let mut s = 0.0;
-        for &c in model.layout.mass_row_cols(i) {
-            s += row[c] * v[c];
-        }
-        s
-    } else {
-        crate::dense::dot(row, v)
+    let mut s = 0.0;
+    for &c in model.layout.mass_row_cols(i) {
+        s += row[c] * v[c];
     }
+    s
 }
 
 /// The part of a segment's elastic force that acts on its material coordinates alone:

@@ -156,7 +156,7 @@ fn commit(model: &Model, state: &mut State, ws: &mut Workspace, mut active: Vec<
     mom.v.resize(n, 0.0);
     if ws.kkt == crate::qp::KktMethod::SparseLdl {
         for i in 0..n {
-            mom.p[i] = forces::mass_row_dot(model, ws.kkt, &ws.mass, i, &ws.v_new);
+            mom.p[i] = forces::pattern_row_dot(model, &ws.mass, i, &ws.v_new);
         }
     } else {
         for (i, row) in ws.mass.chunks_exact(n).enumerate() {

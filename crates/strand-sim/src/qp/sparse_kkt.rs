@@ -12,6 +12,7 @@
 //! H is positive definite. For a chain the factor is banded, for a tree it follows the tree:
 //! the cost is linear in the number of bodies.
 
+use super::kkt::row;
 use super::ldl::{Ldl, LdlFailure};
 use crate::dense::RowSet;
 use std::collections::BTreeSet;
@@ -207,18 +208,11 @@ impl SparseKkt {
         if self.order.len() != n {
             self.compute_order(eq, ineq);
         }
-        let row_of = |id: usize| {
-            if id < eq.len {
-                eq.row(id)
-            } else {
-                ineq.row(id - eq.len)
-            }
-        };
         // The signature: every row's columns, in list order.
         self.signature.clear();
         self.signature.push(rows.len());
         for &id in rows {
-            let (idx, _) = row_of(id).entries();
+            let (idx, _) = row(eq, ineq, id).0.entries();
             self.signature.push(idx.len());
             self.signature.extend_from_slice(idx);
         }
@@ -278,13 +272,6 @@ impl SparseKkt {
         let n = self.n;
         let m = rows.len();
         let total = n + m;
-        let row_of = |id: usize| {
-            if id < eq.len {
-                eq.row(id)
-            } else {
-                ineq.row(id - eq.len)
-            }
-        };
         slot.signature.clear();
         slot.signature.extend_from_slice(&self.signature);
         slot.m = m;
@@ -295,7 +282,7 @@ impl SparseKkt {
         slot.place.resize(n, 0);
         self.count[..=n].fill(0);
         for (p, &id) in rows.iter().enumerate() {
-            let (idx, _) = row_of(id).entries();
+            let (idx, _) = row(eq, ineq, id).0.entries();
             let r = idx.iter().map(|&c| self.rank[c]).max().unwrap_or(n - 1);
             self.key[p] = r;
             self.count[r + 1] += 1;
@@ -349,7 +336,7 @@ impl SparseKkt {
                 }
                 slot.negative[at] = false;
             } else {
-                let (idx, _) = row_of(rows[node - n]).entries();
+                let (idx, _) = row(eq, ineq, rows[node - n]).0.entries();
                 for &c in idx {
                     slot.ki.push(slot.place[c]);
                     slot.hsrc.push(0);
@@ -539,13 +526,7 @@ fn fill_values(
                 *x = hess[o];
             }
         } else {
-            let id = rows[node - n];
-            let row = if id < eq.len {
-                eq.row(id)
-            } else {
-                ineq.row(id - eq.len)
-            };
-            kx[a..b].copy_from_slice(row.entries().1);
+            kx[a..b].copy_from_slice(row(eq, ineq, rows[node - n]).0.entries().1);
         }
     }
 }

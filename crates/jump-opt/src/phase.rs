@@ -181,6 +181,21 @@ impl PhaseMachine {
         self.touchdowns
     }
 
+    /// Whether the next [`PhaseMachine::update`], fed an observation with `on_ground`, reads
+    /// its centre-of-mass velocity (`com_vx`, `com_vy`): at a takeoff and in the air. On the
+    /// ground in stance it does not, and a rollout need not compute it (the values passed are
+    /// then never read).
+    ///
+    /// ```
+    /// use jump_opt::phase::PhaseMachine;
+    /// let pm = PhaseMachine::new(1.0, true, 0.001, 1);
+    /// assert!(!pm.reads_com_velocity(true));
+    /// assert!(pm.reads_com_velocity(false));
+    /// ```
+    pub fn reads_com_velocity(&self, on_ground: bool) -> bool {
+        !on_ground || !matches!(self.phase, Phase::Stance | Phase::Landing)
+    }
+
     /// Advance by one step.
     pub fn update(&mut self, o: &Observation) -> Transition {
         let on = o.on_ground;

@@ -421,10 +421,7 @@ impl JumpProblem {
     }
 
     fn lowest_corner(&self, state: &State, b: usize) -> f64 {
-        observe::body_corners(&self.model, state, b)
-            .iter()
-            .map(|c| c[1])
-            .fold(f64::MAX, f64::min)
+        lowest_y(&observe::body_corners(&self.model, state, b))
     }
 
     /// Roll out `params` from the initial state, calling `on_step` after every step.
@@ -469,18 +466,32 @@ impl JumpProblem {
                 act_sum += a;
             }
             act_count += 1;
-            let my = observe::measure_position(model, &state, self.measure)[1];
-            let com = observe::center_of_mass(model, &state);
-            let com_v = observe::center_of_mass_velocity(model, &state);
+            // The observables of the new state, on the rotations the step left in `ws`; the
+            // centre of mass's velocity only where the phase machine reads it (NaN elsewhere,
+            // never read).
+            let (my, com, com_v, fallen) = {
+                let frame = observe::Frame::new(model, &state, ws);
+                let com_v = if machine.reads_com_velocity(state.contact.on_ground) {
+                    frame.center_of_mass_velocity()
+                } else {
+                    [f64::NAN; 2]
+                };
+                let fallen = self
+                    .fall_bodies
+                    .iter()
+                    .any(|&b| lowest_y(&frame.body_corners(b)) <= 1e-4);
+                (
+                    frame.measure_position(self.measure)[1],
+                    frame.center_of_mass(),
+                    com_v,
+                    fallen,
+                )
+            };
             height = height.max(my);
             max_com = max_com.max(com[1]);
             if matches!(machine.phase(), Phase::Stance | Phase::Landing) && machine.takeoff().is_none() {
                 min_com_before_takeoff = min_com_before_takeoff.min(com[1]);
             }
-            let fallen = self
-                .fall_bodies
-                .iter()
-                .any(|&b| self.lowest_corner(&state, b) <= 1e-4);
             let tr = machine.update(&Observation {
                 time: state.time,
                 measure_y: my,
@@ -670,6 +681,11 @@ impl JumpProblem {
             p.push(ws);
         }
     }
+}
+
+/// The lowest of a body's corners, m.
+fn lowest_y(corners: &[[f64; 2]; 4]) -> f64 {
+    corners.iter().map(|c| c[1]).fold(f64::MAX, f64::min)
 }
 
 /// How a rollout whose step failed with `e` stopped: a solver failure, or diverged for every

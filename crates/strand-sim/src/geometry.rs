@@ -32,6 +32,57 @@ pub(crate) fn rotations(q: &[f64], rot: &mut [(f64, f64)]) {
     }
 }
 
+/// Every body's `(sin theta, cos theta)` for the configuration last given to
+/// [`Rotations::update`], remembering the angles they belong to bit for bit: a body whose
+/// angle has not changed keeps its values without a new `sin_cos` (the same function of the
+/// same bits, so the same values). The step ends by updating the workspace's to the
+/// configuration it commits, which the observables of that state and the next step's
+/// kinematics then read without computing them again.
+#[derive(Debug, Clone)]
+pub(crate) struct Rotations {
+    sc: Vec<(f64, f64)>,
+    /// The angle bits `sc` was computed from; `None` before the first update.
+    angle: Option<Vec<u64>>,
+}
+
+impl Rotations {
+    /// For `bodies` bodies, none computed yet.
+    pub(crate) fn new(bodies: usize) -> Self {
+        Self {
+            sc: vec![(0.0, 1.0); bodies],
+            angle: None,
+        }
+    }
+
+    /// The rotations of configuration `q`: `sin_cos` of every body angle that differs (bit
+    /// for bit) from the last update's.
+    #[inline]
+    pub(crate) fn update(&mut self, q: &[f64]) -> &[(f64, f64)] {
+        match &mut self.angle {
+            Some(angle) => {
+                for (b, (sc, a)) in self.sc.iter_mut().zip(angle.iter_mut()).enumerate() {
+                    let theta = q[3 * b + 2];
+                    if theta.to_bits() != *a {
+                        *sc = theta.sin_cos();
+                        *a = theta.to_bits();
+                    }
+                }
+            }
+            None => {
+                rotations(q, &mut self.sc);
+                self.angle = Some((0..self.sc.len()).map(|b| q[3 * b + 2].to_bits()).collect());
+            }
+        }
+        &self.sc
+    }
+
+    /// The rotations of the last update's configuration.
+    #[inline]
+    pub(crate) fn get(&self) -> &[(f64, f64)] {
+        &self.sc
+    }
+}
+
 /// World position of local point `r` on a body at `pose = (x, y, theta)`, summed as
 /// `(x + c r_x) - s r_y` (the loader's order, which places the initial pose and the strands'
 /// initial material coordinates; [`body_point`] sums `x + (c r_x - s r_y)` and may differ from

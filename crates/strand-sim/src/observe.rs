@@ -1,16 +1,13 @@
 //! Observables => read-only quantities of a state: centre of mass, measurement points, strand
 //! node positions, corners, energy.
 
-use crate::geometry::body_point;
+use crate::geometry::{body_point, body_point_sc};
 use crate::model::Model;
 use crate::state::State;
 use crate::workspace::Workspace;
 
-/// Visit every strand segment's material at `q`: `f(mass_per_length, ds, x_j, x_k)` with the
-/// end nodes' world positions (bodies' rotations computed once each).
-/// `f` with every body's `(sin, cos)` at `q`: one `sin_cos` per body, not per strand node
-/// (the centre of mass and its velocity run every step of a rollout); on the stack for up to
-/// 16 bodies.
+/// `f` with every body's `(sin, cos)` at `q`: one `sin_cos` per body, not per strand node; on
+/// the stack for up to 16 bodies.
 fn with_rotations<R>(model: &Model, q: &[f64], f: impl FnOnce(&[(f64, f64)]) -> R) -> R {
     let nb = model.bodies.len();
     let mut small = [(0.0, 1.0); 16];
@@ -25,10 +22,8 @@ fn with_rotations<R>(model: &Model, q: &[f64], f: impl FnOnce(&[(f64, f64)]) -> 
     f(rot)
 }
 
-fn for_each_segment(model: &Model, q: &[f64], f: impl FnMut(usize, f64, f64, [f64; 2], [f64; 2])) {
-    with_rotations(model, q, |rot| segments_with(model, q, rot, f))
-}
-
+/// Visit every strand segment's material at `q` (body rotations `rot`):
+/// `f(muscle, mass_per_length, ds, x_j, x_k)` with the end nodes' world positions.
 fn segments_with(
     model: &Model,
     q: &[f64],
@@ -69,37 +64,102 @@ fn segments_with(
 /// uniform density, so it counts at the segment's midpoint. The solver's mass floor on strand
 /// coordinates (`solver.strand_mass_floor`) is numerical and not counted.
 pub fn center_of_mass(model: &Model, state: &State) -> [f64; 2] {
-    let (mut mx, mut my, mut m) = (0.0, 0.0, 0.0);
-    for (b, body) in model.bodies.iter().enumerate() {
-        mx += body.mass * state.q[3 * b];
-        my += body.mass * state.q[3 * b + 1];
-        m += body.mass;
-    }
-    for_each_segment(model, &state.q, |_, mu, ds, xa, xb| {
-        let w = 0.5 * mu * ds;
-        mx += w * (xa[0] + xb[0]);
-        my += w * (xa[1] + xb[1]);
-        m += mu * ds;
-    });
-    [mx / m, my / m]
+    with_rotations(model, &state.q, |rot| {
+        Frame::with_rotations(model, state, rot).center_of_mass()
+    })
 }
 
 /// Centre-of-mass velocity of the whole model (the mean over the last step), m/s: the linear
 /// momentum of bodies and strand material (`M v` along a rigid translation) over the total
 /// mass.
 pub fn center_of_mass_velocity(model: &Model, state: &State) -> [f64; 2] {
-    let (p, m) = linear_momentum_of(model, &state.q, &state.v);
-    [p[0] / m, p[1] / m]
+    with_rotations(model, &state.q, |rot| {
+        Frame::with_rotations(model, state, rot).center_of_mass_velocity()
+    })
+}
+
+/// The observables of one state that need its bodies' rotations, with the rotations computed
+/// once for all of them, or taken from the workspace that stepped to the state (which has them
+/// for the configuration it committed): what a rollout reads after every step. The values are
+/// bit for bit those of the free functions ([`center_of_mass`], [`measure_position`], ...).
+///
+/// ```
+/// use strand_sim::{observe, step, Model, Workspace};
+/// let model = Model::from_json_str(r#"{ "name": "ball", "bodies": [
+///     { "name": "box", "mass": 1.0, "inertia": 0.01, "size": [0.1, 0.1], "position": [0, 1], "angle": 0.3 } ] }"#).unwrap();
+/// let mut state = model.initial_state();
+/// let mut ws = Workspace::new(&model);
+/// step(&model, &mut state, &mut ws, &[]).unwrap();
+/// let frame = observe::Frame::new(&model, &state, &mut ws);
+/// assert_eq!(frame.center_of_mass(), observe::center_of_mass(&model, &state));
+/// assert_eq!(frame.body_corners(0), observe::body_corners(&model, &state, 0));
+/// ```
+pub struct Frame<'a> {
+    model: &'a Model,
+    state: &'a State,
+    rot: &'a [(f64, f64)],
+}
+
+impl<'a> Frame<'a> {
+    /// The observables of `state`, with the rotations of `ws` (refreshed where the state's
+    /// angles differ from the configuration `ws` last saw: after [`crate::step`] on this state,
+    /// none do).
+    pub fn new(model: &'a Model, state: &'a State, ws: &'a mut Workspace) -> Self {
+        let rot = ws.rot.update(&state.q);
+        Self::with_rotations(model, state, rot)
+    }
+
+    fn with_rotations(model: &'a Model, state: &'a State, rot: &'a [(f64, f64)]) -> Self {
+        debug_assert_eq!(rot.len(), model.bodies.len());
+        Self { model, state, rot }
+    }
+
+    /// [`center_of_mass`].
+    pub fn center_of_mass(&self) -> [f64; 2] {
+        let (model, q) = (self.model, &self.state.q);
+        let (mut mx, mut my, mut m) = (0.0, 0.0, 0.0);
+        for (b, body) in model.bodies.iter().enumerate() {
+            mx += body.mass * q[3 * b];
+            my += body.mass * q[3 * b + 1];
+            m += body.mass;
+        }
+        segments_with(model, q, self.rot, |_, mu, ds, xa, xb| {
+            let w = 0.5 * mu * ds;
+            mx += w * (xa[0] + xb[0]);
+            my += w * (xa[1] + xb[1]);
+            m += mu * ds;
+        });
+        [mx / m, my / m]
+    }
+
+    /// [`center_of_mass_velocity`].
+    pub fn center_of_mass_velocity(&self) -> [f64; 2] {
+        let (p, m) = linear_momentum_with(self.model, &self.state.q, &self.state.v, self.rot);
+        [p[0] / m, p[1] / m]
+    }
+
+    /// [`point_position`]: local point `local` of body `b`.
+    pub fn point_position(&self, b: usize, local: [f64; 2]) -> [f64; 2] {
+        body_point_sc(&self.state.q, self.rot[b], b, local).0
+    }
+
+    /// [`measure_position`].
+    pub fn measure_position(&self, i: usize) -> [f64; 2] {
+        let ms = &self.model.measures[i];
+        self.point_position(ms.body, ms.point)
+    }
+
+    /// [`body_corners`].
+    pub fn body_corners(&self, b: usize) -> [[f64; 2]; 4] {
+        let c = self.model.bodies[b].corners;
+        [0, 1, 2, 3].map(|k| self.point_position(b, c[k]))
+    }
 }
 
 /// Linear momentum (kg m/s) of bodies and strand material at configuration `q` and velocity
 /// `v`, and the total mass (kg). A segment's material moves with the velocity
 /// `u = xdot - x' sdot` interpolated linearly between its ends, so its momentum is
 /// `mu ds (u_j + u_k) / 2`.
-fn linear_momentum_of(model: &Model, q: &[f64], v: &[f64]) -> ([f64; 2], f64) {
-    with_rotations(model, q, |rot| linear_momentum_with(model, q, v, rot))
-}
-
 fn linear_momentum_with(model: &Model, q: &[f64], v: &[f64], rot: &[(f64, f64)]) -> ([f64; 2], f64) {
     let (mut px, mut py, mut m) = (0.0, 0.0, 0.0);
     for (b, body) in model.bodies.iter().enumerate() {

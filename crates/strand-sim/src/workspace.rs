@@ -1,6 +1,7 @@
 //! Scratch buffers => preallocated once per model, reused by every step, never saved.
 
 use crate::dense::{RowSet, SparseRow};
+use crate::geometry::Rotations;
 use crate::model::Model;
 use crate::qp::{Factor, KktMethod, QpWorkspace, SolverMode};
 use crate::state::State;
@@ -76,8 +77,10 @@ pub struct SolverStats {
 pub struct Workspace {
     pub(crate) n: usize,
     /// `(sin theta, cos theta)` of every body for the configuration of the last
-    /// `kinematics::update` (one `sin_cos` per body and configuration).
-    pub(crate) rot: Vec<(f64, f64)>,
+    /// `kinematics::update`, and after a step for the configuration it committed (one
+    /// `sin_cos` per body and configuration: the next step's kinematics, its impact check and
+    /// the observables of the committed state read them).
+    pub(crate) rot: Rotations,
     pub(crate) node_x: Vec<[f64; 2]>,
     pub(crate) node_s: Vec<f64>,
     pub(crate) node_jac: Vec<NodeJac>,
@@ -131,7 +134,7 @@ impl Workspace {
         let kkt = KktMethod::for_dofs(n);
         Workspace {
             n,
-            rot: vec![(0.0, 1.0); model.bodies.len()],
+            rot: Rotations::new(model.bodies.len()),
             node_x: vec![[0.0; 2]; nn],
             node_s: vec![0.0; nn],
             node_jac: vec![NodeJac::default(); nn],

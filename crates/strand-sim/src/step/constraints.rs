@@ -49,7 +49,7 @@ pub(crate) fn build(model: &Model, state: &State, h: f64, ws: &mut Workspace) {
     let v = &state.v;
     let eq = &mut ws.eq;
     let ineq = &mut ws.ineq;
-    let rot = &ws.rot;
+    let rot = ws.rot.get();
     let body_point = |q: &[f64], b: usize, r: [f64; 2]| body_point_sc(q, rot[b], b, r);
     eq.clear();
     ineq.clear();

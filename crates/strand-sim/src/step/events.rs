@@ -29,6 +29,7 @@ enum Bearing<'a> {
 fn foot(
     model: &Model,
     q: &[f64],
+    rot: Option<&[(f64, f64)]>,
     pinned: Option<Option<usize>>,
     bearing: Bearing,
 ) -> Option<(f64, Option<Hold>)> {
@@ -41,7 +42,7 @@ fn foot(
                 Bearing::Solved(active) => active.contains(&((base + which.map_or(0, |i| 1 + i)) as u32)),
             }
     };
-    let sc = q[3 * g.body + 2].sin_cos();
+    let sc = rot.map_or_else(|| q[3 * g.body + 2].sin_cos(), |r| r[g.body]);
     let at = |which: Option<usize>| body_point_sc(q, sc, g.body, g.pinned_point(which)).0;
     let p = at(None);
     let mut lowest = p[1];
@@ -66,7 +67,7 @@ fn foot(
 /// Contact state for a fresh initial state.
 pub(crate) fn initialize_contact(model: &Model, state: &mut State) {
     state.contact = ContactState::default();
-    if let Some((lowest, hold)) = foot(model, &state.q, None, Bearing::Initial) {
+    if let Some((lowest, hold)) = foot(model, &state.q, None, None, Bearing::Initial) {
         if let Some((which, x)) = hold {
             state.contact.pin_point = which;
             state.contact.pin_x = Some(x);
@@ -75,17 +76,18 @@ pub(crate) fn initialize_contact(model: &Model, state: &mut State) {
     }
 }
 
-/// Update pin and events after a step to time `time`, with configuration `q` and the active
-/// inequality rows of the step's solve.
+/// Update pin and events after a step to time `time`, with configuration `q` (its body
+/// rotations `rot`) and the active inequality rows of the step's solve.
 pub(crate) fn update_contact(
     model: &Model,
     q: &[f64],
+    rot: &[(f64, f64)],
     active: &[u32],
     time: f64,
     contact: &mut ContactState,
 ) {
     let pinned = contact.pin_x.map(|_| contact.pin_point);
-    let Some((lowest, hold)) = foot(model, q, pinned, Bearing::Solved(active)) else {
+    let Some((lowest, hold)) = foot(model, q, Some(rot), pinned, Bearing::Solved(active)) else {
         return;
     };
     match hold {
@@ -123,24 +125,20 @@ const SPLIT_FRACTION_MIN: f64 = 1e-3;
 
 /// The moment within the coming step of length `h` at which a contact point now above the
 /// ground reaches it, moving with its present velocity (the earliest over the friction point
-/// and every contact corner), if it falls inside the step.
+/// and every contact corner), if it falls inside the step; `rot` holds the bodies' rotations
+/// at the state's configuration.
 ///
 /// Without the split, a velocity row `d_dot >= -d / h` lands the point exactly at the step's
 /// end but spreads the impact over the step: the rest of the body moves with a velocity
 /// between the pre- and post-impact ones for the whole step, an error of h times the velocity
 /// jump, and the pin engages where the point is at the step's end, not where it landed. Both
 /// made an optimised ostrich's jump height move by centimetres between time steps.
-pub(crate) fn time_of_impact(model: &Model, state: &State, h: f64) -> Option<f64> {
+pub(crate) fn time_of_impact(model: &Model, state: &State, rot: &[(f64, f64)], h: f64) -> Option<f64> {
     let g = model.ground.as_ref()?;
     let (q, v) = (&state.q, &state.v);
     let mut earliest = f64::INFINITY;
-    // Contact corners come body by body: one sin_cos per body.
-    let mut rot = (usize::MAX, (0.0, 1.0));
     let mut check = |b: usize, r: [f64; 2]| {
-        if rot.0 != b {
-            rot = (b, q[3 * b + 2].sin_cos());
-        }
-        let (p, d) = body_point_sc(q, rot.1, b, r);
+        let (p, d) = body_point_sc(q, rot[b], b, r);
         let vy = v[3 * b + 1] + v[3 * b + 2] * d[0];
         if p[1] > IMPACT_GAP_MIN && vy < 0.0 && p[1] < -vy * h {
             earliest = earliest.min(p[1] / -vy);

@@ -1,7 +1,7 @@
 //! Stage 1, kinematics: q => strand node positions x, material coordinates s and velocity
 //! Jacobians (xdot = J v; attached and sliding nodes move with their body, free nodes are DOFs).
 
-use crate::geometry::{body_point_sc, rotations};
+use crate::geometry::body_point_sc;
 use crate::model::Model;
 use crate::spec::NodeKind;
 use crate::workspace::Workspace;
@@ -10,7 +10,7 @@ use crate::workspace::Workspace;
 /// configuration `q`.
 #[inline(never)]
 pub(crate) fn update(model: &Model, q: &[f64], ws: &mut Workspace) {
-    rotations(q, &mut ws.rot);
+    ws.rot.update(q);
     nodes(model, q, ws);
 }
 
@@ -26,7 +26,7 @@ pub(crate) fn nodes(model: &Model, q: &[f64], ws: &mut Workspace) {
             match node.kind {
                 NodeKind::Attached | NodeKind::Sliding => {
                     let b = node.body;
-                    let (p, d) = body_point_sc(q, ws.rot[b], b, node.point);
+                    let (p, d) = body_point_sc(q, ws.rot.get()[b], b, node.point);
                     *x = p;
                     jac.idx = [3 * b, 3 * b + 1, 3 * b + 2];
                     jac.val = [[1.0, 0.0], [0.0, 1.0], [-d[1], d[0]]];

@@ -61,7 +61,10 @@ pub fn step(
     let t_end = state.time + h;
     // A contact point that reaches the ground within the step splits it at the moment of
     // impact, so that the impact (and the friction pin's anchor) does not depend on h.
-    let info = match events::time_of_impact(model, state, h) {
+    // The rotations of the state's configuration: those the last step committed, unless the
+    // state was changed since (then computed here); the kinematics below reuse them.
+    let rot = ws.rot.update(&state.q);
+    let info = match events::time_of_impact(model, state, rot, h) {
         None => sub_step(model, state, ws, excitation, h, t_end),
         Some(t1) => {
             ws.backup.copy_from(state);
@@ -127,7 +130,10 @@ fn sub_step(
         ws.active_scratch = active;
         return Err(e);
     }
-    events::update_contact(model, &ws.q_new, &active, t_end, &mut state.contact);
+    // The rotations of the configuration committed: for the contact events, the observables
+    // of the new state and the next step's kinematics.
+    ws.rot.update(&ws.q_new);
+    events::update_contact(model, &ws.q_new, ws.rot.get(), &active, t_end, &mut state.contact);
     commit(model, state, ws, active, t_end);
     Ok(match outcome {
         QpStatus::Converged { iterations } => StepInfo {

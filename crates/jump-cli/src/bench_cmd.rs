@@ -1,6 +1,7 @@
 //! `jump bench`: steps/s, us per step, rollouts/s on 1 thread and on `--threads` threads, the
 //! speedup, the parallel run's idle share and the share of steps that fell back to Clarabel,
-//! per model.
+//! per model. The one-thread and the all-thread runs alternate generation by generation, so
+//! that a drift of the machine's speed over the run falls on both alike.
 //!
 //! Two idle shares describe the schedule's balance, both in rollout steps (a proxy for CPU time,
 //! which the standard library does not expose), averaged over the generations, each
@@ -142,21 +143,15 @@ pub fn run(args: BenchArgs) -> Result<()> {
                 .into_par_iter()
                 .for_each(|k| drop(problem.rollout(&params(dim, k))))
         });
-        // One thread: per-rollout timing over every generation's vectors.
+        // One thread and all threads generation by generation, alternating which goes first:
+        // the host's speed drifts over seconds to minutes (a shared virtual machine), so a
+        // one-thread phase and an all-thread phase run one after the other would measure the
+        // drift as much as the parallelism. Each generation's n rollouts run once on one
+        // thread (per-rollout timing) and once as a parallel batch, so the tail of every
+        // generation (its longest rollout) counts as in `jump optimize`.
         let mut per_step = Vec::with_capacity(total);
         let (mut steps, mut fallbacks) = (0u64, 0u64);
-        let t0 = Instant::now();
-        for x in &xs {
-            let t = Instant::now();
-            let r = problem.rollout(x)?;
-            per_step.push(t.elapsed().as_secs_f64() / r.steps.max(1) as f64);
-            steps += r.steps;
-            fallbacks += r.fallbacks;
-        }
-        let serial = t0.elapsed().as_secs_f64();
-        per_step.sort_by(f64::total_cmp);
-        // All threads: one generation at a time, each a parallel batch of n rollouts, so the
-        // tail of every generation (its longest rollout) counts as in `jump optimize`.
+        let (mut serial, mut parallel) = (0.0, 0.0);
         let timed = |k: usize| {
             let r = problem.rollout(&xs[k]);
             Timed {
@@ -165,24 +160,38 @@ pub fn run(args: BenchArgs) -> Result<()> {
                 steps: r.map_or(0, |r| r.steps),
             }
         };
-        let t1 = Instant::now();
         let mut ok = true;
         let (mut idle, mut ideal_idle) = (0.0, 0.0);
         for g in 0..gens {
             let ks: Vec<usize> = (g * n..(g + 1) * n).collect();
-            let done: Vec<Timed> = match args.schedule {
-                BenchSchedule::Balanced => {
-                    let order: Vec<usize> = (0..n).collect();
-                    map_balanced(&pool, &ks, &order, |_, &k| timed(k))
+            for one_thread in [g % 2 == 0, g % 2 == 1] {
+                let t0 = Instant::now();
+                if one_thread {
+                    for &k in &ks {
+                        let t = Instant::now();
+                        let r = problem.rollout(&xs[k])?;
+                        per_step.push(t.elapsed().as_secs_f64() / r.steps.max(1) as f64);
+                        steps += r.steps;
+                        fallbacks += r.fallbacks;
+                    }
+                    serial += t0.elapsed().as_secs_f64();
+                    continue;
                 }
-                BenchSchedule::Rayon => pool.install(|| ks.par_iter().map(|&k| timed(k)).collect()),
-            };
-            ok &= done.iter().all(|t| t.ok);
-            idle += idle_share(&done, threads);
-            let steps: Vec<u64> = done.iter().map(|t| t.steps).collect();
-            ideal_idle += list_schedule_idle(&steps, threads);
+                let done: Vec<Timed> = match args.schedule {
+                    BenchSchedule::Balanced => {
+                        let order: Vec<usize> = (0..n).collect();
+                        map_balanced(&pool, &ks, &order, |_, &k| timed(k))
+                    }
+                    BenchSchedule::Rayon => pool.install(|| ks.par_iter().map(|&k| timed(k)).collect()),
+                };
+                parallel += t0.elapsed().as_secs_f64();
+                ok &= done.iter().all(|t| t.ok);
+                idle += idle_share(&done, threads);
+                let steps: Vec<u64> = done.iter().map(|t| t.steps).collect();
+                ideal_idle += list_schedule_idle(&steps, threads);
+            }
         }
-        let parallel = t1.elapsed().as_secs_f64();
+        per_step.sort_by(f64::total_cmp);
         anyhow::ensure!(ok, "a rollout failed during the benchmark");
         rows.push(BenchRow {
             model: model.name().to_string(),

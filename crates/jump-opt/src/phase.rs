@@ -613,4 +613,77 @@ mod tests {
             }
         );
     }
+
+    /// A machine fed NaN for the centre of mass's velocity wherever `reads_com_velocity` says
+    /// it is not read goes through the same transitions, takeoff, apex and touchdowns as one
+    /// fed the true velocity: stance with a scuff, three flights with hops between them.
+    #[test]
+    fn the_com_velocity_is_read_only_where_reads_com_velocity_says() {
+        let (mut exact, mut lazy) = (
+            PhaseMachine::new(1.0, true, H, 3),
+            PhaseMachine::new(1.0, true, H, 3),
+        );
+        let t = std::cell::Cell::new(0.0);
+        let mut feed = |on_ground: bool, measure_y: f64, com_y: f64, com_vy: f64| {
+            t.set(t.get() + H);
+            let t = t.get();
+            let o = Observation {
+                time: t,
+                measure_y,
+                com_y,
+                com_vx: 0.3,
+                com_vy,
+                on_ground,
+                fallen: false,
+            };
+            let hidden = if lazy.reads_com_velocity(on_ground) {
+                o
+            } else {
+                Observation {
+                    com_vx: f64::NAN,
+                    com_vy: f64::NAN,
+                    ..o
+                }
+            };
+            let (a, b) = (exact.update(&o), lazy.update(&hidden));
+            assert_eq!(a, b, "t = {t}");
+            a
+        };
+        for _ in 0..20 {
+            feed(true, 1.0, 0.9, -0.05);
+        }
+        // A scuff: 10 ms off the ground.
+        for _ in 0..20 {
+            feed(false, 1.01, 0.91, 0.1);
+        }
+        feed(true, 1.0, 0.9, -0.1);
+        let mut stops = 0;
+        for _hop in 0..3 {
+            for _ in 0..40 {
+                feed(true, 1.0, 0.9, 0.0);
+            }
+            // Ballistic flight from 0.9 m at 1 m/s, measure 0.1 m above the CoM.
+            let t0 = t.get();
+            loop {
+                let dt = t.get() + H - t0;
+                let y = 0.9 + dt - 4.905 * dt * dt;
+                let on = y < 0.9;
+                let tr = feed(on, y + 0.1, y.max(0.9), 1.0 - 9.81 * dt);
+                if tr.stop.is_some() {
+                    stops += 1;
+                    break;
+                }
+                if on {
+                    break;
+                }
+            }
+        }
+        assert_eq!(stops, 1, "the third flight's apex stops the rollout");
+        assert_eq!(exact.touchdowns(), 2);
+        assert_eq!(exact.takeoff(), lazy.takeoff());
+        assert!(exact
+            .takeoff()
+            .is_some_and(|o| o.com_vy.is_finite() && o.com_vx == 0.3));
+        assert_eq!(exact.apex_time(), lazy.apex_time());
+    }
 }

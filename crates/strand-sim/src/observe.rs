@@ -102,7 +102,7 @@ pub struct Frame<'a> {
 
 impl<'a> Frame<'a> {
     /// The observables of `state`, with the rotations of `ws` (refreshed where the state's
-    /// angles differ from the configuration `ws` last saw: after [`crate::step`] on this state,
+    /// angles differ from the configuration `ws` last saw: after [`crate::step()`] on this state,
     /// none do).
     pub fn new(model: &'a Model, state: &'a State, ws: &'a mut Workspace) -> Self {
         let rot = ws.rot.update(&state.q);

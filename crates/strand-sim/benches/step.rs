@@ -6,6 +6,8 @@
 //!   is cloned before every iteration (outside the timing) so each sample times the same step;
 //! * `human/rollout_1s`: 2000 steps from the initial state under the same excitation;
 //! * `human/step_clarabel`: the step of `human/step` with the reference solver only;
+//! * `ostrich/step`, `ostrich/rollout_1s`, `fish/step`, `fish/rollout_1s`: the same for the
+//!   other built-in models;
 //! * `scaling_muscles/{8,16,32,64}`: one step of a generated 4-body planar chain with that many
 //!   muscles; `scaling_bodies/{2,4,8,16,32}`: chains of that many bodies, 2 muscles per joint;
 //! * `scaling_fish/{4,8,16,32}`: a many-segment fish lying on the ground (`fish_chain`), two
@@ -28,6 +30,8 @@ use std::time::Duration;
 use strand_sim::{observe, step, KktMethod, Model, ModelSpec, SolverMode, State, Workspace};
 
 const HUMAN_JSON: &str = include_str!("../../../models/human.json");
+const OSTRICH_JSON: &str = include_str!("../../../models/ostrich.json");
+const FISH_JSON: &str = include_str!("../../../models/fish.json");
 /// Excitation on every muscle, all benchmarks.
 const EXCITATION: f64 = 0.3;
 /// Simulated warm-up before a single-step benchmark, s.
@@ -76,7 +80,21 @@ fn bench_step(b: &mut criterion::Bencher<'_>, model: &Model, state: &State, ws: 
 }
 
 fn human(c: &mut Criterion) {
-    let model = Model::from_json_str(HUMAN_JSON).expect("models/human.json");
+    builtin(c, "human", HUMAN_JSON, true);
+}
+
+fn ostrich(c: &mut Criterion) {
+    builtin(c, "ostrich", OSTRICH_JSON, false);
+}
+
+fn fish(c: &mut Criterion) {
+    builtin(c, "fish", FISH_JSON, false);
+}
+
+/// The group `name` of a built-in model: `step` from the mid-motion state, `rollout_1s` from
+/// the initial state, and with `clarabel` also `step_clarabel`.
+fn builtin(c: &mut Criterion, name: &str, json: &str, clarabel: bool) {
+    let model = Model::from_json_str(json).unwrap_or_else(|e| panic!("models/{name}.json: {e}"));
     let u = vec![EXCITATION; model.muscles.len()];
     let h = model.timestep;
     let steps_1s = (1.0 / h).round() as usize;
@@ -88,7 +106,7 @@ fn human(c: &mut Criterion) {
         advance(&model, &mut state, &mut ws, &u, 1.0);
         let com = observe::center_of_mass(&model, &state);
         eprintln!(
-            "[human] n_dof {}, {} muscles; 1 s rollout at h = {} ms, u = {EXCITATION}: {}; \
+            "[{name}] n_dof {}, {} muscles; 1 s rollout at h = {} ms, u = {EXCITATION}: {}; \
              on ground {}, com ({:.3}, {:.3}) m",
             model.n_dof(),
             model.muscles.len(),
@@ -101,21 +119,21 @@ fn human(c: &mut Criterion) {
     }
     let mid = mid_motion(&model, &u);
     eprintln!(
-        "[human] mid-motion state at t = {:.3} s: {} active inequality rows {:?}, friction pin {}",
+        "[{name}] mid-motion state at t = {:.3} s: {} active inequality rows {:?}, friction pin {}",
         mid.time,
         mid.active_rows.len(),
         mid.active_rows,
         mid.contact.pin_x.is_some()
     );
 
-    let mut g = c.benchmark_group("human");
+    let mut g = c.benchmark_group(name);
     g.warm_up_time(Duration::from_secs(1));
 
     g.sample_size(100).measurement_time(Duration::from_secs(5));
     let mut ws = Workspace::new(&model);
     g.bench_function("step", |b| bench_step(b, &model, &mid, &mut ws, &u));
     if ws.stats().steps > 0 {
-        eprintln!("[human/step] {}", describe(&ws));
+        eprintln!("[{name}/step] {}", describe(&ws));
     }
 
     g.sample_size(20).measurement_time(Duration::from_secs(5));
@@ -134,15 +152,17 @@ fn human(c: &mut Criterion) {
         )
     });
     if ws.stats().steps > 0 {
-        eprintln!("[human/rollout_1s] {}", describe(&ws));
+        eprintln!("[{name}/rollout_1s] {}", describe(&ws));
     }
 
-    g.sample_size(20).measurement_time(Duration::from_secs(3));
-    let mut ws = Workspace::new(&model);
-    ws.set_solver_mode(SolverMode::Clarabel);
-    g.bench_function("step_clarabel", |b| bench_step(b, &model, &mid, &mut ws, &u));
-    if ws.stats().steps > 0 {
-        eprintln!("[human/step_clarabel] {}", describe(&ws));
+    if clarabel {
+        g.sample_size(20).measurement_time(Duration::from_secs(3));
+        let mut ws = Workspace::new(&model);
+        ws.set_solver_mode(SolverMode::Clarabel);
+        g.bench_function("step_clarabel", |b| bench_step(b, &model, &mid, &mut ws, &u));
+        if ws.stats().steps > 0 {
+            eprintln!("[{name}/step_clarabel] {}", describe(&ws));
+        }
     }
     g.finish();
 }
@@ -408,5 +428,5 @@ fn scaling(c: &mut Criterion) {
     }
 }
 
-criterion_group!(benches, human, scaling);
+criterion_group!(benches, human, ostrich, fish, scaling);
 criterion_main!(benches);

@@ -476,6 +476,11 @@ fn the_library_defaults_are_the_commands_defaults() {
         ..Default::default()
     };
     assert_eq!(run_json["settings"]["jump"], serde_json::to_value(&jump).unwrap());
+    let mean = jump_report::InitialMean::Constant(jump_report::DEFAULT_INITIAL_MEAN);
+    assert_eq!(
+        run_json["settings"]["initial_mean"],
+        serde_json::to_value(mean).unwrap()
+    );
 }
 
 // Item 9 ------------------------------------------------------------------------------------

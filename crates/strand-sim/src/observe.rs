@@ -103,7 +103,8 @@ pub struct Frame<'a> {
 impl<'a> Frame<'a> {
     /// The observables of `state`, with the rotations of `ws` (refreshed where the state's
     /// angles differ from the configuration `ws` last saw: after [`crate::step()`] on this state,
-    /// none do).
+    /// none do). `ws` is a workspace of `model` (`Workspace::new(model)`), as for
+    /// [`crate::step()`]; which state it stepped last does not matter.
     pub fn new(model: &'a Model, state: &'a State, ws: &'a mut Workspace) -> Self {
         let rot = ws.rot.update(&state.q);
         Self::with_rotations(model, state, rot)

@@ -41,8 +41,10 @@ pub(crate) fn rotations(q: &[f64], rot: &mut [(f64, f64)]) {
 #[derive(Debug, Clone)]
 pub(crate) struct Rotations {
     sc: Vec<(f64, f64)>,
-    /// The angle bits `sc` was computed from; `None` before the first update.
-    angle: Option<Vec<u64>>,
+    /// The angle bits `sc` was computed from (meaningful once `known`).
+    angle: Vec<u64>,
+    /// Has any update happened yet?
+    known: bool,
 }
 
 impl Rotations {
@@ -50,29 +52,23 @@ impl Rotations {
     pub(crate) fn new(bodies: usize) -> Self {
         Self {
             sc: vec![(0.0, 1.0); bodies],
-            angle: None,
+            angle: vec![0; bodies],
+            known: false,
         }
     }
 
     /// The rotations of configuration `q`: `sin_cos` of every body angle that differs (bit
-    /// for bit) from the last update's.
+    /// for bit) from the last update's (of every angle at the first update).
     #[inline]
     pub(crate) fn update(&mut self, q: &[f64]) -> &[(f64, f64)] {
-        match &mut self.angle {
-            Some(angle) => {
-                for (b, (sc, a)) in self.sc.iter_mut().zip(angle.iter_mut()).enumerate() {
-                    let theta = q[3 * b + 2];
-                    if theta.to_bits() != *a {
-                        *sc = theta.sin_cos();
-                        *a = theta.to_bits();
-                    }
-                }
-            }
-            None => {
-                rotations(q, &mut self.sc);
-                self.angle = Some((0..self.sc.len()).map(|b| q[3 * b + 2].to_bits()).collect());
+        for (b, (sc, a)) in self.sc.iter_mut().zip(self.angle.iter_mut()).enumerate() {
+            let theta = q[3 * b + 2];
+            if !self.known || theta.to_bits() != *a {
+                *sc = theta.sin_cos();
+                *a = theta.to_bits();
             }
         }
+        self.known = true;
         &self.sc
     }
 

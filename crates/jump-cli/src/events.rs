@@ -74,6 +74,10 @@ pub enum Event {
         takeoff_time_s: Option<f64>,
         /// Evaluations of the run.
         evaluations: usize,
+        /// Those that failed.
+        failed_evaluations: usize,
+        /// Why they failed (as result.json's `failures`).
+        failures: Vec<jump_report::FailureJson>,
         /// Generations rebuilt from the journal.
         replayed_generations: usize,
         /// Generations evaluated by this process.

@@ -351,6 +351,8 @@ pub fn execute(
             com_rise_m: r.com_rise_m,
             takeoff_time_s: r.takeoff_time_s,
             evaluations: result_json.evaluations,
+            failed_evaluations: result_json.failed_evaluations,
+            failures: result_json.failures.clone(),
             replayed_generations: o.replayed_generations,
             new_generations: o.new_generations,
             new_evaluations: o.new_evaluations,
@@ -419,6 +421,9 @@ pub fn execute(
                     c.threads
                 )?;
             }
+            for line in failure_lines(&result_json) {
+                outln!("{line}")?;
+            }
         }
     }
     Ok(Outcome {
@@ -428,4 +433,26 @@ pub fn execute(
         generations: done,
         budget,
     })
+}
+
+/// Why evaluations failed, for the summary: a line per kind (its count, its first sample and
+/// that rollout's message, then the hint), and a line for failures beyond those classified.
+fn failure_lines(r: &jump_report::ResultJson) -> Vec<String> {
+    let mut lines = Vec::new();
+    for f in &r.failures {
+        let at = match (f.generation, f.sample) {
+            (Some(g), Some(s)) => format!(", first in generation {g}, sample {s}"),
+            _ => String::new(),
+        };
+        lines.push(format!("  {} x {}{at}: {}", f.count, f.kind, f.detail));
+        lines.push(format!("    ({})", f.hint));
+    }
+    if r.failed_evaluations > r.failures_classified {
+        lines.push(format!(
+            "  the first {} failed evaluations are classified above ({} more not replayed)",
+            r.failures_classified,
+            r.failed_evaluations - r.failures_classified
+        ));
+    }
+    lines
 }

@@ -223,6 +223,19 @@ fn an_unphysical_tension_or_body_speed_is_a_failed_evaluation() {
     let res = read_json(&out.join("result.json"));
     assert_eq!(res["failed_evaluations"], 4, "{res}");
     assert_eq!(res["stop_reason"], "unphysical");
+    // result.json says why: all four for the calf's tension, the first being the first sample.
+    assert_eq!(res["failures"].as_array().map(Vec::len), Some(1), "{res}");
+    let f = &res["failures"][0];
+    assert_eq!(
+        (&f["kind"], &f["count"], &f["generation"], &f["sample"]),
+        (&json!("muscle_tension"), &json!(4), &json!(1), &json!(1)),
+        "{f}"
+    );
+    assert!(f["detail"].as_str().unwrap().contains("muscle \"calf\""), "{f}");
+    assert_eq!(
+        result["failures"][0]["kind"], "muscle_tension",
+        "jump simulate too: {result}"
+    );
 
     // A body flung at 400 m/s.
     let mut fast = readme_hopper();
@@ -231,6 +244,7 @@ fn an_unphysical_tension_or_body_speed_is_a_failed_evaluation() {
     let (m, p) = model_and_params(&t, "fast", &fast, 0.0);
     let (r, result) = simulate(&t, &m, &p, "fast");
     assert_eq!(result["stop_reason"], "unphysical", "{result}");
+    assert_eq!(result["failures"][0]["kind"], "body_speed", "{result}");
     assert!(
         r.stdout.contains("body \"foot\"") && r.stdout.contains("50 m/s"),
         "{}",

@@ -37,29 +37,7 @@ fn diverging_rollouts_are_penalised_and_counted_while_the_optimisation_goes_on()
     // jump (the initial mean 0 leaves it off in part of the samples).
     let model = absurd_fish(t.path(), "absurd.json", &[0], 1e18);
     let out = t.join("out");
-    let o = out.display().to_string();
-    let r = run_ok(
-        t.path(),
-        &[
-            "optimize",
-            &model,
-            "--generations",
-            "3",
-            "--population",
-            "8",
-            "--restarts",
-            "0",
-            "--initial-mean",
-            "0",
-            "--sigma",
-            "0.25",
-            "--threads",
-            "2",
-            "--quiet",
-            "--out",
-            &o,
-        ],
-    );
+    let r = run_ok(t.path(), &optimize_args(&model, &out, "2", true));
     assert!(!r.stderr.contains("panicked"), "{}", r.describe());
     let res = read_json(&out.join("result.json"));
     let evaluations = res["evaluations"].as_u64().unwrap();
@@ -91,6 +69,80 @@ fn diverging_rollouts_are_penalised_and_counted_while_the_optimisation_goes_on()
     for f in ["trajectory.csv", "filmstrip.svg", "convergence.svg"] {
         assert!(out.join(f).is_file(), "{f} missing");
     }
+    // Why they failed: every failed evaluation classified (fewer than 256), the kinds' counts
+    // add up, and each kind's first sample is a penalty in the journal.
+    let failures = res["failures"].as_array().expect("failures");
+    assert_eq!(res["failures_classified"].as_u64(), Some(failed), "{res}");
+    let counted: u64 = failures.iter().map(|f| f["count"].as_u64().unwrap()).sum();
+    assert_eq!(counted, failed, "{res}");
+    let lines: Vec<Value> = journal
+        .lines()
+        .map(|l| serde_json::from_str(l).unwrap())
+        .collect();
+    for f in failures {
+        let kind = f["kind"].as_str().unwrap();
+        assert!(
+            [
+                "constraint_violated",
+                "diverged",
+                "solver_failed",
+                "stabilization_failed",
+                "muscle_tension",
+                "body_speed"
+            ]
+            .contains(&kind),
+            "a failure of the physics, not of jump: {f}"
+        );
+        let (g, i) = (f["generation"].as_u64().unwrap(), f["sample"].as_u64().unwrap());
+        assert_eq!(
+            lines[g as usize - 1]["fitness"][i as usize - 1],
+            FAILURE_PENALTY,
+            "{f}"
+        );
+        assert!(!f["detail"].as_str().unwrap().is_empty() && !f["hint"].as_str().unwrap().is_empty());
+    }
+    // The summary says it too, a line per kind.
+    let plain = run_ok(t.path(), &optimize_args(&model, &t.join("plain"), "1", false));
+    for f in failures {
+        let line = format!(
+            "{} x {}, first in generation",
+            f["count"],
+            f["kind"].as_str().unwrap()
+        );
+        assert!(plain.stdout.contains(&line), "`{line}` in: {}", plain.describe());
+    }
+    // The same classes on one thread.
+    let one = read_json(&t.join("plain").join("result.json"));
+    assert_eq!(one["failures"], res["failures"]);
+}
+
+/// `jump optimize MODEL` with the arguments of the diverging-rollouts test, into `out`.
+fn optimize_args(model: &str, out: &Path, threads: &str, quiet: bool) -> Vec<String> {
+    let mut a: Vec<String> = [
+        "optimize",
+        model,
+        "--generations",
+        "3",
+        "--population",
+        "8",
+        "--restarts",
+        "0",
+        "--initial-mean",
+        "0",
+        "--sigma",
+        "0.25",
+        "--threads",
+        threads,
+        "--out",
+    ]
+    .iter()
+    .map(|s| s.to_string())
+    .collect();
+    a.push(out.display().to_string());
+    if quiet {
+        a.push("--quiet".to_string());
+    }
+    a
 }
 
 #[test]

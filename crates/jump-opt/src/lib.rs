@@ -35,6 +35,7 @@
 pub mod balance;
 pub mod cmaes_driver;
 pub mod distance;
+pub mod failure;
 pub mod journal;
 pub mod observer;
 pub mod phase;

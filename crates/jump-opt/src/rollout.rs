@@ -4,6 +4,7 @@
 //! jump's distance of [`crate::distance`] ([`Objective::Distance`]).
 
 use crate::distance::{self, FootPoints, Landing};
+use crate::failure::FailureKind;
 use crate::phase::{Observation, PhaseMachine};
 use crate::spline::{Controls, ControlsError};
 use serde::{Deserialize, Serialize};
@@ -185,6 +186,10 @@ pub struct RolloutReport {
     pub stop_reason: RolloutStopReason,
     /// Failure detail, if any.
     pub detail: Option<String>,
+    /// What made it a failed evaluation (scored [`JumpSettings::failure_penalty`]); `None` if
+    /// it was not one.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub failure: Option<FailureKind>,
     /// Steps simulated.
     pub steps: u64,
     /// Steps whose QP fell back to Clarabel.
@@ -448,6 +453,7 @@ impl JumpProblem {
         let (mut act_sum, mut act_count) = (0.0, 0u64);
         let fallbacks0 = ws.stats().fallbacks;
         let mut detail = None;
+        let mut failure = None;
         let n_steps = (s.t_max / h).round() as u64;
         let mut stop = RolloutStopReason::TimeLimit;
         for _ in 0..n_steps {
@@ -455,11 +461,13 @@ impl JumpProblem {
             if let Err(e) = step(model, &mut state, ws, &u) {
                 stop = stop_reason(&e);
                 detail = Some(e.to_string());
+                failure = Some(FailureKind::of_step_error(&e));
                 break;
             }
-            if let Some(why) = self.unphysical(&state, ws) {
+            if let Some((kind, why)) = self.unphysical(&state, ws) {
                 stop = RolloutStopReason::Unphysical;
                 detail = Some(why);
+                failure = Some(kind);
                 break;
             }
             for a in &state.activation {
@@ -561,6 +569,7 @@ impl JumpProblem {
         }
         if stop.is_failure() || !objective.is_finite() {
             objective = s.failure_penalty;
+            failure = failure.or(Some(FailureKind::NonFiniteObjective));
         }
         Ok(RolloutReport {
             objective,
@@ -579,6 +588,7 @@ impl JumpProblem {
             com_dip_m: min_com_before_takeoff - self.initial_com_y,
             stop_reason: stop,
             detail,
+            failure,
             steps: state.steps,
             fallbacks: ws.stats().fallbacks - fallbacks0,
             counted_m: counted,
@@ -633,7 +643,7 @@ impl JumpProblem {
     /// Why the state after a step is outside the physical range, if it is: a segment tension
     /// above [`MAX_TENSION_MULTIPLE`] times its muscle's `max_force`, or a body faster than
     /// [`MAX_BODY_SPEED_M_S`].
-    fn unphysical(&self, state: &State, ws: &Workspace) -> Option<String> {
+    fn unphysical(&self, state: &State, ws: &Workspace) -> Option<(FailureKind, String)> {
         let model = &*self.model;
         for (m, mus) in model.muscles.iter().enumerate() {
             let limit = MAX_TENSION_MULTIPLE * mus.params.max_force;
@@ -641,11 +651,14 @@ impl JumpProblem {
                 .segment_tensions(model, m)
                 .find(|t| t.is_nan() || t.abs() > limit)
             {
-                return Some(format!(
-                    "muscle \"{}\" carried {t:.0} N at t = {:.4} s, above the physical limit of \
+                return Some((
+                    FailureKind::MuscleTension,
+                    format!(
+                        "muscle \"{}\" carried {t:.0} N at t = {:.4} s, above the physical limit of \
                      {MAX_TENSION_MULTIPLE} x max_force = {limit:.0} N (check its nodes' bodies and \
                      lengths)",
-                    mus.name, state.time
+                        mus.name, state.time
+                    ),
                 ));
             }
         }
@@ -653,10 +666,13 @@ impl JumpProblem {
             let (vx, vy) = (state.v[3 * b], state.v[3 * b + 1]);
             let speed = (vx * vx + vy * vy).sqrt();
             if speed.is_nan() || speed > MAX_BODY_SPEED_M_S {
-                return Some(format!(
-                    "body \"{}\" moved at {speed:.1} m/s at t = {:.4} s, above the physical limit \
+                return Some((
+                    FailureKind::BodySpeed,
+                    format!(
+                        "body \"{}\" moved at {speed:.1} m/s at t = {:.4} s, above the physical limit \
                      of {MAX_BODY_SPEED_M_S} m/s",
-                    body.name, state.time
+                        body.name, state.time
+                    ),
                 ));
             }
         }
@@ -713,6 +729,10 @@ impl crate::cmaes_driver::Objective for JumpProblem {
             Ok(r) => r.objective,
             Err(_) => self.settings.failure_penalty,
         }
+    }
+
+    fn failure_value(&self) -> Option<f64> {
+        Some(self.settings.failure_penalty)
     }
 }
 

@@ -1163,3 +1163,118 @@ fn multi_start_keeps_the_population() {
         }
     }
 }
+
+/// Sphere that marks failures with its own value (77) on part of the space, and fails with
+/// NaN on another part (which the driver replaces by its penalty).
+struct MarksFailures {
+    dim: usize,
+}
+
+impl Objective for MarksFailures {
+    fn dim(&self) -> usize {
+        self.dim
+    }
+    fn evaluate(&self, x: &[f64]) -> f64 {
+        if x[0] > 0.3 {
+            77.0
+        } else if x[1] > 0.8 {
+            f64::NAN
+        } else {
+            x.iter().map(|v| v * v).sum()
+        }
+    }
+    fn failure_value(&self) -> Option<f64> {
+        Some(77.0)
+    }
+}
+
+#[test]
+fn the_failed_samples_are_kept_in_sample_order_up_to_the_cap_for_every_thread_count_and_replay() {
+    use jump_opt::cmaes_driver::FAILED_SAMPLES_KEPT;
+    let obj = MarksFailures { dim: 4 };
+    let failed_of = |r: &OptimizeResult| -> Vec<(usize, usize)> {
+        r.failed.iter().map(|f| (f.generation, f.sample)).collect()
+    };
+    // What the generations' fitness says failed, in sample order.
+    let expected = |r: &OptimizeResult, penalty: f64| -> Vec<(usize, usize)> {
+        r.generations
+            .iter()
+            .flat_map(|g| {
+                g.fitness
+                    .iter()
+                    .enumerate()
+                    .filter(|(_, f)| **f == 77.0 || **f == penalty)
+                    .map(move |(i, _)| (g.generation, i))
+            })
+            .take(FAILED_SAMPLES_KEPT)
+            .collect()
+    };
+    let base = CmaesSettings {
+        sigma: 0.6,
+        failure_penalty: 1234.5,
+        ..settings(5, 10, 25)
+    };
+    let mut reference = None;
+    for threads in [1, 3] {
+        let s = CmaesSettings {
+            threads,
+            ..base.clone()
+        };
+        let r = run(&obj, &[0.3; 4], &s, &[], None);
+        let got = failed_of(&r);
+        assert_eq!(got, expected(&r, 1234.5), "{threads} threads");
+        assert!(
+            got.len() > 10 && got.len() < r.evaluations,
+            "both kinds and successes: {got:?}"
+        );
+        let both_kinds = r.failed.iter().any(|f| obj.evaluate(&f.x) == 77.0)
+            && r.failed.iter().any(|f| obj.evaluate(&f.x).is_nan());
+        assert!(
+            both_kinds,
+            "the objective's own mark and the NaN replaced by the penalty"
+        );
+        for f in &r.failed {
+            let v = obj.evaluate(&f.x);
+            assert!(v == 77.0 || v.is_nan(), "a kept sample fails again: {v}");
+            assert_eq!(r.generations[f.generation].fitness[f.sample].to_bits(), {
+                if v == 77.0 {
+                    77.0f64.to_bits()
+                } else {
+                    1234.5f64.to_bits()
+                }
+            });
+        }
+        match &reference {
+            None => reference = Some(r.failed.clone()),
+            Some(a) => assert_eq!(
+                a, &r.failed,
+                "the same samples, bit for bit, on {threads} threads"
+            ),
+        }
+    }
+    // A run replayed from its journal keeps the same samples (replayed generations count).
+    let p = tmp("marks_failures.jsonl");
+    let mut w = JournalWriter::create(&p).unwrap();
+    let a = run(&obj, &[0.3; 4], &base, &[], Some(&mut w));
+    drop(w);
+    let lines = read_journal(&p).unwrap().lines;
+    let b = run(&obj, &[0.3; 4], &base, &lines[..12], None);
+    assert_eq!(a.failed, b.failed);
+    assert_eq!(Some(&a.failed), reference.as_ref());
+    // Beyond the cap only the first are kept: start where every sample fails.
+    let s = CmaesSettings {
+        sigma: 0.01,
+        ..settings(6, 20, 20)
+    };
+    let r = run(&obj, &[0.9; 4], &s, &[], None);
+    let failed: usize = r
+        .generations
+        .iter()
+        .flat_map(|g| &g.fitness)
+        .filter(|f| **f == 77.0)
+        .count();
+    assert!(failed > FAILED_SAMPLES_KEPT, "{failed} failures");
+    assert_eq!(r.failed.len(), FAILED_SAMPLES_KEPT);
+    assert_eq!(failed_of(&r), expected(&r, s.failure_penalty));
+    assert_eq!((r.failed[0].generation, r.failed[0].sample), (0, 0));
+}

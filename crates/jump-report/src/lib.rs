@@ -77,6 +77,8 @@ pub mod sweep;
 pub mod trajectory;
 
 pub use error::{Error, Result};
-pub use result_json::{DistanceFigures, ResultGeneration, ResultJson, StepCheckCandidate, StepCheckJson};
+pub use result_json::{
+    DistanceFigures, FailureJson, ResultGeneration, ResultJson, StepCheckCandidate, StepCheckJson,
+};
 pub use settings::{InitialMean, RunJson, RunSettings, Session, DEFAULT_INITIAL_MEAN};
 pub use trajectory::Trajectory;

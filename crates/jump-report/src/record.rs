@@ -6,7 +6,8 @@ use crate::files::{CONVERGENCE_SVG, RESULT_JSON, RUN_JSON};
 use crate::run_folder::write_json;
 use crate::trajectory::{self, Trajectory};
 use crate::{
-    Error, Result, ResultGeneration, ResultJson, RunJson, Session, StepCheckCandidate, StepCheckJson,
+    Error, FailureJson, Result, ResultGeneration, ResultJson, RunJson, Session, StepCheckCandidate,
+    StepCheckJson,
 };
 use jump_opt::cmaes_driver::{DriverError, OptimizeResult, Optimizer};
 use jump_opt::journal::{JournalLine, JournalWriter};
@@ -169,11 +170,17 @@ pub fn optimize_into(
     manifest.sessions.push(session(wall));
     let total_wall: f64 = manifest.sessions.iter().map(|s| s.wall_time_s).sum();
     write_json(&out.join(RUN_JSON), &*manifest)?;
+    let failures: Vec<FailureJson> = jump_opt::failure::classify(problem, &result.failed, c.threads)
+        .iter()
+        .map(FailureJson::of_class)
+        .collect();
     let result_json = ResultJson {
         threads: c.threads,
         objective: best_fitness,
         evaluations: result.evaluations,
         failed_evaluations: failed_evaluations(&result, settings.jump.failure_penalty),
+        failures_classified: result.failed.len(),
+        failures,
         wall_time_s: total_wall,
         sessions: manifest.sessions.len(),
         interrupted,

@@ -1,7 +1,8 @@
 //! `result.json`: the figures of a run's best rollout and of its optimisation.
 
 use crate::trajectory::{onsets, params_by_muscle, Trajectory};
-use jump_opt::rollout::Objective;
+use jump_opt::failure::FailureClass;
+use jump_opt::rollout::{Objective, RolloutReport};
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 use strand_sim::Model;
@@ -103,6 +104,15 @@ pub struct ResultJson {
     pub evaluations: usize,
     /// Evaluations that failed numerically (diverged or solver failure).
     pub failed_evaluations: usize,
+    /// Why evaluations failed: each kind of failure with its count, its first sample and that
+    /// rollout's message, the most frequent first; empty when none failed. It covers the first
+    /// `failures_classified` failed evaluations in sample order (all of them, up to 256).
+    #[serde(default)]
+    pub failures: Vec<FailureJson>,
+    /// How many failed evaluations `failures` counts: `failed_evaluations`, or the first 256 of
+    /// them (`jump_opt::cmaes_driver::FAILED_SAMPLES_KEPT`).
+    #[serde(default)]
+    pub failures_classified: usize,
     /// Wall-clock time of the run, s, summed over every process that worked on it (the first
     /// run and each resume; not reproducible).
     pub wall_time_s: f64,
@@ -128,6 +138,52 @@ pub struct ResultJson {
     /// every restart's best (`jump optimize`; absent for `jump simulate`).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub step_check: Option<StepCheckJson>,
+}
+
+/// One kind of failed evaluation in [`ResultJson::failures`].
+#[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
+pub struct FailureJson {
+    /// What failed: `muscle_tension`, `body_speed`, `constraint_violated`,
+    /// `stabilization_failed`, `solver_failed`, `diverged`, ... ([`jump_opt::failure::FailureKind`]).
+    pub kind: String,
+    /// How many of the classified failed evaluations failed so.
+    pub count: usize,
+    /// The first such evaluation's generation, numbered from 1 as `generations` (null for
+    /// `jump simulate`).
+    pub generation: Option<usize>,
+    /// Its place among that generation's samples, from 1 (the journal line's `fitness` entry;
+    /// null for `jump simulate`).
+    pub sample: Option<usize>,
+    /// That rollout's message: which muscle, body or constraint, and when.
+    pub detail: String,
+    /// What usually causes it and what to try.
+    pub hint: String,
+}
+
+impl FailureJson {
+    /// The entry of a class of failures found by [`jump_opt::failure::classify`].
+    pub fn of_class(c: &FailureClass) -> Self {
+        FailureJson {
+            kind: c.kind.name().to_string(),
+            count: c.count,
+            generation: Some(c.generation + 1),
+            sample: Some(c.sample + 1),
+            detail: c.detail.clone(),
+            hint: c.kind.hint().to_string(),
+        }
+    }
+
+    /// The entry of a single rollout that failed (`jump simulate`); none if it did not fail.
+    pub fn of_report(r: &RolloutReport) -> Option<Self> {
+        jump_opt::failure::of_report(r).map(|(kind, detail)| FailureJson {
+            kind: kind.name().to_string(),
+            count: 1,
+            generation: None,
+            sample: None,
+            detail,
+            hint: kind.hint().to_string(),
+        })
+    }
 }
 
 /// How the reported optimum was chosen: of the run's best samples and every restart's best,
@@ -212,7 +268,9 @@ impl ResultJson {
             activation_cost: r.activation_cost,
             stop_reason: stop_name(r.stop_reason),
             evaluations: 1,
-            failed_evaluations: usize::from(r.stop_reason.is_failure()),
+            failed_evaluations: usize::from(r.failure.is_some()),
+            failures: FailureJson::of_report(r).into_iter().collect(),
+            failures_classified: usize::from(r.failure.is_some()),
             wall_time_s: 0.0,
             sessions: 1,
             interrupted: false,

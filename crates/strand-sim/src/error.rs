@@ -265,7 +265,7 @@ pub enum StepError {
     /// The velocity QP was not solved: Clarabel failed after the fast path (or alone, in
     /// [`crate::SolverMode::Clarabel`]), or the fast path failed in
     /// [`crate::SolverMode::FastOnly`].
-    #[error("velocity QP not solved at t = {time} s: {status}")]
+    #[error("velocity QP not solved at t = {} s: {status}", Seconds(*.time))]
     SolverFailed {
         /// Simulated time, s.
         time: f64,
@@ -273,7 +273,7 @@ pub enum StepError {
         status: QpStatus,
     },
     /// A non-finite or exploding value appeared (diverging simulation).
-    #[error("simulation diverged at t = {time} s: {what}")]
+    #[error("simulation diverged at t = {} s: {what}", Seconds(*.time))]
     Diverged {
         /// Simulated time, s.
         time: f64,
@@ -283,7 +283,7 @@ pub enum StepError {
     /// Post-stabilisation could not project the positions onto the constraints: dependent
     /// constraint rows (an over-constrained pose, e.g. a closed loop of hinges) ask for
     /// inconsistent corrections, or the correction is not finite.
-    #[error("post-stabilisation failed at t = {time} s: {what} ({status})")]
+    #[error("post-stabilisation failed at t = {} s: {what} ({status})", Seconds(*.time))]
     StabilizationFailed {
         /// Simulated time, s.
         time: f64,
@@ -295,7 +295,8 @@ pub enum StepError {
     /// A hinge gap or a ground penetration larger than the limit
     /// ([`MAX_CONSTRAINT_ERROR_M`]) remained at the end of the step.
     #[error(
-        "constraint violated after the step at t = {time} s: {what} is {error_m:.3e} m (limit {limit_m:e} m)"
+        "constraint violated after the step at t = {} s: {what} is {error_m:.3e} m (limit {limit_m:e} m)",
+        Seconds(*.time)
     )]
     ConstraintViolated {
         /// Simulated time, s.
@@ -307,4 +308,36 @@ pub enum StepError {
         /// The limit it exceeds, m.
         limit_m: f64,
     },
+}
+
+/// A simulated time in a message: to the microsecond, without the float noise of summed time
+/// steps (`0.0115`, not `0.011500000000000007`).
+struct Seconds(f64);
+
+impl std::fmt::Display for Seconds {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let rounded = (self.0 * 1e6).round() / 1e6;
+        if rounded.is_finite() {
+            write!(f, "{rounded}")
+        } else {
+            write!(f, "{}", self.0)
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn times_in_messages_are_rounded_to_the_microsecond() {
+        let e = StepError::Diverged {
+            time: 0.011500000000000007,
+            what: "x".into(),
+        };
+        assert_eq!(e.to_string(), "simulation diverged at t = 0.0115 s: x");
+        assert_eq!(Seconds(0.0).to_string(), "0");
+        assert_eq!(Seconds(1.2345674).to_string(), "1.234567");
+        assert_eq!(Seconds(f64::NAN).to_string(), "NaN");
+    }
 }

@@ -83,7 +83,7 @@ mod settings;
 pub use error::DriverError;
 #[doc(hidden)]
 pub use gate::GateProbe;
-pub use run::{EliteSample, OptimizeResult, Optimizer, Run, ELITE_SIZE};
+pub use run::{EliteSample, FailedSample, OptimizeResult, Optimizer, Run, ELITE_SIZE, FAILED_SAMPLES_KEPT};
 pub use settings::{
     default_threads, CmaesSettings, DEFAULT_GENERATIONS, DEFAULT_POPULATION, DEFAULT_RUN_GENERATIONS,
     DEFAULT_SEED, DEFAULT_SIGMA, UNLIMITED_RESTARTS,
@@ -99,6 +99,12 @@ pub trait Objective: Sync {
     fn dim(&self) -> usize;
     /// The fitness of `x` (lower is better); `x.len() == self.dim()`.
     fn evaluate(&self, x: &[f64]) -> f64;
+    /// The fitness this objective gives a failed evaluation, if it marks failures by one
+    /// (the run keeps such samples in [`OptimizeResult::failed`], beside those whose
+    /// non-finite fitness became [`CmaesSettings::failure_penalty`]). Default: none.
+    fn failure_value(&self) -> Option<f64> {
+        None
+    }
 }
 
 impl<T: Objective + ?Sized> Objective for &T {
@@ -107,5 +113,8 @@ impl<T: Objective + ?Sized> Objective for &T {
     }
     fn evaluate(&self, x: &[f64]) -> f64 {
         (**self).evaluate(x)
+    }
+    fn failure_value(&self) -> Option<f64> {
+        (**self).failure_value()
     }
 }

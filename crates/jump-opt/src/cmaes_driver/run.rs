@@ -49,12 +49,33 @@ pub struct OptimizeResult {
     /// order); the first is `best_x`. Candidates for a check of the optimum that the objective
     /// cannot make itself, such as [`crate::step_check::select`].
     pub elite: Vec<EliteSample>,
+    /// The first [`FAILED_SAMPLES_KEPT`] samples that failed, in global sample order
+    /// (replayed generations included): whose fitness is the objective's
+    /// [`failure_value`](super::Objective::failure_value) or the failure penalty that replaced
+    /// a non-finite value ([`CmaesSettings::failure_penalty`]). For a look at why they failed,
+    /// such as [`crate::failure::classify`].
+    pub failed: Vec<FailedSample>,
     /// Wall-clock seconds, for display only.
     pub elapsed_s: f64,
 }
 
 /// How many of the best samples a run keeps ([`OptimizeResult::elite`]).
 pub const ELITE_SIZE: usize = 12;
+
+/// How many failed samples a run keeps ([`OptimizeResult::failed`]): the first, in sample
+/// order; the failures beyond are counted in the generations' fitness but not kept.
+pub const FAILED_SAMPLES_KEPT: usize = 256;
+
+/// A sample whose fitness was the failure penalty ([`OptimizeResult::failed`]).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct FailedSample {
+    /// Global generation it was drawn in, from 0.
+    pub generation: usize,
+    /// Its place in the generation's samples (sample order), from 0.
+    pub sample: usize,
+    /// The sample.
+    pub x: Vec<f64>,
+}
 
 /// One of the best samples of a run.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -280,6 +301,7 @@ impl<'a, O: Objective + ?Sized> Optimizer<'a, O> {
             best_x: x0.to_vec(),
             best_fitness: f64::INFINITY,
             elite: Vec::new(),
+            failed_samples: Vec::new(),
             replayed: 0,
             verified: false,
             final_mean: x0.to_vec(),
@@ -320,6 +342,8 @@ pub struct Run<'a, O: ?Sized> {
     best_fitness: f64,
     /// The best samples so far ([`OptimizeResult::elite`]).
     elite: Vec<EliteSample>,
+    /// The failed samples so far ([`OptimizeResult::failed`]).
+    failed_samples: Vec<FailedSample>,
     /// Generations rebuilt from the journal so far.
     replayed: usize,
     /// Whether the best replayed sample was re-evaluated (once replay is over).
@@ -419,6 +443,20 @@ impl<'a, O: Objective + ?Sized> Run<'a, O> {
             info.best_x = drawn.samples[gen_best_idx].0.clone();
         }
         keep_elite(&mut self.elite, g, info.restart, &drawn.samples);
+        let marks = [
+            Some(self.settings.failure_penalty),
+            self.objective.failure_value(),
+        ];
+        for (i, (x, f)) in drawn.samples.iter().enumerate() {
+            let failed = marks.iter().flatten().any(|m| m.to_bits() == f.to_bits());
+            if failed && self.failed_samples.len() < FAILED_SAMPLES_KEPT {
+                self.failed_samples.push(FailedSample {
+                    generation: g,
+                    sample: i,
+                    x: x.clone(),
+                });
+            }
+        }
         self.evaluations += population;
         info.evaluations += population;
         info.generations += 1;
@@ -496,6 +534,7 @@ impl<'a, O: Objective + ?Sized> Run<'a, O> {
             stop_reason: self.stop_reason.unwrap_or(RunStopReason::RestartsExhausted),
             final_mean: self.final_mean,
             elite: self.elite,
+            failed: self.failed_samples,
             elapsed_s: self.start_time.elapsed().as_secs_f64(),
         };
         let summary = result.summary();

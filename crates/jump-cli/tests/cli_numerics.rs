@@ -114,6 +114,21 @@ fn diverging_rollouts_are_penalised_and_counted_while_the_optimisation_goes_on()
     // The same classes on one thread.
     let one = read_json(&t.join("plain").join("result.json"));
     assert_eq!(one["failures"], res["failures"]);
+    // Each kind's first sample fails the same way again under `jump simulate --params`.
+    for (k, f) in failures.iter().enumerate() {
+        let p = t.join(&format!("failure{k}.json"));
+        write_json(&p, &f["params"]);
+        let sim = t.join(&format!("sim{k}"));
+        let (ps, so) = (p.display().to_string(), sim.display().to_string());
+        run_ok(
+            t.path(),
+            &["simulate", &model, "--params", &ps, "--out", &so],
+        );
+        let r = read_json(&sim.join("result.json"));
+        assert_eq!(r["failures"][0]["kind"], f["kind"], "{r}");
+        assert_eq!(r["failures"][0]["detail"], f["detail"], "{r}");
+        assert_eq!(num(&r, "objective"), FAILURE_PENALTY);
+    }
 }
 
 /// `jump optimize MODEL` with the arguments of the diverging-rollouts test, into `out`.

@@ -122,6 +122,8 @@ pub struct FailureClass {
     pub sample: usize,
     /// That rollout's message (which muscle, body or constraint, and when).
     pub detail: String,
+    /// That sample, to replay it.
+    pub x: Vec<f64>,
 }
 
 /// The kind of failure of one rollout and its message, or `None` if it did not fail.
@@ -175,6 +177,7 @@ pub fn classify(problem: &JumpProblem, failed: &[FailedSample], threads: usize) 
                 generation: s.generation,
                 sample: s.sample,
                 detail,
+                x: s.x.clone(),
             }),
         }
     }

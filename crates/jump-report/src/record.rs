@@ -172,7 +172,7 @@ pub fn optimize_into(
     write_json(&out.join(RUN_JSON), &*manifest)?;
     let failures: Vec<FailureJson> = jump_opt::failure::classify(problem, &result.failed, c.threads)
         .iter()
-        .map(FailureJson::of_class)
+        .map(|f| FailureJson::of_class(f, &model, settings.jump.knots))
         .collect();
     let result_json = ResultJson {
         threads: c.threads,

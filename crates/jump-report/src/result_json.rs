@@ -158,11 +158,16 @@ pub struct FailureJson {
     pub detail: String,
     /// What usually causes it and what to try.
     pub hint: String,
+    /// That evaluation's knot values per muscle, in the format of `jump simulate --params` (give
+    /// it the run's jump flags too), to replay the failure; null for `jump simulate`.
+    #[serde(default)]
+    pub params: Option<BTreeMap<String, Vec<f64>>>,
 }
 
 impl FailureJson {
-    /// The entry of a class of failures found by [`jump_opt::failure::classify`].
-    pub fn of_class(c: &FailureClass) -> Self {
+    /// The entry of a class of failures found by [`jump_opt::failure::classify`] in a run of
+    /// `model` with `knots` knots per muscle.
+    pub fn of_class(c: &FailureClass, model: &Model, knots: usize) -> Self {
         FailureJson {
             kind: c.kind.name().to_string(),
             count: c.count,
@@ -170,6 +175,7 @@ impl FailureJson {
             sample: Some(c.sample + 1),
             detail: c.detail.clone(),
             hint: c.kind.hint().to_string(),
+            params: (c.x.len() == knots * model.muscles.len()).then(|| params_by_muscle(model, knots, &c.x)),
         }
     }
 
@@ -182,6 +188,7 @@ impl FailureJson {
             sample: None,
             detail,
             hint: kind.hint().to_string(),
+            params: None,
         })
     }
 }

@@ -120,10 +120,7 @@ fn diverging_rollouts_are_penalised_and_counted_while_the_optimisation_goes_on()
         write_json(&p, &f["params"]);
         let sim = t.join(&format!("sim{k}"));
         let (ps, so) = (p.display().to_string(), sim.display().to_string());
-        run_ok(
-            t.path(),
-            &["simulate", &model, "--params", &ps, "--out", &so],
-        );
+        run_ok(t.path(), &["simulate", &model, "--params", &ps, "--out", &so]);
         let r = read_json(&sim.join("result.json"));
         assert_eq!(r["failures"][0]["kind"], f["kind"], "{r}");
         assert_eq!(r["failures"][0]["detail"], f["detail"], "{r}");

@@ -2,10 +2,10 @@
 //! sample that failed so (generation and place in it) and that rollout's own message.
 //!
 //! A failed rollout scores the failure penalty and the optimisation goes on, so the run only
-//! counts it ([`OptimizeResult::failed`](crate::cmaes_driver::OptimizeResult::failed) keeps the
-//! samples, up to [`FAILED_SAMPLES_KEPT`](crate::cmaes_driver::FAILED_SAMPLES_KEPT)). [`classify`] replays them after the run: the
-//! objective is deterministic, so each replay fails exactly as the evaluation did, and the
-//! classes do not depend on the thread count.
+//! counts it; [`OptimizeResult::failed`](crate::cmaes_driver::OptimizeResult::failed) keeps
+//! the samples, up to [`FAILED_SAMPLES_KEPT`](crate::cmaes_driver::FAILED_SAMPLES_KEPT).
+//! [`classify`] replays them after the run: the objective is deterministic, so each replay
+//! fails exactly as the evaluation did, and the classes do not depend on the thread count.
 
 use crate::balance::map_balanced;
 use crate::cmaes_driver::FailedSample;
@@ -87,8 +87,10 @@ impl FailureKind {
                 "an unphysical force flung a body: check max_force against the bodies' masses"
             }
             FailureKind::ConstraintViolated => {
-                "forces too strong for the bodies they act on at this time step: a smaller \
-                 timestep, or less max_force on light bodies"
+                "forces too strong for the bodies they act on at this time step (a smaller \
+                 timestep, or less max_force on light bodies), or two bodies' corners on the \
+                 ground at one spot, a known defect of post-stabilisation (docs/VALIDATION.md, \
+                 what is open)"
             }
             FailureKind::StabilizationFailed => {
                 "dependent constraints (a closed loop of hinges) or a non-finite correction: \

@@ -151,6 +151,10 @@ pub struct SimulateArgs {
     /// Replay the best solution of this run folder.
     #[arg(long)]
     pub from: Option<PathBuf>,
+    /// With --from: replay instead the run's first evaluation that failed so (a `kind` of its
+    /// result.json's `failures`, e.g. `constraint_violated`).
+    #[arg(long, requires = "from", value_name = "KIND")]
+    pub failure: Option<String>,
     /// Output folder (default: runs/<model>-simulate, suffixed if it exists).
     #[arg(long)]
     pub out: Option<PathBuf>,

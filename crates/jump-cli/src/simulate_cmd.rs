@@ -7,7 +7,7 @@ use crate::{builtin, Error};
 use anyhow::Result;
 use jump_opt::rollout::Objective;
 use jump_report::files::RESULT_JSON;
-pub use jump_report::run_folder::{from_run, read_params};
+pub use jump_report::run_folder::{from_run, from_run_failure, read_params};
 use jump_report::run_folder::{make_problem, prepare_out, write_json};
 use jump_report::trajectory::{self, Trajectory};
 use jump_report::ResultJson;
@@ -15,9 +15,20 @@ use std::sync::Arc;
 
 /// Entry point of `jump simulate`.
 pub fn run(args: SimulateArgs) -> Result<()> {
+    if args.failure.is_some() && args.from.is_none() {
+        return Err(Error::Input(
+            "--failure KIND replays a failure of a run: give the run folder with --from RUN_DIR \
+             (for a parameters file, --params FILE alone)"
+                .into(),
+        )
+        .into());
+    }
     let (model, settings, params) = match &args.from {
         Some(dir) => {
-            let run = from_run(dir)?;
+            let run = match &args.failure {
+                Some(kind) => from_run_failure(dir, kind)?,
+                None => from_run(dir)?,
+            };
             (run.model, run.settings, run.params)
         }
         None => {

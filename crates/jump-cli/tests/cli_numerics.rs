@@ -4,7 +4,7 @@
 
 pub mod common;
 
-use common::{read_json, repo_model, run_ok, write_json, TempDir};
+use common::{read_json, repo_model, run, run_ok, write_json, TempDir};
 use serde_json::{json, Value};
 use std::path::Path;
 
@@ -125,7 +125,37 @@ fn diverging_rollouts_are_penalised_and_counted_while_the_optimisation_goes_on()
         assert_eq!(r["failures"][0]["kind"], f["kind"], "{r}");
         assert_eq!(r["failures"][0]["detail"], f["detail"], "{r}");
         assert_eq!(num(&r, "objective"), FAILURE_PENALTY);
+        // And straight from the run folder, with the run's own model and settings.
+        let kind = f["kind"].as_str().unwrap();
+        let from = t.join(&format!("from{k}"));
+        let (o, fo) = (out.display().to_string(), from.display().to_string());
+        run_ok(
+            t.path(),
+            &["simulate", "--from", &o, "--failure", kind, "--out", &fo],
+        );
+        let r2 = read_json(&from.join("result.json"));
+        assert_eq!(
+            r2["failures"], r["failures"],
+            "the same failure, the same message"
+        );
     }
+    // A kind the run does not list is refused with the kinds it lists; --failure needs --from.
+    let (o, no) = (out.display().to_string(), t.join("none").display().to_string());
+    let bad = run(
+        t.path(),
+        &["simulate", "--from", &o, "--failure", "body_speed", "--out", &no],
+    );
+    assert_eq!(bad.code, Some(2), "{}", bad.describe());
+    for f in failures {
+        let listed = format!("{} ({})", f["kind"].as_str().unwrap(), f["count"]);
+        assert!(bad.stderr.contains(&listed), "`{listed}` in: {}", bad.describe());
+    }
+    let alone = run(
+        t.path(),
+        &["simulate", &model, "--params", "p.json", "--failure", "diverged"],
+    );
+    assert_eq!(alone.code, Some(2), "{}", alone.describe());
+    assert!(alone.stderr.contains("--from RUN_DIR"), "{}", alone.describe());
 }
 
 /// `jump optimize MODEL` with the arguments of the diverging-rollouts test, into `out`.

@@ -158,8 +158,8 @@ pub struct FailureJson {
     pub detail: String,
     /// What usually causes it and what to try.
     pub hint: String,
-    /// That evaluation's knot values per muscle, in the format of `jump simulate --params` (give
-    /// it the run's jump flags too), to replay the failure; null for `jump simulate`.
+    /// That evaluation's knot values per muscle (the format of `jump simulate --params`), which
+    /// `jump simulate --from RUN_DIR --failure KIND` replays; null for `jump simulate`.
     #[serde(default)]
     pub params: Option<BTreeMap<String, Vec<f64>>>,
 }

@@ -146,6 +146,63 @@ pub fn from_run(dir: &Path) -> Result<RunReplay> {
     })
 }
 
+/// Read the model and the settings of the run folder `dir`, and the parameters of the first
+/// evaluation that failed with `kind` (one of result.json's `failures`, e.g.
+/// `constraint_violated`): to replay that failure.
+///
+/// A kind the run does not list is [`Error::Input`], naming the kinds it lists.
+pub fn from_run_failure(dir: &Path, kind: &str) -> Result<RunReplay> {
+    let (manifest, model) = read_run_json(dir)?;
+    let result_path = dir.join(RESULT_JSON);
+    let text = json_input::read_text(
+        &result_path,
+        "result file",
+        "has the run finished? (resume it with `jump optimize --resume`)",
+    )?;
+    let result: Failures = json_input::parse(&result_path, &text, None)?;
+    let Some(failure) = result.failures.iter().find(|f| f.kind == kind) else {
+        let listed: Vec<String> = result
+            .failures
+            .iter()
+            .map(|f| format!("{} ({})", f.kind, f.count))
+            .collect();
+        let has = if listed.is_empty() {
+            "lists none: no evaluation failed (or a jump older than `failures` wrote it)".to_string()
+        } else {
+            format!("lists {}", listed.join(", "))
+        };
+        return Err(Error::Input(format!(
+            "{}: no failure of kind `{kind}` in `failures`; it {has}",
+            result_path.display()
+        )));
+    };
+    let Some(map) = failure.params.clone() else {
+        return Err(Error::Input(format!(
+            "{}: the `{kind}` failure has no `params` to replay (written by `jump simulate`?)",
+            result_path.display()
+        )));
+    };
+    let by_muscle = check_params(map, &model, &result_path)?;
+    let params = model
+        .muscles
+        .iter()
+        .flat_map(|m| by_muscle[&m.name].iter().copied())
+        .collect();
+    Ok(RunReplay {
+        model: Arc::new(model),
+        settings: manifest.settings,
+        params,
+        interrupted: false,
+    })
+}
+
+/// result.json's `failures`, to replay one.
+#[derive(serde::Deserialize)]
+struct Failures {
+    #[serde(default)]
+    failures: Vec<crate::FailureJson>,
+}
+
 /// The parts of `result.json` needed to replay it (other fields are ignored).
 #[derive(serde::Deserialize)]
 struct BestParams {

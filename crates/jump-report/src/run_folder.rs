@@ -131,19 +131,14 @@ pub struct RunReplay {
 pub fn from_run(dir: &Path) -> Result<RunReplay> {
     let (manifest, model) = read_run_json(dir)?;
     let result_path = dir.join(RESULT_JSON);
-    let result = read_result(&result_path)?;
-    let by_muscle = check_params(result.best_params, &model, &result_path)?;
-    let params = model
-        .muscles
-        .iter()
-        .flat_map(|m| by_muscle[&m.name].iter().copied())
-        .collect();
-    Ok(RunReplay {
-        model: Arc::new(model),
-        settings: manifest.settings,
-        params,
-        interrupted: result.interrupted,
-    })
+    let result: BestParams = read_result(&result_path)?;
+    replay_of(
+        manifest,
+        model,
+        result.best_params,
+        &result_path,
+        result.interrupted,
+    )
 }
 
 /// Read the model and the settings of the run folder `dir`, and the parameters of the first
@@ -154,12 +149,7 @@ pub fn from_run(dir: &Path) -> Result<RunReplay> {
 pub fn from_run_failure(dir: &Path, kind: &str) -> Result<RunReplay> {
     let (manifest, model) = read_run_json(dir)?;
     let result_path = dir.join(RESULT_JSON);
-    let text = json_input::read_text(
-        &result_path,
-        "result file",
-        "has the run finished? (resume it with `jump optimize --resume`)",
-    )?;
-    let result: Failures = json_input::parse(&result_path, &text, None)?;
+    let result: Failures = read_result(&result_path)?;
     let Some(failure) = result.failures.iter().find(|f| f.kind == kind) else {
         let listed: Vec<String> = result
             .failures
@@ -182,7 +172,18 @@ pub fn from_run_failure(dir: &Path, kind: &str) -> Result<RunReplay> {
             result_path.display()
         )));
     };
-    let by_muscle = check_params(map, &model, &result_path)?;
+    replay_of(manifest, model, map, &result_path, false)
+}
+
+/// The replay of knots `map` (read from `path`) in the run of `manifest` and `model`.
+fn replay_of(
+    manifest: RunJson,
+    model: Model,
+    map: BTreeMap<String, Vec<f64>>,
+    path: &Path,
+    interrupted: bool,
+) -> Result<RunReplay> {
+    let by_muscle = check_params(map, &model, path)?;
     let params = model
         .muscles
         .iter()
@@ -192,7 +193,7 @@ pub fn from_run_failure(dir: &Path, kind: &str) -> Result<RunReplay> {
         model: Arc::new(model),
         settings: manifest.settings,
         params,
-        interrupted: false,
+        interrupted,
     })
 }
 
@@ -211,7 +212,8 @@ struct BestParams {
     interrupted: bool,
 }
 
-fn read_result(path: &Path) -> Result<BestParams> {
+/// The parts of the run's `result.json` at `path` that `T` reads.
+fn read_result<T: serde::de::DeserializeOwned>(path: &Path) -> Result<T> {
     let text = json_input::read_text(
         path,
         "result file",
@@ -221,7 +223,7 @@ fn read_result(path: &Path) -> Result<BestParams> {
 }
 
 fn read_params_from_result(path: &Path, model: &Model) -> Result<BTreeMap<String, Vec<f64>>> {
-    check_params(read_result(path)?.best_params, model, path)
+    check_params(read_result::<BestParams>(path)?.best_params, model, path)
 }
 
 /// Read a params file `{"<MUSCLE>": [knots...]}`, or a `result.json` (its `best_params`), and

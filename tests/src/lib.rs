@@ -13,6 +13,8 @@
 //! assert!(jump_tests::golden_run().join(jump_report::files::JOURNAL).exists());
 //! ```
 
+pub mod test_files;
+
 use std::path::{Path, PathBuf};
 use strand_sim::Model;
 

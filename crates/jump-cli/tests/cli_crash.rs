@@ -2,7 +2,7 @@
 //! resumed ends bitwise where an uninterrupted run ends, and one writer per run folder (a live
 //! run's folder is refused, the stale lock of a killed run is not).
 
-pub mod common;
+use crate::common;
 
 use common::{
     assert_same_bits, journal_lines, jump, read_json, run, run_ok, wait_for_lines_within as wait_for_lines,

@@ -2,7 +2,7 @@
 //! run.json, the terminal, `--json`, trajectory.csv and the titles; the same bits on 1 and 2
 //! threads; a resume keeps the run's objective.
 
-pub mod common;
+use crate::common;
 
 use common::{assert_same_bits, optimize_fish, read_csv, read_json, run, run_ok, TempDir};
 use serde_json::Value;

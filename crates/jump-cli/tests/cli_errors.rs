@@ -1,7 +1,7 @@
 //! Bad input: every case exits with code 2 and one clear `error:` message on stderr naming the
 //! file, field or item, without a panic or a backtrace, and without creating the run folder.
 
-pub mod common;
+use crate::common;
 
 use common::{repo_model, run, write_json, Run, TempDir};
 use serde_json::{json, Value};

@@ -2,7 +2,7 @@
 //! are refused or warned about, unphysical rollouts are failed evaluations, bodies cannot sink
 //! through the floor unnoticed, and the flags do what their help says.
 
-pub mod common;
+use crate::common;
 
 use common::{optimize_fish, read_json, repo_model, run, run_ok, write_json, TempDir};
 use serde_json::{json, Value};

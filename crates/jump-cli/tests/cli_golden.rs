@@ -2,7 +2,7 @@
 //! `jump simulate --from` reproduces its `trajectory.csv` byte for byte, and `jump optimize
 //! --resume` goes on from its journal.
 
-pub mod common;
+use crate::common;
 
 use jump_tests::{copy_run, golden_run, TempDir};
 use std::path::Path;

@@ -2,7 +2,7 @@
 //! time step) scores a finite penalty, the optimisation goes on and counts it in
 //! `failed_evaluations`, and the command exits 0.
 
-pub mod common;
+use crate::common;
 
 use common::{read_json, repo_model, run, run_ok, write_json, TempDir};
 use serde_json::{json, Value};

@@ -1,7 +1,7 @@
 //! What `jump optimize`, `jump simulate` and `jump models` write: the run folder's files and
 //! their contents, JSON Lines progress, run folder naming and the `--force` guard.
 
-pub mod common;
+use crate::common;
 
 use common::{names, optimize_fish, read_csv, read_json, repo_model, run, run_ok, write_json, TempDir};
 use serde_json::Value;

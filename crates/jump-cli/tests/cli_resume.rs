@@ -1,7 +1,7 @@
 //! Resuming runs and the determinism contract: a resumed run equals an uninterrupted one, and
 //! the thread count never changes a result (all compared bitwise).
 
-pub mod common;
+use crate::common;
 
 use common::{assert_same_bits, optimize_fish, read_json, run_ok, TempDir};
 use serde_json::Value;

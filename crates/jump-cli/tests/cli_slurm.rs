@@ -9,7 +9,7 @@
 //! Without Slurm the test says so loudly and passes; with `JUMP_REQUIRE_SLURM=1` (as in CI) it
 //! fails instead.
 
-pub mod common;
+use crate::common;
 
 use common::{journal_lines, read_json, run, run_ok, TempDir};
 use std::io::{BufRead, BufReader, Write};

@@ -5,7 +5,7 @@
 //! stop a sweep at a generation boundary. Every way of running a sweep gives the same
 //! sweep.csv, byte for byte.
 
-pub mod common;
+use crate::common;
 
 use common::{jump, read_json, run, run_ok, wait_for_lines, Running, TempDir};
 use std::path::Path;

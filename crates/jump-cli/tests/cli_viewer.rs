@@ -5,7 +5,7 @@
 //! Without chromium the browser test says so loudly and passes; with `JUMP_REQUIRE_CHROMIUM=1`
 //! (set by `.ci/run`) it fails instead. `JUMP_CHROMIUM` names another browser binary.
 
-pub mod common;
+use crate::common;
 
 use common::{optimize_fish, read_csv, run, run_ok, TempDir};
 use std::collections::BTreeMap;

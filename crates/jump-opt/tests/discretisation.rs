@@ -1,7 +1,7 @@
 //! Optima that lived in the discretisation error stay fixed: replayed at half the time step,
 //! their jump height moves by less than 2 mm.
 
-mod common;
+use crate::common;
 
 use jump_opt::rollout::JumpProblem;
 use std::sync::Arc;

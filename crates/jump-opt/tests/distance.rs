@@ -5,7 +5,7 @@
 use jump_opt::rollout::{JumpProblem, JumpSettings, Objective, RolloutStopReason};
 use std::sync::Arc;
 
-mod common;
+use crate::common;
 
 /// A 0.2 m x 0.1 m box, its lowest side 0.45 m up, thrown at (vx, vy); its one muscle spans the
 /// box itself (no effect on its motion).

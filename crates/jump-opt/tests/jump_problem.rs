@@ -1,7 +1,7 @@
 //! The jump objective end to end: the phase machine on a real model, and the determinism
 //! contract (threads, repeated runs, resume) with real rollouts instead of a toy function.
 
-mod common;
+use crate::common;
 
 use jump_opt::cmaes_driver::{CmaesSettings, Optimizer};
 use jump_opt::journal::JournalLine;

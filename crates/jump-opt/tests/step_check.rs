@@ -1,7 +1,7 @@
 //! The half-step check chooses an optimum that holds at half the time step over a better one
 //! that lives in the discretisation error.
 
-mod common;
+use crate::common;
 
 use jump_opt::rollout::{JumpProblem, JumpSettings};
 use jump_opt::step_check::{self, Candidate};

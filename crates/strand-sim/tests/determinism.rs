@@ -1,7 +1,7 @@
 //! Determinism and snapshots: two runs are bitwise identical, and a state saved to JSON
 //! mid-run and restored continues bitwise identically.
 
-mod common;
+use crate::common;
 
 use common::{excitation, leg};
 use strand_sim::{step, State, Workspace};

@@ -2,9 +2,8 @@
 //! 3-body test leg with rigid tendons; `crates/jump-opt/tests/qp_agreement_models.rs` compares
 //! them on jumps of the three built-in models.
 
-mod common;
-#[path = "common/rng.rs"]
-mod rng;
+use crate::common;
+use crate::common::rng;
 
 use common::{excitation, leg};
 use rng::Rng;

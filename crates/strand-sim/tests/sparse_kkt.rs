@@ -3,9 +3,8 @@
 //! joint limits, strain limits and sliding nodes, and the same motion over a stretch of
 //! steps of long chains (the models the sparse method is the default for).
 
-mod common;
-#[path = "common/rng.rs"]
-mod rng;
+use crate::common;
+use crate::common::rng;
 
 use common::{excitation, leg};
 use rng::Rng;

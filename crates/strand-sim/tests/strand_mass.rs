@@ -11,8 +11,7 @@
 //! kinematics in the first check and from finite differences of the material point's position
 //! (nothing of u's formula) in the second.
 
-#[path = "common/rng.rs"]
-mod rng;
+use crate::common::rng;
 
 use rng::Rng;
 use strand_sim::spec::NodeKind;

@@ -1,8 +1,9 @@
 //! Shared helpers of the `jump` integration tests: a temporary folder per test, running the
 //! binary, reading JSON and trajectory.csv, and bitwise comparison of JSON numbers.
 //!
-//! Each test crate declares it `pub mod common;`, so the helpers one crate does not call are
-//! exported items rather than dead code.
+//! Each test binary (`integration.rs`, `cli_signals.rs`) declares it `pub mod common;`, so the
+//! helpers one binary does not call are exported items rather than dead code; the test files
+//! of `integration` reach it with `use crate::common;`.
 
 use serde_json::Value;
 use std::path::Path;

@@ -1,5 +1,8 @@
 //! A small jumping leg shared by the whole-pipeline tests: foot, shank, thigh on the ground,
-//! four muscles (one sliding over the knee), joint limits, friction joint at the toe.
+//! four muscles (one sliding over the knee), joint limits, friction joint at the toe; and
+//! `rng`, deterministic pseudo-random numbers.
+
+pub mod rng;
 
 use strand_sim::Model;
 

@@ -176,8 +176,9 @@ fn jump_height(h: f64) -> (f64, jump_opt::rollout::RolloutReport) {
 fn halving_the_step_changes_the_jump_height_by_less_than_2_mm() {
     let (h1, r1) = jump_height(0.5e-3);
     let (h2, r2) = jump_height(0.25e-3);
-    assert_eq!(r1.stop_reason, RolloutStopReason::Apex);
-    assert_eq!(r2.stop_reason, RolloutStopReason::Apex);
+    assert!(r1.took_off && r2.took_off, "{r1:?} {r2:?}");
+    assert_eq!(r1.stop_reason, RolloutStopReason::Landing);
+    assert_eq!(r2.stop_reason, RolloutStopReason::Landing);
     assert!(
         (h1 - h2).abs() < 2e-3,
         "H(0.5 ms) = {h1:.5} m, H(0.25 ms) = {h2:.5} m"

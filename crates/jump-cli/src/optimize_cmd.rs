@@ -317,6 +317,21 @@ pub fn execute(
     );
     progress.finish();
     let o = ran?;
+    if let Some(r) = o
+        .result
+        .as_ref()
+        .filter(|r| r.evaluations > 0 && r.failed_evaluations == r.evaluations)
+    {
+        // No figure of such a run means anything (its "best" is a penalty): say why it failed.
+        for line in failure_lines(r) {
+            errln!("{line}");
+        }
+        return Err(Error::NothingSucceeded {
+            evaluations: r.evaluations,
+            dir: out.to_path_buf(),
+        }
+        .into());
+    }
     for w in &o.warnings {
         errln!("warning: {w}");
     }
@@ -341,7 +356,6 @@ pub fn execute(
         });
     };
     let interrupted = o.interrupted;
-    let fmt_t = |t: Option<f64>| t.map_or("none".to_string(), |t| format!("{} s", crate::fixed(t, 3)));
     match mode {
         Mode::Json => Event::Finished {
             out: out.display().to_string(),
@@ -374,11 +388,9 @@ pub fn execute(
                 outln!("{}", jump_report::trajectory::score_caption(&r))?;
             }
             outln!(
-                "height {} m  CoM rise {} m  CoM dip {} m  takeoff {}  stop {}",
-                crate::fixed(r.height_m, 3),
-                crate::fixed(r.com_rise_m, 3),
+                "{}  CoM dip {} m  stop {}",
+                jump_report::trajectory::jump_caption(&r),
                 crate::fixed(r.com_dip_m, 3),
-                fmt_t(r.takeoff_time_s),
                 result_json.stop_reason
             )?;
             if let Some(sc) = &result_json.step_check {

@@ -82,10 +82,10 @@ pub fn run(args: SimulateArgs) -> Result<()> {
     let r = &rec.report;
     let title = match settings.jump.objective {
         Objective::Height => format!(
-            "{} ({}): height {} m",
+            "{} ({}): {}",
             model.name(),
             settings.measure(),
-            crate::fixed(r.height_m, 3)
+            trajectory::jump_caption(r)
         ),
         Objective::Distance => format!("{}: {}", model.name(), trajectory::score_caption(r)),
     };
@@ -97,9 +97,8 @@ pub fn run(args: SimulateArgs) -> Result<()> {
         outln!("{}", trajectory::score_caption(r))?;
     }
     outln!(
-        "height {} m  CoM rise {} m  stop {}{}",
-        crate::fixed(r.height_m, 3),
-        crate::fixed(r.com_rise_m, 3),
+        "{}  stop {}{}",
+        trajectory::jump_caption(r),
         result.stop_reason,
         r.detail.as_deref().map(|d| format!(" ({d})")).unwrap_or_default()
     )?;

@@ -65,8 +65,8 @@ fn readme_model_example_does_not_jump_with_its_muscle_off() {
         "the README example warns: {}",
         r.describe()
     );
-    assert_ne!(
-        result["stop_reason"], "apex",
+    assert_eq!(
+        result["took_off"], false,
         "it jumps with its muscle off: {result}"
     );
     assert!(

@@ -217,3 +217,36 @@ fn a_diverging_replay_ends_as_diverged_with_a_finite_penalty() {
         }
     }
 }
+
+/// A run in which every evaluation failed reports no figures (its "best" is a penalty, and the
+/// old summary led with a "height" of 281 m) and exits 3 ("nothing succeeded"), with the run
+/// folder written and the failures named.
+#[test]
+fn a_run_in_which_every_evaluation_failed_exits_3_and_prints_no_figures() {
+    let t = TempDir::new("a_run_in_which_every_evaluation_failed");
+    let n = repo_model("fish")["muscles"].as_array().unwrap().len();
+    let all: Vec<usize> = (0..n).collect();
+    let model = absurd_fish(t.path(), "absurd.json", &all, 1e18);
+    let out = t.join("out");
+    let mut args = optimize_args(&model, &out, "2", false);
+    let mean = args.iter().position(|a| a == "--initial-mean").unwrap() + 1;
+    args[mean] = "0.6".to_string();
+    let r = run(t.path(), &args);
+    assert_eq!(r.code, Some(3), "{}", r.describe());
+    assert!(
+        r.stderr.contains("nothing succeeded: all 24 evaluations failed"),
+        "{}",
+        r.describe()
+    );
+    assert!(
+        r.stderr.contains("diverged"),
+        "the failures are named: {}",
+        r.describe()
+    );
+    for figure in ["height", "flight", "CoM rise", "half the time step"] {
+        assert!(!r.stdout.contains(figure), "`{figure}` printed: {}", r.describe());
+        assert!(!r.stderr.contains(figure), "`{figure}` printed: {}", r.describe());
+    }
+    let res = read_json(&out.join("result.json"));
+    assert_eq!(res["failed_evaluations"], 24, "{res}");
+}

@@ -159,7 +159,7 @@ fn trajectory_csv_has_every_column_and_one_row_per_state() {
             row[0]
         );
     }
-    let known = ["stance", "flight", "apex", "descent", "landing"];
+    let known = ["stance", "flight", "apex", "descent", "landing", "falling"];
     for (k, p) in csv.phases.iter().enumerate() {
         assert!(known.contains(&p.as_str()), "row {k}: unknown phase `{p}`");
     }
@@ -172,7 +172,7 @@ fn trajectory_csv_has_every_column_and_one_row_per_state() {
             assert!((0.0..=1.0).contains(a), "activation {a}");
         }
     }
-    // The takeoff is where the stance phase ends; an apex stop is the last row.
+    // The takeoff is where the stance phase ends; a landing stop is the last row.
     if let Some(takeoff) = result["takeoff_time_s"].as_f64() {
         let k = csv
             .phases
@@ -185,8 +185,12 @@ fn trajectory_csv_has_every_column_and_one_row_per_state() {
             csv.rows[k][0]
         );
     }
-    if result["stop_reason"] == "apex" {
-        assert_eq!(csv.phases[n - 1], "apex", "an apex stop ends on the apex row");
+    if result["stop_reason"] == "landing" {
+        assert_eq!(
+            csv.phases[n - 1],
+            "landing",
+            "a landing stop ends on the landing row"
+        );
     }
 }
 

@@ -4,7 +4,7 @@
 //! `rayon`'s `par_iter` splits a batch into a few contiguous chunks per thread (its adaptive
 //! splitter stops halving at about `threads` pieces unless work is stolen) and runs each chunk
 //! sequentially. When the costs vary a lot, as rollouts do within a CMA-ES generation (a fall
-//! ends early, a jump runs to its apex), the generation ends with one thread working through
+//! ends early, a jump runs to its landing), the generation ends with one thread working through
 //! its last chunk while the others wait. [`map_balanced`] instead runs one worker per pool
 //! thread ([`rayon::ThreadPool::broadcast`]), and each worker takes the next unstarted item from
 //! a shared atomic cursor over `order` until none is left: the tail of a batch is at most one

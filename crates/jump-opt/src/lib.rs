@@ -2,7 +2,7 @@
 //!
 //! Learning to jump with muscles: per-muscle natural-spline excitations ([`spline`]), the jump
 //! rollout and its objective ([`rollout`]: the height, or the standing long jump's distance of
-//! [`distance`]) through an explicit phase machine ([`phase`]), a reproducible,
+//! [`distance`]) through an explicit phase machine ([`phase`]; how a rollout ends: [`outcome`]), a reproducible,
 //! resumable CMA-ES driver evaluating each generation in parallel ([`cmaes_driver`]) with a
 //! load-balanced schedule ([`balance`]), its
 //! durable journal ([`journal`]) and progress hooks ([`observer`]), and the half-step check of an optimum ([`step_check`]).
@@ -38,6 +38,7 @@ pub mod distance;
 pub mod failure;
 pub mod journal;
 pub mod observer;
+pub mod outcome;
 pub mod phase;
 pub mod rollout;
 pub mod spline;

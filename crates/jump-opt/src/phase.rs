@@ -2,25 +2,29 @@
 //! [`crate::rollout`], as a pure type (no simulator in it) so that it can be tested on
 //! hand-made observation sequences.
 //!
-//! Phases: `stance` (feet on the ground) -> `flight` (takeoff: the feet left the ground,
-//! whichever way the centre of mass moves) -> `apex` (at least [`MIN_FLIGHT_S`] after takeoff,
-//! the measurement point and the centre of mass both descend: a trunk rotating forward can
-//! lower the measured corner while the body still rises, which must not end the jump) ->
-//! `descent` -> `landing` (touchdown: the feet hit the ground again, the "second collision"; a
+//! Phases: `stance` (the model touches the ground) -> `flight` (takeoff: nothing touches the
+//! ground any more and the centre of mass moves up) -> `apex` (the step at which the centre of
+//! mass's upward motion ends, at least [`MIN_FLIGHT_S`] after takeoff) -> `descent` ->
+//! `landing` (touchdown: the model touches the ground again, the "second collision"; a
 //! touchdown within [`MIN_FLIGHT_S`] of takeoff is a scuff and goes back to `stance`, the
-//! takeoff forgotten) -> back to `stance` when several landings are allowed.
+//! takeoff forgotten) -> back to `stance` when several landings are allowed. Leaving the
+//! ground with the centre of mass not moving up (a topple whose feet lift as it tips, a
+//! collapse) is not a takeoff: it is `falling`, which goes back to `stance` if the model
+//! touches the ground on a body allowed to (the feet), and is scored as a fall if the rollout
+//! ends in it.
 //!
-//! No event depends on the sign of a velocity at the step the feet leave the ground, or on
-//! a descent in the first [`MIN_FLIGHT_S`] of a flight: either would make a rollout's end, and
-//! with it H, depend on the time step for a foot that leaves the ground slowly.
+//! "Touches the ground" means any body that started on it: the feet (the friction body) or,
+//! for a model lying on the ground (the fish), any other body that started there. A fish that
+//! lifts its tail while lying on its body has not taken off.
 //!
-//! Stops: at the apex of a flight once `landings - 1` touchdowns have happened (with the
-//! default `landings = 1`: the first apex); at the `landings`-th touchdown (reached only by a
-//! flight whose apex was not seen before it touched down); when the model has fallen. A
-//! machine made [`PhaseMachine::until_touchdown`] (the distance objective, which is scored
-//! where the feet land) does not stop at an apex: it stops at the `landings`-th touchdown.
+//! The height H is the highest point of the measured point over the whole rollout, flight
+//! included up to its touchdown: a rollout does not stop at the apex (a head that dips while
+//! the body rotates and then rises again is measured the same at every time step).
+//!
+//! Stops: at the `landings`-th touchdown; when the model has fallen. No event depends on a
+//! descent in the first [`MIN_FLIGHT_S`] of a flight.
 
-use crate::rollout::RolloutStopReason;
+use crate::outcome::RolloutStopReason;
 use serde::{Deserialize, Serialize};
 
 /// Shortest flight (s) that counts: feet touching down sooner is a scuff, not a landing, and
@@ -31,16 +35,19 @@ pub const MIN_FLIGHT_S: f64 = 0.02;
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum Phase {
-    /// Feet on the ground.
+    /// The model touches the ground.
     Stance,
-    /// Airborne and the measurement point rising.
+    /// Airborne after a takeoff, the centre of mass rising.
     Flight,
-    /// The step at which the measurement point started to descend.
+    /// The step at which the centre of mass's upward motion ended.
     Apex,
-    /// Airborne, descending.
+    /// Airborne after the apex, descending.
     Descent,
     /// The step of a touchdown.
     Landing,
+    /// Off the ground without a takeoff: the centre of mass was not moving up when the model
+    /// left the ground (a topple, a collapse). Not a jump.
+    Falling,
 }
 
 impl Phase {
@@ -52,7 +59,13 @@ impl Phase {
             Phase::Apex => "apex",
             Phase::Descent => "descent",
             Phase::Landing => "landing",
+            Phase::Falling => "falling",
         }
+    }
+
+    /// Whether the model is in the air after a takeoff (flight, apex or descent).
+    pub fn is_airborne_jump(self) -> bool {
+        matches!(self, Phase::Flight | Phase::Apex | Phase::Descent)
     }
 }
 
@@ -69,7 +82,8 @@ pub struct Observation {
     pub com_vx: f64,
     /// Vertical velocity of the centre of mass, m/s.
     pub com_vy: f64,
-    /// Are the feet (the friction body) on the ground?
+    /// Does the model touch the ground: the feet (the friction body) or a body that started on
+    /// it?
     pub on_ground: bool,
     /// Has a body that started clear of the ground touched it?
     pub fallen: bool,
@@ -78,14 +92,25 @@ pub struct Observation {
 /// The first takeoff that turned into a real flight.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Takeoff {
-    /// Time of the step the feet left the ground, s.
+    /// Time of the step the model left the ground, s.
     pub time: f64,
     /// Centre-of-mass height then, m.
     pub com_y: f64,
     /// Centre-of-mass horizontal velocity then, m/s.
     pub com_vx: f64,
-    /// Centre-of-mass vertical velocity then, m/s.
+    /// Centre-of-mass vertical velocity then (positive: a takeoff needs it), m/s.
     pub com_vy: f64,
+}
+
+impl Takeoff {
+    fn of(o: &Observation) -> Self {
+        Takeoff {
+            time: o.time,
+            com_y: o.com_y,
+            com_vx: o.com_vx,
+            com_vy: o.com_vy,
+        }
+    }
 }
 
 /// The outcome of one step.
@@ -98,67 +123,54 @@ pub struct Transition {
 }
 
 /// The phase machine: feed it one [`Observation`] per step with [`PhaseMachine::update`].
+///
+/// ```
+/// use jump_opt::phase::{Observation, PhaseMachine, Phase};
+/// let mut pm = PhaseMachine::new(true, 0.001, 1);
+/// let (mut y, mut vy) = (1.0, 2.0);
+/// let mut t = 0.0;
+/// loop {
+///     t += 0.001;
+///     vy -= 9.81 * 0.001;
+///     y += vy * 0.001;
+///     let on_ground = y <= 0.5;
+///     let o = Observation { time: t, measure_y: y, com_y: y, com_vx: 1.0, com_vy: vy, on_ground, fallen: false };
+///     if pm.update(&o).stop.is_some() {
+///         assert_eq!(pm.phase(), Phase::Landing);
+///         // 2 m/s: the centre of mass stops rising after 2 / g = 0.204 s.
+///         assert!((pm.apex_time().unwrap() - 2.0 / 9.81).abs() < 0.002);
+///         break;
+///     }
+/// }
+/// ```
 #[derive(Debug, Clone, PartialEq)]
 pub struct PhaseMachine {
     landings: u32,
-    /// Whether the apex of the last allowed flight stops the rollout (the height objective);
-    /// false: only the touchdown does (the distance objective).
-    stop_at_apex: bool,
     timestep: f64,
     phase: Phase,
     /// Takeoff candidate, committed as [`Takeoff`] once the flight is real.
     pending: Option<Takeoff>,
     was_on_ground: bool,
-    prev_measure: f64,
     touchdowns: u32,
     takeoff: Option<Takeoff>,
     apex_time: Option<f64>,
 }
 
 impl PhaseMachine {
-    /// A machine in `stance` at the initial state: the measurement point's height, whether the
-    /// feet are on the ground, the simulator's time step (the apex is dated one step before it
-    /// is seen) and the number of touchdowns allowed (at least 1).
-    pub fn new(measure_y: f64, on_ground: bool, timestep: f64, landings: u32) -> Self {
+    /// A machine in `stance` at the initial state: whether the model touches the ground, the
+    /// simulator's time step (the apex is dated one step before it is seen) and the number of
+    /// touchdowns allowed (at least 1).
+    pub fn new(on_ground: bool, timestep: f64, landings: u32) -> Self {
         Self {
             landings,
-            stop_at_apex: true,
             timestep,
             phase: Phase::Stance,
             pending: None,
             was_on_ground: on_ground,
-            prev_measure: measure_y,
             touchdowns: 0,
             takeoff: None,
             apex_time: None,
         }
-    }
-
-    /// The same machine, stopping at the `landings`-th touchdown instead of at the apex of the
-    /// last allowed flight (the apex is still dated): the distance objective, scored where the
-    /// feet land.
-    ///
-    /// ```
-    /// use jump_opt::phase::{Observation, PhaseMachine, Phase};
-    /// let mut pm = PhaseMachine::new(1.0, false, 0.001, 1).until_touchdown();
-    /// let (mut y, mut vy) = (1.0, 2.0);
-    /// let mut t = 0.0;
-    /// loop {
-    ///     t += 0.001;
-    ///     vy -= 9.81 * 0.001;
-    ///     y += vy * 0.001;
-    ///     let on_ground = y <= 0.5;
-    ///     let o = Observation { time: t, measure_y: y, com_y: y, com_vx: 1.0, com_vy: vy, on_ground, fallen: false };
-    ///     if pm.update(&o).stop.is_some() {
-    ///         assert_eq!(pm.phase(), Phase::Landing);
-    ///         assert!(pm.apex_time().is_some());
-    ///         break;
-    ///     }
-    /// }
-    /// ```
-    pub fn until_touchdown(mut self) -> Self {
-        self.stop_at_apex = false;
-        self
     }
 
     /// The current phase.
@@ -171,7 +183,7 @@ impl PhaseMachine {
         self.takeoff
     }
 
-    /// Time of the first apex (the last step the measurement point rose), s.
+    /// Time of the first apex (the last step the centre of mass rose), s.
     pub fn apex_time(&self) -> Option<f64> {
         self.apex_time
     }
@@ -188,12 +200,12 @@ impl PhaseMachine {
     ///
     /// ```
     /// use jump_opt::phase::PhaseMachine;
-    /// let pm = PhaseMachine::new(1.0, true, 0.001, 1);
+    /// let pm = PhaseMachine::new(true, 0.001, 1);
     /// assert!(!pm.reads_com_velocity(true));
     /// assert!(pm.reads_com_velocity(false));
     /// ```
     pub fn reads_com_velocity(&self, on_ground: bool) -> bool {
-        !on_ground || !matches!(self.phase, Phase::Stance | Phase::Landing)
+        !on_ground || !matches!(self.phase, Phase::Stance | Phase::Landing | Phase::Falling)
     }
 
     /// Advance by one step.
@@ -201,46 +213,36 @@ impl PhaseMachine {
         let on = o.on_ground;
         let mut stop = None;
         self.phase = match self.phase {
-            Phase::Stance | Phase::Landing => {
-                if !on {
-                    self.pending = Some(Takeoff {
-                        time: o.time,
-                        com_y: o.com_y,
-                        com_vx: o.com_vx,
-                        com_vy: o.com_vy,
-                    });
+            Phase::Stance | Phase::Landing | Phase::Falling => {
+                if on {
+                    Phase::Stance
+                } else if self.phase == Phase::Falling {
+                    Phase::Falling
+                } else if o.com_vy > 0.0 {
+                    self.pending = Some(Takeoff::of(o));
                     Phase::Flight
                 } else {
-                    Phase::Stance
+                    Phase::Falling
                 }
             }
             Phase::Flight | Phase::Apex | Phase::Descent => {
-                let off = self.pending.unwrap_or(Takeoff {
-                    time: o.time,
-                    com_y: o.com_y,
-                    com_vx: o.com_vx,
-                    com_vy: o.com_vy,
-                });
+                let off = self.pending.unwrap_or_else(|| Takeoff::of(o));
                 let flown = o.time - off.time;
+                let real = flown >= MIN_FLIGHT_S;
                 let touchdown = on && !self.was_on_ground;
-                let descending = o.measure_y < self.prev_measure && o.com_vy < 0.0;
-                if touchdown && flown < MIN_FLIGHT_S && self.phase == Phase::Flight {
+                if touchdown && !real {
                     // A scuff, not a flight: back to stance, the takeoff does not count.
                     self.pending = None;
                     Phase::Stance
                 } else {
-                    let real = flown >= MIN_FLIGHT_S;
-                    if real || self.phase != Phase::Flight {
+                    if real {
                         self.takeoff.get_or_insert(off);
                     }
                     if touchdown {
                         self.touchdowns += 1;
                         Phase::Landing
-                    } else if self.phase == Phase::Flight && descending && real {
+                    } else if self.phase == Phase::Flight && real && o.com_vy <= 0.0 {
                         self.apex_time.get_or_insert(o.time - self.timestep);
-                        if self.stop_at_apex && self.touchdowns + 1 >= self.landings {
-                            stop = Some(RolloutStopReason::Apex);
-                        }
                         Phase::Apex
                     } else if self.phase == Phase::Flight {
                         Phase::Flight
@@ -257,7 +259,6 @@ impl PhaseMachine {
             stop = Some(RolloutStopReason::Fallen);
         }
         self.was_on_ground = on;
-        self.prev_measure = o.measure_y;
         Transition {
             phase: self.phase,
             stop,
@@ -281,7 +282,7 @@ mod tests {
     impl Driver {
         fn new(landings: u32) -> Self {
             Self {
-                pm: PhaseMachine::new(1.0, true, H, landings),
+                pm: PhaseMachine::new(true, H, landings),
                 t: 0.0,
                 log: Vec::new(),
             }
@@ -303,17 +304,19 @@ mod tests {
             tr
         }
 
-        /// Up to `n` steps of ballistic flight after a takeoff at `t_off`: the CoM follows
-        /// y0 + vy0 t - g t^2 / 2 and the measurement point is 0.1 m above it. Stops early at a
-        /// transition that ends the rollout, which it returns (else the last one).
+        /// Ballistic flight after a takeoff at `t_off` from `y0` at `vy0` (the measurement
+        /// point 0.1 m above the CoM) until the CoM is back at `y0` (the touchdown, on the
+        /// ground) or `n` steps; stops early at a transition that ends the rollout, which it
+        /// returns (else the last one).
         fn fly(&mut self, n: usize, t_off: f64, y0: f64, vy0: f64) -> Transition {
             let mut last = None;
             for _ in 0..n {
                 let t = self.t + H - t_off;
                 let y = y0 + vy0 * t - 4.905 * t * t;
-                let tr = self.step(false, y + 0.1, y, vy0 - 9.81 * t);
+                let on = y < y0;
+                let tr = self.step(on, y.max(y0) + 0.1, y.max(y0), vy0 - 9.81 * t);
                 last = Some(tr);
-                if tr.stop.is_some() {
+                if tr.stop.is_some() || on {
                     break;
                 }
             }
@@ -328,7 +331,7 @@ mod tests {
     }
 
     #[test]
-    fn a_scuff_within_20_ms_is_forgotten_and_the_real_takeoff_counts() {
+    fn a_scuff_within_20_ms_is_forgotten_and_the_real_flight_runs_to_its_touchdown() {
         let mut d = Driver::new(1);
         for _ in 0..10 {
             assert_eq!(d.step(true, 1.0, 0.9, -0.1).phase, Phase::Stance);
@@ -336,7 +339,9 @@ mod tests {
         // Off the ground rising, back down 15 ms later: a scuff.
         let t_scuff = d.t + H;
         assert_eq!(d.step(false, 1.0, 0.9, 0.2).phase, Phase::Flight);
-        assert_eq!(d.fly(29, t_scuff, 0.9, 0.2).phase, Phase::Flight);
+        for _ in 0..29 {
+            assert_eq!(d.step(false, 1.0, 0.9, 0.1).phase, Phase::Flight);
+        }
         assert!(d.t + H - t_scuff < MIN_FLIGHT_S);
         let tr = d.step(true, 1.0, 0.9, -0.1);
         assert_eq!(
@@ -348,184 +353,20 @@ mod tests {
         );
         assert_eq!(d.pm.takeoff(), None);
         assert_eq!(d.pm.touchdowns(), 0);
-        // The real takeoff: committed once it has flown 20 ms, the apex ends the rollout.
+        // The real takeoff: committed once it has flown 20 ms; the apex does not end the
+        // rollout, the touchdown does.
         for _ in 0..20 {
             d.step(true, 1.0, 0.9, 0.5);
         }
         let t_off = d.t + H;
         d.step(false, 1.01, 0.91, 2.0);
-        d.fly(30, t_off, 0.91, 2.0);
+        for _ in 0..30 {
+            d.step(false, 1.02, 0.92, 1.9);
+        }
         assert_eq!(d.pm.takeoff(), None, "not before it has flown 20 ms");
-        d.fly(15, t_off, 0.91, 2.0);
+        let tr = d.fly(2000, t_off, 0.91, 2.0);
         let off = d.pm.takeoff().expect("a 20 ms flight is a takeoff");
         assert_eq!((off.time, off.com_y, off.com_vy), (t_off, 0.91, 2.0));
-        // 2 m/s: the apex after 2 / g = 0.204 s of flight.
-        let tr = d.fly(1000, t_off, 0.91, 2.0);
-        assert_eq!(
-            tr,
-            Transition {
-                phase: Phase::Apex,
-                stop: Some(RolloutStopReason::Apex)
-            }
-        );
-        let flight = d.pm.apex_time().unwrap() - t_off;
-        assert!(
-            (flight - 2.0 / 9.81).abs() < 2.0 * H,
-            "apex after {flight} s of flight"
-        );
-        assert_eq!(
-            d.phases(),
-            [
-                Phase::Stance,
-                Phase::Flight,
-                Phase::Stance,
-                Phase::Flight,
-                Phase::Apex
-            ]
-        );
-    }
-
-    #[test]
-    fn feet_leaving_while_the_com_sinks_are_a_flight_whose_apex_waits_20_ms() {
-        // The feet leave the ground while the CoM already descends (a slow lift-off: at one
-        // time step its last ground step rises, at another it sinks). Either way it is a
-        // flight, and a descent in its first 20 ms is not an apex.
-        for vy_off in [0.01, -0.01] {
-            let mut d = Driver::new(1);
-            d.step(true, 1.0, 0.9, 0.0);
-            let t_off = d.t + H;
-            let mut first_stop = None;
-            for _ in 0..100 {
-                let t = d.t + H - t_off;
-                let y = 0.9 + vy_off * t - 4.905 * t * t;
-                let tr = d.step(false, y + 0.1, y, vy_off - 9.81 * t);
-                if tr.stop.is_some() {
-                    first_stop = Some((d.t, tr));
-                    break;
-                }
-                assert_eq!(tr.phase, Phase::Flight, "vy_off {vy_off}, t {}", d.t);
-            }
-            let (t_stop, tr) = first_stop.expect("the flight's apex ends the rollout");
-            assert_eq!(
-                tr,
-                Transition {
-                    phase: Phase::Apex,
-                    stop: Some(RolloutStopReason::Apex)
-                }
-            );
-            // The first step at or after 20 ms of flight (to round-off in the step count).
-            assert!(
-                (t_stop - t_off - MIN_FLIGHT_S).abs() < 1.5 * H,
-                "vy_off {vy_off}: stopped {} s after takeoff",
-                t_stop - t_off
-            );
-            let off = d.pm.takeoff().expect("a 20 ms flight is a takeoff");
-            assert_eq!((off.time, off.com_vy), (t_off, vy_off));
-        }
-    }
-
-    #[test]
-    fn no_apex_while_the_com_still_rises() {
-        let mut d = Driver::new(1);
-        d.step(true, 1.0, 0.9, 0.5);
-        let t_off = d.t + H;
-        d.step(false, 1.0, 0.9, 1.5);
-        assert_eq!(d.fly(50, t_off, 0.9, 1.5).phase, Phase::Flight);
-        // The measured corner drops (the trunk pitches forward) while the CoM rises: flight.
-        for k in 0..40 {
-            let tr = d.step(false, 0.9 - 0.001 * k as f64, 1.0 + 0.001 * k as f64, 0.5);
-            assert_eq!(
-                tr,
-                Transition {
-                    phase: Phase::Flight,
-                    stop: None
-                }
-            );
-        }
-        // The point rises again while the CoM descends: still flight.
-        let tr = d.step(false, 0.95, 1.04, -0.01);
-        assert_eq!(tr.phase, Phase::Flight);
-        // Both descend: the apex, dated at the step before.
-        let tr = d.step(false, 0.949, 1.039, -0.02);
-        assert_eq!(
-            tr,
-            Transition {
-                phase: Phase::Apex,
-                stop: Some(RolloutStopReason::Apex)
-            }
-        );
-        assert_eq!(d.pm.apex_time(), Some(d.t - H));
-    }
-
-    #[test]
-    fn several_landings_hop_until_the_last_flight_s_apex() {
-        // landings = 3: two hops land and go on; the third flight's apex ends it.
-        let mut d = Driver::new(3);
-        let mut stops = Vec::new();
-        for hop in 0..3 {
-            d.step(true, 1.0, 0.9, 0.1);
-            let t_off = d.t + H;
-            d.step(false, 1.0, 0.9, 1.0);
-            // 1 m/s: back at the takeoff height after 2 / g = 0.204 s (408 steps).
-            let tr = d.fly(400, t_off, 0.9, 1.0);
-            if let Some(s) = tr.stop {
-                stops.push((hop, s));
-                break;
-            }
-            assert_eq!(tr.phase, Phase::Descent);
-            let tr = d.step(true, 1.0, 0.9, -1.0);
-            assert_eq!(
-                tr,
-                Transition {
-                    phase: Phase::Landing,
-                    stop: None
-                },
-                "hop {hop}"
-            );
-            assert_eq!(d.pm.touchdowns(), hop + 1);
-            assert_eq!(d.step(true, 1.0, 0.9, 0.0).phase, Phase::Stance);
-        }
-        assert_eq!(stops, [(2, RolloutStopReason::Apex)]);
-        assert_eq!(d.pm.touchdowns(), 2);
-        assert_eq!(
-            d.phases(),
-            [
-                Phase::Stance,
-                Phase::Flight,
-                Phase::Apex,
-                Phase::Descent,
-                Phase::Landing,
-                Phase::Stance,
-                Phase::Flight,
-                Phase::Apex,
-                Phase::Descent,
-                Phase::Landing,
-                Phase::Stance,
-                Phase::Flight,
-                Phase::Apex,
-            ]
-        );
-    }
-
-    #[test]
-    fn until_touchdown_the_apex_is_dated_and_the_touchdown_stops() {
-        let mut d = Driver::new(1);
-        d.pm = PhaseMachine::new(1.0, true, H, 1).until_touchdown();
-        d.step(true, 1.0, 0.9, 0.1);
-        let t_off = d.t + H;
-        d.step(false, 1.0, 0.9, 1.0);
-        // 1 m/s: the apex after 0.102 s, back at the takeoff height after 0.204 s (408 steps).
-        let tr = d.fly(400, t_off, 0.9, 1.0);
-        assert_eq!(
-            tr,
-            Transition {
-                phase: Phase::Descent,
-                stop: None
-            }
-        );
-        let apex = d.pm.apex_time().expect("the apex is dated") - t_off;
-        assert!((apex - 1.0 / 9.81).abs() < 2.0 * H, "apex after {apex} s");
-        let tr = d.step(true, 1.0, 0.9, -1.0);
         assert_eq!(
             tr,
             Transition {
@@ -533,9 +374,18 @@ mod tests {
                 stop: Some(RolloutStopReason::Landing)
             }
         );
+        // 2 m/s: the apex after 2 / g = 0.204 s of flight, the touchdown after 0.408 s.
+        let apex = d.pm.apex_time().unwrap() - t_off;
+        assert!(
+            (apex - 2.0 / 9.81).abs() < 2.0 * H,
+            "apex after {apex} s of flight"
+        );
+        assert!((d.t - t_off - 4.0 / 9.81).abs() < 2.0 * H);
         assert_eq!(
             d.phases(),
             [
+                Phase::Stance,
+                Phase::Flight,
                 Phase::Stance,
                 Phase::Flight,
                 Phase::Apex,
@@ -545,18 +395,151 @@ mod tests {
         );
     }
 
+    /// The README's hopper, toppling: its foot lifts as it tips, the centre of mass moving
+    /// down. That is no takeoff and no apex: the machine is `falling`, and the rollout goes on
+    /// (to the fall, or back to stance if the feet come down first).
+    #[test]
+    fn leaving_the_ground_with_the_com_moving_down_is_falling_not_a_takeoff() {
+        let mut d = Driver::new(1);
+        d.step(true, 1.0, 0.9, -0.5);
+        for k in 0..200 {
+            let tr = d.step(false, 1.0 - 1e-3 * k as f64, 0.9 - 1e-3 * k as f64, -1.13);
+            assert_eq!(
+                tr,
+                Transition {
+                    phase: Phase::Falling,
+                    stop: None
+                },
+                "step {k}"
+            );
+        }
+        assert_eq!((d.pm.takeoff(), d.pm.apex_time()), (None, None));
+        // The feet come down again: stance, no landing counted.
+        assert_eq!(d.step(true, 0.8, 0.7, -1.2).phase, Phase::Stance);
+        assert_eq!(d.pm.touchdowns(), 0);
+        // Falling, then a body that may not touch the ground does: the fall stops it.
+        d.step(false, 0.8, 0.7, -1.0);
+        let tr = d.pm.update(&Observation {
+            time: d.t + H,
+            measure_y: 0.5,
+            com_y: 0.4,
+            com_vx: 0.0,
+            com_vy: -2.0,
+            on_ground: true,
+            fallen: true,
+        });
+        assert_eq!(
+            tr,
+            Transition {
+                phase: Phase::Stance,
+                stop: Some(RolloutStopReason::Fallen)
+            }
+        );
+    }
+
+    #[test]
+    fn a_slow_takeoff_has_its_apex_20_ms_after_it() {
+        // The feet leave with the CoM barely rising: a flight, whose apex waits 20 ms.
+        let mut d = Driver::new(1);
+        d.step(true, 1.0, 0.9, 0.0);
+        let t_off = d.t + H;
+        let mut apex_step = None;
+        for _ in 0..100 {
+            let t = d.t + H - t_off;
+            let y = 0.9 + 0.01 * t - 4.905 * t * t;
+            let tr = d.step(false, y + 0.1, y, 0.01 - 9.81 * t);
+            assert_eq!(tr.stop, None);
+            if tr.phase == Phase::Apex {
+                apex_step = Some(d.t);
+            }
+        }
+        let t_apex = apex_step.expect("an apex");
+        assert!(
+            (t_apex - t_off - MIN_FLIGHT_S).abs() < 1.5 * H,
+            "apex {} s after takeoff",
+            t_apex - t_off
+        );
+        assert_eq!(d.pm.takeoff().map(|o| o.com_vy), Some(0.01));
+    }
+
+    #[test]
+    fn the_apex_is_where_the_com_stops_rising_whatever_the_measured_point_does() {
+        let mut d = Driver::new(1);
+        d.step(true, 1.0, 0.9, 0.5);
+        let t_off = d.t + H;
+        d.step(false, 1.0, 0.9, 1.5);
+        for _ in 0..50 {
+            d.step(false, 1.0, 0.95, 1.4);
+        }
+        // The measured corner drops (the trunk pitches forward) while the CoM rises: flight.
+        for k in 0..40 {
+            let tr = d.step(false, 0.9 - 0.001 * k as f64, 1.0 + 0.001 * k as f64, 0.5);
+            assert_eq!(tr.phase, Phase::Flight);
+        }
+        // The CoM stops rising while the point still rises: the apex, dated the step before;
+        // the rollout goes on.
+        let tr = d.step(false, 0.95, 1.04, -0.01);
+        assert_eq!(
+            tr,
+            Transition {
+                phase: Phase::Apex,
+                stop: None
+            }
+        );
+        assert_eq!(d.pm.apex_time(), Some(d.t - H));
+        assert_eq!(d.step(false, 0.97, 1.03, -0.02).phase, Phase::Descent);
+        let tr = d.step(true, 0.5, 0.9, -1.5);
+        assert_eq!(tr.stop, Some(RolloutStopReason::Landing));
+        assert!(d.pm.takeoff().is_some_and(|o| o.time == t_off));
+    }
+
+    #[test]
+    fn several_landings_hop_until_the_last_touchdown() {
+        // landings = 3: two hops land and go on; the third touchdown ends it.
+        let mut d = Driver::new(3);
+        let mut stops = Vec::new();
+        for hop in 0..3 {
+            d.step(true, 1.0, 0.9, 0.1);
+            let t_off = d.t + H;
+            d.step(false, 1.0, 0.9, 1.0);
+            // 1 m/s: back at the takeoff height after 2 / g = 0.204 s (408 steps).
+            let tr = d.fly(1000, t_off, 0.9, 1.0);
+            assert_eq!(tr.phase, Phase::Landing, "hop {hop}");
+            assert_eq!(d.pm.touchdowns(), hop + 1);
+            if let Some(s) = tr.stop {
+                stops.push((hop, s));
+                break;
+            }
+            assert_eq!(d.step(true, 1.0, 0.9, 0.0).phase, Phase::Stance);
+        }
+        assert_eq!(stops, [(2, RolloutStopReason::Landing)]);
+        let hop = [
+            Phase::Stance,
+            Phase::Flight,
+            Phase::Apex,
+            Phase::Descent,
+            Phase::Landing,
+        ];
+        let mut expected = Vec::new();
+        for _ in 0..3 {
+            expected.extend(hop);
+        }
+        expected.dedup();
+        assert_eq!(d.phases(), expected);
+    }
+
     #[test]
     fn a_touchdown_before_any_apex_is_the_landing_that_stops() {
-        // The measurement point keeps rising until the feet hit (e.g. the body pitching up):
-        // no apex, so the first touchdown is the landing that ends a 1-landing rollout.
+        // The CoM still rises when the feet hit (a takeoff onto a step): no apex, and the
+        // first touchdown is the landing that ends a 1-landing rollout.
         let mut d = Driver::new(1);
         d.step(true, 1.0, 0.9, 0.1);
         d.step(false, 1.0, 0.9, 1.0);
         for k in 0..100 {
-            let tr = d.step(false, 1.0 + 0.001 * k as f64, 0.9, 1.0 - 0.05 * k as f64);
+            let tr = d.step(false, 1.0 + 0.001 * k as f64, 0.9, 1.0 - 0.005 * k as f64);
             assert_eq!(tr.phase, Phase::Flight);
         }
-        let tr = d.step(true, 1.2, 0.85, -4.0);
+        let tr = d.step(true, 1.2, 0.95, 0.2);
         assert_eq!(
             tr,
             Transition {
@@ -579,7 +562,7 @@ mod tests {
             on_ground,
             fallen,
         };
-        let mut pm = PhaseMachine::new(1.0, true, H, 1);
+        let mut pm = PhaseMachine::new(true, H, 1);
         assert_eq!(pm.update(&obs(H, true, false)).stop, None);
         let tr = pm.update(&obs(2.0 * H, true, true));
         assert_eq!(
@@ -590,8 +573,8 @@ mod tests {
             }
         );
         // A landing that ends the rollout is reported as the landing even if the body also
-        // touched the ground.
-        let mut pm = PhaseMachine::new(1.0, true, H, 1);
+        // touched the ground (the rollout judges that case from the last state).
+        let mut pm = PhaseMachine::new(true, H, 1);
         let up = Observation {
             com_vy: 1.0,
             ..obs(H, false, false)
@@ -616,13 +599,11 @@ mod tests {
 
     /// A machine fed NaN for the centre of mass's velocity wherever `reads_com_velocity` says
     /// it is not read goes through the same transitions, takeoff, apex and touchdowns as one
-    /// fed the true velocity: stance with a scuff, three flights with hops between them.
+    /// fed the true velocity: stance with a scuff, a topple's lift-off, three flights with
+    /// hops between them.
     #[test]
     fn the_com_velocity_is_read_only_where_reads_com_velocity_says() {
-        let (mut exact, mut lazy) = (
-            PhaseMachine::new(1.0, true, H, 3),
-            PhaseMachine::new(1.0, true, H, 3),
-        );
+        let (mut exact, mut lazy) = (PhaseMachine::new(true, H, 3), PhaseMachine::new(true, H, 3));
         let t = std::cell::Cell::new(0.0);
         let mut feed = |on_ground: bool, measure_y: f64, com_y: f64, com_vy: f64| {
             t.set(t.get() + H);
@@ -657,6 +638,11 @@ mod tests {
             feed(false, 1.01, 0.91, 0.1);
         }
         feed(true, 1.0, 0.9, -0.1);
+        // A lift-off while sinking: falling, then back on the ground.
+        for _ in 0..20 {
+            feed(false, 0.99, 0.89, -0.2);
+        }
+        feed(true, 0.98, 0.88, -0.2);
         let mut stops = 0;
         for _hop in 0..3 {
             for _ in 0..40 {
@@ -678,8 +664,8 @@ mod tests {
                 }
             }
         }
-        assert_eq!(stops, 1, "the third flight's apex stops the rollout");
-        assert_eq!(exact.touchdowns(), 2);
+        assert_eq!(stops, 1, "the third touchdown stops the rollout");
+        assert_eq!(exact.touchdowns(), 3);
         assert_eq!(exact.takeoff(), lazy.takeoff());
         assert!(exact
             .takeoff()

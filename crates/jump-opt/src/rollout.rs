@@ -4,12 +4,12 @@
 //! jump's distance of [`crate::distance`] ([`Objective::Distance`]).
 
 use crate::distance::{self, FootPoints, Landing};
-use crate::failure::FailureKind;
+pub use crate::outcome::{stop_reason, FailureKind, RolloutStopReason};
 use crate::phase::{Observation, PhaseMachine};
 use crate::spline::{Controls, ControlsError};
 use serde::{Deserialize, Serialize};
 use std::sync::{Arc, Mutex};
-use strand_sim::{observe, step, Model, State, StepError, Workspace};
+use strand_sim::{observe, step, Model, State, Workspace};
 use thiserror::Error;
 
 /// Largest tension (N) a strand segment may carry, as a multiple of its muscle's `max_force`:
@@ -31,8 +31,8 @@ pub use crate::phase::{Phase, MIN_FLIGHT_S};
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum Objective {
-    /// H, the highest point of the measurement point; the rollout stops at the apex (the
-    /// default).
+    /// H, the highest point of the measurement point over the rollout, a flight's included up
+    /// to its touchdown (the default).
     #[default]
     Height,
     /// D, the standing long jump's distance ([`crate::distance`]): from the foremost foot point
@@ -81,11 +81,11 @@ pub struct JumpSettings {
     pub w_height: f64,
     /// Weight w2 of the mean activation. Default 0.05.
     pub w_activation: f64,
-    /// Touchdowns that end the rollout. 1 (default): stop at the apex of the first flight (the
-    /// next event would be the second collision). N > 1: keep going through N - 1 landings (the
-    /// ostrich's small hops) and stop at the apex of the N-th flight, or at the N-th touchdown
-    /// if that flight touches down before its apex is seen (see [`crate::phase`]). With
-    /// [`Objective::Distance`]: stop at the N-th touchdown, where the distance is measured.
+    /// Touchdowns that end the rollout. 1 (default): stop at the touchdown of the first flight
+    /// (the "second collision"), so that H is the highest point of the whole flight. N > 1:
+    /// keep going through N - 1 landings (the ostrich's small hops) and stop at the N-th
+    /// touchdown (see [`crate::phase`]). With [`Objective::Distance`] the distance is measured
+    /// at that touchdown.
     pub landings: u32,
     /// Added to the objective when the model falls (a body that started off the ground touches
     /// it), in metres of height (of distance with [`Objective::Distance`]). Default 1. With
@@ -113,50 +113,28 @@ impl Default for JumpSettings {
     }
 }
 
-/// Why a rollout stopped.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "snake_case")]
-pub enum RolloutStopReason {
-    /// The measurement point started to descend after the last allowed takeoff.
-    Apex,
-    /// The allowed number of touchdowns was reached.
-    Landing,
-    /// `t_max` was reached.
-    TimeLimit,
-    /// A body that started off the ground touched it (or went below it: a body that is not
-    /// a contact body passes through the ground, and that is a fall too).
-    Fallen,
-    /// A muscle's tension or a body's speed left the physical range
-    /// ([`MAX_TENSION_MULTIPLE`], [`MAX_BODY_SPEED_M_S`]): a failed evaluation.
-    Unphysical,
-    /// The simulation diverged (non-finite or exploding state).
-    Diverged,
-    /// The velocity QP could not be solved.
-    SolverFailed,
-}
-
-impl RolloutStopReason {
-    /// Did the rollout fail (numerically, or by leaving the physical range)?
-    pub fn is_failure(self) -> bool {
-        matches!(
-            self,
-            RolloutStopReason::Diverged | RolloutStopReason::SolverFailed | RolloutStopReason::Unphysical
-        )
-    }
-}
-
 /// Score components of one rollout.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct RolloutReport {
     /// Objective (minimised): `-w1 H + w2 mean(a)` plus penalties.
     pub objective: f64,
-    /// H: highest y of the measurement point, m.
+    /// H: highest y of the measurement point over the whole rollout (a flight's included, up
+    /// to its touchdown), m.
     pub height_m: f64,
     /// Mean activation over steps and muscles.
     pub activation_cost: f64,
-    /// First takeoff (feet off, CoM rising), s.
+    /// Whether the model took off: left the ground with its centre of mass moving up and
+    /// stayed off it for at least [`MIN_FLIGHT_S`]. Without a takeoff there was no jump,
+    /// whatever H says (H of a model that never left the ground is its highest reach).
+    #[serde(default)]
+    pub took_off: bool,
+    /// Flight height: the centre of mass's highest point in the first flight minus its height
+    /// at takeoff, m (what a force plate's flight time measures); `None` without a takeoff.
+    #[serde(default)]
+    pub flight_height_m: Option<f64>,
+    /// First takeoff (the model off the ground, CoM rising), s.
     pub takeoff_time_s: Option<f64>,
-    /// Time of the apex of the measurement point after takeoff, s.
+    /// Time of the first flight's apex (the last step its centre of mass rose), s.
     pub apex_time_s: Option<f64>,
     /// Highest CoM height minus the initial CoM height, m.
     pub com_rise_m: f64,
@@ -291,6 +269,9 @@ pub struct JumpProblem {
     /// Bodies that may not touch the ground: every body that starts clear of it, whether it is
     /// a contact body or not (one that is not passes through the ground, which is a fall too).
     fall_bodies: Vec<usize>,
+    /// Bodies other than the feet that start on the ground (the fish's body and head): while
+    /// one of them touches it, the model has not taken off.
+    ground_bodies: Vec<usize>,
     initial_com_y: f64,
     pool: Mutex<Vec<Workspace>>,
 }
@@ -360,21 +341,20 @@ impl JumpProblem {
             return bad(
                 "landings",
                 "0".into(),
-                "use 1 (stop at the apex) or more (allow hops)",
+                "use 1 (stop at the first landing) or more (allow hops)",
             );
         }
         let initial = model.initial_state();
-        let mut fall_bodies = Vec::new();
+        let (mut fall_bodies, mut ground_bodies) = (Vec::new(), Vec::new());
         for b in 0..model.bodies.len() {
             if b == ground.body || model.bodies[b].fixed.is_some() {
                 continue;
             }
-            let lowest = observe::body_corners(&model, &initial, b)
-                .iter()
-                .map(|c| c[1])
-                .fold(f64::MAX, f64::min);
+            let lowest = lowest_y(&observe::body_corners(&model, &initial, b));
             if lowest > 0.01 {
                 fall_bodies.push(b);
+            } else {
+                ground_bodies.push(b);
             }
         }
         let initial_com_y = observe::center_of_mass(&model, &initial)[1];
@@ -390,6 +370,7 @@ impl JumpProblem {
             start_x,
             start_heel_m,
             fall_bodies,
+            ground_bodies,
             initial_com_y,
             pool: Mutex::new(Vec::new()),
         })
@@ -429,136 +410,189 @@ impl JumpProblem {
         lowest_y(&observe::body_corners(&self.model, state, b))
     }
 
-    /// Roll out `params` from the initial state, calling `on_step` after every step.
+    /// Roll out `params` from the initial state, calling `on_step` after every step. The
+    /// stages: the controls, the steps until the phase machine (or a failure) stops them, the
+    /// falls the last state shows, the score.
     pub fn rollout_with(
         &self,
         params: &[f64],
         ws: &mut Workspace,
-        mut on_step: impl FnMut(&StepView<'_>),
+        on_step: impl FnMut(&StepView<'_>),
     ) -> Result<RolloutReport, JumpError> {
         let controls = self.controls(params)?;
-        let model = &*self.model;
-        let s = &self.settings;
-        let h = model.timestep;
-        let nm = model.muscles.len();
-        let mut state = self.initial.clone();
-        let mut u = vec![0.0; nm];
-        let mut height = observe::measure_position(model, &state, self.measure)[1];
-        let mut machine = PhaseMachine::new(height, state.contact.on_ground, h, s.landings);
-        if s.objective == Objective::Distance {
-            machine = machine.until_touchdown();
-        }
-        let mut max_com = self.initial_com_y;
-        let mut min_com_before_takeoff = self.initial_com_y;
-        let (mut act_sum, mut act_count) = (0.0, 0u64);
         let fallbacks0 = ws.stats().fallbacks;
-        let mut detail = None;
-        let mut failure = None;
-        let n_steps = (s.t_max / h).round() as u64;
-        let mut stop = RolloutStopReason::TimeLimit;
+        let mut run = self.start();
+        self.simulate(&controls, &mut run, ws, on_step);
+        self.judge_end(&mut run);
+        Ok(self.score(run, ws.stats().fallbacks - fallbacks0))
+    }
+
+    /// The initial state, its phase machine and an empty tally.
+    fn start(&self) -> RunState {
+        let model = &*self.model;
+        let state = self.initial.clone();
+        let on_ground = state.contact.on_ground || self.ground_body_touches(&state);
+        let machine = PhaseMachine::new(on_ground, model.timestep, self.settings.landings);
+        let tally = Tally {
+            height: observe::measure_position(model, &state, self.measure)[1],
+            max_com: self.initial_com_y,
+            min_com_before_takeoff: self.initial_com_y,
+            act_sum: 0.0,
+            act_count: 0,
+            flight_peak: None,
+            first_flight_peak: None,
+        };
+        RunState {
+            state,
+            machine,
+            tally,
+            stop: RolloutStopReason::TimeLimit,
+            detail: None,
+            failure: None,
+        }
+    }
+
+    /// Steps `run` under `controls` until the phase machine stops it, a step fails or the
+    /// state leaves the physical range, or `t_max`; `on_step` sees every step.
+    fn simulate(
+        &self,
+        controls: &Controls,
+        run: &mut RunState,
+        ws: &mut Workspace,
+        mut on_step: impl FnMut(&StepView<'_>),
+    ) {
+        let model = &*self.model;
+        let mut u = vec![0.0; model.muscles.len()];
+        let n_steps = (self.settings.t_max / model.timestep).round() as u64;
         for _ in 0..n_steps {
-            controls.excitations_into(state.time, &mut u);
-            if let Err(e) = step(model, &mut state, ws, &u) {
-                stop = stop_reason(&e);
-                detail = Some(e.to_string());
-                failure = Some(FailureKind::of_step_error(&e));
-                break;
+            controls.excitations_into(run.state.time, &mut u);
+            if let Err(e) = step(model, &mut run.state, ws, &u) {
+                run.fail(stop_reason(&e), FailureKind::of_step_error(&e), e.to_string());
+                return;
             }
-            if let Some((kind, why)) = self.unphysical(&state, ws) {
-                stop = RolloutStopReason::Unphysical;
-                detail = Some(why);
-                failure = Some(kind);
-                break;
+            if let Some((kind, why)) = self.unphysical(&run.state, ws) {
+                run.fail(RolloutStopReason::Unphysical, kind, why);
+                return;
             }
-            for a in &state.activation {
-                act_sum += a;
-            }
-            act_count += 1;
-            // The observables of the new state, on the rotations the step left in `ws`; the
-            // centre of mass's velocity only where the phase machine reads it (NaN elsewhere,
-            // never read).
-            let (my, com, com_v, fallen) = {
-                let frame = observe::Frame::new(model, &state, ws);
-                let com_v = if machine.reads_com_velocity(state.contact.on_ground) {
-                    frame.center_of_mass_velocity()
-                } else {
-                    [f64::NAN; 2]
-                };
-                let fallen = self
-                    .fall_bodies
-                    .iter()
-                    .any(|&b| lowest_y(&frame.body_corners(b)) <= 1e-4);
-                (
-                    frame.measure_position(self.measure)[1],
-                    frame.center_of_mass(),
-                    com_v,
-                    fallen,
-                )
-            };
-            height = height.max(my);
-            max_com = max_com.max(com[1]);
-            if matches!(machine.phase(), Phase::Stance | Phase::Landing) && machine.takeoff().is_none() {
-                min_com_before_takeoff = min_com_before_takeoff.min(com[1]);
-            }
-            let tr = machine.update(&Observation {
-                time: state.time,
-                measure_y: my,
-                com_y: com[1],
-                com_vx: com_v[0],
-                com_vy: com_v[1],
-                on_ground: state.contact.on_ground,
-                fallen,
-            });
+            let o = self.observe(&run.state, ws, &run.machine);
+            run.tally.before_update(&run.state.activation, &o, &run.machine);
+            let tr = run.machine.update(&o);
+            run.tally.after_update(o.com_y, tr.phase, &run.machine);
             on_step(&StepView {
                 model,
-                state: &state,
+                state: &run.state,
                 workspace: ws,
                 excitation: &u,
                 phase: tr.phase,
-                measure_y: my,
+                measure_y: o.measure_y,
             });
             if let Some(reason) = tr.stop {
-                stop = reason;
-                break;
+                run.stop = reason;
+                return;
             }
         }
+    }
+
+    /// What the phase machine sees of the state after a step, on the rotations the step left
+    /// in `ws`; the centre of mass's velocity only where the machine reads it (NaN elsewhere,
+    /// never read).
+    fn observe(&self, state: &State, ws: &mut Workspace, machine: &PhaseMachine) -> Observation {
+        let model = &*self.model;
+        let frame = observe::Frame::new(model, state, ws);
+        let touches = |b: usize| lowest_y(&frame.body_corners(b)) <= model.solver.liftoff_height;
+        let on_ground = state.contact.on_ground || self.ground_bodies.iter().any(|&b| touches(b));
+        let com_v = if machine.reads_com_velocity(on_ground) {
+            frame.center_of_mass_velocity()
+        } else {
+            [f64::NAN; 2]
+        };
+        let fallen = self
+            .fall_bodies
+            .iter()
+            .any(|&b| lowest_y(&frame.body_corners(b)) <= 1e-4);
+        let com = frame.center_of_mass();
+        Observation {
+            time: state.time,
+            measure_y: frame.measure_position(self.measure)[1],
+            com_y: com[1],
+            com_vx: com_v[0],
+            com_vy: com_v[1],
+            on_ground,
+            fallen,
+        }
+    }
+
+    /// Whether a body other than the feet that started on the ground touches it.
+    fn ground_body_touches(&self, state: &State) -> bool {
+        let tol = self.model.solver.liftoff_height;
+        self.ground_bodies
+            .iter()
+            .any(|&b| self.lowest_corner(state, b) <= tol)
+    }
+
+    /// The falls the last state shows that the phase machine could not see step by step: a
+    /// landing on the feet and another body at once, and a rollout that reached `t_max` while
+    /// falling (off the ground without a takeoff: a rollout cut short while falling is a fall).
+    fn judge_end(&self, run: &mut RunState) {
+        let fell = match run.stop {
+            RolloutStopReason::Landing => self
+                .fall_bodies
+                .iter()
+                .any(|&b| self.lowest_corner(&run.state, b) <= 1e-4),
+            RolloutStopReason::TimeLimit => run.machine.phase() == Phase::Falling,
+            _ => false,
+        };
+        if fell {
+            run.stop = RolloutStopReason::Fallen;
+        }
+    }
+
+    /// The objective and the report of a finished rollout. A flight cut by `t_max` whose other
+    /// body would reach the ground before its feet is a fall, as is any rollout that ended
+    /// falling.
+    fn score(&self, run: RunState, fallbacks: u64) -> RolloutReport {
+        let model = &*self.model;
+        let s = &self.settings;
+        let RunState {
+            state,
+            machine,
+            tally,
+            mut stop,
+            detail,
+            mut failure,
+        } = run;
+        let nm = model.muscles.len();
         let takeoff = machine.takeoff();
-        let activation_cost = if act_count > 0 {
-            act_sum / (act_count as f64 * nm as f64)
+        let activation_cost = if tally.act_count > 0 {
+            tally.act_sum / (tally.act_count as f64 * nm as f64)
         } else {
             0.0
         };
-        // A distance landing on the feet and another body at once is a fall.
-        if s.objective == Objective::Distance
-            && stop == RolloutStopReason::Landing
-            && self
-                .fall_bodies
-                .iter()
-                .any(|&b| self.lowest_corner(&state, b) <= 1e-4)
-        {
-            stop = RolloutStopReason::Fallen;
-        }
         let landing = match s.objective {
             Objective::Distance if !stop.is_failure() => Some(self.landing(&state, stop)),
             _ => None,
         };
-        // A body in the air at the time limit whose other body would reach the ground before
-        // its feet is falling, not landing.
-        if landing.as_ref().is_some_and(|(_, _, projected)| *projected) && self.falls_first(&state) {
+        // In the air at the time limit, another body would reach the ground before the feet:
+        // falling, not landing.
+        if stop == RolloutStopReason::TimeLimit
+            && machine.phase().is_airborne_jump()
+            && self.falls_first(&state)
+        {
             stop = RolloutStopReason::Fallen;
         }
         let score = landing
             .as_ref()
             .map(|(l, _, _)| distance::score(self.start_x, l, -model.gravity[1]));
         // The length scored: the distance less its fall backwards, or the height. After a
-        // fall (a dive forward is not a long jump) or without a flight (no takeoff with the
-        // centre of mass rising: feet that slide, tip over their toes or are pulled up while
-        // the body topples forward have not jumped), a distance jump scores nothing ahead of
-        // where its heel stood at the start, only what lies behind it: neither outscores
-        // standing still.
-        let scored = score.map_or(height, |d| d.scored_m());
-        let flew = takeoff.is_some_and(|t| t.com_vy > 0.0);
-        let counted = if s.objective == Objective::Distance && (stop == RolloutStopReason::Fallen || !flew) {
+        // fall (a dive forward is not a long jump) or without a flight (no takeoff: feet that
+        // slide, tip over their toes or are pulled up while the body topples forward, a body
+        // lying on the ground with its tail up, have not jumped), a distance jump scores
+        // nothing ahead of where its heel stood at the start, only what lies behind it:
+        // neither outscores standing still.
+        let scored = score.map_or(tally.height, |d| d.scored_m());
+        let counted = if s.objective == Objective::Distance
+            && (stop == RolloutStopReason::Fallen || takeoff.is_none())
+        {
             scored.min(self.start_heel_m)
         } else {
             scored
@@ -571,13 +605,16 @@ impl JumpProblem {
             objective = s.failure_penalty;
             failure = failure.or(Some(FailureKind::NonFiniteObjective));
         }
-        Ok(RolloutReport {
+        let first_peak = tally.first_flight_peak.or(tally.flight_peak);
+        RolloutReport {
             objective,
-            height_m: height,
+            height_m: tally.height,
             activation_cost,
+            took_off: takeoff.is_some(),
+            flight_height_m: takeoff.zip(first_peak).map(|(t, peak)| peak - t.com_y),
             takeoff_time_s: takeoff.map(|t| t.time),
             apex_time_s: machine.apex_time(),
-            com_rise_m: max_com - self.initial_com_y,
+            com_rise_m: tally.max_com - self.initial_com_y,
             takeoff_com_y_m: takeoff.map(|t| t.com_y),
             takeoff_com_vy_m_s: takeoff.map(|t| t.com_vy),
             takeoff_com_vx_m_s: takeoff.map(|t| t.com_vx),
@@ -585,14 +622,14 @@ impl JumpProblem {
             fall_back_m: score.map(|d| d.fall_back_m),
             landing_time_s: landing.as_ref().map(|(_, t, _)| *t),
             landing_projected: landing.as_ref().is_some_and(|(_, _, projected)| *projected),
-            com_dip_m: min_com_before_takeoff - self.initial_com_y,
+            com_dip_m: tally.min_com_before_takeoff - self.initial_com_y,
             stop_reason: stop,
             detail,
             failure,
             steps: state.steps,
-            fallbacks: ws.stats().fallbacks - fallbacks0,
+            fallbacks,
             counted_m: counted,
-        })
+        }
     }
 
     /// The landing a distance rollout that stopped for `stop` in `state` is scored by, its time
@@ -704,18 +741,64 @@ fn lowest_y(corners: &[[f64; 2]; 4]) -> f64 {
     corners.iter().map(|c| c[1]).fold(f64::MAX, f64::min)
 }
 
-/// How a rollout whose step failed with `e` stopped: a solver failure, or diverged for every
-/// other failure (a numerical blow-up, a post-stabilisation that could not project, a hinge gap
-/// or ground penetration above 1 mm left by a step, a state that does not fit the model). Both
-/// score [`JumpSettings::failure_penalty`].
-pub fn stop_reason(e: &StepError) -> RolloutStopReason {
-    match e {
-        StepError::SolverFailed { .. } => RolloutStopReason::SolverFailed,
-        StepError::Diverged { .. }
-        | StepError::StabilizationFailed { .. }
-        | StepError::ConstraintViolated { .. }
-        | StepError::ExcitationLength { .. }
-        | StepError::StateShape { .. } => RolloutStopReason::Diverged,
+/// A rollout under way: the state, its phase machine, what has been tallied, and how it
+/// stopped (a failure's kind and message).
+struct RunState {
+    state: State,
+    machine: PhaseMachine,
+    tally: Tally,
+    stop: RolloutStopReason,
+    detail: Option<String>,
+    failure: Option<FailureKind>,
+}
+
+impl RunState {
+    fn fail(&mut self, stop: RolloutStopReason, kind: FailureKind, detail: String) {
+        self.stop = stop;
+        self.failure = Some(kind);
+        self.detail = Some(detail);
+    }
+}
+
+/// The figures a rollout accumulates step by step.
+struct Tally {
+    /// H so far: the highest the measurement point has been, m.
+    height: f64,
+    max_com: f64,
+    min_com_before_takeoff: f64,
+    act_sum: f64,
+    act_count: u64,
+    /// The highest centre of mass of the flight under way, m.
+    flight_peak: Option<f64>,
+    /// That of the first real flight, once it has ended, m.
+    first_flight_peak: Option<f64>,
+}
+
+impl Tally {
+    /// What is counted from a step's observation before the phase machine sees it.
+    fn before_update(&mut self, activation: &[f64], o: &Observation, machine: &PhaseMachine) {
+        for a in activation {
+            self.act_sum += a;
+        }
+        self.act_count += 1;
+        self.height = self.height.max(o.measure_y);
+        self.max_com = self.max_com.max(o.com_y);
+        if !machine.phase().is_airborne_jump() && machine.takeoff().is_none() {
+            self.min_com_before_takeoff = self.min_com_before_takeoff.min(o.com_y);
+        }
+    }
+
+    /// The flight's peak after the machine has placed the step: kept while airborne after a
+    /// takeoff, and that of the first real flight once it ends.
+    fn after_update(&mut self, com_y: f64, phase: Phase, machine: &PhaseMachine) {
+        if phase.is_airborne_jump() {
+            self.flight_peak = Some(self.flight_peak.map_or(com_y, |p| p.max(com_y)));
+        } else {
+            if self.first_flight_peak.is_none() && machine.takeoff().is_some() {
+                self.first_flight_peak = self.flight_peak;
+            }
+            self.flight_peak = None;
+        }
     }
 }
 

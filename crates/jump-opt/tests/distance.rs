@@ -168,13 +168,19 @@ fn heel_at_start(p: &JumpProblem) -> f64 {
 
 #[test]
 fn a_body_whose_feet_leave_the_ground_falling_has_not_jumped() {
-    // The thrown box, moving down from its first step: it lands at the ballistic distance,
-    // which is reported, but without a flight (a takeoff with the CoM rising) nothing ahead of
-    // where its rear edge stood counts. Thrown upwards at the same speed, it has jumped.
+    // The thrown box, moving down from its first step: that is no takeoff (it is falling), so
+    // its reaching the ground is no landing either and the rollout runs to the time limit;
+    // nothing ahead of where its rear edge stood counts. Thrown upwards at the same speed, it
+    // has jumped and lands at the ballistic distance.
     for vy in [-0.5, 0.5] {
         let p = distance_problem(thrown_box(2.0, vy));
         let r = p.rollout(&vec![0.0; p.dim()]).unwrap();
-        assert_eq!(r.stop_reason, RolloutStopReason::Landing, "vy {vy}");
+        let (stop, took_off) = if vy < 0.0 {
+            (RolloutStopReason::TimeLimit, false)
+        } else {
+            (RolloutStopReason::Landing, true)
+        };
+        assert_eq!((r.stop_reason, r.took_off), (stop, took_off), "vy {vy}");
         let d = r.distance_m.unwrap();
         assert!(d > 0.2, "vy {vy}: lands {d} m past the line");
         let scored = d - r.fall_back_m.unwrap();
@@ -192,42 +198,51 @@ fn a_human_toppling_forward_without_a_flight_scores_no_distance() {
     // Two best distance "jumps" of the calibrated human under the objective before a distance
     // needed a flight: toppling forward onto its face, its feet pulled off the ground 34 ms
     // before the time limit while its CoM fell, and kneeling forward, its feet tipped over
-    // their toes and just off the ground at the time limit (no takeoff). The projected landing
-    // of both puts the rearmost foot point past the start line; neither now scores better than
-    // standing still.
-    for (file, took_off) in [
-        ("human_distance_topple.json", true),
-        ("human_distance_kneel.json", false),
-    ] {
+    // their toes and just off the ground at the time limit. The projected landing of both put
+    // the rearmost foot point past the start line. Now the feet leaving the ground with the
+    // CoM falling is no takeoff, and a rollout that ends so is a fall: neither scores better
+    // than standing still, and both pay the fall penalty.
+    for file in ["human_distance_topple.json", "human_distance_kneel.json"] {
         let v = common::fixture(file);
         let model = human();
         let p = JumpProblem::new(model.clone(), common::settings(&v)).unwrap();
         let r = p.rollout(&common::params(&model, &v)).unwrap();
-        assert_eq!(r.stop_reason, RolloutStopReason::TimeLimit, "{file}");
-        assert!(r.landing_projected, "{file}");
-        let d = r.distance_m.unwrap();
-        assert!(
-            (d - v["distance_m"].as_f64().unwrap()).abs() < 1e-9,
-            "{file}: D {d}"
-        );
-        assert!(d > 0.1, "{file}: the rearmost foot point {d} m past the line");
-        assert_eq!(r.takeoff_time_s.is_some(), took_off, "{file}");
-        if let Some(vy) = r.takeoff_com_vy_m_s {
-            assert!(
-                vy < -1.0,
-                "{file}: the feet leave the ground as the CoM falls at {vy} m/s"
-            );
-        }
+        assert_eq!(r.stop_reason, RolloutStopReason::Fallen, "{file}");
+        assert!(!r.took_off && r.takeoff_time_s.is_none(), "{file}");
         let d0 = heel_at_start(&p);
         assert!(d0 < -0.2, "the heel starts {d0} m behind the line");
-        assert_eq!(r.counted_m, d0, "{file}");
-        let expected = -d0 + p.settings().w_activation * r.activation_cost;
+        assert!(r.counted_m <= d0, "{file}: counted {}", r.counted_m);
+        let s = p.settings();
+        let expected = -r.counted_m + s.w_activation * r.activation_cost + s.fall_penalty;
         assert!((r.objective - expected).abs() < 1e-12, "{file}");
         assert!(
-            r.objective > v["objective_before"].as_f64().unwrap() + 0.3,
+            r.objective > v["objective_before"].as_f64().unwrap() + 1.3,
             "{file}"
         );
     }
+}
+
+/// The default fish's long jump under the scoring before a takeoff needed the whole model off
+/// the ground: it flew briefly, landed on its body and head and lay there holding its tail up,
+/// and the tail's projected landing at the time limit scored 0.681 m. Its landing is now where
+/// the fish first touches the ground again, and lying on the ground with the tail up is no
+/// flight.
+#[test]
+fn a_fish_lying_with_its_tail_up_is_not_in_the_air() {
+    let v = common::fixture("fish_distance_tail_up.json");
+    let model =
+        Arc::new(strand_sim::Model::from_json_str(include_str!("../../../models/fish.json")).unwrap());
+    let p = JumpProblem::new(model.clone(), common::settings(&v)).unwrap();
+    let r = p.rollout(&common::params(&model, &v)).unwrap();
+    assert_eq!(r.stop_reason, RolloutStopReason::Landing, "{r:?}");
+    assert!(!r.landing_projected, "{r:?}");
+    let (off, land) = (r.takeoff_time_s.unwrap(), r.landing_time_s.unwrap());
+    // measured: takeoff 0.057 s, landing 0.2445 s (the brief flight), where it scored the
+    // tail's landing projected past 1.5 s
+    assert!(land < 0.3 && land - off > 0.1, "{r:?}");
+    let before = v["distance_before"].as_f64().unwrap();
+    assert!(r.counted_m < before - 0.5, "{r:?}");
+    assert!(r.objective > v["objective_before"].as_f64().unwrap() + 0.5);
 }
 
 fn human() -> Arc<strand_sim::Model> {

@@ -50,22 +50,48 @@ fn relaxed_model_sinks_and_the_report_is_consistent() {
 
 /// An optimum of the default command on the calibrated human (`jump optimize human --seed 2`,
 /// the fixture of tests/step_check.rs; the seed-1 default optimum rises onto its toes without
-/// a takeoff) takes off and stops at its apex. (The hand-made control this test used before, relax then push
-/// with SOL, GAS, OPF, VAS and GMAX at full activation, no longer leaves the ground on the
-/// calibrated human: measured H 1.799 m, CoM rise 0.060 m, time limit.)
+/// a takeoff) takes off, and the rollout runs through the apex to the touchdown.
 #[test]
-fn a_default_optimum_takes_off_and_stops_at_the_apex() {
+fn a_default_optimum_takes_off_and_runs_to_its_touchdown() {
     let v = common::fixture("human_robust_optimum.json");
     // The settings it was found with: the defaults, recorded in the fixture.
     let p = JumpProblem::new(human(), common::settings(&v)).unwrap();
     let x = common::params(p.model(), &v);
     let r = p.rollout(&x).unwrap();
-    assert!(r.takeoff_time_s.is_some(), "{r:?}");
-    assert_eq!(r.stop_reason, RolloutStopReason::Apex);
+    assert!(r.took_off && r.takeoff_time_s.is_some(), "{r:?}");
+    assert_eq!(r.stop_reason, RolloutStopReason::Landing, "{r:?}");
     assert!(r.apex_time_s.unwrap() > r.takeoff_time_s.unwrap());
-    // measured: CoM rise 0.103 m, takeoff at 1.07 m/s
     assert!(r.com_rise_m > 0.05, "{r:?}");
-    assert!(r.takeoff_com_vy_m_s.unwrap() > 0.5, "{r:?}");
+    let vy = r.takeoff_com_vy_m_s.unwrap();
+    assert!(vy > 0.5, "{r:?}");
+    // The flight height is the ballistic rise v^2 / 2g of the takeoff velocity, to the step.
+    let flight = r.flight_height_m.unwrap();
+    assert!((flight - vy * vy / (2.0 * 9.81)).abs() < 0.01 * flight, "{r:?}");
+}
+
+/// The README's hopper at the default budget settled on toppling under the old scoring: its
+/// foot lifted as it tipped (the CoM moving down at 1.13 m/s), which counted as a takeoff, and
+/// the rollout stopped at an "apex" 20 ms later, before the fall. Now that is no takeoff: the
+/// rollout goes on, the hopper falls, and the fall is penalised, so the topple scores worse
+/// than a hop that lands on its foot (the same command's optimum under the new scoring).
+#[test]
+fn a_topple_whose_foot_lifts_is_a_fall_not_a_jump() {
+    let v = common::fixture("hopper_topple.json");
+    let model = Arc::new(strand_sim::Model::from_json_str(&v["model"].to_string()).unwrap());
+    let p = JumpProblem::new(model.clone(), common::settings(&v)).unwrap();
+    let topple = p.rollout(&common::params(&model, &v)).unwrap();
+    assert!(!topple.took_off, "{topple:?}");
+    assert_eq!(topple.takeoff_time_s, None);
+    assert_eq!(topple.stop_reason, RolloutStopReason::Fallen, "{topple:?}");
+    let s = p.settings();
+    let expected = -topple.height_m + s.w_activation * topple.activation_cost + s.fall_penalty;
+    assert!((topple.objective - expected).abs() < 1e-12);
+    assert!(topple.objective > v["objective_before"].as_f64().unwrap() + 0.9);
+    let hop_v = serde_json::json!({ "best_params": v["hop_params"] });
+    let hop = p.rollout(&common::params(&model, &hop_v)).unwrap();
+    assert!(hop.took_off && hop.takeoff_com_vy_m_s.unwrap() > 0.0, "{hop:?}");
+    assert_eq!(hop.stop_reason, RolloutStopReason::Landing, "{hop:?}");
+    assert!(hop.objective < topple.objective, "{hop:?}");
 }
 
 fn settings(threads: usize, generations: usize) -> CmaesSettings {

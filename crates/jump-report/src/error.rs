@@ -11,6 +11,9 @@ use std::path::PathBuf;
 pub const EXIT_FAILURE: u8 = 1;
 /// Exit code of bad input: a model file, flags, parameters, a run folder in use or damaged.
 pub const EXIT_INPUT: u8 = 2;
+/// Exit code of an optimisation in which every evaluation failed: the run folder is written
+/// (its result.json lists why they failed), but nothing in it is a jump.
+pub const EXIT_NOTHING_SUCCEEDED: u8 = 3;
 
 /// An error of jump-report. The message names the file, the field or the item at fault and
 /// what would fix it.
@@ -44,6 +47,20 @@ pub enum Error {
     /// The optimisation failed.
     #[error("optimisation failed")]
     Optimize(#[source] DriverError),
+    /// Every evaluation of an optimisation failed.
+    #[error(
+        "nothing succeeded: all {evaluations} evaluations failed, so no jump was simulated; \
+         {} lists why (result.json `failures`; replay one with `jump simulate --from {} --failure \
+         KIND`)",
+        .dir.display(),
+        .dir.display()
+    )]
+    NothingSucceeded {
+        /// Evaluations made.
+        evaluations: usize,
+        /// The run folder.
+        dir: PathBuf,
+    },
     /// A CSV value could not be written.
     #[error(transparent)]
     Csv(#[from] CsvError),
@@ -74,11 +91,13 @@ pub enum Error {
 
 impl Error {
     /// The exit code a program should end with: [`EXIT_INPUT`] for bad input (a model, a
-    /// flag, a file's contents, a run folder in use or damaged), [`EXIT_FAILURE`] otherwise.
+    /// flag, a file's contents, a run folder in use or damaged), [`EXIT_NOTHING_SUCCEEDED`]
+    /// when every evaluation failed, [`EXIT_FAILURE`] otherwise.
     pub fn exit_code(&self) -> u8 {
         match self {
             Error::Input(_) | Error::Model(_) | Error::RunDir(_) | Error::Lock(_) => EXIT_INPUT,
             Error::Journal(JournalError::Parse { .. }) => EXIT_INPUT,
+            Error::NothingSucceeded { .. } => EXIT_NOTHING_SUCCEEDED,
             Error::Journal(_)
             | Error::Rollout(_)
             | Error::Optimize(_)

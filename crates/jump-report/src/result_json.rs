@@ -80,7 +80,15 @@ pub struct ResultJson {
     pub threads: usize,
     /// Best objective (minimised).
     pub objective: f64,
-    /// Highest point of the measurement point, m.
+    /// Whether the best rollout took off (left the ground with its centre of mass moving up,
+    /// for at least 20 ms): without a takeoff there was no jump, whatever `height_m` says.
+    #[serde(default)]
+    pub took_off: bool,
+    /// Flight height: the CoM's highest point in the first flight minus its height at
+    /// takeoff, m; null without a takeoff.
+    #[serde(default)]
+    pub flight_height_m: Option<f64>,
+    /// H, the paper's objective: the highest point of the measurement point, m.
     pub height_m: f64,
     /// CoM rise above the initial CoM, m.
     pub com_rise_m: f64,
@@ -265,6 +273,8 @@ impl ResultJson {
             seed: settings.cmaes.seed,
             threads: 1,
             objective: r.objective,
+            took_off: r.took_off,
+            flight_height_m: r.flight_height_m,
             height_m: r.height_m,
             com_rise_m: r.com_rise_m,
             com_dip_m: r.com_dip_m,

@@ -347,18 +347,12 @@ pub fn trajectory_sto(model: &Model, rec: &Trajectory) -> Result<String> {
     Ok(export::sto::storage("trajectory", &cols, &rows)?)
 }
 
-/// The title of a run's filmstrip and viewer: model, measurement point, height and CoM rise
-/// (with the distance objective: [`score_caption`]), and whether the run was interrupted (its
-/// best so far).
+/// The title of a run's filmstrip and viewer: model, measurement point and
+/// [`jump_caption`] (with the distance objective: [`score_caption`]), and whether the run was
+/// interrupted (its best so far).
 pub fn run_title(model: &Model, measure: &str, rec: &Trajectory, interrupted: bool) -> String {
     let what = match rec.objective {
-        Objective::Height => format!(
-            "{} ({}): height {} m, CoM rise {} m",
-            model.name(),
-            measure,
-            crate::format::fixed(rec.report.height_m, 3),
-            crate::format::fixed(rec.report.com_rise_m, 3),
-        ),
+        Objective::Height => format!("{} ({}): {}", model.name(), measure, jump_caption(&rec.report)),
         Objective::Distance => format!("{}: {}", model.name(), score_caption(&rec.report)),
     };
     format!(
@@ -369,6 +363,33 @@ pub fn run_title(model: &Model, measure: &str, rec: &Trajectory, interrupted: bo
             ""
         }
     )
+}
+
+/// A jump's figures in one line, as a biomechanist reads them first: the flight height (the
+/// CoM's apex minus its height at takeoff), the takeoff velocity and time, the CoM's rise
+/// above standing, then H (the paper's objective, the measured point's highest point); or
+/// plainly `no takeoff` when the model never left the ground with its CoM moving up.
+///
+/// ```
+/// let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../../models/fish.json");
+/// let model = std::sync::Arc::new(strand_sim::Model::from_file(path).unwrap());
+/// let problem = jump_opt::rollout::JumpProblem::new(model, Default::default()).unwrap();
+/// let report = problem.rollout(&vec![0.0; problem.dim()]).unwrap();
+/// assert!(jump_report::trajectory::jump_caption(&report).starts_with("no takeoff"));
+/// ```
+pub fn jump_caption(r: &RolloutReport) -> String {
+    let fixed = crate::format::fixed;
+    let h = format!("H {} m", fixed(r.height_m, 3));
+    match (r.flight_height_m, r.takeoff_com_vy_m_s, r.takeoff_time_s) {
+        (Some(flight), Some(vy), Some(t)) if r.took_off => format!(
+            "flight {} m, takeoff {} m/s at {} s, CoM rise {} m, {h}",
+            fixed(flight, 3),
+            fixed(vy, 2),
+            fixed(t, 3),
+            fixed(r.com_rise_m, 3),
+        ),
+        _ => format!("no takeoff, CoM rise {} m, {h}", fixed(r.com_rise_m, 3)),
+    }
 }
 
 /// The figures of a distance rollout in one line, as the titles and the terminal show them:

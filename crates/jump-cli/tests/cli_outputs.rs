@@ -37,7 +37,19 @@ fn expected_header(model: &str) -> Vec<String> {
     let muscles = names(&m, "muscles");
     cols.extend(muscles.iter().map(|n| format!("act_{n}")));
     cols.extend(muscles.iter().map(|n| format!("force_{n}_n")));
-    cols.extend(["com_x_m", "com_y_m", "measure_y_m", "phase"].map(String::from));
+    cols.extend(["com_x_m", "com_y_m", "measure_y_m"].map(String::from));
+    cols.extend(["grf_x_n", "grf_y_n"].map(String::from));
+    for j in names(&m, "joints") {
+        cols.extend([
+            format!("{j}_angle_rad"),
+            format!("{j}_velocity_rad_s"),
+            format!("{j}_moment_nm"),
+        ]);
+    }
+    for n in &muscles {
+        cols.extend([format!("fibre_{n}_m"), format!("fibre_velocity_{n}_m_s")]);
+    }
+    cols.push("phase".to_string());
     cols
 }
 
@@ -552,7 +564,7 @@ fn simulate_params_file_takes_best_params() {
     write_json(&params, &result["best_params"]);
     let (p, o) = (params.display().to_string(), t.join("sim").display().to_string());
     let r = run_ok(t.path(), &["simulate", "fish", "--params", &p, "--out", &o]);
-    assert!(r.stdout.contains("height"), "{}", r.describe());
+    assert!(r.stdout.contains(" H "), "{}", r.describe());
     let sim = read_json(&t.join("sim/result.json"));
     common::assert_same_bits(&sim["objective"], &result["objective"], "objective");
     common::assert_same_bits(&sim["best_params"], &result["best_params"], "best_params");
@@ -704,4 +716,93 @@ fn bench_on_cmaes_samples_with_the_rayon_schedule() {
     // Two threads, four rollouts of at least one step: the ideal schedule idles less than half.
     let ideal = num(r, "ideal_idle_fraction");
     assert!((0.0..0.5).contains(&ideal), "ideal idle {ideal}");
+}
+
+/// A jump's summary leads with the flight height, the takeoff velocity and the CoM's rise
+/// (result.json `took_off`, `flight_height_m`), and says plainly when there was no takeoff;
+/// trajectory.csv carries the ground reaction force, joint angles, velocities and muscle
+/// moments, and fibre lengths and velocities, and they obey the physics: no ground force in
+/// the air, and the vertical impulse of the ground less gravity's is the takeoff momentum.
+#[test]
+fn a_jump_leads_with_its_flight_and_the_trajectory_has_the_kinetics() {
+    let t = TempDir::new("a_jump_leads_with_its_flight");
+    let fixture = format!(
+        "{}/../jump-opt/tests/fixtures/human_robust_optimum.json",
+        env!("CARGO_MANIFEST_DIR")
+    );
+    let out = t.join("jump");
+    let o = out.display().to_string();
+    let r = run_ok(
+        t.path(),
+        &["simulate", "human", "--params", &fixture, "--out", &o],
+    );
+    let res = read_json(&out.join("result.json"));
+    assert_eq!(res["took_off"], true, "{res}");
+    let (flight, vy) = (num(&res, "flight_height_m"), num(&res, "takeoff_com_vy_m_s"));
+    assert!((flight - vy * vy / (2.0 * 9.81)).abs() < 0.01 * flight, "{res}");
+    let last = r.stdout.lines().last().unwrap_or_default();
+    assert!(
+        last.starts_with(&format!("flight {flight:.3} m, takeoff {vy:.2} m/s")),
+        "{}",
+        r.describe()
+    );
+    let csv = read_csv(&out.join("trajectory.csv"));
+    let model = repo_model("human");
+    let mass: f64 = ["bodies", "muscles"]
+        .iter()
+        .flat_map(|l| model[l].as_array().unwrap())
+        .map(|x| x["mass"].as_f64().unwrap_or(0.0))
+        .sum();
+    let (time, grf) = (csv.column("time_s"), csv.column("grf_y_n"));
+    let h = time[1] - time[0];
+    let takeoff = num(&res, "takeoff_time_s");
+    let mut impulse = 0.0;
+    for (k, p) in csv.phases.iter().enumerate().skip(1) {
+        if ["flight", "apex", "descent"].contains(&p.as_str()) {
+            assert!(grf[k].abs() < 1e-6, "row {k} in the air: GRF {} N", grf[k]);
+        }
+        if time[k] < takeoff - 0.5 * h {
+            impulse += (grf[k] - mass * 9.81) * h;
+        }
+    }
+    // The model starts at rest: the ground's impulse less gravity's is the momentum at takeoff
+    // (its CoM velocity there is the step's mean, hence the tolerance).
+    assert!(
+        (impulse - mass * vy).abs() < 0.03 * mass * vy,
+        "impulse {impulse} N s, takeoff momentum {} N s",
+        mass * vy
+    );
+    let (ankle, foot, shank) = (
+        csv.column("ankle_angle_rad"),
+        csv.column("foot_angle_rad"),
+        csv.column("shank_angle_rad"),
+    );
+    for k in 0..ankle.len() {
+        assert!((ankle[k] - (shank[k] - foot[k])).abs() < 1e-12, "row {k}");
+    }
+    let knee = csv.column("knee_moment_nm");
+    assert!(knee.iter().any(|m| m.abs() > 50.0), "the knee's muscles pull");
+    let vas = csv.column("fibre_VAS_m");
+    assert!(vas.iter().all(|l| *l > 0.0 && *l < 0.5), "VAS fibre length in m");
+    // No takeoff: said plainly.
+    let params = t.join("zero.json");
+    let zero: serde_json::Map<String, Value> = names(&model, "muscles")
+        .into_iter()
+        .map(|m| (m, serde_json::json!(vec![0.0; 6])))
+        .collect();
+    write_json(&params, &serde_json::json!({ "best_params": zero }));
+    let out = t.join("still");
+    let r = run_ok(
+        t.path(),
+        &[
+            "simulate",
+            "human",
+            "--params",
+            &params.display().to_string(),
+            "--out",
+            &out.display().to_string(),
+        ],
+    );
+    assert!(r.stdout.contains("no takeoff"), "{}", r.describe());
+    assert_eq!(read_json(&out.join("result.json"))["took_off"], false);
 }

@@ -256,6 +256,30 @@ pub struct StepCheckCandidate {
 }
 
 impl ResultJson {
+    /// The best rollout's headline figures ([`crate::format::JumpFigures::caption`]).
+    pub fn figures(&self) -> crate::format::JumpFigures {
+        crate::format::JumpFigures {
+            took_off: self.took_off,
+            flight_height_m: self.flight_height_m,
+            takeoff_velocity_m_s: self.takeoff_com_vy_m_s,
+            takeoff_time_s: self.takeoff_time_s,
+            com_rise_m: self.com_rise_m,
+            height_m: self.height_m,
+        }
+    }
+
+    /// How the best rollout went, for a sweep's `status`: `ok` (a jump), `no takeoff` (the
+    /// model never left the ground with its CoM moving up) or `fallen`.
+    pub fn jump_status(&self) -> &'static str {
+        if self.stop_reason == "fallen" {
+            "fallen"
+        } else if !self.took_off {
+            "no takeoff"
+        } else {
+            "ok"
+        }
+    }
+
     /// The `result.json` of one replayed rollout `rec` of `params` under `settings`, as `jump
     /// simulate` writes it: one evaluation on one thread, no generations, no wall time.
     /// `jump optimize` overrides the optimiser's fields (threads, objective, evaluations,

@@ -205,6 +205,15 @@ pub struct Merged {
     pub longest: Option<(usize, f64)>,
 }
 
+/// A finished case's flight height and takeoff velocity: 0 m and NaN without a takeoff (a
+/// model that never left the ground flew no height).
+fn case_jump(r: &ResultJson) -> [f64; 2] {
+    match (r.took_off, r.flight_height_m) {
+        (true, Some(f)) => [f, r.takeoff_com_vy_m_s.unwrap_or(f64::NAN)],
+        _ => [0.0, f64::NAN],
+    }
+}
+
 /// The distance of a finished case's best rollout, if it was scored by the distance.
 fn case_distance(r: &ResultJson) -> Option<f64> {
     r.distance.as_ref().and_then(|d| d.distance_m)
@@ -220,14 +229,20 @@ pub fn merge(dir: &Path, plan: &SweepPlan) -> Result<Merged> {
         .map(|i| case_state(&dir.join(case_name(i))))
         .collect();
     let distance = plan.scores_distance();
-    let mut numeric: Vec<String> = vec!["case".into(), "height_m".into()];
+    let mut numeric: Vec<String> = vec![
+        "case".into(),
+        "flight_height_m".into(),
+        "takeoff_velocity_m_s".into(),
+        "height_m".into(),
+    ];
     if distance {
         numeric.push("distance_m".into());
     }
     numeric.extend(["com_rise_m", "objective", "evaluations"].map(String::from));
-    // A row's numbers in the order of `numeric`.
-    let numbers = |case: f64, height: f64, d: f64, rest: [f64; 3]| {
-        let mut row = vec![case, height];
+    // A row's numbers in the order of `numeric`: the case, the flight height and takeoff
+    // velocity (0 and NaN without a takeoff), H, ...
+    let numbers = |case: f64, jump: [f64; 2], height: f64, d: f64, rest: [f64; 3]| {
+        let mut row = vec![case, jump[0], jump[1], height];
         if distance {
             row.push(d);
         }
@@ -247,10 +262,11 @@ pub fn merge(dir: &Path, plan: &SweepPlan) -> Result<Merged> {
         let status = match state {
             CaseState::Done(rr) => {
                 text.push(rr.stop_reason.clone());
-                text.push("ok".into());
+                text.push(rr.jump_status().into());
                 w.row(
                     &numbers(
                         number,
+                        case_jump(rr),
                         rr.height_m,
                         case_distance(rr).unwrap_or(f64::NAN),
                         [rr.com_rise_m, rr.objective, rr.evaluations as f64],
@@ -275,7 +291,13 @@ pub fn merge(dir: &Path, plan: &SweepPlan) -> Result<Merged> {
         text.push(String::new());
         text.push(status);
         w.row(
-            &numbers(number, f64::NAN, f64::NAN, [f64::NAN, f64::NAN, 0.0]),
+            &numbers(
+                number,
+                [f64::NAN; 2],
+                f64::NAN,
+                f64::NAN,
+                [f64::NAN, f64::NAN, 0.0],
+            ),
             &text,
         )?;
     }
@@ -288,14 +310,14 @@ pub fn merge(dir: &Path, plan: &SweepPlan) -> Result<Merged> {
             .zip(&states)
             .filter_map(|(c, s)| match s {
                 CaseState::Done(rr) if distance => Some((c.values[ai].as_f64()?, case_distance(rr)?)),
-                CaseState::Done(rr) => Some((c.values[ai].as_f64()?, rr.height_m)),
+                CaseState::Done(rr) => Some((c.values[ai].as_f64()?, case_jump(rr)[0])),
                 _ => None,
             })
             .collect();
         let (y_label, series) = if distance {
             ("distance (m)", "distance_m")
         } else {
-            ("height (m)", "height_m")
+            ("flight height (m)", "flight_height_m")
         };
         let plot = LinePlot {
             markers: true,

@@ -46,10 +46,81 @@ pub struct Trajectory {
     /// With the distance objective: the rearmost foot point's x at each state, m (empty for the
     /// height objective).
     pub rear_foot_x: Vec<f64>,
+    /// The biomechanics of each state ([`Kinetics`]).
+    pub kinetics: Vec<Kinetics>,
     /// What the rollout was scored by.
     pub objective: Objective,
     /// The rollout's report.
     pub report: RolloutReport,
+}
+
+/// What OpenSim and SCONE users read from a motion, at one state of a [`Trajectory`].
+#[derive(Debug, Clone, PartialEq)]
+pub struct Kinetics {
+    /// Ground reaction force `[horizontal, vertical]`, N: the change of the model's linear
+    /// momentum over the step that ended at this state, less gravity's (the integrator's
+    /// momentum, [`observe::momentum`], so it is exact for the simulated motion). The initial
+    /// state repeats the first step's.
+    pub grf: [f64; 2],
+    /// Each joint's angle, `angle(child) - angle(parent)`, rad.
+    pub joint_angle: Vec<f64>,
+    /// Each joint's angular velocity (the mean over the step that ended here), rad/s.
+    pub joint_velocity: Vec<f64>,
+    /// The muscles' net moment about each joint ([`observe::joint_muscle_moments`]), N m.
+    pub joint_moment: Vec<f64>,
+    /// Each muscle's fibre length, m ([`observe::fibre_length`] times L_opt).
+    pub fibre_length: Vec<f64>,
+    /// Each muscle's fibre velocity (the change of the fibre length over the step that ended
+    /// here; 0 at the initial state), m/s.
+    pub fibre_velocity: Vec<f64>,
+}
+
+impl Kinetics {
+    /// The kinetics of every state of a rollout, in order.
+    fn of_states(model: &Model, states: &[State]) -> Vec<Kinetics> {
+        let mut ws = Workspace::new(model);
+        let mass = observe::total_mass(model);
+        let weight = [mass * model.gravity[0], mass * model.gravity[1]];
+        let momenta: Vec<[f64; 2]> = states
+            .iter()
+            .map(|s| observe::momentum(model, s, &mut ws).linear)
+            .collect();
+        let nm = model.muscles.len();
+        let mut out: Vec<Kinetics> = Vec::with_capacity(states.len());
+        for (k, s) in states.iter().enumerate() {
+            let grf = if states.len() < 2 {
+                [-weight[0], -weight[1]]
+            } else {
+                let (a, b) = if k == 0 { (0, 1) } else { (k - 1, k) };
+                let h = states[b].time - states[a].time;
+                [0, 1].map(|i| (momenta[b][i] - momenta[a][i]) / h - weight[i])
+            };
+            let rel = |x: &[f64], j: &strand_sim::model::Joint| x[3 * j.child + 2] - x[3 * j.parent + 2];
+            let fibre_length: Vec<f64> = (0..nm)
+                .map(|m| observe::fibre_length(model, s, m) * model.muscles[m].params.optimal_length)
+                .collect();
+            let fibre_velocity = match out.last() {
+                Some(prev) if k > 0 => {
+                    let h = s.time - states[k - 1].time;
+                    fibre_length
+                        .iter()
+                        .zip(&prev.fibre_length)
+                        .map(|(l, p)| (l - p) / h)
+                        .collect()
+                }
+                _ => vec![0.0; nm],
+            };
+            out.push(Kinetics {
+                grf,
+                joint_angle: model.joints.iter().map(|j| rel(&s.q, j)).collect(),
+                joint_velocity: model.joints.iter().map(|j| rel(&s.v, j)).collect(),
+                joint_moment: observe::joint_muscle_moments(model, s, &mut ws),
+                fibre_length,
+                fibre_velocity,
+            });
+        }
+        out
+    }
 }
 
 impl Trajectory {
@@ -97,7 +168,9 @@ impl Trajectory {
             (Objective::Distance, Some(feet)) => states.iter().map(|s| feet.rearmost_x(s)).collect(),
             _ => Vec::new(),
         };
+        let kinetics = Kinetics::of_states(&model, &states);
         Ok(Trajectory {
+            kinetics,
             states,
             phases,
             forces,
@@ -127,6 +200,7 @@ pub fn trajectory_csv(model: &Model, rec: &Trajectory) -> Result<String> {
         cols.push(format!("force_{}_n", m.name));
     }
     cols.extend(["com_x_m", "com_y_m", "measure_y_m"].map(String::from));
+    cols.extend(kinetics_columns(model, "_"));
     if !rec.rear_foot_x.is_empty() {
         cols.push("rear_foot_x_m".to_string());
     }
@@ -142,12 +216,45 @@ pub fn trajectory_csv(model: &Model, rec: &Trajectory) -> Result<String> {
         row.extend_from_slice(&rec.forces[k]);
         row.extend_from_slice(&rec.com[k]);
         row.push(rec.measure_y[k]);
+        rec.kinetics[k].extend_row(&mut row);
         if let Some(x) = rec.rear_foot_x.get(k) {
             row.push(*x);
         }
         w.row(&row, &[rec.phases[k].name()])?;
     }
     Ok(w.finish())
+}
+
+/// The names of the [`Kinetics`] columns of `trajectory.csv` and `trajectory.sto`, in the
+/// order of [`Kinetics::extend_row`]: `grf_x_n`, `grf_y_n`; per joint `<joint>_angle_rad`,
+/// `<joint>_velocity_rad_s`, `<joint>_moment_nm`; per muscle `fibre_<muscle>_m`,
+/// `fibre_velocity_<muscle>_m_s` (`sep` joins the parts: `_` in the CSV, `.` in the .sto, as
+/// OpenSim names a component's outputs).
+fn kinetics_columns(model: &Model, sep: &str) -> Vec<String> {
+    let mut cols = vec![format!("grf_x{sep}n"), format!("grf_y{sep}n")];
+    for j in &model.joints {
+        cols.push(format!("{}{sep}angle_rad", j.name));
+        cols.push(format!("{}{sep}velocity_rad_s", j.name));
+        cols.push(format!("{}{sep}moment_nm", j.name));
+    }
+    for m in &model.muscles {
+        cols.push(format!("fibre_{}{sep}m", m.name));
+        cols.push(format!("fibre_velocity_{}{sep}m_s", m.name));
+    }
+    cols
+}
+
+impl Kinetics {
+    /// Appends this state's values in the order of [`kinetics_columns`].
+    fn extend_row(&self, row: &mut Vec<f64>) {
+        row.extend_from_slice(&self.grf);
+        for j in 0..self.joint_angle.len() {
+            row.extend([self.joint_angle[j], self.joint_velocity[j], self.joint_moment[j]]);
+        }
+        for m in 0..self.fibre_length.len() {
+            row.extend([self.fibre_length[m], self.fibre_velocity[m]]);
+        }
+    }
 }
 
 /// First time each muscle's activation exceeds 0.5.
@@ -322,25 +429,29 @@ pub fn coordinate_names(model: &Model) -> Vec<String> {
 /// `trajectory.sto` (OpenSim Storage, version 1): one row per state; `time`, the generalised
 /// coordinates ([`coordinate_names`]), their speeds (`<coordinate>_u`: the mean velocity over
 /// the step that ended at the row's time, the simulator's leapfrog velocity),
-/// `<muscle>.activation`, and the centre of mass `com_x`, `com_y`. Lengths in m, angles in
-/// radians.
+/// `<muscle>.activation`, the centre of mass `com_x`, `com_y`, then the [`Kinetics`]
+/// (`grf_x.n`, `grf_y.n`, `<joint>.angle_rad`, `<joint>.velocity_rad_s`, `<joint>.moment_nm`,
+/// `fibre_<muscle>.m`, `fibre_velocity_<muscle>.m_s`). Lengths in m, angles in radians.
 pub fn trajectory_sto(model: &Model, rec: &Trajectory) -> Result<String> {
     let coords = coordinate_names(model);
     let mut cols: Vec<String> = coords.clone();
     cols.extend(coords.iter().map(|c| format!("{c}_u")));
     cols.extend(model.muscles.iter().map(|m| format!("{}.activation", m.name)));
     cols.extend(["com_x", "com_y"].map(String::from));
+    cols.extend(kinetics_columns(model, "."));
     let rows: Vec<Vec<f64>> = rec
         .states
         .iter()
         .zip(&rec.com)
-        .map(|(s, com)| {
+        .zip(&rec.kinetics)
+        .map(|((s, com), kin)| {
             let mut row = Vec::with_capacity(cols.len() + 1);
             row.push(s.time);
             row.extend_from_slice(&s.q);
             row.extend_from_slice(&s.v);
             row.extend_from_slice(&s.activation);
             row.extend_from_slice(com);
+            kin.extend_row(&mut row);
             row
         })
         .collect();
@@ -378,18 +489,15 @@ pub fn run_title(model: &Model, measure: &str, rec: &Trajectory, interrupted: bo
 /// assert!(jump_report::trajectory::jump_caption(&report).starts_with("no takeoff"));
 /// ```
 pub fn jump_caption(r: &RolloutReport) -> String {
-    let fixed = crate::format::fixed;
-    let h = format!("H {} m", fixed(r.height_m, 3));
-    match (r.flight_height_m, r.takeoff_com_vy_m_s, r.takeoff_time_s) {
-        (Some(flight), Some(vy), Some(t)) if r.took_off => format!(
-            "flight {} m, takeoff {} m/s at {} s, CoM rise {} m, {h}",
-            fixed(flight, 3),
-            fixed(vy, 2),
-            fixed(t, 3),
-            fixed(r.com_rise_m, 3),
-        ),
-        _ => format!("no takeoff, CoM rise {} m, {h}", fixed(r.com_rise_m, 3)),
+    crate::format::JumpFigures {
+        took_off: r.took_off,
+        flight_height_m: r.flight_height_m,
+        takeoff_velocity_m_s: r.takeoff_com_vy_m_s,
+        takeoff_time_s: r.takeoff_time_s,
+        com_rise_m: r.com_rise_m,
+        height_m: r.height_m,
     }
+    .caption()
 }
 
 /// The figures of a distance rollout in one line, as the titles and the terminal show them:

@@ -473,16 +473,10 @@ pub fn muscle_generalized_force(model: &Model, state: &State, ws: &mut Workspace
     q
 }
 
-/// Moment arm (m) of muscle `m` about joint `j` at `state`: minus the derivative of the path
-/// length with respect to the joint angle, rotating the child side of the joint.
-///
-/// Computed by central differences of the muscle path length over a small rotation of the
-/// joint's child body about the joint anchor, with every body on the child side moved along.
-pub fn moment_arm(model: &Model, state: &State, m: usize, j: usize) -> f64 {
+/// The bodies on the child side of joint `j`: reachable from its child without crossing it.
+fn child_side(model: &Model, j: usize) -> Vec<bool> {
     let joint = &model.joints[j];
-    // Bodies on the child side: reachable from the child without crossing joint j.
-    let nb = model.bodies.len();
-    let mut side = vec![false; nb];
+    let mut side = vec![false; model.bodies.len()];
     side[joint.child] = true;
     let mut changed = true;
     while changed {
@@ -499,20 +493,67 @@ pub fn moment_arm(model: &Model, state: &State, m: usize, j: usize) -> f64 {
             }
         }
     }
+    side
+}
+
+/// Moment arm (m) of muscle `m` about joint `j` at `state`: minus the derivative of the path
+/// length with respect to the joint angle, rotating the child side of the joint.
+///
+/// Computed by central differences of the muscle path length over a small rotation of the
+/// joint's child body about the joint anchor, with every body on the child side moved along.
+pub fn moment_arm(model: &Model, state: &State, m: usize, j: usize) -> f64 {
+    let joint = &model.joints[j];
+    let side = child_side(model, j);
     let pivot = body_point(&state.q, joint.child, joint.child_anchor).0;
     let rotated = |d: f64| {
         let mut s = state.clone();
         let (sn, cs) = d.sin_cos();
-        for b in 0..nb {
-            if side[b] {
-                let (x, y) = (s.q[3 * b] - pivot[0], s.q[3 * b + 1] - pivot[1]);
-                s.q[3 * b] = pivot[0] + cs * x - sn * y;
-                s.q[3 * b + 1] = pivot[1] + sn * x + cs * y;
-                s.q[3 * b + 2] += d;
-            }
+        for (b, _) in side.iter().enumerate().filter(|(_, on)| **on) {
+            let (x, y) = (s.q[3 * b] - pivot[0], s.q[3 * b + 1] - pivot[1]);
+            s.q[3 * b] = pivot[0] + cs * x - sn * y;
+            s.q[3 * b + 1] = pivot[1] + sn * x + cs * y;
+            s.q[3 * b + 2] += d;
         }
         muscle_length(model, &s, m)
     };
     let d = 1e-6;
     -(rotated(d) - rotated(-d)) / (2.0 * d)
+}
+
+/// The muscles' net moment about every joint at `state` and its activations, N m, in the
+/// order of the model's joints: the virtual work of the muscles' generalised force
+/// ([`muscle_generalized_force`], the step's own) over a unit rotation of the joint's child
+/// side about the joint's anchor. Positive: the moment turns the child counter-clockwise
+/// relative to the parent (it increases the joint angle, as a positive
+/// [`moment_arm`] times a tension does). Uses `ws` as scratch.
+///
+/// ```
+/// use strand_sim::{observe, Model, Workspace};
+/// let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../../models/human.json");
+/// let model = Model::from_file(path).unwrap();
+/// let mut state = model.initial_state();
+/// let mut ws = Workspace::new(&model);
+/// let relaxed = observe::joint_muscle_moments(&model, &state, &mut ws);
+/// assert_eq!(relaxed.len(), model.joints.len());
+/// state.activation.iter_mut().for_each(|a| *a = 1.0);
+/// let active = observe::joint_muscle_moments(&model, &state, &mut ws);
+/// assert!(active.iter().zip(&relaxed).any(|(a, r)| (a - r).abs() > 10.0));
+/// ```
+pub fn joint_muscle_moments(model: &Model, state: &State, ws: &mut Workspace) -> Vec<f64> {
+    let gq = muscle_generalized_force(model, state, ws);
+    (0..model.joints.len())
+        .map(|j| {
+            let joint = &model.joints[j];
+            let pivot = body_point(&state.q, joint.child, joint.child_anchor).0;
+            child_side(model, j)
+                .iter()
+                .enumerate()
+                .filter(|(_, on)| **on)
+                .map(|(b, _)| {
+                    let (x, y) = (state.q[3 * b] - pivot[0], state.q[3 * b + 1] - pivot[1]);
+                    -y * gq[3 * b] + x * gq[3 * b + 1] + gq[3 * b + 2]
+                })
+                .sum()
+        })
+        .collect()
 }

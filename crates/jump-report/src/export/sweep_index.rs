@@ -121,13 +121,12 @@ pub fn sweep_index_html(dir: &Path, title: &str, cases: &[IndexCase<'_>], plots:
             Ok(r) => {
                 let _ = write!(
                     h,
-                    "<p>{}height {} m, CoM rise {} m, objective {}, {} evaluations, stop {}",
+                    "<p>{}{}, objective {}, {} evaluations, stop {}",
                     match distance(r) {
                         Some(Some(d)) => format!("distance {} m, ", num(d)),
                         _ => String::new(),
                     },
-                    num(r.height_m),
-                    num(r.com_rise_m),
+                    xml_escape(&r.figures().caption()),
                     crate::format::fixed(r.objective, 4),
                     r.evaluations,
                     xml_escape(&r.stop_reason)

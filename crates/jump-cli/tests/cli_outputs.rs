@@ -184,13 +184,14 @@ fn trajectory_csv_has_every_column_and_one_row_per_state() {
             assert!((0.0..=1.0).contains(a), "activation {a}");
         }
     }
-    // The takeoff is where the stance phase ends; a landing stop is the last row.
+    // The takeoff is the first flight row (a scuff's rows read stance); a landing stop is the
+    // last row.
     if let Some(takeoff) = result["takeoff_time_s"].as_f64() {
         let k = csv
             .phases
             .iter()
-            .position(|p| p != "stance")
-            .expect("no airborne row");
+            .position(|p| p == "flight")
+            .expect("no flight row");
         assert!(
             (csv.rows[k][0] - takeoff).abs() < 0.5 * dt,
             "takeoff {takeoff} vs row time {}",

@@ -33,7 +33,8 @@ use strand_sim::{observe, spec::NodeKind, Model, State, Workspace};
 pub struct Trajectory {
     /// States after each step, with the initial state first.
     pub states: Vec<State>,
-    /// Phase of each state.
+    /// Phase of each state (a scuff's few airborne steps, whose takeoff the phase machine
+    /// forgot, read `stance`).
     pub phases: Vec<Phase>,
     /// First-segment tension of each muscle at each state, N.
     pub forces: Vec<Vec<f64>>,
@@ -168,6 +169,7 @@ impl Trajectory {
             (Objective::Distance, Some(feet)) => states.iter().map(|s| feet.rearmost_x(s)).collect(),
             _ => Vec::new(),
         };
+        forget_scuffs(&mut phases);
         let kinetics = Kinetics::of_states(&model, &states);
         Ok(Trajectory {
             kinetics,
@@ -181,6 +183,24 @@ impl Trajectory {
             objective,
             report,
         })
+    }
+}
+
+/// Relabels each scuff as `stance`: a run of `flight` rows that the phase machine ended by
+/// going back to `stance` (feet down again within [`jump_opt::phase::MIN_FLIGHT_S`]: the
+/// takeoff was forgotten), so that the phases read stance, flight, ... once per real flight.
+fn forget_scuffs(phases: &mut [Phase]) {
+    let mut k = 0;
+    while k < phases.len() {
+        if phases[k] != Phase::Flight {
+            k += 1;
+            continue;
+        }
+        let end = (k..phases.len()).find(|&i| phases[i] != Phase::Flight);
+        if let Some(e) = end.filter(|&e| phases[e] == Phase::Stance) {
+            phases[k..e].fill(Phase::Stance);
+        }
+        k = end.unwrap_or(phases.len());
     }
 }
 
@@ -560,4 +580,26 @@ pub fn write_motion_files(out: &Path, model: &Model, rec: &Trajectory, title: &s
         write_atomic(out.join(name), text).map_err(|e| Error::writing(out.join(name), e))?;
     }
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_scuff_reads_stance_and_a_real_flight_keeps_its_phases() {
+        use Phase::*;
+        let mut p = vec![
+            Stance, Flight, Flight, Stance, Stance, Flight, Flight, Apex, Descent, Landing,
+        ];
+        forget_scuffs(&mut p);
+        assert_eq!(
+            p,
+            [Stance, Stance, Stance, Stance, Stance, Flight, Flight, Apex, Descent, Landing]
+        );
+        // A flight still under way at the end is kept.
+        let mut p = vec![Stance, Flight, Flight];
+        forget_scuffs(&mut p);
+        assert_eq!(p, [Stance, Flight, Flight]);
+    }
 }

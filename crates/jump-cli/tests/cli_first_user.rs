@@ -202,9 +202,9 @@ fn an_unphysical_tension_or_body_speed_is_a_failed_evaluation() {
         "the reason names the muscle and the limit: {}",
         r.describe()
     );
-    // An optimisation counts every such rollout as failed.
+    // An optimisation counts every such rollout as failed; as every one failed, it exits 3.
     let out = t.join("opt");
-    run_ok(
+    let r = common::run(
         t.path(),
         &[
             "optimize",
@@ -220,6 +220,7 @@ fn an_unphysical_tension_or_body_speed_is_a_failed_evaluation() {
             out.to_str().unwrap(),
         ],
     );
+    assert_eq!(r.code, Some(3), "{}", r.describe());
     let res = read_json(&out.join("result.json"));
     assert_eq!(res["failed_evaluations"], 4, "{res}");
     assert_eq!(res["stop_reason"], "unphysical");

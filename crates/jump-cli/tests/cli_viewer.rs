@@ -7,7 +7,7 @@
 
 use crate::common;
 
-use common::{optimize_fish, read_csv, run, run_ok, TempDir};
+use common::{optimize_fish, read_csv, repo_model, run, run_ok, TempDir};
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 use std::process::Command;
@@ -129,11 +129,13 @@ fn trajectory_sto_holds_the_rollout_of_trajectory_csv() {
         sto.column("body_y_u").iter().any(|u| u.abs() > 0.1),
         "the body moves"
     );
+    let joints = common::names(&repo_model("fish"), "joints").len();
     assert_eq!(
         sto.columns.len(),
-        1 + 2 * coords.len() + muscles.len() + 2,
-        "time, coordinates, speeds, activations, centre of mass"
+        1 + 2 * coords.len() + muscles.len() + 2 + 2 + 3 * joints + 2 * muscles.len(),
+        "time, coordinates, speeds, activations, centre of mass, ground force, joints, fibres"
     );
+    assert!(sto.columns.iter().any(|c| c == "grf_y.n"), "{:?}", sto.columns);
     opensim_reads(&out.join("trajectory.sto"), &sto);
 }
 
@@ -332,7 +334,8 @@ fn sweep_folder_gets_an_index_of_its_cases() {
         .lines()
         .skip(1)
         .map(|l| {
-            let h: f64 = l.split(',').nth(1).unwrap().parse().unwrap();
+            // case, flight_height_m, takeoff_velocity_m_s, height_m, ...
+            let h: f64 = l.split(',').nth(3).unwrap().parse().unwrap();
             format!("<td>{h:.3}</td>")
         })
         .collect();

@@ -529,7 +529,8 @@ pub fn moment_arm(model: &Model, state: &State, m: usize, j: usize) -> f64 {
 ///
 /// ```
 /// use strand_sim::{observe, Model, Workspace};
-/// let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../../models/human.json");
+/// // The ostrich's tendons are rigid: its tensions follow the activation at once.
+/// let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../../models/ostrich.json");
 /// let model = Model::from_file(path).unwrap();
 /// let mut state = model.initial_state();
 /// let mut ws = Workspace::new(&model);

@@ -57,6 +57,9 @@ pub struct SolverStats {
     /// Steps whose post-stabilisation found a violation above its tolerance and projected
     /// (the others skipped the projection).
     pub projections: u64,
+    /// Violated inequality rows the projections let go of because their multiplier came out
+    /// negative (the row would have pulled; `QpWorkspace::project`'s active-set step).
+    pub projection_releases: u64,
     /// Steps split at the moment a contact point reached the ground (two sub-steps).
     pub impact_splits: u64,
     /// Velocity solves repeated with the force-velocity law re-linearised at the last solve's

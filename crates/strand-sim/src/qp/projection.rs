@@ -11,8 +11,17 @@ impl QpWorkspace {
     /// `ineq`, target), with the rows and the factor of the step's velocity QP `problem` (its
     /// linear term is not read). When only equality rows take part and the fast path
     /// factorised a Schur complement, its leading block (the equality rows lead every active
-    /// set) is reused as it is. Fails with [`QpStatus::NonFinite`] for a non-finite correction
-    /// and [`QpStatus::InconsistentRows`] for inconsistent targets of dependent rows (then `dq`
+    /// set) is reused as it is.
+    ///
+    /// An inequality row is held only while it pushes: where a held row's multiplier comes
+    /// out negative (it would pull the bodies into the constraint, as two nearly parallel
+    /// ground rows with slightly different depths do), the row with the most negative one is
+    /// released and the projection made again, until every held row's multiplier is at least
+    /// zero (at most `extra.len()` more solves; where none is negative, the first solve is the
+    /// result). Returns how many rows were released.
+    ///
+    /// Fails with [`QpStatus::NonFinite`] for a non-finite correction and
+    /// [`QpStatus::InconsistentRows`] for inconsistent targets of dependent rows (then `dq`
     /// is not to be used).
     #[inline(never)]
     pub fn project(
@@ -22,50 +31,89 @@ impl QpWorkspace {
         extra: &[(u32, f64)],
         tol: f64,
         dq: &mut [f64],
-    ) -> Result<(), QpStatus> {
+    ) -> Result<u32, QpStatus> {
         let (fac, eq, ineq) = (problem.factor, problem.eq, problem.ineq);
         self.sync(fac);
         let m_eq = eq.len;
-        let m = m_eq + extra.len();
         let mut rows = std::mem::take(&mut self.p_rows);
         rows.clear();
         rows.extend(0..m_eq);
         rows.extend(extra.iter().map(|&(i, _)| m_eq + i as usize));
         self.p_b[..m_eq].copy_from_slice(&b_eq[..m_eq]);
-        for (b, &(_, t)) in self.p_b[m_eq..m].iter_mut().zip(extra) {
+        for (b, &(_, t)) in self.p_b[m_eq..m_eq + extra.len()].iter_mut().zip(extra) {
             *b = t;
         }
+        let mut released = 0u32;
+        let outcome = loop {
+            let reused = match self.project_rows(problem, &rows, tol, dq) {
+                Ok(reused) => reused,
+                Err(status) => break Err(status),
+            };
+            let m = rows.len();
+            let dropped = if reused { &self.dropped } else { &self.p_dropped };
+            // The held inequality row that pulls hardest (a dependent row has no multiplier).
+            let mut pulls: Option<usize> = None;
+            for p in m_eq..m {
+                if !dropped[p] && self.lam[p] < 0.0 && pulls.is_none_or(|w| self.lam[p] < self.lam[w]) {
+                    pulls = Some(p);
+                }
+            }
+            match pulls {
+                Some(p) => {
+                    rows.remove(p);
+                    self.p_b.copy_within(p + 1..m, p);
+                    released += 1;
+                }
+                None => {
+                    break self
+                        .check_projection(eq, ineq, &rows, dropped, tol, dq)
+                        .map(|()| released)
+                }
+            }
+        };
+        self.p_rows = rows;
+        outcome
+    }
+
+    /// One projection onto `rows` (targets `self.p_b`): `dq`, and the rows' multipliers in
+    /// `self.lam`. Returns whether the fast path's Schur factor was used as it is (its
+    /// dependent rows are then `self.dropped`, else `self.p_dropped`).
+    fn project_rows(
+        &mut self,
+        problem: &QpProblem,
+        rows: &[usize],
+        tol: f64,
+        dq: &mut [f64],
+    ) -> Result<bool, QpStatus> {
+        let (fac, eq, ineq) = (problem.factor, problem.eq, problem.ineq);
+        let m_eq = eq.len;
+        let m = rows.len();
         if let Some(sp) = self.sparse.as_mut() {
-            // The velocity solve's factorisation where these rows are among its rows, else one
-            // factorisation of H with these rows; the right-hand side is (0, t).
-            let mut lam = std::mem::take(&mut self.lam);
+            // The velocity solve's factorisation (or the last projection's) where these rows
+            // are among its rows, else one factorisation of H with these rows; the right-hand
+            // side is (0, t).
+            let lam = &mut self.lam;
             lam[..m].copy_from_slice(&self.p_b[..m]);
             // The subset solve loses digits where a freed row is nearly dependent on the
             // wanted ones: its result stands only if the wanted rows hold to the tolerance.
-            let by_subset = sp.solve_subset(fac.epoch, &rows, &mut lam[..m], dq, &mut self.p_dropped[..m])
-                && rows_hold(eq, ineq, &rows, &self.p_b[..m], tol, dq);
+            let by_subset = sp.solve_subset(fac.epoch, rows, &mut lam[..m], dq, &mut self.p_dropped[..m])
+                && rows_hold(eq, ineq, rows, &self.p_b[..m], tol, dq);
             if !by_subset {
-                if let Err(f) = sp.factor(problem.hessian, fac.epoch, eq, ineq, &rows) {
-                    self.lam = lam;
-                    self.p_rows = rows;
-                    return Err(failure_status(f));
-                }
+                sp.factor(problem.hessian, fac.epoch, eq, ineq, rows)
+                    .map_err(failure_status)?;
                 lam[..m].copy_from_slice(&self.p_b[..m]);
                 sp.solve(None, &mut lam[..m], dq, &mut self.p_dropped[..m]);
             }
-            self.lam = lam;
-            let outcome = self.check_projection(eq, ineq, &rows, &self.p_dropped, tol, dq);
-            self.p_rows = rows;
-            return outcome;
+            return Ok(false);
         }
         self.pending.clear();
-        self.pending.extend_from_slice(&rows);
+        self.pending.extend_from_slice(rows);
         self.prepare(fac, eq, ineq);
         // The equality rows lead the last active set of the fast path: its Schur factor's
         // leading block is theirs. Reuse it as it is (only equality rows), or border it with
         // the extra rows; without it, factorise from scratch.
         let lead = if self.s_valid && self.s_m >= m_eq { m_eq } else { 0 };
-        let reuse = extra.is_empty() && lead == m_eq && self.s_valid;
+        let reuse = m == m_eq && lead == m_eq && self.s_valid;
         if !reuse {
             let mut ps = std::mem::take(&mut self.p_s);
             for i in 0..lead {
@@ -75,7 +123,7 @@ impl QpWorkspace {
             }
             self.p_dropped[..lead].copy_from_slice(&self.dropped[..lead]);
             self.p_inv[..lead].copy_from_slice(&self.s_inv[..lead]);
-            self.schur(&rows, lead, &mut ps);
+            self.schur(rows, lead, &mut ps);
             self.p_s = ps;
             cholesky_semidefinite(
                 &mut self.p_s,
@@ -96,11 +144,9 @@ impl QpWorkspace {
         lam[..m].copy_from_slice(&self.p_b[..m]);
         solve_schur(s, inv, m, stride, dropped, &mut lam);
         dq.fill(0.0);
-        self.combine(fac, &rows, &lam[..m], dq);
-        let outcome = self.check_projection(eq, ineq, &rows, dropped, tol, dq);
+        self.combine(fac, rows, &lam[..m], dq);
         self.lam = lam;
-        self.p_rows = rows;
-        outcome
+        Ok(reuse)
     }
 
     /// A projection's correction `dq` is finite, and dependent rows (`dropped`: no
@@ -194,6 +240,75 @@ mod tests {
         let lam = hd[0];
         for (x, a) in hd.iter().zip([1.0, 1.0, 0.5]) {
             assert!((x - lam * a).abs() < 1e-14, "{hd:?}");
+        }
+    }
+
+    /// Two nearly parallel inequality rows (the fish's tail and body corners on the ground
+    /// under their hinge) with slightly different targets, beside an equality row. Held both
+    /// as equalities, they take multipliers of opposite signs and a correction of
+    /// (t2 - t1) / eps, about 300 times the targets; the active-set step lets go of the
+    /// pulling row: the correction stays of the targets' size, the larger target is met and
+    /// the other row holds. On both KKT methods.
+    #[test]
+    fn a_pulling_row_of_two_nearly_parallel_rows_is_let_go() {
+        for method in [KktMethod::RangeSpace, KktMethod::SparseLdl] {
+            let n = 3;
+            let mut hess = vec![0.0; n * n];
+            for (i, d) in [2.0, 3.0, 4.0].into_iter().enumerate() {
+                hess[i * n + i] = d;
+            }
+            hess[n] = 0.5; // H[1][0]
+            let pattern: Vec<Vec<usize>> = (0..n).map(|i| (0..i).collect()).collect();
+            let mut eq = RowSet::new(1);
+            eq.push(0.0, [0, 2], [1.0, -1.0]);
+            let mut ineq = RowSet::new(3);
+            let eps = 1e-3;
+            ineq.push(0.0, [2], [1.0]); // not violated: not held
+            ineq.push(0.0, [0, 1, 2], [1.0, 1.0, 0.5]);
+            ineq.push(0.0, [0, 1, 2], [1.0, 1.0 + eps, 0.5]);
+            let mut fac = Factor::new(&[0, 0, 0], method);
+            assert!(fac.factor(&hess));
+            let mut qp = QpWorkspace::new(n, 4, method, &pattern);
+            let c = [0.0; 3];
+            let problem = QpProblem {
+                hessian: &hess,
+                factor: &fac,
+                rhs: &c,
+                eq: &eq,
+                ineq: &ineq,
+            };
+            let (t1, t2) = (4.5e-9, 6.2e-9);
+            let mut dq = [0.0; 3];
+            let released = qp
+                .project(&problem, &[0.0], &[(1, t1), (2, t2)], 1e-9, &mut dq)
+                .expect("projection");
+            let dq_max = dq.iter().fold(0.0f64, |a, x| a.max(x.abs()));
+            assert!(
+                dq_max < 10.0 * t2,
+                "{method:?}: correction {dq_max:e} for targets {t1:e}, {t2:e}"
+            );
+            assert_eq!(released, 1, "{method:?}");
+            let (r1, r2) = (ineq.row(1).dot(&dq), ineq.row(2).dot(&dq));
+            assert!(
+                (r2 - t2).abs() < 1e-6 * t2,
+                "{method:?}: a2 . dq = {r2:e}, target {t2:e}"
+            );
+            assert!(r1 >= t1, "{method:?}: a1 . dq = {r1:e}, target {t1:e}");
+            assert!(eq.row(0).dot(&dq).abs() < 1e-6 * t2, "{method:?}: equality row");
+
+            // Rows that both push are both held: nothing is released, both targets are met.
+            let mut dq = [0.0; 3];
+            let released = qp
+                .project(&problem, &[0.0], &[(0, 3e-9), (1, t1)], 1e-9, &mut dq)
+                .expect("projection");
+            assert_eq!(released, 0, "{method:?}");
+            for (i, t) in [(0, 3e-9), (1, t1)] {
+                let r = ineq.row(i).dot(&dq);
+                assert!(
+                    (r - t).abs() < 1e-6 * t,
+                    "{method:?}: row {i}: {r:e}, target {t:e}"
+                );
+            }
         }
     }
 }

@@ -14,7 +14,12 @@
 //! runs only when one exceeds its tolerance ([`PROJECT_ABOVE`]), so every error stays below it
 //! from step to step. The equality rows always take part in a projection (so that correcting
 //! one joint does not open another); an inequality row takes part when it is violated by more
-//! than the tolerance.
+//! than the tolerance, and stays held only while it pushes: a held inequality row whose
+//! multiplier comes out negative is let go (the most negative first) and the projection made
+//! again (`QpWorkspace::project`'s active-set step). Held as equalities, two nearly parallel
+//! rows with slightly different errors (two bodies' corners on the ground under the hinge
+//! between them) would take large multipliers of opposite signs and a correction hundreds of
+//! times their errors, which pushed the fish's tail into the ground every other step.
 //!
 //! A failure is a failure: a projection that cannot be made (dependent rows with inconsistent
 //! targets, a non-finite correction) is [`StepError::StabilizationFailed`], and a hinge gap or
@@ -51,19 +56,23 @@ pub(crate) fn project(model: &Model, state: &State, h: f64, ws: &mut Workspace) 
     let projected = ws
         .qp
         .project(&problem, &ws.proj_b, &ws.proj_extra, 1e-9, &mut ws.dq);
-    if let Err(status) = projected {
-        let dq_max = ws.dq.iter().fold(0.0f64, |a, x| a.max(x.abs()));
-        return Err(StepError::StabilizationFailed {
-            time: state.time,
-            what: format!(
-                "the position constraints are inconsistent (dependent constraints with \
+    let released = match projected {
+        Ok(released) => released,
+        Err(status) => {
+            let dq_max = ws.dq.iter().fold(0.0f64, |a, x| a.max(x.abs()));
+            return Err(StepError::StabilizationFailed {
+                time: state.time,
+                what: format!(
+                    "the position constraints are inconsistent (dependent constraints with \
                  different targets: an over-constrained pose?) or the correction is not finite; \
                  largest error {worst:.3e}, largest correction {dq_max:.3e}"
-            ),
-            status,
-        });
-    }
+                ),
+                status,
+            });
+        }
+    };
     ws.stats.projections += 1;
+    ws.stats.projection_releases += u64::from(released);
     for (q, d) in ws.q_new.iter_mut().zip(&ws.dq) {
         *q += d;
     }

@@ -1,6 +1,6 @@
 //! The step allocates nothing: after a warm-up, thousands of steps of the human model under a
 //! time-varying excitation make no heap allocation (counted by a wrapping global allocator,
-//! on this test's thread only).
+//! on this test's thread only), the projection's release of a pulling row among them.
 //!
 //! Only the Clarabel fallback allocates (it builds a solver per QP). The counted window must not
 //! use it: if the excitations below ever make the fast path fail, the test says so instead of
@@ -68,7 +68,9 @@ fn excitation(t: f64, u: &mut [f64]) {
 #[test]
 fn human_steps_do_not_allocate() {
     let model = Model::from_json_str(include_str!("../../../models/human.json")).expect("models/human.json");
-    steps_do_not_allocate(&model, excitation);
+    let released = steps_do_not_allocate(&model, excitation);
+    // The window covers the projection's active-set step (20 releases when written).
+    assert!(released > 0, "no projection released a row in the counted window");
 }
 
 /// A 16-segment fish lying on the ground: the sparse KKT factorisation (the default at its
@@ -83,11 +85,12 @@ fn sparse_kkt_steps_do_not_allocate() {
     // A steady 0.3 on every muscle (the benchmark's): the smooth excitations above drive this
     // generated chain's thin tail segments into the ground faster than the step resolves
     // (2.4 mm at 0.85 s, with either KKT method).
-    steps_do_not_allocate(&model, |_, u| u.fill(0.3));
+    let _ = steps_do_not_allocate(&model, |_, u| u.fill(0.3));
 }
 
-/// Warm up, then count the allocations of 2000 steps of `model` under `excitation`.
-fn steps_do_not_allocate(model: &Model, excitation: impl Fn(f64, &mut [f64])) {
+/// Warm up, then count the allocations of 2000 steps of `model` under `excitation`; returns
+/// how many held inequality rows the projections of those steps released.
+fn steps_do_not_allocate(model: &Model, excitation: impl Fn(f64, &mut [f64])) -> u64 {
     let mut state = model.initial_state();
     let mut ws = Workspace::new(model);
     let mut u = vec![0.0; model.muscles.len()];
@@ -124,4 +127,5 @@ fn steps_do_not_allocate(model: &Model, excitation: impl Fn(f64, &mut [f64])) {
     assert_eq!(allocations, 0, "{allocations} heap allocations in {steps} steps");
     // The counter does see allocations.
     assert!(allocations_in(|| drop(std::hint::black_box(vec![1u8; 64]))) >= 1);
+    after.projection_releases - before.projection_releases
 }

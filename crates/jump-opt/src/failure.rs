@@ -88,9 +88,7 @@ impl FailureKind {
             }
             FailureKind::ConstraintViolated => {
                 "forces too strong for the bodies they act on at this time step (a smaller \
-                 timestep, or less max_force on light bodies), or two bodies' corners on the \
-                 ground at one spot, a known defect of post-stabilisation (docs/VALIDATION.md, \
-                 what is open)"
+                 timestep, or less max_force on light bodies)"
             }
             FailureKind::StabilizationFailed => {
                 "dependent constraints (a closed loop of hinges) or a non-finite correction: \

@@ -510,16 +510,33 @@ fn convergence(run: &str, t_max: Option<f64>) -> Res<()> {
         "h_ms", "H_m", "dH_vs_h/2_mm", "rise_m", "dip_m", "t_off_s", "vy_off", "stop", "fallbk"
     );
     let hs = [2.0e-3, 1.0e-3, 0.5e-3, 0.25e-3, 0.125e-3];
-    let mut rows = Vec::new();
-    for &h in &hs {
+    // A time step whose model does not load or whose rollout fails prints as a failed row
+    // with its error; the other time steps still print, and no |dH| is taken against it.
+    let rollout_at = |h: f64| -> Res<jump_opt::rollout::RolloutReport> {
         let m = Arc::new(with_timestep(&model, h)?);
         let p = JumpProblem::new(m, settings.clone())?;
         let r = p.rollout(&x)?;
-        rows.push((h, r));
-    }
+        match (&r.failure, &r.detail) {
+            (Some(kind), detail) => {
+                Err(format!("{}: {}", kind.name(), detail.as_deref().unwrap_or("-")).into())
+            }
+            (None, _) => Ok(r),
+        }
+    };
+    let rows: Vec<_> = hs.iter().map(|&h| (h, rollout_at(h))).collect();
     for i in 0..rows.len() {
         let (h, r) = &rows[i];
-        let d = rows.get(i + 1).map(|(_, r2)| 1e3 * (r.height_m - r2.height_m));
+        let r = match r {
+            Ok(r) => r,
+            Err(e) => {
+                println!("{:>10.3} failed: {e}", h * 1e3);
+                continue;
+            }
+        };
+        let d = match rows.get(i + 1) {
+            Some((_, Ok(r2))) => Some(1e3 * (r.height_m - r2.height_m)),
+            _ => None,
+        };
         println!(
             "{:>10.3} {:>10.5} {:>10} {:>9.4} {:>9.4} {:>9} {:>10} {:>7} {:>6}",
             h * 1e3,
@@ -543,7 +560,13 @@ fn convergence(run: &str, t_max: Option<f64>) -> Res<()> {
         None => 0,
     };
     for &h in &hs {
-        let m = Arc::new(with_timestep(&model, h)?);
+        let m = match with_timestep(&model, h) {
+            Ok(m) => Arc::new(m),
+            Err(e) => {
+                println!("  h {:.3} ms: failed: {e}", h * 1e3);
+                continue;
+            }
+        };
         let mut sim = Simulator::new(m.clone());
         let n = (0.3 / h).round() as usize;
         let mut u = vec![0.0; m.muscles.len()];

@@ -195,3 +195,65 @@ fn a_corner_on_the_ground_is_held_when_the_friction_point_is_off_it() {
     assert!(state.q[2].abs() < 1e-9, "landed at angle {}", state.q[2]);
     assert_eq!(state.contact.pin_point, Some(0));
 }
+
+/// A joint limit reached inside a step splits it at that moment, as a ground impact does. Two
+/// bodies hinged at both their centres, in zero gravity, spin freely (the hinge couples no
+/// rotation) until the joint angle reaches its upper limit; the limit then stops the relative
+/// rotation in a perfectly inelastic impact that keeps the angular momentum: both turn at
+/// `(I_p w_p + I_c w_c) / (I_p + I_c)` from then on. With the split, the step that holds the
+/// impact ends at the limit with both bodies already at that rate; without it, the limit's row
+/// spread the impact over the whole step, which ended at the limit with the joint still
+/// closing at `(hi - angle) / h` (the state's velocity is the mean over the step). Both land
+/// the angles exactly at whole steps here, where the angular momentum and the joint angle are
+/// linear in them.
+#[test]
+fn a_joint_limit_reached_inside_a_step_stops_the_joint_at_that_moment() {
+    let (ip, ic, wp, wc, hi): (f64, f64, f64, f64, f64) = (0.3, 0.1, -1.0, 2.0, 0.1234);
+    let t_hit = hi / (wc - wp);
+    let w_after = (ip * wp + ic * wc) / (ip + ic);
+    for h in [1e-3f64, 5e-4, 2.5e-4] {
+        let json = format!(
+            r#"{{ "name": "stop", "timestep": {h}, "gravity": [0, 0], "bodies": [
+                {{ "name": "p", "mass": 2.0, "inertia": {ip}, "size": [0.4, 0.1],
+                   "position": [0, 1], "velocity": [0, 0, {wp}] }},
+                {{ "name": "c", "mass": 1.0, "inertia": {ic}, "size": [0.3, 0.1],
+                   "velocity": [0, 0, {wc}] }} ],
+              "joints": [ {{ "name": "j", "parent": "p", "child": "c", "parent_anchor": [0, 0],
+                   "child_anchor": [0, 0], "limits": [-1.0, {hi}] }} ] }}"#
+        );
+        let model = Model::from_json_str(&json).unwrap();
+        let mut state = model.initial_state();
+        let mut ws = Workspace::new(&model);
+        let n = (0.1 / h).round() as u64;
+        for _ in 0..n {
+            step(&model, &mut state, &mut ws, &[]).unwrap();
+            let t = state.time;
+            let (rate, w) = (state.v[5] - state.v[2], state.v[2]);
+            if t > t_hit {
+                assert!(
+                    rate.abs() < 1e-12 && (w - w_after).abs() < 1e-12,
+                    "h {h}, t {t:.4} s (impact at {t_hit:.5} s): the joint closes at {rate} rad/s, \
+                     the parent turns at {w} rad/s (after the impact: {w_after})"
+                );
+            } else {
+                assert!(
+                    (rate - (wc - wp)).abs() < 1e-12,
+                    "h {h}, t {t:.4} s: {rate} rad/s"
+                );
+            }
+        }
+        let (theta_p, theta_c) = (state.q[2], state.q[5]);
+        let want = wp * t_hit + w_after * (state.time - t_hit);
+        assert!(
+            (theta_p - want).abs() < 1e-9,
+            "h {h}: parent at {theta_p} rad, exact {want} rad ({:e} off)",
+            theta_p - want
+        );
+        assert!(
+            (theta_c - theta_p - hi).abs() < 1e-9,
+            "h {h}: joint angle {}",
+            theta_c - theta_p
+        );
+        assert_eq!(ws.stats().impact_splits, 1, "h {h}");
+    }
+}

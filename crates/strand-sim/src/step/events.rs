@@ -123,30 +123,49 @@ pub(crate) const IMPACT_GAP_MIN: f64 = 1e-6;
 /// Sub-steps shorter than this fraction of the step are not split off.
 const SPLIT_FRACTION_MIN: f64 = 1e-3;
 
+/// A joint angle must be this far inside its limit (rad) for its approach to split a step: a
+/// joint resting at its limit (within the post-stabilisation's 1e-10 rad) never does.
+pub(crate) const LIMIT_GAP_MIN: f64 = 1e-6;
+
 /// The moment within the coming step of length `h` at which a contact point now above the
-/// ground reaches it, moving with its present velocity (the earliest over the friction point
-/// and every contact corner), if it falls inside the step; `rot` holds the bodies' rotations
-/// at the state's configuration.
+/// ground reaches it, or a joint angle now inside its limits reaches one, moving with the
+/// present velocities (the earliest over the friction point, every contact corner and every
+/// limited joint), if it falls inside the step; `rot` holds the bodies' rotations at the
+/// state's configuration.
 ///
 /// Without the split, a velocity row `d_dot >= -d / h` lands the point exactly at the step's
 /// end but spreads the impact over the step: the rest of the body moves with a velocity
 /// between the pre- and post-impact ones for the whole step, an error of h times the velocity
 /// jump, and the pin engages where the point is at the step's end, not where it landed. Both
-/// made an optimised ostrich's jump height move by centimetres between time steps.
+/// made an optimised ostrich's jump height move by centimetres between time steps. A joint
+/// limit's row `(theta_c - theta_p)_dot >= -(angle - lo) / h` spreads its impact the same way.
 pub(crate) fn time_of_impact(model: &Model, state: &State, rot: &[(f64, f64)], h: f64) -> Option<f64> {
-    let g = model.ground.as_ref()?;
     let (q, v) = (&state.q, &state.v);
     let mut earliest = f64::INFINITY;
-    let mut check = |b: usize, r: [f64; 2]| {
-        let (p, d) = body_point_sc(q, rot[b], b, r);
-        let vy = v[3 * b + 1] + v[3 * b + 2] * d[0];
-        if p[1] > IMPACT_GAP_MIN && vy < 0.0 && p[1] < -vy * h {
-            earliest = earliest.min(p[1] / -vy);
+    // A gap closing at `rate` (> 0) that closes within the step.
+    let mut closes = |gap: f64, rate: f64, gap_min: f64| {
+        if gap > gap_min && rate > 0.0 && gap < rate * h {
+            earliest = earliest.min(gap / rate);
         }
     };
-    check(g.body, g.point);
-    for &(b, c) in &g.contacts {
-        check(b, c);
+    if let Some(g) = model.ground.as_ref() {
+        let mut check = |b: usize, r: [f64; 2]| {
+            let (p, d) = body_point_sc(q, rot[b], b, r);
+            let vy = v[3 * b + 1] + v[3 * b + 2] * d[0];
+            closes(p[1], -vy, IMPACT_GAP_MIN);
+        };
+        check(g.body, g.point);
+        for &(b, c) in &g.contacts {
+            check(b, c);
+        }
+    }
+    for j in &model.joints {
+        if let Some([lo, hi]) = j.limits {
+            let (c, p) = (3 * j.child + 2, 3 * j.parent + 2);
+            let (ang, rate) = (q[c] - q[p], v[c] - v[p]);
+            closes(ang - lo, -rate, LIMIT_GAP_MIN);
+            closes(hi - ang, rate, LIMIT_GAP_MIN);
+        }
     }
     (earliest > SPLIT_FRACTION_MIN * h && earliest < (1.0 - SPLIT_FRACTION_MIN) * h).then_some(earliest)
 }

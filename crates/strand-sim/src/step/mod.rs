@@ -59,8 +59,9 @@ pub fn step(
     check_shape(model, state)?;
     let h = model.timestep;
     let t_end = state.time + h;
-    // A contact point that reaches the ground within the step splits it at the moment of
-    // impact, so that the impact (and the friction pin's anchor) does not depend on h.
+    // A contact point that reaches the ground, or a joint angle that reaches a limit, within
+    // the step splits it at the moment of impact, so that the impact (and the friction pin's
+    // anchor) does not depend on h.
     // The rotations of the state's configuration: those the last step committed, unless the
     // state was changed since (then computed here); the kinematics below reuse them.
     let rot = ws.rot.update(&state.q);

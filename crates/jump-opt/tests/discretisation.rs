@@ -83,9 +83,10 @@ fn holds_at_half_the_step(model: &str, node_muscle: Option<&str>) -> [f64; 2] {
 
 /// The calibrated human's default optimum (issue 12). `jump optimize` now reports the best of
 /// its candidates that holds at half the step (jump_opt::step_check), so this fixture holds by
-/// construction; the test still catches an engine change that moves it. Measured: H 1.87116 /
-/// 1.87164 m (0.48 mm; it rises onto its toes and does not take off at seed 1). The best
-/// sample by objective of the same run, H 1.92401 / 1.90063 m (23.4 mm), is what the check
+/// construction; the test still catches an engine change that moves it. Measured: H 1.87121 /
+/// 1.87164 m (0.43 mm; 1.87116 m, 0.48 mm, before a joint limit reached inside a step split
+/// it; it rises onto its toes and does not take off at seed 1). The best sample by objective
+/// of the same run, H 1.92178 / 1.90063 m (21.1 mm), is what the check
 /// rejected (crates/jump-opt/tests/step_check.rs).
 #[test]
 fn the_default_human_optimum_holds_at_half_the_time_step() {
@@ -94,13 +95,15 @@ fn the_default_human_optimum_holds_at_half_the_time_step() {
 
 #[test]
 fn the_default_ostrich_optimum_holds_at_half_the_time_step() {
-    // Measured: H 1.83370 / 1.83564 m (1.94 mm); no step with a gap above 0.5 max_force
-    // across GAS's node.
+    // Measured: H 1.83515 / 1.83533 m (0.18 mm; 1.83370 / 1.83564 m, 1.94 mm, before a joint
+    // limit reached inside a step split it); no step with a gap above 0.5 max_force across
+    // GAS's node.
     holds_at_half_the_step("ostrich", Some("GAS"));
 }
 
 #[test]
 fn the_default_fish_optimum_holds_at_half_the_time_step() {
-    // Measured: H 0.28517 / 0.28679 m (1.62 mm).
+    // Measured: H 0.28512 / 0.28678 m (1.65 mm; 0.28517 / 0.28679 m, 1.62 mm, before the
+    // projection let go of pulling rows and a joint limit reached inside a step split it).
     holds_at_half_the_step("fish", None);
 }

@@ -190,21 +190,23 @@ fn a_body_whose_feet_leave_the_ground_falling_has_not_jumped() {
 #[test]
 fn a_human_toppling_forward_without_a_flight_scores_no_distance() {
     // Two best distance "jumps" of the calibrated human under the objective before a distance
-    // needed a flight: toppling forward onto its face, its feet pulled off the ground 34 ms
-    // before the time limit while its CoM fell, and kneeling forward, its feet tipped over
-    // their toes and just off the ground at the time limit (no takeoff). The projected landing
-    // of both puts the rearmost foot point past the start line; neither now scores better than
+    // needed a flight: toppling forward onto its face, its feet pulled off the ground 46 ms
+    // before the time limit while its CoM fell (they land again 25 ms before it since a joint
+    // limit reached inside a step splits it; before, they were still in the air at the time
+    // limit), and kneeling forward, its feet tipped over their toes and just off the ground at
+    // the time limit (no takeoff, a projected landing). Both land, or are projected to land,
+    // with the rearmost foot point past the start line; neither now scores better than
     // standing still.
-    for (file, took_off) in [
-        ("human_distance_topple.json", true),
-        ("human_distance_kneel.json", false),
+    for (file, took_off, stop) in [
+        ("human_distance_topple.json", true, RolloutStopReason::Landing),
+        ("human_distance_kneel.json", false, RolloutStopReason::TimeLimit),
     ] {
         let v = common::fixture(file);
         let model = human();
         let p = JumpProblem::new(model.clone(), common::settings(&v)).unwrap();
         let r = p.rollout(&common::params(&model, &v)).unwrap();
-        assert_eq!(r.stop_reason, RolloutStopReason::TimeLimit, "{file}");
-        assert!(r.landing_projected, "{file}");
+        assert_eq!(r.stop_reason, stop, "{file}");
+        assert_eq!(r.landing_projected, stop == RolloutStopReason::TimeLimit, "{file}");
         let d = r.distance_m.unwrap();
         assert!(
             (d - v["distance_m"].as_f64().unwrap()).abs() < 1e-9,

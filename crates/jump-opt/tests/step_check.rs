@@ -30,8 +30,9 @@ fn the_check_measures_the_height_at_half_the_step() {
     let problem = JumpProblem::new(model.clone(), settings).unwrap();
     assert_eq!(problem.rollout(&x).unwrap().objective, objective);
     let c = step_check::half_step(&problem, &x).unwrap();
-    // Measured with `validate convergence`: 1.92401 m at 0.5 ms, 1.90063 m at 0.25 ms.
-    assert!((c.score_m - 1.92401).abs() < 1e-5, "{c:?}");
+    // Measured with `validate convergence`: 1.92178 m at 0.5 ms, 1.90063 m at 0.25 ms (1.92401
+    // at 0.5 ms before a joint limit reached inside a step split it).
+    assert!((c.score_m - 1.92178).abs() < 1e-5, "{c:?}");
     assert!((c.half_step_score_m - 1.90063).abs() < 1e-5, "{c:?}");
     assert!(c.change_m() > 0.02, "{c:?}");
     // The half-step problem really runs at half the step.

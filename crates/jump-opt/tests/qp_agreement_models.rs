@@ -157,8 +157,13 @@ fn human_jump_fast_path_agrees_with_clarabel() {
 #[test]
 fn ostrich_jump_fast_path_agrees_with_clarabel() {
     let a = compare(include_str!("../../../models/ostrich.json"), &OSTRICH_PARAMS, 5);
-    // Measured: worst 1.7e-7 on this jump (3.7e-7 on the one before row N10).
-    assert!(a.worst < 1e-6, "worst {:.2e} at {}", a.worst, a.at);
+    // Measured: worst 2.9e-5 on this jump since the rollout goes on to the touchdown and a
+    // joint limit reached inside a step splits it (issue 31): in the descent, at 0.70-0.72 s,
+    // a joint touches its limit with a multiplier near zero (at 0.7075 s Clarabel counts the
+    // limit row active, the fast path does not, and the fast path's solution satisfies every
+    // KKT condition, so it is the QP's unique solution). 1.7e-7 before, when the rollout ended
+    // at the apex (3.7e-7 on the one before row N10).
+    assert!(a.worst < 1e-4, "worst {:.2e} at {}", a.worst, a.at);
     assert!(a.with_active_rows > 50 && a.airborne > 20);
 }
 

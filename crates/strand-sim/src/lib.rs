@@ -42,6 +42,7 @@
 // `!(x > 0.0)` deliberately treats NaN as failure.
 #![allow(clippy::needless_range_loop, clippy::neg_cmp_op_on_partial_ord)]
 
+pub mod curves;
 pub(crate) mod dense;
 pub mod error;
 pub(crate) mod geometry;

@@ -1,7 +1,9 @@
 //! Hill-type muscle law => pure scalar functions of normalised length, velocity and activation.
 //!
 //! Curve shapes follow MuJoCo's muscle model (piecewise quadratic force-length bump, piecewise
-//! quadratic force-velocity curve, cubic-then-linear passive curve). Activation dynamics follow
+//! quadratic force-velocity curve, cubic-then-linear passive curve) unless the muscle's
+//! `curves` picks OpenSim's Millard (2012) or De Groote-Fregly (2016) curves
+//! ([`crate::curves`]); every curve function here dispatches on it. Activation dynamics follow
 //! Millard et al. 2012 (also MuJoCo's default): `da/dt = (u - a) / tau(u, a)`.
 //!
 //! The tendon is rigid by default: the fibre length follows from the strand's strain. With a
@@ -9,7 +11,8 @@
 //! l~ is a state of its own. The strand then carries the tendon force
 //! `F_max f_T(e)`, e = (L - l~ L_opt) / L_slack - 1 the tendon strain for the strand length
 //! L = (1 + eps) L_rest, with the quadratic series elastic element of van Soest and Bobbert
-//! (1993): f_T = (e / e0)^2 up to the strain e0 at F_max, linear beyond. The fibre follows the
+//! (1993): f_T = (e / e0)^2 up to the strain e0 at F_max, linear beyond (the other families:
+//! their own tendon curve through e0 at F_max). The fibre follows the
 //! damped equilibrium of Millard et al. 2012, `a f_L(l~) f_V(v~) + f_P(l~) + beta v~ = f_T(e)`,
 //! solved for the fibre velocity v~ (unique: the left side increases strictly in v~), and
 //! `dl~/dt = v_max v~`, integrated linearly implicitly (`fibre_step`).
@@ -22,6 +25,7 @@
 //! assert_eq!(p.passive(1.0), 0.0);
 //! ```
 
+use crate::curves::{degroote, millard, Curves};
 use serde::{Deserialize, Serialize};
 
 /// Parameters of one muscle's Hill law, in SI units unless normalised.
@@ -55,6 +59,10 @@ pub struct MuscleParams {
     /// Fibre damping beta, units of F_max per normalised velocity (compliant tendon only).
     #[serde(default = "default_fibre_damping")]
     pub fibre_damping: f64,
+    /// The curve family (`fl_min`, `fl_max`, `fv_max` and `fp_max` shape the MuJoCo curves
+    /// only).
+    #[serde(default)]
+    pub curves: Curves,
 }
 
 /// Default fibre damping beta = 0.1 (Millard et al. 2012).
@@ -79,6 +87,7 @@ impl Default for MuscleParams {
             tau_deact: 0.040,
             tendon_strain: 0.0,
             fibre_damping: default_fibre_damping(),
+            curves: Curves::Mujoco,
         }
     }
 }
@@ -125,6 +134,11 @@ impl MuscleParams {
 
     /// `(f_L(l), f_L'(l))`.
     pub fn force_length_with_slope(&self, l: f64) -> (f64, f64) {
+        match self.curves {
+            Curves::Mujoco => {}
+            Curves::Millard2012 => return millard::active_force_length_with_slope(l),
+            Curves::DeGroote2016 => return degroote::active_force_length_with_slope(l),
+        }
         let (lmin, lmax) = (self.fl_min, self.fl_max);
         let a = 0.5 * (lmin + 1.0);
         let b = 0.5 * (1.0 + lmax);
@@ -157,6 +171,11 @@ impl MuscleParams {
 
     /// `(f_V(v), f_V'(v))`.
     pub fn force_velocity_with_slope(&self, v: f64) -> (f64, f64) {
+        match self.curves {
+            Curves::Mujoco => {}
+            Curves::Millard2012 => return millard::force_velocity_with_slope(v),
+            Curves::DeGroote2016 => return degroote::force_velocity_with_slope(v),
+        }
         let y = self.fv_max - 1.0;
         if v <= -1.0 {
             (0.0, 0.0)
@@ -177,6 +196,17 @@ impl MuscleParams {
 
     /// `(f_P(l), f_P'(l))`.
     pub fn passive_with_slope(&self, l: f64) -> (f64, f64) {
+        match self.curves {
+            Curves::Mujoco => {}
+            Curves::Millard2012 => return millard::passive_force_length_with_slope(l),
+            Curves::DeGroote2016 => {
+                // Zero below where OpenSim's curve crosses zero (a strand does not push).
+                if l <= degroote::MIN_FIBRE_LENGTH {
+                    return (0.0, 0.0);
+                }
+                return degroote::passive_force_length_with_slope(l);
+            }
+        }
         let b = 0.5 * (1.0 + self.fl_max);
         let w = b - 1.0;
         if l <= 1.0 {
@@ -199,11 +229,17 @@ impl MuscleParams {
         let (fv, dfv) = self.force_velocity_with_slope(v);
         let (fp, dfp) = self.passive_with_slope(l);
         let f = self.max_force;
-        Tension {
+        let t = Tension {
             force: f * (a * fl * fv + fp),
             d_strain: f * (a * dfl * fv + dfp) * self.normalized_length_per_strain(),
             d_strain_rate: f * a * fl * dfv * self.normalized_velocity_per_strain_rate(),
+        };
+        // De Groote's force-velocity curve turns negative beyond maximal shortening: a strand
+        // does not push.
+        if self.curves == Curves::DeGroote2016 && t.force < 0.0 {
+            return Tension::default();
         }
+        t
     }
 
     /// Does the muscle have a compliant tendon (its fibre length a state of its own)?
@@ -222,7 +258,9 @@ impl MuscleParams {
     }
 
     /// Series elastic element f_T(e) and its slope: 0 when slack, `(e/e0)^2` up to e0 (where
-    /// it reaches 1, i.e. F_max), then linear with the same slope `2/e0`.
+    /// it reaches 1, i.e. F_max), then linear with the same slope `2/e0`. With Millard's or De
+    /// Groote's curves, their tendon curve with strain e0 at one normalised force (zero when
+    /// slack).
     ///
     /// ```
     /// use strand_sim::muscle_law::MuscleParams;
@@ -233,6 +271,16 @@ impl MuscleParams {
     /// ```
     pub fn tendon_force_with_slope(&self, e: f64) -> (f64, f64) {
         let e0 = self.tendon_strain;
+        match self.curves {
+            Curves::Mujoco => {}
+            Curves::Millard2012 => return millard::tendon_force_with_slope(e, e0),
+            Curves::DeGroote2016 => {
+                if e <= 0.0 {
+                    return (0.0, 0.0);
+                }
+                return degroote::tendon_force_with_slope(e, e0);
+            }
+        }
         if e <= 0.0 {
             (0.0, 0.0)
         } else if e <= e0 {
@@ -273,6 +321,9 @@ impl MuscleParams {
 
     /// [`Self::fibre_velocity`] and f_V(v~).
     fn fibre_velocity_and_force(&self, c: f64, r: f64) -> (f64, f64, f64) {
+        if self.curves != Curves::Mujoco {
+            return self.fibre_velocity_newton(c, r);
+        }
         let beta = self.fibre_damping;
         let y = self.fv_max - 1.0;
         let at_rest = c; // c f_V(0) + 0
@@ -296,6 +347,64 @@ impl MuscleParams {
         };
         let (fv, dfv) = self.force_velocity_with_slope(v);
         (v, 1.0 / (c * dfv + beta), fv)
+    }
+
+    /// [`Self::fibre_velocity_and_force`] for curves without a closed form: Newton's method on
+    /// `g(v) = c f_V(v) + beta v - r` (g' >= beta > 0) inside a bracket that bisection
+    /// shrinks whenever a Newton step leaves it. The bracket: g(0) = c - r decides the side of
+    /// 0; `r / beta` bounds v above when r > c (f_V >= 0 for v >= -1), and
+    /// `min(-1, r / beta)` below when r < c (f_V <= 0 for v <= -1).
+    fn fibre_velocity_newton(&self, c: f64, r: f64) -> (f64, f64, f64) {
+        let beta = self.fibre_damping;
+        if c <= 0.0 {
+            let v = r / beta;
+            let (fv, _) = self.force_velocity_with_slope(v);
+            return (v, 1.0 / beta, fv);
+        }
+        let g = |v: f64| {
+            let (fv, dfv) = self.force_velocity_with_slope(v);
+            (c * fv + beta * v - r, c * dfv + beta, fv)
+        };
+        let (mut lo, mut hi) = if c - r <= 0.0 {
+            (0.0, (r / beta).max(0.0))
+        } else {
+            ((r / beta).min(-1.0), 0.0)
+        };
+        let tol = 1e-14 * (1.0 + r.abs() + c);
+        let mut v = 0.0;
+        let (mut gv, mut dg, mut fv) = g(v);
+        for _ in 0..200 {
+            if gv.abs() <= tol {
+                break;
+            }
+            if gv < 0.0 {
+                lo = v;
+            } else {
+                hi = v;
+            }
+            let next = v - gv / dg;
+            v = if next > lo && next < hi {
+                next
+            } else {
+                0.5 * (lo + hi)
+            };
+            (gv, dg, fv) = g(v);
+            if hi - lo <= 4.0 * f64::EPSILON * (1.0 + v.abs()) {
+                break;
+            }
+        }
+        (v, 1.0 / dg, fv)
+    }
+
+    /// The shortest normalised fibre length with active force: `fl_min` for the MuJoCo
+    /// curves, OpenSim's `min_norm_active_fiber_length` (0.4441) for Millard's and its
+    /// shortest fibre (0.2) for De Groote's.
+    pub fn shortest_active_length(&self) -> f64 {
+        match self.curves {
+            Curves::Mujoco => self.fl_min,
+            Curves::Millard2012 => millard::ACTIVE_MIN_LENGTH,
+            Curves::DeGroote2016 => degroote::MIN_FIBRE_LENGTH,
+        }
     }
 
     /// One linearly implicit Euler step of length `h` of the normalised fibre length `fibre`
@@ -340,7 +449,7 @@ impl MuscleParams {
         if resid(hi) >= 0.0 {
             // Slack tendon and no fibre force: the fibre is not shorter than where its active
             // force ends (a shorter relaxed fibre would be unphysical, and is never reached).
-            return hi.max(self.fl_min);
+            return hi.max(self.shortest_active_length());
         }
         let mut step = (self.tendon_strain * self.slack_length / self.optimal_length).max(1e-6);
         let mut lo = hi - step;
@@ -372,6 +481,12 @@ impl MuscleParams {
         let e0 = self.tendon_strain;
         let integral = if e <= 0.0 {
             0.0
+        } else if self.curves == Curves::Millard2012 {
+            millard::tendon_force_integral(e, e0)
+        } else if self.curves == Curves::DeGroote2016 {
+            degroote::tendon_force_integral(e, e0)
+        } else if e <= 0.0 {
+            0.0
         } else if e <= e0 {
             e * e * e / (3.0 * e0 * e0)
         } else {
@@ -380,7 +495,8 @@ impl MuscleParams {
         self.max_force * self.slack_length * integral
     }
 
-    /// Integral of the passive curve f_P from 1 to `l` (normalised: units of F_max L_opt).
+    /// Integral of the passive curve f_P up to `l` from where it starts (l~ = 1 for the MuJoCo
+    /// and Millard curves, 0.2 for De Groote's; normalised: units of F_max L_opt).
     ///
     /// ```
     /// use strand_sim::muscle_law::MuscleParams;
@@ -392,6 +508,16 @@ impl MuscleParams {
     /// assert!((slope - p.passive(l)).abs() < 1e-8);
     /// ```
     pub fn passive_integral(&self, l: f64) -> f64 {
+        match self.curves {
+            Curves::Mujoco => {}
+            Curves::Millard2012 => return millard::passive_force_length_integral(l),
+            Curves::DeGroote2016 => {
+                if l <= degroote::MIN_FIBRE_LENGTH {
+                    return 0.0;
+                }
+                return degroote::passive_force_length_integral(l);
+            }
+        }
         let b = 0.5 * (1.0 + self.fl_max);
         let w = b - 1.0;
         if l <= 1.0 {

@@ -193,6 +193,13 @@ pub struct MuscleSpec {
         skip_serializing_if = "is_default_damping"
     )]
     pub fibre_damping: f64,
+    /// The muscle's curve family: `"mujoco"` (the default: MuJoCo's curves shaped by
+    /// `fl_min`, `fl_max`, `fv_max`, `fp_max` and van Soest's tendon), `"millard2012"`
+    /// (OpenSim's Millard2012EquilibriumMuscle default curves) or `"degroote2016"` (OpenSim's
+    /// DeGrooteFregly2016Muscle curves); see [`crate::curves`]. The loader refuses any other
+    /// name.
+    #[serde(default = "default_curves", skip_serializing_if = "is_default_curves")]
+    pub curves: String,
     /// Optional first-order activation dynamics; without it the control is the activation.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub activation_dynamics: Option<ActivationSpec>,
@@ -291,6 +298,14 @@ fn default_tau_deact() -> f64 {
 }
 fn is_zero(x: &f64) -> bool {
     *x == 0.0
+}
+
+fn default_curves() -> String {
+    crate::curves::Curves::Mujoco.name().to_string()
+}
+
+fn is_default_curves(x: &str) -> bool {
+    x == crate::curves::Curves::Mujoco.name()
 }
 
 fn is_default_damping(x: &f64) -> bool {

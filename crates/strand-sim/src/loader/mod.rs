@@ -11,6 +11,7 @@
 mod checks;
 mod json_text;
 
+use crate::curves::Curves;
 use crate::error::ModelError;
 use crate::geometry::{pose_point, rotate_sc};
 use crate::model::{Body, Ground, Joint, Layout, Measure, Model, Muscle, Node, MAX_COORDINATE};
@@ -391,6 +392,7 @@ fn build_muscles(
             ));
         }
         let (tau_act, tau_deact, dynamics) = check_muscle_law(&loc, m)?;
+        let curves = check_curves(&loc, m)?;
         let nodes = build_nodes(&loc, m, names, poses, &mut n_dof, &mut extra_q)?;
         check_sliding_nodes(&loc, &nodes, nb, joints, names)?;
         let rest_length = nodes.last().map(|n| n.s0).unwrap_or(0.0) - nodes[0].s0;
@@ -415,6 +417,7 @@ fn build_muscles(
             tau_deact,
             tendon_strain: m.tendon_strain,
             fibre_damping: m.fibre_damping,
+            curves,
         };
         muscles.push(Muscle {
             name: m.name.clone(),
@@ -438,6 +441,39 @@ fn build_muscles(
         n_nodes,
         extra_q,
     })
+}
+
+/// The muscle's curve family: a known name, and the MuJoCo curves' shape parameters left at
+/// their defaults when another family is picked (they would be silently ignored).
+fn check_curves(loc: &str, m: &MuscleSpec) -> Result<Curves, ModelError> {
+    let Some(curves) = Curves::from_name(&m.curves) else {
+        return Err(invalid(
+            format!("{loc}.curves"),
+            format!("unknown curve family \"{}\"", crate::error::one_line(&m.curves)),
+            format!("use one of {}", Curves::names()),
+        ));
+    };
+    if curves != Curves::Mujoco {
+        let d = MuscleParams::default();
+        for (field, x, default) in [
+            ("fl_min", m.fl_min, d.fl_min),
+            ("fl_max", m.fl_max, d.fl_max),
+            ("fv_max", m.fv_max, d.fv_max),
+            ("fp_max", m.fp_max, d.fp_max),
+        ] {
+            if x != default {
+                return Err(invalid(
+                    format!("{loc}.{field}"),
+                    format!(
+                        "{field} shapes the \"mujoco\" curves only, but the muscle's curves are \"{}\"",
+                        curves.name()
+                    ),
+                    format!("remove {field}, or use \"curves\": \"mujoco\""),
+                ));
+            }
+        }
+    }
+    Ok(curves)
 }
 
 /// The checks of a muscle's law parameters; its activation time constants `(tau_act,

@@ -1,0 +1,154 @@
+#!/usr/bin/env python3
+"""OpenSim 4.x's muscle curves and fibre-tendon equilibria at given points, for
+crates/strand-sim/tests/opensim_curves.rs (which runs this script and compares).
+
+Reads one JSON object on stdin:
+
+    {"millard": {"active": [l...], "passive": [l...], "velocity": [v...],
+                 "tendon": {"strain": e0, "x": [normalised tendon length...]}},
+     "degroote": {"active": [...], "passive": [...], "velocity": [...],
+                  "tendon": {"strain": e0, "x": [...]}},
+     "equilibrium": [{"curves": "millard2012" | "degroote2016", "max_force": N,
+                      "optimal_length": m, "slack_length": m, "tendon_strain": e0,
+                      "mtu_length": m, "activation": a}, ...]}
+
+and writes, as the last line of stdout, {"millard": {"active": {"value": [...], "slope": [...]}, ...}, "degroote": ...,
+"equilibrium": [{"fiber_length": m, "tendon_force": N}, ...], "version": "4.6"} on stdout.
+Slopes are OpenSim's own analytic derivatives (calcDerivative(x, 1), or DeGroote's
+calc...Derivative); De Groote's force-velocity curve has none in OpenSim (null).
+"""
+import json
+import sys
+
+import opensim as osim
+
+
+def millard_muscle(e0=None):
+    """A default Millard2012EquilibriumMuscle, finalised: its damped model sets the active
+    force-length curve's minimum value to 0, and these are the curves it then uses."""
+    m = osim.Millard2012EquilibriumMuscle()
+    if e0 is not None:
+        tendon = osim.TendonForceLengthCurve()
+        tendon.setStrainAtOneNormForce(e0)
+        m.setTendonForceLengthCurve(tendon)
+    m.finalizeFromProperties()
+    return m
+
+
+def millard_curves(q):
+    out = {}
+    m = millard_muscle()
+    curves = {
+        "active": m.getActiveForceLengthCurve(),
+        "passive": m.getFiberForceLengthCurve(),
+        "velocity": m.getForceVelocityCurve(),
+    }
+    for key, curve in curves.items():
+        xs = q.get(key, [])
+        out[key] = {
+            "value": [curve.calcValue(x) for x in xs],
+            "slope": [curve.calcDerivative(x, 1) for x in xs],
+        }
+    if "passive_integral" in q:
+        c = m.getFiberForceLengthCurve()
+        out["passive_integral"] = {"value": [c.calcIntegral(x) for x in q["passive_integral"]]}
+    t = q.get("tendon")
+    if t:
+        tm = millard_muscle(t["strain"])  # kept alive: the curve is a reference into it
+        curve = tm.getTendonForceLengthCurve()
+        out["tendon"] = {
+            "value": [curve.calcValue(x) for x in t["x"]],
+            "slope": [curve.calcDerivative(x, 1) for x in t["x"]],
+            "integral": [curve.calcIntegral(x) for x in t["x"]],
+        }
+    return out
+
+
+def degroote_curves(q):
+    m = osim.DeGrooteFregly2016Muscle()
+    out = {
+        "active": {
+            "value": [m.calcActiveForceLengthMultiplier(x) for x in q.get("active", [])],
+            "slope": [m.calcActiveForceLengthMultiplierDerivative(x) for x in q.get("active", [])],
+        },
+        "passive": {
+            "value": [m.calcPassiveForceMultiplier(x) for x in q.get("passive", [])],
+            "slope": [m.calcPassiveForceMultiplierDerivative(x) for x in q.get("passive", [])],
+            "integral": [m.calcPassiveForceMultiplierIntegral(x) for x in q.get("passive", [])],
+        },
+        "velocity": {
+            "value": [m.calcForceVelocityMultiplier(x) for x in q.get("velocity", [])],
+            "slope": None,
+        },
+    }
+    t = q.get("tendon")
+    if t:
+        m.set_tendon_strain_at_one_norm_force(t["strain"])
+        out["tendon"] = {
+            "value": [m.calcTendonForceMultiplier(x) for x in t["x"]],
+            "slope": [m.calcTendonForceMultiplierDerivative(x) for x in t["x"]],
+            "integral": [m.calcTendonForceMultiplierIntegral(x) for x in t["x"]],
+        }
+    return out
+
+
+def equilibrium(case):
+    """One muscle between ground and a body on a slider along x: the slider's coordinate is
+    the muscle-tendon length. OpenSim's own initial equilibrium (equilibrateMuscles) at rest,
+    at the given activation."""
+    model = osim.Model()
+    model.setGravity(osim.Vec3(0))
+    body = osim.Body("b", 1.0, osim.Vec3(0), osim.Inertia(1e-3))
+    model.addBody(body)
+    joint = osim.SliderJoint("s", model.getGround(), body)
+    model.addJoint(joint)
+    f, lo, ls, e0 = (case[k] for k in ("max_force", "optimal_length", "slack_length", "tendon_strain"))
+    if case["curves"] == "millard2012":
+        mus = osim.Millard2012EquilibriumMuscle("m", f, lo, ls, 0.0)
+        mus.set_minimum_activation(0.0)
+        tendon = osim.TendonForceLengthCurve()
+        tendon.setStrainAtOneNormForce(e0)
+        mus.setTendonForceLengthCurve(tendon)
+        mus.set_fiber_damping(0.1)
+    else:
+        mus = osim.DeGrooteFregly2016Muscle()
+        mus.setName("m")
+        mus.set_max_isometric_force(f)
+        mus.set_optimal_fiber_length(lo)
+        mus.set_tendon_slack_length(ls)
+        mus.set_tendon_strain_at_one_norm_force(e0)
+    mus.set_ignore_tendon_compliance(False)
+    mus.addNewPathPoint("o", model.getGround(), osim.Vec3(0))
+    mus.addNewPathPoint("i", body, osim.Vec3(0))
+    model.addForce(mus)
+    state = model.initSystem()
+    coord = joint.updCoordinate()
+    coord.setValue(state, case["mtu_length"])
+    mus = osim.Muscle.safeDownCast(model.updForceSet().get("m"))
+    mus.setActivation(state, case["activation"])
+    model.equilibrateMuscles(state)
+    model.realizeDynamics(state)
+    return {
+        "fiber_length": mus.getFiberLength(state),
+        "tendon_force": mus.getTendonForce(state),
+        "length": mus.getLength(state),
+    }
+
+
+def main():
+    # OpenSim logs to stdout (and to opensim.log in the working directory): no log file, only
+    # warnings, and the answer is the last line.
+    osim.Logger.removeFileSink()
+    osim.Logger.setLevelString("warn")
+    q = json.load(sys.stdin)
+    out = {"version": osim.__version__}
+    if "millard" in q:
+        out["millard"] = millard_curves(q["millard"])
+    if "degroote" in q:
+        out["degroote"] = degroote_curves(q["degroote"])
+    out["equilibrium"] = [equilibrium(c) for c in q.get("equilibrium", [])]
+    sys.stdout.write("\n" + json.dumps(out) + "\n")
+
+
+if __name__ == "__main__":
+    main()

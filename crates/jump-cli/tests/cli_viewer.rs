@@ -138,7 +138,8 @@ fn trajectory_sto_holds_the_rollout_of_trajectory_csv() {
 }
 
 /// Read `path` with the `opensim` Python package (both its readers) and compare with `sto`.
-/// Skipped, with a message, where no Python has it (`JUMP_OPENSIM_PYTHON` names one).
+/// Skipped, with a message, where no Python has it (`JUMP_OPENSIM_PYTHON` names one), unless
+/// `JUMP_REQUIRE_OPENSIM=1`, where it fails.
 fn opensim_reads(path: &Path, sto: &Table) {
     let python = std::env::var("JUMP_OPENSIM_PYTHON").unwrap_or_else(|_| "python3".into());
     let script = r#"
@@ -157,6 +158,10 @@ print(json.dumps({
 "#;
     let probe = Command::new(&python).args(["-c", "import opensim"]).output();
     if !probe.is_ok_and(|o| o.status.success()) {
+        assert!(
+            std::env::var("JUMP_REQUIRE_OPENSIM").as_deref() != Ok("1"),
+            "JUMP_REQUIRE_OPENSIM=1 but the opensim Python package is not importable by {python}"
+        );
         eprintln!(
             "\n*** SKIPPED: the opensim Python package is not importable by {python} (pip \
              install opensim; or set JUMP_OPENSIM_PYTHON to a Python that has it): \

@@ -10,7 +10,8 @@ Reads one JSON object on stdin:
                   "tendon": {"strain": e0, "x": [...]}},
      "equilibrium": [{"curves": "millard2012" | "degroote2016", "max_force": N,
                       "optimal_length": m, "slack_length": m, "tendon_strain": e0,
-                      "mtu_length": m, "activation": a}, ...]}
+                      "mtu_length": m, "activation": a, "pennation": rad (optional),
+                      "rigid": bool (optional: ignore tendon compliance)}, ...]}
 
 and writes, as the last line of stdout, {"millard": {"active": {"value": [...], "slope": [...]}, ...}, "degroote": ...,
 "equilibrium": [{"fiber_length": m, "tendon_force": N}, ...], "version": "4.6"} on stdout.
@@ -104,7 +105,7 @@ def equilibrium(case):
     model.addJoint(joint)
     f, lo, ls, e0 = (case[k] for k in ("max_force", "optimal_length", "slack_length", "tendon_strain"))
     if case["curves"] == "millard2012":
-        mus = osim.Millard2012EquilibriumMuscle("m", f, lo, ls, 0.0)
+        mus = osim.Millard2012EquilibriumMuscle("m", f, lo, ls, case.get("pennation", 0.0))
         mus.set_minimum_activation(0.0)
         tendon = osim.TendonForceLengthCurve()
         tendon.setStrainAtOneNormForce(e0)
@@ -117,7 +118,8 @@ def equilibrium(case):
         mus.set_optimal_fiber_length(lo)
         mus.set_tendon_slack_length(ls)
         mus.set_tendon_strain_at_one_norm_force(e0)
-    mus.set_ignore_tendon_compliance(False)
+        mus.set_pennation_angle_at_optimal(case.get("pennation", 0.0))
+    mus.set_ignore_tendon_compliance(bool(case.get("rigid", False)))
     mus.addNewPathPoint("o", model.getGround(), osim.Vec3(0))
     mus.addNewPathPoint("i", body, osim.Vec3(0))
     model.addForce(mus)

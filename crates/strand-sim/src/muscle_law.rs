@@ -63,6 +63,27 @@ pub struct MuscleParams {
     /// only).
     #[serde(default)]
     pub curves: Curves,
+    /// Pennation angle at the optimal fibre length, rad (constant-thickness model, as
+    /// OpenSim's `MuscleFixedWidthPennationModel`); 0: fibres along the tendon.
+    #[serde(default)]
+    pub pennation: f64,
+}
+
+/// cos of the largest pennation angle, OpenSim's `maximum_pennation_angle` acos(0.1): the
+/// fibre is not shorter than `h / sin(acos(0.1))`, h its constant width.
+pub const MIN_COS_PENNATION: f64 = 0.1;
+
+/// A pennated fibre's geometry at one length along the tendon.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Pennate {
+    /// Normalised fibre length l~ (along the fibre).
+    pub fibre: f64,
+    /// cos of the pennation angle.
+    pub cos: f64,
+    /// d l~ / dx, x the fibre's length along the tendon (m): cos / L_opt.
+    pub dfibre_dx: f64,
+    /// d cos / dx = h^2 / l^3, 1/m.
+    pub dcos_dx: f64,
 }
 
 /// Default fibre damping beta = 0.1 (Millard et al. 2012).
@@ -88,6 +109,7 @@ impl Default for MuscleParams {
             tendon_strain: 0.0,
             fibre_damping: default_fibre_damping(),
             curves: Curves::Mujoco,
+            pennation: 0.0,
         }
     }
 }
@@ -104,9 +126,70 @@ pub struct Tension {
 }
 
 impl MuscleParams {
-    /// Normalised fibre length l~ = ((1 + eps) L_rest - L_slack) / L_opt for strand strain eps.
+    /// Normalised fibre length l~ = ((1 + eps) L_rest - L_slack) / L_opt for strand strain eps
+    /// (a rigid tendon); with pennation, the fibre whose length along the tendon that is
+    /// ([`Self::pennate`]).
     pub fn normalized_length(&self, strain: f64) -> f64 {
+        if self.pennation != 0.0 {
+            return self
+                .pennate((1.0 + strain) * self.rest_length - self.slack_length)
+                .fibre;
+        }
         ((1.0 + strain) * self.rest_length - self.slack_length) / self.optimal_length
+    }
+
+    /// The constant fibre width h = L_opt sin(alpha_opt), m.
+    pub fn fibre_width(&self) -> f64 {
+        self.optimal_length * self.pennation.sin()
+    }
+
+    /// The shortest fibre length along the tendon, m: where the pennation angle reaches
+    /// acos(0.1) (0 without pennation).
+    fn shortest_along_tendon(&self) -> f64 {
+        let h = self.fibre_width();
+        h * MIN_COS_PENNATION / (1.0 - MIN_COS_PENNATION * MIN_COS_PENNATION).sqrt()
+    }
+
+    /// The fibre of length `x` (m) along the tendon: `l = sqrt(x^2 + h^2)`,
+    /// `cos alpha = x / l`; below the shortest length (pennation acos(0.1)) the fibre stays
+    /// there, with zero derivatives (OpenSim clamps the fibre the same way).
+    ///
+    /// ```
+    /// use strand_sim::muscle_law::MuscleParams;
+    /// let p = MuscleParams { optimal_length: 0.1, pennation: 0.3, ..MuscleParams::default() };
+    /// // At the optimal fibre length the angle is the pennation at optimal length.
+    /// let g = p.pennate(0.1 * 0.3f64.cos());
+    /// assert!((g.fibre - 1.0).abs() < 1e-12 && (g.cos - 0.3f64.cos()).abs() < 1e-12);
+    /// ```
+    pub fn pennate(&self, x: f64) -> Pennate {
+        let h = self.fibre_width();
+        let x_min = self.shortest_along_tendon();
+        if x <= x_min {
+            let l = (x_min * x_min + h * h).sqrt();
+            return Pennate {
+                fibre: l / self.optimal_length,
+                cos: MIN_COS_PENNATION,
+                dfibre_dx: 0.0,
+                dcos_dx: 0.0,
+            };
+        }
+        let l = (x * x + h * h).sqrt();
+        let cos = x / l;
+        Pennate {
+            fibre: l / self.optimal_length,
+            cos,
+            dfibre_dx: cos / self.optimal_length,
+            dcos_dx: h * h / (l * l * l),
+        }
+    }
+
+    /// The pennated fibre of normalised length `fibre` (its length along the fibre): its
+    /// [`Pennate`] geometry and its length along the tendon, m.
+    fn pennate_fibre(&self, fibre: f64) -> (Pennate, f64) {
+        let h = self.fibre_width();
+        let l = fibre * self.optimal_length;
+        let x = (l * l - h * h).max(0.0).sqrt().max(self.shortest_along_tendon());
+        (self.pennate(x), x)
     }
 
     /// d l~ / d eps.
@@ -223,6 +306,9 @@ impl MuscleParams {
     /// Segment tension T = F_max (a f_L(l~) f_V(v~) + f_P(l~)) for strain `strain`, strain rate
     /// `strain_rate` and activation `a`, with its partial derivatives.
     pub fn tension(&self, strain: f64, strain_rate: f64, a: f64) -> Tension {
+        if self.pennation != 0.0 {
+            return self.pennated_tension(strain, strain_rate, a);
+        }
         let l = self.normalized_length(strain);
         let v = self.normalized_velocity(strain_rate);
         let (fl, dfl) = self.force_length_with_slope(l);
@@ -237,6 +323,30 @@ impl MuscleParams {
         // De Groote's force-velocity curve turns negative beyond maximal shortening: a strand
         // does not push.
         if self.curves == Curves::DeGroote2016 && t.force < 0.0 {
+            return Tension::default();
+        }
+        t
+    }
+
+    /// [`Self::tension`] of a pennated fibre: `F_max (a f_L f_V + f_P) cos alpha`, the fibre's
+    /// velocity `cos alpha` times the rate of its length along the tendon.
+    fn pennated_tension(&self, strain: f64, strain_rate: f64, a: f64) -> Tension {
+        let g = self.pennate((1.0 + strain) * self.rest_length - self.slack_length);
+        let per_v = 1.0 / (self.optimal_length * self.max_velocity);
+        let xdot = strain_rate * self.rest_length;
+        let v = g.cos * xdot * per_v;
+        let (fl, dfl) = self.force_length_with_slope(g.fibre);
+        let (fv, dfv) = self.force_velocity_with_slope(v);
+        let (fp, dfp) = self.passive_with_slope(g.fibre);
+        let f = self.max_force;
+        let along = a * fl * fv + fp;
+        let dalong_dx = (a * dfl * fv + dfp) * g.dfibre_dx + a * fl * dfv * g.dcos_dx * xdot * per_v;
+        let t = Tension {
+            force: f * along * g.cos,
+            d_strain: f * (dalong_dx * g.cos + along * g.dcos_dx) * self.rest_length,
+            d_strain_rate: f * a * fl * dfv * g.cos * g.cos * self.rest_length * per_v,
+        };
+        if t.force < 0.0 {
             return Tension::default();
         }
         t
@@ -294,6 +404,10 @@ impl MuscleParams {
     /// Tendon strain e = (L - l~ L_opt) / L_slack - 1 for muscle-tendon length `mtu_length` (m)
     /// and normalised fibre length `fibre`.
     pub fn tendon_strain_at(&self, mtu_length: f64, fibre: f64) -> f64 {
+        if self.pennation != 0.0 {
+            let (_, x) = self.pennate_fibre(fibre);
+            return (mtu_length - x) / self.slack_length - 1.0;
+        }
         (mtu_length - fibre * self.optimal_length) / self.slack_length - 1.0
     }
 
@@ -412,6 +526,9 @@ impl MuscleParams {
     /// with `dl~ = h v_max v~ / (1 + h v_max max(0, -dv~/dl~))`, so a stiff tendon does not
     /// limit the step.
     pub fn fibre_step(&self, mtu_length: f64, fibre: f64, a: f64, h: f64) -> f64 {
+        if self.pennation != 0.0 {
+            return self.pennated_fibre_step(mtu_length, fibre, a, h);
+        }
         let lm = fibre;
         let e = self.tendon_strain_at(mtu_length, lm);
         let (ft, dft) = self.tendon_force_with_slope(e);
@@ -423,6 +540,32 @@ impl MuscleParams {
         let dv_dl = dv_dr * (dft_dl - dfp - a * dfl * fv);
         let rate = h * self.max_velocity;
         lm + rate * v / (1.0 + rate * (-dv_dl).max(0.0))
+    }
+
+    /// [`Self::fibre_step`] of a pennated fibre: the damped equilibrium
+    /// `(a f_L f_V + f_P + beta v~) cos alpha = f_T` (Millard et al. 2013's damped model) gives
+    /// `c f_V + beta v~ = f_T / cos alpha - f_P`. At its shortest (pennation acos(0.1)) the
+    /// fibre does not shorten further.
+    fn pennated_fibre_step(&self, mtu_length: f64, fibre: f64, a: f64, h: f64) -> f64 {
+        let (g, _) = self.pennate_fibre(fibre);
+        let lm = g.fibre;
+        let e = self.tendon_strain_at(mtu_length, lm);
+        let (ft, dft) = self.tendon_force_with_slope(e);
+        let (fl, dfl) = self.force_length_with_slope(lm);
+        let (fp, dfp) = self.passive_with_slope(lm);
+        let (v, dv_dr, fv) = self.fibre_velocity_and_force(a * fl, ft / g.cos - fp);
+        // d/dl~ of f_T / cos: the tendon shortens by dx = dl / cos along it, and
+        // d(1/cos)/dl = -h^2 / (l^2 - h^2)^(3/2) = -(h^2 / l^3) / cos^3.
+        let dl = self.optimal_length;
+        let dft_dl = if g.dfibre_dx > 0.0 {
+            -dft * dl / (self.slack_length * g.cos) / g.cos - ft * g.dcos_dx * dl / (g.cos * g.cos * g.cos)
+        } else {
+            0.0
+        };
+        let dv_dl = dv_dr * (dft_dl - dfp - a * dfl * fv);
+        let rate = h * self.max_velocity;
+        let next = lm + rate * v / (1.0 + rate * (-dv_dl).max(0.0));
+        next.max(self.pennate(self.shortest_along_tendon()).fibre)
     }
 
     /// Static equilibrium fibre length (v~ = 0) at muscle-tendon length `mtu_length` and
@@ -439,6 +582,9 @@ impl MuscleParams {
     /// assert!((lm - 1.0).abs() < 1e-9);
     /// ```
     pub fn equilibrium_fibre_length(&self, mtu_length: f64, a: f64) -> f64 {
+        if self.pennation != 0.0 {
+            return self.pennated_equilibrium(mtu_length, a);
+        }
         let resid = |lm: f64| {
             let ft = self
                 .tendon_force_with_slope(self.tendon_strain_at(mtu_length, lm))
@@ -459,6 +605,41 @@ impl MuscleParams {
             step *= 2.0;
             lo -= step;
             tries += 1;
+        }
+        for _ in 0..200 {
+            let mid = 0.5 * (lo + hi);
+            if mid <= lo || mid >= hi {
+                break;
+            }
+            if resid(mid) > 0.0 {
+                lo = mid;
+            } else {
+                hi = mid;
+            }
+        }
+        0.5 * (lo + hi)
+    }
+
+    /// [`Self::equilibrium_fibre_length`] of a pennated fibre: `f_T = (a f_L + f_P) cos alpha`,
+    /// by bisection on the fibre length between its shortest (pennation acos(0.1)) and where
+    /// the tendon is slack.
+    fn pennated_equilibrium(&self, mtu_length: f64, a: f64) -> f64 {
+        let shortest = self.pennate(self.shortest_along_tendon()).fibre;
+        let resid = |lm: f64| {
+            let (g, _) = self.pennate_fibre(lm);
+            let ft = self
+                .tendon_force_with_slope(self.tendon_strain_at(mtu_length, lm))
+                .0;
+            ft - (a * self.force_length(lm) + self.passive(lm)) * g.cos
+        };
+        let mut hi = self.pennate(mtu_length - self.slack_length).fibre;
+        if resid(hi) >= 0.0 {
+            return hi.max(self.shortest_active_length()).max(shortest);
+        }
+        let mut lo = shortest;
+        if resid(lo) <= 0.0 {
+            // Even at its shortest the fibre out-pulls the tendon: it stays there.
+            return lo;
         }
         for _ in 0..200 {
             let mid = 0.5 * (lo + hi);

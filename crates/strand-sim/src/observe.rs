@@ -381,11 +381,16 @@ fn state_fibre(state: &State, m: usize) -> f64 {
 }
 
 /// Normalised fibre length l~ of muscle `m`: the state's for a compliant tendon; for a rigid
-/// tendon the one its path length implies, `(L - L_slack) / L_opt`.
+/// tendon the one its path length implies, `(L - L_slack) / L_opt` (with pennation the fibre
+/// whose length along the tendon that is).
 pub fn fibre_length(model: &Model, state: &State, m: usize) -> f64 {
     let mu = &model.muscles[m];
     if mu.params.compliant_tendon() {
         state_fibre(state, m)
+    } else if mu.params.pennation != 0.0 {
+        mu.params
+            .pennate(muscle_length(model, state, m) - mu.params.slack_length)
+            .fibre
     } else {
         (muscle_length(model, state, m) - mu.params.slack_length) / mu.params.optimal_length
     }

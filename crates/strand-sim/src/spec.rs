@@ -200,6 +200,11 @@ pub struct MuscleSpec {
     /// name.
     #[serde(default = "default_curves", skip_serializing_if = "is_default_curves")]
     pub curves: String,
+    /// Pennation angle at optimal fibre length, rad, in [0, acos(0.1)): fibres of constant
+    /// thickness `L_opt sin(pennation)` at an angle to the tendon, which carries `cos` of the
+    /// fibre force (OpenSim's constant-thickness pennation). Default 0: fibres along the tendon.
+    #[serde(default, skip_serializing_if = "is_zero")]
+    pub pennation: f64,
     /// Optional first-order activation dynamics; without it the control is the activation.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub activation_dynamics: Option<ActivationSpec>,

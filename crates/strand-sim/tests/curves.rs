@@ -216,9 +216,10 @@ fn fibre_velocity_solves_the_damped_equilibrium() {
 /// The rigid tendon's tension derivatives (the step's K and D) against finite differences.
 #[test]
 fn tension_derivatives_match_finite_differences() {
-    for family in Curves::ALL {
+    for (family, pennation) in Curves::ALL.into_iter().flat_map(|f| [(f, 0.0), (f, 0.4)]) {
         let p = MuscleParams {
             tendon_strain: 0.0,
+            pennation,
             ..params(family)
         };
         for a in [0.0, 0.4, 1.0] {
@@ -243,7 +244,7 @@ fn tension_derivatives_match_finite_differences() {
                                 - p.tension(strain, rate - 1e-4, a).d_strain_rate)
                                 .abs()
                                 > 1e-2 * scale;
-                        assert!(kinked, "{} tension at eps {strain} rate {rate} a {a}: d/d eps {} vs {ds}, d/d rate {} vs {dr}", family.name(), t.d_strain, t.d_strain_rate);
+                        assert!(kinked, "{} (pennation {pennation}) tension at eps {strain} rate {rate} a {a}: d/d eps {} vs {ds}, d/d rate {} vs {dr}", family.name(), t.d_strain, t.d_strain_rate);
                     }
                     assert!(t.force >= 0.0, "a strand does not push");
                 }
@@ -256,14 +257,20 @@ fn tension_derivatives_match_finite_differences() {
 /// it with unchanged length and activation stays there.
 #[test]
 fn equilibrium_is_a_fixed_point_of_the_fibre_step() {
-    for family in Curves::ALL {
-        let p = params(family);
+    for (family, pennation) in Curves::ALL.into_iter().flat_map(|f| [(f, 0.0), (f, 0.4)]) {
+        let p = MuscleParams {
+            pennation,
+            ..params(family)
+        };
         for a in [0.1, 0.5, 1.0] {
             for stretch in [0.8, 1.0, 1.2] {
                 let l = p.slack_length * 1.02 + stretch * p.optimal_length;
                 let lm = p.equilibrium_fibre_length(l, a);
                 let ft = p.tendon_force_with_slope(p.tendon_strain_at(l, lm)).0;
-                let resid = ft - a * p.force_length(lm) - p.passive(lm);
+                // The fibre force along the tendon: cos alpha of the fibre's.
+                let h = p.fibre_width();
+                let cos = (1.0 - (h / (lm * p.optimal_length)).powi(2)).sqrt();
+                let resid = ft - (a * p.force_length(lm) + p.passive(lm)) * cos;
                 assert!(resid.abs() < 1e-9, "{} a {a}: residual {resid}", family.name());
                 let next = p.fibre_step(l, lm, a, 5e-4);
                 assert!(
@@ -272,6 +279,65 @@ fn equilibrium_is_a_fixed_point_of_the_fibre_step() {
                     family.name()
                 );
             }
+        }
+    }
+}
+
+/// Pennation (constant thickness): the fibre's length, angle and their derivatives, the
+/// rigid strand's elastic energy as the potential of its passive tension, and the compliant
+/// fibre's step towards its equilibrium.
+#[test]
+fn pennation_geometry_energy_and_fibre_step() {
+    for family in Curves::ALL {
+        let p = MuscleParams {
+            tendon_strain: 0.0,
+            pennation: 0.45,
+            ..params(family)
+        };
+        let h = p.fibre_width();
+        assert!((h - p.optimal_length * 0.45f64.sin()).abs() < 1e-15);
+        for x in grid(0.02, 0.2, 91) {
+            let g = p.pennate(x);
+            let l = g.fibre * p.optimal_length;
+            assert!((l * l - x * x - h * h).abs() < 1e-14, "l^2 = x^2 + h^2");
+            assert!((g.cos - x / l).abs() < 1e-15);
+            let d = 1e-7;
+            let (gp, gm) = (p.pennate(x + d), p.pennate(x - d));
+            assert!(((gp.fibre - gm.fibre) / (2.0 * d) - g.dfibre_dx).abs() < 1e-5 * g.dfibre_dx);
+            assert!(((gp.cos - gm.cos) / (2.0 * d) - g.dcos_dx).abs() < 1e-5 * (1.0 + g.dcos_dx));
+        }
+        // Below the shortest fibre (pennation acos(0.1)) it stays there.
+        let g = p.pennate(0.0);
+        assert!((g.cos - 0.1).abs() < 1e-15 && g.dfibre_dx == 0.0);
+        // dW/d eps is the passive tension F f_P(l~) cos alpha.
+        for strain in grid(0.0, 0.6, 31) {
+            let d = 1e-7;
+            let w = |e: f64| p.elastic_energy_density(e, 0.0);
+            let slope = (w(strain + d) - w(strain - d)) / (2.0 * d);
+            let t = p.tension(strain, 0.0, 0.0).force;
+            assert!(
+                (slope - t).abs() < 1e-4 * (1.0 + t),
+                "{} eps {strain}: dW/de {slope} vs T {t}",
+                family.name()
+            );
+        }
+        // A compliant pennated fibre released off its equilibrium moves towards it.
+        let c = MuscleParams {
+            tendon_strain: 0.049,
+            ..p
+        };
+        let l = c.slack_length * 1.03 + c.optimal_length;
+        let eq = c.equilibrium_fibre_length(l, 0.6);
+        for start in [eq - 0.05, eq + 0.05] {
+            let mut lm = start;
+            for _ in 0..4000 {
+                lm = c.fibre_step(l, lm, 0.6, 5e-4);
+            }
+            assert!(
+                (lm - eq).abs() < 1e-6,
+                "{}: from {start} to {lm}, equilibrium {eq}",
+                family.name()
+            );
         }
     }
 }

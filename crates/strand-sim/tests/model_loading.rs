@@ -172,7 +172,12 @@ fn curve_families_load_and_unknown_ones_are_refused_by_name() {
         )
     };
     for family in Curves::ALL {
-        for tendon in ["", "\"tendon_strain\": 0.049,"] {
+        for tendon in [
+            "",
+            "\"tendon_strain\": 0.049,",
+            "\"tendon_strain\": 0.049, \"pennation\": 0.3,",
+            "\"pennation\": 0.3,",
+        ] {
             let json = with(&format!("\"curves\": \"{}\", {tendon}", family.name()));
             let m = Model::from_json_str(&json).unwrap_or_else(|e| panic!("{}: {e}", family.name()));
             assert_eq!(m.muscles[0].params.curves, family);
@@ -201,6 +206,14 @@ fn curve_families_load_and_unknown_ones_are_refused_by_name() {
     ] {
         assert!(e.contains(part), "{part} missing from: {e}");
     }
+    // Pennation: loads; out of range refused by field.
+    let m = Model::from_json_str(&with(
+        "\"curves\": \"millard2012\", \"pennation\": 0.3, \"tendon_strain\": 0.049,",
+    ))
+    .unwrap();
+    assert_eq!(m.muscles[0].params.pennation, 0.3);
+    let e = err(&with("\"pennation\": 1.6,"));
+    assert!(e.contains("pennation") && e.contains("rad"), "{e}");
     // MuJoCo's shape parameters with another family would be ignored: refused.
     let e = err(&with("\"curves\": \"millard2012\", \"fl_max\": 1.8,"));
     assert!(e.contains("fl_max") && e.contains("millard2012"), "{e}");

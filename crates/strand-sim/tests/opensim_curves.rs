@@ -317,16 +317,20 @@ fn degroote_curves_match_opensim() {
     );
 }
 
-/// Compliant-tendon muscles at rest, at muscle-tendon lengths from slack to stretched and
-/// activations 0.05-1: our static equilibrium fibre length and tendon force against OpenSim's
-/// `equilibrateMuscles`.
+/// Compliant-tendon muscles at rest, at muscle-tendon lengths from slack to stretched,
+/// activations 0.05-1, with and without pennation: our static equilibrium fibre length and
+/// tendon force against OpenSim's `equilibrateMuscles`.
 #[test]
 fn fibre_tendon_equilibrium_matches_opensim() {
     let Some(python) = opensim_python() else { return };
     let mut cases = Vec::new();
     let mut ours = Vec::new();
     for curves in [Curves::Millard2012, Curves::DeGroote2016] {
-        for (f_max, l_opt, l_slack, e0) in [(1000.0, 0.1, 0.2, 0.049), (3000.0, 0.05, 0.3, 0.033)] {
+        for (f_max, l_opt, l_slack, e0, pennation) in [
+            (1000.0, 0.1, 0.2, 0.049, 0.0),
+            (3000.0, 0.05, 0.3, 0.033, 0.0),
+            (2000.0, 0.06, 0.25, 0.049, 0.35),
+        ] {
             let p = MuscleParams {
                 max_force: f_max,
                 optimal_length: l_opt,
@@ -334,6 +338,7 @@ fn fibre_tendon_equilibrium_matches_opensim() {
                 rest_length: l_opt + l_slack,
                 tendon_strain: e0,
                 curves,
+                pennation,
                 ..MuscleParams::default()
             };
             for a in [0.05, 0.3, 0.7, 1.0] {
@@ -342,11 +347,11 @@ fn fibre_tendon_equilibrium_matches_opensim() {
                     cases.push(json!({
                         "curves": curves.name(), "max_force": f_max, "optimal_length": l_opt,
                         "slack_length": l_slack, "tendon_strain": e0, "mtu_length": mtu,
-                        "activation": a,
+                        "activation": a, "pennation": pennation,
                     }));
                     let lm = p.equilibrium_fibre_length(mtu, a);
                     let ft = f_max * p.tendon_force_with_slope(p.tendon_strain_at(mtu, lm)).0;
-                    ours.push((curves, mtu, a, lm * l_opt, ft));
+                    ours.push((curves, pennation, mtu, a, lm * l_opt, ft));
                 }
             }
         }
@@ -355,7 +360,7 @@ fn fibre_tendon_equilibrium_matches_opensim() {
     let theirs = r["equilibrium"].as_array().unwrap();
     assert_eq!(theirs.len(), ours.len());
     let mut worst: f64 = 0.0;
-    for ((curves, mtu, a, lm, ft), t) in ours.iter().zip(theirs) {
+    for ((curves, pennation, mtu, a, lm, ft), t) in ours.iter().zip(theirs) {
         let (tl, tf) = (
             t["fiber_length"].as_f64().unwrap(),
             t["tendon_force"].as_f64().unwrap(),
@@ -364,14 +369,65 @@ fn fibre_tendon_equilibrium_matches_opensim() {
         let ef = (ft - tf).abs() / tf.abs().max(1e-3);
         assert!(
             el < 1e-6 && ef < 1e-6,
-            "{} at L = {mtu} m, a = {a}: fibre {lm} m against OpenSim's {tl} m, tendon force \
-             {ft} N against {tf} N",
+            "{} (pennation {pennation}) at L = {mtu} m, a = {a}: fibre {lm} m against \
+             OpenSim's {tl} m, tendon force {ft} N against {tf} N",
             curves.name()
         );
         worst = worst.max(el).max(ef);
     }
     eprintln!(
         "equilibrium: {} cases, worst relative difference {worst:.2e}",
+        ours.len()
+    );
+}
+
+/// Rigid-tendon (OpenSim: `ignore_tendon_compliance`) pennated muscles at rest: our strand
+/// tension against OpenSim's tendon force, at lengths across the fibre's range.
+#[test]
+fn rigid_pennated_isometric_force_matches_opensim() {
+    let Some(python) = opensim_python() else { return };
+    let mut cases = Vec::new();
+    let mut ours = Vec::new();
+    for curves in [Curves::Millard2012, Curves::DeGroote2016] {
+        for pennation in [0.0, 0.2, 0.5] {
+            let (f_max, l_opt, l_slack) = (1500.0, 0.08, 0.2);
+            for a in [0.2, 1.0] {
+                for stretch in [0.6, 0.8, 0.95, 1.1, 1.3, 1.5] {
+                    let mtu = l_slack + stretch * l_opt;
+                    let p = MuscleParams {
+                        max_force: f_max,
+                        optimal_length: l_opt,
+                        slack_length: l_slack,
+                        rest_length: mtu,
+                        curves,
+                        pennation,
+                        ..MuscleParams::default()
+                    };
+                    cases.push(json!({
+                        "curves": curves.name(), "max_force": f_max, "optimal_length": l_opt,
+                        "slack_length": l_slack, "tendon_strain": 0.049, "mtu_length": mtu,
+                        "activation": a, "pennation": pennation, "rigid": true,
+                    }));
+                    ours.push((curves, pennation, mtu, a, p.tension(0.0, 0.0, a).force));
+                }
+            }
+        }
+    }
+    let r = reference(&python, &json!({ "equilibrium": cases }));
+    let theirs = r["equilibrium"].as_array().unwrap();
+    let mut worst: f64 = 0.0;
+    for ((curves, pennation, mtu, a, f), t) in ours.iter().zip(theirs) {
+        let tf = t["tendon_force"].as_f64().unwrap();
+        let e = (f - tf).abs() / tf.abs().max(1e-3);
+        assert!(
+            e < 1e-9,
+            "{} rigid, pennation {pennation}, L = {mtu} m, a = {a}: {f} N against OpenSim's {tf} N",
+            curves.name()
+        );
+        worst = worst.max(e);
+    }
+    eprintln!(
+        "rigid isometric force: {} cases, worst relative difference {worst:.2e}",
         ours.len()
     );
 }

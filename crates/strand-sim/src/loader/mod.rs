@@ -418,6 +418,7 @@ fn build_muscles(
             tendon_strain: m.tendon_strain,
             fibre_damping: m.fibre_damping,
             curves,
+            pennation: m.pennation,
         };
         muscles.push(Muscle {
             name: m.name.clone(),
@@ -453,6 +454,17 @@ fn check_curves(loc: &str, m: &MuscleSpec) -> Result<Curves, ModelError> {
             format!("use one of {}", Curves::names()),
         ));
     };
+    let max_pennation = crate::muscle_law::MIN_COS_PENNATION.acos();
+    if !(m.pennation.is_finite() && (0.0..max_pennation).contains(&m.pennation)) {
+        return Err(invalid(
+            format!("{loc}.pennation"),
+            format!(
+                "must lie in [0, {max_pennation:.4}) rad (acos(0.1), OpenSim's largest pennation), got {}",
+                m.pennation
+            ),
+            "give the pennation angle at optimal fibre length in radians (0 for parallel fibres)",
+        ));
+    }
     if curves != Curves::Mujoco {
         let d = MuscleParams::default();
         for (field, x, default) in [

@@ -666,8 +666,6 @@ impl MuscleParams {
             millard::tendon_force_integral(e, e0)
         } else if self.curves == Curves::DeGroote2016 {
             degroote::tendon_force_integral(e, e0)
-        } else if e <= 0.0 {
-            0.0
         } else if e <= e0 {
             e * e * e / (3.0 * e0 * e0)
         } else {

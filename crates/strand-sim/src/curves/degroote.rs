@@ -44,7 +44,8 @@ const D4: f64 = 0.8825327733249912;
 ///
 /// ```
 /// let (f, s) = strand_sim::curves::degroote::active_force_length_with_slope(1.0);
-/// assert!((f - 1.0).abs() < 1e-9 && s.abs() < 1e-3);
+/// // 1 at the optimal length, still rising a little (the peak lies just beyond it).
+/// assert!((f - 1.0).abs() < 1e-9 && s > 0.0 && s < 0.2);
 /// ```
 pub fn active_force_length_with_slope(l: f64) -> (f64, f64) {
     let mut f = 0.0;

@@ -1,7 +1,7 @@
 //! Millard et al. (2013)'s muscle curves with OpenSim's default parameters, as
 //! `Millard2012EquilibriumMuscle` (its damped model) uses them: `ActiveForceLengthCurve`, `FiberForceLengthCurve`,
 //! `ForceVelocityCurve` and `TendonForceLengthCurve`, each a segmented quintic Bezier curve
-//! built as OpenSim's `SmoothSegmentedFunctionFactory` builds it (see [`super::bezier`]).
+//! built as OpenSim's `SmoothSegmentedFunctionFactory` builds it (see `curves/bezier.rs`).
 //!
 //! The tendon curve for a strain `e0` at one normalised force is `G(e / e0)` with `G` the
 //! curve for e0 = 1: every abscissa of the factory's construction is `1 + e0 x` and every

@@ -125,3 +125,26 @@ fn steps_do_not_allocate(model: &Model, excitation: impl Fn(f64, &mut [f64])) {
     // The counter does see allocations.
     assert!(allocations_in(|| drop(std::hint::black_box(vec![1u8; 64]))) >= 1);
 }
+
+/// The human with every muscle on one of OpenSim's curve families (their MuJoCo shape fields
+/// back at the defaults), pennated for De Groote's.
+fn human_with(curves: strand_sim::curves::Curves, pennation: f64) -> Model {
+    let mut spec: strand_sim::ModelSpec =
+        serde_json::from_str(include_str!("../../../models/human.json")).expect("models/human.json");
+    let d = strand_sim::MuscleParams::default();
+    for m in &mut spec.muscles {
+        m.curves = curves.name().to_string();
+        (m.fl_min, m.fl_max, m.fv_max, m.fp_max) = (d.fl_min, d.fl_max, d.fv_max, d.fp_max);
+        m.pennation = pennation;
+    }
+    Model::from_spec(spec).expect("the human on other curves")
+}
+
+/// The Bezier curves (built once, in static storage) and the Newton solves allocate nothing
+/// either.
+#[test]
+fn opensim_curve_steps_do_not_allocate() {
+    use strand_sim::curves::Curves;
+    steps_do_not_allocate(&human_with(Curves::Millard2012, 0.0), excitation);
+    steps_do_not_allocate(&human_with(Curves::DeGroote2016, 0.2), excitation);
+}

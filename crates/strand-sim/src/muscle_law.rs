@@ -463,7 +463,8 @@ impl MuscleParams {
         (v, 1.0 / (c * dfv + beta), fv)
     }
 
-    /// [`Self::fibre_velocity_and_force`] for curves without a closed form: Newton's method on
+    /// [`Self::fibre_velocity_and_force`] for curves without a closed form (Millard's: solved
+    /// on the Bezier curve's own parameter, [`millard::damped_velocity`]): Newton's method on
     /// `g(v) = c f_V(v) + beta v - r` (g' >= beta > 0) inside a bracket that bisection
     /// shrinks whenever a Newton step leaves it. The bracket: g(0) = c - r decides the side of
     /// 0; `r / beta` bounds v above when r > c (f_V >= 0 for v >= -1), and
@@ -474,6 +475,10 @@ impl MuscleParams {
             let v = r / beta;
             let (fv, _) = self.force_velocity_with_slope(v);
             return (v, 1.0 / beta, fv);
+        }
+        if self.curves == Curves::Millard2012 {
+            let (v, fv, dfv) = millard::damped_velocity(c, beta, r);
+            return (v, 1.0 / (c * dfv + beta), fv);
         }
         let g = |v: f64| {
             let (fv, dfv) = self.force_velocity_with_slope(v);

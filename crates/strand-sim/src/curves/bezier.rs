@@ -69,10 +69,19 @@ fn horner_d(a: &[f64; 6], u: f64) -> (f64, f64) {
     (p, d)
 }
 
+/// Samples of x(u) per segment (at u = k / TABLE) for the initial guess of u.
+const TABLE: usize = 32;
+
 /// One Bezier segment in power form.
 #[derive(Debug, Clone, Copy)]
 struct Segment {
     x: [f64; 6],
+    /// x(k / TABLE), k = 0..=TABLE (increasing).
+    xs: [f64; TABLE + 1],
+    /// y(k / TABLE).
+    ys: [f64; TABLE + 1],
+    /// x'(k / TABLE) (> 0).
+    dxs: [f64; TABLE + 1],
     y: [f64; 6],
     /// Antiderivative of y(u) x'(u) in u, zero at u = 0 (degree 10).
     area: [f64; 11],
@@ -107,6 +116,9 @@ impl SegmentedCurve {
         assert!(!points.is_empty() && points.len() <= MAX_SEGMENTS);
         let blank = Segment {
             x: [0.0; 6],
+            xs: [0.0; TABLE + 1],
+            ys: [0.0; TABLE + 1],
+            dxs: [0.0; TABLE + 1],
             y: [0.0; 6],
             area: [0.0; 11],
             x_lo: 0.0,
@@ -133,8 +145,25 @@ impl SegmentedCurve {
             for k in 0..10 {
                 area[k + 1] = prod[k] / (k as f64 + 1.0);
             }
+            let mut xs = [0.0; TABLE + 1];
+            for (k, xk) in xs.iter_mut().enumerate() {
+                *xk = horner(&x, k as f64 / TABLE as f64);
+            }
+            (xs[0], xs[TABLE]) = (px[0], px[5]);
+            let mut dxs = [0.0; TABLE + 1];
+            for (k, dk) in dxs.iter_mut().enumerate() {
+                *dk = horner_d(&x, k as f64 / TABLE as f64).1;
+            }
+            let mut ys = [0.0; TABLE + 1];
+            for (k, yk) in ys.iter_mut().enumerate() {
+                *yk = horner(&y, k as f64 / TABLE as f64);
+            }
+            (ys[0], ys[TABLE]) = (py[0], py[5]);
             *s = Segment {
                 x,
+                xs,
+                ys,
+                dxs,
                 y,
                 area,
                 x_lo: px[0],
@@ -183,6 +212,77 @@ impl SegmentedCurve {
         (y, dydu / dxdu)
     }
 
+    /// The x with `c y(x) + beta x = r` for a curve that does not decrease (dy/dx >= 0), c >= 0
+    /// and beta > 0 (the left side then increases strictly in x), with y(x) and dy/dx there:
+    /// in closed form on the straight extensions; on a Bezier segment Newton's method on
+    /// `G(u) = c y(u) + beta x(u) - r` directly in u (one iteration, not one inside another),
+    /// from the sample interval of the table where G changes sign.
+    pub(crate) fn solve_affine(&self, c: f64, beta: f64, r: f64) -> (f64, f64, f64) {
+        let g = |x: f64, y: f64| c * y + beta * x - r;
+        if g(self.x0, self.y0) > 0.0 {
+            let x = (r - c * self.y0 + c * self.slope0 * self.x0) / (c * self.slope0 + beta);
+            return (x, self.y0 + self.slope0 * (x - self.x0), self.slope0);
+        }
+        if g(self.x1, self.y1) < 0.0 {
+            let x = (r - c * self.y1 + c * self.slope1 * self.x1) / (c * self.slope1 + beta);
+            return (x, self.y1 + self.slope1 * (x - self.x1), self.slope1);
+        }
+        let mut i = 0;
+        while i + 1 < self.n && g(self.segments[i].x_hi, self.segments[i].ys[TABLE]) < 0.0 {
+            i += 1;
+        }
+        let s = &self.segments[i];
+        let (mut a, mut b) = (0usize, TABLE);
+        while b - a > 1 {
+            let m = (a + b) / 2;
+            if g(s.xs[m], s.ys[m]) <= 0.0 {
+                a = m;
+            } else {
+                b = m;
+            }
+        }
+        let step = 1.0 / TABLE as f64;
+        let (ga, gb) = (g(s.xs[a], s.ys[a]), g(s.xs[b], s.ys[b]));
+        let (mut lo, mut hi) = (a as f64 * step, b as f64 * step);
+        let t = if gb > ga {
+            (-ga / (gb - ga)).clamp(0.0, 1.0)
+        } else {
+            0.5
+        };
+        let mut u = lo + t * step;
+        let tol =
+            1e2 * f64::EPSILON * (r.abs() + c * s.ys[TABLE].abs() + beta * s.x_hi.abs().max(s.x_lo.abs()));
+        let at = |u: f64| {
+            let (x, dx) = horner_d(&s.x, u);
+            let (y, dy) = horner_d(&s.y, u);
+            (x, dx, y, dy)
+        };
+        let (mut x, mut dx, mut y, mut dy) = at(u);
+        for _ in 0..60 {
+            let gu = c * y + beta * x - r;
+            if gu.abs() <= tol {
+                break;
+            }
+            if gu < 0.0 {
+                lo = u;
+            } else {
+                hi = u;
+            }
+            let d = c * dy + beta * dx;
+            let next = u - gu / d;
+            u = if d > 0.0 && next > lo && next < hi {
+                next
+            } else {
+                0.5 * (lo + hi)
+            };
+            (x, dx, y, dy) = at(u);
+            if hi - lo <= f64::EPSILON {
+                break;
+            }
+        }
+        (x, y, dy / dx)
+    }
+
     /// The integral of y over x from the curve's first point x0 to `x` (negative for x < x0).
     pub(crate) fn integral(&self, x: f64) -> f64 {
         if x < self.x0 {
@@ -198,14 +298,39 @@ impl SegmentedCurve {
     }
 }
 
-/// The u in [0, 1] with x(u) = x on segment `s` (x within it): Newton from the linear guess,
-/// kept inside a bracket that bisection shrinks whenever a Newton step leaves it.
+/// The u in [0, 1] with x(u) = x on segment `s` (x within it): the sample interval of the
+/// table holding x brackets u, and the cubic Hermite interpolant of u(x) over it (slopes
+/// 1 / x'(u) at its ends) gives the first guess, good to about 1e-7; Newton's method from
+/// there, kept inside the bracket (bisection shrinks it whenever a Newton step leaves it).
 #[inline]
 fn solve_u(s: &Segment, x: f64) -> f64 {
     let width = s.x_hi - s.x_lo;
     let tol = 1e2 * f64::EPSILON * s.x_hi.abs().max(s.x_lo.abs()).max(width);
-    let (mut lo, mut hi) = (0.0_f64, 1.0_f64);
-    let mut u = ((x - s.x_lo) / width).clamp(0.0, 1.0);
+    // The last k with xs[k] <= x (binary search; xs increases).
+    let (mut a, mut b) = (0usize, TABLE);
+    while b - a > 1 {
+        let m = (a + b) / 2;
+        if s.xs[m] <= x {
+            a = m;
+        } else {
+            b = m;
+        }
+    }
+    let step = 1.0 / TABLE as f64;
+    let (mut lo, mut hi) = (a as f64 * step, b as f64 * step);
+    let span = s.xs[b] - s.xs[a];
+    let t = if span > 0.0 {
+        ((x - s.xs[a]) / span).clamp(0.0, 1.0)
+    } else {
+        0.5
+    };
+    // Hermite basis on t in [0, 1]: u = lo + step (h01 + m0 h10 + m1 h11), m = (du/dt) / step.
+    let (m0, m1) = (span / (s.dxs[a] * step), span / (s.dxs[b] * step));
+    let (t2, t3) = (t * t, t * t * t);
+    let h01 = 3.0 * t2 - 2.0 * t3;
+    let h10 = t3 - 2.0 * t2 + t;
+    let h11 = t3 - t2;
+    let mut u = (lo + step * (h01 + m0 * h10 + m1 * h11)).clamp(lo, hi);
     for _ in 0..60 {
         let (f, d) = horner_d(&s.x, u);
         let r = f - x;
@@ -226,11 +351,6 @@ fn solve_u(s: &Segment, x: f64) -> f64 {
         if hi - lo <= f64::EPSILON {
             break;
         }
-    }
-    // One last Newton step from the converged u polishes to the last bits.
-    let (f, d) = horner_d(&s.x, u);
-    if d > 0.0 {
-        u = (u - (f - x) / d).clamp(0.0, 1.0);
     }
     u
 }

@@ -193,6 +193,12 @@ pub fn force_velocity_with_slope(v: f64) -> (f64, f64) {
     curves().velocity.value_slope(v)
 }
 
+/// The normalised fibre velocity v~ of the damped equilibrium `c f_V(v~) + beta v~ = r`
+/// (c >= 0, beta > 0), with f_V(v~) and f_V'(v~) there.
+pub fn damped_velocity(c: f64, beta: f64, r: f64) -> (f64, f64, f64) {
+    curves().velocity.solve_affine(c, beta, r)
+}
+
 /// Tendon force-length multiplier and its slope (per unit strain) at tendon strain `e`, for
 /// a tendon strained `e0` at one normalised force (OpenSim's default 0.049).
 pub fn tendon_force_with_slope(e: f64, e0: f64) -> (f64, f64) {

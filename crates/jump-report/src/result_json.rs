@@ -80,7 +80,15 @@ pub struct ResultJson {
     pub threads: usize,
     /// Best objective (minimised).
     pub objective: f64,
-    /// Highest point of the measurement point, m.
+    /// Whether the best rollout took off (left the ground with its centre of mass moving up,
+    /// for at least 20 ms): without a takeoff there was no jump, whatever `height_m` says.
+    #[serde(default)]
+    pub took_off: bool,
+    /// Flight height: the CoM's highest point in the first flight minus its height at
+    /// takeoff, m; null without a takeoff.
+    #[serde(default)]
+    pub flight_height_m: Option<f64>,
+    /// H, the paper's objective: the highest point of the measurement point, m.
     pub height_m: f64,
     /// CoM rise above the initial CoM, m.
     pub com_rise_m: f64,
@@ -248,6 +256,30 @@ pub struct StepCheckCandidate {
 }
 
 impl ResultJson {
+    /// The best rollout's headline figures ([`crate::format::JumpFigures::caption`]).
+    pub fn figures(&self) -> crate::format::JumpFigures {
+        crate::format::JumpFigures {
+            took_off: self.took_off,
+            flight_height_m: self.flight_height_m,
+            takeoff_velocity_m_s: self.takeoff_com_vy_m_s,
+            takeoff_time_s: self.takeoff_time_s,
+            com_rise_m: self.com_rise_m,
+            height_m: self.height_m,
+        }
+    }
+
+    /// How the best rollout went, for a sweep's `status`: `ok` (a jump), `no takeoff` (the
+    /// model never left the ground with its CoM moving up) or `fallen`.
+    pub fn jump_status(&self) -> &'static str {
+        if self.stop_reason == "fallen" {
+            "fallen"
+        } else if !self.took_off {
+            "no takeoff"
+        } else {
+            "ok"
+        }
+    }
+
     /// The `result.json` of one replayed rollout `rec` of `params` under `settings`, as `jump
     /// simulate` writes it: one evaluation on one thread, no generations, no wall time.
     /// `jump optimize` overrides the optimiser's fields (threads, objective, evaluations,
@@ -265,6 +297,8 @@ impl ResultJson {
             seed: settings.cmaes.seed,
             threads: 1,
             objective: r.objective,
+            took_off: r.took_off,
+            flight_height_m: r.flight_height_m,
             height_m: r.height_m,
             com_rise_m: r.com_rise_m,
             com_dip_m: r.com_dip_m,

@@ -1,7 +1,9 @@
 //! Hill-type muscle law => pure scalar functions of normalised length, velocity and activation.
 //!
 //! Curve shapes follow MuJoCo's muscle model (piecewise quadratic force-length bump, piecewise
-//! quadratic force-velocity curve, cubic-then-linear passive curve). Activation dynamics follow
+//! quadratic force-velocity curve, cubic-then-linear passive curve) unless the muscle's
+//! `curves` picks OpenSim's Millard (2012) or De Groote-Fregly (2016) curves
+//! ([`crate::curves`]); every curve function here dispatches on it. Activation dynamics follow
 //! Millard et al. 2012 (also MuJoCo's default): `da/dt = (u - a) / tau(u, a)`.
 //!
 //! The tendon is rigid by default: the fibre length follows from the strand's strain. With a
@@ -9,7 +11,8 @@
 //! l~ is a state of its own. The strand then carries the tendon force
 //! `F_max f_T(e)`, e = (L - l~ L_opt) / L_slack - 1 the tendon strain for the strand length
 //! L = (1 + eps) L_rest, with the quadratic series elastic element of van Soest and Bobbert
-//! (1993): f_T = (e / e0)^2 up to the strain e0 at F_max, linear beyond. The fibre follows the
+//! (1993): f_T = (e / e0)^2 up to the strain e0 at F_max, linear beyond (the other families:
+//! their own tendon curve through e0 at F_max). The fibre follows the
 //! damped equilibrium of Millard et al. 2012, `a f_L(l~) f_V(v~) + f_P(l~) + beta v~ = f_T(e)`,
 //! solved for the fibre velocity v~ (unique: the left side increases strictly in v~), and
 //! `dl~/dt = v_max v~`, integrated linearly implicitly (`fibre_step`).
@@ -22,6 +25,7 @@
 //! assert_eq!(p.passive(1.0), 0.0);
 //! ```
 
+use crate::curves::{degroote, millard, Curves};
 use serde::{Deserialize, Serialize};
 
 /// Parameters of one muscle's Hill law, in SI units unless normalised.
@@ -55,6 +59,31 @@ pub struct MuscleParams {
     /// Fibre damping beta, units of F_max per normalised velocity (compliant tendon only).
     #[serde(default = "default_fibre_damping")]
     pub fibre_damping: f64,
+    /// The curve family (`fl_min`, `fl_max`, `fv_max` and `fp_max` shape the MuJoCo curves
+    /// only).
+    #[serde(default)]
+    pub curves: Curves,
+    /// Pennation angle at the optimal fibre length, rad (constant-thickness model, as
+    /// OpenSim's `MuscleFixedWidthPennationModel`); 0: fibres along the tendon.
+    #[serde(default)]
+    pub pennation: f64,
+}
+
+/// cos of the largest pennation angle, OpenSim's `maximum_pennation_angle` acos(0.1): the
+/// fibre is not shorter than `h / sin(acos(0.1))`, h its constant width.
+pub const MIN_COS_PENNATION: f64 = 0.1;
+
+/// A pennated fibre's geometry at one length along the tendon.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Pennate {
+    /// Normalised fibre length l~ (along the fibre).
+    pub fibre: f64,
+    /// cos of the pennation angle.
+    pub cos: f64,
+    /// d l~ / dx, x the fibre's length along the tendon (m): cos / L_opt.
+    pub dfibre_dx: f64,
+    /// d cos / dx = h^2 / l^3, 1/m.
+    pub dcos_dx: f64,
 }
 
 /// Default fibre damping beta = 0.1 (Millard et al. 2012).
@@ -79,6 +108,8 @@ impl Default for MuscleParams {
             tau_deact: 0.040,
             tendon_strain: 0.0,
             fibre_damping: default_fibre_damping(),
+            curves: Curves::Mujoco,
+            pennation: 0.0,
         }
     }
 }
@@ -95,9 +126,70 @@ pub struct Tension {
 }
 
 impl MuscleParams {
-    /// Normalised fibre length l~ = ((1 + eps) L_rest - L_slack) / L_opt for strand strain eps.
+    /// Normalised fibre length l~ = ((1 + eps) L_rest - L_slack) / L_opt for strand strain eps
+    /// (a rigid tendon); with pennation, the fibre whose length along the tendon that is
+    /// ([`Self::pennate`]).
     pub fn normalized_length(&self, strain: f64) -> f64 {
+        if self.pennation != 0.0 {
+            return self
+                .pennate((1.0 + strain) * self.rest_length - self.slack_length)
+                .fibre;
+        }
         ((1.0 + strain) * self.rest_length - self.slack_length) / self.optimal_length
+    }
+
+    /// The constant fibre width h = L_opt sin(alpha_opt), m.
+    pub fn fibre_width(&self) -> f64 {
+        self.optimal_length * self.pennation.sin()
+    }
+
+    /// The shortest fibre length along the tendon, m: where the pennation angle reaches
+    /// acos(0.1) (0 without pennation).
+    fn shortest_along_tendon(&self) -> f64 {
+        let h = self.fibre_width();
+        h * MIN_COS_PENNATION / (1.0 - MIN_COS_PENNATION * MIN_COS_PENNATION).sqrt()
+    }
+
+    /// The fibre of length `x` (m) along the tendon: `l = sqrt(x^2 + h^2)`,
+    /// `cos alpha = x / l`; below the shortest length (pennation acos(0.1)) the fibre stays
+    /// there, with zero derivatives (OpenSim clamps the fibre the same way).
+    ///
+    /// ```
+    /// use strand_sim::muscle_law::MuscleParams;
+    /// let p = MuscleParams { optimal_length: 0.1, pennation: 0.3, ..MuscleParams::default() };
+    /// // At the optimal fibre length the angle is the pennation at optimal length.
+    /// let g = p.pennate(0.1 * 0.3f64.cos());
+    /// assert!((g.fibre - 1.0).abs() < 1e-12 && (g.cos - 0.3f64.cos()).abs() < 1e-12);
+    /// ```
+    pub fn pennate(&self, x: f64) -> Pennate {
+        let h = self.fibre_width();
+        let x_min = self.shortest_along_tendon();
+        if x <= x_min {
+            let l = (x_min * x_min + h * h).sqrt();
+            return Pennate {
+                fibre: l / self.optimal_length,
+                cos: MIN_COS_PENNATION,
+                dfibre_dx: 0.0,
+                dcos_dx: 0.0,
+            };
+        }
+        let l = (x * x + h * h).sqrt();
+        let cos = x / l;
+        Pennate {
+            fibre: l / self.optimal_length,
+            cos,
+            dfibre_dx: cos / self.optimal_length,
+            dcos_dx: h * h / (l * l * l),
+        }
+    }
+
+    /// The pennated fibre of normalised length `fibre` (its length along the fibre): its
+    /// [`Pennate`] geometry and its length along the tendon, m.
+    fn pennate_fibre(&self, fibre: f64) -> (Pennate, f64) {
+        let h = self.fibre_width();
+        let l = fibre * self.optimal_length;
+        let x = (l * l - h * h).max(0.0).sqrt().max(self.shortest_along_tendon());
+        (self.pennate(x), x)
     }
 
     /// d l~ / d eps.
@@ -125,6 +217,11 @@ impl MuscleParams {
 
     /// `(f_L(l), f_L'(l))`.
     pub fn force_length_with_slope(&self, l: f64) -> (f64, f64) {
+        match self.curves {
+            Curves::Mujoco => {}
+            Curves::Millard2012 => return millard::active_force_length_with_slope(l),
+            Curves::DeGroote2016 => return degroote::active_force_length_with_slope(l),
+        }
         let (lmin, lmax) = (self.fl_min, self.fl_max);
         let a = 0.5 * (lmin + 1.0);
         let b = 0.5 * (1.0 + lmax);
@@ -157,6 +254,11 @@ impl MuscleParams {
 
     /// `(f_V(v), f_V'(v))`.
     pub fn force_velocity_with_slope(&self, v: f64) -> (f64, f64) {
+        match self.curves {
+            Curves::Mujoco => {}
+            Curves::Millard2012 => return millard::force_velocity_with_slope(v),
+            Curves::DeGroote2016 => return degroote::force_velocity_with_slope(v),
+        }
         let y = self.fv_max - 1.0;
         if v <= -1.0 {
             (0.0, 0.0)
@@ -177,6 +279,17 @@ impl MuscleParams {
 
     /// `(f_P(l), f_P'(l))`.
     pub fn passive_with_slope(&self, l: f64) -> (f64, f64) {
+        match self.curves {
+            Curves::Mujoco => {}
+            Curves::Millard2012 => return millard::passive_force_length_with_slope(l),
+            Curves::DeGroote2016 => {
+                // Zero below where OpenSim's curve crosses zero (a strand does not push).
+                if l <= degroote::MIN_FIBRE_LENGTH {
+                    return (0.0, 0.0);
+                }
+                return degroote::passive_force_length_with_slope(l);
+            }
+        }
         let b = 0.5 * (1.0 + self.fl_max);
         let w = b - 1.0;
         if l <= 1.0 {
@@ -193,17 +306,50 @@ impl MuscleParams {
     /// Segment tension T = F_max (a f_L(l~) f_V(v~) + f_P(l~)) for strain `strain`, strain rate
     /// `strain_rate` and activation `a`, with its partial derivatives.
     pub fn tension(&self, strain: f64, strain_rate: f64, a: f64) -> Tension {
+        if self.pennation != 0.0 {
+            return self.pennated_tension(strain, strain_rate, a);
+        }
         let l = self.normalized_length(strain);
         let v = self.normalized_velocity(strain_rate);
         let (fl, dfl) = self.force_length_with_slope(l);
         let (fv, dfv) = self.force_velocity_with_slope(v);
         let (fp, dfp) = self.passive_with_slope(l);
         let f = self.max_force;
-        Tension {
+        let t = Tension {
             force: f * (a * fl * fv + fp),
             d_strain: f * (a * dfl * fv + dfp) * self.normalized_length_per_strain(),
             d_strain_rate: f * a * fl * dfv * self.normalized_velocity_per_strain_rate(),
+        };
+        // De Groote's force-velocity curve turns negative beyond maximal shortening: a strand
+        // does not push.
+        if self.curves == Curves::DeGroote2016 && t.force < 0.0 {
+            return Tension::default();
         }
+        t
+    }
+
+    /// [`Self::tension`] of a pennated fibre: `F_max (a f_L f_V + f_P) cos alpha`, the fibre's
+    /// velocity `cos alpha` times the rate of its length along the tendon.
+    fn pennated_tension(&self, strain: f64, strain_rate: f64, a: f64) -> Tension {
+        let g = self.pennate((1.0 + strain) * self.rest_length - self.slack_length);
+        let per_v = 1.0 / (self.optimal_length * self.max_velocity);
+        let xdot = strain_rate * self.rest_length;
+        let v = g.cos * xdot * per_v;
+        let (fl, dfl) = self.force_length_with_slope(g.fibre);
+        let (fv, dfv) = self.force_velocity_with_slope(v);
+        let (fp, dfp) = self.passive_with_slope(g.fibre);
+        let f = self.max_force;
+        let along = a * fl * fv + fp;
+        let dalong_dx = (a * dfl * fv + dfp) * g.dfibre_dx + a * fl * dfv * g.dcos_dx * xdot * per_v;
+        let t = Tension {
+            force: f * along * g.cos,
+            d_strain: f * (dalong_dx * g.cos + along * g.dcos_dx) * self.rest_length,
+            d_strain_rate: f * a * fl * dfv * g.cos * g.cos * self.rest_length * per_v,
+        };
+        if t.force < 0.0 {
+            return Tension::default();
+        }
+        t
     }
 
     /// Does the muscle have a compliant tendon (its fibre length a state of its own)?
@@ -222,7 +368,9 @@ impl MuscleParams {
     }
 
     /// Series elastic element f_T(e) and its slope: 0 when slack, `(e/e0)^2` up to e0 (where
-    /// it reaches 1, i.e. F_max), then linear with the same slope `2/e0`.
+    /// it reaches 1, i.e. F_max), then linear with the same slope `2/e0`. With Millard's or De
+    /// Groote's curves, their tendon curve with strain e0 at one normalised force (zero when
+    /// slack).
     ///
     /// ```
     /// use strand_sim::muscle_law::MuscleParams;
@@ -233,6 +381,16 @@ impl MuscleParams {
     /// ```
     pub fn tendon_force_with_slope(&self, e: f64) -> (f64, f64) {
         let e0 = self.tendon_strain;
+        match self.curves {
+            Curves::Mujoco => {}
+            Curves::Millard2012 => return millard::tendon_force_with_slope(e, e0),
+            Curves::DeGroote2016 => {
+                if e <= 0.0 {
+                    return (0.0, 0.0);
+                }
+                return degroote::tendon_force_with_slope(e, e0);
+            }
+        }
         if e <= 0.0 {
             (0.0, 0.0)
         } else if e <= e0 {
@@ -246,6 +404,10 @@ impl MuscleParams {
     /// Tendon strain e = (L - l~ L_opt) / L_slack - 1 for muscle-tendon length `mtu_length` (m)
     /// and normalised fibre length `fibre`.
     pub fn tendon_strain_at(&self, mtu_length: f64, fibre: f64) -> f64 {
+        if self.pennation != 0.0 {
+            let (_, x) = self.pennate_fibre(fibre);
+            return (mtu_length - x) / self.slack_length - 1.0;
+        }
         (mtu_length - fibre * self.optimal_length) / self.slack_length - 1.0
     }
 
@@ -273,6 +435,9 @@ impl MuscleParams {
 
     /// [`Self::fibre_velocity`] and f_V(v~).
     fn fibre_velocity_and_force(&self, c: f64, r: f64) -> (f64, f64, f64) {
+        if self.curves != Curves::Mujoco {
+            return self.fibre_velocity_newton(c, r);
+        }
         let beta = self.fibre_damping;
         let y = self.fv_max - 1.0;
         let at_rest = c; // c f_V(0) + 0
@@ -298,11 +463,77 @@ impl MuscleParams {
         (v, 1.0 / (c * dfv + beta), fv)
     }
 
+    /// [`Self::fibre_velocity_and_force`] for curves without a closed form (Millard's: solved
+    /// on the Bezier curve's own parameter, [`millard::damped_velocity`]): Newton's method on
+    /// `g(v) = c f_V(v) + beta v - r` (g' >= beta > 0) inside a bracket that bisection
+    /// shrinks whenever a Newton step leaves it. The bracket: g(0) = c - r decides the side of
+    /// 0; `r / beta` bounds v above when r > c (f_V >= 0 for v >= -1), and
+    /// `min(-1, r / beta)` below when r < c (f_V <= 0 for v <= -1).
+    fn fibre_velocity_newton(&self, c: f64, r: f64) -> (f64, f64, f64) {
+        let beta = self.fibre_damping;
+        if c <= 0.0 {
+            let v = r / beta;
+            let (fv, _) = self.force_velocity_with_slope(v);
+            return (v, 1.0 / beta, fv);
+        }
+        if self.curves == Curves::Millard2012 {
+            let (v, fv, dfv) = millard::damped_velocity(c, beta, r);
+            return (v, 1.0 / (c * dfv + beta), fv);
+        }
+        let g = |v: f64| {
+            let (fv, dfv) = self.force_velocity_with_slope(v);
+            (c * fv + beta * v - r, c * dfv + beta, fv)
+        };
+        let (mut lo, mut hi) = if c - r <= 0.0 {
+            (0.0, (r / beta).max(0.0))
+        } else {
+            ((r / beta).min(-1.0), 0.0)
+        };
+        let tol = 1e-14 * (1.0 + r.abs() + c);
+        let mut v = 0.0;
+        let (mut gv, mut dg, mut fv) = g(v);
+        for _ in 0..200 {
+            if gv.abs() <= tol {
+                break;
+            }
+            if gv < 0.0 {
+                lo = v;
+            } else {
+                hi = v;
+            }
+            let next = v - gv / dg;
+            v = if next > lo && next < hi {
+                next
+            } else {
+                0.5 * (lo + hi)
+            };
+            (gv, dg, fv) = g(v);
+            if hi - lo <= 4.0 * f64::EPSILON * (1.0 + v.abs()) {
+                break;
+            }
+        }
+        (v, 1.0 / dg, fv)
+    }
+
+    /// The shortest normalised fibre length with active force: `fl_min` for the MuJoCo
+    /// curves, OpenSim's `min_norm_active_fiber_length` (0.4441) for Millard's and its
+    /// shortest fibre (0.2) for De Groote's.
+    pub fn shortest_active_length(&self) -> f64 {
+        match self.curves {
+            Curves::Mujoco => self.fl_min,
+            Curves::Millard2012 => millard::ACTIVE_MIN_LENGTH,
+            Curves::DeGroote2016 => degroote::MIN_FIBRE_LENGTH,
+        }
+    }
+
     /// One linearly implicit Euler step of length `h` of the normalised fibre length `fibre`
     /// at activation `a` and muscle-tendon length `mtu_length` (m): `dl~/dt = v_max v~(l~)`
     /// with `dl~ = h v_max v~ / (1 + h v_max max(0, -dv~/dl~))`, so a stiff tendon does not
     /// limit the step.
     pub fn fibre_step(&self, mtu_length: f64, fibre: f64, a: f64, h: f64) -> f64 {
+        if self.pennation != 0.0 {
+            return self.pennated_fibre_step(mtu_length, fibre, a, h);
+        }
         let lm = fibre;
         let e = self.tendon_strain_at(mtu_length, lm);
         let (ft, dft) = self.tendon_force_with_slope(e);
@@ -314,6 +545,32 @@ impl MuscleParams {
         let dv_dl = dv_dr * (dft_dl - dfp - a * dfl * fv);
         let rate = h * self.max_velocity;
         lm + rate * v / (1.0 + rate * (-dv_dl).max(0.0))
+    }
+
+    /// [`Self::fibre_step`] of a pennated fibre: the damped equilibrium
+    /// `(a f_L f_V + f_P + beta v~) cos alpha = f_T` (Millard et al. 2013's damped model) gives
+    /// `c f_V + beta v~ = f_T / cos alpha - f_P`. At its shortest (pennation acos(0.1)) the
+    /// fibre does not shorten further.
+    fn pennated_fibre_step(&self, mtu_length: f64, fibre: f64, a: f64, h: f64) -> f64 {
+        let (g, _) = self.pennate_fibre(fibre);
+        let lm = g.fibre;
+        let e = self.tendon_strain_at(mtu_length, lm);
+        let (ft, dft) = self.tendon_force_with_slope(e);
+        let (fl, dfl) = self.force_length_with_slope(lm);
+        let (fp, dfp) = self.passive_with_slope(lm);
+        let (v, dv_dr, fv) = self.fibre_velocity_and_force(a * fl, ft / g.cos - fp);
+        // d/dl~ of f_T / cos: the tendon shortens by dx = dl / cos along it, and
+        // d(1/cos)/dl = -h^2 / (l^2 - h^2)^(3/2) = -(h^2 / l^3) / cos^3.
+        let dl = self.optimal_length;
+        let dft_dl = if g.dfibre_dx > 0.0 {
+            -dft * dl / (self.slack_length * g.cos) / g.cos - ft * g.dcos_dx * dl / (g.cos * g.cos * g.cos)
+        } else {
+            0.0
+        };
+        let dv_dl = dv_dr * (dft_dl - dfp - a * dfl * fv);
+        let rate = h * self.max_velocity;
+        let next = lm + rate * v / (1.0 + rate * (-dv_dl).max(0.0));
+        next.max(self.pennate(self.shortest_along_tendon()).fibre)
     }
 
     /// Static equilibrium fibre length (v~ = 0) at muscle-tendon length `mtu_length` and
@@ -330,6 +587,9 @@ impl MuscleParams {
     /// assert!((lm - 1.0).abs() < 1e-9);
     /// ```
     pub fn equilibrium_fibre_length(&self, mtu_length: f64, a: f64) -> f64 {
+        if self.pennation != 0.0 {
+            return self.pennated_equilibrium(mtu_length, a);
+        }
         let resid = |lm: f64| {
             let ft = self
                 .tendon_force_with_slope(self.tendon_strain_at(mtu_length, lm))
@@ -340,7 +600,7 @@ impl MuscleParams {
         if resid(hi) >= 0.0 {
             // Slack tendon and no fibre force: the fibre is not shorter than where its active
             // force ends (a shorter relaxed fibre would be unphysical, and is never reached).
-            return hi.max(self.fl_min);
+            return hi.max(self.shortest_active_length());
         }
         let mut step = (self.tendon_strain * self.slack_length / self.optimal_length).max(1e-6);
         let mut lo = hi - step;
@@ -365,6 +625,41 @@ impl MuscleParams {
         0.5 * (lo + hi)
     }
 
+    /// [`Self::equilibrium_fibre_length`] of a pennated fibre: `f_T = (a f_L + f_P) cos alpha`,
+    /// by bisection on the fibre length between its shortest (pennation acos(0.1)) and where
+    /// the tendon is slack.
+    fn pennated_equilibrium(&self, mtu_length: f64, a: f64) -> f64 {
+        let shortest = self.pennate(self.shortest_along_tendon()).fibre;
+        let resid = |lm: f64| {
+            let (g, _) = self.pennate_fibre(lm);
+            let ft = self
+                .tendon_force_with_slope(self.tendon_strain_at(mtu_length, lm))
+                .0;
+            ft - (a * self.force_length(lm) + self.passive(lm)) * g.cos
+        };
+        let mut hi = self.pennate(mtu_length - self.slack_length).fibre;
+        if resid(hi) >= 0.0 {
+            return hi.max(self.shortest_active_length()).max(shortest);
+        }
+        let mut lo = shortest;
+        if resid(lo) <= 0.0 {
+            // Even at its shortest the fibre out-pulls the tendon: it stays there.
+            return lo;
+        }
+        for _ in 0..200 {
+            let mid = 0.5 * (lo + hi);
+            if mid <= lo || mid >= hi {
+                break;
+            }
+            if resid(mid) > 0.0 {
+                lo = mid;
+            } else {
+                hi = mid;
+            }
+        }
+        0.5 * (lo + hi)
+    }
+
     /// Tendon elastic energy of a strand of length `mtu_length` (m) with fibre `fibre`, J:
     /// `F_max L_slack` times the integral of f_T over the tendon strain.
     pub fn tendon_energy(&self, mtu_length: f64, fibre: f64) -> f64 {
@@ -372,6 +667,10 @@ impl MuscleParams {
         let e0 = self.tendon_strain;
         let integral = if e <= 0.0 {
             0.0
+        } else if self.curves == Curves::Millard2012 {
+            millard::tendon_force_integral(e, e0)
+        } else if self.curves == Curves::DeGroote2016 {
+            degroote::tendon_force_integral(e, e0)
         } else if e <= e0 {
             e * e * e / (3.0 * e0 * e0)
         } else {
@@ -380,7 +679,8 @@ impl MuscleParams {
         self.max_force * self.slack_length * integral
     }
 
-    /// Integral of the passive curve f_P from 1 to `l` (normalised: units of F_max L_opt).
+    /// Integral of the passive curve f_P up to `l` from where it starts (l~ = 1 for the MuJoCo
+    /// and Millard curves, 0.2 for De Groote's; normalised: units of F_max L_opt).
     ///
     /// ```
     /// use strand_sim::muscle_law::MuscleParams;
@@ -392,6 +692,16 @@ impl MuscleParams {
     /// assert!((slope - p.passive(l)).abs() < 1e-8);
     /// ```
     pub fn passive_integral(&self, l: f64) -> f64 {
+        match self.curves {
+            Curves::Mujoco => {}
+            Curves::Millard2012 => return millard::passive_force_length_integral(l),
+            Curves::DeGroote2016 => {
+                if l <= degroote::MIN_FIBRE_LENGTH {
+                    return 0.0;
+                }
+                return degroote::passive_force_length_integral(l);
+            }
+        }
         let b = 0.5 * (1.0 + self.fl_max);
         let w = b - 1.0;
         if l <= 1.0 {

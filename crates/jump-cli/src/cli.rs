@@ -32,6 +32,10 @@ pub enum Command {
     Models(ModelsArgs),
     /// Write the interactive viewer (viewer.html) of a run folder.
     View(ViewArgs),
+    /// Write a model as an OpenSim 4 model file (.osim).
+    Export(crate::export_cmd::ExportArgs),
+    /// Each muscle's length, moment arms and isometric force at a pose.
+    Inspect(crate::inspect_cmd::InspectArgs),
 }
 
 /// What a jump is scored by (`--objective`).

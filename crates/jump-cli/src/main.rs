@@ -31,6 +31,8 @@ mod bench_cmd;
 mod builtin;
 mod cli;
 mod events;
+mod export_cmd;
+mod inspect_cmd;
 mod models_cmd;
 mod optimize_cmd;
 mod progress;
@@ -73,6 +75,8 @@ fn run() -> anyhow::Result<Option<signals::StopSignal>> {
         cli::Command::Bench(a) => bench_cmd::run(a).map(|()| None),
         cli::Command::Models(a) => models_cmd::run(&a.models).map(|()| None),
         cli::Command::View(a) => view_cmd::run(a).map(|()| None),
+        cli::Command::Export(a) => export_cmd::run(a).map(|()| None),
+        cli::Command::Inspect(a) => inspect_cmd::run(a).map(|()| None),
     }
 }
 

@@ -1,0 +1,70 @@
+//! `jump export --osim` and `jump inspect` through the binary: the file is written and its
+//! notes go to stderr; inspect's JSON lines carry every muscle with its moment arms keyed by
+//! the export's coordinate names; an unknown coordinate is exit 2 with the valid names.
+
+pub mod common;
+
+use common::{run, run_ok, TempDir};
+use serde_json::Value;
+
+#[test]
+fn export_writes_the_osim_file_and_its_notes_on_stderr() {
+    let dir = TempDir::new("cli_osim_export");
+    let r = run_ok(dir.path(), &["export", "ostrich", "--osim", "ostrich.osim"]);
+    assert_eq!(r.stdout.trim(), "ostrich.osim");
+    assert!(
+        r.stderr.contains("note: Strand mass is not represented"),
+        "{}",
+        r.describe()
+    );
+    assert!(
+        r.stderr.contains("note: The contact models differ"),
+        "{}",
+        r.describe()
+    );
+    let xml = std::fs::read_to_string(dir.path().join("ostrich.osim")).unwrap();
+    assert!(xml.contains("<PinJoint name=\"intertarsal\">"));
+    assert!(xml.contains("<Millard2012EquilibriumMuscle name=\"GAS\">"));
+}
+
+#[test]
+fn inspect_json_has_one_object_per_muscle_keyed_by_coordinate() {
+    let dir = TempDir::new("cli_osim_inspect");
+    let r = run_ok(
+        dir.path(),
+        &["inspect", "human", "--pose", "knee=1.2,hip=-0.3", "--json"],
+    );
+    let lines: Vec<Value> = r
+        .stdout
+        .lines()
+        .map(|l| serde_json::from_str(l).unwrap())
+        .collect();
+    assert_eq!(lines.len(), 8, "{}", r.describe());
+    for m in &lines {
+        assert!(m["length_m"].as_f64().unwrap() > 0.1);
+        assert!(m["isometric_force_n"].as_f64().unwrap() >= 0.0);
+        let arms = m["moment_arms_m"].as_object().unwrap();
+        let keys: Vec<&str> = arms.keys().map(String::as_str).collect();
+        assert_eq!(keys, ["ankle", "foot_tilt", "foot_tx", "foot_ty", "hip", "knee"]);
+    }
+    let vas = lines.iter().find(|m| m["name"] == "VAS").unwrap();
+    assert!(
+        vas["moment_arms_m"]["knee"].as_f64().unwrap() < -0.03,
+        "the vasti extend the knee"
+    );
+    let text = run_ok(dir.path(), &["inspect", "human", "--pose", "knee=1.2,hip=-0.3"]);
+    assert!(text.stdout.contains("VAS"), "{}", text.describe());
+}
+
+#[test]
+fn inspect_refuses_an_unknown_coordinate_naming_the_valid_ones() {
+    let dir = TempDir::new("cli_osim_unknown");
+    let r = run(dir.path(), &["inspect", "fish", "--pose", "tail=0.1"]);
+    assert_eq!(r.code, Some(2), "{}", r.describe());
+    assert!(
+        r.stderr.contains("unknown coordinate \"tail\"; the model's coordinates: tail_tilt, tail_tx, tail_ty, tail_joint, head_joint"),
+        "{}",
+        r.describe()
+    );
+    assert!(r.stdout.is_empty());
+}

@@ -1,0 +1,447 @@
+//! A validated [`Model`] => an OpenSim 4 model file (`.osim`) and the notes on what it could
+//! not carry over.
+//!
+//! What is written (the frames are those of [`crate::Tree`], computed once: a body's frame is
+//! its box centre with its local axes, a hinge's frame on each side its anchor):
+//!
+//! - each body a `Body` with its mass, the mass centre at its origin and `Izz` our inertia
+//!   (`Ixx = Iyy = Izz`, which no planar motion reads), and a `Brick` of its box to look at;
+//! - each root a `PlanarJoint` to the ground (coordinates `<root>_tilt`, `<root>_tx`,
+//!   `<root>_ty`: its pose), a fixed root a `WeldJoint` at its pose; each hinge a `PinJoint`
+//!   whose coordinate is named after the joint, defaults to its angle in our initial pose and
+//!   has our limits as its range, with a `CoordinateLimitForce` at those limits;
+//! - each strand a `Millard2012EquilibriumMuscle` (no pennation) with one `PathPoint` per
+//!   node on the node's body (a sliding node is a path point where it sits: the path
+//!   geometry is the same); a rigid tendon is `ignore_tendon_compliance`, a model without
+//!   activation dynamics `ignore_activation_dynamics`;
+//! - each ground contact point (the friction point, the contact bodies' corners) a
+//!   `ContactSphere` whose lowest point in the initial pose of a level body is the point,
+//!   against a `ContactHalfSpace` at y = 0, through two `HuntCrossleyForce`s (the friction
+//!   point's with friction, the corners' without, as in our model);
+//! - each measurement point a `Marker`.
+//!
+//! ```
+//! let model = strand_sim::Model::from_json_str(r#"{ "name": "arm", "bodies": [
+//!     { "name": "upper", "mass": 1, "inertia": 0.01, "size": [0.3, 0.05], "position": [0, 1] },
+//!     { "name": "fore", "mass": 1, "inertia": 0.01, "size": [0.3, 0.05] } ],
+//!   "joints": [ { "name": "elbow", "parent": "upper", "child": "fore",
+//!     "parent_anchor": [0.15, 0], "child_anchor": [-0.15, 0], "limits": [0, 2.5] } ] }"#).unwrap();
+//! let export = jump_osim::export(&model).unwrap();
+//! assert!(export.xml.contains("<PinJoint name=\"elbow\">"));
+//! assert!(export.xml.contains("<Coordinate name=\"elbow\">"));
+//! ```
+
+use crate::inspect::check_paths;
+use crate::xml_writer::XmlWriter;
+use crate::{Error, Tree};
+use strand_sim::spec::NodeKind;
+use strand_sim::Model;
+
+/// The radius of every exported contact sphere, m.
+pub const CONTACT_SPHERE_RADIUS: f64 = 0.01;
+/// Hunt-Crossley stiffness (OpenSim's plane-strain modulus, Pa) of the exported contacts: a
+/// human's weight on two 1 cm spheres sinks them about 4 mm.
+pub const CONTACT_STIFFNESS: f64 = 1e7;
+/// Hunt-Crossley dissipation, s/m.
+pub const CONTACT_DISSIPATION: f64 = 1.0;
+/// Friction of the friction point's sphere: static, dynamic, viscous (SCONE's models').
+pub const CONTACT_FRICTION: [f64; 3] = [0.9, 0.8, 0.6];
+/// Slip speed of full static friction, m/s.
+pub const CONTACT_TRANSITION_VELOCITY: f64 = 0.1;
+/// `CoordinateLimitForce` stiffness per kg of the model's body mass, N m per degree per kg
+/// (a 75 kg human: 75 N m/deg, so its weight on a 0.5 m lever presses a limit in by 5 deg).
+pub const LIMIT_STIFFNESS_PER_KG: f64 = 1.0;
+/// `CoordinateLimitForce` damping as a fraction of its stiffness, s (N m s/deg per N m/deg).
+pub const LIMIT_DAMPING_FRACTION: f64 = 0.02;
+/// `CoordinateLimitForce` transition width, degrees.
+pub const LIMIT_TRANSITION_DEG: f64 = 1.0;
+
+/// An exported model: the `.osim` text and the notes on what it does not carry over (also
+/// written into the file's `<notes>`).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Export {
+    /// The OpenSim model file.
+    pub xml: String,
+    /// What OpenSim does not represent or represents differently, one sentence each.
+    pub notes: Vec<String>,
+}
+
+/// Export `model` as an OpenSim 4 model. Refused: what [`Tree::of`] refuses (loops, fixed
+/// bodies that are not roots) and free strand nodes.
+pub fn export(model: &Model) -> Result<Export, Error> {
+    let tree = Tree::of(model)?;
+    check_paths(model)?;
+    let notes = notes(model);
+    let mut w = XmlWriter::new();
+    w.open_attrs("OpenSimDocument", &[("Version", "40000")]);
+    w.open("Model", Some(model.name()));
+    w.leaf(
+        "credits",
+        &format!(
+            "Exported by jump (jump export) from the model \"{}\".{}",
+            model.name(),
+            model
+                .spec
+                .source
+                .as_ref()
+                .map(|s| format!(" Source: {s}"))
+                .unwrap_or_default()
+        ),
+    );
+    w.leaf("notes", &notes.join(" "));
+    w.leaf_numbers("gravity", &[model.gravity[0], model.gravity[1], 0.0]);
+    w.leaf("length_units", "meters");
+    w.leaf("force_units", "N");
+    w.open("Ground", Some("ground"));
+    w.close();
+    write_bodies(&mut w, model);
+    write_joints(&mut w, model, &tree);
+    w.open("ForceSet", Some("forceset"));
+    w.open("objects", None);
+    write_muscles(&mut w, model);
+    write_limits(&mut w, model, &tree);
+    write_contact_forces(&mut w, model);
+    w.close();
+    w.close();
+    write_markers(&mut w, model);
+    write_contact_geometry(&mut w, model);
+    w.close();
+    w.close();
+    Ok(Export {
+        xml: w.finish(),
+        notes,
+    })
+}
+
+/// What the file does not carry over, one sentence each.
+fn notes(model: &Model) -> Vec<String> {
+    let mut notes = Vec::new();
+    let strand_mass: f64 = model.spec.muscles.iter().map(|m| m.mass).sum();
+    if strand_mass > 0.0 {
+        notes.push(format!(
+            "Strand mass is not represented: OpenSim's muscle paths are massless, so the {strand_mass} kg of the strands (their inertia and weight) is missing from this model."
+        ));
+    }
+    if !model.muscles.is_empty() {
+        notes.push("Strain limits are not represented: our strands' segment strain limits (strain_max) and material-length floors (min_segment_fraction) have no OpenSim equivalent.".into());
+        notes.push("Muscle curves differ: OpenSim computes Millard 2012's default active and passive force-length, force-velocity and tendon curves, where our engine uses MuJoCo-style curves (fl_min, fl_max, fv_max, fp_max) and a quadratic tendon (van Soest and Bobbert 1993) of the same strain at peak force.".into());
+    }
+    if model
+        .muscles
+        .iter()
+        .any(|m| m.nodes.iter().any(|n| n.kind == NodeKind::Sliding))
+    {
+        notes.push("Sliding nodes are path points on their bodies: the path geometry is the same, but strand material sliding through them (and a tension that differs on the two sides in motion) is not represented.".into());
+    }
+    if model.joints.iter().any(|j| j.limits.is_some()) {
+        notes.push(format!(
+            "Joint limits are CoordinateLimitForces (stiffness {LIMIT_STIFFNESS_PER_KG} N m/deg per kg of body mass, damping {LIMIT_DAMPING_FRACTION} s of it, transition {LIMIT_TRANSITION_DEG} deg), where our engine's are hard unilateral constraints."
+        ));
+    }
+    if model.ground.is_some() {
+        notes.push(format!(
+            "The contact models differ: our engine's ground contacts are hard unilateral constraints at the contact points and a friction point pinned horizontally while it bears; here each point is a Hunt-Crossley sphere of radius {CONTACT_SPHERE_RADIUS} m (stiffness {CONTACT_STIFFNESS:e} Pa, dissipation {CONTACT_DISSIPATION} s/m) touching y = 0 where the point does when its body is level, the friction point's with friction {}/{}/{} (static/dynamic/viscous), the others frictionless.",
+            CONTACT_FRICTION[0], CONTACT_FRICTION[1], CONTACT_FRICTION[2]
+        ));
+    }
+    notes
+}
+
+fn write_bodies(w: &mut XmlWriter, model: &Model) {
+    w.open("BodySet", Some("bodyset"));
+    w.open("objects", None);
+    for b in &model.bodies {
+        w.open("Body", Some(&b.name));
+        w.open("attached_geometry", None);
+        w.open("Brick", Some(&format!("{}_geom", b.name)));
+        w.leaf("socket_frame", "..");
+        w.leaf_numbers("half_lengths", &[0.5 * b.size[0], 0.5 * b.size[1], 0.05]);
+        w.close();
+        w.close();
+        w.leaf_numbers("mass", &[b.mass]);
+        w.leaf_numbers("mass_center", &[0.0, 0.0, 0.0]);
+        w.leaf_numbers("inertia", &[b.inertia, b.inertia, b.inertia, 0.0, 0.0, 0.0]);
+        w.close();
+    }
+    w.close();
+    w.close();
+}
+
+/// One `PhysicalOffsetFrame` at `(x, y, 0)` of `parent` (an absolute component path).
+fn offset_frame(w: &mut XmlWriter, name: &str, parent: &str, at: [f64; 2], angle: f64) {
+    w.open("PhysicalOffsetFrame", Some(name));
+    w.leaf("socket_parent", parent);
+    w.leaf_numbers("translation", &[at[0], at[1], 0.0]);
+    w.leaf_numbers("orientation", &[0.0, 0.0, angle]);
+    w.close();
+}
+
+fn coordinate(w: &mut XmlWriter, name: &str, default: f64, speed: f64, range: [f64; 2]) {
+    w.open("Coordinate", Some(name));
+    w.leaf_numbers("default_value", &[default]);
+    w.leaf_numbers("default_speed_value", &[speed]);
+    w.leaf_numbers("range", &range);
+    w.leaf("clamped", "false");
+    w.leaf("locked", "false");
+    w.close();
+}
+
+fn write_joints(w: &mut XmlWriter, model: &Model, tree: &Tree) {
+    use std::f64::consts::PI;
+    w.open("JointSet", Some("jointset"));
+    w.open("objects", None);
+    let initial = model.initial_state();
+    let (q0, v0) = (&initial.q, &initial.v);
+    for &b in &tree.order {
+        let body = &model.bodies[b].name;
+        let body_path = format!("/bodyset/{body}");
+        if let Some(j) = tree.parent_joint[b] {
+            let joint = &model.joints[j];
+            let parent = &model.bodies[joint.parent].name;
+            let c = tree
+                .coordinates
+                .iter()
+                .find(|c| c.kind == crate::CoordinateKind::Hinge(j))
+                .expect("every joint has its coordinate");
+            w.open("PinJoint", Some(&joint.name));
+            w.leaf("socket_parent_frame", &format!("{parent}_offset"));
+            w.leaf("socket_child_frame", &format!("{body}_offset"));
+            w.open("coordinates", None);
+            let speed = v0[3 * joint.child + 2] - v0[3 * joint.parent + 2];
+            coordinate(
+                w,
+                &c.name,
+                c.default,
+                speed,
+                joint.limits.unwrap_or([-2.0 * PI, 2.0 * PI]),
+            );
+            w.close();
+            w.open("frames", None);
+            offset_frame(
+                w,
+                &format!("{parent}_offset"),
+                &format!("/bodyset/{parent}"),
+                joint.parent_anchor,
+                0.0,
+            );
+            offset_frame(w, &format!("{body}_offset"), &body_path, joint.child_anchor, 0.0);
+            w.close();
+            w.close();
+        } else if let Some(p) = model.bodies[b].fixed {
+            w.open("WeldJoint", Some(&format!("ground_{body}")));
+            w.leaf("socket_parent_frame", "ground_offset");
+            w.leaf("socket_child_frame", &format!("{body}_offset"));
+            w.open("frames", None);
+            offset_frame(w, "ground_offset", "/ground", [p[0], p[1]], p[2]);
+            offset_frame(w, &format!("{body}_offset"), &body_path, [0.0, 0.0], 0.0);
+            w.close();
+            w.close();
+        } else {
+            w.open("PlanarJoint", Some(&format!("ground_{body}")));
+            w.leaf("socket_parent_frame", "ground_offset");
+            w.leaf("socket_child_frame", &format!("{body}_offset"));
+            w.open("coordinates", None);
+            coordinate(
+                w,
+                &format!("{body}_tilt"),
+                q0[3 * b + 2],
+                v0[3 * b + 2],
+                [-2.0 * PI, 2.0 * PI],
+            );
+            coordinate(w, &format!("{body}_tx"), q0[3 * b], v0[3 * b], [-100.0, 100.0]);
+            coordinate(
+                w,
+                &format!("{body}_ty"),
+                q0[3 * b + 1],
+                v0[3 * b + 1],
+                [-100.0, 100.0],
+            );
+            w.close();
+            w.open("frames", None);
+            offset_frame(w, "ground_offset", "/ground", [0.0, 0.0], 0.0);
+            offset_frame(w, &format!("{body}_offset"), &body_path, [0.0, 0.0], 0.0);
+            w.close();
+            w.close();
+        }
+    }
+    w.close();
+    w.close();
+}
+
+fn write_muscles(w: &mut XmlWriter, model: &Model) {
+    for m in &model.muscles {
+        let p = &m.params;
+        w.open("Millard2012EquilibriumMuscle", Some(&m.name));
+        w.open("GeometryPath", Some("path"));
+        w.open("PathPointSet", None);
+        w.open("objects", None);
+        for (k, n) in m.nodes.iter().enumerate() {
+            w.open("PathPoint", Some(&format!("{}-P{}", m.name, k + 1)));
+            w.leaf(
+                "socket_parent_frame",
+                &format!("/bodyset/{}", model.bodies[n.body].name),
+            );
+            w.leaf_numbers("location", &[n.point[0], n.point[1], 0.0]);
+            w.close();
+        }
+        w.close();
+        w.close();
+        w.close();
+        w.leaf_numbers("max_isometric_force", &[p.max_force]);
+        w.leaf_numbers("optimal_fiber_length", &[p.optimal_length]);
+        w.leaf_numbers("tendon_slack_length", &[p.slack_length]);
+        w.leaf_numbers("pennation_angle_at_optimal", &[0.0]);
+        w.leaf_numbers("max_contraction_velocity", &[p.max_velocity]);
+        w.leaf_numbers("activation_time_constant", &[p.tau_act]);
+        w.leaf_numbers("deactivation_time_constant", &[p.tau_deact]);
+        w.leaf_numbers("minimum_activation", &[0.0]);
+        w.leaf_numbers("default_activation", &[m.initial_activation]);
+        let rigid = !p.compliant_tendon();
+        w.leaf("ignore_tendon_compliance", if rigid { "true" } else { "false" });
+        w.leaf(
+            "ignore_activation_dynamics",
+            if m.activation_dynamics { "false" } else { "true" },
+        );
+        // Our rigid tendon's law has no damping; a compliant one's fibre has beta.
+        w.leaf_numbers("fiber_damping", &[if rigid { 0.0 } else { p.fibre_damping }]);
+        // OpenSim's damped and rigid-tendon models set the active curve's floor to 0 (the
+        // curve's own default is 0.1); written so the file says what OpenSim computes.
+        w.open(
+            "ActiveForceLengthCurve",
+            Some(&format!("{}_ActiveForceLengthCurve", m.name)),
+        );
+        w.leaf_numbers("minimum_value", &[0.0]);
+        w.close();
+        if !rigid {
+            w.open(
+                "TendonForceLengthCurve",
+                Some(&format!("{}_TendonForceLengthCurve", m.name)),
+            );
+            w.leaf_numbers("strain_at_one_norm_force", &[p.tendon_strain]);
+            w.close();
+        }
+        w.close();
+    }
+}
+
+fn write_limits(w: &mut XmlWriter, model: &Model, tree: &Tree) {
+    let stiffness = LIMIT_STIFFNESS_PER_KG * model.total_body_mass();
+    for c in &tree.coordinates {
+        let Some([lo, hi]) = c.limits else { continue };
+        w.open("CoordinateLimitForce", Some(&format!("{}_limit", c.name)));
+        w.leaf("coordinate", &c.name);
+        w.leaf_numbers("upper_stiffness", &[stiffness]);
+        w.leaf_numbers("upper_limit", &[hi.to_degrees()]);
+        w.leaf_numbers("lower_stiffness", &[stiffness]);
+        w.leaf_numbers("lower_limit", &[lo.to_degrees()]);
+        w.leaf_numbers("damping", &[LIMIT_DAMPING_FRACTION * stiffness]);
+        w.leaf_numbers("transition", &[LIMIT_TRANSITION_DEG]);
+        w.close();
+    }
+}
+
+/// The contact points: `(sphere name, body, local point)`, the friction point first.
+fn contact_points(model: &Model) -> Vec<(String, usize, [f64; 2])> {
+    let Some(g) = &model.ground else {
+        return Vec::new();
+    };
+    let mut out = vec![(
+        format!("{}_friction_point", model.bodies[g.body].name),
+        g.body,
+        g.point,
+    )];
+    for (k, &(b, c)) in g.contacts.iter().enumerate() {
+        out.push((format!("{}_contact{}", model.bodies[b].name, k), b, c));
+    }
+    out
+}
+
+fn hunt_crossley(w: &mut XmlWriter, name: &str, spheres: &[String], friction: [f64; 3]) {
+    w.open("HuntCrossleyForce", Some(name));
+    w.open(
+        "HuntCrossleyForce::ContactParametersSet",
+        Some("contact_parameters"),
+    );
+    w.open("objects", None);
+    w.open("HuntCrossleyForce::ContactParameters", None);
+    let mut geometry = vec!["ground_plane".to_string()];
+    geometry.extend(spheres.iter().cloned());
+    w.leaf("geometry", &geometry.join(" "));
+    w.leaf_numbers("stiffness", &[CONTACT_STIFFNESS]);
+    w.leaf_numbers("dissipation", &[CONTACT_DISSIPATION]);
+    w.leaf_numbers("static_friction", &[friction[0]]);
+    w.leaf_numbers("dynamic_friction", &[friction[1]]);
+    w.leaf_numbers("viscous_friction", &[friction[2]]);
+    w.close();
+    w.close();
+    w.close();
+    w.leaf_numbers("transition_velocity", &[CONTACT_TRANSITION_VELOCITY]);
+    w.close();
+}
+
+fn write_contact_forces(w: &mut XmlWriter, model: &Model) {
+    let points = contact_points(model);
+    if points.is_empty() {
+        return;
+    }
+    hunt_crossley(
+        w,
+        "contact_friction_point",
+        &[points[0].0.clone()],
+        CONTACT_FRICTION,
+    );
+    let rest: Vec<String> = points[1..].iter().map(|p| p.0.clone()).collect();
+    if !rest.is_empty() {
+        hunt_crossley(w, "contact_corners", &rest, [0.0, 0.0, 0.0]);
+    }
+}
+
+fn write_contact_geometry(w: &mut XmlWriter, model: &Model) {
+    let points = contact_points(model);
+    if points.is_empty() {
+        return;
+    }
+    w.open("ContactGeometrySet", Some("contactgeometryset"));
+    w.open("objects", None);
+    w.open("ContactHalfSpace", Some("ground_plane"));
+    w.leaf("socket_frame", "/ground");
+    w.leaf_numbers("location", &[0.0, 0.0, 0.0]);
+    // The half-space's x > 0 side is solid; turned by -90 degrees about z it is y < 0.
+    w.leaf_numbers("orientation", &[0.0, 0.0, -std::f64::consts::FRAC_PI_2]);
+    w.close();
+    for (name, b, point) in &points {
+        // The centre one radius inside the body along its local y: the lowest point of the
+        // sphere is the contact point while the body is level.
+        let inward = if point[1] > 0.0 { -1.0 } else { 1.0 };
+        w.open("ContactSphere", Some(name));
+        w.leaf("socket_frame", &format!("/bodyset/{}", model.bodies[*b].name));
+        w.leaf_numbers(
+            "location",
+            &[point[0], point[1] + inward * CONTACT_SPHERE_RADIUS, 0.0],
+        );
+        w.leaf_numbers("orientation", &[0.0, 0.0, 0.0]);
+        w.leaf_numbers("radius", &[CONTACT_SPHERE_RADIUS]);
+        w.close();
+    }
+    w.close();
+    w.close();
+}
+
+fn write_markers(w: &mut XmlWriter, model: &Model) {
+    if model.measures.is_empty() {
+        return;
+    }
+    w.open("MarkerSet", Some("markerset"));
+    w.open("objects", None);
+    for ms in &model.measures {
+        w.open("Marker", Some(&ms.name));
+        w.leaf(
+            "socket_parent_frame",
+            &format!("/bodyset/{}", model.bodies[ms.body].name),
+        );
+        w.leaf_numbers("location", &[ms.point[0], ms.point[1], 0.0]);
+        w.close();
+    }
+    w.close();
+    w.close();
+}

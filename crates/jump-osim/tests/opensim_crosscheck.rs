@@ -1,0 +1,198 @@
+//! Every built-in model exported and read back by the real OpenSim 4.6 (the Python package,
+//! through `tools/osim/crosscheck.py`): the default pose places every body where our initial
+//! state has it, and at 50 random poses (seeded) every muscle's path length and moment arm
+//! about every coordinate agree with ours (`jump_osim::inspect`) within 0.1 mm and 0.5 mm.
+//!
+//! The Python is `JUMP_OPENSIM_PYTHON` (else `python3`). Without the `opensim` package the
+//! tests say so and pass, unless `JUMP_REQUIRE_OPENSIM=1`, where they fail.
+
+use jump_osim::{export, inspect, CoordinateKind, Tree};
+use jump_tests::TempDir;
+use serde_json::Value;
+use std::path::{Path, PathBuf};
+use std::process::Command;
+use strand_sim::Model;
+
+/// Path length tolerance, m.
+const LENGTH_TOL: f64 = 1e-4;
+/// Moment arm tolerance, m (per rad; dimensionless per m of a translation).
+const ARM_TOL: f64 = 5e-4;
+/// Random poses per model.
+const POSES: usize = 50;
+
+fn repo() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../..")
+}
+
+/// The Python with `opensim`, or `None` (the test then passes with a message) unless
+/// `JUMP_REQUIRE_OPENSIM=1`.
+pub fn opensim_python() -> Option<String> {
+    let python = std::env::var("JUMP_OPENSIM_PYTHON").unwrap_or_else(|_| "python3".into());
+    let ok = Command::new(&python)
+        .args(["-c", "import opensim"])
+        .output()
+        .is_ok_and(|o| o.status.success());
+    if ok {
+        return Some(python);
+    }
+    assert!(
+        std::env::var("JUMP_REQUIRE_OPENSIM").as_deref() != Ok("1"),
+        "JUMP_REQUIRE_OPENSIM=1 but the opensim Python package is not importable by {python} \
+         (set JUMP_OPENSIM_PYTHON to a Python that has it: pip install opensim)"
+    );
+    eprintln!(
+        "skipped: the opensim Python package is not importable by {python} (pip install \
+         opensim; or set JUMP_OPENSIM_PYTHON to a Python that has it)"
+    );
+    None
+}
+
+/// splitmix64: a seeded stream of uniform numbers in [0, 1).
+struct Rng(u64);
+
+impl Rng {
+    fn uniform(&mut self) -> f64 {
+        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
+        let mut z = self.0;
+        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+        z ^= z >> 31;
+        (z >> 11) as f64 / (1u64 << 53) as f64
+    }
+}
+
+/// `n` random poses: each hinge uniform within its limits (a full turn without limits), each
+/// root uniform in tilt over a turn and in position over 2 m.
+pub fn random_poses(tree: &Tree, seed: u64, n: usize) -> Vec<Vec<f64>> {
+    use std::f64::consts::PI;
+    let mut rng = Rng(seed);
+    (0..n)
+        .map(|_| {
+            tree.coordinates
+                .iter()
+                .map(|c| {
+                    let [lo, hi] = match (c.kind, c.limits) {
+                        (_, Some(l)) => l,
+                        (CoordinateKind::RootX(_) | CoordinateKind::RootY(_), None) => [-1.0, 1.0],
+                        _ => [-PI, PI],
+                    };
+                    lo + (hi - lo) * rng.uniform()
+                })
+                .collect()
+        })
+        .collect()
+}
+
+/// OpenSim's reading of `model` exported, at `poses`: the JSON of `tools/osim/crosscheck.py`.
+pub fn opensim_reading(python: &str, dir: &Path, model: &Model, tree: &Tree, poses: &[Vec<f64>]) -> Value {
+    let osim = dir.join(format!("{}.osim", model.name()));
+    std::fs::write(&osim, export(model).unwrap().xml).unwrap();
+    let poses_json: Vec<Value> = poses
+        .iter()
+        .map(|p| {
+            let map: serde_json::Map<String, Value> = tree
+                .coordinates
+                .iter()
+                .zip(p)
+                .map(|(c, v)| (c.name.clone(), Value::from(*v)))
+                .collect();
+            Value::Object(map)
+        })
+        .collect();
+    let poses_file = dir.join(format!("{}-poses.json", model.name()));
+    std::fs::write(&poses_file, serde_json::to_string(&poses_json).unwrap()).unwrap();
+    let out_file = dir.join(format!("{}-opensim.json", model.name()));
+    let o = Command::new(python)
+        .arg(repo().join("tools/osim/crosscheck.py"))
+        .args([&osim, &poses_file, &out_file])
+        .output()
+        .expect("running tools/osim/crosscheck.py");
+    assert!(
+        o.status.success(),
+        "crosscheck.py on {} failed:\n{}\n{}",
+        osim.display(),
+        String::from_utf8_lossy(&o.stdout),
+        String::from_utf8_lossy(&o.stderr)
+    );
+    serde_json::from_str(&std::fs::read_to_string(&out_file).unwrap()).unwrap()
+}
+
+fn builtin(name: &str) -> Model {
+    let path = repo().join("models").join(format!("{name}.json"));
+    Model::from_file(&path).unwrap_or_else(|e| panic!("{}: {e}", path.display()))
+}
+
+#[test]
+fn builtin_models_read_back_by_opensim_have_our_paths_and_moment_arms() {
+    let Some(python) = opensim_python() else {
+        return;
+    };
+    let dir = TempDir::new("osim_crosscheck_paths");
+    let mut table = Vec::new();
+    for (k, name) in ["human", "human-full", "ostrich", "fish"].into_iter().enumerate() {
+        let model = builtin(name);
+        let tree = Tree::of(&model).unwrap();
+        let poses = random_poses(&tree, 0x05_1A + k as u64, POSES);
+        let os = opensim_reading(&python, dir.path(), &model, &tree, &poses);
+        let names: Vec<&str> = os["coordinates"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|c| c.as_str().unwrap())
+            .collect();
+        let ours: Vec<&str> = tree.coordinates.iter().map(|c| c.name.as_str()).collect();
+        assert_eq!(names.len(), ours.len(), "{name}: OpenSim's coordinates {names:?}");
+        // The default pose: every body frame where our initial state has it.
+        let q0 = model.initial_state().q;
+        for (b, body) in model.bodies.iter().enumerate() {
+            let f: Vec<f64> = os["default_bodies"][&body.name]
+                .as_array()
+                .unwrap()
+                .iter()
+                .map(|x| x.as_f64().unwrap())
+                .collect();
+            for i in 0..3 {
+                assert!(
+                    (f[i] - q0[3 * b + i]).abs() < 1e-9,
+                    "{name} {}: OpenSim's default frame {f:?}, ours {:?}",
+                    body.name,
+                    &q0[3 * b..3 * b + 3]
+                );
+            }
+        }
+        let (mut worst_length, mut worst_arm) = (0.0f64, 0.0f64);
+        for (p, pose) in poses.iter().enumerate() {
+            let report = inspect(&model, &tree, pose).unwrap();
+            let theirs = &os["poses"][p];
+            for m in &report {
+                let l = theirs["length"][&m.name].as_f64().unwrap();
+                let dl = (l - m.length_m).abs();
+                assert!(
+                    dl < LENGTH_TOL,
+                    "{name} {} pose {p}: length {} vs OpenSim {l}",
+                    m.name,
+                    m.length_m
+                );
+                worst_length = worst_length.max(dl);
+                for (c, r) in &m.moment_arms_m {
+                    let rr = theirs["moment_arm"][&m.name][c].as_f64().unwrap();
+                    let dr = (rr - r).abs();
+                    assert!(
+                        dr < ARM_TOL,
+                        "{name} {} about {c}, pose {p}: moment arm {r} vs OpenSim {rr}",
+                        m.name
+                    );
+                    worst_arm = worst_arm.max(dr);
+                }
+            }
+        }
+        table.push(format!(
+            "{name}: {} muscles x {} coordinates x {POSES} poses: largest length difference {worst_length:.2e} m (tolerance {LENGTH_TOL:e}), moment arm {worst_arm:.2e} m (tolerance {ARM_TOL:e})",
+            model.muscles.len(),
+            tree.coordinates.len()
+        ));
+    }
+    for line in &table {
+        println!("{line}");
+    }
+}

@@ -1,0 +1,77 @@
+#!/usr/bin/env python3
+"""OpenSim's reading of an exported model, for the cross-check tests (crates/jump-osim/tests).
+
+    crosscheck.py MODEL.osim POSES.json OUT.json
+
+POSES.json is a list of poses, each an object {coordinate name: value} (rad, m); coordinates
+not named keep the model's default. Writes one JSON object to OUT.json (OpenSim's log goes
+to stdout):
+
+    {"coordinates": [names], "muscles": [names],
+     "default_bodies": {body: [x, y, theta]},        # the default pose's body frames
+     "poses": [{"length": {muscle: m},
+                "moment_arm": {muscle: {coordinate: m}},
+                "isometric_force": {muscle: N}}]}
+
+The length is Muscle.getLength, the moment arm Muscle.computeMomentArm(state, coordinate)
+(OpenSim's -dL/dq), and the isometric force the tendon force at activation 1 after
+Model.equilibrateMuscles, all speeds zero. Needs a Python with the `opensim` package (4.6).
+"""
+
+import json
+import sys
+
+import opensim as osim
+
+
+def body_frames(model, state):
+    out = {}
+    for body in model.getBodySet():
+        p = body.getPositionInGround(state)
+        r = body.getTransformInGround(state).R().convertRotationToBodyFixedXYZ()
+        out[body.getName()] = [p.get(0), p.get(1), r.get(2)]
+    return out
+
+
+def main():
+    if len(sys.argv) != 4:
+        sys.exit(__doc__)
+    model = osim.Model(sys.argv[1])
+    with open(sys.argv[2]) as f:
+        poses = json.load(f)
+    muscles = [model.getMuscles().get(i) for i in range(model.getMuscles().getSize())]
+    # Activation as a state of its own, so that it can be set to 1 for the isometric force
+    # (the exported muscles of a model without activation dynamics ignore it).
+    for mu in muscles:
+        osim.Millard2012EquilibriumMuscle.safeDownCast(mu).set_ignore_activation_dynamics(False)
+    state = model.initSystem()
+    coords = [model.getCoordinateSet().get(i) for i in range(model.getNumCoordinates())]
+    model.realizePosition(state)
+    out = {
+        "coordinates": [c.getName() for c in coords],
+        "muscles": [mu.getName() for mu in muscles],
+        "default_bodies": body_frames(model, state),
+        "poses": [],
+    }
+    for pose in poses:
+        for c in coords:
+            c.setValue(state, pose.get(c.getName(), c.getDefaultValue()), False)
+            c.setSpeedValue(state, 0.0)
+        model.realizePosition(state)
+        lengths, arms, forces = {}, {}, {}
+        for mu in muscles:
+            lengths[mu.getName()] = mu.getLength(state)
+            arms[mu.getName()] = {c.getName(): mu.computeMomentArm(state, c) for c in coords}
+        for mu in muscles:
+            mu.setActivation(state, 1.0)
+        model.equilibrateMuscles(state)
+        model.realizeDynamics(state)
+        for mu in muscles:
+            forces[mu.getName()] = mu.getTendonForce(state)
+        out["poses"].append({"length": lengths, "moment_arm": arms, "isometric_force": forces})
+    with open(sys.argv[3], "w") as f:
+        json.dump(out, f)
+
+
+if __name__ == "__main__":
+    main()

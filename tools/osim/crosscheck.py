@@ -11,11 +11,13 @@ to stdout):
      "default_bodies": {body: [x, y, theta]},        # the default pose's body frames
      "poses": [{"length": {muscle: m},
                 "moment_arm": {muscle: {coordinate: m}},
-                "isometric_force": {muscle: N}}]}
+                "isometric_force": {muscle: N},
+                "normalized_fiber_length": {muscle: l~}}]}  # at that equilibrium
 
 The length is Muscle.getLength, the moment arm Muscle.computeMomentArm(state, coordinate)
 (OpenSim's -dL/dq), and the isometric force the tendon force at activation 1 after
-Model.equilibrateMuscles, all speeds zero. Needs a Python with the `opensim` package (4.6).
+Muscle.computeEquilibrium (what Model.equilibrateMuscles does, muscle by muscle), all speeds
+zero; null where OpenSim finds no equilibrium. Needs a Python with the `opensim` package (4.6).
 """
 
 import json
@@ -43,7 +45,7 @@ def main():
     # Activation as a state of its own, so that it can be set to 1 for the isometric force
     # (the exported muscles of a model without activation dynamics ignore it).
     for mu in muscles:
-        osim.Millard2012EquilibriumMuscle.safeDownCast(mu).set_ignore_activation_dynamics(False)
+        mu.set_ignore_activation_dynamics(False)
     state = model.initSystem()
     coords = [model.getCoordinateSet().get(i) for i in range(model.getNumCoordinates())]
     model.realizePosition(state)
@@ -58,17 +60,36 @@ def main():
             c.setValue(state, pose.get(c.getName(), c.getDefaultValue()), False)
             c.setSpeedValue(state, 0.0)
         model.realizePosition(state)
-        lengths, arms, forces = {}, {}, {}
+        lengths, arms, forces, fibres = {}, {}, {}, {}
         for mu in muscles:
             lengths[mu.getName()] = mu.getLength(state)
             arms[mu.getName()] = {c.getName(): mu.computeMomentArm(state, c) for c in coords}
         for mu in muscles:
             mu.setActivation(state, 1.0)
-        model.equilibrateMuscles(state)
+        for mu in muscles:
+            # One muscle at a time, so that one OpenSim cannot equilibrate (a
+            # DeGrooteFregly2016Muscle beyond 5 F_max, its solver's bracket) is null alone.
+            try:
+                mu.computeEquilibrium(state)
+                forces[mu.getName()] = None
+            except RuntimeError:
+                forces[mu.getName()] = "no equilibrium"
         model.realizeDynamics(state)
         for mu in muscles:
-            forces[mu.getName()] = mu.getTendonForce(state)
-        out["poses"].append({"length": lengths, "moment_arm": arms, "isometric_force": forces})
+            if forces[mu.getName()] is None:
+                forces[mu.getName()] = mu.getTendonForce(state)
+                fibres[mu.getName()] = mu.getNormalizedFiberLength(state)
+            else:
+                forces[mu.getName()] = None
+                fibres[mu.getName()] = None
+        out["poses"].append(
+            {
+                "length": lengths,
+                "moment_arm": arms,
+                "isometric_force": forces,
+                "normalized_fiber_length": fibres,
+            }
+        )
     with open(sys.argv[3], "w") as f:
         json.dump(out, f)
 

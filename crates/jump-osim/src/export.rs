@@ -13,7 +13,10 @@
 //! - each strand a `Millard2012EquilibriumMuscle` (no pennation) with one `PathPoint` per
 //!   node on the node's body (a sliding node is a path point where it sits: the path
 //!   geometry is the same); a rigid tendon is `ignore_tendon_compliance`, a model without
-//!   activation dynamics `ignore_activation_dynamics`;
+//!   activation dynamics `ignore_activation_dynamics`; a muscle with `"curves":
+//!   "degroote2016"` a `DeGrooteFregly2016Muscle` (its curves are the engine's), any other a
+//!   Millard muscle, whose default curves are the engine's for `"millard2012"` (the notes name
+//!   the MuJoCo-curve muscles, whose curves differ);
 //! - each ground contact point (the friction point, the contact bodies' corners) a
 //!   `ContactSphere` whose lowest point in the initial pose of a level body is the point,
 //!   against a `ContactHalfSpace` at y = 0, through two `HuntCrossleyForce`s (the friction
@@ -34,6 +37,7 @@
 use crate::inspect::check_paths;
 use crate::xml_writer::XmlWriter;
 use crate::{Error, Tree};
+use strand_sim::curves::Curves;
 use strand_sim::spec::NodeKind;
 use strand_sim::Model;
 
@@ -55,6 +59,10 @@ pub const LIMIT_STIFFNESS_PER_KG: f64 = 1.0;
 pub const LIMIT_DAMPING_FRACTION: f64 = 0.02;
 /// `CoordinateLimitForce` transition width, degrees.
 pub const LIMIT_TRANSITION_DEG: f64 = 1.0;
+
+/// The least default activation of an exported `DeGrooteFregly2016Muscle` (OpenSim refuses
+/// 0).
+pub const DEGROOTE_MIN_DEFAULT_ACTIVATION: f64 = 0.01;
 
 /// An exported model: the `.osim` text and the notes on what it does not carry over (also
 /// written into the file's `<notes>`).
@@ -124,7 +132,32 @@ fn notes(model: &Model) -> Vec<String> {
     }
     if !model.muscles.is_empty() {
         notes.push("Strain limits are not represented: our strands' segment strain limits (strain_max) and material-length floors (min_segment_fraction) have no OpenSim equivalent.".into());
-        notes.push("Muscle curves differ: OpenSim computes Millard 2012's default active and passive force-length, force-velocity and tendon curves, where our engine uses MuJoCo-style curves (fl_min, fl_max, fv_max, fp_max) and a quadratic tendon (van Soest and Bobbert 1993) of the same strain at peak force.".into());
+    }
+    let mujoco: Vec<&str> = model
+        .muscles
+        .iter()
+        .filter(|m| m.params.curves == Curves::Mujoco)
+        .map(|m| m.name.as_str())
+        .collect();
+    if !mujoco.is_empty() {
+        notes.push(format!(
+            "Muscle curves differ for {}: OpenSim computes Millard 2012's default active and passive force-length, force-velocity and tendon curves, where our engine uses these muscles' MuJoCo curves (fl_min, fl_max, fv_max, fp_max) and a quadratic tendon (van Soest and Bobbert 1993) of the same strain at peak force (give a muscle \"curves\": \"millard2012\" for the same curves in both).",
+            mujoco.join(", ")
+        ));
+    }
+    if model.muscles.iter().any(|m| {
+        m.params.curves == Curves::DeGroote2016 && m.initial_activation < DEGROOTE_MIN_DEFAULT_ACTIVATION
+    }) {
+        notes.push(format!(
+            "The DeGrooteFregly2016Muscles' default activation is at least {DEGROOTE_MIN_DEFAULT_ACTIVATION} (OpenSim refuses 0)."
+        ));
+    }
+    if model
+        .muscles
+        .iter()
+        .any(|m| m.params.curves == Curves::DeGroote2016 && m.activation_dynamics)
+    {
+        notes.push("Activation dynamics differ for the DeGrooteFregly2016Muscles: OpenSim smooths the switch between activation and deactivation (tanh), our engine switches at u = a.".into());
     }
     if model
         .muscles
@@ -271,7 +304,14 @@ fn write_joints(w: &mut XmlWriter, model: &Model, tree: &Tree) {
 fn write_muscles(w: &mut XmlWriter, model: &Model) {
     for m in &model.muscles {
         let p = &m.params;
-        w.open("Millard2012EquilibriumMuscle", Some(&m.name));
+        let rigid = !p.compliant_tendon();
+        let degroote = p.curves == Curves::DeGroote2016;
+        let tag = if degroote {
+            "DeGrooteFregly2016Muscle"
+        } else {
+            "Millard2012EquilibriumMuscle"
+        };
+        w.open(tag, Some(&m.name));
         w.open("GeometryPath", Some("path"));
         w.open("PathPointSet", None);
         w.open("objects", None);
@@ -294,9 +334,13 @@ fn write_muscles(w: &mut XmlWriter, model: &Model) {
         w.leaf_numbers("max_contraction_velocity", &[p.max_velocity]);
         w.leaf_numbers("activation_time_constant", &[p.tau_act]);
         w.leaf_numbers("deactivation_time_constant", &[p.tau_deact]);
-        w.leaf_numbers("minimum_activation", &[0.0]);
-        w.leaf_numbers("default_activation", &[m.initial_activation]);
-        let rigid = !p.compliant_tendon();
+        // DeGrooteFregly2016Muscle requires a positive default activation.
+        let a0 = if degroote {
+            m.initial_activation.max(DEGROOTE_MIN_DEFAULT_ACTIVATION)
+        } else {
+            m.initial_activation
+        };
+        w.leaf_numbers("default_activation", &[a0]);
         w.leaf("ignore_tendon_compliance", if rigid { "true" } else { "false" });
         w.leaf(
             "ignore_activation_dynamics",
@@ -304,21 +348,28 @@ fn write_muscles(w: &mut XmlWriter, model: &Model) {
         );
         // Our rigid tendon's law has no damping; a compliant one's fibre has beta.
         w.leaf_numbers("fiber_damping", &[if rigid { 0.0 } else { p.fibre_damping }]);
-        // OpenSim's damped and rigid-tendon models set the active curve's floor to 0 (the
-        // curve's own default is 0.1); written so the file says what OpenSim computes.
-        w.open(
-            "ActiveForceLengthCurve",
-            Some(&format!("{}_ActiveForceLengthCurve", m.name)),
-        );
-        w.leaf_numbers("minimum_value", &[0.0]);
-        w.close();
-        if !rigid {
+        if degroote {
+            if !rigid {
+                w.leaf_numbers("tendon_strain_at_one_norm_force", &[p.tendon_strain]);
+            }
+        } else {
+            w.leaf_numbers("minimum_activation", &[0.0]);
+            // OpenSim's damped and rigid-tendon models set the active curve's floor to 0 (the
+            // curve's own default is 0.1); written so the file says what OpenSim computes.
             w.open(
-                "TendonForceLengthCurve",
-                Some(&format!("{}_TendonForceLengthCurve", m.name)),
+                "ActiveForceLengthCurve",
+                Some(&format!("{}_ActiveForceLengthCurve", m.name)),
             );
-            w.leaf_numbers("strain_at_one_norm_force", &[p.tendon_strain]);
+            w.leaf_numbers("minimum_value", &[0.0]);
             w.close();
+            if !rigid {
+                w.open(
+                    "TendonForceLengthCurve",
+                    Some(&format!("{}_TendonForceLengthCurve", m.name)),
+                );
+                w.leaf_numbers("strain_at_one_norm_force", &[p.tendon_strain]);
+                w.close();
+            }
         }
         w.close();
     }

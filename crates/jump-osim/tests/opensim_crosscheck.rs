@@ -196,3 +196,83 @@ fn builtin_models_read_back_by_opensim_have_our_paths_and_moment_arms() {
         println!("{line}");
     }
 }
+
+/// Isometric force tolerance, relative to OpenSim's force.
+const FORCE_TOL: f64 = 0.01;
+/// Below this share of F_max both forces count as zero (a slack muscle: 0 in both, up to the
+/// rounding of OpenSim's equilibrium solve).
+const FORCE_FLOOR: f64 = 1e-6;
+
+/// `name` with every muscle's curves set to `curves`.
+fn with_curves(name: &str, curves: &str) -> Model {
+    let mut spec = builtin(name).spec.clone();
+    for m in &mut spec.muscles {
+        m.curves = curves.into();
+    }
+    Model::from_spec(spec).unwrap_or_else(|e| panic!("{name} with {curves} curves: {e}"))
+}
+
+#[test]
+fn isometric_forces_at_full_activation_equal_opensims_with_its_curves() {
+    let Some(python) = opensim_python() else {
+        return;
+    };
+    let dir = TempDir::new("osim_crosscheck_forces");
+    let mut table = Vec::new();
+    for curves in ["millard2012", "degroote2016"] {
+        for (k, name) in ["human", "human-full", "ostrich", "fish"].into_iter().enumerate() {
+            let model = with_curves(name, curves);
+            let tree = Tree::of(&model).unwrap();
+            let poses = random_poses(&tree, 0x05_1A + k as u64, POSES);
+            let os = opensim_reading(&python, dir.path(), &model, &tree, &poses);
+            let (mut worst, mut loaded, mut n, mut beyond, mut short) = (0.0f64, 0, 0, 0, 0);
+            for (p, pose) in poses.iter().enumerate() {
+                let report = inspect(&model, &tree, pose).unwrap();
+                for (m, r) in report.iter().enumerate() {
+                    let fmax = model.muscles[m].params.max_force;
+                    n += 1;
+                    let Some(f) = os["poses"][p]["isometric_force"][&r.name].as_f64() else {
+                        // OpenSim's DeGroote equilibrium brackets the tendon force in
+                        // [0, 5 F_max]: only a muscle pulling more finds none.
+                        assert!(
+                            curves == "degroote2016" && r.isometric_force_n > 5.0 * fmax,
+                            "{name} ({curves}) {} pose {p}: OpenSim finds no equilibrium, ours is {} N",
+                            r.name,
+                            r.isometric_force_n
+                        );
+                        beyond += 1;
+                        continue;
+                    };
+                    let fibre = os["poses"][p]["normalized_fiber_length"][&r.name]
+                        .as_f64()
+                        .unwrap();
+                    if curves == "degroote2016" && fibre < strand_sim::curves::degroote::MIN_FIBRE_LENGTH {
+                        // Below De Groote's shortest fibre OpenSim's passive curve turns
+                        // negative (the fibre pushes); ours stops at zero (a strand does not).
+                        short += 1;
+                        continue;
+                    }
+                    let df = (r.isometric_force_n - f).abs();
+                    if df <= FORCE_FLOOR * fmax && f.abs() <= FORCE_FLOOR * fmax {
+                        continue;
+                    }
+                    loaded += 1;
+                    let rel = df / f.abs();
+                    assert!(
+                        rel <= FORCE_TOL,
+                        "{name} ({curves}) {} pose {p}: isometric force {} N vs OpenSim {f} N",
+                        r.name,
+                        r.isometric_force_n
+                    );
+                    worst = worst.max(rel);
+                }
+            }
+            table.push(format!(
+                "{name} ({curves}): {loaded} of {n} muscle-poses with force ({beyond} beyond OpenSim's 5 F_max bracket, {short} fibres below De Groote's 0.2 L_opt): largest relative difference {worst:.2e} (tolerance {FORCE_TOL})"
+            ));
+        }
+    }
+    for line in &table {
+        println!("{line}");
+    }
+}

@@ -53,8 +53,8 @@ pub const CONTACT_FRICTION: [f64; 3] = [0.9, 0.8, 0.6];
 /// Slip speed of full static friction, m/s.
 pub const CONTACT_TRANSITION_VELOCITY: f64 = 0.1;
 /// `CoordinateLimitForce` stiffness per kg of the model's body mass, N m per degree per kg
-/// (a 75 kg human: 75 N m/deg, so its weight on a 0.5 m lever presses a limit in by 5 deg).
-pub const LIMIT_STIFFNESS_PER_KG: f64 = 1.0;
+/// (a 75 kg human: 750 N m/deg, so its weight on a 0.5 m lever presses a limit in by 0.5 deg).
+pub const LIMIT_STIFFNESS_PER_KG: f64 = 10.0;
 /// `CoordinateLimitForce` damping as a fraction of its stiffness, s (N m s/deg per N m/deg).
 pub const LIMIT_DAMPING_FRACTION: f64 = 0.02;
 /// `CoordinateLimitForce` transition width, degrees.

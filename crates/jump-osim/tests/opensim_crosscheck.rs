@@ -6,10 +6,13 @@
 //! The Python is `JUMP_OPENSIM_PYTHON` (else `python3`). Without the `opensim` package the
 //! tests say so and pass, unless `JUMP_REQUIRE_OPENSIM=1`, where they fail.
 
+mod common;
+
+use common::{builtin, opensim_python, repo};
 use jump_osim::{export, inspect, CoordinateKind, Tree};
 use jump_tests::TempDir;
 use serde_json::Value;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::process::Command;
 use strand_sim::Model;
 
@@ -19,33 +22,6 @@ const LENGTH_TOL: f64 = 1e-4;
 const ARM_TOL: f64 = 5e-4;
 /// Random poses per model.
 const POSES: usize = 50;
-
-fn repo() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("../..")
-}
-
-/// The Python with `opensim`, or `None` (the test then passes with a message) unless
-/// `JUMP_REQUIRE_OPENSIM=1`.
-pub fn opensim_python() -> Option<String> {
-    let python = std::env::var("JUMP_OPENSIM_PYTHON").unwrap_or_else(|_| "python3".into());
-    let ok = Command::new(&python)
-        .args(["-c", "import opensim"])
-        .output()
-        .is_ok_and(|o| o.status.success());
-    if ok {
-        return Some(python);
-    }
-    assert!(
-        std::env::var("JUMP_REQUIRE_OPENSIM").as_deref() != Ok("1"),
-        "JUMP_REQUIRE_OPENSIM=1 but the opensim Python package is not importable by {python} \
-         (set JUMP_OPENSIM_PYTHON to a Python that has it: pip install opensim)"
-    );
-    eprintln!(
-        "skipped: the opensim Python package is not importable by {python} (pip install \
-         opensim; or set JUMP_OPENSIM_PYTHON to a Python that has it)"
-    );
-    None
-}
 
 /// splitmix64: a seeded stream of uniform numbers in [0, 1).
 struct Rng(u64);
@@ -115,11 +91,6 @@ pub fn opensim_reading(python: &str, dir: &Path, model: &Model, tree: &Tree, pos
         String::from_utf8_lossy(&o.stderr)
     );
     serde_json::from_str(&std::fs::read_to_string(&out_file).unwrap()).unwrap()
-}
-
-fn builtin(name: &str) -> Model {
-    let path = repo().join("models").join(format!("{name}.json"));
-    Model::from_file(&path).unwrap_or_else(|e| panic!("{}: {e}", path.display()))
 }
 
 #[test]

@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """OpenSim's reading of an exported model, for the cross-check tests (crates/jump-osim/tests).
 
-    crosscheck.py MODEL.osim POSES.json OUT.json
+    crosscheck.py MODEL.osim POSES.json OUT.json [--planar]
 
 POSES.json is a list of poses, each an object {coordinate name: value} (rad, m); coordinates
 not named keep the model's default. Writes one JSON object to OUT.json (OpenSim's log goes
@@ -17,7 +17,8 @@ to stdout):
 The length is Muscle.getLength, the moment arm Muscle.computeMomentArm(state, coordinate)
 (OpenSim's -dL/dq), and the isometric force the tendon force at activation 1 after
 Muscle.computeEquilibrium (what Model.equilibrateMuscles does, muscle by muscle), all speeds
-zero; null where OpenSim finds no equilibrium. Needs a Python with the `opensim` package (4.6).
+zero; null where OpenSim finds no equilibrium. With --planar every path point's and joint
+frame's z is set to 0 first (the model projected into the plane, as `jump import` reads it). Needs a Python with the `opensim` package (4.6).
 """
 
 import json
@@ -35,10 +36,33 @@ def body_frames(model, state):
     return out
 
 
+def planarize(model):
+    """Every path point's and joint frame's z set to 0."""
+    for i in range(model.getMuscles().getSize()):
+        points = model.getMuscles().get(i).getGeometryPath().updPathPointSet()
+        for k in range(points.getSize()):
+            point = osim.PathPoint.safeDownCast(points.get(k))
+            loc = point.get_location()
+            point.set_location(osim.Vec3(loc.get(0), loc.get(1), 0.0))
+    for j in range(model.getJointSet().getSize()):
+        joint = model.getJointSet().get(j)
+        f = 0
+        while True:
+            try:
+                frame = joint.upd_frames(f)
+            except (IndexError, RuntimeError):
+                break
+            t = frame.get_translation()
+            frame.set_translation(osim.Vec3(t.get(0), t.get(1), 0.0))
+            f += 1
+
+
 def main():
-    if len(sys.argv) != 4:
+    if len(sys.argv) not in (4, 5) or (len(sys.argv) == 5 and sys.argv[4] != "--planar"):
         sys.exit(__doc__)
     model = osim.Model(sys.argv[1])
+    if len(sys.argv) == 5:
+        planarize(model)
     with open(sys.argv[2]) as f:
         poses = json.load(f)
     muscles = [model.getMuscles().get(i) for i in range(model.getMuscles().getSize())]

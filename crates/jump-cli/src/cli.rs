@@ -36,6 +36,8 @@ pub enum Command {
     Export(crate::export_cmd::ExportArgs),
     /// Each muscle's length, moment arms and isometric force at a pose.
     Inspect(crate::inspect_cmd::InspectArgs),
+    /// Read an OpenSim 4 model file (.osim) into our JSON model format.
+    Import(crate::import_cmd::ImportArgs),
 }
 
 /// What a jump is scored by (`--objective`).

@@ -32,6 +32,7 @@ mod builtin;
 mod cli;
 mod events;
 mod export_cmd;
+mod import_cmd;
 mod inspect_cmd;
 mod models_cmd;
 mod optimize_cmd;
@@ -77,6 +78,7 @@ fn run() -> anyhow::Result<Option<signals::StopSignal>> {
         cli::Command::View(a) => view_cmd::run(a).map(|()| None),
         cli::Command::Export(a) => export_cmd::run(a).map(|()| None),
         cli::Command::Inspect(a) => inspect_cmd::run(a).map(|()| None),
+        cli::Command::Import(a) => import_cmd::run(a).map(|()| None),
     }
 }
 

@@ -68,3 +68,42 @@ fn inspect_refuses_an_unknown_coordinate_naming_the_valid_ones() {
     );
     assert!(r.stdout.is_empty());
 }
+
+#[test]
+fn import_writes_a_model_that_loads_and_refuses_malformed_xml_with_exit_2() {
+    let dir = TempDir::new("cli_osim_import");
+    let fixture = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../jump-osim/tests/fixtures/scone/H0914M_osim4.osim");
+    let r = run_ok(
+        dir.path(),
+        &[
+            std::ffi::OsStr::new("import"),
+            fixture.as_os_str(),
+            "--out".as_ref(),
+            "h0914m.json".as_ref(),
+        ],
+    );
+    assert_eq!(r.stdout.trim(), "h0914m.json");
+    assert!(
+        r.stderr.contains("note: Pennation is not represented"),
+        "{}",
+        r.describe()
+    );
+    let inspect = run_ok(
+        dir.path(),
+        &["inspect", "h0914m.json", "--pose", "knee_angle_r=-1.0", "--json"],
+    );
+    assert_eq!(inspect.stdout.lines().count(), 14, "{}", inspect.describe());
+    let text = std::fs::read_to_string(&fixture)
+        .unwrap()
+        .replacen("</JointSet>", "</JointSett>", 1);
+    std::fs::write(dir.path().join("broken.osim"), text).unwrap();
+    let bad = run(dir.path(), &["import", "broken.osim"]);
+    assert_eq!(bad.code, Some(2), "{}", bad.describe());
+    assert!(
+        bad.stderr.contains("broken.osim: line ") && bad.stderr.contains(", column 3: malformed XML"),
+        "{}",
+        bad.describe()
+    );
+    assert!(bad.stdout.is_empty());
+}

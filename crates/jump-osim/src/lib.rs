@@ -16,6 +16,7 @@
 pub mod coords;
 mod error;
 pub mod export;
+pub mod import;
 pub mod inspect;
 pub mod xml_read;
 mod xml_writer;

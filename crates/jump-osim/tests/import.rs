@@ -1,0 +1,286 @@
+//! `jump import`'s reader on SCONE's H0914M model (tests/fixtures/scone, CC BY 3.0) and on
+//! small files of our own: the model loads with OpenSim's coordinate names, its paths and
+//! moment arms equal OpenSim's on the model projected into the plane (the real OpenSim 4.6,
+//! as in opensim_crosscheck.rs), an exported model reads back to the same paths, and what
+//! the subset does not hold is refused by element, name and reason; malformed XML by line
+//! and column.
+
+mod common;
+
+use common::{builtin, opensim_python, repo};
+use jump_osim::import::import_osim;
+use jump_osim::{export, inspect, Error, Tree};
+use jump_tests::TempDir;
+use serde_json::Value;
+use std::path::PathBuf;
+use std::process::Command;
+use strand_sim::Model;
+
+fn fixture_path() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("tests/fixtures/scone/H0914M_osim4.osim")
+}
+
+fn fixture() -> String {
+    std::fs::read_to_string(fixture_path()).unwrap()
+}
+
+fn imported() -> (Model, Vec<String>) {
+    let import = import_osim(&fixture(), "H0914M_osim4.osim").unwrap();
+    (Model::from_spec(import.spec).unwrap(), import.notes)
+}
+
+#[test]
+fn scone_h0914m_imports_with_opensims_coordinates_and_masses() {
+    let (model, notes) = imported();
+    let tree = Tree::of(&model).unwrap();
+    let mut names: Vec<&str> = tree.coordinates.iter().map(|c| c.name.as_str()).collect();
+    names.sort_unstable();
+    assert_eq!(
+        names,
+        [
+            "ankle_angle_l",
+            "ankle_angle_r",
+            "hip_flexion_l",
+            "hip_flexion_r",
+            "knee_angle_l",
+            "knee_angle_r",
+            "pelvis_tilt",
+            "pelvis_tx",
+            "pelvis_ty"
+        ]
+    );
+    // The defaults are OpenSim's (the knee at -70 degrees, the hip at 80).
+    let knee = tree.index("knee_angle_r").unwrap();
+    assert!((tree.coordinates[knee].default + 1.22173047639603).abs() < 1e-12);
+    let hip = tree.index("hip_flexion_l").unwrap();
+    assert!((tree.coordinates[hip].default - 1.39626340159546).abs() < 1e-12);
+    // The knee's CoordinateLimitForce is its limit: -120 to -5 degrees.
+    let limits = tree.coordinates[knee].limits.unwrap();
+    assert!(
+        (limits[0] - (-120f64).to_radians()).abs() < 1e-12
+            && (limits[1] - (-5f64).to_radians()).abs() < 1e-12
+    );
+    assert_eq!(model.muscles.len(), 14);
+    assert_eq!(model.bodies.len(), 7, "the torso welded to the pelvis");
+    let file_mass = 11.777 + 2.0 * (9.3014 + 3.7075 + 1.25) + 34.2366;
+    assert!(
+        (model.total_body_mass() - file_mass).abs() < 1e-9,
+        "{}",
+        model.total_body_mass()
+    );
+    for needle in [
+        "Pennation is not represented",
+        "shorten the paths by up to 12.6 mm (iliopsoas_r)",
+        "The contact models differ",
+        "Bodies pelvis, torso are welded",
+    ] {
+        assert!(
+            notes.iter().any(|n| n.contains(needle)),
+            "no note with {needle:?}: {notes:#?}"
+        );
+    }
+    let g = model.ground.as_ref().unwrap();
+    assert_eq!(model.bodies[g.body].name, "calcn_r");
+}
+
+#[test]
+fn scone_h0914m_paths_equal_opensims_in_the_plane() {
+    let Some(python) = opensim_python() else {
+        return;
+    };
+    let (model, _) = imported();
+    let tree = Tree::of(&model).unwrap();
+    let dir = TempDir::new("osim_import_paths");
+    // 50 seeded poses: each hinge uniform in its limits, the root as it starts.
+    let mut seed = 0x5C0Eu64;
+    let mut uniform = || {
+        seed = seed
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
+        (seed >> 11) as f64 / (1u64 << 53) as f64
+    };
+    let poses: Vec<Vec<f64>> = (0..50)
+        .map(|_| {
+            tree.coordinates
+                .iter()
+                .map(|c| match c.limits {
+                    Some([lo, hi]) => lo + (hi - lo) * uniform(),
+                    None => c.default,
+                })
+                .collect()
+        })
+        .collect();
+    let json: Vec<Value> = poses
+        .iter()
+        .map(|p| {
+            Value::Object(
+                tree.coordinates
+                    .iter()
+                    .zip(p)
+                    .map(|(c, v)| (c.name.clone(), Value::from(*v)))
+                    .collect(),
+            )
+        })
+        .collect();
+    let poses_file = dir.join("poses.json");
+    std::fs::write(&poses_file, Value::Array(json).to_string()).unwrap();
+    let out = dir.join("opensim.json");
+    let o = Command::new(&python)
+        .arg(repo().join("tools/osim/crosscheck.py"))
+        .arg(fixture_path())
+        .arg(&poses_file)
+        .arg(&out)
+        .arg("--planar")
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let os: Value = serde_json::from_str(&std::fs::read_to_string(&out).unwrap()).unwrap();
+    let (mut worst_l, mut worst_r) = (0.0f64, 0.0f64);
+    for (p, pose) in poses.iter().enumerate() {
+        for m in inspect(&model, &tree, pose).unwrap() {
+            let l = os["poses"][p]["length"][&m.name].as_f64().unwrap();
+            worst_l = worst_l.max((l - m.length_m).abs());
+            for (c, r) in &m.moment_arms_m {
+                // OpenSim's root tx/ty are its joint frame's, ours the centre of mass's: the
+                // same translations, so the same (zero) moment arms.
+                let rr = os["poses"][p]["moment_arm"][&m.name][c].as_f64().unwrap();
+                worst_r = worst_r.max((rr - r).abs());
+            }
+        }
+    }
+    println!("H0914M (planar): largest length difference {worst_l:.2e} m, moment arm {worst_r:.2e} m over 50 poses");
+    assert!(worst_l < 1e-4, "length {worst_l}");
+    assert!(worst_r < 5e-4, "moment arm {worst_r}");
+}
+
+#[test]
+fn an_exported_model_reads_back_to_the_same_paths() {
+    for name in ["human", "ostrich", "fish"] {
+        let model = builtin(name);
+        let xml = export(&model).unwrap().xml;
+        let back = Model::from_spec(import_osim(&xml, name).unwrap().spec).unwrap();
+        let (t0, t1) = (Tree::of(&model).unwrap(), Tree::of(&back).unwrap());
+        let n0: Vec<&str> = t0.coordinates.iter().map(|c| c.name.as_str()).collect();
+        let n1: Vec<&str> = t1.coordinates.iter().map(|c| c.name.as_str()).collect();
+        assert_eq!(n0, n1, "{name}");
+        let mut values = t0.defaults();
+        for (v, c) in values.iter_mut().zip(&t0.coordinates) {
+            if let Some([lo, hi]) = c.limits {
+                *v = 0.3 * lo + 0.7 * hi;
+            }
+        }
+        let (a, b) = (
+            inspect(&model, &t0, &values).unwrap(),
+            inspect(&back, &t1, &values).unwrap(),
+        );
+        for (x, y) in a.iter().zip(&b) {
+            assert!((x.length_m - y.length_m).abs() < 1e-12, "{name} {}", x.name);
+            for (p, q) in x.moment_arms_m.iter().zip(&y.moment_arms_m) {
+                assert!((p.1 - q.1).abs() < 1e-8, "{name} {} about {}", x.name, p.0);
+            }
+        }
+        for (b0, b1) in model.bodies.iter().zip(&back.bodies) {
+            assert_eq!(b0.mass, b1.mass);
+            assert!((b0.inertia - b1.inertia).abs() < 1e-12);
+        }
+    }
+}
+
+/// A model of two bars: a free root and `joint` (an XML joint element hanging `b` from `a`).
+fn two_bars(joint: &str) -> String {
+    format!(
+        r#"<?xml version="1.0" encoding="UTF-8" ?>
+<OpenSimDocument Version="40000"><Model name="bars">
+  <BodySet><objects>
+    <Body name="a"><mass>1</mass><mass_center>0 0 0</mass_center><inertia>0.1 0.1 0.1 0 0 0</inertia></Body>
+    <Body name="b"><mass>1</mass><mass_center>0 0 0</mass_center><inertia>0.1 0.1 0.1 0 0 0</inertia></Body>
+  </objects></BodySet>
+  <JointSet><objects>
+    <PlanarJoint name="free"><socket_parent_frame>/ground</socket_parent_frame><socket_child_frame>/bodyset/a</socket_child_frame>
+      <coordinates><Coordinate name="a_tilt"/><Coordinate name="a_tx"/><Coordinate name="a_ty"><default_value>1</default_value></Coordinate></coordinates>
+    </PlanarJoint>
+    {joint}
+  </objects></JointSet>
+</Model></OpenSimDocument>"#
+    )
+}
+
+#[test]
+fn a_knee_whose_translations_follow_its_angle_is_refused_clearly() {
+    let knee = r#"<CustomJoint name="knee">
+      <socket_parent_frame>/bodyset/a</socket_parent_frame><socket_child_frame>/bodyset/b</socket_child_frame>
+      <coordinates><Coordinate name="knee_angle"/></coordinates>
+      <SpatialTransform>
+        <TransformAxis name="rotation1"><coordinates>knee_angle</coordinates><axis>0 0 1</axis>
+          <LinearFunction name="function"><coefficients>1 0</coefficients></LinearFunction></TransformAxis>
+        <TransformAxis name="translation1"><coordinates>knee_angle</coordinates><axis>1 0 0</axis>
+          <SimmSpline name="function"><x>-2 0</x><y>-0.003 0.001</y></SimmSpline></TransformAxis>
+      </SpatialTransform></CustomJoint>"#;
+    let e = import_osim(&two_bars(knee), "knee.osim").unwrap_err();
+    let text = e.to_string();
+    assert!(matches!(e, Error::Unsupported { .. }), "{text}");
+    assert!(text.starts_with("knee.osim: line 11: CustomJoint \"knee\": its translation1 follows coordinate \"knee_angle\" through a SimmSpline"), "{text}");
+    assert!(text.contains("cannot be represented by our hinges yet"), "{text}");
+    // The same joint as a plain hinge is read.
+    let hinge = knee
+        .replace(
+            r#"<SimmSpline name="function"><x>-2 0</x><y>-0.003 0.001</y></SimmSpline>"#,
+            r#"<Constant name="function"><value>0</value></Constant>"#,
+        )
+        .replace(
+            "<coordinates>knee_angle</coordinates><axis>1 0 0</axis>",
+            "<coordinates></coordinates><axis>1 0 0</axis>",
+        );
+    let spec = import_osim(&two_bars(&hinge), "knee.osim").unwrap().spec;
+    assert_eq!(spec.joints[0].name, "knee_angle");
+}
+
+#[test]
+fn what_the_subset_does_not_hold_is_refused_by_element_and_name() {
+    let text = fixture();
+    let cases = [
+        (
+            text.replacen("<PathPoint name=\"bifemlh_r-P2\">", "<ConditionalPathPoint name=\"bifemlh_r-P2\">", 1)
+                .replacen("</PathPoint>\n\t\t\t\t\t\t\t\t<PathPoint name=\"bifemlh_r-P3\">", "</ConditionalPathPoint>\n\t\t\t\t\t\t\t\t<PathPoint name=\"bifemlh_r-P3\">", 1),
+            "ConditionalPathPoint \"bifemlh_r-P2\": a ConditionalPathPoint (active over a coordinate range) is not represented",
+        ),
+        (
+            text.replacen("<Millard2012EquilibriumMuscle name=\"hamstrings_r\">", "<Thelen2003Muscle name=\"hamstrings_r\">", 1)
+                .replacen("</Millard2012EquilibriumMuscle>", "</Thelen2003Muscle>", 1),
+            "Thelen2003Muscle \"hamstrings_r\": Thelen2003Muscle is not read",
+        ),
+        (
+            text.replacen("<OpenSimDocument Version=\"40000\">", "<OpenSimDocument Version=\"30000\">", 1),
+            "OpenSim 30000 format",
+        ),
+        (
+            text.replacen("<PinJoint name=\"knee_r\">", "<BallJoint name=\"knee_r\">", 1)
+                .replacen("</PinJoint>\n\t\t\t\t<PinJoint name=\"ankle_r\">", "</BallJoint>\n\t\t\t\t<PinJoint name=\"ankle_r\">", 1),
+            "BallJoint \"knee_r\": BallJoint is not read",
+        ),
+    ];
+    for (variant, needle) in cases {
+        let e = import_osim(&variant, "H0914M.osim").unwrap_err().to_string();
+        assert!(e.contains(needle), "expected {needle:?} in: {e}");
+        assert!(e.starts_with("H0914M.osim: line "), "{e}");
+    }
+}
+
+#[test]
+fn malformed_xml_is_reported_with_its_line_and_column() {
+    let text = fixture().replacen("</BodySet>", "</BodySett>", 1);
+    let line = text.lines().position(|l| l.contains("</BodySett>")).unwrap() + 1;
+    let e = import_osim(&text, "broken.osim").unwrap_err();
+    match &e {
+        Error::Xml { line: l, column, .. } => {
+            assert_eq!(*l as usize, line, "{e}");
+            assert_eq!(*column, 3, "{e}");
+        }
+        other => panic!("expected an XML error, got {other}"),
+    }
+    assert!(
+        e.to_string()
+            .starts_with(&format!("broken.osim: line {line}, column 3: malformed XML")),
+        "{e}"
+    );
+}

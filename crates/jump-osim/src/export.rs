@@ -10,7 +10,7 @@
 //!   `<root>_ty`: its pose), a fixed root a `WeldJoint` at its pose; each hinge a `PinJoint`
 //!   whose coordinate is named after the joint, defaults to its angle in our initial pose and
 //!   has our limits as its range, with a `CoordinateLimitForce` at those limits;
-//! - each strand a `Millard2012EquilibriumMuscle` (no pennation) with one `PathPoint` per
+//! - each strand a `Millard2012EquilibriumMuscle` (our pennation at optimal length) with one `PathPoint` per
 //!   node on the node's body (a sliding node is a path point where it sits: the path
 //!   geometry is the same); a rigid tendon is `ignore_tendon_compliance`, a model without
 //!   activation dynamics `ignore_activation_dynamics`; a muscle with `"curves":
@@ -330,7 +330,7 @@ fn write_muscles(w: &mut XmlWriter, model: &Model) {
         w.leaf_numbers("max_isometric_force", &[p.max_force]);
         w.leaf_numbers("optimal_fiber_length", &[p.optimal_length]);
         w.leaf_numbers("tendon_slack_length", &[p.slack_length]);
-        w.leaf_numbers("pennation_angle_at_optimal", &[0.0]);
+        w.leaf_numbers("pennation_angle_at_optimal", &[p.pennation]);
         w.leaf_numbers("max_contraction_velocity", &[p.max_velocity]);
         w.leaf_numbers("activation_time_constant", &[p.tau_act]);
         w.leaf_numbers("deactivation_time_constant", &[p.tau_deact]);

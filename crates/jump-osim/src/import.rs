@@ -20,8 +20,8 @@
 //! body frame so that each hinge's angle `theta_child - theta_parent` is its OpenSim
 //! coordinate (same name, sign and zero): the joints take the coordinates' names. What a
 //! planar model cannot hold is dropped and said in the notes: the z of points (OpenSim's path
-//! lengths include the constant z offsets between consecutive points), pennation (our fibres
-//! are along the strand), the minimum activation. The root's `<root>_tx`/`_ty` are its centre
+//! lengths include the constant z offsets between consecutive points) and the minimum
+//! activation. The root's `<root>_tx`/`_ty` are its centre
 //! of mass.
 //!
 //! ```
@@ -1043,7 +1043,6 @@ fn read_muscles(
 ) -> Result<(Vec<MuscleSpec>, Vec<Vec<f64>>), Error> {
     let frames_bodies: Vec<String> = b.placed.iter().map(|(n, _)| n.clone()).collect();
     let mut out = Vec::new();
-    let (mut pennation_max, mut pennated) = (0.0f64, Vec::new());
     let mut min_activation = Vec::new();
     let mut z_worst = (0.0f64, String::new());
     let mut dzs = Vec::new();
@@ -1141,10 +1140,6 @@ fn read_muscles(
             return Err(ctx.unsupported(m, "a compliant tendon without fibre damping (Millard's undamped model) is not ours; give fiber_damping > 0 (0.1)"));
         }
         let pennation = ctx.number(m, "pennation_angle_at_optimal", Some(0.0))?;
-        if pennation != 0.0 {
-            pennation_max = pennation_max.max(pennation.abs());
-            pennated.push(name.clone());
-        }
         let a_min = ctx.number(m, "minimum_activation", Some(0.01))?;
         if a_min != 0.0 {
             min_activation.push(name.clone());
@@ -1170,6 +1165,7 @@ fn read_muscles(
                 damping
             },
             curves: "millard2012".into(),
+            pennation,
             activation_dynamics: dynamics
                 .then(|| {
                     Ok::<_, Error>(ActivationSpec {
@@ -1186,14 +1182,6 @@ fn read_muscles(
     }
     if !out.is_empty() {
         notes.push("Muscles are massless strands (OpenSim's paths are massless) with Millard's default curves (\"curves\": \"millard2012\").".into());
-    }
-    if !pennated.is_empty() {
-        notes.push(format!(
-            "Pennation is not represented: {} lose their pennation at optimal length (up to {:.3} rad, so up to {:.2}% of their force along the tendon).",
-            pennated.join(", "),
-            pennation_max,
-            100.0 * (1.0 - pennation_max.cos())
-        ));
     }
     if !min_activation.is_empty() {
         notes.push(format!(

@@ -124,14 +124,14 @@ pub fn inspect(model: &Model, tree: &Tree, values: &[f64]) -> Result<Vec<MuscleR
 }
 
 /// The tendon force (N) of a muscle-tendon unit of length `length` (m) at full activation
-/// and zero fibre velocity: `F_max (f_L + f_P)` of the fibre length `L - L_slack` for a rigid
-/// tendon; `F_max f_T` at the fibre's static equilibrium for a compliant one.
+/// and zero fibre velocity: `F_max (f_L + f_P) cos alpha` of the fibre whose length along the
+/// tendon is `L - L_slack` for a rigid tendon (alpha the pennation angle, 0 without
+/// pennation); `F_max f_T` at the fibre's static equilibrium for a compliant one.
 pub fn isometric_force(p: &strand_sim::MuscleParams, length: f64) -> f64 {
     if p.compliant_tendon() {
         let fibre = p.equilibrium_fibre_length(length, 1.0);
         p.max_force * p.tendon_force_with_slope(p.tendon_strain_at(length, fibre)).0
     } else {
-        let l = (length - p.slack_length) / p.optimal_length;
-        p.max_force * (p.force_length(l) + p.passive(l))
+        p.tension(length / p.rest_length - 1.0, 0.0, 1.0).force
     }
 }

@@ -68,8 +68,12 @@ fn scone_h0914m_imports_with_opensims_coordinates_and_masses() {
         "{}",
         model.total_body_mass()
     );
+    let vasti = model.muscles.iter().find(|m| m.name == "vasti_r").unwrap();
+    assert_eq!(
+        vasti.params.pennation, 0.05235988,
+        "OpenSim's pennation at optimal length"
+    );
     for needle in [
-        "Pennation is not represented",
         "shorten the paths by up to 12.6 mm (iliopsoas_r)",
         "The contact models differ",
         "Bodies pelvis, torso are welded",

@@ -174,11 +174,13 @@ const FORCE_TOL: f64 = 0.01;
 /// rounding of OpenSim's equilibrium solve).
 const FORCE_FLOOR: f64 = 1e-6;
 
-/// `name` with every muscle's curves set to `curves`.
-fn with_curves(name: &str, curves: &str) -> Model {
+/// `name` with every muscle's curves set to `curves` and its pennation at optimal length to
+/// `pennation` (rad).
+fn with_curves(name: &str, curves: &str, pennation: f64) -> Model {
     let mut spec = builtin(name).spec.clone();
     for m in &mut spec.muscles {
         m.curves = curves.into();
+        m.pennation = pennation;
     }
     Model::from_spec(spec).unwrap_or_else(|e| panic!("{name} with {curves} curves: {e}"))
 }
@@ -190,9 +192,9 @@ fn isometric_forces_at_full_activation_equal_opensims_with_its_curves() {
     };
     let dir = TempDir::new("osim_crosscheck_forces");
     let mut table = Vec::new();
-    for curves in ["millard2012", "degroote2016"] {
+    for (curves, pennation) in [("millard2012", 0.0), ("degroote2016", 0.0), ("millard2012", 0.25)] {
         for (k, name) in ["human", "human-full", "ostrich", "fish"].into_iter().enumerate() {
-            let model = with_curves(name, curves);
+            let model = with_curves(name, curves, pennation);
             let tree = Tree::of(&model).unwrap();
             let poses = random_poses(&tree, 0x05_1A + k as u64, POSES);
             let os = opensim_reading(&python, dir.path(), &model, &tree, &poses);
@@ -231,7 +233,7 @@ fn isometric_forces_at_full_activation_equal_opensims_with_its_curves() {
                     let rel = df / f.abs();
                     assert!(
                         rel <= FORCE_TOL,
-                        "{name} ({curves}) {} pose {p}: isometric force {} N vs OpenSim {f} N",
+                        "{name} ({curves}, pennation {pennation}) {} pose {p}: isometric force {} N vs OpenSim {f} N",
                         r.name,
                         r.isometric_force_n
                     );
@@ -239,7 +241,7 @@ fn isometric_forces_at_full_activation_equal_opensims_with_its_curves() {
                 }
             }
             table.push(format!(
-                "{name} ({curves}): {loaded} of {n} muscle-poses with force ({beyond} beyond OpenSim's 5 F_max bracket, {short} fibres below De Groote's 0.2 L_opt): largest relative difference {worst:.2e} (tolerance {FORCE_TOL})"
+                "{name} ({curves}, pennation {pennation} rad): {loaded} of {n} muscle-poses with force ({beyond} beyond OpenSim's 5 F_max bracket, {short} fibres below De Groote's 0.2 L_opt): largest relative difference {worst:.2e} (tolerance {FORCE_TOL})"
             ));
         }
     }

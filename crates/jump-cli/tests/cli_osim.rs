@@ -85,7 +85,7 @@ fn import_writes_a_model_that_loads_and_refuses_malformed_xml_with_exit_2() {
     );
     assert_eq!(r.stdout.trim(), "h0914m.json");
     assert!(
-        r.stderr.contains("note: Pennation is not represented"),
+        r.stderr.contains("note: Path points are projected into the plane"),
         "{}",
         r.describe()
     );

@@ -31,6 +31,9 @@ mod bench_cmd;
 mod builtin;
 mod cli;
 mod events;
+mod export_cmd;
+mod import_cmd;
+mod inspect_cmd;
 mod models_cmd;
 mod optimize_cmd;
 mod progress;
@@ -73,6 +76,9 @@ fn run() -> anyhow::Result<Option<signals::StopSignal>> {
         cli::Command::Bench(a) => bench_cmd::run(a).map(|()| None),
         cli::Command::Models(a) => models_cmd::run(&a.models).map(|()| None),
         cli::Command::View(a) => view_cmd::run(a).map(|()| None),
+        cli::Command::Export(a) => export_cmd::run(a).map(|()| None),
+        cli::Command::Inspect(a) => inspect_cmd::run(a).map(|()| None),
+        cli::Command::Import(a) => import_cmd::run(a).map(|()| None),
     }
 }
 

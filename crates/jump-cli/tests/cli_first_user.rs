@@ -240,6 +240,7 @@ fn an_unphysical_tension_or_body_speed_is_a_failed_evaluation() {
     // A body flung at 400 m/s.
     let mut fast = readme_hopper();
     fast["bodies"][0]["position"] = json!([0.0, 0.5]);
+    fast["starts_airborne"] = json!(true);
     fast["bodies"][0]["velocity"] = json!([0.0, 400.0, 0.0]);
     let (m, p) = model_and_params(&t, "fast", &fast, 0.0);
     let (r, result) = simulate(&t, &m, &p, "fast");

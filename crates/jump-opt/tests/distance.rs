@@ -11,7 +11,7 @@ mod common;
 /// box itself (no effect on its motion).
 fn thrown_box(vx: f64, vy: f64) -> Arc<strand_sim::Model> {
     let json = format!(
-        r#"{{ "name": "box",
+        r#"{{ "name": "box", "starts_airborne": true,
       "bodies": [ {{ "name": "box", "mass": 5.0, "inertia": 0.05, "size": [0.2, 0.1],
                      "position": [0, 0.5], "velocity": [{vx}, {vy}, 0] }} ],
       "ground": {{ "friction_body": "box", "friction_point": [0.1, -0.05] }},
@@ -98,7 +98,7 @@ fn a_body_still_in_the_air_at_the_time_limit_is_scored_by_its_projected_landing(
 /// horizontal (negative: down and forward), both thrown at (vx, vy).
 fn thrown_pair(angle: f64, vx: f64, vy: f64) -> Arc<strand_sim::Model> {
     let json = format!(
-        r#"{{ "name": "pair",
+        r#"{{ "name": "pair", "starts_airborne": true,
       "bodies": [ {{ "name": "box", "mass": 5.0, "inertia": 0.05, "size": [0.2, 0.1],
                      "position": [0, 0.5], "velocity": [{vx}, {vy}, 0] }},
                   {{ "name": "head", "mass": 2.0, "inertia": 0.02, "size": [0.3, 0.05],

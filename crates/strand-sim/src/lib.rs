@@ -12,7 +12,7 @@
 //! let json = r#"{
 //!   "name": "pendulum",
 //!   "bodies": [
-//!     { "name": "base", "mass": 1e3, "inertia": 1e3, "size": [0.2, 0.2], "position": [0, 1] },
+//!     { "name": "base", "mass": 1e3, "inertia": 1e3, "size": [1.0, 0.2], "position": [0, 1] },
 //!     { "name": "rod", "mass": 1.0, "inertia": 0.02, "size": [0.5, 0.05], "angle": -1.2 }
 //!   ],
 //!   "joints": [

@@ -182,6 +182,20 @@ impl std::fmt::Display for ModelWarning {
 /// real model, small enough that squares and sums of coordinates stay finite.
 pub const MAX_COORDINATE: f64 = 1e6;
 
+/// Largest body length (either side of a body's `size`) and muscle length (`optimal_length`,
+/// `slack_length`) the loader accepts, m: 10 m, beyond any animal's segment or muscle (a
+/// giraffe's neck is about 2 m). A model written in millimetres goes far past it.
+pub const MAX_ANIMAL_LENGTH: f64 = 10.0;
+
+/// Plausible range of a body's density, kg/m^3, the loader's check that masses and lengths are
+/// in kg and m: the planar box `size = [l, t]` has an unknown depth, so the density is judged
+/// from the widest (depth `max(l, t)`: the density's lowest estimate, which must not exceed the
+/// upper bound) and the narrowest (depth `min(l, t)`: its highest estimate, which must not fall
+/// below the lower bound) depth. Tissue is about 1000 kg/m^3; the bounds are lighter than air
+/// (1) and twice the densest metal (50 000). Masses in grams make a body about 1000 times too
+/// dense; lengths in millimetres about 10^9 times too light.
+pub const ANIMAL_DENSITY_RANGE: [f64; 2] = [1.0, 5.0e4];
+
 /// Largest model file [`Model::from_file`] reads, bytes (64 MiB).
 pub const MAX_MODEL_FILE_BYTES: u64 = 64 << 20;
 

@@ -38,6 +38,11 @@ pub struct ModelSpec {
     /// Solver and stabilisation settings.
     #[serde(default)]
     pub solver: SolverSpec,
+    /// The model starts in the air on purpose (a drop jump, a thrown body). Default false: a
+    /// model with a ground whose friction body starts more than `solver.liftoff_height` above
+    /// it is refused (usually a root position in the wrong units or a forgotten foot offset).
+    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+    pub starts_airborne: bool,
 }
 
 /// A planar cuboid (a rectangle of width `size[0]` along its local x axis and height `size[1]`).

@@ -3,8 +3,10 @@
 use strand_sim::{observe, step, Model, Workspace};
 
 fn box_on_ground(y: f64, vy: f64) -> Model {
+    // A box dropped from above the takeoff height starts in the air on purpose.
+    let airborne = y - 0.1 > 1e-4;
     let json = format!(
-        r#"{{ "name": "rest", "bodies": [
+        r#"{{ "name": "rest", "starts_airborne": {airborne}, "bodies": [
             {{ "name": "box", "mass": 10.0, "inertia": 0.2, "size": [0.4, 0.2],
                "position": [0, {y}], "velocity": [0, {vy}, 0] }} ],
           "ground": {{ "friction_body": "box", "friction_point": [0.2, -0.1] }} }}"#
@@ -128,7 +130,7 @@ fn a_corner_skimming_just_above_the_ground_is_not_caught() {
 fn an_impact_inside_a_step_lands_where_the_point_meets_the_ground() {
     let landing = |h: f64| {
         let json = format!(
-            r#"{{ "name": "slide", "timestep": {h}, "bodies": [
+            r#"{{ "name": "slide", "timestep": {h}, "starts_airborne": true, "bodies": [
                 {{ "name": "box", "mass": 10.0, "inertia": 0.2, "size": [0.4, 0.2],
                    "position": [0, 0.3], "velocity": [1.0, 0, 0] }} ],
               "ground": {{ "friction_body": "box", "friction_point": [0.2, -0.1] }} }}"#

@@ -143,7 +143,7 @@ fn compliant_tendons_are_checked() {
         "\"slack_length\": 0.25,",
         "\"slack_length\": 1e300, \"tendon_strain\": 0.04,",
     ));
-    assert!(e.contains("not a plausible length"), "{e}");
+    assert!(e.contains("slack_length") && e.contains("millimetres?"), "{e}");
 }
 
 #[test]
@@ -160,4 +160,105 @@ fn a_muscle_whose_fibre_equilibrium_overflows_is_refused_by_name() {
         .to_string();
     assert!(err.contains(&format!("muscles[2] \"{name}\"")), "{err}");
     assert!(err.contains("equilibrium length"), "{err}");
+}
+
+// Issue 30, meaningless model files -----------------------------------------------------------
+
+#[test]
+fn a_model_starting_in_the_air_is_refused_unless_it_says_so() {
+    let lifted = GOOD.replace("\"position\": [0, 0.025]", "\"position\": [0, 2.025]");
+    let e = err(&lifted);
+    assert!(
+        e.contains("ground.friction_body")
+            && e.contains("starts in the air")
+            && e.contains("2.000000 m above the ground")
+            && e.contains("\"starts_airborne\": true"),
+        "{e}"
+    );
+    // A drop jump says so, and loads in the air.
+    let drop = lifted.replacen("{ \"name\": \"leg\",", "{ \"name\": \"leg\", \"starts_airborne\": true,", 1);
+    let m = Model::from_json_str(&drop).expect("a model that says it starts airborne loads");
+    assert!(m.spec.starts_airborne && !m.initial_state().contact.on_ground);
+    // Within the takeoff height it stands on the ground.
+    let m = Model::from_json_str(&GOOD.replace("\"position\": [0, 0.025]", "\"position\": [0, 0.02505]"))
+        .expect("50 um up is on the ground");
+    assert!(!m.spec.starts_airborne && m.initial_state().contact.on_ground);
+}
+
+#[test]
+fn a_body_starting_below_the_ground_is_refused_contact_body_or_not() {
+    // The shank is no contact body; pointing down from the ankle it starts below the ground.
+    let sunk = GOOD
+        .replace(
+            "\"friction_point\": [0.1, -0.025] }",
+            "\"friction_point\": [0.1, -0.025], \"contact_bodies\": [\"foot\"] }",
+        )
+        .replace("\"angle\": 1.5707963267948966", "\"angle\": -1.5707963267948966")
+        .replace("[0.5, 2.5]", "[-2.5, 2.5]");
+    let e = err(&sunk);
+    assert!(
+        e.contains("bodies[1] \"shank\"") && e.contains("starts below the ground") && e.contains("m below y = 0"),
+        "{e}"
+    );
+}
+
+#[test]
+fn angles_beyond_two_pi_are_refused_as_degrees() {
+    let e = err(&GOOD.replace("\"angle\": 1.5707963267948966", "\"angle\": 75"));
+    assert!(
+        e.contains("bodies[1] \"shank\".angle") && e.contains("radians?") && e.contains("1.3090 rad"),
+        "{e}"
+    );
+    let e = err(&GOOD.replace("[0.5, 2.5]", "[17, 115]"));
+    assert!(e.contains("joints[0] \"ankle\".limits[0]") && e.contains("radians?"), "{e}");
+    // 2 pi itself is an angle.
+    let m = GOOD
+        .replace("\"angle\": 1.5707963267948966", "\"angle\": 1.5707963267948966")
+        .replace("[0.5, 2.5]", "[-6.283185307179586, 6.283185307179586]");
+    Model::from_json_str(&m).expect("limits of +-2 pi load");
+}
+
+#[test]
+fn lengths_in_millimetres_and_masses_in_grams_are_refused_with_the_units() {
+    // Masses in grams: a 1000 kg foot of 20 cm.
+    let e = err(&GOOD.replace("\"mass\": 1.0", "\"mass\": 1000.0"));
+    assert!(
+        e.contains("bodies[0] \"foot\".mass") && e.contains("kg/m^3") && e.contains("masses in grams?"),
+        "{e}"
+    );
+    // Lengths in millimetres: a 200 m foot.
+    let e = err(&GOOD.replace("\"size\": [0.2, 0.05]", "\"size\": [200, 50]"));
+    assert!(
+        e.contains("bodies[0] \"foot\".size[0]") && e.contains("200 m") && e.contains("millimetres?"),
+        "{e}"
+    );
+    // A small animal's millimetres (a 2 m, 10 g segment) are far too light.
+    let e = err(&GOOD.replace("\"mass\": 1.0, \"inertia\": 0.01, \"size\": [0.2, 0.05]", "\"mass\": 0.01, \"inertia\": 0.01, \"size\": [2, 0.5]"));
+    assert!(e.contains("bodies[0] \"foot\".mass") && e.contains("lengths in millimetres?"), "{e}");
+    // A muscle's lengths in millimetres.
+    let e = err(&GOOD.replace("\"slack_length\": 0.25", "\"slack_length\": 250"));
+    assert!(
+        e.contains("muscles[0] \"SOL\".slack_length") && e.contains("250 m") && e.contains("millimetres?"),
+        "{e}"
+    );
+}
+
+#[test]
+fn every_built_in_model_and_fixture_loads_and_stands_on_the_ground() {
+    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
+    let mut files = Vec::new();
+    for dir in ["models", "tests/fixtures/models", "crates/strand-sim/tests/fixtures"] {
+        for entry in std::fs::read_dir(root.join(dir)).unwrap() {
+            let path = entry.unwrap().path();
+            if path.extension().is_some_and(|e| e == "json") {
+                files.push(path);
+            }
+        }
+    }
+    assert!(files.len() >= 7, "{files:?}");
+    for path in files {
+        let m = Model::from_file(&path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+        assert!(!m.spec.starts_airborne, "{}", path.display());
+        assert!(m.initial_state().contact.on_ground, "{}", path.display());
+    }
 }

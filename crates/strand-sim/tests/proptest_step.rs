@@ -67,10 +67,11 @@ fn body() -> impl Strategy<Value = BodyR> {
         1e-4..2.0f64,
         0.02..0.8f64,
         0.01..0.3f64,
-        -3.2..3.2f64,
+        -3.1..3.1f64,
     )
         .prop_map(|(mass, inertia, l, w, angle)| BodyR {
-            mass,
+            // Within the loader's plausible densities (strand_sim::model::ANIMAL_DENSITY_RANGE).
+            mass: mass.clamp(1.01 * l * w * l.min(w), 4.99e4 * l * w * l.max(w)),
             inertia,
             size: [l, w],
             angle,
@@ -195,7 +196,9 @@ fn model_json(r: &Recipe, root_y: f64, with_ground: bool) -> Value {
             });
             if let Some((below, above)) = j.limits {
                 let rel = r.bodies[child].angle - r.bodies[parent].angle;
-                v["limits"] = json!([rel - below, rel + above]);
+                // Within the loader's +-2 pi (rel is within +-6.2: body angles within +-3.1).
+                let tau = std::f64::consts::TAU;
+                v["limits"] = json!([(rel - below).max(-tau), (rel + above).min(tau)]);
             }
             v
         })
@@ -270,6 +273,8 @@ fn model_json(r: &Recipe, root_y: f64, with_ground: bool) -> Value {
         let (hx, hy) = (0.5 * r.bodies[b].size[0], 0.5 * r.bodies[b].size[1]);
         let point = [[-hx, -hy], [hx, -hy], [hx, hy], [-hx, hy], [0.0, -hy]][corner];
         spec["ground"] = json!({ "friction_body": format!("b{b}"), "friction_point": point });
+        // Lifted by `lift`: the friction body may start in the air.
+        spec["starts_airborne"] = json!(true);
     }
     spec
 }

@@ -146,7 +146,7 @@ fn without_post_stabilization_the_gap_check_still_applies() {
 /// below the ground.
 fn sunk_rod(depth: f64, stabilize: bool) -> (Model, State) {
     let json = format!(
-        r#"{{ "name": "rod", "gravity": [0, -9.81], "bodies": [
+        r#"{{ "name": "rod", "gravity": [0, -9.81], "starts_airborne": true, "bodies": [
         {{ "name": "rod", "mass": 1.0, "inertia": 0.0835, "size": [1.0, 0.05], "position": [0, 0.3], "angle": -0.2 }} ],
       "ground": {{ "friction_body": "rod", "friction_point": [0.5, -0.025] }},
       "solver": {{ "post_stabilization": {stabilize} }} }}"#

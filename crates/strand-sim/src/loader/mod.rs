@@ -16,7 +16,10 @@ use crate::geometry::{pose_point, rotate_sc};
 use crate::model::{Body, Ground, Joint, Layout, Measure, Model, Muscle, Node, MAX_COORDINATE};
 use crate::muscle_law::MuscleParams;
 use crate::spec::{ModelSpec, MuscleSpec, NodeKind, SolverSpec};
-use checks::{body_chain, check_finite, check_nonneg, check_positive, find, invalid};
+use checks::{
+    body_chain, check_angle, check_body_units, check_finite, check_muscle_length, check_nonneg, check_positive,
+    find, invalid,
+};
 use json_text::{locate, non_finite_literal, read_model_text};
 use std::path::Path;
 
@@ -149,6 +152,10 @@ fn build_bodies(spec: &ModelSpec, names: &[&str]) -> Result<Vec<Body>, ModelErro
         check_positive(&loc, "size[0]", b.size[0])?;
         check_positive(&loc, "size[1]", b.size[1])?;
         check_finite(&loc, "angle", &[b.angle])?;
+        check_angle(&loc, "angle", b.angle)?;
+        if !b.fixed {
+            check_body_units(&loc, b.mass, b.size)?;
+        }
         check_finite(&loc, "velocity", &b.velocity)?;
         if let Some(p) = b.position {
             check_finite(&loc, "position", &p)?;
@@ -192,6 +199,8 @@ fn build_joints(spec: &ModelSpec, names: &[&str]) -> Result<Vec<Joint>, ModelErr
         check_finite(&loc, "child_anchor", &j.child_anchor)?;
         if let Some([lo, hi]) = j.limits {
             check_finite(&loc, "limits", &[lo, hi])?;
+            check_angle(&loc, "limits[0]", lo)?;
+            check_angle(&loc, "limits[1]", hi)?;
             if lo > hi {
                 return Err(invalid(
                     format!("{loc}.limits"),
@@ -345,6 +354,23 @@ fn build_ground(
                     "raise the model or move the friction point to the body's bottom edge",
                 ));
             }
+            check_bodies_above_ground(spec, bodies, poses)?;
+            let foot = contacts
+                .iter()
+                .filter(|&&(b, _)| b == body)
+                .map(|&(b, c)| pose_point(poses[b], c)[1])
+                .fold(fp[1], f64::min);
+            let tol = spec.solver.liftoff_height;
+            if !spec.starts_airborne && foot > tol {
+                return Err(invalid(
+                    "ground.friction_body",
+                    format!(
+                        "the model starts in the air: the friction body \"{}\"'s lowest point is {foot:.6} m above the ground (y = 0), above the takeoff height solver.liftoff_height {tol} m, so every rollout would count a takeoff at its first step",
+                        bodies[body].name
+                    ),
+                    "lower the root body's position so the friction body stands on y = 0, or set \"starts_airborne\": true at the model's top level if it starts in the air on purpose (a drop jump)",
+                ));
+            }
             Some(Ground {
                 body,
                 point: g.friction_point,
@@ -353,6 +379,37 @@ fn build_ground(
         }
     };
     Ok(ground)
+}
+
+/// No body that moves starts below the ground, contact body or not: a body that is not a
+/// contact body passes through the ground, and one that starts below it makes every height
+/// measured on it negative.
+fn check_bodies_above_ground(spec: &ModelSpec, bodies: &[Body], poses: &[[f64; 3]]) -> Result<(), ModelError> {
+    for (i, b) in bodies.iter().enumerate() {
+        if b.fixed.is_some() {
+            continue;
+        }
+        let lowest = b
+            .corners
+            .iter()
+            .map(|&c| pose_point(poses[i], c)[1])
+            .fold(f64::INFINITY, f64::min);
+        if !(lowest >= -1e-6) {
+            return Err(invalid(
+                format!("bodies[{i}] \"{}\"", b.name),
+                format!(
+                    "the body starts below the ground: its lowest corner is {:.6} m below y = 0 (its centre at y = {:.6} m)",
+                    -lowest, poses[i][1]
+                ),
+                if spec.bodies[i].position.is_some() {
+                    "raise its position, or change its angle, so the whole body starts at y >= 0"
+                } else {
+                    "change its angle or its joint's anchors (it is placed from its joint), or raise the root body, so the whole body starts at y >= 0"
+                },
+            ));
+        }
+    }
+    Ok(())
 }
 
 /// The muscles and the strand coordinates they add to the DOF layout.
@@ -446,6 +503,8 @@ fn check_muscle_law(loc: &str, m: &MuscleSpec) -> Result<(f64, f64, bool), Model
     check_positive(loc, "max_force", m.max_force)?;
     check_positive(loc, "optimal_length", m.optimal_length)?;
     check_nonneg(loc, "slack_length", m.slack_length)?;
+    check_muscle_length(loc, "optimal_length", m.optimal_length)?;
+    check_muscle_length(loc, "slack_length", m.slack_length)?;
     check_positive(loc, "max_velocity", m.max_velocity)?;
     check_nonneg(loc, "mass", m.mass)?;
     check_positive(loc, "strain_max", m.strain_max)?;
@@ -485,18 +544,6 @@ fn check_muscle_law(loc: &str, m: &MuscleSpec) -> Result<(f64, f64, bool), Model
     }
     if m.tendon_strain > 0.0 {
         check_positive(loc, "fibre_damping", m.fibre_damping)?;
-        for (field, x) in [
-            ("slack_length", m.slack_length),
-            ("optimal_length", m.optimal_length),
-        ] {
-            if x > 100.0 {
-                return Err(invalid(
-                    format!("{loc}.{field}"),
-                    format!("{x} m is not a plausible length for a compliant tendon's muscle"),
-                    "give lengths in metres (a human tendon is about 0.1-0.4 m)",
-                ));
-            }
-        }
         if m.slack_length <= 0.0 {
             return Err(invalid(
                 format!("{loc}.slack_length"),

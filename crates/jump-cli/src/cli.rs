@@ -109,7 +109,7 @@ pub struct OptimizeFlags {
     #[arg(long)]
     pub w_activation: Option<f64>,
     /// No progress; stdout holds the run folder's path alone, on one line.
-    #[arg(long)]
+    #[arg(long, conflicts_with = "json")]
     pub quiet: bool,
     /// JSON Lines events on stdout (start, generation, finish) instead of human-readable progress.
     #[arg(long)]
@@ -142,8 +142,8 @@ pub struct OptimizeArgs {
 /// `jump simulate`.
 #[derive(Debug, Args)]
 pub struct SimulateArgs {
-    /// Built-in model name or path (ignored with --from, which uses the run's model copy).
-    #[arg(required_unless_present = "from")]
+    /// Built-in model name or path (not with --from, which replays the run's own model copy).
+    #[arg(required_unless_present = "from", conflicts_with = "from")]
     pub model: Option<String>,
     /// Parameters file: `{"<MUSCLE>": [knot values], ...}` (the shape of `best_params`).
     #[arg(long, conflicts_with = "from", required_unless_present = "from")]
@@ -161,14 +161,14 @@ pub struct SimulateArgs {
     /// What the rollout is scored by (with --params) [default: height].
     #[arg(long, value_enum, conflicts_with = "from")]
     pub objective: Option<ObjectiveFlag>,
-    /// Measurement point (with --params).
-    #[arg(long)]
+    /// Measurement point (with --params; --from uses the run's).
+    #[arg(long, conflicts_with = "from")]
     pub measure: Option<String>,
-    /// Spline time span, s (with --params).
-    #[arg(long)]
+    /// Spline time span, s (with --params; --from uses the run's).
+    #[arg(long, conflicts_with = "from")]
     pub duration: Option<f64>,
-    /// Touchdowns that end the rollout (with --params).
-    #[arg(long, value_parser = clap::value_parser!(u64).range(1..=100))]
+    /// Touchdowns that end the rollout (with --params; --from uses the run's).
+    #[arg(long, value_parser = clap::value_parser!(u64).range(1..=100), conflicts_with = "from")]
     pub landings: Option<u64>,
     /// Reuse an existing --out folder.
     #[arg(long)]

@@ -7,7 +7,7 @@ use crate::{builtin, Error};
 use anyhow::Result;
 use jump_opt::rollout::Objective;
 use jump_report::files::RESULT_JSON;
-pub use jump_report::run_folder::{from_run, from_run_failure, read_params};
+pub use jump_report::run_folder::{from_run, from_run_failure, read_params, run_of_params, ResultOfRun};
 use jump_report::run_folder::{make_problem, prepare_out, write_json};
 use jump_report::trajectory::{self, Trajectory};
 use jump_report::ResultJson;
@@ -42,10 +42,35 @@ pub fn run(args: SimulateArgs) -> Result<()> {
                 .as_deref()
                 .ok_or_else(|| Error::Input("give --params FILE or --from RUN_DIR".into()))?;
             let by_muscle = read_params(path, &loaded.model)?;
+            let of_run = run_of_params(path)?;
+            if let ResultOfRun::Run { dir, manifest, model } = of_run {
+                return replay_result_of_run(&args, name, loaded.model, path, &dir, *manifest, *model, by_muscle);
+            }
             let knots = by_muscle.values().next().map_or(0, Vec::len);
+            let mut measure = args.measure.clone();
+            if let ResultOfRun::Orphan { model: run_model, measure: run_measure } = of_run {
+                if let Some(m) = run_model.filter(|m| m != loaded.model.name()) {
+                    return Err(Error::Input(format!(
+                        "{}: this result.json is of model \"{m}\", not of {name} (model \"{}\"): \
+                         give the run's model, or replay the run folder with --from",
+                        path.display(),
+                        loaded.model.name()
+                    ))
+                    .into());
+                }
+                if measure.is_none() {
+                    measure = run_measure;
+                }
+                errln!(
+                    "note: {} has no run.json beside it: the replay uses its measure but the \
+                     default --duration and --landings (give the run's, or replay the run folder \
+                     with --from)",
+                    path.display()
+                );
+            }
             let flags = crate::cli::OptimizeFlags {
                 objective: args.objective,
-                measure: args.measure.clone(),
+                measure,
                 seed: Some(0),
                 generations: None,
                 population: None,
@@ -72,6 +97,64 @@ pub fn run(args: SimulateArgs) -> Result<()> {
             (Arc::new(loaded.model), settings, params)
         }
     };
+    write_replay(&args, model, settings, params)
+}
+
+/// `jump simulate MODEL --params RUN/result.json`: the run's settings and model, MODEL checked
+/// against the run's (another model's result is refused, as are flags that would replay
+/// another jump than the run's).
+#[allow(clippy::too_many_arguments)]
+fn replay_result_of_run(
+    args: &SimulateArgs,
+    name: &str,
+    model: strand_sim::Model,
+    path: &std::path::Path,
+    dir: &std::path::Path,
+    manifest: jump_report::RunJson,
+    run_model: strand_sim::Model,
+    by_muscle: std::collections::BTreeMap<String, Vec<f64>>,
+) -> Result<()> {
+    if model.spec != run_model.spec {
+        return Err(Error::Input(format!(
+            "{}: this result.json is of the run in {}, whose model (\"{}\", its run.json) is not \
+             {name}; replay it with `jump simulate --from {}`, or give the run's model",
+            path.display(),
+            dir.display(),
+            run_model.name(),
+            dir.display()
+        ))
+        .into());
+    }
+    let given: Vec<&str> = [
+        ("--objective", args.objective.is_some()),
+        ("--measure", args.measure.is_some()),
+        ("--duration", args.duration.is_some()),
+        ("--landings", args.landings.is_some()),
+    ]
+    .into_iter()
+    .filter_map(|(f, g)| g.then_some(f))
+    .collect();
+    if !given.is_empty() {
+        return Err(Error::Input(format!(
+            "{}: a run's result.json is replayed with the run's settings (from {}); {} would \
+             replay another jump: drop {}, or write the knots to a params file of their own",
+            path.display(),
+            dir.join(jump_report::files::RUN_JSON).display(),
+            given.join(", "),
+            if given.len() == 1 { "it" } else { "them" }
+        ))
+        .into());
+    }
+    let params: Vec<f64> = model
+        .muscles
+        .iter()
+        .flat_map(|m| by_muscle[&m.name].iter().copied())
+        .collect();
+    write_replay(args, Arc::new(model), manifest.settings, params)
+}
+
+/// Replay `params` in `model` with `settings` into the output folder and print the figures.
+fn write_replay(args: &SimulateArgs, model: Arc<strand_sim::Model>, settings: RunSettings, params: Vec<f64>) -> Result<()> {
     let problem = make_problem(&model, &settings)?;
     let out = prepare_out(
         args.out.as_deref(),

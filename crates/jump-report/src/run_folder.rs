@@ -222,6 +222,57 @@ fn read_result<T: serde::de::DeserializeOwned>(path: &Path) -> Result<T> {
     json_input::parse(path, &text, None)
 }
 
+/// The run a params file belongs to, when it is the `result.json` of a run folder (a
+/// `best_params` file with a `run.json` beside it): that run's run.json and model. `None` for
+/// a plain params file; a result.json without a run.json beside it is
+/// [`ResultOfRun::Orphan`], with the model and measure names it records.
+pub fn run_of_params(path: &Path) -> Result<ResultOfRun> {
+    let text = json_input::read_text(path, "params file", "check the path")?;
+    let Ok(value) = serde_json::from_str::<serde_json::Value>(&text) else {
+        return Ok(ResultOfRun::NotAResult);
+    };
+    if value.get("best_params").is_none() {
+        return Ok(ResultOfRun::NotAResult);
+    }
+    let dir = path.parent().unwrap_or(Path::new("."));
+    let dir = if dir.as_os_str().is_empty() { Path::new(".") } else { dir };
+    if dir.join(RUN_JSON).is_file() {
+        let (manifest, model) = read_run_json(dir)?;
+        return Ok(ResultOfRun::Run {
+            dir: dir.to_path_buf(),
+            manifest: Box::new(manifest),
+            model: Box::new(model),
+        });
+    }
+    let name = |k: &str| value.get(k).and_then(|v| v.as_str()).map(str::to_string);
+    Ok(ResultOfRun::Orphan {
+        model: name("model"),
+        measure: name("measure"),
+    })
+}
+
+/// What [`run_of_params`] found.
+pub enum ResultOfRun {
+    /// A plain params file `{"<MUSCLE>": [knots...]}`.
+    NotAResult,
+    /// A run folder's result.json: the folder, its run.json and its model.
+    Run {
+        /// The run folder.
+        dir: PathBuf,
+        /// Its run.json.
+        manifest: Box<RunJson>,
+        /// Its model copy.
+        model: Box<Model>,
+    },
+    /// A result.json with no run.json beside it: the model and measure it names.
+    Orphan {
+        /// result.json's `model`.
+        model: Option<String>,
+        /// result.json's `measure`.
+        measure: Option<String>,
+    },
+}
+
 fn read_params_from_result(path: &Path, model: &Model) -> Result<BTreeMap<String, Vec<f64>>> {
     check_params(read_result::<BestParams>(path)?.best_params, model, path)
 }

@@ -1,0 +1,198 @@
+//! Issue 30, on the real binary: meaningless model files are refused with exit 2, and the
+//! flags and commands keep their word (simulate with a run's result.json, simulate --from,
+//! --restarts 0 and its resume, --quiet --json, --population 2, sweep --set, --time-limit).
+
+pub mod common;
+
+use common::{optimize_fish, read_json, repo_model, run, run_ok, write_json, TempDir};
+use serde_json::json;
+
+// Meaningless model files -------------------------------------------------------------------
+
+#[test]
+fn meaningless_model_files_are_refused_with_exit_2_and_the_likely_mistake() {
+    let t = TempDir::new("meaningless_model_files_are_refused_with_exit_2");
+    let cases: [(&str, fn(&mut serde_json::Value), &[&str]); 5] = [
+        (
+            "air",
+            |m| m["bodies"][0]["position"] = json!([0.0, 2.03]),
+            &["starts in the air", "\"starts_airborne\": true"],
+        ),
+        (
+            "degrees",
+            |m| m["joints"][0]["limits"] = json!([-60, 60]),
+            &["joints[0] \"tail_joint\".limits[0]", "radians?"],
+        ),
+        (
+            "grams",
+            |m| m["bodies"][1]["mass"] = json!(807.8),
+            &["bodies[1] \"body\".mass", "masses in grams?"],
+        ),
+        (
+            "millimetres",
+            |m| m["muscles"][0]["optimal_length"] = json!(151.7),
+            &["muscles[0] \"M1\".optimal_length", "millimetres?"],
+        ),
+        (
+            "sunk",
+            |m| {
+                m["ground"]["contact_bodies"] = json!(["tail"]);
+                m["joints"][1]["limits"] = json!([-3.0, 3.0]);
+                m["bodies"][2]["angle"] = json!(-1.5);
+            },
+            &["bodies[2] \"head\"", "starts below the ground"],
+        ),
+    ];
+    for (name, edit, words) in cases {
+        let mut fish = repo_model("fish");
+        edit(&mut fish);
+        let path = t.join(&format!("{name}.json"));
+        write_json(&path, &fish);
+        let r = run(t.path(), &["models", path.to_str().unwrap()]);
+        assert_eq!(r.code, Some(2), "{name}: {}", r.describe());
+        for w in words {
+            assert!(r.stderr.contains(w), "{name}: no `{w}`: {}", r.describe());
+        }
+    }
+    // The model may say it starts in the air.
+    let mut fish = repo_model("fish");
+    fish["bodies"][0]["position"] = json!([0.0, 2.03]);
+    fish["starts_airborne"] = json!(true);
+    let path = t.join("drop.json");
+    write_json(&path, &fish);
+    run_ok(t.path(), &["models", path.to_str().unwrap()]);
+}
+
+// simulate ----------------------------------------------------------------------------------
+
+#[test]
+fn simulate_with_a_runs_result_json_replays_that_run_and_refuses_another_model() {
+    let t = TempDir::new("simulate_with_a_runs_result_json_replays_that_run");
+    let run_dir = t.join("run");
+    optimize_fish(t.path(), &run_dir, &["--duration", "0.5", "--landings", "2"]);
+    let result = read_json(&run_dir.join("result.json"));
+    let params = run_dir.join("result.json").display().to_string();
+    let out = t.join("replay").display().to_string();
+    run_ok(t.path(), &["simulate", "fish", "--params", &params, "--out", &out]);
+    let replay = read_json(&t.join("replay/result.json"));
+    assert_eq!(
+        replay["objective"], result["objective"],
+        "the replay is not the run's jump (its duration and landings dropped?)"
+    );
+    // Another model's result is refused, even with the same muscles.
+    let mut other = repo_model("fish");
+    other["muscles"][0]["max_force"] = json!(2.0 * other["muscles"][0]["max_force"].as_f64().unwrap());
+    let path = t.join("other.json");
+    write_json(&path, &other);
+    let out2 = t.join("replay2").display().to_string();
+    let r = run(t.path(), &["simulate", path.to_str().unwrap(), "--params", &params, "--out", &out2]);
+    assert_eq!(r.code, Some(2), "{}", r.describe());
+    assert!(r.stderr.contains("whose model") && r.stderr.contains("--from"), "{}", r.describe());
+    // A setting that would replay another jump is refused.
+    let r = run(
+        t.path(),
+        &["simulate", "fish", "--params", &params, "--duration", "0.8", "--out", &out2],
+    );
+    assert_eq!(r.code, Some(2), "{}", r.describe());
+    assert!(r.stderr.contains("--duration") && r.stderr.contains("run's settings"), "{}", r.describe());
+}
+
+#[test]
+fn simulate_from_refuses_a_model_a_measure_a_duration_and_landings() {
+    let t = TempDir::new("simulate_from_refuses_a_model_a_measure_a_duration");
+    let run_dir = t.join("run");
+    optimize_fish(t.path(), &run_dir, &[]);
+    let d = run_dir.display().to_string();
+    for extra in [
+        &["human"][..],
+        &["--measure", "A"][..],
+        &["--duration", "0.5"][..],
+        &["--landings", "2"][..],
+    ] {
+        let mut args = vec!["simulate", "--from", &d];
+        args.extend(extra);
+        let r = run(t.path(), &args);
+        assert_eq!(r.code, Some(2), "{}", r.describe());
+        assert!(r.stderr.contains("cannot be used with"), "{}", r.describe());
+    }
+}
+
+// optimize ----------------------------------------------------------------------------------
+
+#[test]
+fn restarts_0_says_why_it_stops_and_a_larger_budget_on_resume_is_refused() {
+    let t = TempDir::new("restarts_0_says_why_it_stops");
+    let run_dir = t.join("run");
+    let r = optimize_fish(
+        t.path(),
+        &run_dir,
+        &["--restarts", "0", "--run-generations", "3", "--generations", "8"],
+    );
+    assert!(
+        r.stderr.contains("stopped after 3 of its 8 generations")
+            && r.stderr.contains("--restarts 0")
+            && r.stderr.contains("--run-generations 3"),
+        "{}",
+        r.describe()
+    );
+    let before = std::fs::read(run_dir.join("run.json")).unwrap();
+    let d = run_dir.display().to_string();
+    let r = run(t.path(), &["optimize", "--resume", &d, "--generations", "20"]);
+    assert_eq!(r.code, Some(2), "{}", r.describe());
+    assert!(r.stderr.contains("would run nothing"), "{}", r.describe());
+    assert_eq!(
+        std::fs::read(run_dir.join("run.json")).unwrap(),
+        before,
+        "the refused resume recorded a new budget"
+    );
+    // Without --generations, the run is complete.
+    let r = run_ok(t.path(), &["optimize", "--resume", &d]);
+    assert!(r.stdout.contains("nothing to do") && r.stdout.contains("no restart is left"), "{}", r.describe());
+}
+
+#[test]
+fn quiet_and_json_together_are_refused_and_a_population_of_2_is_warned_about() {
+    let t = TempDir::new("quiet_and_json_together_are_refused");
+    let out = t.join("run").display().to_string();
+    let r = run(t.path(), &["optimize", "fish", "--quiet", "--json", "--out", &out]);
+    assert_eq!(r.code, Some(2), "{}", r.describe());
+    assert!(r.stderr.contains("'--quiet' cannot be used with '--json'"), "{}", r.describe());
+    let r = optimize_fish(t.path(), &t.join("small"), &["--generations", "1", "--population", "2"]);
+    assert!(
+        r.stderr.contains("warning: --population 2") && r.stderr.contains("at least 4"),
+        "{}",
+        r.describe()
+    );
+    let r = optimize_fish(t.path(), &t.join("four"), &["--generations", "1", "--population", "4"]);
+    assert!(!r.stderr.contains("warning"), "{}", r.describe());
+}
+
+// sweep -------------------------------------------------------------------------------------
+
+#[test]
+fn sweep_refuses_a_path_set_twice_an_unknown_muscle_and_a_time_limit_within_the_grace() {
+    let t = TempDir::new("sweep_refuses_a_path_set_twice");
+    let out = t.join("sweep").display().to_string();
+    let sweep = |extra: &[&str]| {
+        let mut args = vec!["sweep", "fish", "--generations", "1", "--population", "4", "--plan", "--out", &out];
+        args.extend(extra);
+        run(t.path(), &args)
+    };
+    let r = sweep(&["--set", "muscles.M1.max_force=100,200", "--set", "muscles.M1.max_force=300"]);
+    assert_eq!(r.code, Some(2), "{}", r.describe());
+    assert!(r.stderr.contains("set the same path"), "{}", r.describe());
+    let r = sweep(&["--set", "objective.w_activation=0,0.1", "--set", "jump.w_activation=0.2"]);
+    assert_eq!(r.code, Some(2), "{}", r.describe());
+    assert!(r.stderr.contains("set the same path"), "{}", r.describe());
+    let r = sweep(&["--set", "muscles.VAS.max_force=100,200"]);
+    assert_eq!(r.code, Some(2), "{}", r.describe());
+    assert!(
+        r.stderr.contains("no item named `VAS`") && r.stderr.contains("M1, M2, M3, M4, M5, M6"),
+        "{}",
+        r.describe()
+    );
+    let r = sweep(&["--set", "muscles.M1.max_force=100,200", "--time-limit", "1"]);
+    assert_eq!(r.code, Some(2), "{}", r.describe());
+    assert!(r.stderr.contains("SIGTERM"), "{}", r.describe());
+    run_ok(t.path(), &["sweep", "fish", "--set", "muscles.M1.max_force=100,200", "--plan", "--out", &out, "--time-limit", "30"]);
+}

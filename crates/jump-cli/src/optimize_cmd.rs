@@ -181,6 +181,7 @@ fn resume(dir: &Path, flags: &OptimizeFlags, stop: &StopRequest) -> Result<Optio
     }
     let (mut manifest, model) = read_run_json(dir)?;
     let model = Arc::new(model);
+    let old_budget = manifest.settings.cmaes.max_generations;
     if let Some(g) = flags.generations {
         manifest.settings.cmaes.max_generations = g as usize;
     }
@@ -214,7 +215,33 @@ fn resume(dir: &Path, flags: &OptimizeFlags, stop: &StopRequest) -> Result<Optio
         .into());
     }
     let mode = Mode::choose(flags.quiet, flags.json);
-    if budget == done && finished_result(dir).map(|r| r.generations.len()) == Some(done) {
+    let finished = finished_result(dir).map(|r| r.generations.len()) == Some(done);
+    // The last CMA-ES run ended and no restart is left: no budget makes the run go on.
+    let last = contents.lines.last();
+    let restarts_over = last.is_some_and(|l| {
+        !l.termination.is_empty() && l.restart >= manifest.settings.cmaes.ipop_restarts
+    });
+    if finished && restarts_over && budget > done && flags.generations.is_some() {
+        return Err(Error::Input(format!(
+            "--resume {}: the run ended after {done} of its {old_budget} generations: its last \
+             CMA-ES run ended ({}) and --restarts {} leaves no restart, so --generations {budget} \
+             would run nothing; start a new run with --out and more --restarts (or without \
+             --restarts: as many as the budget allows)",
+            dir.display(),
+            last.map(|l| l.termination.join(", "))
+                .unwrap_or_default()
+                .replace(
+                    "MaxGenerationsPerRestart",
+                    &format!(
+                        "MaxGenerationsPerRestart: its --run-generations {}",
+                        manifest.settings.cmaes.max_generations_per_restart.unwrap_or(old_budget)
+                    )
+                ),
+            manifest.settings.cmaes.ipop_restarts
+        ))
+        .into());
+    }
+    if finished && (budget == done || restarts_over) {
         // Everything up to the budget is journaled and written: change nothing.
         match mode {
             Mode::Json => Event::NothingToDo {
@@ -224,6 +251,11 @@ fn resume(dir: &Path, flags: &OptimizeFlags, stop: &StopRequest) -> Result<Optio
             }
             .emit(),
             Mode::Quiet => outln!("{}", dir.display())?,
+            _ if budget != done => outln!(
+                "nothing to do: {} is complete: its last CMA-ES run ended after {done} \
+                 generations and no restart is left",
+                dir.display()
+            )?,
             _ => outln!(
                 "nothing to do: {} already has its {done} generations (give --generations above \
                  {done} to go on)",

@@ -151,6 +151,27 @@ pub fn optimize_into(
     } else {
         String::new()
     };
+    if result.stop_reason == RunStopReason::RestartsExhausted && done < budget {
+        let why = result
+            .restarts
+            .last()
+            .map(|r| r.termination.join(", "))
+            .unwrap_or_default()
+            .replace(
+                "MaxGenerationsPerRestart",
+                &format!(
+                    "MaxGenerationsPerRestart: its --run-generations {}",
+                    c.max_generations_per_restart.unwrap_or(budget)
+                ),
+            );
+        outcome.warnings.push(format!(
+            "the run stopped after {done} of its {budget} generations: its last CMA-ES run ended \
+             ({why}) and no restart was left (--restarts {}), so the rest of the budget is \
+             unspent; for more, start a new run with more --restarts (or without --restarts: as \
+             many as the budget allows)",
+            c.ipop_restarts
+        ));
+    }
     // The reported optimum: of the run's 12 best samples and every restart's best, the best
     // whose scored length holds at half the time step.
     let (best_x, best_fitness, step_check) = choose_optimum(problem, &result, &mut outcome.warnings)?;

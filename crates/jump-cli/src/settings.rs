@@ -9,6 +9,10 @@ use strand_sim::Model;
 
 pub use jump_opt::cmaes_driver::default_threads;
 
+/// Below this `--population` a warning says CMA-ES hardly learns: 4, the smallest population
+/// of Hansen's default `4 + 3 ln n` (two parents).
+pub const MIN_SENSIBLE_POPULATION: u64 = 4;
+
 fn check(name: &str, v: f64, ok: bool, fix: &str) -> anyhow::Result<()> {
     if !v.is_finite() || !ok {
         return Err(crate::Error::Input(format!("--{name} {v}: {fix}")).into());
@@ -73,6 +77,15 @@ impl FromFlags for RunSettings {
         }
         if let Some(p) = flags.population {
             cmaes.population = p as usize;
+            if p < MIN_SENSIBLE_POPULATION {
+                errln!(
+                    "warning: --population {p}: CMA-ES keeps the better half of a generation as its \
+                     parents, so with {p} samples it adapts its search from {} parent(s) and \
+                     hardly learns; use at least {MIN_SENSIBLE_POPULATION} (the default is {}, the paper's)",
+                    p / 2,
+                    CmaesSettings::default().population
+                );
+            }
         }
         if let Some(s) = flags.sigma {
             check("sigma", s, s > 0.0 && s <= 10.0, "use a step size in (0, 10]")?;

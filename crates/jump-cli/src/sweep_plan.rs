@@ -86,7 +86,15 @@ fn set_path(root: &mut Value, path: &str, value: &Value) -> std::result::Result<
                     .iter()
                     .position(|it| it.get("name").and_then(Value::as_str) == Some(part))
                     .or_else(|| part.parse::<usize>().ok().filter(|&k| k < items.len()))
-                    .ok_or_else(|| format!("no item named `{part}` in `{}`", parts[..i].join(".")))?;
+                    .ok_or_else(|| {
+                        let names: Vec<&str> =
+                            items.iter().filter_map(|it| it.get("name").and_then(Value::as_str)).collect();
+                        format!(
+                            "no item named `{part}` in `{}` (its items: {})",
+                            parts[..i].join("."),
+                            names.join(", ")
+                        )
+                    })?;
                 if last {
                     items[idx] = value.clone();
                     return Ok(());
@@ -105,6 +113,18 @@ pub fn build(model: &str, sets: &[String], flags: &OptimizeFlags) -> Result<(Swe
     let loaded = builtin::load(model)?;
     let base_settings = RunSettings::from_flags(flags, &loaded.model)?;
     let axes: Vec<Axis> = sets.iter().map(|s| parse_set(s)).collect::<Result<_>>()?;
+    // `objective.X` and `jump.X` are one path.
+    let same = |p: &str| p.strip_prefix("objective.").map_or(p.to_string(), |r| format!("jump.{r}"));
+    for (i, a) in axes.iter().enumerate() {
+        if let Some(b) = axes[..i].iter().find(|b| same(&b.path) == same(&a.path)) {
+            return Err(Error::Input(format!(
+                "--set {} and --set {} set the same path: the later would overwrite the earlier in \
+                 every case; give its values once (--set {}=V1,V2,...)",
+                b.path, a.path, b.path
+            ))
+            .into());
+        }
+    }
     // Cartesian product of the axes, first axis slowest.
     let mut combos: Vec<Vec<usize>> = vec![vec![]];
     for a in &axes {
@@ -258,7 +278,28 @@ pub fn write(
         .with_context(|| format!("writing {}", dir.join(SBATCH).display()))
 }
 
-/// A Slurm time limit as `--time` takes it: `M`, `M:S`, `H:M:S`, `D-H`, `D-H:M`, `D-H:M:S`.
+/// Seconds before a Slurm time limit at which `sweep.sbatch` asks for SIGTERM
+/// (`#SBATCH --signal=B:TERM@60`): the grace period in which a case stops at its generation
+/// boundary.
+const GRACE_S: u64 = 60;
+
+/// A time limit as `--time` takes it, in seconds.
+fn time_limit_seconds(days: Option<&str>, fields: &[&str]) -> Option<u64> {
+    let n: Vec<u64> = fields.iter().map(|f| f.parse().ok()).collect::<Option<_>>()?;
+    let d: u64 = days.map_or(Some(0), |d| d.parse().ok())?;
+    let (h, m, sec) = match (days.is_some(), n.as_slice()) {
+        (false, [m]) => (0, *m, 0),
+        (false, [m, s]) => (0, *m, *s),
+        (_, [h, m, s]) => (*h, *m, *s),
+        (true, [h]) => (*h, 0, 0),
+        (true, [h, m]) => (*h, *m, 0),
+        _ => return None,
+    };
+    Some(((d * 24 + h) * 60 + m) * 60 + sec)
+}
+
+/// A Slurm time limit as `--time` takes it: `M`, `M:S`, `H:M:S`, `D-H`, `D-H:M`, `D-H:M:S`,
+/// longer than the grace period [`GRACE_S`].
 fn check_time_limit(t: &str) -> Result<()> {
     let (days, rest) = match t.split_once('-') {
         Some((d, r)) => (Some(d), r),
@@ -268,7 +309,15 @@ fn check_time_limit(t: &str) -> Result<()> {
     let numeric = |s: &str| !s.is_empty() && s.chars().all(|c| c.is_ascii_digit());
     let ok = days.is_none_or(numeric) && fields.iter().all(|f| numeric(f)) && fields.len() <= 3;
     if ok {
-        Ok(())
+        match time_limit_seconds(days, &fields) {
+            Some(secs) if secs <= GRACE_S => Err(Error::Input(format!(
+                "--time-limit {t}: {secs} s is not longer than the {GRACE_S} s before the limit at \
+                 which sweep.sbatch asks Slurm for SIGTERM (so each case would be stopped as it \
+                 starts); give a longer limit, e.g. `30` (minutes)"
+            ))
+            .into()),
+            _ => Ok(()),
+        }
     } else {
         Err(Error::Input(format!(
             "--time-limit {t}: not a Slurm time limit; use minutes (`90`), `HH:MM:SS` (`1:30:00`) \
@@ -364,7 +413,7 @@ fn sbatch_script(dir: &Path, plan: &SweepPlan, slurm: &SlurmFlags) -> Result<Str
         s.push_str(&format!("#SBATCH --time={t}\n"));
         // SIGTERM a minute before the limit, so that the generation under way can finish and
         // the case stops at its boundary before the SIGKILL.
-        s.push_str("#SBATCH --signal=B:TERM@60\n");
+        s.push_str(&format!("#SBATCH --signal=B:TERM@{GRACE_S}\n"));
     }
     s.push_str(&format!(
         "exec {} sweep --run-case {} --case env --threads \"${{SLURM_CPUS_PER_TASK:-{cpus}}}\"\n",
@@ -386,6 +435,14 @@ mod tests {
         for bad in ["", "1h", "1:2:3:4", "-1", "1-", "a-1", "1:", "1 h"] {
             let e = check_time_limit(bad).unwrap_err().to_string();
             assert!(e.contains("--time-limit") && e.contains("HH:MM:SS"), "{bad}: {e}");
+        }
+        // Issue 30: a limit within the grace period would have Slurm send SIGTERM at the start.
+        for short in ["1", "0:30", "0:01:00", "0-0:1"] {
+            let e = check_time_limit(short).unwrap_err().to_string();
+            assert!(e.contains("not longer than the 60 s") && e.contains("SIGTERM"), "{short}: {e}");
+        }
+        for long in ["2", "1:01", "0-1"] {
+            assert!(check_time_limit(long).is_ok(), "{long}");
         }
     }
 

@@ -303,4 +303,32 @@ mod tests {
         assert!(!html.contains("http://") && !html.contains("https://"));
         assert!(!html.contains(" src="), "no external script or image");
     }
+
+    /// The curve palette gives each of human-full's 12 muscles its own colour (a 10-colour
+    /// palette gave SOL and ES, GAS and ABD one colour each), and the status line the tests
+    /// read is hidden unless a script error shows it.
+    #[test]
+    fn every_muscle_of_human_full_has_its_own_colour_and_the_status_line_is_hidden() {
+        let start = TEMPLATE.find("const PALETTE = [").expect("a PALETTE") + "const PALETTE = [".len();
+        let end = start + TEMPLATE[start..].find(']').unwrap();
+        let colours: Vec<&str> = TEMPLATE[start..end].split(',').map(|c| c.trim().trim_matches('"')).collect();
+        let human_full: serde_json::Value =
+            serde_json::from_str(include_str!("../../../../models/human-full.json")).unwrap();
+        let muscles = human_full["muscles"].as_array().unwrap().len();
+        assert_eq!(muscles, 12);
+        assert!(colours.len() >= muscles, "{} colours for {muscles} muscles", colours.len());
+        let rgb = |c: &str| -> [f64; 3] {
+            let v = |k: usize| u8::from_str_radix(&c[k..k + 2], 16).unwrap() as f64;
+            [v(1), v(3), v(5)]
+        };
+        for (i, a) in colours.iter().enumerate() {
+            for b in &colours[..i] {
+                let (x, y) = (rgb(a), rgb(b));
+                let d = ((x[0] - y[0]).powi(2) + (x[1] - y[1]).powi(2) + (x[2] - y[2]).powi(2)).sqrt();
+                assert!(d > 60.0, "{a} and {b} look alike ({d:.0} apart in RGB)");
+            }
+        }
+        assert!(TEMPLATE.contains("#status { white-space: pre-wrap; margin: 4px 0; display: none; }"));
+        assert!(TEMPLATE.contains("body.page-error #status { display: block; }"));
+    }
 }

@@ -59,7 +59,8 @@ def analyze(run, model_path=None):
             for j in model.get("joints", [])
         }
 
-    out = {"run": run, "model": res["model"], "measure": res["measure"], "seed": res["seed"]}
+    # The run folder's name, not its path: the path is that of the machine that made it.
+    out = {"run": os.path.basename(os.path.normpath(run)), "model": res["model"], "measure": res["measure"], "seed": res["seed"]}
     out["height_m"] = res["height_m"]
     out["objective"] = res["objective"]
     out["activation_cost"] = res["activation_cost"]

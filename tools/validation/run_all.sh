@@ -1,9 +1,18 @@
 #!/usr/bin/env bash
-# Every measurement of docs/VALIDATION.md with one build, into OUT (default /tmp/val2); about
+# Every measurement of docs/VALIDATION.md with one build, into OUT (default /tmp/val2: a new
+# or empty folder, or one an earlier run_all.sh made, which is emptied first); about
 # 8 minutes on 2 cores. Run from the repository root after
 #   cargo build --release && cargo build --release -p jump-report --example validate
 set -euxo pipefail
-O=${1:-/tmp/val2}; rm -rf "$O"; mkdir -p "$O"
+O=${1:-/tmp/val2}
+# OUT is emptied only if this script made it (its marker file is there): a folder given by
+# mistake (the repository, a home folder) is refused, not removed.
+MARK=.made-by-run_all
+if [ -e "$O" ] && [ -n "$(ls -A "$O")" ] && [ ! -e "$O/$MARK" ]; then
+  echo "run_all.sh: $O exists, is not empty and was not made by run_all.sh (no $O/$MARK); give a new or empty folder" >&2
+  exit 2
+fi
+rm -rf "$O"; mkdir -p "$O"; touch "$O/$MARK"
 J=${J:-./target/release/jump}; V=${V:-./target/release/examples/validate}
 A=${A:-python3 tools/validation/analyze_run.py}
 

@@ -43,9 +43,31 @@ CASES = [
                                   "relax-then-push", "--generations", "480",
                                   "--run-generations", "60"]),
 ]
-# Cases whose viewer.html is copied too (about 2 MB each).
-VIEWERS = {"human-full", "human-distance", "human-full-distance", "human-distance-long",
-           "human-full-distance-long"}
+# Cases whose viewer.html is copied too: those the README links (its paragraph on the arms
+# and the standing long jump), at every VIEWER_EVERY-th frame to keep the repository small.
+VIEWERS = {"human-full", "human-distance-long", "human-full-distance-long"}
+VIEWER_EVERY = 4
+# The viewer's per-frame lists (crates/jump-report/src/export/viewer.rs, ViewerData).
+PER_FRAME = ("t", "phase", "body", "nodes", "act", "force", "com", "measure")
+
+
+def copy_viewer_thinned(src, dst, every=VIEWER_EVERY):
+    """Copy the viewer page `src` to `dst` with every `every`-th frame of its data (and the
+    first, the last and the first of each phase), so that it plays the same jump in a quarter
+    of the size."""
+    text = open(src).read()
+    start = text.index('id="jump-data">') + len('id="jump-data">')
+    end = text.index("</script>", start)
+    data = json.loads(text[start:end])
+    n = len(data["t"])
+    keep = [i for i in range(n)
+            if i % every == 0 or i == n - 1 or (i > 0 and data["phase"][i] != data["phase"][i - 1])]
+    for key in PER_FRAME:
+        if key in data and isinstance(data[key], list) and len(data[key]) == n:
+            data[key] = [data[key][i] for i in keep]
+    body = json.dumps(data, separators=(",", ":")).replace("<", "\\u003c")
+    with open(dst, "w") as f:
+        f.write(text[:start] + body + text[end:])
 
 
 def reusable(out, args, seed):
@@ -105,8 +127,11 @@ def main(argv):
             wall = time.time() - t0
             r = json.load(open(os.path.join(out, "result.json")))
         first = r["generations"][0]["best"] if r["generations"] else float("nan")
-        for f in ("convergence.svg", "filmstrip.svg") + (("viewer.html",) if name in VIEWERS else ()):
+        for f in ("convergence.svg", "filmstrip.svg"):
             shutil.copy(os.path.join(out, f), os.path.join(DOCS, f"{name}-{f}"))
+        if name in VIEWERS:
+            copy_viewer_thinned(os.path.join(out, "viewer.html"),
+                                os.path.join(DOCS, f"{name}-viewer.html"))
         shutil.copy(os.path.join(out, "result.json"), os.path.join(DOCS, f"{name}-result.json"))
         shown = " ".join(["jump", "optimize", *args, "--seed", seed])
         rows.append((name, r, first, wall, shown))

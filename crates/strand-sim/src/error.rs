@@ -43,7 +43,7 @@ fn io_fix(e: &std::io::Error) -> &'static str {
     match e.kind() {
         std::io::ErrorKind::InvalidData => "a model file is UTF-8 JSON text: is this a model file?",
         std::io::ErrorKind::PermissionDenied => "check the file's permissions",
-        _ => "check the path, or use a built-in model name (human, ostrich, fish)",
+        _ => "check the path, or use a built-in model name (human, human-full, ostrich, fish)",
     }
 }
 
@@ -201,6 +201,20 @@ pub fn parse_json<T: serde::de::DeserializeOwned>(text: &str) -> Result<T, JsonF
     }
 }
 
+/// The literal `NaN` or `Infinity` (or a spelling of them: `nan`, `-inf`) at which a JSON
+/// syntax error at `line`, `column` (1-based, as [`JsonFailure`] has them) in `text` stopped,
+/// if it is one: JSON has no such numbers, and a reader names them instead of a bare syntax
+/// error.
+///
+/// ```
+/// let text = "{\"a\": [1, NaN]}";
+/// let e = strand_sim::error::parse_json::<serde_json::Value>(text).unwrap_err();
+/// assert_eq!(strand_sim::error::non_finite_literal(text, e.line, e.column).as_deref(), Some("NaN"));
+/// ```
+pub fn non_finite_literal(text: &str, line: usize, column: usize) -> Option<String> {
+    crate::loader::json_text::non_finite_literal(text, line, column)
+}
+
 /// Render a serde path as `a.b[2] "name".c`, naming list items by their `name` field when the
 /// document is well-formed enough to look them up.
 fn named_path(path: &serde_path_to_error::Path, text: &str) -> String {
@@ -225,13 +239,9 @@ fn named_path(path: &serde_path_to_error::Path, text: &str) -> String {
                 cur = cur.and_then(|v| v.get(key.as_str()));
             }
             Segment::Enum { .. } => {}
-            Segment::Unknown => {
-                if !out.is_empty() {
-                    out.push('.');
-                }
-                out.push('?');
-                cur = None;
-            }
+            // A level serde does not name: a `#[serde(flatten)]` struct, whose fields are the
+            // enclosing object's, so the path goes on from where it is (no `?` in it).
+            Segment::Unknown => {}
         }
     }
     out

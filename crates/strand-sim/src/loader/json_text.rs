@@ -7,7 +7,7 @@ use std::path::Path;
 
 /// The literal `NaN`, `Infinity` (or a spelling of them) that a JSON syntax error at `line`,
 /// `column` (1-based, as serde_json reports) stopped at, if it is one.
-pub(super) fn non_finite_literal(text: &str, line: usize, column: usize) -> Option<String> {
+pub(crate) fn non_finite_literal(text: &str, line: usize, column: usize) -> Option<String> {
     let l = text.lines().nth(line.checked_sub(1)?)?;
     let chars: Vec<char> = l.chars().collect();
     // serde_json points at (or just after) the first character it could not take.

@@ -9,7 +9,7 @@
 //! validation error's line and column in the JSON text and reads model files.
 
 mod checks;
-mod json_text;
+pub(crate) mod json_text;
 
 use crate::error::ModelError;
 use crate::geometry::{pose_point, rotate_sc};

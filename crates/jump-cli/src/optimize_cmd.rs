@@ -12,10 +12,9 @@ use jump_opt::journal::{JournalLine, JournalWriter};
 use jump_opt::rollout::{JumpProblem, Objective};
 use jump_report::export::{self, LockError, RunLock};
 use jump_report::files::{JOURNAL, RUN_JSON};
+use jump_report::format::count;
 use jump_report::record::optimize_into;
-pub use jump_report::run_folder::{
-    finished_result, make_problem, open_journal, prepare_out, read_run_json, start_run, write_json,
-};
+pub use jump_report::run_folder::{finished_result, make_problem, open_journal, read_run_json, start_run, write_json};
 use jump_report::ResultJson;
 use std::path::Path;
 use std::sync::Arc;
@@ -55,6 +54,21 @@ pub fn run(args: OptimizeArgs) -> Result<Option<StopSignal>> {
     let outcome = execute(&problem, &mut manifest, &out, &[], &mut journal, mode, &stop)?;
     drop(lock);
     Ok(report_stop(&outcome, &out))
+}
+
+/// [`jump_report::run_folder::prepare_out`] in the command line's words: a non-empty `--out`
+/// without `--force` is refused naming both flags (the library's error names none).
+pub fn prepare_out(out: Option<&Path>, force: bool, stem: &str) -> Result<std::path::PathBuf> {
+    jump_report::run_folder::prepare_out(out, force, stem).map_err(|e| {
+        let nonempty = |p: &Path| std::fs::read_dir(p).is_ok_and(|mut d| d.next().is_some());
+        match out {
+            Some(p) if !force && nonempty(p) => {
+                Error::Input(format!("{e}: give --force to reuse it, or another --out")).into()
+            }
+            Some(p) if p.exists() && !p.is_dir() => Error::Input(format!("{e} (--out)")).into(),
+            _ => anyhow::Error::from(e),
+        }
+    })
 }
 
 /// After the lock is released: one line on stderr if a signal came, with the command that
@@ -431,26 +445,26 @@ pub fn execute(
             }
             if o.replayed_generations > 0 {
                 outln!(
-                    "{} evaluations ({} failed): {} replayed from the journal ({} generations), {} new \
-                     ({} generations) in {:.1} s on {} threads; {:.1} s over {} sessions",
+                    "{} evaluations ({} failed): {} replayed from the journal ({}), {} new \
+                     ({}) in {:.1} s on {}; {:.1} s over {}",
                     result_json.evaluations,
                     result_json.failed_evaluations,
                     o.replayed_evaluations,
-                    o.replayed_generations,
+                    count(o.replayed_generations, "generation"),
                     o.new_evaluations,
-                    o.new_generations,
+                    count(o.new_generations, "generation"),
                     o.session_wall_time_s,
-                    c.threads,
+                    count(c.threads, "thread"),
                     o.wall_time_s,
-                    manifest.sessions.len()
+                    count(manifest.sessions.len(), "session")
                 )?;
             } else {
                 outln!(
-                    "{} evaluations ({} failed) in {:.1} s on {} threads",
+                    "{} evaluations ({} failed) in {:.1} s on {}",
                     result_json.evaluations,
                     result_json.failed_evaluations,
                     o.session_wall_time_s,
-                    c.threads
+                    count(c.threads, "thread")
                 )?;
             }
             for line in failure_lines(&result_json) {

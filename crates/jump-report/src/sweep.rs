@@ -130,7 +130,7 @@ pub fn read_plan(dir: &Path) -> Result<SweepPlan> {
         if c.case != case_name(i) || c.values.len() != plan.axes.len() {
             return Err(Error::Input(format!(
                 "{}: cases[{i}] should be {} with one value per axis ({}), not {} with {}; \
-                 restore the file, or plan the sweep again with --force",
+                 restore the file, or plan the sweep again over it (`jump sweep ... --force`)",
                 path.display(),
                 case_name(i),
                 plan.axes.len(),

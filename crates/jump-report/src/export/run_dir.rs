@@ -109,13 +109,13 @@ impl fmt::Display for RunDirError {
         match self {
             RunDirError::NotEmpty { path } => write!(
                 f,
-                "run folder {} already exists and is not empty; pass --force to reuse it \
-                 or choose another --out",
+                "run folder {} already exists and is not empty; reuse it (`force`) or choose \
+                 another folder",
                 path.display()
             ),
             RunDirError::NotADirectory { path } => write!(
                 f,
-                "{} exists and is not a folder; choose another --out",
+                "{} exists and is not a folder; choose another folder",
                 path.display()
             ),
             RunDirError::Io { op, path, .. } => {
@@ -354,7 +354,8 @@ mod tests {
         let err = create_run_dir(&run, false).unwrap_err();
         let msg = err.to_string();
         assert!(matches!(err, RunDirError::NotEmpty { .. }));
-        assert!(msg.contains("--force") && msg.contains("--out"), "{msg}");
+        // A library error names no command-line flag (the CLI adds them).
+        assert!(msg.contains("`force`") && !msg.contains("--"), "{msg}");
         create_run_dir(&run, true).unwrap();
         assert!(run.join("result.json").exists(), "force must not delete");
         let file = d.join("plain");

@@ -78,3 +78,33 @@ fn run_all_refuses_to_empty_a_folder_it_did_not_make() {
     assert!(stderr.contains("was not made by run_all.sh"), "{stderr}");
     assert_eq!(std::fs::read_to_string(mine.join("notes.txt")).unwrap(), "keep me");
 }
+
+/// The README gives the CoM dip with the sign the output and result.json's `com_dip_m` have:
+/// negative, below the starting height.
+#[test]
+fn the_readme_gives_the_com_dip_with_the_outputs_sign() {
+    let readme = std::fs::read_to_string(root().join("README.md")).unwrap();
+    let mut columns = 0;
+    let mut column: Option<usize> = None;
+    for line in readme.lines() {
+        if !line.starts_with('|') {
+            column = None;
+            continue;
+        }
+        let cells: Vec<&str> = line.trim_matches('|').split('|').map(str::trim).collect();
+        if let Some(k) = cells.iter().position(|c| c.starts_with("CoM dip")) {
+            column = Some(k);
+            columns += 1;
+            continue;
+        }
+        let Some(k) = column else { continue };
+        let cell = cells.get(k).copied().unwrap_or("");
+        if let Some(first) = cell.split_whitespace().next().and_then(|w| w.parse::<f64>().ok()) {
+            assert!(first <= 0.0, "README: a CoM dip of {first} (the output's are negative): {line}");
+        }
+    }
+    assert!(columns >= 2, "the README's CoM dip columns: {columns}");
+    for prose in ["CoM dips of 0."] {
+        assert!(!readme.contains(prose), "README says `{prose}`: the output's dips are negative");
+    }
+}

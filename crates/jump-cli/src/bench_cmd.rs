@@ -117,7 +117,7 @@ impl Objective for Recorder<'_> {
 /// Entry point of `jump bench`.
 pub fn run(args: BenchArgs) -> Result<()> {
     let names = if args.models.is_empty() {
-        vec!["human".to_string(), "ostrich".into(), "fish".into()]
+        crate::builtin::BUILTIN.iter().map(|(n, _)| n.to_string()).collect()
     } else {
         args.models.clone()
     };

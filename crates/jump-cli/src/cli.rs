@@ -119,7 +119,7 @@ pub struct OptimizeFlags {
 /// `jump optimize`.
 #[derive(Debug, Args)]
 pub struct OptimizeArgs {
-    /// Built-in model name (human, ostrich, fish) or path to a JSON model file.
+    /// Built-in model name (human, human-full, ostrich, fish) or path to a JSON model file.
     #[arg(required_unless_present = "resume")]
     pub model: Option<String>,
     /// Settings.
@@ -284,7 +284,7 @@ pub struct ModelsArgs {
 /// `jump bench`.
 #[derive(Debug, Args)]
 pub struct BenchArgs {
-    /// Models to measure (default: human ostrich fish).
+    /// Models to measure (default: every built-in model: human human-full ostrich fish).
     pub models: Vec<String>,
     /// Rollouts per generation (the paper's population: 40).
     #[arg(long, default_value_t = 40)]

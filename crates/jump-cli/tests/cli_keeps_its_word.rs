@@ -196,3 +196,40 @@ fn sweep_refuses_a_path_set_twice_an_unknown_muscle_and_a_time_limit_within_the_
     assert!(r.stderr.contains("SIGTERM"), "{}", r.describe());
     run_ok(t.path(), &["sweep", "fish", "--set", "muscles.M1.max_force=100,200", "--plan", "--out", &out, "--time-limit", "30"]);
 }
+
+// Names -------------------------------------------------------------------------------------
+
+#[test]
+fn help_errors_and_bench_name_every_built_in_model() {
+    let t = TempDir::new("help_errors_and_bench_name_every_built_in_model");
+    let builtins = ["human", "human-full", "ostrich", "fish"];
+    let r = run_ok(t.path(), &["optimize", "--help"]);
+    let r2 = run_ok(t.path(), &["bench", "--help"]);
+    let r3 = run(t.path(), &["models", "no/such/model.json"]);
+    assert_eq!(r3.code, Some(2), "{}", r3.describe());
+    for name in builtins {
+        assert!(r.stdout.contains(name), "optimize --help leaves out {name}: {}", r.describe());
+        assert!(r2.stdout.contains(name), "bench --help leaves out {name}: {}", r2.describe());
+        assert!(r3.stderr.contains(name), "the error leaves out {name}: {}", r3.describe());
+    }
+    assert!(r2.stdout.contains("every built-in model"), "{}", r2.describe());
+}
+
+#[test]
+fn a_resume_of_a_run_with_one_recorded_session_says_1_session() {
+    let t = TempDir::new("a_resume_of_a_run_with_one_recorded_session");
+    let run_dir = t.join("run");
+    optimize_fish(t.path(), &run_dir, &["--generations", "1"]);
+    // A run killed before it recorded its session: run.json has none, no result.json.
+    let mut manifest = read_json(&run_dir.join("run.json"));
+    manifest["sessions"] = json!([]);
+    write_json(&run_dir.join("run.json"), &manifest);
+    std::fs::remove_file(run_dir.join("result.json")).unwrap();
+    let d = run_dir.display().to_string();
+    let r = run_ok(t.path(), &["optimize", "--resume", &d, "--threads", "1"]);
+    assert!(
+        r.stdout.contains("over 1 session\n") && r.stdout.contains("(1 generation)") && r.stdout.contains("on 1 thread;"),
+        "{}",
+        r.describe()
+    );
+}

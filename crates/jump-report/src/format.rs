@@ -29,3 +29,17 @@ pub fn signed(x: f64, decimals: usize) -> String {
         format!("+{s}")
     }
 }
+
+/// `n` and `noun`, the noun in the plural unless `n` is 1 (`1 session`, `2 sessions`).
+///
+/// ```
+/// assert_eq!(jump_report::format::count(1, "session"), "1 session");
+/// assert_eq!(jump_report::format::count(3, "thread"), "3 threads");
+/// ```
+pub fn count(n: usize, noun: &str) -> String {
+    if n == 1 {
+        format!("1 {noun}")
+    } else {
+        format!("{n} {noun}s")
+    }
+}

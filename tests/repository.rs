@@ -108,3 +108,13 @@ fn the_readme_gives_the_com_dip_with_the_outputs_sign() {
         assert!(!readme.contains(prose), "README says `{prose}`: the output's dips are negative");
     }
 }
+
+/// The README's opening says how long the first build takes, before its first command runs.
+#[test]
+fn the_readme_says_how_long_the_first_build_takes() {
+    let readme = std::fs::read_to_string(root().join("README.md")).unwrap();
+    let opening = &readme[..readme.find("\n## ").unwrap_or(readme.len())];
+    let at = opening.find("The first build").expect("the README's opening names the first build");
+    let sentence = &opening[at..at + opening[at..].find(';').unwrap_or(200)];
+    assert!(sentence.contains("minutes"), "{sentence}");
+}

@@ -121,13 +121,16 @@ const MAX_ROW_PX: f64 = 1600.0;
 /// Picks which samples of a trajectory to show: indices into `times`, ascending and without
 /// repeats.
 ///
-/// The first and the last sample are always included, then the sample nearest to each finite
-/// key time (e.g. takeoff, apex; times outside the trajectory are clamped into it), and the
+/// The first and the last sample are included, then the sample nearest to each finite key time
+/// (e.g. takeoff, apex; times outside the trajectory are clamped into it), and the
 /// remaining frames up to `n` are spread over the gaps between those anchors so that the
 /// largest time step between shown frames is as small as possible (with no key times this is
 /// `n` evenly spaced frames). Key times are never dropped, so the result can be longer than
 /// `n`; it is shorter when the trajectory has fewer distinct samples. `n == 0` gives nothing
-/// and `n == 1` only the first sample. Non-finite times are never picked.
+/// and `n == 1` only the first sample. Non-finite times are never picked. A key time closer to
+/// the first or the last sample than half an even spacing (`span / 2n`) takes that end's place,
+/// so that a strip does not end (or start) with two frames of one moment (an apex a step
+/// before the rollout's last state).
 pub fn pick_frame_indices(times: &[f64], n: usize, key_times: &[f64]) -> Vec<usize> {
     let valid: Vec<usize> = (0..times.len()).filter(|&i| times[i].is_finite()).collect();
     let (Some(&first), Some(&last)) = (valid.first(), valid.last()) else {
@@ -147,13 +150,18 @@ pub fn pick_frame_indices(times: &[f64], n: usize, key_times: &[f64]) -> Vec<usi
         }
         (lo, hi)
     };
-    let mut anchors: Vec<f64> = vec![lo, hi];
-    anchors.extend(
-        key_times
-            .iter()
-            .filter(|t| t.is_finite())
-            .map(|t| t.clamp(lo, hi)),
-    );
+    let keys: Vec<f64> = key_times
+        .iter()
+        .filter(|t| t.is_finite())
+        .map(|t| t.clamp(lo, hi))
+        .collect();
+    let min_gap = (hi - lo) / (2 * n) as f64;
+    let near = |a: f64, b: f64| (a - b).abs() < min_gap;
+    // The ends, or the key times that stand for them.
+    let start = keys.iter().copied().filter(|&k| near(k, lo)).fold(lo, f64::max);
+    let end = keys.iter().copied().filter(|&k| near(k, hi)).fold(hi, f64::min);
+    let mut anchors: Vec<f64> = vec![start, end];
+    anchors.extend(keys.iter().copied());
     anchors.sort_by(f64::total_cmp);
     anchors.dedup();
 
@@ -197,8 +205,12 @@ pub fn pick_frame_indices(times: &[f64], n: usize, key_times: &[f64]) -> Vec<usi
         best
     };
     let mut out: Vec<usize> = targets.into_iter().map(nearest).collect();
-    out.push(first);
-    out.push(last);
+    if start == lo {
+        out.push(first);
+    }
+    if end == hi {
+        out.push(last);
+    }
     out.sort_unstable();
     out.dedup();
     out
@@ -1103,6 +1115,21 @@ mod tests {
         assert!(pick_frame_indices(&[], 5, &[0.5]).is_empty());
         // More frames than samples: every sample once.
         assert_eq!(pick_frame_indices(&times[..3], 10, &[]), vec![0, 1, 2]);
+    }
+
+    #[test]
+    fn a_key_time_a_step_from_an_end_takes_its_place() {
+        // Issue 30: the apex one step before the last state gave two frames of one moment.
+        let times: Vec<f64> = (0..=100).map(|i| i as f64 * 0.01).collect();
+        let got = pick_frame_indices(&times, 8, &[0.3, 0.99]);
+        assert!(got.contains(&99) && !got.contains(&100), "{got:?}");
+        assert_eq!(got[0], 0, "{got:?}");
+        let shown: Vec<f64> = got.iter().map(|&i| times[i]).collect();
+        let closest = shown.windows(2).map(|w| w[1] - w[0]).fold(f64::INFINITY, f64::min);
+        assert!(closest >= 1.0 / 16.0, "frames {shown:?} only {closest} s apart");
+        // A key time at the start stands for the first frame the same way.
+        let got = pick_frame_indices(&times, 8, &[0.01]);
+        assert!(got.contains(&1) && !got.contains(&0) && got.contains(&100), "{got:?}");
     }
 
     #[test]

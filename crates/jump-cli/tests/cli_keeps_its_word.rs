@@ -233,3 +233,18 @@ fn a_resume_of_a_run_with_one_recorded_session_says_1_session() {
         r.describe()
     );
 }
+
+// Pictures ----------------------------------------------------------------------------------
+
+#[test]
+fn the_convergence_plot_marks_the_optimum_reported() {
+    let t = TempDir::new("the_convergence_plot_marks_the_optimum_reported");
+    let run_dir = t.join("run");
+    optimize_fish(t.path(), &run_dir, &[]);
+    let svg = std::fs::read_to_string(run_dir.join("convergence.svg")).unwrap();
+    assert!(svg.contains(">reported optimum<"), "no reported optimum in the legend");
+    let dot = svg.find("<circle").map(|i| &svg[i..i + svg[i..].find('>').unwrap()]);
+    assert!(dot.is_some_and(|d| d.contains("#d62728")), "no red dot: {dot:?}");
+    let result = read_json(&run_dir.join("result.json"));
+    assert!(result["step_check"]["generation"].is_u64(), "{result}");
+}

@@ -185,7 +185,17 @@ pub fn optimize_into(
     let title = trajectory::run_title(&model, settings.measure(), &rec, interrupted);
     trajectory::write_motion_files(out, &model, &rec, &title)?;
     let convergence = out.join(CONVERGENCE_SVG);
-    write_atomic(&convergence, convergence_svg(&result, &format!("{label}{cut}")))
+    // The reported optimum on the plot: in its generation, or at the end of its restart for
+    // a restart's best (result.json's `step_check`).
+    let reported_at = step_check.generation.or_else(|| {
+        result
+            .restarts
+            .iter()
+            .find(|r| r.restart == step_check.restart)
+            .map(|r| r.first_generation + r.generations)
+    });
+    let reported = reported_at.map(|g| (g as f64, best_fitness));
+    write_atomic(&convergence, convergence_svg(&result, &format!("{label}{cut}"), reported))
         .map_err(|e| Error::writing(convergence, e))?;
     let wall = started.elapsed().as_secs_f64();
     manifest.sessions.push(session(wall));
@@ -306,9 +316,11 @@ pub fn failed_evaluations(result: &OptimizeResult, penalty: f64) -> usize {
 }
 /// Best-so-far, generation best and generation mean objective per generation (the paper's
 /// Figure 10), generations numbered from 1, the start of every restart marked by a vertical
-/// line. The y-range is chosen for the best-so-far line: it fills at least a third of the
-/// height, however far a generation's mean (or a failure penalty) lies above it.
-pub fn convergence_svg(result: &OptimizeResult, label: &str) -> String {
+/// line, and the optimum actually reported (`reported`: its generation, from 1, and its
+/// objective; the half-step check may report another sample than the best) as a dot. The
+/// y-range is chosen for the best-so-far line: it fills at least a third of the height,
+/// however far a generation's mean (or a failure penalty) lies above it.
+pub fn convergence_svg(result: &OptimizeResult, label: &str, reported: Option<(f64, f64)>) -> String {
     let gens = &result.generations;
     let x = |g: usize| (g + 1) as f64;
     let best: Vec<(f64, f64)> = gens.iter().map(|g| (x(g.generation), g.best)).collect();
@@ -346,6 +358,9 @@ pub fn convergence_svg(result: &OptimizeResult, label: &str) -> String {
         .collect();
     if !marks.is_empty() {
         plot = plot.with_series(Series::new("restart", marks).with_color("#999999").with_dashes());
+    }
+    if let Some((g, objective)) = reported.filter(|(g, o)| g.is_finite() && o.is_finite()) {
+        plot = plot.with_series(Series::new("reported optimum", vec![(g, objective.clamp(ylo, yhi))]).with_color("#d62728"));
     }
     plot.y_range = Some((ylo, yhi));
     plot.to_svg()

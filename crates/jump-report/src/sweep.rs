@@ -299,6 +299,7 @@ pub fn merge(dir: &Path, plan: &SweepPlan) -> Result<Merged> {
         };
         let plot = LinePlot {
             markers: true,
+            y_range: sweep_y_range(&pts),
             ..LinePlot::new(format!("Sweep of {}", a.path), a.path.clone(), y_label)
         }
         .with_series(Series::new(series, pts));
@@ -349,4 +350,39 @@ pub fn merge(dir: &Path, plan: &SweepPlan) -> Result<Merged> {
         })
         .max_by(|a, b| a.1.total_cmp(&b.1));
     Ok(merged)
+}
+
+/// Smallest y span of a sweep plot, m: 20 mm, ten times the half-step check's tolerance, so
+/// that differences of a fraction of a millimetre (noise of the search) do not fill the
+/// plot's height and look like a trend.
+pub const SWEEP_PLOT_MIN_SPAN_M: f64 = 0.02;
+
+/// The y range of a sweep plot of `pts`: the data's, widened about its middle to
+/// [`SWEEP_PLOT_MIN_SPAN_M`] (None, the plot's own fit, without finite points).
+fn sweep_y_range(pts: &[(f64, f64)]) -> Option<(f64, f64)> {
+    let ys = pts.iter().map(|p| p.1).filter(|y| y.is_finite());
+    let (lo, hi) = ys.fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), y| (lo.min(y), hi.max(y)));
+    if !(lo <= hi) {
+        return None;
+    }
+    let mid = 0.5 * (lo + hi);
+    let half = 0.5 * (hi - lo).max(SWEEP_PLOT_MIN_SPAN_M) * 1.1;
+    Some((mid - half, mid + half))
+}
+
+#[cfg(test)]
+mod plot_tests {
+    use super::*;
+
+    #[test]
+    fn a_sweep_plot_spans_at_least_20_mm() {
+        // Issue 30: four heights within 0.2 mm filled the plot's height.
+        let pts = [(4000.0, 1.8712), (6000.0, 1.8713), (8000.0, 1.8714), (10000.0, 1.8711)];
+        let (lo, hi) = sweep_y_range(&pts).unwrap();
+        assert!(hi - lo >= SWEEP_PLOT_MIN_SPAN_M && lo < 1.8711 && hi > 1.8714, "{lo} {hi}");
+        // A wide spread keeps its own span (with a margin).
+        let (lo, hi) = sweep_y_range(&[(1.0, 0.2), (2.0, 0.5)]).unwrap();
+        assert!(lo < 0.2 && hi > 0.5 && hi - lo < 0.4, "{lo} {hi}");
+        assert_eq!(sweep_y_range(&[(1.0, f64::NAN)]), None);
+    }
 }

@@ -420,7 +420,7 @@ pub fn execute(
                 outln!("{}", jump_report::trajectory::score_caption(&r))?;
             }
             outln!(
-                "height {} m  CoM rise {} m  CoM dip {} m  takeoff {}  stop {}",
+                "height {} m  CoM rise {} m  CoM dip {} m  takeoff at {}  stop {}",
                 crate::fixed(r.height_m, 3),
                 crate::fixed(r.com_rise_m, 3),
                 crate::fixed(r.com_dip_m, 3),

@@ -248,3 +248,29 @@ fn the_convergence_plot_marks_the_optimum_reported() {
     let result = read_json(&run_dir.join("result.json"));
     assert!(result["step_check"]["generation"].is_u64(), "{result}");
 }
+
+#[test]
+fn restarts_count_from_1_like_generations_and_takeoff_names_a_time_or_a_velocity() {
+    let t = TempDir::new("restarts_count_from_1_like_generations");
+    let run_dir = t.join("run");
+    let out = run_dir.display().to_string();
+    let r = run_ok(
+        t.path(),
+        &["optimize", "fish", "--objective", "distance", "--generations", "2", "--population", "4", "--threads", "1", "--out", &out],
+    );
+    let result = read_json(&run_dir.join("result.json"));
+    let sc = &result["step_check"];
+    assert_eq!(sc["restart"], 1, "the first CMA-ES run is restart 1, as generation 1: {sc}");
+    assert!(sc["checked"].as_array().unwrap().iter().all(|c| c["restart"] == 1), "{sc}");
+    // "takeoff" is followed by what it is: a time ("takeoff at") or a velocity.
+    for (i, _) in r.stdout.match_indices("takeoff ") {
+        let next = &r.stdout[i + "takeoff ".len()..];
+        assert!(
+            next.starts_with("at ") || next.starts_with("velocity "),
+            "a bare `takeoff {}`: {}",
+            &next[..next.len().min(12)],
+            r.describe()
+        );
+    }
+    assert!(r.stdout.contains("takeoff at "), "{}", r.describe());
+}

@@ -191,7 +191,7 @@ pub fn optimize_into(
         result
             .restarts
             .iter()
-            .find(|r| r.restart == step_check.restart)
+            .find(|r| r.restart + 1 == step_check.restart)
             .map(|r| r.first_generation + r.generations)
     });
     let reported = reported_at.map(|g| (g as f64, best_fitness));
@@ -248,19 +248,20 @@ fn choose_optimum<'a>(
     result: &'a OptimizeResult,
     warnings: &mut Vec<String>,
 ) -> Result<(&'a [f64], f64, StepCheckJson)> {
-    // (restart, generation or None for a restart's best, x, fitness), without repeats.
+    // (CMA-ES run numbered from 1 like the generations: restart index + 1; generation or None
+    // for a restart's best; x; fitness), without repeats.
     let mut pool: Vec<(usize, Option<usize>, &[f64], f64)> = Vec::new();
     for e in &result.elite {
         // Generations numbered from 1, as in result.json's `generations`.
-        pool.push((e.restart, Some(e.generation + 1), &e.x, e.fitness));
+        pool.push((e.restart + 1, Some(e.generation + 1), &e.x, e.fitness));
     }
     for r in result.restarts.iter().filter(|r| !r.best_x.is_empty()) {
         if !pool.iter().any(|p| p.2 == r.best_x.as_slice()) {
-            pool.push((r.restart, None, &r.best_x, r.best_fitness));
+            pool.push((r.restart + 1, None, &r.best_x, r.best_fitness));
         }
     }
     if pool.is_empty() {
-        pool.push((0, None, &result.best_x, result.best_fitness));
+        pool.push((1, None, &result.best_x, result.best_fitness));
     }
     let candidates: Vec<Candidate> = pool.iter().map(|p| Candidate { x: p.2, fitness: p.3 }).collect();
     let tolerance = step_check::DEFAULT_TOLERANCE_M;

@@ -205,7 +205,8 @@ pub struct StepCheckJson {
     /// Whether the reported optimum holds; false: no candidate did, and the best by
     /// objective is reported (with a warning).
     pub holds: bool,
-    /// The restart of the reported optimum.
+    /// The CMA-ES run of the reported optimum, numbered from 1 like `generations` (1: the
+    /// first run, 2: the first restart, ...).
     pub restart: usize,
     /// The generation it was drawn in, numbered from 1 as `generations` (null: a restart's best
     /// outside the run's best samples).
@@ -230,7 +231,8 @@ impl StepCheckJson {
 /// One candidate in [`StepCheckJson::checked`].
 #[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
 pub struct StepCheckCandidate {
-    /// Restart index.
+    /// CMA-ES run, numbered from 1 like `generations` (1: the first run, 2: the first
+    /// restart, ...).
     pub restart: usize,
     /// Generation, numbered from 1 as `generations` (null: a restart's best outside the run's
     /// best samples).

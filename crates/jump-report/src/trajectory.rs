@@ -372,7 +372,7 @@ pub fn run_title(model: &Model, measure: &str, rec: &Trajectory, interrupted: bo
 }
 
 /// The figures of a distance rollout in one line, as the titles and the terminal show them:
-/// `distance 1.234 m (falls back 0.050 m; projected landing), takeoff 3.10 m/s at 32.0 deg`,
+/// `distance 1.234 m (falls back 0.050 m; projected landing), takeoff velocity 3.10 m/s at 32.0 deg`,
 /// the parts in parentheses only when they apply (`scored 0.000 m` when the objective counted
 /// less than D less the fall back: after a fall, or without a flight).
 ///
@@ -406,7 +406,7 @@ pub fn score_caption(r: &RolloutReport) -> String {
     };
     let takeoff = match r.takeoff_com_vx_m_s.zip(r.takeoff_com_vy_m_s) {
         Some((vx, vy)) => format!(
-            ", takeoff {} m/s at {} deg",
+            ", takeoff velocity {} m/s at {} deg",
             fixed(vx.hypot(vy), 2),
             fixed(vy.atan2(vx).to_degrees(), 1)
         ),

@@ -11,10 +11,18 @@ fn root() -> PathBuf {
 
 /// Tracked files (`git ls-files` with `args`), or `None` outside a git checkout.
 fn git_files(args: &[&str]) -> Option<Vec<String>> {
-    let o = Command::new("git").args(["ls-files"]).args(args).current_dir(root()).output().ok()?;
-    o.status
-        .success()
-        .then(|| String::from_utf8_lossy(&o.stdout).lines().map(str::to_string).collect())
+    let o = Command::new("git")
+        .args(["ls-files"])
+        .args(args)
+        .current_dir(root())
+        .output()
+        .ok()?;
+    o.status.success().then(|| {
+        String::from_utf8_lossy(&o.stdout)
+            .lines()
+            .map(str::to_string)
+            .collect()
+    })
 }
 
 #[test]
@@ -22,7 +30,10 @@ fn no_tracked_file_is_one_gitignore_ignores() {
     let Some(ignored) = git_files(&["--cached", "--ignored", "--exclude-standard"]) else {
         panic!("git ls-files failed: the repository test runs in a git checkout");
     };
-    assert!(ignored.is_empty(), "tracked but ignored: {ignored:?} (git rm --cached them)");
+    assert!(
+        ignored.is_empty(),
+        "tracked but ignored: {ignored:?} (git rm --cached them)"
+    );
 }
 
 #[test]
@@ -30,9 +41,16 @@ fn the_validation_summary_holds_no_temporary_folder_of_the_machine_that_made_it(
     let text = std::fs::read_to_string(root().join("docs/validation/runs_summary.json")).unwrap();
     let summary: serde_json::Value = serde_json::from_str(&text).unwrap();
     for (name, run) in summary.as_object().unwrap() {
-        assert_eq!(run["run"], serde_json::json!(name), "{name}: its run is named by its folder");
+        assert_eq!(
+            run["run"],
+            serde_json::json!(name),
+            "{name}: its run is named by its folder"
+        );
     }
-    assert!(!text.contains("/tmp/"), "docs/validation/runs_summary.json names a /tmp folder");
+    assert!(
+        !text.contains("/tmp/"),
+        "docs/validation/runs_summary.json names a /tmp folder"
+    );
 }
 
 #[test]
@@ -53,10 +71,16 @@ fn the_experiments_keep_only_the_viewer_pages_the_readme_links_and_small() {
             "{name}: the README shows no {case} beside its viewer pages"
         );
         let size = std::fs::metadata(&path).unwrap().len();
-        assert!(size < 700_000, "{name}: {size} bytes (keep every 4th frame: tools/experiments/paper.py)");
+        assert!(
+            size < 700_000,
+            "{name}: {size} bytes (keep every 4th frame: tools/experiments/paper.py)"
+        );
         total += size;
     }
-    assert!(total < 1_500_000, "docs/experiments holds {total} bytes of viewer pages");
+    assert!(
+        total < 1_500_000,
+        "docs/experiments holds {total} bytes of viewer pages"
+    );
 }
 
 #[test]
@@ -76,7 +100,10 @@ fn run_all_refuses_to_empty_a_folder_it_did_not_make() {
     let stderr = String::from_utf8_lossy(&o.stderr);
     assert_eq!(o.status.code(), Some(2), "{stderr}");
     assert!(stderr.contains("was not made by run_all.sh"), "{stderr}");
-    assert_eq!(std::fs::read_to_string(mine.join("notes.txt")).unwrap(), "keep me");
+    assert_eq!(
+        std::fs::read_to_string(mine.join("notes.txt")).unwrap(),
+        "keep me"
+    );
 }
 
 /// The README gives the CoM dip with the sign the output and result.json's `com_dip_m` have:
@@ -100,12 +127,18 @@ fn the_readme_gives_the_com_dip_with_the_outputs_sign() {
         let Some(k) = column else { continue };
         let cell = cells.get(k).copied().unwrap_or("");
         if let Some(first) = cell.split_whitespace().next().and_then(|w| w.parse::<f64>().ok()) {
-            assert!(first <= 0.0, "README: a CoM dip of {first} (the output's are negative): {line}");
+            assert!(
+                first <= 0.0,
+                "README: a CoM dip of {first} (the output's are negative): {line}"
+            );
         }
     }
     assert!(columns >= 2, "the README's CoM dip columns: {columns}");
     for prose in ["CoM dips of 0."] {
-        assert!(!readme.contains(prose), "README says `{prose}`: the output's dips are negative");
+        assert!(
+            !readme.contains(prose),
+            "README says `{prose}`: the output's dips are negative"
+        );
     }
 }
 
@@ -114,7 +147,9 @@ fn the_readme_gives_the_com_dip_with_the_outputs_sign() {
 fn the_readme_says_how_long_the_first_build_takes() {
     let readme = std::fs::read_to_string(root().join("README.md")).unwrap();
     let opening = &readme[..readme.find("\n## ").unwrap_or(readme.len())];
-    let at = opening.find("The first build").expect("the README's opening names the first build");
+    let at = opening
+        .find("The first build")
+        .expect("the README's opening names the first build");
     let sentence = &opening[at..at + opening[at..].find(';').unwrap_or(200)];
     assert!(sentence.contains("minutes"), "{sentence}");
 }

@@ -117,7 +117,10 @@ impl Objective for Recorder<'_> {
 /// Entry point of `jump bench`.
 pub fn run(args: BenchArgs) -> Result<()> {
     let names = if args.models.is_empty() {
-        crate::builtin::BUILTIN.iter().map(|(n, _)| n.to_string()).collect()
+        crate::builtin::BUILTIN
+            .iter()
+            .map(|(n, _)| n.to_string())
+            .collect()
     } else {
         args.models.clone()
     };

@@ -14,7 +14,9 @@ use jump_report::export::{self, LockError, RunLock};
 use jump_report::files::{JOURNAL, RUN_JSON};
 use jump_report::format::count;
 use jump_report::record::optimize_into;
-pub use jump_report::run_folder::{finished_result, make_problem, open_journal, read_run_json, start_run, write_json};
+pub use jump_report::run_folder::{
+    finished_result, make_problem, open_journal, read_run_json, start_run, write_json,
+};
 use jump_report::ResultJson;
 use std::path::Path;
 use std::sync::Arc;
@@ -232,9 +234,8 @@ fn resume(dir: &Path, flags: &OptimizeFlags, stop: &StopRequest) -> Result<Optio
     let finished = finished_result(dir).map(|r| r.generations.len()) == Some(done);
     // The last CMA-ES run ended and no restart is left: no budget makes the run go on.
     let last = contents.lines.last();
-    let restarts_over = last.is_some_and(|l| {
-        !l.termination.is_empty() && l.restart >= manifest.settings.cmaes.ipop_restarts
-    });
+    let restarts_over =
+        last.is_some_and(|l| !l.termination.is_empty() && l.restart >= manifest.settings.cmaes.ipop_restarts);
     if finished && restarts_over && budget > done && flags.generations.is_some() {
         return Err(Error::Input(format!(
             "--resume {}: the run ended after {done} of its {old_budget} generations: its last \
@@ -248,7 +249,11 @@ fn resume(dir: &Path, flags: &OptimizeFlags, stop: &StopRequest) -> Result<Optio
                     "MaxGenerationsPerRestart",
                     &format!(
                         "MaxGenerationsPerRestart: its --run-generations {}",
-                        manifest.settings.cmaes.max_generations_per_restart.unwrap_or(old_budget)
+                        manifest
+                            .settings
+                            .cmaes
+                            .max_generations_per_restart
+                            .unwrap_or(old_budget)
                     )
                 ),
             manifest.settings.cmaes.ipop_restarts
@@ -363,6 +368,21 @@ pub fn execute(
     );
     progress.finish();
     let o = ran?;
+    if let Some(r) = o
+        .result
+        .as_ref()
+        .filter(|r| r.evaluations > 0 && r.failed_evaluations == r.evaluations)
+    {
+        // No figure of such a run means anything (its "best" is a penalty): say why it failed.
+        for line in failure_lines(r) {
+            errln!("{line}");
+        }
+        return Err(Error::NothingSucceeded {
+            evaluations: r.evaluations,
+            dir: out.to_path_buf(),
+        }
+        .into());
+    }
     for w in &o.warnings {
         errln!("warning: {w}");
     }
@@ -387,7 +407,6 @@ pub fn execute(
         });
     };
     let interrupted = o.interrupted;
-    let fmt_t = |t: Option<f64>| t.map_or("none".to_string(), |t| format!("{} s", crate::fixed(t, 3)));
     match mode {
         Mode::Json => Event::Finished {
             out: out.display().to_string(),
@@ -420,11 +439,9 @@ pub fn execute(
                 outln!("{}", jump_report::trajectory::score_caption(&r))?;
             }
             outln!(
-                "height {} m  CoM rise {} m  CoM dip {} m  takeoff at {}  stop {}",
-                crate::fixed(r.height_m, 3),
-                crate::fixed(r.com_rise_m, 3),
+                "{}  CoM dip {} m  stop {}",
+                jump_report::trajectory::jump_caption(&r),
                 crate::fixed(r.com_dip_m, 3),
-                fmt_t(r.takeoff_time_s),
                 result_json.stop_reason
             )?;
             if let Some(sc) = &result_json.step_check {

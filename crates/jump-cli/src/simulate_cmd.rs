@@ -2,13 +2,13 @@
 //! trajectory.sto, filmstrip.svg, viewer.html, result.json of one rollout.
 
 use crate::cli::SimulateArgs;
+use crate::optimize_cmd::prepare_out;
 use crate::settings::{FromFlags, RunSettings};
 use crate::{builtin, Error};
 use anyhow::Result;
 use jump_opt::rollout::Objective;
 use jump_report::files::RESULT_JSON;
 pub use jump_report::run_folder::{from_run, from_run_failure, read_params, run_of_params, ResultOfRun};
-use crate::optimize_cmd::prepare_out;
 use jump_report::run_folder::{make_problem, write_json};
 use jump_report::trajectory::{self, Trajectory};
 use jump_report::ResultJson;
@@ -45,11 +45,24 @@ pub fn run(args: SimulateArgs) -> Result<()> {
             let by_muscle = read_params(path, &loaded.model)?;
             let of_run = run_of_params(path)?;
             if let ResultOfRun::Run { dir, manifest, model } = of_run {
-                return replay_result_of_run(&args, name, loaded.model, path, &dir, *manifest, *model, by_muscle);
+                return replay_result_of_run(
+                    &args,
+                    name,
+                    loaded.model,
+                    path,
+                    &dir,
+                    *manifest,
+                    *model,
+                    by_muscle,
+                );
             }
             let knots = by_muscle.values().next().map_or(0, Vec::len);
             let mut measure = args.measure.clone();
-            if let ResultOfRun::Orphan { model: run_model, measure: run_measure } = of_run {
+            if let ResultOfRun::Orphan {
+                model: run_model,
+                measure: run_measure,
+            } = of_run
+            {
                 if let Some(m) = run_model.filter(|m| m != loaded.model.name()) {
                     return Err(Error::Input(format!(
                         "{}: this result.json is of model \"{m}\", not of {name} (model \"{}\"): \
@@ -155,7 +168,12 @@ fn replay_result_of_run(
 }
 
 /// Replay `params` in `model` with `settings` into the output folder and print the figures.
-fn write_replay(args: &SimulateArgs, model: Arc<strand_sim::Model>, settings: RunSettings, params: Vec<f64>) -> Result<()> {
+fn write_replay(
+    args: &SimulateArgs,
+    model: Arc<strand_sim::Model>,
+    settings: RunSettings,
+    params: Vec<f64>,
+) -> Result<()> {
     let problem = make_problem(&model, &settings)?;
     let out = prepare_out(
         args.out.as_deref(),
@@ -166,10 +184,10 @@ fn write_replay(args: &SimulateArgs, model: Arc<strand_sim::Model>, settings: Ru
     let r = &rec.report;
     let title = match settings.jump.objective {
         Objective::Height => format!(
-            "{} ({}): height {} m",
+            "{} ({}): {}",
             model.name(),
             settings.measure(),
-            crate::fixed(r.height_m, 3)
+            trajectory::jump_caption(r)
         ),
         Objective::Distance => format!("{}: {}", model.name(), trajectory::score_caption(r)),
     };
@@ -181,9 +199,8 @@ fn write_replay(args: &SimulateArgs, model: Arc<strand_sim::Model>, settings: Ru
         outln!("{}", trajectory::score_caption(r))?;
     }
     outln!(
-        "height {} m  CoM rise {} m  stop {}{}",
-        crate::fixed(r.height_m, 3),
-        crate::fixed(r.com_rise_m, 3),
+        "{}  stop {}{}",
+        trajectory::jump_caption(r),
         result.stop_reason,
         r.detail.as_deref().map(|d| format!(" ({d})")).unwrap_or_default()
     )?;

@@ -87,8 +87,10 @@ fn set_path(root: &mut Value, path: &str, value: &Value) -> std::result::Result<
                     .position(|it| it.get("name").and_then(Value::as_str) == Some(part))
                     .or_else(|| part.parse::<usize>().ok().filter(|&k| k < items.len()))
                     .ok_or_else(|| {
-                        let names: Vec<&str> =
-                            items.iter().filter_map(|it| it.get("name").and_then(Value::as_str)).collect();
+                        let names: Vec<&str> = items
+                            .iter()
+                            .filter_map(|it| it.get("name").and_then(Value::as_str))
+                            .collect();
                         format!(
                             "no item named `{part}` in `{}` (its items: {})",
                             parts[..i].join("."),
@@ -114,7 +116,10 @@ pub fn build(model: &str, sets: &[String], flags: &OptimizeFlags) -> Result<(Swe
     let base_settings = RunSettings::from_flags(flags, &loaded.model)?;
     let axes: Vec<Axis> = sets.iter().map(|s| parse_set(s)).collect::<Result<_>>()?;
     // `objective.X` and `jump.X` are one path.
-    let same = |p: &str| p.strip_prefix("objective.").map_or(p.to_string(), |r| format!("jump.{r}"));
+    let same = |p: &str| {
+        p.strip_prefix("objective.")
+            .map_or(p.to_string(), |r| format!("jump.{r}"))
+    };
     for (i, a) in axes.iter().enumerate() {
         if let Some(b) = axes[..i].iter().find(|b| same(&b.path) == same(&a.path)) {
             return Err(Error::Input(format!(
@@ -439,7 +444,10 @@ mod tests {
         // Issue 30: a limit within the grace period would have Slurm send SIGTERM at the start.
         for short in ["1", "0:30", "0:01:00", "0-0:1"] {
             let e = check_time_limit(short).unwrap_err().to_string();
-            assert!(e.contains("not longer than the 60 s") && e.contains("SIGTERM"), "{short}: {e}");
+            assert!(
+                e.contains("not longer than the 60 s") && e.contains("SIGTERM"),
+                "{short}: {e}"
+            );
         }
         for long in ["2", "1:01", "0-1"] {
             assert!(check_time_limit(long).is_ok(), "{long}");

@@ -2,7 +2,7 @@
 //! are refused or warned about, unphysical rollouts are failed evaluations, bodies cannot sink
 //! through the floor unnoticed, and the flags do what their help says.
 
-pub mod common;
+use crate::common;
 
 use common::{optimize_fish, read_json, repo_model, run, run_ok, write_json, TempDir};
 use serde_json::{json, Value};
@@ -65,8 +65,8 @@ fn readme_model_example_does_not_jump_with_its_muscle_off() {
         "the README example warns: {}",
         r.describe()
     );
-    assert_ne!(
-        result["stop_reason"], "apex",
+    assert_eq!(
+        result["took_off"], false,
         "it jumps with its muscle off: {result}"
     );
     assert!(

@@ -2,7 +2,7 @@
 //! flags and commands keep their word (simulate with a run's result.json, simulate --from,
 //! --restarts 0 and its resume, --quiet --json, --population 2, sweep --set, --time-limit).
 
-pub mod common;
+use crate::common;
 
 use common::{optimize_fish, read_json, repo_model, run, run_ok, write_json, TempDir};
 use serde_json::json;
@@ -73,7 +73,10 @@ fn simulate_with_a_runs_result_json_replays_that_run_and_refuses_another_model()
     let result = read_json(&run_dir.join("result.json"));
     let params = run_dir.join("result.json").display().to_string();
     let out = t.join("replay").display().to_string();
-    run_ok(t.path(), &["simulate", "fish", "--params", &params, "--out", &out]);
+    run_ok(
+        t.path(),
+        &["simulate", "fish", "--params", &params, "--out", &out],
+    );
     let replay = read_json(&t.join("replay/result.json"));
     assert_eq!(
         replay["objective"], result["objective"],
@@ -85,16 +88,43 @@ fn simulate_with_a_runs_result_json_replays_that_run_and_refuses_another_model()
     let path = t.join("other.json");
     write_json(&path, &other);
     let out2 = t.join("replay2").display().to_string();
-    let r = run(t.path(), &["simulate", path.to_str().unwrap(), "--params", &params, "--out", &out2]);
+    let r = run(
+        t.path(),
+        &[
+            "simulate",
+            path.to_str().unwrap(),
+            "--params",
+            &params,
+            "--out",
+            &out2,
+        ],
+    );
     assert_eq!(r.code, Some(2), "{}", r.describe());
-    assert!(r.stderr.contains("whose model") && r.stderr.contains("--from"), "{}", r.describe());
+    assert!(
+        r.stderr.contains("whose model") && r.stderr.contains("--from"),
+        "{}",
+        r.describe()
+    );
     // A setting that would replay another jump is refused.
     let r = run(
         t.path(),
-        &["simulate", "fish", "--params", &params, "--duration", "0.8", "--out", &out2],
+        &[
+            "simulate",
+            "fish",
+            "--params",
+            &params,
+            "--duration",
+            "0.8",
+            "--out",
+            &out2,
+        ],
     );
     assert_eq!(r.code, Some(2), "{}", r.describe());
-    assert!(r.stderr.contains("--duration") && r.stderr.contains("run's settings"), "{}", r.describe());
+    assert!(
+        r.stderr.contains("--duration") && r.stderr.contains("run's settings"),
+        "{}",
+        r.describe()
+    );
 }
 
 #[test]
@@ -147,23 +177,42 @@ fn restarts_0_says_why_it_stops_and_a_larger_budget_on_resume_is_refused() {
     );
     // Without --generations, the run is complete.
     let r = run_ok(t.path(), &["optimize", "--resume", &d]);
-    assert!(r.stdout.contains("nothing to do") && r.stdout.contains("no restart is left"), "{}", r.describe());
+    assert!(
+        r.stdout.contains("nothing to do") && r.stdout.contains("no restart is left"),
+        "{}",
+        r.describe()
+    );
 }
 
 #[test]
 fn quiet_and_json_together_are_refused_and_a_population_of_2_is_warned_about() {
     let t = TempDir::new("quiet_and_json_together_are_refused");
     let out = t.join("run").display().to_string();
-    let r = run(t.path(), &["optimize", "fish", "--quiet", "--json", "--out", &out]);
+    let r = run(
+        t.path(),
+        &["optimize", "fish", "--quiet", "--json", "--out", &out],
+    );
     assert_eq!(r.code, Some(2), "{}", r.describe());
-    assert!(r.stderr.contains("'--quiet' cannot be used with '--json'"), "{}", r.describe());
-    let r = optimize_fish(t.path(), &t.join("small"), &["--generations", "1", "--population", "2"]);
+    assert!(
+        r.stderr.contains("'--quiet' cannot be used with '--json'"),
+        "{}",
+        r.describe()
+    );
+    let r = optimize_fish(
+        t.path(),
+        &t.join("small"),
+        &["--generations", "1", "--population", "2"],
+    );
     assert!(
         r.stderr.contains("warning: --population 2") && r.stderr.contains("at least 4"),
         "{}",
         r.describe()
     );
-    let r = optimize_fish(t.path(), &t.join("four"), &["--generations", "1", "--population", "4"]);
+    let r = optimize_fish(
+        t.path(),
+        &t.join("four"),
+        &["--generations", "1", "--population", "4"],
+    );
     assert!(!r.stderr.contains("warning"), "{}", r.describe());
 }
 
@@ -174,14 +223,34 @@ fn sweep_refuses_a_path_set_twice_an_unknown_muscle_and_a_time_limit_within_the_
     let t = TempDir::new("sweep_refuses_a_path_set_twice");
     let out = t.join("sweep").display().to_string();
     let sweep = |extra: &[&str]| {
-        let mut args = vec!["sweep", "fish", "--generations", "1", "--population", "4", "--plan", "--out", &out];
+        let mut args = vec![
+            "sweep",
+            "fish",
+            "--generations",
+            "1",
+            "--population",
+            "4",
+            "--plan",
+            "--out",
+            &out,
+        ];
         args.extend(extra);
         run(t.path(), &args)
     };
-    let r = sweep(&["--set", "muscles.M1.max_force=100,200", "--set", "muscles.M1.max_force=300"]);
+    let r = sweep(&[
+        "--set",
+        "muscles.M1.max_force=100,200",
+        "--set",
+        "muscles.M1.max_force=300",
+    ]);
     assert_eq!(r.code, Some(2), "{}", r.describe());
     assert!(r.stderr.contains("set the same path"), "{}", r.describe());
-    let r = sweep(&["--set", "objective.w_activation=0,0.1", "--set", "jump.w_activation=0.2"]);
+    let r = sweep(&[
+        "--set",
+        "objective.w_activation=0,0.1",
+        "--set",
+        "jump.w_activation=0.2",
+    ]);
     assert_eq!(r.code, Some(2), "{}", r.describe());
     assert!(r.stderr.contains("set the same path"), "{}", r.describe());
     let r = sweep(&["--set", "muscles.VAS.max_force=100,200"]);
@@ -194,7 +263,20 @@ fn sweep_refuses_a_path_set_twice_an_unknown_muscle_and_a_time_limit_within_the_
     let r = sweep(&["--set", "muscles.M1.max_force=100,200", "--time-limit", "1"]);
     assert_eq!(r.code, Some(2), "{}", r.describe());
     assert!(r.stderr.contains("SIGTERM"), "{}", r.describe());
-    run_ok(t.path(), &["sweep", "fish", "--set", "muscles.M1.max_force=100,200", "--plan", "--out", &out, "--time-limit", "30"]);
+    run_ok(
+        t.path(),
+        &[
+            "sweep",
+            "fish",
+            "--set",
+            "muscles.M1.max_force=100,200",
+            "--plan",
+            "--out",
+            &out,
+            "--time-limit",
+            "30",
+        ],
+    );
 }
 
 // Names -------------------------------------------------------------------------------------
@@ -208,9 +290,21 @@ fn help_errors_and_bench_name_every_built_in_model() {
     let r3 = run(t.path(), &["models", "no/such/model.json"]);
     assert_eq!(r3.code, Some(2), "{}", r3.describe());
     for name in builtins {
-        assert!(r.stdout.contains(name), "optimize --help leaves out {name}: {}", r.describe());
-        assert!(r2.stdout.contains(name), "bench --help leaves out {name}: {}", r2.describe());
-        assert!(r3.stderr.contains(name), "the error leaves out {name}: {}", r3.describe());
+        assert!(
+            r.stdout.contains(name),
+            "optimize --help leaves out {name}: {}",
+            r.describe()
+        );
+        assert!(
+            r2.stdout.contains(name),
+            "bench --help leaves out {name}: {}",
+            r2.describe()
+        );
+        assert!(
+            r3.stderr.contains(name),
+            "the error leaves out {name}: {}",
+            r3.describe()
+        );
     }
     assert!(r2.stdout.contains("every built-in model"), "{}", r2.describe());
 }
@@ -228,7 +322,9 @@ fn a_resume_of_a_run_with_one_recorded_session_says_1_session() {
     let d = run_dir.display().to_string();
     let r = run_ok(t.path(), &["optimize", "--resume", &d, "--threads", "1"]);
     assert!(
-        r.stdout.contains("over 1 session\n") && r.stdout.contains("(1 generation)") && r.stdout.contains("on 1 thread;"),
+        r.stdout.contains("over 1 session\n")
+            && r.stdout.contains("(1 generation)")
+            && r.stdout.contains("on 1 thread;"),
         "{}",
         r.describe()
     );
@@ -242,8 +338,13 @@ fn the_convergence_plot_marks_the_optimum_reported() {
     let run_dir = t.join("run");
     optimize_fish(t.path(), &run_dir, &[]);
     let svg = std::fs::read_to_string(run_dir.join("convergence.svg")).unwrap();
-    assert!(svg.contains(">reported optimum<"), "no reported optimum in the legend");
-    let dot = svg.find("<circle").map(|i| &svg[i..i + svg[i..].find('>').unwrap()]);
+    assert!(
+        svg.contains(">reported optimum<"),
+        "no reported optimum in the legend"
+    );
+    let dot = svg
+        .find("<circle")
+        .map(|i| &svg[i..i + svg[i..].find('>').unwrap()]);
     assert!(dot.is_some_and(|d| d.contains("#d62728")), "no red dot: {dot:?}");
     let result = read_json(&run_dir.join("result.json"));
     assert!(result["step_check"]["generation"].is_u64(), "{result}");
@@ -256,12 +357,35 @@ fn restarts_count_from_1_like_generations_and_takeoff_names_a_time_or_a_velocity
     let out = run_dir.display().to_string();
     let r = run_ok(
         t.path(),
-        &["optimize", "fish", "--objective", "distance", "--generations", "2", "--population", "4", "--threads", "1", "--out", &out],
+        &[
+            "optimize",
+            "fish",
+            "--objective",
+            "distance",
+            "--generations",
+            "2",
+            "--population",
+            "4",
+            "--threads",
+            "1",
+            "--out",
+            &out,
+        ],
     );
     let result = read_json(&run_dir.join("result.json"));
     let sc = &result["step_check"];
-    assert_eq!(sc["restart"], 1, "the first CMA-ES run is restart 1, as generation 1: {sc}");
-    assert!(sc["checked"].as_array().unwrap().iter().all(|c| c["restart"] == 1), "{sc}");
+    assert_eq!(
+        sc["restart"], 1,
+        "the first CMA-ES run is restart 1, as generation 1: {sc}"
+    );
+    assert!(
+        sc["checked"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .all(|c| c["restart"] == 1),
+        "{sc}"
+    );
     // "takeoff" is followed by what it is: a time ("takeoff at") or a velocity.
     for (i, _) in r.stdout.match_indices("takeoff ") {
         let next = &r.stdout[i + "takeoff ".len()..];

@@ -39,10 +39,17 @@ mod tests {
         let e = parse::<std::collections::BTreeMap<String, Vec<f64>>>(Path::new("p.json"), text, None)
             .unwrap_err()
             .to_string();
-        assert!(e.contains("M1[1]") && e.contains("`NaN` is not a number in JSON"), "{e}");
-        let e = parse::<std::collections::BTreeMap<String, Vec<f64>>>(Path::new("p.json"), "{\"M1\": [-Infinity]}", None)
-            .unwrap_err()
-            .to_string();
+        assert!(
+            e.contains("M1[1]") && e.contains("`NaN` is not a number in JSON"),
+            "{e}"
+        );
+        let e = parse::<std::collections::BTreeMap<String, Vec<f64>>>(
+            Path::new("p.json"),
+            "{\"M1\": [-Infinity]}",
+            None,
+        )
+        .unwrap_err()
+        .to_string();
         assert!(e.contains("`-Infinity` is not a number"), "{e}");
     }
 
@@ -62,7 +69,9 @@ mod tests {
             inner: Inner,
         }
         let text = "{\"model\": \"fish\", \"distance_m\": \"far\"}";
-        let e = parse::<Outer>(Path::new("result.json"), text, None).unwrap_err().to_string();
+        let e = parse::<Outer>(Path::new("result.json"), text, None)
+            .unwrap_err()
+            .to_string();
         assert!(!e.contains('?'), "{e}");
     }
 }

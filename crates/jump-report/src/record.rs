@@ -195,8 +195,11 @@ pub fn optimize_into(
             .map(|r| r.first_generation + r.generations)
     });
     let reported = reported_at.map(|g| (g as f64, best_fitness));
-    write_atomic(&convergence, convergence_svg(&result, &format!("{label}{cut}"), reported))
-        .map_err(|e| Error::writing(convergence, e))?;
+    write_atomic(
+        &convergence,
+        convergence_svg(&result, &format!("{label}{cut}"), reported),
+    )
+    .map_err(|e| Error::writing(convergence, e))?;
     let wall = started.elapsed().as_secs_f64();
     manifest.sessions.push(session(wall));
     let total_wall: f64 = manifest.sessions.iter().map(|s| s.wall_time_s).sum();
@@ -361,7 +364,9 @@ pub fn convergence_svg(result: &OptimizeResult, label: &str, reported: Option<(f
         plot = plot.with_series(Series::new("restart", marks).with_color("#999999").with_dashes());
     }
     if let Some((g, objective)) = reported.filter(|(g, o)| g.is_finite() && o.is_finite()) {
-        plot = plot.with_series(Series::new("reported optimum", vec![(g, objective.clamp(ylo, yhi))]).with_color("#d62728"));
+        plot = plot.with_series(
+            Series::new("reported optimum", vec![(g, objective.clamp(ylo, yhi))]).with_color("#d62728"),
+        );
     }
     plot.y_range = Some((ylo, yhi));
     plot.to_svg()

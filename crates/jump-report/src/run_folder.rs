@@ -235,7 +235,11 @@ pub fn run_of_params(path: &Path) -> Result<ResultOfRun> {
         return Ok(ResultOfRun::NotAResult);
     }
     let dir = path.parent().unwrap_or(Path::new("."));
-    let dir = if dir.as_os_str().is_empty() { Path::new(".") } else { dir };
+    let dir = if dir.as_os_str().is_empty() {
+        Path::new(".")
+    } else {
+        dir
+    };
     if dir.join(RUN_JSON).is_file() {
         let (manifest, model) = read_run_json(dir)?;
         return Ok(ResultOfRun::Run {

@@ -176,7 +176,11 @@ fn a_model_starting_in_the_air_is_refused_unless_it_says_so() {
         "{e}"
     );
     // A drop jump says so, and loads in the air.
-    let drop = lifted.replacen("{ \"name\": \"leg\",", "{ \"name\": \"leg\", \"starts_airborne\": true,", 1);
+    let drop = lifted.replacen(
+        "{ \"name\": \"leg\",",
+        "{ \"name\": \"leg\", \"starts_airborne\": true,",
+        1,
+    );
     let m = Model::from_json_str(&drop).expect("a model that says it starts airborne loads");
     assert!(m.spec.starts_airborne && !m.initial_state().contact.on_ground);
     // Within the takeoff height it stands on the ground.
@@ -197,7 +201,9 @@ fn a_body_starting_below_the_ground_is_refused_contact_body_or_not() {
         .replace("[0.5, 2.5]", "[-2.5, 2.5]");
     let e = err(&sunk);
     assert!(
-        e.contains("bodies[1] \"shank\"") && e.contains("starts below the ground") && e.contains("m below y = 0"),
+        e.contains("bodies[1] \"shank\"")
+            && e.contains("starts below the ground")
+            && e.contains("m below y = 0"),
         "{e}"
     );
 }
@@ -210,7 +216,10 @@ fn angles_beyond_two_pi_are_refused_as_degrees() {
         "{e}"
     );
     let e = err(&GOOD.replace("[0.5, 2.5]", "[17, 115]"));
-    assert!(e.contains("joints[0] \"ankle\".limits[0]") && e.contains("radians?"), "{e}");
+    assert!(
+        e.contains("joints[0] \"ankle\".limits[0]") && e.contains("radians?"),
+        "{e}"
+    );
     // 2 pi itself is an angle.
     let m = GOOD
         .replace("\"angle\": 1.5707963267948966", "\"angle\": 1.5707963267948966")
@@ -233,8 +242,14 @@ fn lengths_in_millimetres_and_masses_in_grams_are_refused_with_the_units() {
         "{e}"
     );
     // A small animal's millimetres (a 2 m, 10 g segment) are far too light.
-    let e = err(&GOOD.replace("\"mass\": 1.0, \"inertia\": 0.01, \"size\": [0.2, 0.05]", "\"mass\": 0.01, \"inertia\": 0.01, \"size\": [2, 0.5]"));
-    assert!(e.contains("bodies[0] \"foot\".mass") && e.contains("lengths in millimetres?"), "{e}");
+    let e = err(&GOOD.replace(
+        "\"mass\": 1.0, \"inertia\": 0.01, \"size\": [0.2, 0.05]",
+        "\"mass\": 0.01, \"inertia\": 0.01, \"size\": [2, 0.5]",
+    ));
+    assert!(
+        e.contains("bodies[0] \"foot\".mass") && e.contains("lengths in millimetres?"),
+        "{e}"
+    );
     // A muscle's lengths in millimetres.
     let e = err(&GOOD.replace("\"slack_length\": 0.25", "\"slack_length\": 250"));
     assert!(
@@ -247,7 +262,11 @@ fn lengths_in_millimetres_and_masses_in_grams_are_refused_with_the_units() {
 fn every_built_in_model_and_fixture_loads_and_stands_on_the_ground() {
     let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
     let mut files = Vec::new();
-    for dir in ["models", "tests/fixtures/models", "crates/strand-sim/tests/fixtures"] {
+    for dir in [
+        "models",
+        "tests/fixtures/models",
+        "crates/strand-sim/tests/fixtures",
+    ] {
         for entry in std::fs::read_dir(root.join(dir)).unwrap() {
             let path = entry.unwrap().path();
             if path.extension().is_some_and(|e| e == "json") {

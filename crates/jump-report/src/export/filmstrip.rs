@@ -1125,11 +1125,17 @@ mod tests {
         assert!(got.contains(&99) && !got.contains(&100), "{got:?}");
         assert_eq!(got[0], 0, "{got:?}");
         let shown: Vec<f64> = got.iter().map(|&i| times[i]).collect();
-        let closest = shown.windows(2).map(|w| w[1] - w[0]).fold(f64::INFINITY, f64::min);
+        let closest = shown
+            .windows(2)
+            .map(|w| w[1] - w[0])
+            .fold(f64::INFINITY, f64::min);
         assert!(closest >= 1.0 / 16.0, "frames {shown:?} only {closest} s apart");
         // A key time at the start stands for the first frame the same way.
         let got = pick_frame_indices(&times, 8, &[0.01]);
-        assert!(got.contains(&1) && !got.contains(&0) && got.contains(&100), "{got:?}");
+        assert!(
+            got.contains(&1) && !got.contains(&0) && got.contains(&100),
+            "{got:?}"
+        );
     }
 
     #[test]

@@ -311,12 +311,19 @@ mod tests {
     fn every_muscle_of_human_full_has_its_own_colour_and_the_status_line_is_hidden() {
         let start = TEMPLATE.find("const PALETTE = [").expect("a PALETTE") + "const PALETTE = [".len();
         let end = start + TEMPLATE[start..].find(']').unwrap();
-        let colours: Vec<&str> = TEMPLATE[start..end].split(',').map(|c| c.trim().trim_matches('"')).collect();
+        let colours: Vec<&str> = TEMPLATE[start..end]
+            .split(',')
+            .map(|c| c.trim().trim_matches('"'))
+            .collect();
         let human_full: serde_json::Value =
             serde_json::from_str(include_str!("../../../../models/human-full.json")).unwrap();
         let muscles = human_full["muscles"].as_array().unwrap().len();
         assert_eq!(muscles, 12);
-        assert!(colours.len() >= muscles, "{} colours for {muscles} muscles", colours.len());
+        assert!(
+            colours.len() >= muscles,
+            "{} colours for {muscles} muscles",
+            colours.len()
+        );
         let rgb = |c: &str| -> [f64; 3] {
             let v = |k: usize| u8::from_str_radix(&c[k..k + 2], 16).unwrap() as f64;
             [v(1), v(3), v(5)]

@@ -17,8 +17,8 @@ use crate::model::{Body, Ground, Joint, Layout, Measure, Model, Muscle, Node, MA
 use crate::muscle_law::MuscleParams;
 use crate::spec::{ModelSpec, MuscleSpec, NodeKind, SolverSpec};
 use checks::{
-    body_chain, check_angle, check_body_units, check_finite, check_muscle_length, check_nonneg, check_positive,
-    find, invalid,
+    body_chain, check_angle, check_body_units, check_finite, check_muscle_length, check_nonneg,
+    check_positive, find, invalid,
 };
 use json_text::{locate, non_finite_literal, read_model_text};
 use std::path::Path;
@@ -384,7 +384,11 @@ fn build_ground(
 /// No body that moves starts below the ground, contact body or not: a body that is not a
 /// contact body passes through the ground, and one that starts below it makes every height
 /// measured on it negative.
-fn check_bodies_above_ground(spec: &ModelSpec, bodies: &[Body], poses: &[[f64; 3]]) -> Result<(), ModelError> {
+fn check_bodies_above_ground(
+    spec: &ModelSpec,
+    bodies: &[Body],
+    poses: &[[f64; 3]],
+) -> Result<(), ModelError> {
     for (i, b) in bodies.iter().enumerate() {
         if b.fixed.is_some() {
             continue;

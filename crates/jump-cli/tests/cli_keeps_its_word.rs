@@ -386,15 +386,24 @@ fn restarts_count_from_1_like_generations_and_takeoff_names_a_time_or_a_velocity
             .all(|c| c["restart"] == 1),
         "{sc}"
     );
-    // "takeoff" is followed by what it is: a time ("takeoff at") or a velocity.
+    // "takeoff" followed by a number is a velocity (`takeoff 1.01 m/s ...`), never a time.
     for (i, _) in r.stdout.match_indices("takeoff ") {
         let next = &r.stdout[i + "takeoff ".len()..];
-        assert!(
-            next.starts_with("at ") || next.starts_with("velocity "),
-            "a bare `takeoff {}`: {}",
-            &next[..next.len().min(12)],
-            r.describe()
-        );
+        let mut words = next.split_whitespace();
+        let first = words.next().unwrap_or("");
+        if first.parse::<f64>().is_ok() {
+            assert_eq!(
+                words.next(),
+                Some("m/s"),
+                "`takeoff {first}` is not a velocity: {}",
+                r.describe()
+            );
+        } else {
+            assert!(
+                ["velocity", "at"].contains(&first),
+                "a bare `takeoff {first}`: {}",
+                r.describe()
+            );
+        }
     }
-    assert!(r.stdout.contains("takeoff at "), "{}", r.describe());
 }

@@ -8,6 +8,7 @@
 
 mod end_to_end;
 mod golden;
+mod repository;
 mod validation;
 
 /// Every `.rs` file of this folder is compiled into a test binary (the package sets

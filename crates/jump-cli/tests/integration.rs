@@ -16,6 +16,7 @@ mod cli_distance;
 mod cli_errors;
 mod cli_first_user;
 mod cli_golden;
+mod cli_keeps_its_word;
 mod cli_numerics;
 mod cli_outputs;
 mod cli_resume;

@@ -151,6 +151,27 @@ pub fn optimize_into(
     } else {
         String::new()
     };
+    if result.stop_reason == RunStopReason::RestartsExhausted && done < budget {
+        let why = result
+            .restarts
+            .last()
+            .map(|r| r.termination.join(", "))
+            .unwrap_or_default()
+            .replace(
+                "MaxGenerationsPerRestart",
+                &format!(
+                    "MaxGenerationsPerRestart: its --run-generations {}",
+                    c.max_generations_per_restart.unwrap_or(budget)
+                ),
+            );
+        outcome.warnings.push(format!(
+            "the run stopped after {done} of its {budget} generations: its last CMA-ES run ended \
+             ({why}) and no restart was left (--restarts {}), so the rest of the budget is \
+             unspent; for more, start a new run with more --restarts (or without --restarts: as \
+             many as the budget allows)",
+            c.ipop_restarts
+        ));
+    }
     // The reported optimum: of the run's 12 best samples and every restart's best, the best
     // whose scored length holds at half the time step.
     let (best_x, best_fitness, step_check) = choose_optimum(problem, &result, &mut outcome.warnings)?;
@@ -164,8 +185,21 @@ pub fn optimize_into(
     let title = trajectory::run_title(&model, settings.measure(), &rec, interrupted);
     trajectory::write_motion_files(out, &model, &rec, &title)?;
     let convergence = out.join(CONVERGENCE_SVG);
-    write_atomic(&convergence, convergence_svg(&result, &format!("{label}{cut}")))
-        .map_err(|e| Error::writing(convergence, e))?;
+    // The reported optimum on the plot: in its generation, or at the end of its restart for
+    // a restart's best (result.json's `step_check`).
+    let reported_at = step_check.generation.or_else(|| {
+        result
+            .restarts
+            .iter()
+            .find(|r| r.restart + 1 == step_check.restart)
+            .map(|r| r.first_generation + r.generations)
+    });
+    let reported = reported_at.map(|g| (g as f64, best_fitness));
+    write_atomic(
+        &convergence,
+        convergence_svg(&result, &format!("{label}{cut}"), reported),
+    )
+    .map_err(|e| Error::writing(convergence, e))?;
     let wall = started.elapsed().as_secs_f64();
     manifest.sessions.push(session(wall));
     let total_wall: f64 = manifest.sessions.iter().map(|s| s.wall_time_s).sum();
@@ -217,19 +251,20 @@ fn choose_optimum<'a>(
     result: &'a OptimizeResult,
     warnings: &mut Vec<String>,
 ) -> Result<(&'a [f64], f64, StepCheckJson)> {
-    // (restart, generation or None for a restart's best, x, fitness), without repeats.
+    // (CMA-ES run numbered from 1 like the generations: restart index + 1; generation or None
+    // for a restart's best; x; fitness), without repeats.
     let mut pool: Vec<(usize, Option<usize>, &[f64], f64)> = Vec::new();
     for e in &result.elite {
         // Generations numbered from 1, as in result.json's `generations`.
-        pool.push((e.restart, Some(e.generation + 1), &e.x, e.fitness));
+        pool.push((e.restart + 1, Some(e.generation + 1), &e.x, e.fitness));
     }
     for r in result.restarts.iter().filter(|r| !r.best_x.is_empty()) {
         if !pool.iter().any(|p| p.2 == r.best_x.as_slice()) {
-            pool.push((r.restart, None, &r.best_x, r.best_fitness));
+            pool.push((r.restart + 1, None, &r.best_x, r.best_fitness));
         }
     }
     if pool.is_empty() {
-        pool.push((0, None, &result.best_x, result.best_fitness));
+        pool.push((1, None, &result.best_x, result.best_fitness));
     }
     let candidates: Vec<Candidate> = pool.iter().map(|p| Candidate { x: p.2, fitness: p.3 }).collect();
     let tolerance = step_check::DEFAULT_TOLERANCE_M;
@@ -285,9 +320,11 @@ pub fn failed_evaluations(result: &OptimizeResult, penalty: f64) -> usize {
 }
 /// Best-so-far, generation best and generation mean objective per generation (the paper's
 /// Figure 10), generations numbered from 1, the start of every restart marked by a vertical
-/// line. The y-range is chosen for the best-so-far line: it fills at least a third of the
-/// height, however far a generation's mean (or a failure penalty) lies above it.
-pub fn convergence_svg(result: &OptimizeResult, label: &str) -> String {
+/// line, and the optimum actually reported (`reported`: its generation, from 1, and its
+/// objective; the half-step check may report another sample than the best) as a dot. The
+/// y-range is chosen for the best-so-far line: it fills at least a third of the height,
+/// however far a generation's mean (or a failure penalty) lies above it.
+pub fn convergence_svg(result: &OptimizeResult, label: &str, reported: Option<(f64, f64)>) -> String {
     let gens = &result.generations;
     let x = |g: usize| (g + 1) as f64;
     let best: Vec<(f64, f64)> = gens.iter().map(|g| (x(g.generation), g.best)).collect();
@@ -325,6 +362,11 @@ pub fn convergence_svg(result: &OptimizeResult, label: &str) -> String {
         .collect();
     if !marks.is_empty() {
         plot = plot.with_series(Series::new("restart", marks).with_color("#999999").with_dashes());
+    }
+    if let Some((g, objective)) = reported.filter(|(g, o)| g.is_finite() && o.is_finite()) {
+        plot = plot.with_series(
+            Series::new("reported optimum", vec![(g, objective.clamp(ylo, yhi))]).with_color("#d62728"),
+        );
     }
     plot.y_range = Some((ylo, yhi));
     plot.to_svg()

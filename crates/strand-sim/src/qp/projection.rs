@@ -1,5 +1,6 @@
 //! Post-stabilisation's projection: `dq = argmin 1/2 dq' H dq  s.t.  a_i . dq = t_i` on the
-//! velocity QP's factor and rows, reusing the fast path's Schur factor where it can.
+//! velocity QP's factor and rows, reusing the fast path's Schur factor where it can; a held
+//! inequality row whose multiplier comes out negative is let go and the projection made again.
 
 use super::kkt::{failure_status, row, solve_schur};
 use super::{QpProblem, QpStatus, QpWorkspace};
@@ -53,8 +54,8 @@ impl QpWorkspace {
             let dropped = if reused { &self.dropped } else { &self.p_dropped };
             // The held inequality row that pulls hardest (a dependent row has no multiplier).
             let mut pulls: Option<usize> = None;
-            for p in m_eq..m {
-                if !dropped[p] && self.lam[p] < 0.0 && pulls.is_none_or(|w| self.lam[p] < self.lam[w]) {
+            for (p, (&l, &d)) in self.lam[..m].iter().zip(&dropped[..m]).enumerate().skip(m_eq) {
+                if !d && l < 0.0 && pulls.is_none_or(|w| l < self.lam[w]) {
                     pulls = Some(p);
                 }
             }

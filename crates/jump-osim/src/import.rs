@@ -295,6 +295,8 @@ pub fn import_osim(text: &str, origin: &str) -> Result<Import, Error> {
         muscles,
         measures,
         solver: SolverSpec::default(),
+        // Lifted onto the ground below (`lift_above_ground`).
+        starts_airborne: false,
     };
     notes.extend(b.notes);
     let spec = lift_above_ground(spec, &mut notes)?;

@@ -162,62 +162,6 @@ fn a_muscle_whose_fibre_equilibrium_overflows_is_refused_by_name() {
     assert!(err.contains("equilibrium length"), "{err}");
 }
 
-#[test]
-fn curve_families_load_and_unknown_ones_are_refused_by_name() {
-    use strand_sim::curves::Curves;
-    let with = |extra: &str| {
-        GOOD.replace(
-            "\"slack_length\": 0.25,",
-            &format!("\"slack_length\": 0.15, {extra}"),
-        )
-    };
-    for family in Curves::ALL {
-        for tendon in [
-            "",
-            "\"tendon_strain\": 0.049,",
-            "\"tendon_strain\": 0.049, \"pennation\": 0.3,",
-            "\"pennation\": 0.3,",
-        ] {
-            let json = with(&format!("\"curves\": \"{}\", {tendon}", family.name()));
-            let m = Model::from_json_str(&json).unwrap_or_else(|e| panic!("{}: {e}", family.name()));
-            assert_eq!(m.muscles[0].params.curves, family);
-            // It steps, at full excitation, with finite results.
-            let mut s = m.initial_state();
-            let mut ws = strand_sim::Workspace::new(&m);
-            for _ in 0..400 {
-                strand_sim::step(&m, &mut s, &mut ws, &[1.0]).unwrap();
-            }
-            assert!(s.q.iter().chain(&s.v).all(|x| x.is_finite()), "{}", family.name());
-        }
-    }
-    // The default is MuJoCo's.
-    assert_eq!(
-        Model::from_json_str(GOOD).unwrap().muscles[0].params.curves,
-        Curves::Mujoco
-    );
-    let e = err(&with("\"curves\": \"thelen2003\","));
-    for part in [
-        "muscles[0]",
-        "curves",
-        "thelen2003",
-        "\"mujoco\"",
-        "\"millard2012\"",
-        "\"degroote2016\"",
-    ] {
-        assert!(e.contains(part), "{part} missing from: {e}");
-    }
-    // Pennation: loads; out of range refused by field.
-    let m = Model::from_json_str(&with(
-        "\"curves\": \"millard2012\", \"pennation\": 0.3, \"tendon_strain\": 0.049,",
-    ))
-    .unwrap();
-    assert_eq!(m.muscles[0].params.pennation, 0.3);
-    let e = err(&with("\"pennation\": 1.6,"));
-    assert!(e.contains("pennation") && e.contains("rad"), "{e}");
-    // MuJoCo's shape parameters with another family would be ignored: refused.
-    let e = err(&with("\"curves\": \"millard2012\", \"fl_max\": 1.8,"));
-    assert!(e.contains("fl_max") && e.contains("millard2012"), "{e}");
-
 // Issue 30, meaningless model files -----------------------------------------------------------
 
 #[test]
@@ -336,4 +280,61 @@ fn every_built_in_model_and_fixture_loads_and_stands_on_the_ground() {
         assert!(!m.spec.starts_airborne, "{}", path.display());
         assert!(m.initial_state().contact.on_ground, "{}", path.display());
     }
+}
+
+#[test]
+fn curve_families_load_and_unknown_ones_are_refused_by_name() {
+    use strand_sim::curves::Curves;
+    let with = |extra: &str| {
+        GOOD.replace(
+            "\"slack_length\": 0.25,",
+            &format!("\"slack_length\": 0.15, {extra}"),
+        )
+    };
+    for family in Curves::ALL {
+        for tendon in [
+            "",
+            "\"tendon_strain\": 0.049,",
+            "\"tendon_strain\": 0.049, \"pennation\": 0.3,",
+            "\"pennation\": 0.3,",
+        ] {
+            let json = with(&format!("\"curves\": \"{}\", {tendon}", family.name()));
+            let m = Model::from_json_str(&json).unwrap_or_else(|e| panic!("{}: {e}", family.name()));
+            assert_eq!(m.muscles[0].params.curves, family);
+            // It steps, at full excitation, with finite results.
+            let mut s = m.initial_state();
+            let mut ws = strand_sim::Workspace::new(&m);
+            for _ in 0..400 {
+                strand_sim::step(&m, &mut s, &mut ws, &[1.0]).unwrap();
+            }
+            assert!(s.q.iter().chain(&s.v).all(|x| x.is_finite()), "{}", family.name());
+        }
+    }
+    // The default is MuJoCo's.
+    assert_eq!(
+        Model::from_json_str(GOOD).unwrap().muscles[0].params.curves,
+        Curves::Mujoco
+    );
+    let e = err(&with("\"curves\": \"thelen2003\","));
+    for part in [
+        "muscles[0]",
+        "curves",
+        "thelen2003",
+        "\"mujoco\"",
+        "\"millard2012\"",
+        "\"degroote2016\"",
+    ] {
+        assert!(e.contains(part), "{part} missing from: {e}");
+    }
+    // Pennation: loads; out of range refused by field.
+    let m = Model::from_json_str(&with(
+        "\"curves\": \"millard2012\", \"pennation\": 0.3, \"tendon_strain\": 0.049,",
+    ))
+    .unwrap();
+    assert_eq!(m.muscles[0].params.pennation, 0.3);
+    let e = err(&with("\"pennation\": 1.6,"));
+    assert!(e.contains("pennation") && e.contains("rad"), "{e}");
+    // MuJoCo's shape parameters with another family would be ignored: refused.
+    let e = err(&with("\"curves\": \"millard2012\", \"fl_max\": 1.8,"));
+    assert!(e.contains("fl_max") && e.contains("millard2012"), "{e}");
 }

@@ -626,7 +626,7 @@ fn out_is_a_file() {
             "--generations",
             "1",
             "--population",
-            "2",
+            "4",
             "--quiet",
             "--out",
             &o,

@@ -2,7 +2,7 @@
 //! notes go to stderr; inspect's JSON lines carry every muscle with its moment arms keyed by
 //! the export's coordinate names; an unknown coordinate is exit 2 with the valid names.
 
-pub mod common;
+use crate::common;
 
 use common::{run, run_ok, TempDir};
 use serde_json::Value;
@@ -85,7 +85,8 @@ fn import_writes_a_model_that_loads_and_refuses_malformed_xml_with_exit_2() {
     );
     assert_eq!(r.stdout.trim(), "h0914m.json");
     assert!(
-        r.stderr.contains("note: Path points are projected into the plane"),
+        r.stderr
+            .contains("note: Path points are projected into the plane"),
         "{}",
         r.describe()
     );

@@ -18,6 +18,7 @@ mod cli_first_user;
 mod cli_golden;
 mod cli_keeps_its_word;
 mod cli_numerics;
+mod cli_osim;
 mod cli_outputs;
 mod cli_resume;
 mod cli_slurm;

@@ -17,6 +17,7 @@ mod driver;
 mod jump_problem;
 mod qp_agreement_models;
 mod spline;
+mod stabilization_chatter;
 mod step_check;
 
 /// Every `tests/*.rs` file is compiled into a test binary (the package sets `autotests = false`).

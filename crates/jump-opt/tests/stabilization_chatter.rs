@@ -2,7 +2,7 @@
 //! failing sample, whose tail and body corners lie on the ground under their hinge (two nearly
 //! parallel ground rows), used to fail when the projection held both rows as equalities.
 
-mod common;
+use crate::common;
 
 use jump_opt::rollout::JumpProblem;
 use jump_opt::step_check;

@@ -295,11 +295,11 @@ pub fn import_osim(text: &str, origin: &str) -> Result<Import, Error> {
         muscles,
         measures,
         solver: SolverSpec::default(),
-        // Lifted onto the ground below (`lift_above_ground`).
+        // Placed on the ground below (`stand_on_ground`).
         starts_airborne: false,
     };
     notes.extend(b.notes);
-    let spec = lift_above_ground(spec, &mut notes)?;
+    let spec = stand_on_ground(spec, &mut notes)?;
     let ours = strand_sim::Model::from_spec(spec.clone())?;
     let (dl, muscle) = z_length_difference(&ours, &dzs);
     if dl > 0.0 {
@@ -313,7 +313,7 @@ pub fn import_osim(text: &str, origin: &str) -> Result<Import, Error> {
 
 /// Raise the root so that no contact point starts below the ground (our loader refuses that;
 /// OpenSim's default pose may have its spheres in the ground).
-fn lift_above_ground(mut spec: ModelSpec, notes: &mut Vec<String>) -> Result<ModelSpec, Error> {
+fn stand_on_ground(mut spec: ModelSpec, notes: &mut Vec<String>) -> Result<ModelSpec, Error> {
     let Some(g) = spec.ground.clone() else {
         return Ok(spec);
     };
@@ -333,14 +333,20 @@ fn lift_above_ground(mut spec: ModelSpec, notes: &mut Vec<String>) -> Result<Mod
             lowest = lowest.min(y_of(b, c));
         }
     }
-    if lowest < 0.0 {
+    if lowest != 0.0 {
         if let Some(p) = spec.bodies[0].position.as_mut() {
             p[1] -= lowest;
         }
-        notes.push(format!(
-            "The default pose has contact points {:.4} m below the ground: the root is raised by that much.",
-            -lowest
-        ));
+        notes.push(if lowest < 0.0 {
+            format!(
+                "The default pose has contact points {:.4} m below the ground: the root is raised by that much.",
+                -lowest
+            )
+        } else {
+            format!(
+                "The default pose has its lowest contact point {lowest:.4} m above the ground: the root is lowered by that much, so the model stands on the ground (SCONE lifts it until the feet carry 0.2 body weight)."
+            )
+        });
     }
     Ok(spec)
 }

@@ -14,6 +14,7 @@ pub mod common;
 mod test_files;
 
 mod contact;
+mod curves;
 mod determinism;
 mod energy;
 mod free_body;
@@ -21,6 +22,7 @@ mod human_full;
 mod model_loading;
 mod momentum;
 mod muscle_law;
+mod opensim_curves;
 mod passive_energy;
 mod pendulum;
 mod proptest_loader;

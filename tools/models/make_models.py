@@ -200,6 +200,8 @@ def finish_compliant(spec, poses, relaxed_at_mid=None, fibre_scale=None):
     relaxed_at_mid = relaxed_at_mid or {}
     fibre_scale = fibre_scale or {}
     for m, lengths in functional_path_lengths(spec, poses):
+        if "tendon_strain" in m:
+            continue  # finished from its source (finish_gait10)
         lo, hi = min(lengths), max(lengths)
         lit = m["optimal_length"]
         w = fibre_scale.get(m["name"], 1.0)
@@ -314,6 +316,260 @@ def muscle(name, fmax, lopt, mass, nodes, source, vmax=None):
 
 
 # --------------------------------------------------------------------------------------------
+# The human's leg muscles: gait10dof18musc, muscle by muscle
+# --------------------------------------------------------------------------------------------
+# Every leg muscle of the human is one muscle of OpenSim's gait10dof18musc model
+# (opensim-org/opensim-models, Models/Gait10dof18musc/gait10dof18musc.osim, Apache 2.0; the
+# muscle set of the SCONE tutorials' Human0914, and of Ong, Geijtenbeek, Hicks & Delp 2019),
+# whose lumped muscles carry the Delp et al. 1990 (IEEE TBME 37:757) parameters of the
+# gait2392 muscle of each group and its path points. Per leg: F_max N, L_opt m, L_slack m,
+# pennation at L_opt rad, top speed 10 L_opt/s, activation and deactivation time constants
+# 0.01 and 0.04 s (every muscle of that model), tendon strain 0.049 at F_max (OpenSim's
+# Millard 2012 tendon curve, the model's default). Also per muscle: the musculotendon length
+# at the model's default pose (every coordinate 0: upright, knee straight, foot flat) as
+# OpenSim 4.6 computes it (tools/models/opensim_reference.py), and its path: the OpenSim body
+# and the sagittal (x forward, y up) coordinates of each point in that body's frame, with the
+# kind of node it becomes here (a via point = a sliding node: the material slides through it).
+# The source's knee translates with flexion (a spline joint); this model's knee is a pin, so the
+# points near the knee of HAMS, BFSH and GAS are those of the pin-knee version of the same
+# model, SCONE's H0914M (opensim-org/SCONE, scenarios/Examples/data/H0914M_osim4.osim,
+# Geijtenbeek 2021: gait2392 adapted to pin joints): with them the knee moment arms here are
+# within 0.5 cm of gait10dof18musc's over 0-120 deg (docs/VALIDATION.md, issue 29), where the
+# spline knee's own points give 1.5 cm more (HAMS, BFSH) or flip GAS's sign beyond 70 deg.
+H0914M_SOURCE = ("pin-knee points of SCONE's H0914M (opensim-org/SCONE, "
+                 "scenarios/Examples/data/H0914M_osim4.osim)")
+G10_SOURCE = ("OpenSim gait10dof18musc (opensim-org/opensim-models, "
+              "Models/Gait10dof18musc/gait10dof18musc.osim; Delp et al. 1990 parameters)")
+# name: (OpenSim muscle, F_max, L_opt, L_slack, pennation, L_MT at the default pose, path)
+GAIT10 = {
+    "SOL": ("soleus_r", 5137.0, 0.05, 0.25, 0.43633231, 0.29140,
+            [("tibia", (-0.0024, -0.1533), "attached"), ("calcn", (0.0, 0.031), "attached")]),
+    "GAS": ("gastroc_r", 2500.0, 0.06, 0.39, 0.29670597, 0.45071,
+            [("femur", (-0.02, -0.386), "attached"), ("calcn", (0.0, 0.031), "attached")]),
+    "TA": ("tib_ant_r", 3000.0, 0.098, 0.223, 0.08726646, 0.30379,
+           [("tibia", (0.0179, -0.1624), "attached"), ("tibia", (0.0329, -0.3951), "sliding"),
+            ("calcn", (0.1166, 0.0178), "attached")]),
+    "VAS": ("vasti_r", 5000.0, 0.087, 0.136, 0.05235988, 0.18205,
+            [("femur", (0.029, -0.1924), "attached"), ("femur", (0.0343, -0.403), "sliding"),
+             ("tibia", "PATELLAR_LIGAMENT", "attached")]),
+    "RF": ("rect_fem_r", 1169.0, 0.114, 0.31, 0.08726646, 0.41032,
+           [("pelvis", (-0.0295, -0.0311), "attached"), ("femur", (0.0334, -0.403), "sliding"),
+            ("tibia", "PATELLAR_LIGAMENT", "attached")]),
+    "HAMS": ("hamstrings_r", 2700.0, 0.109, 0.326, 0.0, 0.42020,
+             [("pelvis", (-0.12596, -0.10257), "attached"),
+              ("tibia", (-0.028, -0.02), "sliding"), ("tibia", (-0.021, -0.04), "attached")]),
+    "BFSH": ("bifemsh_r", 804.0, 0.173, 0.089, 0.40142573, 0.24625,
+             [("femur", (0.005, -0.2111), "attached"), ("tibia", (-0.028, -0.02), "sliding"),
+              ("tibia", (-0.021, -0.04), "attached")]),
+    "GMAX": ("glut_max_r", 1944.0, 0.147, 0.127, 0.0, 0.20951,
+             [("pelvis", (-0.1349, 0.0176), "attached"), ("pelvis", "GMAX_WRAP", "sliding"),
+              ("femur", (-0.0426, -0.053), "sliding"), ("femur", (-0.0156, -0.1016), "attached")]),
+    "ILPSO": ("iliopsoas_r", 2342.0, 0.10, 0.16, 0.13962634, 0.26095,
+              [("pelvis", (-0.0647, 0.0887), "attached"), ("pelvis", (-0.0238, -0.057), "sliding"),
+               ("femur", (0.0016, -0.0507), "sliding"), ("femur", (-0.0188, -0.0597), "attached")]),
+}
+G10_ROLE = {
+    "SOL": "Soleus (with the other uniarticular plantarflexors, as the source lumps them), "
+           "uniarticular plantarflexor",
+    "GAS": "Gastrocnemius (medial head's path; both heads' force), knee flexor and "
+           "plantarflexor",
+    "TA": "Tibialis anterior, dorsiflexor",
+    "VAS": "Vasti (intermedius' path; the three vasti's force), uniarticular knee extensor",
+    "RF": "Rectus femoris, hip flexor and knee extensor",
+    "HAMS": "Hamstrings (biceps femoris long head's path; with semimembranosus and "
+            "semitendinosus), hip extensor and knee flexor",
+    "BFSH": "Biceps femoris short head, uniarticular knee flexor",
+    "GMAX": "Gluteus maximus (its middle part's path; the three parts' force), hip extensor",
+    "ILPSO": "Iliopsoas (psoas' path; iliacus and psoas), hip flexor",
+}
+# OpenSim frames in the default pose: the hip in the pelvis, the knee (the tibia's origin at
+# full extension; the source's knee also translates a few mm with flexion, a pin here) in the
+# femur, the ankle in the tibia and in the calcaneus (OpenSim 4.6, opensim_reference.py).
+G10_HIP_IN_PELVIS = (-0.0707, -0.0661)
+G10_KNEE_IN_FEMUR = (-0.0045, -0.3958)
+G10_ANKLE_IN_TIBIA = (0.0, -0.43)
+G10_ANKLE_IN_CALCN = (0.0488, 0.042)
+# The source's vasti and rectus femoris reach the tibia through a patella that moves with the
+# knee angle (a moving path point) and wrap over the femoral condyles beyond about 80 deg of
+# flexion (a conditional point). Here the condyle point is the sliding node over the knee (the
+# paper's VAS, Figure 3) and the strand ends on the tibia at one fixed point, the patellar
+# ligament's line of action: the point (tibia frame, m) whose VAS knee moment arm over 0-120
+# deg of flexion is closest in least squares to the source's (OpenSim 4.6: 4.9, 4.5, 4.6,
+# 4.5, 4.3, 4.0, 3.7, 3.4, 3.0, 2.8, 2.5, 2.3, 2.0 cm at 0, 10, ..., 120 deg), found by a
+# grid search at 1 mm (`python3 tools/models/make_models.py --fit-patella`).
+G10_PATELLAR_LIGAMENT = (0.039, -0.011)  # rms 0.48 cm from the source's curve
+# The source's gluteus maximus runs in straight lines through its via points, and its hip
+# extension moment arm falls from 5.6 cm upright to 1.6 cm at 90 deg and 0.4 cm at 110 deg of
+# flexion (OpenSim 4.6): a squat jump's start (110 deg) would have no gluteus. Rajagopal et al.
+# 2016 (IEEE TBME 63:2068; opensim-org/opensim-models, Models/Rajagopal/Rajagopal2016.osim)
+# wrap its three parts over surfaces; their force-weighted moment arm (OpenSim 4.6,
+# tools/models/opensim_reference.py) at 0, 10, ..., 120 deg of flexion, m:
+RAJAGOPAL_GMAX_HIP_MOMENT_ARM = [0.062, 0.061, 0.058, 0.056, 0.054, 0.050, 0.046, 0.042,
+                                 0.038, 0.034, 0.030, 0.026, 0.023]
+# GMAX's pelvic via point (source frame, m) is placed where this model's GMAX moment arm is
+# closest to that curve in least squares (`python3 tools/models/make_models.py --fit-gmax`,
+# a grid at 4 mm; rms 0.21 cm): the point over the ischium that the wrapping surfaces stand
+# for. The source's point is (-0.1376, -0.052).
+G10_GMAX_WRAP = (-0.124, -0.096)
+
+
+def fit_gmax_wrap(step=0.004):
+    """The GMAX pelvic via point whose hip moment arm over 0-120 deg of flexion is closest to
+    RAJAGOPAL_GMAX_HIP_MOMENT_ARM: x 10-50 cm behind, y 0-16 cm below the pelvis origin."""
+    best = None
+    for i in range(int(round(0.40 / step)) + 1):
+        for j in range(int(round(0.16 / step)) + 1):
+            p = (round(-0.10 - i * step, 4), round(-j * step, 4))
+            spec = human_spec(gmax_wrap=p)
+            model = Model(spec)
+            g = next(m for m in spec["muscles"] if m["name"] == "GMAX")
+            err = sum((model.moment_arm(dict(G10_DEFAULT_POSE, hip=-math.radians(10 * k)), g,
+                                        "hip") - r) ** 2
+                      for k, r in enumerate(RAJAGOPAL_GMAX_HIP_MOMENT_ARM))
+            if best is None or err < best[0]:
+                best = (err, p)
+    rms = math.sqrt(best[0] / len(RAJAGOPAL_GMAX_HIP_MOMENT_ARM))
+    print(f"GMAX pelvic via point {best[1][0]:.3f} {best[1][1]:.3f} (rms {100 * rms:.2f} cm)")
+    return best[1]
+
+
+# Muscle masses, both legs, kg: the human's earlier approximations (Ward et al. 2009 cadaver
+# masses scaled up for a young adult, approximate; see the sources of models/human.json before
+# this change), BFSH and ILPSO of the same kind. The source's lumped forces are larger than
+# one muscle's (its soleus carries the other plantarflexors), so m = rho F_max L_opt / sigma
+# would give 4.9 kg of strands on the 7.1 kg shanks: not used.
+G10_MASS = {"SOL": 0.7, "GAS": 0.55, "TA": 0.25, "VAS": 2.4, "RF": 0.35, "HAMS": 1.2,
+            "BFSH": 0.25, "GMAX": 1.6, "ILPSO": 0.6}
+TENDON_STRAIN_MILLARD = 0.049
+G10_ACTIVATION = {"tau_act": 0.01, "tau_deact": 0.04}
+
+
+def gait10_point(body, p, sh, th, hip_on_hat, ankle_on_foot):
+    """An OpenSim gait10dof18musc point, (x forward, y up) in its body's frame, in this
+    model's segment frame: the long axis scaled by the ratio of the segment lengths (thigh
+    0.485 / 0.396 m, shank 0.458 / 0.430 m; the pelvis and the foot unscaled), the
+    antero-posterior offset kept (the moment arms do not grow with the bone's length)."""
+    if body == "pelvis":
+        return "trunk", [hip_on_hat[0] + (p[1] - G10_HIP_IN_PELVIS[1]),
+                         -(p[0] - G10_HIP_IN_PELVIS[0])]
+    if body == "femur":
+        k = 2 * th / -G10_KNEE_IN_FEMUR[1]
+        return "thigh", [-th + k * (p[1] - G10_KNEE_IN_FEMUR[1]), -(p[0] - G10_KNEE_IN_FEMUR[0])]
+    if body == "tibia":
+        k = 2 * sh / -G10_ANKLE_IN_TIBIA[1]
+        return "shank", [-sh + k * (p[1] - G10_ANKLE_IN_TIBIA[1]), -p[0]]
+    if body == "calcn":
+        return "foot", [ankle_on_foot[0] + p[0] - G10_ANKLE_IN_CALCN[0],
+                        ankle_on_foot[1] + p[1] - G10_ANKLE_IN_CALCN[1]]
+    raise ValueError(body)
+
+
+def gait10_muscles(sh, th, hip_on_hat, ankle_on_foot, patella=None, gmax_wrap=None):
+    """The human's leg muscles from GAIT10, with their nodes in this model's frames; the
+    lengths are finished by finish_gait10 once the skeleton is known."""
+    patella = patella or G10_PATELLAR_LIGAMENT
+    out = []
+    for name, (oname, f, lopt, lslack, pen, lmt, path) in GAIT10.items():
+        nodes = []
+        for body, p, kind in path:
+            p = patella if p == "PATELLAR_LIGAMENT" else p
+            p = (gmax_wrap or G10_GMAX_WRAP) if p == "GMAX_WRAP" else p
+            b, q = gait10_point(body, p, sh, th, hip_on_hat, ankle_on_foot)
+            nodes.append(node(b, q, kind))
+        pin = (f" Points at the knee: the {H0914M_SOURCE}." if name in ("HAMS", "BFSH", "GAS")
+               else "")
+        if name == "GMAX":
+            pin = (" Its pelvic via point (a SLIDING node) moved to G10_GMAX_WRAP, fitted to "
+                   "the hip moment arm of Rajagopal et al. 2016's wrapped gluteus maximus "
+                   "(make_models.py --fit-gmax): the source's straight path loses its moment "
+                   "arm beyond 90 deg of flexion.")
+        if name in ("VAS", "RF"):
+            pin = (" Over the knee: a SLIDING node at the source's femoral-condyle point, then "
+                   "to the tibia point G10_PATELLAR_LIGAMENT, fitted to the source's VAS knee "
+                   "moment arm (make_models.py --fit-patella), in place of its moving patella.")
+        m = muscle(name, f, lopt, 0.0, nodes,
+                   f"{G10_ROLE[name]}: {G10_SOURCE}, {oname}.{pin}")
+        m["_g10"] = (oname, f, lopt, lslack, pen, lmt)
+        out.append(m)
+    return out
+
+
+# The source's VAS knee moment arm, m, at 0, 10, ..., 120 deg of flexion (OpenSim 4.6,
+# tools/models/opensim_reference.py; the other joints at 0).
+G10_VAS_KNEE_MOMENT_ARM = [0.049, 0.045, 0.046, 0.045, 0.043, 0.040, 0.037, 0.034, 0.030,
+                           0.028, 0.025, 0.023, 0.020]
+
+
+def fit_patellar_ligament(step=0.001):
+    """The tibia point (source frame) whose VAS knee moment arm over 0-120 deg of flexion is
+    closest in least squares to G10_VAS_KNEE_MOMENT_ARM: a grid search, x 0-8 cm in front of
+    the knee, y 12 cm below to 3 cm above it. Prints and returns the point."""
+    best = None
+    n_x, n_y = int(round(0.08 / step)), int(round(0.15 / step))
+    for i in range(n_x + 1):
+        for j in range(n_y + 1):
+            p = (i * step, -0.12 + j * step)
+            spec = human_spec(patella=p)
+            model = Model(spec)
+            vas = next(m for m in spec["muscles"] if m["name"] == "VAS")
+            err = 0.0
+            for k, r_ref in enumerate(G10_VAS_KNEE_MOMENT_ARM):
+                q = dict(G10_DEFAULT_POSE, knee=math.radians(10 * k))
+                err += (-model.moment_arm(q, vas, "knee") - r_ref) ** 2
+            if best is None or err < best[0]:
+                best = (err, p)
+    rms = math.sqrt(best[0] / len(G10_VAS_KNEE_MOMENT_ARM))
+    print(f"patellar ligament point {best[1][0]:.3f} {best[1][1]:.3f} (rms {100 * rms:.2f} cm)")
+    return best[1]
+
+
+# The default pose of the source (every coordinate 0) in this model's joint angles.
+G10_DEFAULT_POSE = {"ankle": PI2, "knee": 0.0, "hip": 0.0}
+
+
+def finish_gait10(spec):
+    """Lengths, forces and dynamics of the GAIT10 muscles of `spec`, in place, as OpenSim's
+    scale tool scales a generic model to a subject: L_opt and L_slack times the ratio of this
+    model's musculotendon length to the source's in the source's default pose. This engine's
+    fibres pull along the strand (no pennation), so each muscle becomes the parallel-fibred
+    muscle that matches the pennated one at the optimum (constant-thickness pennation:
+    along-tendon fibre length L_opt cos a, its change per unit of fibre length 1 / cos a, its
+    force F_max cos a): F_max cos a, L_opt / cos a, and the slack length that keeps the
+    musculotendon length at the optimum, L_slack + L_opt cos a - L_opt / cos a; its top speed
+    10 L_opt/s is then the pennated fibre's 10 L_opt/s along the tendon. Both legs lumped:
+    F_max and mass x LEGS."""
+    model = Model(spec)
+    for m in spec["muscles"]:
+        if "_g10" not in m:
+            continue
+        oname, f, lopt, lslack, pen, lmt = m.pop("_g10")
+        here = model.length_at(G10_DEFAULT_POSE, m)
+        k = here / lmt
+        c = math.cos(pen)
+        lo_s, ls_s = k * lopt, k * lslack
+        m["max_force"] = r4(LEGS * f * c)
+        m["optimal_length"] = r4(lo_s / c)
+        m["slack_length"] = r4(ls_s + lo_s * c - lo_s / c)
+        m["tendon_strain"] = TENDON_STRAIN_MILLARD
+        m["activation_dynamics"] = dict(G10_ACTIVATION)
+        m["mass"] = G10_MASS[m["name"]]
+        m["source"] += (
+            f" Per leg in the source: F_max {f:g} N, L_opt {lopt:g} m, L_slack {lslack:g} m, "
+            f"pennation {math.degrees(pen):.0f} deg, 10 L_opt/s, activation 0.01 s and "
+            f"deactivation 0.04 s, tendon strain 0.049 at F_max (OpenSim's Millard 2012 "
+            f"tendon curve). Path: the source's points in this model's frames "
+            f"(make_models.py gait10_point; via points as sliding nodes). Scaled to this "
+            f"skeleton as OpenSim's scale tool does: musculotendon length {here:.4f} m here "
+            f"against {lmt:.4f} m in the source's default pose (OpenSim 4.6), so L_opt and "
+            f"L_slack x {k:.4f}. Without pennation in this engine, the equivalent parallel "
+            f"fibre at the optimum (make_models.py finish_gait10): F_max x cos a, L_opt / cos a, "
+            f"slack {m['slack_length']} m. Both legs lumped: F_max {m['max_force']:g} N = "
+            f"{LEGS:g} x {f:g} x {c:.4f}. Mass {m['mass']:g} kg both legs (approximate, "
+            f"make_models.py G10_MASS).")
+    return spec
+
+
+# --------------------------------------------------------------------------------------------
 # Human (Pandy et al. 1990 muscle set; van Soest / Bobbert segment data, both legs lumped)
 # --------------------------------------------------------------------------------------------
 def human(compliant=True):
@@ -322,16 +578,20 @@ def human(compliant=True):
 
 
 def finish_human(spec, compliant=True, relaxed_at_mid=None, fibre_scale=None):
-    """Tendon and slack lengths for every muscle (the calibrated shapes of the leg muscles by
-    name, and the given extra shapes; other muscles keep their literature fibres and l~ = 1 at
-    the middle of their range), then the strands' mass taken out of the segments."""
-    if compliant:
-        return mass_once(finish_compliant(spec, [], {**HUMAN_RELAXED_AT_MID, **(relaxed_at_mid or {})},
-                                          {**HUMAN_FIBRE_SCALE, **(fibre_scale or {})}))
-    return mass_once(finish_functional(spec, []))
+    """The leg muscles' lengths from their source (finish_gait10); the other muscles (the
+    human-full's arms and trunk) a compliant tendon with their literature fibres and l~ = 1 at
+    the middle of their range, or the given shapes; then the strands' mass taken out of the
+    segments. `compliant=False`: every muscle's rigid-tendon fit (finish_functional, for the
+    validation's rigid-tendon variant)."""
+    if not compliant:
+        for m in spec["muscles"]:
+            m.pop("_g10", None)
+        return mass_once(finish_functional(spec, []))
+    finish_gait10(spec)
+    return mass_once(finish_compliant(spec, [], relaxed_at_mid or {}, fibre_scale or {}))
 
 
-def human_spec():
+def human_spec(patella=None, gmax_wrap=None):
     """The human before its tendons are fitted: segments, joints and the calibrated forces."""
     # segment frames: foot local x points to the toes, local y up. Shank, thigh and trunk:
     # local x runs along the segment from the distal joint to the proximal end, so an upright
@@ -393,93 +653,7 @@ def human_spec():
          "limits": [-2.44, 0.44]},
     ]
 
-    # attachment points (local coordinates, see the frames above; +y = posterior on the
-    # shank/thigh/trunk, +y = up on the foot)
-    heel = ["foot", [-0.105, 0.035]]  # calcaneal tuberosity: 4.5 cm behind, 1.5 cm below the ankle
-    patella = ["thigh", [-th - 0.03, -0.04]]  # patella pulley: 4 cm anterior, 3 cm distal of the axis
-    tibial_tub = ["shank", [sh - 0.09, -0.045]]  # tibial tuberosity line, 9 cm below the knee axis
-
-    lit = "Literature (Delp et al. 1990 lower-limb model, per leg, quoted from memory)"
-    muscles = [
-        muscle("SOL", 4235.0, 0.05, 0.7, [
-            node("shank", [0.09, 0.03]), node(*heel)],
-            "Soleus, uniarticular plantarflexor. F_max 4235 N: Pandy-like lumped value "
-            "(Pandy-like re-implementations; unchecked against Pandy et al. 1990's tables). L_opt 0.05 m: Delp 1990 (some Pandy-type models use a shorter "
-            "~0.03 m, not verified; not used). " + lit +
-            ": L_slack ~0.25 m; here fitted to this geometry (initial path {L0} m). Mass 0.7 kg both legs (Ward et al. 2009 cadaver ~0.28 kg/leg, scaled "
-            "up for a young adult; approximate). Origin posterior shank, insertion calcaneus."),
-        muscle("GAS", 3590.0, 0.06, 0.55, [
-            node("thigh", [-th + 0.02, 0.02]), node(*heel)],
-            "Gastrocnemius (medial+lateral), biarticular knee flexor / plantarflexor. F_max "
-            "3590 N: Pandy-like lumped value (Pandy-like re-implementations; unchecked against Pandy et al. 1990's tables). L_opt 0.06 m: Delp 1990 "
-            "(medial head 0.060, lateral 0.064). " + lit + ": L_slack ~0.39 m; here fitted "
-            "(initial path {L0} m). Mass 0.55 kg both legs (approximate). Origin "
-            "posterior femoral condyles, insertion calcaneus (shared Achilles insertion)."),
-        muscle("OPF", 2500.0, 0.04, 0.6, [
-            node("shank", [-0.05, 0.025]), node("foot", [-0.095, 0.02])],
-            "Other plantarflexors (tibialis posterior, peronei, long toe flexors) lumped. "
-            "F_max 2500 N: chosen inside the 1400-3000 N range of Pandy-like models (Pandy-like "
-            "re-implementations; unchecked against Pandy et al. 1990's tables). L_opt 0.04 m: rough force-weighted mean of Delp 1990 (tib. post. "
-            "0.031, FHL 0.043, FDL 0.034, peroneus longus 0.049, brevis 0.050); UNSURE of "
-            "Pandy 1990's own value. Literature L_slack ~0.31-0.38 m; here fitted (initial "
-            "path {L0} m). Mass 0.6 kg both legs (approximate). Moment arm made "
-            "~3-3.5 cm (larger than the real ~1-2 cm of these muscles, as in lumped models)."),
-        muscle("TA", 2000.0, 0.098, 0.25, [
-            node("shank", [0.08, -0.035]), node("foot", [-0.02, 0.03])],
-            "Tibialis anterior (dorsiflexor). F_max 2000 N: chosen inside the 1400-2370 N "
-            "range (Pandy-like re-implementations; unchecked against Pandy et al. 1990's tables). L_opt 0.098 m: Delp 1990. " + lit + ": L_slack "
-            "~0.22 m; here fitted (initial path {L0} m). Mass 0.25 kg both legs "
-            "(approximate). Origin anterior tibia, insertion dorsum of the foot (medial "
-            "cuneiform / 1st metatarsal base, here 4 cm in front of the ankle; the extensor "
-            "retinaculum is not modelled)."),
-        muscle("VAS", 6000.0, 0.09, 2.4, [
-            node("thigh", [0.0, -0.045]), node(patella[0], patella[1], "sliding"),
-            node(*tibial_tub)],
-            "Vasti (lateralis, medialis, intermedius) lumped, uniarticular knee extensor. "
-            "F_max 6000 N: upper end of 5400-6000 N (Pandy-like re-implementations; unchecked against Pandy et al. 1990's tables). L_opt 0.09 m: "
-            "Delp 1990 vasti 0.084-0.089 m. Literature L_slack ~0.13-0.16 m; here fitted "
-            "(initial path {L0} m). Mass 2.4 kg both legs (Ward et al. 2009 ~0.8 "
-            "kg/leg cadaver, scaled; approximate). Origin anterior femoral shaft, a SLIDING "
-            "node (frictionless pulley) at the patella on the front of the knee, insertion at "
-            "the tibial tuberosity (patellar ligament), as in the paper (Figure 3)."),
-        muscle("RF", 1200.0, 0.084, 0.35, [
-            node("trunk", [hip_on_hat[0] + 0.04, -0.05]),
-            node(patella[0], patella[1], "sliding"), node(*tibial_tub)],
-            "Rectus femoris, biarticular hip flexor / knee extensor. F_max 1200 N: upper end "
-            "of 930-1200 N (Pandy-like re-implementations; unchecked against Pandy et al. 1990's tables). L_opt 0.084 m: Delp 1990. " + lit +
-            ": L_slack ~0.35 m; here fitted (initial path {L0} m). Mass 0.35 kg both "
-            "legs (approximate). Origin anterior inferior iliac spine (5 cm anterior, 4 cm "
-            "above the hip); like VAS it slides over the patella (sliding node) to the tibial "
-            "tuberosity, so its knee moment arm does not collapse in flexion (this sliding "
-            "node is this model's choice; the paper mentions only VAS sliding)."),
-        muscle("HAMS", 2700.0, 0.10, 1.2, [
-            node("trunk", [hip_on_hat[0] - 0.06, 0.06]), node("shank", [sh - 0.045, 0.025])],
-            "Hamstrings (semimembranosus, semitendinosus, biceps femoris long head) lumped, "
-            "biarticular hip extensor / knee flexor. F_max 2700 N: upper end of 2350-2700 N "
-            "(Pandy-like re-implementations; unchecked against Pandy et al. 1990's tables). L_opt 0.10 m: rough force-weighted mean of Delp 1990 "
-            "(SM 0.080, BFlh 0.109, ST 0.201). " + lit + ": L_slack ~0.34-0.36 m; here "
-            "fitted (initial path {L0} m). Mass 1.2 kg both legs (approximate). "
-            "Origin ischial tuberosity (6 cm posterior, 6 cm below the hip), insertion "
-            "posterior proximal tibia/fibula 4.5 cm below the knee, 2.5 cm posterior."),
-        muscle("GMAX", 3000.0, 0.14, 1.6, [
-            node("trunk", [hip_on_hat[0] + 0.08, 0.10]),
-            node("trunk", [hip_on_hat[0] - 0.05, 0.06], "sliding"),
-            node("thigh", [th - 0.16, 0.03])],
-            "Gluteus maximus, uniarticular hip extensor. F_max 3000 N: upper end of 2650-3000 "
-            "N (Pandy-like re-implementations; unchecked against Pandy et al. 1990's tables). L_opt 0.14 m: Delp 1990 (three parts 0.142-0.147 m). "
-            + lit + ": L_slack ~0.13-0.15 m; here fitted (initial path {L0} m). "
-            "Mass 1.6 kg both legs (approximate). Origin posterior ilium/sacrum (10 cm "
-            "behind, 8 cm above the hip), then a SLIDING node 6 cm behind and 5 cm below the "
-            "hip (wrap over the ischial tuberosity / posterior hip; this model's choice: with a "
-            "straight line the moment arm changes sign at ~75 deg of hip flexion, with it it "
-            "stays ~4.4 cm at 90 deg), insertion gluteal tuberosity / iliotibial tract 16 cm "
-            "below the hip, 3 cm posterior."),
-    ]
-    # initial l~ targets: extensors near or slightly above optimum in the upright pose so they
-    # stay inside the force-producing range both in a squat and near takeoff
-    calibrate_strength(lump_legs(muscles))
-    targets = {"SOL": 1.1, "GAS": 1.05, "OPF": 1.1, "TA": 0.85, "VAS": 0.68, "RF": 0.9,
-               "HAMS": 0.85, "GMAX": 0.72}
+    muscles = gait10_muscles(sh, th, hip_on_hat, ankle_on_foot, patella, gmax_wrap)
     spec = {
         "name": "human",
         "source": "Human squat jumper after Pandy, Zajac, Sim & Levine 1990 (J Biomech 23:1185) "
@@ -1051,6 +1225,12 @@ def write(spec, check=False):
 def main(argv):
     """`make_models.py` writes every model; `make_models.py --check` writes nothing and exits 1
     if a model file differs from what this script generates (edit the script, not the file)."""
+    if "--fit-gmax" in argv[1:]:
+        fit_gmax_wrap()
+        return 0
+    if "--fit-patella" in argv[1:]:
+        fit_patellar_ligament()
+        return 0
     check = "--check" in argv[1:]
     builders = {"human": human, "human-full": human_full, "ostrich": ostrich, "fish": fish}
     ok = all([write(b(), check) for b in builders.values()])

@@ -116,7 +116,7 @@ FIELDS = {
     "muscle": ({"name", "max_force", "optimal_length", "slack_length", "nodes"},
                {"max_velocity", "mass", "strain_max", "min_segment_fraction", "fl_min",
                 "fl_max", "fv_max", "fp_max", "activation_dynamics", "initial_activation",
-                "tendon_strain", "fibre_damping",
+                "tendon_strain", "fibre_damping", "curves",
                 "source"}),
     "node": ({"body", "point"}, {"kind", "s"}),
     "measure": ({"name", "body", "point"}, set()),

@@ -165,24 +165,6 @@ def mass_once(spec):
 TENDON_STRAIN = 0.04
 
 
-# Shape of the human's torque-angle curves, calibrated per muscle group by
-# `python3 tools/models/calibrate_strength.py --fit-shape` (on the model generated with every
-# factor 1) against the one-leg dynamometry of men aged 18-25 (Anderson, Madigan & Nussbaum 2007,
-# J Biomech 40:3105, Table 3): for each group, on a grid (w 1.0-4.0 by 0.25, s 0.60-1.30 by
-# 0.05), the pair whose isometric curve with its best force scale is closest to twice the data
-# (least squares relative to the data peak, where the data are above half their peak).
-#   w: effective optimal fibre length = w x the literature L_opt (the width of the curve);
-#      max_velocity = 10 / w L_opt/s keeps the literature fibres' absolute 10 L_opt/s.
-#   s: relaxed-fibre length l~ at the middle of the functional range (where the curve peaks).
-# Fitted (rms residual of the group's curve, of the data peak): plantarflexors w 4.0 (the grid's
-# edge: the data are broader still), s 0.70 (0.052); dorsiflexor w 1.0, s 1.30 (the edge;
-# 0.340); knee extensors w 2.25, s 0.85 (0.019); hip extensors w 1.25, s 1.10 (0.088).
-HUMAN_FIBRE_SCALE = {"SOL": 4.0, "GAS": 4.0, "OPF": 4.0, "TA": 1.0, "VAS": 2.25, "RF": 2.25,
-                     "HAMS": 1.25, "GMAX": 1.25}
-HUMAN_RELAXED_AT_MID = {"SOL": 0.70, "GAS": 0.70, "OPF": 0.70, "TA": 1.30, "VAS": 0.85,
-                        "RF": 0.85, "HAMS": 1.10, "GMAX": 1.10}
-
-
 def finish_compliant(spec, poses, relaxed_at_mid=None, fibre_scale=None):
     """Give every muscle a compliant tendon and its literature fibres: L_opt as given (the
     literature value), max_velocity 10 L_opt/s (the default), tendon_strain TENDON_STRAIN, and
@@ -218,12 +200,9 @@ def finish_compliant(spec, poses, relaxed_at_mid=None, fibre_scale=None):
         m["source"] = (m["source"].replace("{L0}", f"{lengths[0]:.3f}").replace("{lt}", "see below")
                        + f" Compliant tendon (tools/models/make_models.py, finish_compliant): "
                        + (f"literature L_opt {lit} m and 10 L_opt/s; " if w == 1.0 else
-                          (f"CALIBRATED effective L_opt {lopt} m = {w:g} x the literature {lit} m "
-                           f"(HUMAN_FIBRE_SCALE: the width of the measured torque-angle curve), "
-                           if m["name"] in HUMAN_FIBRE_SCALE else
-                           f"effective L_opt {lopt} m = {w:g} x the literature {lit} m "
-                           f"(HUMAN_FULL_FIBRE_SCALE: this model's choice, not calibrated), ")
-                          + f"max_velocity {10.0 / w:.4g} L_opt/s keeps the literature fibres' "
+                          f"effective L_opt {lopt} m = {w:g} x the literature {lit} m "
+                          f"(HUMAN_FULL_FIBRE_SCALE: this model's choice, not calibrated), "
+                          f"max_velocity {10.0 / w:.4g} L_opt/s keeps the literature fibres' "
                           f"{10 * lit:.2f} m/s; ")
                        + f"path length {lo:.3f}-{hi:.3f} m "
                        f"over the functional range (excursion {span:.2f} L_opt); slack "
@@ -237,8 +216,6 @@ def relaxed_note(name, s_mid):
     """Where a muscle's relaxed length at mid-range comes from, for its source."""
     if s_mid == 1.0:
         return ""
-    if name in HUMAN_RELAXED_AT_MID:
-        return " (calibrated: HUMAN_RELAXED_AT_MID)"
     return " (HUMAN_FULL_RELAXED_AT_MID: this model's choice, not calibrated)"
 
 
@@ -269,39 +246,6 @@ def lump_legs(muscles):
         m["max_force"] = r4(LEGS * f)
         m["source"] += (f" F_max x{LEGS:g} for the two lumped legs ({f:g} N per leg; see LEGS in "
                         f"tools/models/make_models.py).")
-    return muscles
-
-
-# Force scale of each human muscle group, fitted so that the model's isometric torque-angle
-# curves (both legs, full activation, the other joints at the initial pose) are closest to
-# twice the one-leg maximum voluntary torque of men aged 18-25 (Anderson, Madigan & Nussbaum
-# 2007, Table 3) by `python3 tools/models/calibrate_strength.py TORQUE.csv --fit` on the model
-# with HUMAN_FIBRE_SCALE and HUMAN_RELAXED_AT_MID: --fit-shape's scale of each group (fitted
-# with the other groups unchanged) times the scale `--fit` then finds with every group's shape
-# in place (plantarflexors 0.759 x 1.046, dorsiflexor 1.056 x 0.568, knee extensors 0.816 x
-# 0.999, hip extensors 0.532 x 1.000: the passive moments of the reshaped antagonists move the
-# dorsiflexor's curve). Inside a group the forces keep the ratios
-# of their Pandy-like values. None of these numbers was chosen for the jump it produces.
-HUMAN_STRENGTH_SCALE = {
-    "plantarflexors": (("SOL", "GAS", "OPF"), 0.794),
-    "dorsiflexor": (("TA",), 0.600),
-    "knee extensors": (("VAS", "RF"), 0.815),
-    "hip extensors": (("GMAX", "HAMS"), 0.532),
-}
-
-
-def calibrate_strength(muscles):
-    """Scale the lumped forces by HUMAN_STRENGTH_SCALE, with the calibration in each source."""
-    scale = {m: (g, k) for g, (ms, k) in HUMAN_STRENGTH_SCALE.items() for m in ms}
-    for m in muscles:
-        g, k = scale[m["name"]]
-        f = m["max_force"]
-        m["max_force"] = r4(round(k * f))
-        m["source"] += (f" CALIBRATED: F_max {m['max_force']:g} N (both legs) = {k:g} x {f:g} N, "
-                        f"the {g}' force scale that fits the model's isometric torque-angle curve "
-                        f"to twice the one-leg dynamometry of men aged 18-25 (Anderson, Madigan & "
-                        f"Nussbaum 2007, J Biomech 40:3105, Table 3; tools/models/"
-                        f"calibrate_strength.py, HUMAN_STRENGTH_SCALE in make_models.py).")
     return muscles
 
 
@@ -551,13 +495,14 @@ def finish_gait10(spec):
         m["optimal_length"] = r4(lo_s / c)
         m["slack_length"] = r4(ls_s + lo_s * c - lo_s / c)
         m["tendon_strain"] = TENDON_STRAIN_MILLARD
+        m["curves"] = "millard2012"
         m["activation_dynamics"] = dict(G10_ACTIVATION)
         m["mass"] = G10_MASS[m["name"]]
         m["source"] += (
             f" Per leg in the source: F_max {f:g} N, L_opt {lopt:g} m, L_slack {lslack:g} m, "
             f"pennation {math.degrees(pen):.0f} deg, 10 L_opt/s, activation 0.01 s and "
-            f"deactivation 0.04 s, tendon strain 0.049 at F_max (OpenSim's Millard 2012 "
-            f"tendon curve). Path: the source's points in this model's frames "
+            f"deactivation 0.04 s, OpenSim's Millard 2012 curves with their defaults (curves "
+            f"millard2012; tendon strain 0.049 at F_max). Path: the source's points in this model's frames "
             f"(make_models.py gait10_point; via points as sliding nodes). Scaled to this "
             f"skeleton as OpenSim's scale tool does: musculotendon length {here:.4f} m here "
             f"against {lmt:.4f} m in the source's default pose (OpenSim 4.6), so L_opt and "
@@ -592,7 +537,7 @@ def finish_human(spec, compliant=True, relaxed_at_mid=None, fibre_scale=None):
 
 
 def human_spec(patella=None, gmax_wrap=None):
-    """The human before its tendons are fitted: segments, joints and the calibrated forces."""
+    """The human before its muscles are finished: segments, joints and the GAIT10 muscles."""
     # segment frames: foot local x points to the toes, local y up. Shank, thigh and trunk:
     # local x runs along the segment from the distal joint to the proximal end, so an upright
     # segment has angle pi/2 and its local +y axis points backwards (-x, posterior).
@@ -656,28 +601,23 @@ def human_spec(patella=None, gmax_wrap=None):
     muscles = gait10_muscles(sh, th, hip_on_hat, ankle_on_foot, patella, gmax_wrap)
     spec = {
         "name": "human",
-        "source": "Human squat jumper after Pandy, Zajac, Sim & Levine 1990 (J Biomech 23:1185) "
-        "as used in the paper (section 4.1, Figure 3): 4 planar segments (foot, shank, thigh, "
-        "HAT), 3 hinges, 8 Hill muscles (SOL, GAS, OPF, TA, VAS, RF, HAMS, GMAX), VAS sliding "
-        "over the knee (RF also slides over the same patella node and GMAX over a posterior "
-        "hip node, this model's additions), Toe-Ground friction joint at the toe. Segment inertial data from the "
-        "van Soest/Bobbert 4-segment model, both legs lumped, so every actuator stands for "
-        "both legs (Pandy et al. 1990's and Anderson & Pandy 1999's own tables could not be "
-        "consulted). Strength CALIBRATED to dynamometry: the peak forces (the ratios inside "
-        "each group from Pandy-like re-implementations, unchecked), effective fibre lengths "
-        "and slack lengths of the plantarflexors, dorsiflexor, knee and hip extensors are "
-        "fitted so that the isometric torque-angle curves match twice the one-leg maximum "
-        "voluntary torque of men aged 18-25 (Anderson, Madigan & Nussbaum 2007, J Biomech "
-        "40:3105, Table 3; tools/models/calibrate_strength.py; HUMAN_STRENGTH_SCALE, "
-        "HUMAN_FIBRE_SCALE, HUMAN_RELAXED_AT_MID in tools/models/make_models.py; model "
-        "against data: docs/validation/human_strength.svg). Literature optimal fibre lengths "
-        "from Delp et al. 1990 (OpenSim gait2392) quoted from memory (the GMAX values were "
-        "cross-checked against a gait2392 parameter listing, the others not); attachment "
-        "points chosen to give textbook moment arms (see each muscle, unchanged by the "
-        "calibration); compliant tendons (4% strain at F_max, van Soest & Bobbert 1993). "
-        "Starts upright: foot flat, knee 5 deg flexed, trunk "
-        "3 deg forward. Faces +x. Generated by tools/models/make_models.py, checked by "
-        "tools/models/check_models.py.",
+        "source": "Human jumper: 4 planar segments (foot, shank, thigh, HAT) with the segment "
+        "inertial data of the van Soest/Bobbert 4-segment model, both legs lumped, 3 hinges, "
+        "and every muscle of OpenSim's gait10dof18musc (opensim-org/opensim-models, "
+        "Models/Gait10dof18musc; Delp et al. 1990 parameters): SOL, GAS, TA, VAS, RF, HAMS, "
+        "BFSH, GMAX, ILPSO, each with the source's peak force (doubled for the two legs), "
+        "optimal fibre length, tendon slack length, pennation (as the equivalent parallel "
+        "fibre), top speed 10 L_opt/s, activation and deactivation time constants 0.01 and "
+        "0.04 s and OpenSim's Millard 2012 curves (curves millard2012, compliant tendons "
+        "strained 0.049 at F_max); paths from the same model's points, scaled to this "
+        "skeleton as OpenSim's scale tool does (the pin-knee points of SCONE's H0914M at the "
+        "knee; VAS and RF slide over a node at the femoral condyles, the paper's VAS; GMAX's "
+        "pelvic via point placed for Rajagopal et al. 2016's wrapped moment arm). Nothing is "
+        "fitted to dynamometry: docs/VALIDATION.md (issue 29) checks it against Anderson, "
+        "Madigan & Nussbaum 2007. Every value's source is in its muscle or body (GAIT10 and "
+        "finish_gait10 in tools/models/make_models.py). Toe-Ground friction joint at the toe. "
+        "Starts upright: foot flat, knee 5 deg flexed, trunk 3 deg forward. Faces +x. "
+        "Generated by tools/models/make_models.py, checked by tools/models/check_models.py.",
         "bodies": bodies,
         "joints": joints,
         "ground": {"friction_body": "foot",
@@ -724,8 +664,8 @@ LUMBAR_BEHIND_AXIS = 0.05
 SHOULDER_RANGE = (-50.0, 120.0)
 # The shoulder flexors' path changes by 0.8 literature L_opt over SHOULDER_RANGE, which would
 # leave them on their passive limb with the arms hanging (l~ 1.25) and without active force
-# above 90 deg: their effective fibres are twice the literature's (as HUMAN_FIBRE_SCALE widens
-# the leg muscles' curves) and relaxed at l~ 0.9 at the middle of the range, so that hanging
+# above 90 deg: their effective fibres are twice the literature's (as the calibrated human of
+# issue 12 widened its leg muscles' curves) and relaxed at l~ 0.9 at the middle of the range, so that hanging
 # arms are relaxed (l~ 1.03). This model's choice, not calibrated: no shoulder dynamometry
 # was at hand.
 HUMAN_FULL_FIBRE_SCALE = {"SFLEX": 2.0}
@@ -859,8 +799,8 @@ def human_full():
 
 HUMAN_FULL_SOURCE = (
     "The human (models/human.json) with arms and a bendable spine, the report's future work: "
-    "feet, shanks, thighs and the 8 leg muscles as in the human (strength calibrated to "
-    "dynamometry); the human's HAT split by de Leva's (1996) male mass fractions into a pelvis "
+    "feet, shanks, thighs and the 9 leg muscles as in the human (gait10dof18musc's, see the "
+    "human); the human's HAT split by de Leva's (1996) male mass fractions into a pelvis "
     "(lower trunk), a torso (middle and upper trunk with the head) and both arms lumped with "
     "the elbow locked straight, with the HAT's total mass and height. A lumbar joint (L3/L4, at "
     "the omphalion) with the erector spinae (ES) and the abdominals (ABD); a shoulder joint "

@@ -231,7 +231,8 @@ fn a_human_toppling_forward_without_a_flight_scores_no_distance() {
 }
 
 fn human() -> Arc<strand_sim::Model> {
-    Arc::new(strand_sim::Model::from_json_str(include_str!("../../../models/human.json")).unwrap())
+    // the model the human fixtures were found on (see common::calibrated_human)
+    common::calibrated_human()
 }
 
 #[test]

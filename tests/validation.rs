@@ -32,8 +32,7 @@ const JUMP_PARAMS: [f64; 54] = [
 
 /// The human calibrated to dynamometry (issue 12), the built-in human before issue 29: the
 /// massless-strand regression below replays controls found on it.
-const CALIBRATED_HUMAN: &str =
-    include_str!("../crates/jump-opt/tests/fixtures/human_calibrated.json");
+const CALIBRATED_HUMAN: &str = include_str!("../crates/jump-opt/tests/fixtures/human_calibrated.json");
 
 fn human() -> Model {
     Model::from_json_str(HUMAN).expect("models/human.json")
@@ -142,7 +141,9 @@ fn co_contraction_holds_the_model_standing_for_one_second() {
     // Found by `validate static` (a 12 x 30 CMA-ES over one constant per muscle, model order) on
     // the human of issue 29: measured max CoM |dy| 18.4 mm, |dx| 20.9 mm over 1 s (on the
     // calibrated human of issue 12: 0.8 and 2.2 mm).
-    let u = [0.4396, 0.1654, 0.7287, 0.8966, 1.0000, 0.7362, 0.0000, 0.2579, 0.0000];
+    let u = [
+        0.4396, 0.1654, 0.7287, 0.8966, 1.0000, 0.7362, 0.0000, 0.2579, 0.0000,
+    ];
     let model = Arc::new(human());
     let mut sim = Simulator::new(model.clone());
     let c0 = observe::center_of_mass(&model, sim.state());

@@ -172,7 +172,8 @@ fn a_muscle_on_one_body_is_warned_about() {
         .iter_mut()
         .find(|m| m["name"] == "TA")
         .unwrap();
-    ta["nodes"][1] = json!({"body": "shank", "point": [0.0, 0.02]});
+    // TA's insertion moved onto the shank, where its origin and its retinaculum node lie
+    ta["nodes"][2] = json!({"body": "shank", "point": [0.0, 0.02]});
     let path = t.join("one-body.json");
     write_json(&path, &human);
     let r = run_ok(t.path(), &["models", path.to_str().unwrap()]);

@@ -134,12 +134,11 @@ fn the_readme_gives_the_com_dip_with_the_outputs_sign() {
         }
     }
     assert!(columns >= 2, "the README's CoM dip columns: {columns}");
-    for prose in ["CoM dips of 0."] {
-        assert!(
-            !readme.contains(prose),
-            "README says `{prose}`: the output's dips are negative"
-        );
-    }
+    let prose = "CoM dips of 0.";
+    assert!(
+        !readme.contains(prose),
+        "README says `{prose}`: the output's dips are negative"
+    );
 }
 
 /// The README's opening says how long the first build takes, before its first command runs.

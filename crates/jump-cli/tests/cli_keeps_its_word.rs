@@ -9,10 +9,13 @@ use serde_json::json;
 
 // Meaningless model files -------------------------------------------------------------------
 
+/// A case of a meaningless model: its name, how it spoils the model, what the error must say.
+type Spoiled = (&'static str, fn(&mut serde_json::Value), &'static [&'static str]);
+
 #[test]
 fn meaningless_model_files_are_refused_with_exit_2_and_the_likely_mistake() {
     let t = TempDir::new("meaningless_model_files_are_refused_with_exit_2");
-    let cases: [(&str, fn(&mut serde_json::Value), &[&str]); 5] = [
+    let cases: [Spoiled; 5] = [
         (
             "air",
             |m| m["bodies"][0]["position"] = json!([0.0, 2.03]),

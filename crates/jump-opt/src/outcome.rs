@@ -42,7 +42,7 @@ impl RolloutStopReason {
 /// How a rollout whose step failed with `e` stopped: a solver failure, or diverged for every
 /// other failure (a numerical blow-up, a post-stabilisation that could not project, a hinge gap
 /// or ground penetration above 1 mm left by a step, a state that does not fit the model). Both
-/// score [`JumpSettings::failure_penalty`].
+/// score [`JumpSettings::failure_penalty`](crate::rollout::JumpSettings::failure_penalty).
 pub fn stop_reason(e: &StepError) -> RolloutStopReason {
     match e {
         StepError::SolverFailed { .. } => RolloutStopReason::SolverFailed,

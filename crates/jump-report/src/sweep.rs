@@ -386,7 +386,7 @@ fn sweep_y_range(pts: &[(f64, f64)]) -> Option<(f64, f64)> {
     let (lo, hi) = ys.fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), y| {
         (lo.min(y), hi.max(y))
     });
-    if !(lo <= hi) {
+    if lo > hi {
         return None;
     }
     let mid = 0.5 * (lo + hi);

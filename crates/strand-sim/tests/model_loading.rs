@@ -221,9 +221,7 @@ fn angles_beyond_two_pi_are_refused_as_degrees() {
         "{e}"
     );
     // 2 pi itself is an angle.
-    let m = GOOD
-        .replace("\"angle\": 1.5707963267948966", "\"angle\": 1.5707963267948966")
-        .replace("[0.5, 2.5]", "[-6.283185307179586, 6.283185307179586]");
+    let m = GOOD.replace("[0.5, 2.5]", "[-6.283185307179586, 6.283185307179586]");
     Model::from_json_str(&m).expect("limits of +-2 pi load");
 }
 

@@ -611,18 +611,7 @@ impl MuscleParams {
             lo -= step;
             tries += 1;
         }
-        for _ in 0..200 {
-            let mid = 0.5 * (lo + hi);
-            if mid <= lo || mid >= hi {
-                break;
-            }
-            if resid(mid) > 0.0 {
-                lo = mid;
-            } else {
-                hi = mid;
-            }
-        }
-        0.5 * (lo + hi)
+        bisect(lo, hi, resid)
     }
 
     /// [`Self::equilibrium_fibre_length`] of a pennated fibre: `f_T = (a f_L + f_P) cos alpha`,
@@ -637,27 +626,16 @@ impl MuscleParams {
                 .0;
             ft - (a * self.force_length(lm) + self.passive(lm)) * g.cos
         };
-        let mut hi = self.pennate(mtu_length - self.slack_length).fibre;
+        let hi = self.pennate(mtu_length - self.slack_length).fibre;
         if resid(hi) >= 0.0 {
             return hi.max(self.shortest_active_length()).max(shortest);
         }
-        let mut lo = shortest;
+        let lo = shortest;
         if resid(lo) <= 0.0 {
             // Even at its shortest the fibre out-pulls the tendon: it stays there.
             return lo;
         }
-        for _ in 0..200 {
-            let mid = 0.5 * (lo + hi);
-            if mid <= lo || mid >= hi {
-                break;
-            }
-            if resid(mid) > 0.0 {
-                lo = mid;
-            } else {
-                hi = mid;
-            }
-        }
-        0.5 * (lo + hi)
+        bisect(lo, hi, resid)
     }
 
     /// Tendon elastic energy of a strand of length `mtu_length` (m) with fibre `fibre`, J:
@@ -767,4 +745,22 @@ impl MuscleParams {
         let (u, a, tau) = self.activation_tau(u, a);
         (u + (a - u) * (-h / tau).exp()).clamp(0.0, 1.0)
     }
+}
+
+/// The root of `resid` between `lo` (where it is positive) and `hi` (where it is not), by
+/// bisection to the last representable midpoint (at most 200 halvings): the midpoint of the
+/// final bracket.
+fn bisect(mut lo: f64, mut hi: f64, resid: impl Fn(f64) -> f64) -> f64 {
+    for _ in 0..200 {
+        let mid = 0.5 * (lo + hi);
+        if mid <= lo || mid >= hi {
+            break;
+        }
+        if resid(mid) > 0.0 {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+    }
+    0.5 * (lo + hi)
 }

@@ -116,7 +116,7 @@ FIELDS = {
     "muscle": ({"name", "max_force", "optimal_length", "slack_length", "nodes"},
                {"max_velocity", "mass", "strain_max", "min_segment_fraction", "fl_min",
                 "fl_max", "fv_max", "fp_max", "activation_dynamics", "initial_activation",
-                "tendon_strain", "fibre_damping",
+                "tendon_strain", "fibre_damping", "curves", "pennation",
                 "source"}),
     "node": ({"body", "point"}, {"kind", "s"}),
     "measure": ({"name", "body", "point"}, set()),
@@ -359,7 +359,11 @@ def muscle_curves(m, lt):
 
 
 def ltilde(m, L):
-    return (L - m["slack_length"]) / m["optimal_length"]
+    """The normalised fibre length with the tendon at its slack length; a pennated fibre
+    (constant thickness L_opt sin(pennation), as OpenSim's) is longer than its projection."""
+    along = L - m["slack_length"]
+    h = m["optimal_length"] * math.sin(m.get("pennation", 0.0))
+    return math.copysign(math.hypot(along, h), along) / m["optimal_length"]
 
 
 # --------------------------------------------------------------------------------------------

@@ -165,24 +165,6 @@ def mass_once(spec):
 TENDON_STRAIN = 0.04
 
 
-# Shape of the human's torque-angle curves, calibrated per muscle group by
-# `python3 tools/models/calibrate_strength.py --fit-shape` (on the model generated with every
-# factor 1) against the one-leg dynamometry of men aged 18-25 (Anderson, Madigan & Nussbaum 2007,
-# J Biomech 40:3105, Table 3): for each group, on a grid (w 1.0-4.0 by 0.25, s 0.60-1.30 by
-# 0.05), the pair whose isometric curve with its best force scale is closest to twice the data
-# (least squares relative to the data peak, where the data are above half their peak).
-#   w: effective optimal fibre length = w x the literature L_opt (the width of the curve);
-#      max_velocity = 10 / w L_opt/s keeps the literature fibres' absolute 10 L_opt/s.
-#   s: relaxed-fibre length l~ at the middle of the functional range (where the curve peaks).
-# Fitted (rms residual of the group's curve, of the data peak): plantarflexors w 4.0 (the grid's
-# edge: the data are broader still), s 0.70 (0.052); dorsiflexor w 1.0, s 1.30 (the edge;
-# 0.340); knee extensors w 2.25, s 0.85 (0.019); hip extensors w 1.25, s 1.10 (0.088).
-HUMAN_FIBRE_SCALE = {"SOL": 4.0, "GAS": 4.0, "OPF": 4.0, "TA": 1.0, "VAS": 2.25, "RF": 2.25,
-                     "HAMS": 1.25, "GMAX": 1.25}
-HUMAN_RELAXED_AT_MID = {"SOL": 0.70, "GAS": 0.70, "OPF": 0.70, "TA": 1.30, "VAS": 0.85,
-                        "RF": 0.85, "HAMS": 1.10, "GMAX": 1.10}
-
-
 def finish_compliant(spec, poses, relaxed_at_mid=None, fibre_scale=None):
     """Give every muscle a compliant tendon and its literature fibres: L_opt as given (the
     literature value), max_velocity 10 L_opt/s (the default), tendon_strain TENDON_STRAIN, and
@@ -200,6 +182,8 @@ def finish_compliant(spec, poses, relaxed_at_mid=None, fibre_scale=None):
     relaxed_at_mid = relaxed_at_mid or {}
     fibre_scale = fibre_scale or {}
     for m, lengths in functional_path_lengths(spec, poses):
+        if "tendon_strain" in m:
+            continue  # finished from its source (finish_h0914)
         lo, hi = min(lengths), max(lengths)
         lit = m["optimal_length"]
         w = fibre_scale.get(m["name"], 1.0)
@@ -216,12 +200,9 @@ def finish_compliant(spec, poses, relaxed_at_mid=None, fibre_scale=None):
         m["source"] = (m["source"].replace("{L0}", f"{lengths[0]:.3f}").replace("{lt}", "see below")
                        + f" Compliant tendon (tools/models/make_models.py, finish_compliant): "
                        + (f"literature L_opt {lit} m and 10 L_opt/s; " if w == 1.0 else
-                          (f"CALIBRATED effective L_opt {lopt} m = {w:g} x the literature {lit} m "
-                           f"(HUMAN_FIBRE_SCALE: the width of the measured torque-angle curve), "
-                           if m["name"] in HUMAN_FIBRE_SCALE else
-                           f"effective L_opt {lopt} m = {w:g} x the literature {lit} m "
-                           f"(HUMAN_FULL_FIBRE_SCALE: this model's choice, not calibrated), ")
-                          + f"max_velocity {10.0 / w:.4g} L_opt/s keeps the literature fibres' "
+                          f"effective L_opt {lopt} m = {w:g} x the literature {lit} m "
+                          f"(HUMAN_FULL_FIBRE_SCALE: this model's choice, not calibrated), "
+                          f"max_velocity {10.0 / w:.4g} L_opt/s keeps the literature fibres' "
                           f"{10 * lit:.2f} m/s; ")
                        + f"path length {lo:.3f}-{hi:.3f} m "
                        f"over the functional range (excursion {span:.2f} L_opt); slack "
@@ -235,8 +216,6 @@ def relaxed_note(name, s_mid):
     """Where a muscle's relaxed length at mid-range comes from, for its source."""
     if s_mid == 1.0:
         return ""
-    if name in HUMAN_RELAXED_AT_MID:
-        return " (calibrated: HUMAN_RELAXED_AT_MID)"
     return " (HUMAN_FULL_RELAXED_AT_MID: this model's choice, not calibrated)"
 
 
@@ -270,39 +249,6 @@ def lump_legs(muscles):
     return muscles
 
 
-# Force scale of each human muscle group, fitted so that the model's isometric torque-angle
-# curves (both legs, full activation, the other joints at the initial pose) are closest to
-# twice the one-leg maximum voluntary torque of men aged 18-25 (Anderson, Madigan & Nussbaum
-# 2007, Table 3) by `python3 tools/models/calibrate_strength.py TORQUE.csv --fit` on the model
-# with HUMAN_FIBRE_SCALE and HUMAN_RELAXED_AT_MID: --fit-shape's scale of each group (fitted
-# with the other groups unchanged) times the scale `--fit` then finds with every group's shape
-# in place (plantarflexors 0.759 x 1.046, dorsiflexor 1.056 x 0.568, knee extensors 0.816 x
-# 0.999, hip extensors 0.532 x 1.000: the passive moments of the reshaped antagonists move the
-# dorsiflexor's curve). Inside a group the forces keep the ratios
-# of their Pandy-like values. None of these numbers was chosen for the jump it produces.
-HUMAN_STRENGTH_SCALE = {
-    "plantarflexors": (("SOL", "GAS", "OPF"), 0.794),
-    "dorsiflexor": (("TA",), 0.600),
-    "knee extensors": (("VAS", "RF"), 0.815),
-    "hip extensors": (("GMAX", "HAMS"), 0.532),
-}
-
-
-def calibrate_strength(muscles):
-    """Scale the lumped forces by HUMAN_STRENGTH_SCALE, with the calibration in each source."""
-    scale = {m: (g, k) for g, (ms, k) in HUMAN_STRENGTH_SCALE.items() for m in ms}
-    for m in muscles:
-        g, k = scale[m["name"]]
-        f = m["max_force"]
-        m["max_force"] = r4(round(k * f))
-        m["source"] += (f" CALIBRATED: F_max {m['max_force']:g} N (both legs) = {k:g} x {f:g} N, "
-                        f"the {g}' force scale that fits the model's isometric torque-angle curve "
-                        f"to twice the one-leg dynamometry of men aged 18-25 (Anderson, Madigan & "
-                        f"Nussbaum 2007, J Biomech 40:3105, Table 3; tools/models/"
-                        f"calibrate_strength.py, HUMAN_STRENGTH_SCALE in make_models.py).")
-    return muscles
-
-
 def muscle(name, fmax, lopt, mass, nodes, source, vmax=None):
     m = {"name": name, "max_force": fmax, "optimal_length": lopt, "slack_length": 0.0}
     if vmax is not None:
@@ -314,6 +260,221 @@ def muscle(name, fmax, lopt, mass, nodes, source, vmax=None):
 
 
 # --------------------------------------------------------------------------------------------
+# The human's leg muscles: SCONE's Human0914, muscle by muscle
+# --------------------------------------------------------------------------------------------
+# Every leg muscle of the human is one muscle of Human0914, the model of SCONE's standing high
+# jump tutorial (opensim-org/SCONE, scenarios/Tutorials/data/Human0914.osim; CC BY 3.0, by Ajay
+# Seth, reduced by Frank C. Anderson, closely based on Delp et al. 1990 (IEEE TBME 37:757) and
+# the gait2392 model of Thelen, Seth, Anderson and Delp). Replayed in OpenSim 4.6, SCONE's
+# published solution of that tutorial takes off from a crouch at 1.79 m/s. Its values per leg:
+# F_max N, L_opt m, L_slack m, pennation at L_opt rad; every muscle 10 L_opt/s, activation and
+# deactivation time constants 0.01 and 0.04 s, Millard2012EquilibriumMuscle with OpenSim's
+# default curves (the Thelen-style shape tags in that file are not read by OpenSim: tendon
+# strain 0.049 at F_max, fibre damping 0.1), all of which the muscles here take unchanged
+# (curves millard2012, pennation as OpenSim's constant-thickness pennation). The path of each
+# is the source's points (OpenSim body, x forward and y up in its frame) in the same order,
+# with the kind of node it becomes here (a via point = a sliding node: the material slides
+# through it); conditional points are left out (the fit takes their effect into account).
+H0914_SOURCE = ("SCONE's Human0914 (opensim-org/SCONE, scenarios/Tutorials/data/Human0914.osim, "
+                "CC BY 3.0: A. Seth and F. C. Anderson after Delp et al. 1990 and gait2392)")
+# name: (OpenSim muscle, F_max, L_opt, L_slack, pennation, joints crossed, source path)
+HUMAN0914 = {
+    "SOL": ("soleus_r", 5137.0, 0.05, 0.25, 0.43633231, ("ankle",),
+            [("tibia", (-0.0024, -0.1533), "attached"), ("calcn", (0.0, 0.031), "attached")]),
+    "GAS": ("gastroc_r", 2500.0, 0.09, 0.36, 0.29670597, ("knee", "ankle"),
+            [("femur", (-0.019, -0.3929), "attached"), ("calcn", (0.0, 0.031), "attached")]),
+    "TA": ("tib_ant_r", 3000.0, 0.098, 0.223, 0.08726646, ("ankle",),
+           [("tibia", (0.0179, -0.1624), "attached"), ("tibia", (0.0329, -0.3951), "sliding"),
+            ("calcn", (0.1166, 0.0178), "attached")]),
+    "VAS": ("vasti_r", 5000.0, 0.107, 0.116, 0.05235988, ("knee",),
+            [("femur", (0.029, -0.1924), "attached"), ("femur", (0.0343, -0.403), "sliding"),
+             ("tibia", (0.0234582, 0.0275151), "attached")]),
+    "HAMS": ("hamstrings_r", 2700.0, 0.109, 0.326, 0.0, ("hip", "knee"),
+             [("pelvis", (-0.12596, -0.10257), "attached"),
+              ("tibia", (-0.0234, -0.0563), "attached")]),
+    "GMAX": ("glut_max_r", 1944.0, 0.147, 0.127, 0.0, ("hip",),
+             [("pelvis", (-0.1349, 0.0176), "attached"), ("pelvis", (-0.1376, -0.052), "sliding"),
+              ("femur", (-0.0426, -0.053), "sliding"), ("femur", (-0.0156, -0.1016), "attached")]),
+    "ILPSO": ("iliopsoas_r", 2342.0, 0.1, 0.16, 0.13962634, ("hip",),
+              [("pelvis", (-0.0647, 0.0887), "attached"), ("pelvis", (-0.0238, -0.057), "sliding"),
+               ("femur", (0.0016, -0.0507), "sliding"), ("femur", (-0.0188, -0.0597), "attached")]),
+}
+H0914_ROLE = {
+    "SOL": "Soleus (with the other uniarticular plantarflexors, as the source lumps them), "
+           "uniarticular plantarflexor",
+    "GAS": "Gastrocnemius, knee flexor and plantarflexor",
+    "TA": "Tibialis anterior, dorsiflexor",
+    "VAS": "Vasti, uniarticular knee extensor",
+    "HAMS": "Hamstrings, hip extensor and knee flexor",
+    "GMAX": "Gluteus maximus, hip extensor",
+    "ILPSO": "Iliopsoas, hip flexor",
+}
+# The source's frames in its default pose (every coordinate 0; OpenSim 4.6): the hip in the
+# pelvis, the knee (the tibia's origin at full extension; the source's knee also translates a
+# few mm with flexion, a pin here) in the femur, the ankle in the tibia and in the calcaneus.
+H0914_HIP_IN_PELVIS = (-0.0707, -0.0661)
+H0914_KNEE_IN_FEMUR = (-0.0045, -0.3958)
+H0914_ANKLE_IN_TIBIA = (0.0, -0.43)
+H0914_ANKLE_IN_CALCN = (0.0488, 0.042)
+# This model's nodes (body, point in its frame, m), one per source point, fitted to the
+# source's musculotendon lengths and moment arms over the jumping range by
+# `python3 tools/models/make_models.py --fit-paths` (tools/models/fit_paths.py, against
+# docs/validation/human0914_paths.csv from tools/models/human0914_reference.py and OpenSim
+# 4.6), starting from the source's points carried into these frames (h0914_point). The two
+# biarticular muscles span this model's thigh (0.485 m, the source's 0.396 m) or shank (0.458
+# m, 0.430 m): their moment arms are fitted with the length free by a constant, and that
+# constant, this skeleton's longer bones, is added to their tendon slack length (finish_h0914),
+# so that the fibres sit where the source's do at every angle. The fit's residuals are in
+# docs/VALIDATION.md (issue 29) and docs/validation/human_paths.csv/.svg
+# (`make_models.py --path-table`).
+H0914_FITTED = {
+    "SOL": [("shank", (0.0479, 0.0023)), ("foot", (-0.1087, 0.0392))],
+    "GAS": [("thigh", (-0.2273, 0.0154)), ("foot", (-0.1088, 0.0396))],
+    "TA": [("shank", (0.0475, -0.0184)), ("shank", (-0.1939, -0.0324)), ("foot", (0.0044, 0.032))],
+    "VAS": [("thigh", (-0.0483, -0.0353)), ("thigh", (-0.2192, -0.0409)), ("shank", (0.2419, -0.0451))],
+    "HAMS": [("trunk", (-0.3775, 0.0541)), ("shank", (0.2092, 0.0281))],
+    "GMAX": [("trunk", (-0.2604, 0.0639)), ("trunk", (-0.333, 0.0595)), ("thigh", (0.18, 0.042)),
+             ("thigh", (0.1217, 0.0129))],
+    "ILPSO": [("trunk", (-0.1822, -0.0052)), ("trunk", (-0.3292, -0.045)), ("thigh", (0.1809, -0.0049)),
+              ("thigh", (0.1678, 0.0169))],
+}
+# Muscle masses, both legs, kg: the human's earlier approximations (Ward et al. 2009 cadaver
+# masses scaled up for a young adult, approximate), not in the source (OpenSim's muscles are
+# massless). The source's lumped forces are larger than one muscle's (its soleus carries the
+# other plantarflexors), so m = rho F_max L_opt / sigma would give kilograms of strands on the
+# shanks: not used.
+H0914_MASS = {"SOL": 0.7, "GAS": 0.55, "TA": 0.25, "VAS": 2.4, "HAMS": 1.2, "GMAX": 1.6,
+              "ILPSO": 0.6}
+TENDON_STRAIN_MILLARD = 0.049
+H0914_ACTIVATION = {"tau_act": 0.01, "tau_deact": 0.04}
+
+
+def h0914_point(body, p, sh, th, hip_on_hat, ankle_on_foot):
+    """A Human0914 point, (x forward, y up) in its body's frame, in this model's segment frame:
+    the long axis scaled by the ratio of the segment lengths (thigh 0.485 / 0.396 m, shank
+    0.458 / 0.430 m; the pelvis and the foot unscaled), the antero-posterior offset kept. The
+    fit's starting point (fit_paths.py)."""
+    if body == "pelvis":
+        return "trunk", [hip_on_hat[0] + (p[1] - H0914_HIP_IN_PELVIS[1]),
+                         -(p[0] - H0914_HIP_IN_PELVIS[0])]
+    if body == "femur":
+        k = 2 * th / -H0914_KNEE_IN_FEMUR[1]
+        return "thigh", [-th + k * (p[1] - H0914_KNEE_IN_FEMUR[1]),
+                         -(p[0] - H0914_KNEE_IN_FEMUR[0])]
+    if body == "tibia":
+        k = 2 * sh / -H0914_ANKLE_IN_TIBIA[1]
+        return "shank", [-sh + k * (p[1] - H0914_ANKLE_IN_TIBIA[1]), -p[0]]
+    if body == "calcn":
+        return "foot", [ankle_on_foot[0] + p[0] - H0914_ANKLE_IN_CALCN[0],
+                        ankle_on_foot[1] + p[1] - H0914_ANKLE_IN_CALCN[1]]
+    raise ValueError(body)
+
+
+def h0914_muscles(sh, th, hip_on_hat, ankle_on_foot, fitted=True):
+    """The human's leg muscles from HUMAN0914 with their fitted nodes (or, `fitted=False`,
+    the source's points carried into this model's frames, the fit's start); the lengths and
+    forces are finished by finish_h0914."""
+    out = []
+    for name, (oname, f, lopt, lslack, pen, crossed, path) in HUMAN0914.items():
+        if fitted:
+            pts = H0914_FITTED[name]
+        else:
+            pts = [h0914_point(b, p, sh, th, hip_on_hat, ankle_on_foot) for b, p, _ in path]
+        nodes = [node(b, q, kind) for (b, q), (_, _, kind) in zip(pts, path)]
+        m = muscle(name, f, lopt, 0.0, nodes, f"{H0914_ROLE[name]}: {H0914_SOURCE}, {oname}.")
+        m["_h0914"] = name
+        out.append(m)
+    return out
+
+
+def path_offsets(spec):
+    """{muscle: mean over the reference grid of (this model's musculotendon length - the
+    source's)} for the HUMAN0914 muscles of `spec`, with fit_paths' error figures."""
+    import fit_paths
+    ref = fit_paths.read_reference()
+    model = Model(spec)
+    out = {}
+    for m in spec["muscles"]:
+        if m["name"] not in HUMAN0914:
+            continue
+        oname, crossed = HUMAN0914[m["name"]][0], HUMAN0914[m["name"]][5]
+        samples = ref[oname]
+        poses = fit_paths.Poses(model, samples)
+        nodes = [(n["body"], n["point"]) for n in m["nodes"]]
+        out[m["name"]] = fit_paths.path_error(poses, samples, crossed, nodes)
+    return out
+
+
+def finish_h0914(spec):
+    """Lengths, forces and dynamics of the HUMAN0914 muscles of `spec`, in place: the source's
+    F_max (x LEGS for the two lumped legs), L_opt, pennation, 10 L_opt/s, activation dynamics
+    and curves; its L_slack, plus, for the biarticular HAMS and GAS, the mean by which this
+    skeleton's path is longer than the source's (path_offsets)."""
+    offsets = path_offsets(spec)
+    for m in spec["muscles"]:
+        name = m.pop("_h0914", None)
+        if name is None:
+            continue
+        oname, f, lopt, lslack, pen, crossed, _ = HUMAN0914[name]
+        rms_r, rms_l, mean_l = offsets[name]
+        biarticular = len(crossed) > 1
+        m["max_force"] = r4(LEGS * f)
+        m["optimal_length"] = lopt
+        m["slack_length"] = r4(lslack + mean_l) if biarticular else lslack
+        m["tendon_strain"] = TENDON_STRAIN_MILLARD
+        m["curves"] = "millard2012"
+        m["pennation"] = pen
+        m["activation_dynamics"] = dict(H0914_ACTIVATION)
+        m["mass"] = H0914_MASS[name]
+        joints = ", ".join(crossed)
+        length = (f"with its length free by a constant: this model's path is {100 * mean_l:.1f} "
+                  f"cm longer (mean; rms {100 * rms_l:.1f} cm) on the longer bones here, which "
+                  f"the tendon takes: slack {lslack:g} + {mean_l:.4f} = {m['slack_length']} m, "
+                  f"so the fibre lengths are the source's"
+                  if biarticular else
+                  f"length within {100 * rms_l:.2f} cm rms (mean {100 * mean_l:+.2f} cm): the "
+                  f"source's slack length unchanged")
+        m["source"] += (
+            f" Per leg in the source: F_max {f:g} N, L_opt {lopt:g} m, L_slack {lslack:g} m, "
+            f"pennation {pen:g} rad ({math.degrees(pen):.0f} deg), 10 L_opt/s, activation "
+            f"0.01 s and deactivation 0.04 s, OpenSim's Millard 2012 curves with their defaults "
+            f"(curves millard2012; tendon strain 0.049 at F_max), all unchanged here. Path: "
+            f"nodes fitted to the source's musculotendon length and moment arms about the "
+            f"{joints} over the jumping range, OpenSim 4.6 (make_models.py --fit-paths, "
+            f"H0914_FITTED): moment arms within {100 * rms_r:.2f} cm rms, {length}. Both legs "
+            f"lumped: F_max {m['max_force']:g} N = {LEGS:g} x {f:g}. Mass {m['mass']:g} kg both "
+            f"legs (approximate, make_models.py H0914_MASS).")
+    return spec
+
+
+def fit_h0914_paths():
+    """Fit every HUMAN0914 muscle's nodes (fit_paths.fit_muscle) and print H0914_FITTED."""
+    import fit_paths
+    ref = fit_paths.read_reference()
+    spec = human_spec(fitted=False)
+    model = Model(spec)
+    out = {}
+    for m in spec["muscles"]:
+        name = m["name"]
+        oname, crossed = HUMAN0914[name][0], HUMAN0914[name][5]
+        nodes0 = [(n["body"], n["point"]) for n in m["nodes"]]
+        nodes, (rms_r, rms_l, mean_l) = fit_paths.fit_muscle(model, ref[oname], crossed, nodes0,
+                                                             offset_free=len(crossed) > 1)
+        print(f"# {name}: moment arms rms {100 * rms_r:.2f} cm, length rms {100 * rms_l:.2f} cm "
+              f"(mean {100 * mean_l:+.2f} cm)", flush=True)
+        out[name] = [(b, tuple(p)) for b, p in nodes]
+    print("H0914_FITTED = {")
+    for name, nodes in out.items():
+        print(f"    {name!r}: {nodes!r},")
+    print("}")
+    return out
+
+
+# The default pose of the source (every coordinate 0) in this model's joint angles.
+H0914_DEFAULT_POSE = {"ankle": PI2, "knee": 0.0, "hip": 0.0}
+
+
+# --------------------------------------------------------------------------------------------
 # Human (Pandy et al. 1990 muscle set; van Soest / Bobbert segment data, both legs lumped)
 # --------------------------------------------------------------------------------------------
 def human(compliant=True):
@@ -322,17 +483,22 @@ def human(compliant=True):
 
 
 def finish_human(spec, compliant=True, relaxed_at_mid=None, fibre_scale=None):
-    """Tendon and slack lengths for every muscle (the calibrated shapes of the leg muscles by
-    name, and the given extra shapes; other muscles keep their literature fibres and l~ = 1 at
-    the middle of their range), then the strands' mass taken out of the segments."""
-    if compliant:
-        return mass_once(finish_compliant(spec, [], {**HUMAN_RELAXED_AT_MID, **(relaxed_at_mid or {})},
-                                          {**HUMAN_FIBRE_SCALE, **(fibre_scale or {})}))
-    return mass_once(finish_functional(spec, []))
+    """The leg muscles' lengths from their source (finish_h0914); the other muscles (the
+    human-full's arms and trunk) a compliant tendon with their literature fibres and l~ = 1 at
+    the middle of their range, or the given shapes; then the strands' mass taken out of the
+    segments. `compliant=False`: every muscle's rigid-tendon fit (finish_functional, for the
+    validation's rigid-tendon variant)."""
+    if not compliant:
+        for m in spec["muscles"]:
+            m.pop("_h0914", None)
+        return mass_once(finish_functional(spec, []))
+    finish_h0914(spec)
+    return mass_once(finish_compliant(spec, [], relaxed_at_mid or {}, fibre_scale or {}))
 
 
-def human_spec():
-    """The human before its tendons are fitted: segments, joints and the calibrated forces."""
+def human_spec(fitted=True):
+    """The human before its muscles are finished: segments, joints and the HUMAN0914 muscles
+    (their fitted nodes, or with `fitted=False` the fit's start)."""
     # segment frames: foot local x points to the toes, local y up. Shank, thigh and trunk:
     # local x runs along the segment from the distal joint to the proximal end, so an upright
     # segment has angle pi/2 and its local +y axis points backwards (-x, posterior).
@@ -393,117 +559,27 @@ def human_spec():
          "limits": [-2.44, 0.44]},
     ]
 
-    # attachment points (local coordinates, see the frames above; +y = posterior on the
-    # shank/thigh/trunk, +y = up on the foot)
-    heel = ["foot", [-0.105, 0.035]]  # calcaneal tuberosity: 4.5 cm behind, 1.5 cm below the ankle
-    patella = ["thigh", [-th - 0.03, -0.04]]  # patella pulley: 4 cm anterior, 3 cm distal of the axis
-    tibial_tub = ["shank", [sh - 0.09, -0.045]]  # tibial tuberosity line, 9 cm below the knee axis
-
-    lit = "Literature (Delp et al. 1990 lower-limb model, per leg, quoted from memory)"
-    muscles = [
-        muscle("SOL", 4235.0, 0.05, 0.7, [
-            node("shank", [0.09, 0.03]), node(*heel)],
-            "Soleus, uniarticular plantarflexor. F_max 4235 N: Pandy-like lumped value "
-            "(Pandy-like re-implementations; unchecked against Pandy et al. 1990's tables). L_opt 0.05 m: Delp 1990 (some Pandy-type models use a shorter "
-            "~0.03 m, not verified; not used). " + lit +
-            ": L_slack ~0.25 m; here fitted to this geometry (initial path {L0} m). Mass 0.7 kg both legs (Ward et al. 2009 cadaver ~0.28 kg/leg, scaled "
-            "up for a young adult; approximate). Origin posterior shank, insertion calcaneus."),
-        muscle("GAS", 3590.0, 0.06, 0.55, [
-            node("thigh", [-th + 0.02, 0.02]), node(*heel)],
-            "Gastrocnemius (medial+lateral), biarticular knee flexor / plantarflexor. F_max "
-            "3590 N: Pandy-like lumped value (Pandy-like re-implementations; unchecked against Pandy et al. 1990's tables). L_opt 0.06 m: Delp 1990 "
-            "(medial head 0.060, lateral 0.064). " + lit + ": L_slack ~0.39 m; here fitted "
-            "(initial path {L0} m). Mass 0.55 kg both legs (approximate). Origin "
-            "posterior femoral condyles, insertion calcaneus (shared Achilles insertion)."),
-        muscle("OPF", 2500.0, 0.04, 0.6, [
-            node("shank", [-0.05, 0.025]), node("foot", [-0.095, 0.02])],
-            "Other plantarflexors (tibialis posterior, peronei, long toe flexors) lumped. "
-            "F_max 2500 N: chosen inside the 1400-3000 N range of Pandy-like models (Pandy-like "
-            "re-implementations; unchecked against Pandy et al. 1990's tables). L_opt 0.04 m: rough force-weighted mean of Delp 1990 (tib. post. "
-            "0.031, FHL 0.043, FDL 0.034, peroneus longus 0.049, brevis 0.050); UNSURE of "
-            "Pandy 1990's own value. Literature L_slack ~0.31-0.38 m; here fitted (initial "
-            "path {L0} m). Mass 0.6 kg both legs (approximate). Moment arm made "
-            "~3-3.5 cm (larger than the real ~1-2 cm of these muscles, as in lumped models)."),
-        muscle("TA", 2000.0, 0.098, 0.25, [
-            node("shank", [0.08, -0.035]), node("foot", [-0.02, 0.03])],
-            "Tibialis anterior (dorsiflexor). F_max 2000 N: chosen inside the 1400-2370 N "
-            "range (Pandy-like re-implementations; unchecked against Pandy et al. 1990's tables). L_opt 0.098 m: Delp 1990. " + lit + ": L_slack "
-            "~0.22 m; here fitted (initial path {L0} m). Mass 0.25 kg both legs "
-            "(approximate). Origin anterior tibia, insertion dorsum of the foot (medial "
-            "cuneiform / 1st metatarsal base, here 4 cm in front of the ankle; the extensor "
-            "retinaculum is not modelled)."),
-        muscle("VAS", 6000.0, 0.09, 2.4, [
-            node("thigh", [0.0, -0.045]), node(patella[0], patella[1], "sliding"),
-            node(*tibial_tub)],
-            "Vasti (lateralis, medialis, intermedius) lumped, uniarticular knee extensor. "
-            "F_max 6000 N: upper end of 5400-6000 N (Pandy-like re-implementations; unchecked against Pandy et al. 1990's tables). L_opt 0.09 m: "
-            "Delp 1990 vasti 0.084-0.089 m. Literature L_slack ~0.13-0.16 m; here fitted "
-            "(initial path {L0} m). Mass 2.4 kg both legs (Ward et al. 2009 ~0.8 "
-            "kg/leg cadaver, scaled; approximate). Origin anterior femoral shaft, a SLIDING "
-            "node (frictionless pulley) at the patella on the front of the knee, insertion at "
-            "the tibial tuberosity (patellar ligament), as in the paper (Figure 3)."),
-        muscle("RF", 1200.0, 0.084, 0.35, [
-            node("trunk", [hip_on_hat[0] + 0.04, -0.05]),
-            node(patella[0], patella[1], "sliding"), node(*tibial_tub)],
-            "Rectus femoris, biarticular hip flexor / knee extensor. F_max 1200 N: upper end "
-            "of 930-1200 N (Pandy-like re-implementations; unchecked against Pandy et al. 1990's tables). L_opt 0.084 m: Delp 1990. " + lit +
-            ": L_slack ~0.35 m; here fitted (initial path {L0} m). Mass 0.35 kg both "
-            "legs (approximate). Origin anterior inferior iliac spine (5 cm anterior, 4 cm "
-            "above the hip); like VAS it slides over the patella (sliding node) to the tibial "
-            "tuberosity, so its knee moment arm does not collapse in flexion (this sliding "
-            "node is this model's choice; the paper mentions only VAS sliding)."),
-        muscle("HAMS", 2700.0, 0.10, 1.2, [
-            node("trunk", [hip_on_hat[0] - 0.06, 0.06]), node("shank", [sh - 0.045, 0.025])],
-            "Hamstrings (semimembranosus, semitendinosus, biceps femoris long head) lumped, "
-            "biarticular hip extensor / knee flexor. F_max 2700 N: upper end of 2350-2700 N "
-            "(Pandy-like re-implementations; unchecked against Pandy et al. 1990's tables). L_opt 0.10 m: rough force-weighted mean of Delp 1990 "
-            "(SM 0.080, BFlh 0.109, ST 0.201). " + lit + ": L_slack ~0.34-0.36 m; here "
-            "fitted (initial path {L0} m). Mass 1.2 kg both legs (approximate). "
-            "Origin ischial tuberosity (6 cm posterior, 6 cm below the hip), insertion "
-            "posterior proximal tibia/fibula 4.5 cm below the knee, 2.5 cm posterior."),
-        muscle("GMAX", 3000.0, 0.14, 1.6, [
-            node("trunk", [hip_on_hat[0] + 0.08, 0.10]),
-            node("trunk", [hip_on_hat[0] - 0.05, 0.06], "sliding"),
-            node("thigh", [th - 0.16, 0.03])],
-            "Gluteus maximus, uniarticular hip extensor. F_max 3000 N: upper end of 2650-3000 "
-            "N (Pandy-like re-implementations; unchecked against Pandy et al. 1990's tables). L_opt 0.14 m: Delp 1990 (three parts 0.142-0.147 m). "
-            + lit + ": L_slack ~0.13-0.15 m; here fitted (initial path {L0} m). "
-            "Mass 1.6 kg both legs (approximate). Origin posterior ilium/sacrum (10 cm "
-            "behind, 8 cm above the hip), then a SLIDING node 6 cm behind and 5 cm below the "
-            "hip (wrap over the ischial tuberosity / posterior hip; this model's choice: with a "
-            "straight line the moment arm changes sign at ~75 deg of hip flexion, with it it "
-            "stays ~4.4 cm at 90 deg), insertion gluteal tuberosity / iliotibial tract 16 cm "
-            "below the hip, 3 cm posterior."),
-    ]
-    # initial l~ targets: extensors near or slightly above optimum in the upright pose so they
-    # stay inside the force-producing range both in a squat and near takeoff
-    calibrate_strength(lump_legs(muscles))
-    targets = {"SOL": 1.1, "GAS": 1.05, "OPF": 1.1, "TA": 0.85, "VAS": 0.68, "RF": 0.9,
-               "HAMS": 0.85, "GMAX": 0.72}
+    muscles = h0914_muscles(sh, th, hip_on_hat, ankle_on_foot, fitted)
     spec = {
         "name": "human",
-        "source": "Human squat jumper after Pandy, Zajac, Sim & Levine 1990 (J Biomech 23:1185) "
-        "as used in the paper (section 4.1, Figure 3): 4 planar segments (foot, shank, thigh, "
-        "HAT), 3 hinges, 8 Hill muscles (SOL, GAS, OPF, TA, VAS, RF, HAMS, GMAX), VAS sliding "
-        "over the knee (RF also slides over the same patella node and GMAX over a posterior "
-        "hip node, this model's additions), Toe-Ground friction joint at the toe. Segment inertial data from the "
-        "van Soest/Bobbert 4-segment model, both legs lumped, so every actuator stands for "
-        "both legs (Pandy et al. 1990's and Anderson & Pandy 1999's own tables could not be "
-        "consulted). Strength CALIBRATED to dynamometry: the peak forces (the ratios inside "
-        "each group from Pandy-like re-implementations, unchecked), effective fibre lengths "
-        "and slack lengths of the plantarflexors, dorsiflexor, knee and hip extensors are "
-        "fitted so that the isometric torque-angle curves match twice the one-leg maximum "
-        "voluntary torque of men aged 18-25 (Anderson, Madigan & Nussbaum 2007, J Biomech "
-        "40:3105, Table 3; tools/models/calibrate_strength.py; HUMAN_STRENGTH_SCALE, "
-        "HUMAN_FIBRE_SCALE, HUMAN_RELAXED_AT_MID in tools/models/make_models.py; model "
-        "against data: docs/validation/human_strength.svg). Literature optimal fibre lengths "
-        "from Delp et al. 1990 (OpenSim gait2392) quoted from memory (the GMAX values were "
-        "cross-checked against a gait2392 parameter listing, the others not); attachment "
-        "points chosen to give textbook moment arms (see each muscle, unchanged by the "
-        "calibration); compliant tendons (4% strain at F_max, van Soest & Bobbert 1993). "
-        "Starts upright: foot flat, knee 5 deg flexed, trunk "
-        "3 deg forward. Faces +x. Generated by tools/models/make_models.py, checked by "
-        "tools/models/check_models.py.",
+        "source": "Human jumper: 4 planar segments (foot, shank, thigh, HAT) with the segment "
+        "inertial data of the van Soest/Bobbert 4-segment model, both legs lumped, 3 hinges, "
+        "and every leg muscle of SCONE's Human0914, the model of SCONE's standing high jump "
+        "(opensim-org/SCONE, scenarios/Tutorials/data/Human0914.osim, CC BY 3.0; Delp et al. "
+        "1990 / gait2392): SOL, GAS, TA, VAS, HAMS, GMAX, ILPSO, each with the source's peak "
+        "force (doubled for the two legs), optimal fibre length, tendon slack length, "
+        "pennation, top speed 10 L_opt/s, activation and deactivation time constants 0.01 and "
+        "0.04 s and OpenSim's Millard 2012 curves (curves millard2012, compliant tendons "
+        "strained 0.049 at F_max); paths fitted to the source's musculotendon lengths and "
+        "moment arms as OpenSim 4.6 computes them over the jumping range (hip 0-110, knee "
+        "0-120, ankle -30..40 deg; the biarticular HAMS and GAS with their length free by a "
+        "constant that their tendon takes); VAS slides over a node at the femoral condyles, "
+        "the paper's VAS. Nothing is fitted to dynamometry: docs/VALIDATION.md (issue 29) "
+        "checks it against Anderson, Madigan & Nussbaum 2007. Every value's source is in its "
+        "muscle or body (HUMAN0914 and finish_h0914 in tools/models/make_models.py). "
+        "Toe-Ground friction joint at the toe. "
+        "Starts upright: foot flat, knee 5 deg flexed, trunk 3 deg forward. Faces +x. "
+        "Generated by tools/models/make_models.py, checked by tools/models/check_models.py.",
         "bodies": bodies,
         "joints": joints,
         "ground": {"friction_body": "foot",
@@ -550,8 +626,8 @@ LUMBAR_BEHIND_AXIS = 0.05
 SHOULDER_RANGE = (-50.0, 120.0)
 # The shoulder flexors' path changes by 0.8 literature L_opt over SHOULDER_RANGE, which would
 # leave them on their passive limb with the arms hanging (l~ 1.25) and without active force
-# above 90 deg: their effective fibres are twice the literature's (as HUMAN_FIBRE_SCALE widens
-# the leg muscles' curves) and relaxed at l~ 0.9 at the middle of the range, so that hanging
+# above 90 deg: their effective fibres are twice the literature's (as the calibrated human of
+# issue 12 widened its leg muscles' curves) and relaxed at l~ 0.9 at the middle of the range, so that hanging
 # arms are relaxed (l~ 1.03). This model's choice, not calibrated: no shoulder dynamometry
 # was at hand.
 HUMAN_FULL_FIBRE_SCALE = {"SFLEX": 2.0}
@@ -685,8 +761,8 @@ def human_full():
 
 HUMAN_FULL_SOURCE = (
     "The human (models/human.json) with arms and a bendable spine, the report's future work: "
-    "feet, shanks, thighs and the 8 leg muscles as in the human (strength calibrated to "
-    "dynamometry); the human's HAT split by de Leva's (1996) male mass fractions into a pelvis "
+    "feet, shanks, thighs and the 7 leg muscles as in the human (SCONE's Human0914's, see the "
+    "human); the human's HAT split by de Leva's (1996) male mass fractions into a pelvis "
     "(lower trunk), a torso (middle and upper trunk with the head) and both arms lumped with "
     "the elbow locked straight, with the HAT's total mass and height. A lumbar joint (L3/L4, at "
     "the omphalion) with the erector spinae (ES) and the abdominals (ABD); a shoulder joint "
@@ -1051,6 +1127,13 @@ def write(spec, check=False):
 def main(argv):
     """`make_models.py` writes every model; `make_models.py --check` writes nothing and exits 1
     if a model file differs from what this script generates (edit the script, not the file)."""
+    if "--fit-paths" in argv[1:]:
+        fit_h0914_paths()
+        return 0
+    if "--path-table" in argv[1:]:
+        import fit_paths
+        fit_paths.write_table(human_spec(), HUMAN0914)
+        return 0
     check = "--check" in argv[1:]
     builders = {"human": human, "human-full": human_full, "ostrich": ostrich, "fish": fish}
     ok = all([write(b(), check) for b in builders.values()])

@@ -9,7 +9,8 @@ use jump_opt::rollout::{JumpProblem, JumpSettings, RolloutStopReason};
 use std::sync::Arc;
 
 fn human() -> Arc<strand_sim::Model> {
-    Arc::new(strand_sim::Model::from_json_str(include_str!("../../../models/human.json")).unwrap())
+    // the model the human fixtures were found on (see common::calibrated_human)
+    common::calibrated_human()
 }
 
 fn problem() -> JumpProblem {

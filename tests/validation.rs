@@ -12,27 +12,38 @@ use strand_sim::{observe, Model, Simulator, State};
 
 const HUMAN: &str = include_str!("../models/human.json");
 
-/// Best parameters of `jump optimize human --seed 1` (default settings) on the human of
-/// gait10dof18musc's muscles (issue 29), as reported after the half-step check: muscle-major in
-/// model order SOL, GAS, TA, VAS, RF, HAMS, BFSH, GMAX, ILPSO. Any jump would do for the
-/// convergence tests; this one dips 0.013 m (CoM) and takes off at 0.263 s at 0.72 m/s
-/// (H 1.91926 m).
+/// Best parameters of `jump optimize human --seed 2` (default settings) on the calibrated human
+/// (issue 12), as reported after the half-step check: muscle-major in model order SOL, GAS,
+/// OPF, TA, VAS, RF, HAMS, GMAX. Any jump would do for the convergence tests; this one sinks
+/// 0.198 m (CoM) and takes off at 0.762 s at 1.07 m/s (H 1.90908 m; 1.91026 m at h = 0.25 ms).
 #[rustfmt::skip]
-const JUMP_PARAMS: [f64; 54] = [
-    -2.5577116463456626, 1.567883345950949, -0.37150068113316964, -0.5818704854644812, 0.5602457168239063, -0.43602073720870804,
-    -1.0481605101523035, 2.2350438107782176, 0.23294332491786887, 1.854712764134871, -0.5351457812182823, -0.34458624890986994,
-    -1.703725926008926, -0.5994204742601146, -0.26455737890706654, 0.06952844612857467, 0.8371199113680429, 2.4054503364675957,
-    -1.5161101064458073, 1.0101749167872733, 0.8953059854549121, 1.6943532181804515, -0.28221623037987653, -2.088082889467995,
-    -0.8067583634947756, 0.598944971129259, 0.8893498988812585, -1.0612415993293394, -0.08324306255167058, -1.0579081572916604,
-    3.3033492318617044, -2.1542035373403254, 0.027914532620230248, 1.2257590189432541, 0.8767806607304256, -0.02737088505493579,
-    1.289379013967377, -1.6680218697775644, -0.6206827349587881, -0.995567486334688, 0.28487141464041776, 0.817704038770402,
-    -0.05103564987445064, -0.17900472663188444, 1.047460653432156, 1.3423396148051425, 1.5063719663514843, 2.433257645757251,
-    -1.8196321871882328, 1.547823281859064, 1.0917560787584053, 1.2412008055021027, 0.2271766391319402, 1.3681998425498416,
+const JUMP_PARAMS: [f64; 48] = [
+    -1.020562639729941, -2.0428381915595564, -0.4719437044349477, 1.2774326160642937, 3.5093770661447663, -0.7376001430674829,
+    0.738538507675436, -1.5448338590036546, -0.2975217068049719, 0.7507339553890356, 2.503887943969824, 0.729193666094136,
+    -1.4804817844704847, -1.6005950201157557, -0.6317714294519581, 0.36776569078123017, 2.748888930152698, 2.0722507497475515,
+    -0.026665582026793977, 1.8846911878640782, 0.135175884863048, -0.47363056003284515, -1.7538128157865083, -1.3435480784314575,
+    0.661184176112409, -1.0355620048647611, -1.2874350594355433, 2.1176522230715107, 3.618732419807737, 1.810556791001449,
+    0.15282665352872243, 1.1613066746461196, -0.6692254834287141, 0.8889184506852095, 1.8727116328919364, 1.093267957483639,
+    1.3510408284653628, 0.5107965273362781, 2.814723857441458, -0.636407922933264, -1.6172543723807133, -0.7526561021735927,
+    0.42190930300513685, 1.2904208175457308, -0.019112468424309914, 1.1097239012624263, -0.5926426036074405, -0.8800118711458577,
 ];
 
-/// The human calibrated to dynamometry (issue 12), the built-in human before issue 29: the
-/// massless-strand regression below replays controls found on it.
-const CALIBRATED_HUMAN: &str = include_str!("../crates/jump-opt/tests/fixtures/human_calibrated.json");
+/// Best parameters of `jump optimize human --seed 1` (default settings) of the model before the
+/// strength calibration, at the time of docs/VALIDATION.md, muscle-major in model order SOL, GAS, OPF, TA, VAS, RF, HAMS, GMAX.
+/// Any jump would do for the convergence tests; this one (compliant tendons, 2026-12-14)
+/// squatted 0.18 m and took off at 0.458 s on the model before the strength calibration
+/// (docs/VALIDATION.md row 3a); on the calibrated human it still jumps (H 1.915 m, apex).
+#[rustfmt::skip]
+const OLD_OPTIMUM_PARAMS: [f64; 48] = [
+    -0.47533975693914754, -1.2419012566215595, 1.316117934127473, 2.984456454222883, -1.878693336853372, -0.7346771043261293,
+    -1.4646220039330542, -2.0800447029747406, 0.47576757697260286, 2.5321091898368713, 0.000955836794140047, -1.7468681416402332,
+    -2.3537021438802146, -0.6685414865406992, 2.160372980249968, 0.2758233039333977, 2.571167690759546, 0.11178812227466217,
+    1.2303631337070033, 2.833749068301303, -1.5697351604355554, -1.262759419867016, -0.4430082313812862, 0.526499225789816,
+    -1.436879126284333, -3.2468980252859785, 5.168416903285465, 0.15297604852288682, -1.0300903712735439, 1.4714054048306928,
+    -0.6045840908007768, -0.014810173076675981, 3.232409732940273, 1.9144187710005167, 1.878448237449371, 1.6807256467792677,
+    -3.018792331371057, -1.2581712781008405, -0.7635390328311663, -1.084672681775444, -0.9447814587989753, 0.20798991233356418,
+    0.3251160769164697, -3.4679277423984103, 3.0353620286787457, 2.6100433092255093, -1.384938688583013, -1.3918893741002527,
+];
 
 fn human() -> Model {
     Model::from_json_str(HUMAN).expect("models/human.json")
@@ -139,11 +150,8 @@ fn passive_collapse_neither_penetrates_nor_creates_energy() {
 #[test]
 fn co_contraction_holds_the_model_standing_for_one_second() {
     // Found by `validate static` (a 12 x 30 CMA-ES over one constant per muscle, model order) on
-    // the human of issue 29: measured max CoM |dy| 18.4 mm, |dx| 20.9 mm over 1 s (on the
-    // calibrated human of issue 12: 0.8 and 2.2 mm).
-    let u = [
-        0.4396, 0.1654, 0.7287, 0.8966, 1.0000, 0.7362, 0.0000, 0.2579, 0.0000,
-    ];
+    // the calibrated human: measured max CoM |dy| 0.8 mm, |dx| 2.2 mm over 1 s.
+    let u = [0.0847, 0.3650, 0.0674, 0.0000, 0.8196, 1.0000, 0.0000, 0.5427];
     let model = Arc::new(human());
     let mut sim = Simulator::new(model.clone());
     let c0 = observe::center_of_mass(&model, sim.state());
@@ -177,14 +185,15 @@ fn halving_the_step_changes_the_jump_height_by_less_than_2_mm() {
     );
 }
 
-/// With the controls of JUMP_PARAMS, at 0.3 s (just after its takeoff at 0.263 s). (On the
-/// calibrated human of issue 12 its seed-2 optimum was not monotone at a fixed time: see
-/// docs/VALIDATION.md, issue 12, "What is open".)
+/// With the controls of the old optimum (a smooth stance phase at 0.3 s on the calibrated
+/// human). The calibrated human's seed-2 optimum (JUMP_PARAMS) is not monotone there: its CoM
+/// at 0.3 s moves 1.73, 0.73 and 0.54 mm from h = 2 ms down to 0.25 ms and then 0.55 mm back
+/// at 0.125 ms (`validate convergence`; docs/VALIDATION.md, issue 12, "What is open").
 #[test]
 fn a_fixed_time_state_converges_when_the_step_is_halved() {
     let base = human();
     let p = JumpProblem::new(Arc::new(base.clone()), JumpSettings::default()).expect("problem");
-    let controls = p.controls(&JUMP_PARAMS).expect("controls");
+    let controls = p.controls(&OLD_OPTIMUM_PARAMS).expect("controls");
     let state_at = |h: f64| {
         let m = Arc::new(with_timestep(&base, h));
         let mut sim = Simulator::new(m.clone());
@@ -240,8 +249,7 @@ fn the_flight_is_ballistic() {
 }
 
 /// Regression test for a fixed engine bug (docs/VALIDATION.md, "Massless strands"; fixed by
-/// the 1 g `strand_mass_floor` default), on the calibrated human (CALIBRATED_HUMAN), where it
-/// was found: with every muscle mass set to 0
+/// the 1 g `strand_mass_floor` default): with every muscle mass set to 0
 /// (so the RF, VAS and GMAX sliding nodes carry only the 1e-6 kg `strand_mass_floor`), the
 /// optimiser found a control under which step 151 sends the RF sliding node's material speed to
 /// ~114 m/s, into its material-length floor. At commit 0265e97 + the working tree of 22:53 the
@@ -261,8 +269,7 @@ fn massless_strands_do_not_blow_up() {
         -0.42242645423338177, -0.6865178618269093, -0.053085116270976784, 0.3390390890690051, 0.4861046614698364, -0.06325246592580931,
         0.1498339616888772, -0.9542012383903062, -0.00905153023414662, 1.4237071116527478, 0.35354794753064345, 0.09278909748983652,
     ];
-    let calibrated = Model::from_json_str(CALIBRATED_HUMAN).expect("calibrated human");
-    let mut spec = calibrated.spec.clone();
+    let mut spec = human().spec.clone();
     for m in &mut spec.muscles {
         m.mass = 0.0;
     }

@@ -1,11 +1,5 @@
 #!/usr/bin/env python3
-"""Human joint strength against dynamometry: a check of the model, plotted against the data.
-
-Since issue 29 the human's muscles come from a published model (gait10dof18musc, see GAIT10
-in make_models.py) and nothing is fitted to these data: the default output checks each
-exertion's isometric torque at the data's peak angle against the data's mean +- 2 SD
-(SD_BAND). `--fit` and `--fit-shape` remain as the tools of the earlier calibration (issue 12)
-and are no longer used by make_models.py.
+"""Human joint strength against dynamometry: fit the peak forces, plot model against data.
 
 Data: Anderson, Madigan & Nussbaum 2007 (J Biomech 40:3105), Table 3, men aged 18-25: the
 maximum voluntary torque of one leg as a function of joint angle and angular velocity,
@@ -128,7 +122,7 @@ def model_torque(rows, key, q, omega, scale):
 # flexor in this model (RF; no iliopsoas) and knee flexion is made by HAMS and GAS, whose
 # forces the hip extension and plantarflexion fits already fix: both are reported, not fitted.
 GROUPS = {
-    "plantarflexors": (("SOL", "GAS"), ("ankle", "extension")),
+    "plantarflexors": (("SOL", "GAS", "OPF"), ("ankle", "extension")),
     "dorsiflexor": (("TA",), ("ankle", "flexion")),
     "knee extensors": (("VAS", "RF"), ("knee", "extension")),
     "hip extensors": (("GMAX", "HAMS"), ("hip", "extension")),
@@ -251,19 +245,13 @@ def fit_shape(model_path, validate):
     return result
 
 
-# The check's band: the data's mean +- this many SD of c1 (issue 29: the human's strength is a
-# check, not a fit, and passes inside the mean +- 2 SD).
-SD_BAND = 2.0
-
-
 def summary(rows, angles, scale):
-    """Per exertion: model and data at the data's peak angle, the data's mean +- SD_BAND SD
-    there, and the model's own peak."""
+    """Per exertion: model and data peak over the fit range, and the ratio at the data peak."""
     out = []
     for key in ANDERSON_2007:
         joint = key[0]
         c3 = math.degrees(ANDERSON_2007[key][0][2])
-        sd = SD_BAND * ANDERSON_2007[key][1] / ANDERSON_2007[key][0][0]
+        sd = ANDERSON_2007[key][1] / ANDERSON_2007[key][0][0]
         qs = angles[joint]
         q_at = min(qs, key=lambda q: abs(data_angle(joint, q) - c3))
         th = data_angle(joint, q_at)
@@ -286,7 +274,7 @@ def svg(rows, angles, scale, path):
              f'<rect width="100%" height="100%" fill="white"/>',
              f'<text x="10" y="18" font-size="13">Human model (both legs, full activation, '
              f'other joints at the initial pose) against 2 x Anderson, Madigan &amp; Nussbaum '
-             f'2007 (men 18-25, mean and +-2 SD of c1). Blue: model; black: data; grey: 2 SD band.'
+             f'2007 (men 18-25, mean and +-1 SD of c1). Blue: model; black: data; grey: SD band.'
              f'</text>']
 
     def panel(ix, iy, title, xs, model_ys, data_ys, band, xlabel, fit_xs=None):
@@ -333,8 +321,7 @@ def svg(rows, angles, scale, path):
         panel(i % 3, i // 3, f"{EXERTION_NAMES[key]}, isometric", xs,
               [model_torque(rows, key, q, 0.0, scale) for _, q in pts],
               [data_torque(key, x) for x in xs],
-              [(data_torque(key, x, c1=c1 - SD_BAND * sd), data_torque(key, x, c1=c1 + SD_BAND * sd))
-               for x in xs],
+              [(data_torque(key, x, c1=c1 - sd), data_torque(key, x, c1=c1 + sd)) for x in xs],
               xlabels[joint], [x for x in xs if in_fit_range(key, x)])
     omegas = sorted({k[3] for k in rows})
     for i, key in enumerate(keys):
@@ -347,8 +334,7 @@ def svg(rows, angles, scale, path):
         panel(i % 3, 2 + i // 3, f"{EXERTION_NAMES[key]}, concentric at {th:.0f} deg", ws,
               [model_torque(rows, key, q_at, w, scale) for w in ws],
               [data_torque(key, th, w) for w in ws],
-              [(data_torque(key, th, w, c1=c1 - SD_BAND * sd),
-                data_torque(key, th, w, c1=c1 + SD_BAND * sd))
+              [(data_torque(key, th, w, c1=c1 - sd), data_torque(key, th, w, c1=c1 + sd))
                for w in ws], "joint angular velocity, rad/s")
     parts.append("</svg>")
     with open(path, "w") as f:
@@ -373,7 +359,7 @@ def main(argv):
         for m in muscles:
             print(f"  {m:5s} x {scale[m]:.3f}: F_max {fmax[m]:.0f} -> {fmax[m] * scale[m]:.0f} N "
                   f"(both legs; {fmax[m] * scale[m] / LEGS:.0f} N per leg)")
-    print("exertion, data peak angle (deg), model, data (N m, both legs) [data +-2 SD], "
+    print("exertion, data peak angle (deg), model, data (N m, both legs) [data +-1 SD], "
           "model's own peak (angle, N m)")
     for name, th, m, d, lo, hi, bq, bm in summary(rows, angles, scale):
         flag = "inside" if lo <= m <= hi else "OUTSIDE"

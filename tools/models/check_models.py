@@ -102,6 +102,8 @@ ANNOTATIONS = {
         },
     },
 }
+# the human with Human0914's muscles (make_models.py human_h0914): the human's joints and poses
+ANNOTATIONS["human-h0914"] = ANNOTATIONS["human"]
 
 
 # --------------------------------------------------------------------------------------------

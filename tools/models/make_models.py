@@ -9,6 +9,10 @@ each muscle's `source` for comparison. Check the result with check_models.py.
 
 Usage:  python3 tools/models/make_models.py          (writes into models/)
         python3 tools/models/make_models.py --check  (exit 1 if a model file differs)
+        python3 tools/models/make_models.py --fit-paths   (fits human-h0914's paths to
+            docs/validation/human0914_paths.csv and prints H0914_FITTED; a few minutes)
+        python3 tools/models/make_models.py --path-table  (writes docs/validation/
+            human_paths.csv and .svg: human-h0914's paths beside OpenSim's Human0914)
 """
 
 import json
@@ -165,6 +169,24 @@ def mass_once(spec):
 TENDON_STRAIN = 0.04
 
 
+# Shape of the human's torque-angle curves, calibrated per muscle group by
+# `python3 tools/models/calibrate_strength.py --fit-shape` (on the model generated with every
+# factor 1) against the one-leg dynamometry of men aged 18-25 (Anderson, Madigan & Nussbaum 2007,
+# J Biomech 40:3105, Table 3): for each group, on a grid (w 1.0-4.0 by 0.25, s 0.60-1.30 by
+# 0.05), the pair whose isometric curve with its best force scale is closest to twice the data
+# (least squares relative to the data peak, where the data are above half their peak).
+#   w: effective optimal fibre length = w x the literature L_opt (the width of the curve);
+#      max_velocity = 10 / w L_opt/s keeps the literature fibres' absolute 10 L_opt/s.
+#   s: relaxed-fibre length l~ at the middle of the functional range (where the curve peaks).
+# Fitted (rms residual of the group's curve, of the data peak): plantarflexors w 4.0 (the grid's
+# edge: the data are broader still), s 0.70 (0.052); dorsiflexor w 1.0, s 1.30 (the edge;
+# 0.340); knee extensors w 2.25, s 0.85 (0.019); hip extensors w 1.25, s 1.10 (0.088).
+HUMAN_FIBRE_SCALE = {"SOL": 4.0, "GAS": 4.0, "OPF": 4.0, "TA": 1.0, "VAS": 2.25, "RF": 2.25,
+                     "HAMS": 1.25, "GMAX": 1.25}
+HUMAN_RELAXED_AT_MID = {"SOL": 0.70, "GAS": 0.70, "OPF": 0.70, "TA": 1.30, "VAS": 0.85,
+                        "RF": 0.85, "HAMS": 1.10, "GMAX": 1.10}
+
+
 def finish_compliant(spec, poses, relaxed_at_mid=None, fibre_scale=None):
     """Give every muscle a compliant tendon and its literature fibres: L_opt as given (the
     literature value), max_velocity 10 L_opt/s (the default), tendon_strain TENDON_STRAIN, and
@@ -182,8 +204,6 @@ def finish_compliant(spec, poses, relaxed_at_mid=None, fibre_scale=None):
     relaxed_at_mid = relaxed_at_mid or {}
     fibre_scale = fibre_scale or {}
     for m, lengths in functional_path_lengths(spec, poses):
-        if "tendon_strain" in m:
-            continue  # finished from its source (finish_h0914)
         lo, hi = min(lengths), max(lengths)
         lit = m["optimal_length"]
         w = fibre_scale.get(m["name"], 1.0)
@@ -200,9 +220,12 @@ def finish_compliant(spec, poses, relaxed_at_mid=None, fibre_scale=None):
         m["source"] = (m["source"].replace("{L0}", f"{lengths[0]:.3f}").replace("{lt}", "see below")
                        + f" Compliant tendon (tools/models/make_models.py, finish_compliant): "
                        + (f"literature L_opt {lit} m and 10 L_opt/s; " if w == 1.0 else
-                          f"effective L_opt {lopt} m = {w:g} x the literature {lit} m "
-                          f"(HUMAN_FULL_FIBRE_SCALE: this model's choice, not calibrated), "
-                          f"max_velocity {10.0 / w:.4g} L_opt/s keeps the literature fibres' "
+                          (f"CALIBRATED effective L_opt {lopt} m = {w:g} x the literature {lit} m "
+                           f"(HUMAN_FIBRE_SCALE: the width of the measured torque-angle curve), "
+                           if m["name"] in HUMAN_FIBRE_SCALE else
+                           f"effective L_opt {lopt} m = {w:g} x the literature {lit} m "
+                           f"(HUMAN_FULL_FIBRE_SCALE: this model's choice, not calibrated), ")
+                          + f"max_velocity {10.0 / w:.4g} L_opt/s keeps the literature fibres' "
                           f"{10 * lit:.2f} m/s; ")
                        + f"path length {lo:.3f}-{hi:.3f} m "
                        f"over the functional range (excursion {span:.2f} L_opt); slack "
@@ -216,6 +239,8 @@ def relaxed_note(name, s_mid):
     """Where a muscle's relaxed length at mid-range comes from, for its source."""
     if s_mid == 1.0:
         return ""
+    if name in HUMAN_RELAXED_AT_MID:
+        return " (calibrated: HUMAN_RELAXED_AT_MID)"
     return " (HUMAN_FULL_RELAXED_AT_MID: this model's choice, not calibrated)"
 
 
@@ -249,6 +274,39 @@ def lump_legs(muscles):
     return muscles
 
 
+# Force scale of each human muscle group, fitted so that the model's isometric torque-angle
+# curves (both legs, full activation, the other joints at the initial pose) are closest to
+# twice the one-leg maximum voluntary torque of men aged 18-25 (Anderson, Madigan & Nussbaum
+# 2007, Table 3) by `python3 tools/models/calibrate_strength.py TORQUE.csv --fit` on the model
+# with HUMAN_FIBRE_SCALE and HUMAN_RELAXED_AT_MID: --fit-shape's scale of each group (fitted
+# with the other groups unchanged) times the scale `--fit` then finds with every group's shape
+# in place (plantarflexors 0.759 x 1.046, dorsiflexor 1.056 x 0.568, knee extensors 0.816 x
+# 0.999, hip extensors 0.532 x 1.000: the passive moments of the reshaped antagonists move the
+# dorsiflexor's curve). Inside a group the forces keep the ratios
+# of their Pandy-like values. None of these numbers was chosen for the jump it produces.
+HUMAN_STRENGTH_SCALE = {
+    "plantarflexors": (("SOL", "GAS", "OPF"), 0.794),
+    "dorsiflexor": (("TA",), 0.600),
+    "knee extensors": (("VAS", "RF"), 0.815),
+    "hip extensors": (("GMAX", "HAMS"), 0.532),
+}
+
+
+def calibrate_strength(muscles):
+    """Scale the lumped forces by HUMAN_STRENGTH_SCALE, with the calibration in each source."""
+    scale = {m: (g, k) for g, (ms, k) in HUMAN_STRENGTH_SCALE.items() for m in ms}
+    for m in muscles:
+        g, k = scale[m["name"]]
+        f = m["max_force"]
+        m["max_force"] = r4(round(k * f))
+        m["source"] += (f" CALIBRATED: F_max {m['max_force']:g} N (both legs) = {k:g} x {f:g} N, "
+                        f"the {g}' force scale that fits the model's isometric torque-angle curve "
+                        f"to twice the one-leg dynamometry of men aged 18-25 (Anderson, Madigan & "
+                        f"Nussbaum 2007, J Biomech 40:3105, Table 3; tools/models/"
+                        f"calibrate_strength.py, HUMAN_STRENGTH_SCALE in make_models.py).")
+    return muscles
+
+
 def muscle(name, fmax, lopt, mass, nodes, source, vmax=None):
     m = {"name": name, "max_force": fmax, "optimal_length": lopt, "slack_length": 0.0}
     if vmax is not None:
@@ -257,6 +315,213 @@ def muscle(name, fmax, lopt, mass, nodes, source, vmax=None):
     m["nodes"] = nodes
     m["source"] = source
     return m
+
+
+# --------------------------------------------------------------------------------------------
+# Human (Pandy et al. 1990 muscle set; van Soest / Bobbert segment data, both legs lumped)
+# --------------------------------------------------------------------------------------------
+def human(compliant=True):
+    """The human: the raw spec of human_spec(), finished (tendons, calibration, mass once)."""
+    return finish_human(human_spec(), compliant)
+
+
+def finish_human(spec, compliant=True, relaxed_at_mid=None, fibre_scale=None):
+    """Tendon and slack lengths for every muscle (the calibrated shapes of the leg muscles by
+    name, and the given extra shapes; other muscles keep their literature fibres and l~ = 1 at
+    the middle of their range), then the strands' mass taken out of the segments."""
+    if compliant:
+        return mass_once(finish_compliant(spec, [], {**HUMAN_RELAXED_AT_MID, **(relaxed_at_mid or {})},
+                                          {**HUMAN_FIBRE_SCALE, **(fibre_scale or {})}))
+    return mass_once(finish_functional(spec, []))
+
+
+def human_spec():
+    """The human before its tendons are fitted: segments, joints and the calibrated forces."""
+    # segment frames: foot local x points to the toes, local y up. Shank, thigh and trunk:
+    # local x runs along the segment from the distal joint to the proximal end, so an upright
+    # segment has angle pi/2 and its local +y axis points backwards (-x, posterior).
+    foot_size = [0.21, 0.06]
+    shank_size = [0.458, 0.09]
+    thigh_size = [0.485, 0.12]
+    hat_size = [0.86, 0.30]
+    ankle_on_foot = [-0.06, 0.05]  # 4.5 cm in front of the heel, 8 cm above the ground
+    hip_on_hat = [-0.34, 0.0]  # HAT COM 0.34 m above the hip
+    sh = shank_size[0] / 2
+    th = thigh_size[0] / 2
+
+    a_shank = PI2 - 0.08  # shank leans 4.6 deg forward
+    a_thigh = a_shank + 0.0873  # knee flexed 5 deg
+    a_hat = PI2 - 0.05  # trunk 2.9 deg forward of vertical: COM over the foot
+
+    seg_src = ("van Soest & Bobbert 1993 / Bobbert et al. 1996 4-segment jumper, both legs "
+               "lumped: ")
+    bodies = [
+        {"name": "foot", "mass": 2.468, "inertia": 0.020, "size": foot_size, "angle": 0.0,
+         # ankle at world x = 0; box bottom on the ground
+         "position": [r4(-ankle_on_foot[0]), foot_size[1] / 2],
+         "source": seg_src + "mass 2.468 kg, I 0.020 kg m^2. The 0.165 m foot length is taken "
+         "as the ankle-to-toe (MTP) distance; the box adds a 0.045 m heel behind the ankle for "
+         "the Achilles insertion (box 0.21 x 0.06 m, ankle 0.08 m above the ground; these "
+         "dimensions are this model's choice). COM at the box centre, 0.06 m in front of the "
+         "ankle (approximate)."},
+        {"name": "shank", "mass": 7.074, "inertia": 0.136, "size": shank_size,
+         "angle": r4(a_shank),
+         "source": seg_src + "length 0.458 m (ankle to knee), mass 7.074 kg, I 0.136 kg m^2. "
+         "COM placed at mid-length (simplification; real shank COM is ~0.43 L from the knee). "
+         "Thickness 0.09 m is a display/contact choice."},
+        {"name": "thigh", "mass": 16.944, "inertia": 0.418, "size": thigh_size,
+         "angle": r4(a_thigh),
+         "source": seg_src + "length 0.485 m (knee to hip), mass 16.944 kg, I 0.418 kg m^2. "
+         "COM at mid-length (simplification). Thickness 0.12 m is a display/contact choice."},
+        {"name": "trunk", "mass": 55.767, "inertia": 3.902, "size": hat_size,
+         "angle": r4(a_hat),
+         "source": seg_src + "HAT (head-arms-trunk) mass 55.767 kg, I 3.902 kg m^2. The "
+         "published 0.5 m HAT 'length' is not a box size; here the box is 0.86 x 0.30 m (its "
+         "own inertia, 3.86 kg m^2, is close to the published 3.902) with the hip 0.34 m below "
+         "the COM (a plausible HAT COM height above the hip for an adult male, e.g. Winter "
+         "2009 / Anderson & Pandy 1999 pelvis+torso; this model's choice), so the box top is "
+         "0.78 m above the hip (standing height ~1.80 m)."},
+    ]
+    joints = [
+        {"name": "ankle", "parent": "foot", "child": "shank", "parent_anchor": ankle_on_foot,
+         "child_anchor": [-sh, 0.0],
+         # q = 90 deg neutral; 40 deg dorsiflexion .. 60 deg plantarflexion
+         "limits": [r4(PI2 - 0.70), r4(PI2 + 1.05)]},
+        {"name": "knee", "parent": "shank", "child": "thigh", "parent_anchor": [sh, 0.0],
+         "child_anchor": [-th, 0.0],
+         # 3 deg hyperextension .. 150 deg flexion
+         "limits": [-0.05, 2.62]},
+        {"name": "hip", "parent": "thigh", "child": "trunk", "parent_anchor": [th, 0.0],
+         "child_anchor": hip_on_hat,
+         # 140 deg flexion .. 25 deg extension (q = trunk - thigh, flexion negative)
+         "limits": [-2.44, 0.44]},
+    ]
+
+    # attachment points (local coordinates, see the frames above; +y = posterior on the
+    # shank/thigh/trunk, +y = up on the foot)
+    heel = ["foot", [-0.105, 0.035]]  # calcaneal tuberosity: 4.5 cm behind, 1.5 cm below the ankle
+    patella = ["thigh", [-th - 0.03, -0.04]]  # patella pulley: 4 cm anterior, 3 cm distal of the axis
+    tibial_tub = ["shank", [sh - 0.09, -0.045]]  # tibial tuberosity line, 9 cm below the knee axis
+
+    lit = "Literature (Delp et al. 1990 lower-limb model, per leg, quoted from memory)"
+    muscles = [
+        muscle("SOL", 4235.0, 0.05, 0.7, [
+            node("shank", [0.09, 0.03]), node(*heel)],
+            "Soleus, uniarticular plantarflexor. F_max 4235 N: Pandy-like lumped value "
+            "(Pandy-like re-implementations; unchecked against Pandy et al. 1990's tables). L_opt 0.05 m: Delp 1990 (some Pandy-type models use a shorter "
+            "~0.03 m, not verified; not used). " + lit +
+            ": L_slack ~0.25 m; here fitted to this geometry (initial path {L0} m). Mass 0.7 kg both legs (Ward et al. 2009 cadaver ~0.28 kg/leg, scaled "
+            "up for a young adult; approximate). Origin posterior shank, insertion calcaneus."),
+        muscle("GAS", 3590.0, 0.06, 0.55, [
+            node("thigh", [-th + 0.02, 0.02]), node(*heel)],
+            "Gastrocnemius (medial+lateral), biarticular knee flexor / plantarflexor. F_max "
+            "3590 N: Pandy-like lumped value (Pandy-like re-implementations; unchecked against Pandy et al. 1990's tables). L_opt 0.06 m: Delp 1990 "
+            "(medial head 0.060, lateral 0.064). " + lit + ": L_slack ~0.39 m; here fitted "
+            "(initial path {L0} m). Mass 0.55 kg both legs (approximate). Origin "
+            "posterior femoral condyles, insertion calcaneus (shared Achilles insertion)."),
+        muscle("OPF", 2500.0, 0.04, 0.6, [
+            node("shank", [-0.05, 0.025]), node("foot", [-0.095, 0.02])],
+            "Other plantarflexors (tibialis posterior, peronei, long toe flexors) lumped. "
+            "F_max 2500 N: chosen inside the 1400-3000 N range of Pandy-like models (Pandy-like "
+            "re-implementations; unchecked against Pandy et al. 1990's tables). L_opt 0.04 m: rough force-weighted mean of Delp 1990 (tib. post. "
+            "0.031, FHL 0.043, FDL 0.034, peroneus longus 0.049, brevis 0.050); UNSURE of "
+            "Pandy 1990's own value. Literature L_slack ~0.31-0.38 m; here fitted (initial "
+            "path {L0} m). Mass 0.6 kg both legs (approximate). Moment arm made "
+            "~3-3.5 cm (larger than the real ~1-2 cm of these muscles, as in lumped models)."),
+        muscle("TA", 2000.0, 0.098, 0.25, [
+            node("shank", [0.08, -0.035]), node("foot", [-0.02, 0.03])],
+            "Tibialis anterior (dorsiflexor). F_max 2000 N: chosen inside the 1400-2370 N "
+            "range (Pandy-like re-implementations; unchecked against Pandy et al. 1990's tables). L_opt 0.098 m: Delp 1990. " + lit + ": L_slack "
+            "~0.22 m; here fitted (initial path {L0} m). Mass 0.25 kg both legs "
+            "(approximate). Origin anterior tibia, insertion dorsum of the foot (medial "
+            "cuneiform / 1st metatarsal base, here 4 cm in front of the ankle; the extensor "
+            "retinaculum is not modelled)."),
+        muscle("VAS", 6000.0, 0.09, 2.4, [
+            node("thigh", [0.0, -0.045]), node(patella[0], patella[1], "sliding"),
+            node(*tibial_tub)],
+            "Vasti (lateralis, medialis, intermedius) lumped, uniarticular knee extensor. "
+            "F_max 6000 N: upper end of 5400-6000 N (Pandy-like re-implementations; unchecked against Pandy et al. 1990's tables). L_opt 0.09 m: "
+            "Delp 1990 vasti 0.084-0.089 m. Literature L_slack ~0.13-0.16 m; here fitted "
+            "(initial path {L0} m). Mass 2.4 kg both legs (Ward et al. 2009 ~0.8 "
+            "kg/leg cadaver, scaled; approximate). Origin anterior femoral shaft, a SLIDING "
+            "node (frictionless pulley) at the patella on the front of the knee, insertion at "
+            "the tibial tuberosity (patellar ligament), as in the paper (Figure 3)."),
+        muscle("RF", 1200.0, 0.084, 0.35, [
+            node("trunk", [hip_on_hat[0] + 0.04, -0.05]),
+            node(patella[0], patella[1], "sliding"), node(*tibial_tub)],
+            "Rectus femoris, biarticular hip flexor / knee extensor. F_max 1200 N: upper end "
+            "of 930-1200 N (Pandy-like re-implementations; unchecked against Pandy et al. 1990's tables). L_opt 0.084 m: Delp 1990. " + lit +
+            ": L_slack ~0.35 m; here fitted (initial path {L0} m). Mass 0.35 kg both "
+            "legs (approximate). Origin anterior inferior iliac spine (5 cm anterior, 4 cm "
+            "above the hip); like VAS it slides over the patella (sliding node) to the tibial "
+            "tuberosity, so its knee moment arm does not collapse in flexion (this sliding "
+            "node is this model's choice; the paper mentions only VAS sliding)."),
+        muscle("HAMS", 2700.0, 0.10, 1.2, [
+            node("trunk", [hip_on_hat[0] - 0.06, 0.06]), node("shank", [sh - 0.045, 0.025])],
+            "Hamstrings (semimembranosus, semitendinosus, biceps femoris long head) lumped, "
+            "biarticular hip extensor / knee flexor. F_max 2700 N: upper end of 2350-2700 N "
+            "(Pandy-like re-implementations; unchecked against Pandy et al. 1990's tables). L_opt 0.10 m: rough force-weighted mean of Delp 1990 "
+            "(SM 0.080, BFlh 0.109, ST 0.201). " + lit + ": L_slack ~0.34-0.36 m; here "
+            "fitted (initial path {L0} m). Mass 1.2 kg both legs (approximate). "
+            "Origin ischial tuberosity (6 cm posterior, 6 cm below the hip), insertion "
+            "posterior proximal tibia/fibula 4.5 cm below the knee, 2.5 cm posterior."),
+        muscle("GMAX", 3000.0, 0.14, 1.6, [
+            node("trunk", [hip_on_hat[0] + 0.08, 0.10]),
+            node("trunk", [hip_on_hat[0] - 0.05, 0.06], "sliding"),
+            node("thigh", [th - 0.16, 0.03])],
+            "Gluteus maximus, uniarticular hip extensor. F_max 3000 N: upper end of 2650-3000 "
+            "N (Pandy-like re-implementations; unchecked against Pandy et al. 1990's tables). L_opt 0.14 m: Delp 1990 (three parts 0.142-0.147 m). "
+            + lit + ": L_slack ~0.13-0.15 m; here fitted (initial path {L0} m). "
+            "Mass 1.6 kg both legs (approximate). Origin posterior ilium/sacrum (10 cm "
+            "behind, 8 cm above the hip), then a SLIDING node 6 cm behind and 5 cm below the "
+            "hip (wrap over the ischial tuberosity / posterior hip; this model's choice: with a "
+            "straight line the moment arm changes sign at ~75 deg of hip flexion, with it it "
+            "stays ~4.4 cm at 90 deg), insertion gluteal tuberosity / iliotibial tract 16 cm "
+            "below the hip, 3 cm posterior."),
+    ]
+    # initial l~ targets: extensors near or slightly above optimum in the upright pose so they
+    # stay inside the force-producing range both in a squat and near takeoff
+    calibrate_strength(lump_legs(muscles))
+    targets = {"SOL": 1.1, "GAS": 1.05, "OPF": 1.1, "TA": 0.85, "VAS": 0.68, "RF": 0.9,
+               "HAMS": 0.85, "GMAX": 0.72}
+    spec = {
+        "name": "human",
+        "source": "Human squat jumper after Pandy, Zajac, Sim & Levine 1990 (J Biomech 23:1185) "
+        "as used in the paper (section 4.1, Figure 3): 4 planar segments (foot, shank, thigh, "
+        "HAT), 3 hinges, 8 Hill muscles (SOL, GAS, OPF, TA, VAS, RF, HAMS, GMAX), VAS sliding "
+        "over the knee (RF also slides over the same patella node and GMAX over a posterior "
+        "hip node, this model's additions), Toe-Ground friction joint at the toe. Segment inertial data from the "
+        "van Soest/Bobbert 4-segment model, both legs lumped, so every actuator stands for "
+        "both legs (Pandy et al. 1990's and Anderson & Pandy 1999's own tables could not be "
+        "consulted). Strength CALIBRATED to dynamometry: the peak forces (the ratios inside "
+        "each group from Pandy-like re-implementations, unchecked), effective fibre lengths "
+        "and slack lengths of the plantarflexors, dorsiflexor, knee and hip extensors are "
+        "fitted so that the isometric torque-angle curves match twice the one-leg maximum "
+        "voluntary torque of men aged 18-25 (Anderson, Madigan & Nussbaum 2007, J Biomech "
+        "40:3105, Table 3; tools/models/calibrate_strength.py; HUMAN_STRENGTH_SCALE, "
+        "HUMAN_FIBRE_SCALE, HUMAN_RELAXED_AT_MID in tools/models/make_models.py; model "
+        "against data: docs/validation/human_strength.svg). Literature optimal fibre lengths "
+        "from Delp et al. 1990 (OpenSim gait2392) quoted from memory (the GMAX values were "
+        "cross-checked against a gait2392 parameter listing, the others not); attachment "
+        "points chosen to give textbook moment arms (see each muscle, unchanged by the "
+        "calibration); compliant tendons (4% strain at F_max, van Soest & Bobbert 1993). "
+        "Starts upright: foot flat, knee 5 deg flexed, trunk "
+        "3 deg forward. Faces +x. Generated by tools/models/make_models.py, checked by "
+        "tools/models/check_models.py.",
+        "bodies": bodies,
+        "joints": joints,
+        "ground": {"friction_body": "foot",
+                   "friction_point": [foot_size[0] / 2, -foot_size[1] / 2],
+                   "contact_bodies": ["foot", "shank", "thigh", "trunk"]},
+        "muscles": muscles,
+        "measures": [
+            # top-left corner of the trunk in the picture (person faces +x, so left = back)
+            {"name": "head", "body": "trunk", "point": [hat_size[0] / 2, hat_size[1] / 2]},
+            {"name": "hat_top", "body": "trunk", "point": [hat_size[0] / 2, 0.0]},
+            {"name": "toe", "body": "foot", "point": [foot_size[0] / 2, -foot_size[1] / 2]},
+        ],
+    }
+    return spec
 
 
 # --------------------------------------------------------------------------------------------
@@ -453,7 +718,7 @@ def fit_h0914_paths():
     """Fit every HUMAN0914 muscle's nodes (fit_paths.fit_muscle) and print H0914_FITTED."""
     import fit_paths
     ref = fit_paths.read_reference()
-    spec = human_spec(fitted=False)
+    spec = h0914_spec(fitted=False)
     model = Model(spec)
     out = {}
     for m in spec["muscles"]:
@@ -472,130 +737,48 @@ def fit_h0914_paths():
     return out
 
 
-# The default pose of the source (every coordinate 0) in this model's joint angles.
-H0914_DEFAULT_POSE = {"ankle": PI2, "knee": 0.0, "hip": 0.0}
 
 
-# --------------------------------------------------------------------------------------------
-# Human (Pandy et al. 1990 muscle set; van Soest / Bobbert segment data, both legs lumped)
-# --------------------------------------------------------------------------------------------
-def human(compliant=True):
-    """The human: the raw spec of human_spec(), finished (tendons, calibration, mass once)."""
-    return finish_human(human_spec(), compliant)
-
-
-def finish_human(spec, compliant=True, relaxed_at_mid=None, fibre_scale=None):
-    """The leg muscles' lengths from their source (finish_h0914); the other muscles (the
-    human-full's arms and trunk) a compliant tendon with their literature fibres and l~ = 1 at
-    the middle of their range, or the given shapes; then the strands' mass taken out of the
-    segments. `compliant=False`: every muscle's rigid-tendon fit (finish_functional, for the
-    validation's rigid-tendon variant)."""
-    if not compliant:
-        for m in spec["muscles"]:
-            m.pop("_h0914", None)
-        return mass_once(finish_functional(spec, []))
-    finish_h0914(spec)
-    return mass_once(finish_compliant(spec, [], relaxed_at_mid or {}, fibre_scale or {}))
-
-
-def human_spec(fitted=True):
-    """The human before its muscles are finished: segments, joints and the HUMAN0914 muscles
-    (their fitted nodes, or with `fitted=False` the fit's start)."""
-    # segment frames: foot local x points to the toes, local y up. Shank, thigh and trunk:
-    # local x runs along the segment from the distal joint to the proximal end, so an upright
-    # segment has angle pi/2 and its local +y axis points backwards (-x, posterior).
-    foot_size = [0.21, 0.06]
-    shank_size = [0.458, 0.09]
-    thigh_size = [0.485, 0.12]
-    hat_size = [0.86, 0.30]
-    ankle_on_foot = [-0.06, 0.05]  # 4.5 cm in front of the heel, 8 cm above the ground
-    hip_on_hat = [-0.34, 0.0]  # HAT COM 0.34 m above the hip
-    sh = shank_size[0] / 2
-    th = thigh_size[0] / 2
-
-    a_shank = PI2 - 0.08  # shank leans 4.6 deg forward
-    a_thigh = a_shank + 0.0873  # knee flexed 5 deg
-    a_hat = PI2 - 0.05  # trunk 2.9 deg forward of vertical: COM over the foot
-
-    seg_src = ("van Soest & Bobbert 1993 / Bobbert et al. 1996 4-segment jumper, both legs "
-               "lumped: ")
-    bodies = [
-        {"name": "foot", "mass": 2.468, "inertia": 0.020, "size": foot_size, "angle": 0.0,
-         # ankle at world x = 0; box bottom on the ground
-         "position": [r4(-ankle_on_foot[0]), foot_size[1] / 2],
-         "source": seg_src + "mass 2.468 kg, I 0.020 kg m^2. The 0.165 m foot length is taken "
-         "as the ankle-to-toe (MTP) distance; the box adds a 0.045 m heel behind the ankle for "
-         "the Achilles insertion (box 0.21 x 0.06 m, ankle 0.08 m above the ground; these "
-         "dimensions are this model's choice). COM at the box centre, 0.06 m in front of the "
-         "ankle (approximate)."},
-        {"name": "shank", "mass": 7.074, "inertia": 0.136, "size": shank_size,
-         "angle": r4(a_shank),
-         "source": seg_src + "length 0.458 m (ankle to knee), mass 7.074 kg, I 0.136 kg m^2. "
-         "COM placed at mid-length (simplification; real shank COM is ~0.43 L from the knee). "
-         "Thickness 0.09 m is a display/contact choice."},
-        {"name": "thigh", "mass": 16.944, "inertia": 0.418, "size": thigh_size,
-         "angle": r4(a_thigh),
-         "source": seg_src + "length 0.485 m (knee to hip), mass 16.944 kg, I 0.418 kg m^2. "
-         "COM at mid-length (simplification). Thickness 0.12 m is a display/contact choice."},
-        {"name": "trunk", "mass": 55.767, "inertia": 3.902, "size": hat_size,
-         "angle": r4(a_hat),
-         "source": seg_src + "HAT (head-arms-trunk) mass 55.767 kg, I 3.902 kg m^2. The "
-         "published 0.5 m HAT 'length' is not a box size; here the box is 0.86 x 0.30 m (its "
-         "own inertia, 3.86 kg m^2, is close to the published 3.902) with the hip 0.34 m below "
-         "the COM (a plausible HAT COM height above the hip for an adult male, e.g. Winter "
-         "2009 / Anderson & Pandy 1999 pelvis+torso; this model's choice), so the box top is "
-         "0.78 m above the hip (standing height ~1.80 m)."},
-    ]
-    joints = [
-        {"name": "ankle", "parent": "foot", "child": "shank", "parent_anchor": ankle_on_foot,
-         "child_anchor": [-sh, 0.0],
-         # q = 90 deg neutral; 40 deg dorsiflexion .. 60 deg plantarflexion
-         "limits": [r4(PI2 - 0.70), r4(PI2 + 1.05)]},
-        {"name": "knee", "parent": "shank", "child": "thigh", "parent_anchor": [sh, 0.0],
-         "child_anchor": [-th, 0.0],
-         # 3 deg hyperextension .. 150 deg flexion
-         "limits": [-0.05, 2.62]},
-        {"name": "hip", "parent": "thigh", "child": "trunk", "parent_anchor": [th, 0.0],
-         "child_anchor": hip_on_hat,
-         # 140 deg flexion .. 25 deg extension (q = trunk - thigh, flexion negative)
-         "limits": [-2.44, 0.44]},
-    ]
-
-    muscles = h0914_muscles(sh, th, hip_on_hat, ankle_on_foot, fitted)
-    spec = {
-        "name": "human",
-        "source": "Human jumper: 4 planar segments (foot, shank, thigh, HAT) with the segment "
-        "inertial data of the van Soest/Bobbert 4-segment model, both legs lumped, 3 hinges, "
-        "and every leg muscle of SCONE's Human0914, the model of SCONE's standing high jump "
-        "(opensim-org/SCONE, scenarios/Tutorials/data/Human0914.osim, CC BY 3.0; Delp et al. "
-        "1990 / gait2392): SOL, GAS, TA, VAS, HAMS, GMAX, ILPSO, each with the source's peak "
-        "force (doubled for the two legs), optimal fibre length, tendon slack length, "
-        "pennation, top speed 10 L_opt/s, activation and deactivation time constants 0.01 and "
-        "0.04 s and OpenSim's Millard 2012 curves (curves millard2012, compliant tendons "
-        "strained 0.049 at F_max); paths fitted to the source's musculotendon lengths and "
-        "moment arms as OpenSim 4.6 computes them over the jumping range (hip 0-110, knee "
-        "0-120, ankle -30..40 deg; the biarticular HAMS and GAS with their length free by a "
-        "constant that their tendon takes); VAS slides over a node at the femoral condyles, "
-        "the paper's VAS. Nothing is fitted to dynamometry: docs/VALIDATION.md (issue 29) "
-        "checks it against Anderson, Madigan & Nussbaum 2007. Every value's source is in its "
-        "muscle or body (HUMAN0914 and finish_h0914 in tools/models/make_models.py). "
-        "Toe-Ground friction joint at the toe. "
-        "Starts upright: foot flat, knee 5 deg flexed, trunk 3 deg forward. Faces +x. "
-        "Generated by tools/models/make_models.py, checked by tools/models/check_models.py.",
-        "bodies": bodies,
-        "joints": joints,
-        "ground": {"friction_body": "foot",
-                   "friction_point": [foot_size[0] / 2, -foot_size[1] / 2],
-                   "contact_bodies": ["foot", "shank", "thigh", "trunk"]},
-        "muscles": muscles,
-        "measures": [
-            # top-left corner of the trunk in the picture (person faces +x, so left = back)
-            {"name": "head", "body": "trunk", "point": [hat_size[0] / 2, hat_size[1] / 2]},
-            {"name": "hat_top", "body": "trunk", "point": [hat_size[0] / 2, 0.0]},
-            {"name": "toe", "body": "foot", "point": [foot_size[0] / 2, -foot_size[1] / 2]},
-        ],
-    }
+def h0914_spec(fitted=True):
+    """The human of Human0914's muscles before they are finished: the human's segments, joints,
+    ground, initial pose and measures (human_spec) with the HUMAN0914 leg muscles in place of
+    the calibrated ones (their fitted nodes, or with `fitted=False` the fit's start)."""
+    spec = human_spec()
+    bodies = {b["name"]: b for b in spec["bodies"]}
+    joints = {j["name"]: j for j in spec["joints"]}
+    sh, th = bodies["shank"]["size"][0] / 2, bodies["thigh"]["size"][0] / 2
+    spec["name"] = "human-h0914"
+    spec["source"] = H0914_HUMAN_SOURCE
+    spec["muscles"] = h0914_muscles(sh, th, joints["hip"]["child_anchor"],
+                                    joints["ankle"]["parent_anchor"], fitted)
     return spec
+
+
+def human_h0914():
+    """The human of Human0914's muscles, finished (finish_h0914, then the strands' mass taken
+    out of the segments)."""
+    return mass_once(finish_h0914(h0914_spec()))
+
+
+H0914_HUMAN_SOURCE = (
+    "The human (models/human.json: 4 planar segments foot, shank, thigh, HAT with the segment "
+    "inertial data of the van Soest/Bobbert 4-segment model, both legs lumped, 3 hinges, the "
+    "same initial pose and measures) with every leg muscle of SCONE's Human0914, the model of "
+    "SCONE's standing high jump (opensim-org/SCONE, scenarios/Tutorials/data/Human0914.osim, "
+    "CC BY 3.0; A. Seth and F. C. Anderson after Delp et al. 1990 and gait2392) in place of "
+    "the calibrated ones: SOL, GAS, TA, VAS, HAMS, GMAX, ILPSO, each with the source's peak "
+    "force (doubled for the two legs), optimal fibre length, tendon slack length, pennation, "
+    "top speed 10 L_opt/s, activation and deactivation time constants 0.01 and 0.04 s and "
+    "OpenSim's Millard 2012 curves (curves millard2012, compliant tendons strained 0.049 at "
+    "F_max); paths fitted to the source's musculotendon lengths and moment arms as OpenSim 4.6 "
+    "computes them over the jumping range (hip 0-110, knee 0-120, ankle -30..40 deg; the "
+    "biarticular HAMS and GAS with their length free by a constant that their tendon takes); "
+    "VAS slides over a node at the femoral condyles, the paper's VAS. Nothing is fitted to "
+    "dynamometry or to jumping. Not the default human: measured in docs/VALIDATION.md (issue "
+    "29), it cannot hold the documented static squat (nor can Human0914 in OpenSim) and from "
+    "upright it flies 6-7 cm. Every value's source is in its muscle (HUMAN0914 and "
+    "finish_h0914 in tools/models/make_models.py). Generated by tools/models/make_models.py, "
+    "checked by tools/models/check_models.py.")
 
 
 # --------------------------------------------------------------------------------------------
@@ -628,8 +811,8 @@ LUMBAR_BEHIND_AXIS = 0.05
 SHOULDER_RANGE = (-50.0, 120.0)
 # The shoulder flexors' path changes by 0.8 literature L_opt over SHOULDER_RANGE, which would
 # leave them on their passive limb with the arms hanging (l~ 1.25) and without active force
-# above 90 deg: their effective fibres are twice the literature's (as the calibrated human of
-# issue 12 widened its leg muscles' curves) and relaxed at l~ 0.9 at the middle of the range, so that hanging
+# above 90 deg: their effective fibres are twice the literature's (as HUMAN_FIBRE_SCALE widens
+# the leg muscles' curves) and relaxed at l~ 0.9 at the middle of the range, so that hanging
 # arms are relaxed (l~ 1.03). This model's choice, not calibrated: no shoulder dynamometry
 # was at hand.
 HUMAN_FULL_FIBRE_SCALE = {"SFLEX": 2.0}
@@ -763,8 +946,8 @@ def human_full():
 
 HUMAN_FULL_SOURCE = (
     "The human (models/human.json) with arms and a bendable spine, the report's future work: "
-    "feet, shanks, thighs and the 7 leg muscles as in the human (SCONE's Human0914's, see the "
-    "human); the human's HAT split by de Leva's (1996) male mass fractions into a pelvis "
+    "feet, shanks, thighs and the 8 leg muscles as in the human (strength calibrated to "
+    "dynamometry); the human's HAT split by de Leva's (1996) male mass fractions into a pelvis "
     "(lower trunk), a torso (middle and upper trunk with the head) and both arms lumped with "
     "the elbow locked straight, with the HAT's total mass and height. A lumbar joint (L3/L4, at "
     "the omphalion) with the erector spinae (ES) and the abdominals (ABD); a shoulder joint "
@@ -1134,10 +1317,11 @@ def main(argv):
         return 0
     if "--path-table" in argv[1:]:
         import fit_paths
-        fit_paths.write_table(human_spec(), HUMAN0914)
+        fit_paths.write_table(h0914_spec(), HUMAN0914)
         return 0
     check = "--check" in argv[1:]
-    builders = {"human": human, "human-full": human_full, "ostrich": ostrich, "fish": fish}
+    builders = {"human": human, "human-full": human_full, "human-h0914": human_h0914,
+                "ostrich": ostrich, "fish": fish}
     ok = all([write(b(), check) for b in builders.values()])
     if not ok:
         print("regenerate with: python3 tools/models/make_models.py")

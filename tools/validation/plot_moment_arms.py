@@ -34,7 +34,6 @@ LIT = [
 COLORS = {
     "SOL": "#1f77b4", "GAS": "#ff7f0e", "OPF": "#2ca02c", "TA": "#d62728",
     "VAS": "#9467bd", "RF": "#8c564b", "HAMS": "#e377c2", "GMAX": "#17becf",
-    "BFSH": "#7f7f7f", "ILPSO": "#bcbd22",
 }
 
 

@@ -172,14 +172,13 @@ fn a_muscle_on_one_body_is_warned_about() {
         .iter_mut()
         .find(|m| m["name"] == "TA")
         .unwrap();
-    // TA's insertion moved onto the shank, where its origin and its retinaculum node lie
-    ta["nodes"][2] = json!({"body": "shank", "point": [0.0, 0.02]});
+    ta["nodes"][1] = json!({"body": "shank", "point": [0.0, 0.02]});
     let path = t.join("one-body.json");
     write_json(&path, &human);
     let r = run_ok(t.path(), &["models", path.to_str().unwrap()]);
     assert!(
         r.stderr.contains("warning:")
-            && r.stderr.contains("muscles[2] \"TA\".nodes")
+            && r.stderr.contains("muscles[3] \"TA\".nodes")
             && r.stderr.contains("spans no joint"),
         "{}",
         r.describe()
@@ -506,14 +505,14 @@ fn the_library_defaults_are_the_commands_defaults() {
 fn the_first_trajectory_row_reports_the_initial_forces() {
     let t = TempDir::new("the_first_trajectory_row_reports_the_initial_forces");
     let human = repo_model("human");
-    // Relaxed: the passive force of a stretched fibre. Since issue 29 (gait10dof18musc's
-    // muscles) the upright human's relaxed gastrocnemius is stretched (measured 53.1 N in the
-    // first two rows; before, on the calibrated human, the tibialis anterior's 399.5 N).
+    // Relaxed: the passive force of a stretched fibre. Since the strength calibration (issue
+    // 12) the upright human's relaxed soleus is slack (0 N) and its tibialis anterior is
+    // stretched (measured 399.5 N in the first two rows).
     let (m, p) = model_and_params(&t, "human", &human, 0.0);
     simulate(&t, &m, &p, "sim");
     let traj = std::fs::read_to_string(t.join("sim/trajectory.csv")).unwrap();
-    let sol = column(&traj, "force_GAS_n");
-    assert!(sol[1] > 10.0, "GAS pulls from the first step: {}", sol[1]);
+    let sol = column(&traj, "force_TA_n");
+    assert!(sol[1] > 10.0, "TA pulls from the first step: {}", sol[1]);
     assert!(
         (sol[0] - sol[1]).abs() < 0.1 * sol[1],
         "the initial row shows {} N, the next {} N",

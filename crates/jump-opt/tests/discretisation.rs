@@ -8,15 +8,7 @@ use std::sync::Arc;
 use strand_sim::{observe, Model, ModelSpec};
 
 fn model_at(name: &str, h: f64) -> Model {
-    // the human fixtures were found on the calibrated human (see common::calibrated_human)
-    let path = if name == "human" {
-        format!(
-            "{}/tests/fixtures/human_calibrated.json",
-            env!("CARGO_MANIFEST_DIR")
-        )
-    } else {
-        format!("{}/../../models/{name}.json", env!("CARGO_MANIFEST_DIR"))
-    };
+    let path = format!("{}/../../models/{name}.json", env!("CARGO_MANIFEST_DIR"));
     let mut spec: ModelSpec = serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap();
     spec.timestep = h;
     Model::from_spec(spec).unwrap()

@@ -246,8 +246,7 @@ fn a_fish_lying_with_its_tail_up_is_not_in_the_air() {
 }
 
 fn human() -> Arc<strand_sim::Model> {
-    // the model the human fixtures were found on (see common::calibrated_human)
-    common::calibrated_human()
+    Arc::new(strand_sim::Model::from_json_str(include_str!("../../../models/human.json")).unwrap())
 }
 
 #[test]

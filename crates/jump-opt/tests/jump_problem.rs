@@ -9,8 +9,7 @@ use jump_opt::rollout::{JumpProblem, JumpSettings, RolloutStopReason};
 use std::sync::Arc;
 
 fn human() -> Arc<strand_sim::Model> {
-    // the model the human fixtures were found on (see common::calibrated_human)
-    common::calibrated_human()
+    Arc::new(strand_sim::Model::from_json_str(include_str!("../../../models/human.json")).unwrap())
 }
 
 fn problem() -> JumpProblem {

@@ -8,9 +8,9 @@ use jump_opt::step_check::{self, Candidate};
 use std::sync::Arc;
 use strand_sim::Model;
 
-/// The model the human fixtures were found on (see common::calibrated_human).
 fn human() -> Arc<Model> {
-    common::calibrated_human()
+    let path = format!("{}/../../models/human.json", env!("CARGO_MANIFEST_DIR"));
+    Arc::new(Model::from_file(std::path::Path::new(&path)).unwrap())
 }
 
 /// (settings, parameters, objective) of a fixture.

@@ -1,7 +1,8 @@
-//! Every built-in model exported and read back by the real OpenSim 4.6 (the Python package,
-//! through `tools/osim/crosscheck.py`): the default pose places every body where our initial
+//! Every built-in model (and models/human-h0914.json) exported and read back by the real
+//! OpenSim 4.6 (the Python package, through `tools/osim/crosscheck.py`): the default pose places every body where our initial
 //! state has it, and at 50 random poses (seeded) every muscle's path length and moment arm
-//! about every coordinate agree with ours (`jump_osim::inspect`) within 0.1 mm and 0.5 mm.
+//! about every coordinate agree with ours (`jump_osim::inspect`) within 0.1 mm and 0.5 mm; and
+//! models/human-h0914.json's paths against its source, SCONE's Human0914, in OpenSim.
 //!
 //! The Python is `JUMP_OPENSIM_PYTHON` (else `python3`). Without the `opensim` package the
 //! tests say so and pass, unless `JUMP_REQUIRE_OPENSIM=1`, where they fail.
@@ -100,7 +101,8 @@ fn builtin_models_read_back_by_opensim_have_our_paths_and_moment_arms() {
     };
     let dir = TempDir::new("osim_crosscheck_paths");
     let mut table = Vec::new();
-    for (k, name) in ["human", "human-full", "ostrich", "fish"].into_iter().enumerate() {
+    let models = ["human", "human-full", "ostrich", "fish", "human-h0914"];
+    for (k, name) in models.into_iter().enumerate() {
         let model = builtin(name);
         let tree = Tree::of(&model).unwrap();
         let poses = random_poses(&tree, 0x05_1A + k as u64, POSES);
@@ -248,4 +250,107 @@ fn isometric_forces_at_full_activation_equal_opensims_with_its_curves() {
     for line in &table {
         println!("{line}");
     }
+}
+
+/// Moment-arm tolerance of models/human-h0914.json against its source, m: the fit's largest
+/// error over the jumping range is 5.7 mm (GAS about the knee at 120 deg; docs/VALIDATION.md,
+/// issue 29, human_paths.csv).
+const H0914_ARM_TOL: f64 = 0.006;
+/// How far a muscle's length difference from the source's may vary over the range, m
+/// (measured at most 2.0 mm, GAS), and how far its mean may lie from the constant the model
+/// gives its tendon (the biarticular HAMS and GAS: the slack length's excess over the
+/// source's; every other muscle: none), m.
+const H0914_LENGTH_SPREAD_TOL: f64 = 0.003;
+const H0914_LENGTH_MEAN_TOL: f64 = 0.0005;
+/// (ours, OpenSim's, the source's tendon slack length m) for each leg muscle of
+/// models/human-h0914.json.
+const H0914_MUSCLES: [(&str, &str, f64); 7] = [
+    ("SOL", "soleus_r", 0.25),
+    ("GAS", "gastroc_r", 0.36),
+    ("TA", "tib_ant_r", 0.223),
+    ("VAS", "vasti_r", 0.116),
+    ("HAMS", "hamstrings_r", 0.326),
+    ("GMAX", "glut_max_r", 0.127),
+    ("ILPSO", "iliopsoas_r", 0.16),
+];
+
+/// models/human-h0914.json against SCONE's Human0914 (its source) as OpenSim 4.6 computes it
+/// (`tools/models/human0914_reference.py` on tests/fixtures/scone/Human0914.osim): over the
+/// jumping range (hip flexion 0-110 deg, knee 0-120, ankle -30..+40, on a grid over the joints
+/// each muscle crosses) every moment arm within H0914_ARM_TOL of OpenSim's and every
+/// musculotendon length OpenSim's plus the constant the model's tendon takes. Our knee is a
+/// pin and the source's translates and moves its patella, so this checks the fit of
+/// make_models.py, not an export.
+#[test]
+fn human_h0914_paths_follow_opensims_human0914() {
+    let Some(python) = opensim_python() else {
+        return;
+    };
+    let dir = TempDir::new("osim_crosscheck_h0914");
+    let csv = dir.join("human0914_paths.csv");
+    let o = Command::new(&python)
+        .arg(repo().join("tools/models/human0914_reference.py"))
+        .arg(Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/fixtures/scone/Human0914.osim"))
+        .arg(&csv)
+        .output()
+        .expect("run human0914_reference.py");
+    assert!(
+        o.status.success(),
+        "human0914_reference.py: {}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    let model = builtin("human-h0914");
+    let tree = Tree::of(&model).unwrap();
+    let index = |n: &str| tree.coordinates.iter().position(|c| c.name == n).unwrap();
+    let (ia, ik, ih) = (index("ankle"), index("knee"), index("hip"));
+    let text = std::fs::read_to_string(&csv).unwrap();
+    let mut diffs: std::collections::HashMap<&str, Vec<f64>> = Default::default();
+    let (mut rows, mut worst_arm) = (0, 0.0f64);
+    for line in text.lines().skip(1) {
+        let f: Vec<&str> = line.split(',').collect();
+        let x = |i: usize| f[i].parse::<f64>().unwrap();
+        let Some(&(ours, _, _)) = H0914_MUSCLES.iter().find(|m| m.1 == f[0]) else {
+            panic!("OpenSim's table names an unknown muscle {}", f[0]);
+        };
+        // The source's hip flexion, knee flexion and dorsiflexion (deg) in our coordinates
+        let mut pose: Vec<f64> = tree.coordinates.iter().map(|c| c.default).collect();
+        pose[ih] = -x(2).to_radians();
+        pose[ik] = x(3).to_radians();
+        pose[ia] = std::f64::consts::FRAC_PI_2 - x(4).to_radians();
+        let report = inspect(&model, &tree, &pose).unwrap();
+        let m = report.iter().find(|m| m.name == ours).unwrap();
+        diffs.entry(ours).or_default().push(m.length_m - x(5));
+        // OpenSim's moment arm about its coordinate; each of ours runs the other way
+        for (coordinate, col) in [("hip", 6), ("knee", 7), ("ankle", 8)] {
+            let r = m.moment_arms_m.iter().find(|(c, _)| c == coordinate).unwrap().1;
+            let dr = (-r - x(col)).abs();
+            assert!(
+                dr < H0914_ARM_TOL,
+                "{ours} about the {coordinate} at {:?} deg: {:.4} m, OpenSim {:.4} m",
+                &f[2..5],
+                -r,
+                x(col)
+            );
+            worst_arm = worst_arm.max(dr);
+        }
+        rows += 1;
+    }
+    assert!(rows > 300, "only {rows} rows from OpenSim");
+    for (ours, _, slack) in H0914_MUSCLES {
+        let d = &diffs[ours];
+        let mean = d.iter().sum::<f64>() / d.len() as f64;
+        let spread = d.iter().cloned().fold(f64::MIN, f64::max) - d.iter().cloned().fold(f64::MAX, f64::min);
+        let m = model.muscles.iter().find(|m| m.name == ours).unwrap();
+        let taken = m.params.slack_length - slack;
+        assert!(
+            spread < H0914_LENGTH_SPREAD_TOL,
+            "{ours}: length difference varies by {spread:.4} m"
+        );
+        assert!(
+            (mean - taken).abs() < H0914_LENGTH_MEAN_TOL,
+            "{ours}: {mean:.4} m longer than OpenSim's on average, its tendon takes {taken:.4} m"
+        );
+        println!("{ours}: length {mean:+.4} m (spread {spread:.4} m), tendon +{taken:.4} m");
+    }
+    println!("{rows} rows: largest moment-arm difference {worst_arm:.4} m (tolerance {H0914_ARM_TOL})");
 }

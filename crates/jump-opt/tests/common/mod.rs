@@ -3,19 +3,6 @@
 use jump_opt::rollout::JumpSettings;
 use strand_sim::Model;
 
-/// The human calibrated to dynamometry (issue 12), the built-in human until issue 29 replaced
-/// its muscles by gait10dof18musc's: the human fixtures' controls were found on this model, so
-/// the tests that replay them load it (`tests/fixtures/human_calibrated.json`, the
-/// models/human.json of that time).
-pub fn calibrated_human() -> std::sync::Arc<Model> {
-    let text = std::fs::read_to_string(format!(
-        "{}/tests/fixtures/human_calibrated.json",
-        env!("CARGO_MANIFEST_DIR")
-    ))
-    .unwrap();
-    std::sync::Arc::new(Model::from_json_str(&text).unwrap())
-}
-
 /// The fixture `tests/fixtures/<file>`, parsed.
 pub fn fixture(file: &str) -> serde_json::Value {
     let path = format!("{}/tests/fixtures/{file}", env!("CARGO_MANIFEST_DIR"));

@@ -219,7 +219,6 @@ def write_table(spec, muscles, csv_path=None, svg_path=None):
     print("wrote", os.path.relpath(svg_path, ROOT))
 
 
-SLICE = {"hip": ("knee", 60.0), "knee": ("ankle", 20.0), "ankle": ("knee", 60.0)}
 SECOND = {("HAMS", "hip"): ("knee", 60.0), ("HAMS", "knee"): ("hip", 60.0),
           ("GAS", "knee"): ("ankle", 20.0), ("GAS", "ankle"): ("knee", 60.0)}
 

@@ -96,6 +96,11 @@ pub struct OptimizeFlags {
     /// Worker threads; results do not depend on it [default: all cores].
     #[arg(long, value_parser = clap::value_parser!(u64).range(1..=1024))]
     pub threads: Option<u64>,
+    /// Search the knots unbounded, the excitations clamped to [0, 1] (the search before the
+    /// knots were bounded) [default: every knot in [0, 1] by CMA-ES' boundary
+    /// transformation, see the README].
+    #[arg(long)]
+    pub unbounded: bool,
     /// Touchdowns that end a rollout (1: stop at the apex; more: allow hops) [default: 1].
     #[arg(long, value_parser = clap::value_parser!(u64).range(1..=100))]
     pub landings: Option<u64>,

@@ -127,6 +127,9 @@ impl FromFlags for RunSettings {
         if let Some(g) = flags.run_generations {
             cmaes.max_generations_per_restart = Some(g as usize);
         }
+        if flags.unbounded {
+            cmaes.bounds = None;
+        }
         let initial_mean = match flags.initial_mean.as_deref() {
             None => InitialMean::Constant(jump_report::DEFAULT_INITIAL_MEAN),
             Some("relax-then-push") => InitialMean::RelaxThenPush,
@@ -136,12 +139,21 @@ impl FromFlags for RunSettings {
                         "--initial-mean {text}: use a number near [0, 1] or relax-then-push"
                     ))
                 })?;
-                check(
-                    "initial-mean",
-                    v,
-                    (-5.0..=5.0).contains(&v),
-                    "use a value near [0, 1] or relax-then-push",
-                )?;
+                match cmaes.bounds {
+                    Some(b) => check(
+                        "initial-mean",
+                        v,
+                        (b.lower..=b.upper).contains(&v),
+                        "use a value in [0, 1] (every knot is searched in it; --unbounded \
+                         lifts the bounds) or relax-then-push",
+                    )?,
+                    None => check(
+                        "initial-mean",
+                        v,
+                        (-5.0..=5.0).contains(&v),
+                        "use a value near [0, 1] or relax-then-push",
+                    )?,
+                }
                 InitialMean::Constant(v)
             }
         };

@@ -93,6 +93,7 @@ pub fn run(args: SimulateArgs) -> Result<()> {
                 duration: args.duration,
                 initial_mean: None,
                 threads: Some(1),
+                unbounded: false,
                 landings: args.landings,
                 restarts: None,
                 restart_growth: None,

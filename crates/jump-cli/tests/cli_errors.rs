@@ -548,6 +548,7 @@ fn resume_refuses_settings_that_cannot_change() {
         &["--knots", "3"],
         &["--duration", "0.5"],
         &["--initial-mean", "0.2"],
+        &["--unbounded"],
         &["--landings", "2"],
         &["--restarts", "1"],
         &["--w-activation", "0.5"],
@@ -578,6 +579,20 @@ fn resume_refuses_settings_that_cannot_change() {
         "run.json untouched"
     );
     assert!(!dir.join(".lock").exists());
+}
+
+#[test]
+fn an_initial_mean_outside_the_knots_bounds_is_refused_unless_unbounded() {
+    optimize_flags(
+        "initial_mean_outside_bounds",
+        &["--initial-mean", "1.5"],
+        &["--initial-mean 1.5", "in [0, 1]", "--unbounded"],
+    );
+    optimize_flags(
+        "initial_mean_far_outside_unbounded",
+        &["--initial-mean", "7", "--unbounded"],
+        &["--initial-mean 7", "near [0, 1]"],
+    );
 }
 
 #[test]

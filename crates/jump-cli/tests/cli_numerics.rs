@@ -34,7 +34,8 @@ fn num(v: &Value, field: &str) -> f64 {
 fn diverging_rollouts_are_penalised_and_counted_while_the_optimisation_goes_on() {
     let t = TempDir::new("diverging_rollouts_are_penalised_and_counted");
     // One muscle a billion times too strong: samples that switch it on diverge, the others
-    // jump (the initial mean 0 leaves it off in part of the samples).
+    // jump (the initial mean 0, searched unbounded, leaves it off in part of the samples:
+    // their knots below 0 clamp its excitation to 0; bounded knots are never all 0).
     let model = absurd_fish(t.path(), "absurd.json", &[0], 1e18);
     let out = t.join("out");
     let r = run_ok(t.path(), &optimize_args(&model, &out, "2", true));
@@ -181,6 +182,9 @@ fn optimize_args(model: &str, out: &Path, threads: &str, quiet: bool) -> Vec<Str
     .map(|s| s.to_string())
     .collect();
     a.push(out.display().to_string());
+    // Unbounded knots around 0 leave a muscle off in part of the samples (bounded ones are
+    // never all 0).
+    a.push("--unbounded".to_string());
     if quiet {
         a.push("--quiet".to_string());
     }
@@ -249,4 +253,32 @@ fn a_run_in_which_every_evaluation_failed_exits_3_and_prints_no_figures() {
     }
     let res = read_json(&out.join("result.json"));
     assert_eq!(res["failed_evaluations"], 24, "{res}");
+}
+
+#[test]
+fn a_run_json_from_before_the_knot_bounds_resumes_unbounded() {
+    // A run.json written before the bounds existed has no `settings.cmaes.bounds`; it reads
+    // as unbounded, so its journal replays. Made here with --unbounded, the field then removed.
+    let t = TempDir::new("a_run_json_from_before_the_knot_bounds");
+    let dir = t.join("old");
+    common::optimize_fish(t.path(), &dir, &["--generations", "2", "--unbounded"]);
+    let mut run_json = read_json(&dir.join("run.json"));
+    assert_eq!(run_json["settings"]["cmaes"]["bounds"], Value::Null);
+    run_json["settings"]["cmaes"]
+        .as_object_mut()
+        .unwrap()
+        .remove("bounds");
+    write_json(&dir.join("run.json"), &run_json);
+    let d = dir.display().to_string();
+    run_ok(
+        t.path(),
+        &["optimize", "--resume", &d, "--generations", "3", "--quiet"],
+    );
+    let res = read_json(&dir.join("result.json"));
+    assert_eq!(res["generations"].as_array().unwrap().len(), 3, "{res}");
+    // A bounded run records its bounds.
+    let new = t.join("new");
+    common::optimize_fish(t.path(), &new, &["--generations", "1"]);
+    let bounds = &read_json(&new.join("run.json"))["settings"]["cmaes"]["bounds"];
+    assert_eq!(bounds, &json!({"lower": 0.0, "upper": 1.0}));
 }

@@ -140,7 +140,14 @@ fn result_json_has_every_documented_field() {
             .as_array()
             .unwrap_or_else(|| panic!("best_params.{m} is not a list"));
         assert_eq!(knots.len(), 3, "best_params.{m} has --knots values");
-        assert!(knots.iter().all(|x| x.as_f64().is_some_and(f64::is_finite)));
+        // The knots are searched in [0, 1] (the boundary transformation): what is reported is
+        // an excitation, never a value the splines would clamp.
+        assert!(
+            knots
+                .iter()
+                .all(|x| x.as_f64().is_some_and(|v| (0.0..=1.0).contains(&v))),
+            "best_params.{m} = {knots:?} outside [0, 1]"
+        );
     }
     let onsets = r["onsets_s"].as_object().expect("onsets_s is an object");
     let keys: BTreeSet<String> = onsets.keys().cloned().collect();

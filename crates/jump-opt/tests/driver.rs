@@ -5,7 +5,9 @@ use std::path::PathBuf;
 use std::sync::atomic::{AtomicUsize, Ordering};
 use std::time::Duration;
 
-use jump_opt::cmaes_driver::{CmaesSettings, DriverError, GateProbe, Objective, OptimizeResult, Optimizer};
+use jump_opt::cmaes_driver::{
+    Bounds, CmaesSettings, DriverError, GateProbe, Objective, OptimizeResult, Optimizer,
+};
 use jump_opt::journal::{
     parse_journal, read_journal, to_json_line, JournalError, JournalLine, JournalWriter,
 };
@@ -105,6 +107,8 @@ fn settings(seed: u64, population: usize, max_generations: usize) -> CmaesSettin
         max_generations_per_restart: None,
         ipop_restarts: 0,
         restart_growth: 2,
+        // The driver's tests minimise unbounded test functions (the bounds have their own).
+        bounds: None,
         ..CmaesSettings::default()
     }
 }
@@ -1115,14 +1119,18 @@ fn invalid_input_is_an_error_not_a_panic() {
 
 #[test]
 fn settings_serde_defaults() {
+    // A missing field takes its default, except `bounds`: settings written before the bounds
+    // existed read as unbounded, so those runs resume as they were made.
     let s: CmaesSettings = serde_json::from_str(r#"{"seed": 12}"#).unwrap();
     assert_eq!(
         s,
         CmaesSettings {
             seed: 12,
+            bounds: None,
             ..CmaesSettings::default()
         }
     );
+    assert_eq!(CmaesSettings::default().bounds, Some(Bounds::UNIT));
     let d = CmaesSettings::default();
     assert_eq!(
         (
@@ -1277,4 +1285,130 @@ fn the_failed_samples_are_kept_in_sample_order_up_to_the_cap_for_every_thread_co
     assert_eq!(r.failed.len(), FAILED_SAMPLES_KEPT);
     assert_eq!(failed_of(&r), expected(&r, s.failure_penalty));
     assert_eq!((r.failed[0].generation, r.failed[0].sample), (0, 0));
+}
+
+// ----- bounds -----
+
+/// A sphere whose minimum lies partly outside [0, 1], recording every point it is asked about.
+struct SeenSphere {
+    target: Vec<f64>,
+    seen: std::sync::Mutex<Vec<Vec<f64>>>,
+}
+
+impl Objective for SeenSphere {
+    fn dim(&self) -> usize {
+        self.target.len()
+    }
+    fn evaluate(&self, x: &[f64]) -> f64 {
+        self.seen.lock().unwrap().push(x.to_vec());
+        x.iter().zip(&self.target).map(|(v, t)| (v - t) * (v - t)).sum()
+    }
+}
+
+fn seen_sphere() -> SeenSphere {
+    SeenSphere {
+        target: vec![-0.5, 0.3, 0.7, 1.7],
+        seen: std::sync::Mutex::new(Vec::new()),
+    }
+}
+
+#[test]
+fn a_bounded_search_sees_only_feasible_points_and_settles_on_the_bounds() {
+    let obj = seen_sphere();
+    let s = CmaesSettings {
+        bounds: Some(Bounds::UNIT),
+        threads: 2,
+        ..settings(4, 12, 150)
+    };
+    let r = run(&obj, &[0.3; 4], &s, &[], None);
+    let seen = obj.seen.lock().unwrap();
+    assert_eq!(seen.len(), r.evaluations);
+    for x in seen.iter() {
+        assert!(x.iter().all(|v| (0.0..=1.0).contains(v)), "outside [0, 1]: {x:?}");
+    }
+    // The best in the box: the bounds where the target lies beyond them, the target inside.
+    let want = [0.0, 0.3, 0.7, 1.0];
+    for (v, w) in r.best_x.iter().zip(want) {
+        assert!((v - w).abs() < 1e-3, "best {:?}, want {want:?}", r.best_x);
+    }
+    let floor: f64 = [0.5f64, 0.7].iter().map(|d| d * d).sum();
+    assert!(
+        r.best_fitness - floor < 1e-5,
+        "best {} vs {floor}",
+        r.best_fitness
+    );
+    // Everything reported is feasible, and the step size did not run away out of sight.
+    for e in &r.elite {
+        assert!(e.x.iter().all(|v| (0.0..=1.0).contains(v)), "elite {:?}", e.x);
+    }
+    assert!(r.final_mean.iter().all(|v| (0.0..=1.0).contains(v)));
+    let last = r.generations.last().unwrap();
+    assert!(last.sigma < 0.3, "sigma grew to {}", last.sigma);
+}
+
+#[test]
+fn a_bounded_run_resumes_bitwise_and_differs_from_the_unbounded_one() {
+    let s = CmaesSettings {
+        bounds: Some(Bounds::UNIT),
+        ..settings(6, 10, 12)
+    };
+    let path = tmp("bounded.jsonl");
+    let mut w = JournalWriter::create(&path).unwrap();
+    let whole = run(&seen_sphere(), &[0.3; 4], &s, &[], Some(&mut w));
+    drop(w);
+    let lines = read_journal(&path).unwrap().lines;
+    let resumed = run(&seen_sphere(), &[0.3; 4], &s, &lines[..5], None);
+    assert_eq!(resumed.replayed_generations, 5);
+    assert_eq!(fingerprint(&resumed), fingerprint(&whole));
+    // Any thread count gives the same bits.
+    let three = run(
+        &seen_sphere(),
+        &[0.3; 4],
+        &CmaesSettings {
+            threads: 3,
+            ..s.clone()
+        },
+        &[],
+        None,
+    );
+    assert_eq!(fingerprint(&three), fingerprint(&whole));
+    // The journal of the bounded run does not replay into an unbounded one: the start point
+    // in the search space differs (0.3 is inside, but the samples fold differently).
+    let unbounded = CmaesSettings { bounds: None, ..s };
+    let free = run(&seen_sphere(), &[0.3; 4], &unbounded, &[], None);
+    assert_ne!(fingerprint(&free), fingerprint(&whole));
+    assert!(
+        free.best_x.iter().any(|v| !(0.0..=1.0).contains(v)),
+        "{:?}",
+        free.best_x
+    );
+}
+
+#[test]
+fn a_start_outside_the_bounds_and_empty_bounds_are_refused() {
+    let s = CmaesSettings {
+        bounds: Some(Bounds::UNIT),
+        ..settings(1, 6, 2)
+    };
+    let e = Optimizer::new(&seen_sphere(), &[0.5, 1.2, 0.0, 1.0])
+        .settings(s.clone())
+        .run()
+        .unwrap_err();
+    assert!(
+        matches!(e, DriverError::StartOutsideBounds { index: 1, value, .. } if value == 1.2),
+        "{e}"
+    );
+    assert!(e.to_string().contains("[0, 1]"), "{e}");
+    for (lower, upper) in [(1.0, 0.0), (0.0, 0.0), (0.0, f64::INFINITY), (f64::NAN, 1.0)] {
+        let bad = CmaesSettings {
+            bounds: Some(Bounds { lower, upper }),
+            ..s.clone()
+        };
+        let e = Optimizer::new(&seen_sphere(), &[0.5; 4])
+            .settings(bad)
+            .run()
+            .unwrap_err();
+        assert!(matches!(e, DriverError::InvalidSettings(_)), "{e}");
+        assert!(e.to_string().contains("bounds"), "{e}");
+    }
 }

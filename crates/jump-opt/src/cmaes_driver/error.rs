@@ -29,6 +29,18 @@ pub enum DriverError {
         /// The offending value.
         value: f64,
     },
+    /// A start value lies outside [`CmaesSettings::bounds`](super::CmaesSettings::bounds).
+    #[error("x0[{index}] = {value} lies outside the bounds [{lower}, {upper}]")]
+    StartOutsideBounds {
+        /// Index into `x0`.
+        index: usize,
+        /// The offending value.
+        value: f64,
+        /// The lower bound.
+        lower: f64,
+        /// The upper bound.
+        upper: f64,
+    },
     /// The rayon pool could not be built.
     #[error("could not build a pool of {threads} threads: {message}")]
     ThreadPool {

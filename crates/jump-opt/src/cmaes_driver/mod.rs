@@ -28,6 +28,11 @@
 //!   [`DriverError::Internal`]). The cost is a second copy of the (cheap) CMA-ES update.
 //! - Non-finite fitness values (NaN, +-inf) are replaced by `settings.failure_penalty` before
 //!   `cmaes` sees them, so a failed evaluation never ends the run (`cmaes` stops on NaN).
+//! - With [`CmaesSettings::bounds`] (the default: `[0, 1]`), CMA-ES samples an unbounded
+//!   space and the objective sees each sample through the boundary transformation of
+//!   [`Bounds`]; every point the result reports (best, elite, failed, means) is the
+//!   transformed, feasible one, and the journal's sample hash is that of the untransformed
+//!   samples.
 //! - Ties in fitness keep sample order (`cmaes` uses a stable sort), and the best sample is the
 //!   first minimum in sample order.
 //!
@@ -62,6 +67,8 @@
 //! # Files
 //!
 //! - `settings.rs`: [`CmaesSettings`] and the defaults of `jump optimize`.
+//! - `bounds.rs`: [`Bounds`], the boundary transformation between the space CMA-ES samples
+//!   and the feasible box the objective sees.
 //! - `error.rs`: [`DriverError`].
 //! - `parallel.rs`: the leader/follower pair of `cmaes` instances and the bridge that
 //!   evaluates a generation in parallel and hands the values back in sample order.
@@ -73,6 +80,7 @@
 //! - `run.rs`: the builder [`Optimizer`], the run state [`Run`] with its
 //!   [`Run::run_generation`], and [`OptimizeResult`].
 
+mod bounds;
 mod error;
 mod gate;
 mod parallel;
@@ -80,6 +88,7 @@ mod replay;
 mod run;
 mod settings;
 
+pub use bounds::Bounds;
 pub use error::DriverError;
 #[doc(hidden)]
 pub use gate::GateProbe;

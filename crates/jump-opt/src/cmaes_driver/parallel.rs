@@ -26,6 +26,7 @@ use std::sync::{Arc, Mutex, MutexGuard, PoisonError};
 
 use cmaes::{CMAESOptions, DVector, ObjectiveFunction, ParallelObjectiveFunction, CMAES};
 
+use super::bounds::{feasible, Bounds};
 use super::error::{panic_message, DriverError};
 use super::gate::{Gate, GateProbe, GateTiming};
 use super::Objective;
@@ -112,6 +113,7 @@ pub(super) const GATE_MAX_THREADS: usize = 512;
 struct Bridge<'a, O: ?Sized> {
     objective: &'a O,
     penalty: f64,
+    bounds: Option<Bounds>,
     state: Shared,
 }
 
@@ -119,9 +121,18 @@ fn bits(x: &[f64]) -> Vec<u64> {
     x.iter().map(|v| v.to_bits()).collect()
 }
 
-/// The objective's value at `x`, non-finite values replaced by `penalty`.
-fn eval_objective<O: Objective + ?Sized>(objective: &O, penalty: f64, x: &[f64]) -> f64 {
-    let f = objective.evaluate(x);
+/// The objective's value at the feasible point of sample `x` (see [`Bounds`]), non-finite
+/// values replaced by `penalty`.
+fn eval_objective<O: Objective + ?Sized>(
+    objective: &O,
+    penalty: f64,
+    bounds: Option<&Bounds>,
+    x: &[f64],
+) -> f64 {
+    let f = match bounds {
+        Some(_) => objective.evaluate(&feasible(bounds, x)),
+        None => objective.evaluate(x),
+    };
     if f.is_finite() {
         f
     } else {
@@ -186,7 +197,7 @@ impl<O: Objective + ?Sized> Bridge<'_, O> {
             }
         };
         if live {
-            let f = eval_objective(self.objective, self.penalty, x.as_slice());
+            let f = eval_objective(self.objective, self.penalty, self.bounds.as_ref(), x.as_slice());
             let slot = gate.register(x.as_slice());
             gate.publish(slot, &[f]);
             return f;
@@ -222,6 +233,7 @@ pub(super) struct Drawn {
 pub(super) struct Pair<'a, O: ?Sized> {
     objective: &'a O,
     penalty: f64,
+    bounds: Option<Bounds>,
     leader: CMAES<Bridge<'a, O>>,
     follower: CMAES<Bridge<'a, O>>,
     lead_state: Shared,
@@ -235,11 +247,17 @@ pub(super) struct Pair<'a, O: ?Sized> {
 
 impl<'a, O: Objective + ?Sized> Pair<'a, O> {
     /// Two identical instances built from `options`.
-    pub fn new(objective: &'a O, options: CMAESOptions, penalty: f64) -> Result<Self, DriverError> {
+    pub fn new(
+        objective: &'a O,
+        options: CMAESOptions,
+        penalty: f64,
+        bounds: Option<Bounds>,
+    ) -> Result<Self, DriverError> {
         let (lead_state, fol_state) = (Shared::new(), Shared::new());
         let bridge = |state: &Shared| Bridge {
             objective,
             penalty,
+            bounds,
             state: state.clone(),
         };
         let leader = options
@@ -252,6 +270,7 @@ impl<'a, O: Objective + ?Sized> Pair<'a, O> {
         Ok(Pair {
             objective,
             penalty,
+            bounds,
             leader,
             follower,
             lead_state,
@@ -298,12 +317,13 @@ impl<'a, O: Objective + ?Sized> Pair<'a, O> {
         let Pair {
             objective,
             penalty,
+            bounds,
             leader,
             lead_state,
             gate_pool,
             ..
         } = self;
-        let (objective, penalty) = (*objective, *penalty);
+        let (objective, penalty, bounds) = (*objective, *penalty, *bounds);
         let timing = probe.map_or_else(GateTiming::default, GateProbe::timing);
         let gate = Arc::new(Gate::new(population, timing));
         let (lead_term, evaluated) = match gate_pool {
@@ -317,7 +337,7 @@ impl<'a, O: Objective + ?Sized> Pair<'a, O> {
                         gate_l.finish();
                         term
                     });
-                    let evaluated = evaluate_batches(pool, &gate, objective, penalty);
+                    let evaluated = evaluate_batches(pool, &gate, objective, penalty, bounds.as_ref());
                     (lead.join(), evaluated)
                 });
                 if let Some(probe) = probe {
@@ -444,6 +464,7 @@ fn evaluate_batches<O: Objective + ?Sized>(
     gate: &Gate,
     objective: &O,
     penalty: f64,
+    bounds: Option<&Bounds>,
 ) -> Result<(), DriverError> {
     while let Some((first, xs)) = gate.next_batch() {
         // A fixed order (by the samples' bits) so that the schedule does not depend on the
@@ -451,7 +472,11 @@ fn evaluate_batches<O: Objective + ?Sized>(
         let keys: Vec<Vec<u64>> = xs.iter().map(|x| bits(x)).collect();
         let mut order: Vec<usize> = (0..xs.len()).collect();
         order.sort_by(|&a, &b| keys[a].cmp(&keys[b]));
-        let run = || map_balanced(pool, &xs, &order, |_, x| eval_objective(objective, penalty, x));
+        let run = || {
+            map_balanced(pool, &xs, &order, |_, x| {
+                eval_objective(objective, penalty, bounds, x)
+            })
+        };
         match catch_unwind(AssertUnwindSafe(run)) {
             Ok(values) => gate.publish(first, &values),
             Err(p) => {

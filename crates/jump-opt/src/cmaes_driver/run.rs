@@ -13,6 +13,7 @@ use std::time::Instant;
 use cmaes::CMAESOptions;
 use serde::{Deserialize, Serialize};
 
+use super::bounds::{feasible, Bounds};
 use super::error::DriverError;
 use super::gate::GateProbe;
 use super::parallel::Pair;
@@ -155,7 +156,7 @@ impl OptimizeResult {
 ///         4
 ///     }
 ///     fn evaluate(&self, x: &[f64]) -> f64 {
-///         x.iter().map(|v| (v - 1.0) * (v - 1.0)).sum()
+///         x.iter().map(|v| (v - 0.7) * (v - 0.7)).sum()
 ///     }
 /// }
 ///
@@ -170,9 +171,10 @@ impl OptimizeResult {
 ///     ipop_restarts: 0,
 ///     ..CmaesSettings::default()
 /// };
+/// // Every coordinate is searched in [0, 1] (the default `bounds`), starting from 0.
 /// let result = Optimizer::new(&Sphere, &[0.0; 4]).settings(settings).run().unwrap();
 /// assert!(result.best_fitness < 1e-8);
-/// assert!(result.best_x.iter().all(|v| (v - 1.0).abs() < 1e-3));
+/// assert!(result.best_x.iter().all(|v| (v - 0.7).abs() < 1e-3));
 /// ```
 pub struct Optimizer<'a, O: ?Sized> {
     objective: &'a O,
@@ -185,7 +187,8 @@ pub struct Optimizer<'a, O: ?Sized> {
 }
 
 impl<'a, O: Objective + ?Sized> Optimizer<'a, O> {
-    /// An optimisation of `objective` from `x0` (the initial mean of every restart) with
+    /// An optimisation of `objective` from `x0` (the initial mean of every restart, inside
+    /// [`CmaesSettings::bounds`] when they are set) with
     /// [`CmaesSettings::default`], no replay, no journal and no observers.
     pub fn new(objective: &'a O, x0: &'a [f64]) -> Self {
         Optimizer {
@@ -267,6 +270,22 @@ impl<'a, O: Objective + ?Sized> Optimizer<'a, O> {
         if let Some((index, &value)) = x0.iter().enumerate().find(|(_, v)| !v.is_finite()) {
             return Err(DriverError::NonFiniteStart { index, value });
         }
+        if let Some(Bounds { lower, upper }) = settings.bounds {
+            if let Some((index, &value)) = x0.iter().enumerate().find(|(_, v)| !(lower..=upper).contains(*v))
+            {
+                return Err(DriverError::StartOutsideBounds {
+                    index,
+                    value,
+                    lower,
+                    upper,
+                });
+            }
+        }
+        // Where CMA-ES starts: the search point whose feasible point is x0.
+        let x0_search = match &settings.bounds {
+            Some(b) => x0.iter().map(|&v| b.to_search(v)).collect(),
+            None => x0.to_vec(),
+        };
         let pool = rayon::ThreadPoolBuilder::new()
             .num_threads(settings.threads)
             .build()
@@ -287,6 +306,7 @@ impl<'a, O: Objective + ?Sized> Optimizer<'a, O> {
         Ok(Run {
             objective,
             x0: x0.to_vec(),
+            x0_search,
             settings,
             replay: &replay[..replay_usable],
             replay_lines_given: replay.len(),
@@ -323,7 +343,10 @@ struct Restart<'a, O: ?Sized> {
 /// [`Run::run_generation`], ended by [`Run::finish`].
 pub struct Run<'a, O: ?Sized> {
     objective: &'a O,
+    /// The start point, feasible.
     x0: Vec<f64>,
+    /// The start point in the space CMA-ES samples ([`Bounds::to_search`] of `x0`).
+    x0_search: Vec<f64>,
     settings: CmaesSettings,
     /// The journal lines to replay (capped at `max_generations`).
     replay: &'a [JournalLine],
@@ -424,8 +447,15 @@ impl<'a, O: Objective + ?Sized> Run<'a, O> {
             None => pair.evaluate(&self.pool, g, population, self.gate_probe)?,
         };
 
-        // 3. Bookkeeping, in sample order (the first minimum wins ties).
-        let fitness: Vec<f64> = drawn.samples.iter().map(|(_, f)| *f).collect();
+        // 3. Bookkeeping, in sample order (the first minimum wins ties), of the feasible
+        //    points the objective saw.
+        let bounds = self.settings.bounds;
+        let seen: Vec<(Vec<f64>, f64)> = drawn
+            .samples
+            .iter()
+            .map(|(x, f)| (feasible(bounds.as_ref(), x), *f))
+            .collect();
+        let fitness: Vec<f64> = seen.iter().map(|(_, f)| *f).collect();
         let mut gen_best = f64::INFINITY;
         let mut gen_best_idx = 0usize;
         for (i, &f) in fitness.iter().enumerate() {
@@ -436,18 +466,18 @@ impl<'a, O: Objective + ?Sized> Run<'a, O> {
         }
         if gen_best < self.best_fitness {
             self.best_fitness = gen_best;
-            self.best_x = drawn.samples[gen_best_idx].0.clone();
+            self.best_x = seen[gen_best_idx].0.clone();
         }
         if gen_best < info.best_fitness {
             info.best_fitness = gen_best;
-            info.best_x = drawn.samples[gen_best_idx].0.clone();
+            info.best_x = seen[gen_best_idx].0.clone();
         }
-        keep_elite(&mut self.elite, g, info.restart, &drawn.samples);
+        keep_elite(&mut self.elite, g, info.restart, &seen);
         let marks = [
             Some(self.settings.failure_penalty),
             self.objective.failure_value(),
         ];
-        for (i, (x, f)) in drawn.samples.iter().enumerate() {
+        for (i, (x, f)) in seen.iter().enumerate() {
             let failed = marks.iter().flatten().any(|m| m.to_bits() == f.to_bits());
             if failed && self.failed_samples.len() < FAILED_SAMPLES_KEPT {
                 self.failed_samples.push(FailedSample {
@@ -594,12 +624,12 @@ impl<'a, O: Objective + ?Sized> Run<'a, O> {
             .population_for_restart(restart)
             .ok_or_else(|| DriverError::InvalidSettings("population overflow".to_string()))?;
         let seed = s.seed_for_restart(restart);
-        let options = CMAESOptions::new(self.x0.clone(), s.sigma)
+        let options = CMAESOptions::new(self.x0_search.clone(), s.sigma)
             .population_size(population)
             .seed(seed)
             .parallel_update(false);
         Ok(Restart {
-            pair: Pair::new(self.objective, options, s.failure_penalty)?,
+            pair: Pair::new(self.objective, options, s.failure_penalty, s.bounds)?,
             info: RestartInfo {
                 restart,
                 population,
@@ -619,7 +649,7 @@ impl<'a, O: Objective + ?Sized> Run<'a, O> {
     fn end_restart(&mut self, restart: Restart<'a, O>, termination: Vec<String>) {
         let mut info = restart.info;
         info.termination = termination;
-        info.final_mean = restart.pair.mean();
+        info.final_mean = feasible(self.settings.bounds.as_ref(), &restart.pair.mean());
         self.final_mean = info.final_mean.clone();
         self.restarts.push(info);
     }

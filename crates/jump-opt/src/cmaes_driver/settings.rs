@@ -3,6 +3,7 @@
 
 use serde::{Deserialize, Serialize};
 
+use super::bounds::Bounds;
 use super::error::DriverError;
 
 /// Default seed of the first run: 1.
@@ -33,7 +34,8 @@ pub fn default_threads() -> usize {
 /// The defaults are those of `jump optimize` (the CLI builds its settings from
 /// `CmaesSettings::default()`): seed 1, population 40, sigma 0.4, 120 generations spent in
 /// consecutive runs of 30 from the initial mean with fresh seeds and the same population
-/// (`ipop_restarts` 1000, `restart_growth` 1), all cores.
+/// (`ipop_restarts` 1000, `restart_growth` 1), all cores, every coordinate bounded to
+/// `[0, 1]`.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(default)]
 pub struct CmaesSettings {
@@ -65,6 +67,14 @@ pub struct CmaesSettings {
     pub threads: usize,
     /// Finite fitness given to evaluations returning NaN or +-infinity. Default `1e6`.
     pub failure_penalty: f64,
+    /// Box bounds of every coordinate, kept by the boundary transformation of
+    /// [`Bounds`]: CMA-ES samples an unbounded space, the objective sees (and
+    /// [`OptimizeResult`](super::OptimizeResult) reports) the transformed, feasible points.
+    /// `None`: no bounds (the objective sees the samples). Default `Some(`[`Bounds::UNIT`]`)`
+    /// (an activation knot's `[0, 1]`); a settings file without the field (written before
+    /// the bounds existed) reads as `None`, so its runs resume as they were made.
+    #[serde(default)]
+    pub bounds: Option<Bounds>,
 }
 
 impl Default for CmaesSettings {
@@ -79,6 +89,7 @@ impl Default for CmaesSettings {
             restart_growth: 1,
             threads: default_threads(),
             failure_penalty: 1e6,
+            bounds: Some(Bounds::UNIT),
         }
     }
 }
@@ -109,6 +120,12 @@ impl CmaesSettings {
             return bad(format!(
                 "failure_penalty must be finite (got {})",
                 self.failure_penalty
+            ));
+        }
+        if let Some(b) = self.bounds.filter(|b| !b.is_valid()) {
+            return bad(format!(
+                "bounds must be finite with lower < upper (got [{}, {}])",
+                b.lower, b.upper
             ));
         }
         if self.population_for_restart(self.ipop_restarts).is_none() {

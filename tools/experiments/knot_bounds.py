@@ -2,10 +2,12 @@
 """Measure the knots' boundary transformation on the paper's cases: each case and seed is
 optimised twice with the same defaults, bounded (the default: every knot searched in [0, 1])
 and with `--unbounded` (the search before: knots unbounded, the splines clamped), and a
-markdown table compares the optima, how many evaluations each needed to reach the unbounded
+markdown table compares the optima (with --variants, each variant's flags, separated by `;`,
+against the default; the last variant is the reference), how many evaluations each needed to reach the unbounded
 run's best, and how far the unbounded knots and step size strayed.
 
-    cargo build --release && python3 tools/experiments/knot_bounds.py [--seeds 1,2] [--reuse] [CASE...]
+    cargo build --release && python3 tools/experiments/knot_bounds.py [--seeds 1,2]
+        [--variants "--unbounded;--knot-bounds -1,2"] [--reuse] [CASE...]
 
 CASE is one of paper.py's cases (default: human ostrich-A ostrich-B fish). Runs go to
 runs/knot-bounds/<case>-seed<N>-<bounded|unbounded>; with --reuse a finished run of the same
@@ -24,10 +26,9 @@ from paper import CASES, JUMP, ROOT, reusable  # noqa: E402
 DEFAULT_CASES = ["human", "ostrich-A", "ostrich-B", "fish"]
 
 
-def run_case(name, args, seed, reuse):
-    """Run (or reuse) the case; return its result.json and wall time."""
-    out = os.path.join(ROOT, "runs", "knot-bounds",
-                       f"{name}-seed{seed}-{'unbounded' if '--unbounded' in args else 'bounded'}")
+def run_case(name, args, seed, reuse, label):
+    """Run (or reuse) the case; return its result.json."""
+    out = os.path.join(ROOT, "runs", "knot-bounds", f"{name}-seed{seed}-{label}")
     if not (reuse and reusable(out, args, seed)):
         t0 = time.time()
         subprocess.run([JUMP, "optimize", *args, "--seed", seed, "--out", out, "--force",
@@ -61,31 +62,44 @@ def flight(r):
 
 def main(argv):
     seeds = ["1", "2"]
-    if "--seeds" in argv:
-        seeds = argv[argv.index("--seeds") + 1].split(",")
+    variants = [["--unbounded"]]
     reuse = "--reuse" in argv
-    skip = {argv[argv.index("--seeds") + 1]} if "--seeds" in argv else set()
-    only = [a for a in argv if not a.startswith("--") and a not in skip] or DEFAULT_CASES
+    rest = []
+    i = 0
+    while i < len(argv):
+        if argv[i] == "--seeds":
+            seeds = argv[i + 1].split(",")
+            i += 2
+        elif argv[i] == "--variants":
+            variants = [v.split() for v in argv[i + 1].split(";")]
+            i += 2
+        else:
+            rest.append(argv[i])
+            i += 1
+    only = [a for a in rest if not a.startswith("--")] or DEFAULT_CASES
     cases = dict(CASES)
     unknown = [c for c in only if c not in cases]
     if unknown:
         sys.exit(f"unknown case(s) {unknown}: use {', '.join(cases)}")
-    print("| case | seed | objective bounded / unbounded | flight (m) bounded / unbounded | "
-          "evaluations to the unbounded best: bounded / unbounded | unbounded knots span | "
-          "final sigma bounded / unbounded |")
+    # The last variant is the reference whose best the others must reach.
+    runs = [([], "default")] + [(v, "".join(v).strip("-").replace(",", "_")) for v in variants]
+    names = " / ".join(label for _, label in runs)
+    print(f"| case | seed | objective {names} | flight (m) {names} | evaluations to the "
+          f"{runs[-1][1]} run's best: {names} | its knots span | final sigma {names} |")
     print("| --- | --- | --- | --- | --- | --- | --- |")
     for name in only:
         for seed in seeds:
-            b = run_case(name, cases[name], seed, reuse)
-            u = run_case(name, [*cases[name], "--unbounded"], seed, reuse)
-            target = best_so_far(u)[-1]
-            eb, eu = evaluations_to_reach(b, target), evaluations_to_reach(u, target)
-            knots = [v for ks in u["best_params"].values() for v in ks]
-            sb = b["generations"][-1]["sigma"]
-            su = u["generations"][-1]["sigma"]
-            print(f"| {name} | {seed} | {b['objective']:+.4f} / {u['objective']:+.4f} | "
-                  f"{flight(b)} / {flight(u)} | {'never' if eb is None else eb} / {eu} | "
-                  f"[{min(knots):.2f}, {max(knots):.2f}] | {sb:.3f} / {su:.3f} |", flush=True)
+            rs = [run_case(name, [*cases[name], *v], seed, reuse, label) for v, label in runs]
+            ref = rs[-1]
+            target = best_so_far(ref)[-1]
+            reach = [evaluations_to_reach(r, target) for r in rs]
+            knots = [v for ks in ref["best_params"].values() for v in ks]
+            objectives = " / ".join(format(r["objective"], "+.4f") for r in rs)
+            flights = " / ".join(flight(r) for r in rs)
+            reached = " / ".join("never" if e is None else str(e) for e in reach)
+            sigmas = " / ".join(format(r["generations"][-1]["sigma"], ".3f") for r in rs)
+            print(f"| {name} | {seed} | {objectives} | {flights} | {reached} | "
+                  f"[{min(knots):.2f}, {max(knots):.2f}] | {sigmas} |", flush=True)
 
 
 if __name__ == "__main__":

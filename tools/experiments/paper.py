@@ -22,7 +22,9 @@ import sys
 import time
 
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
-JUMP = os.path.join(ROOT, "target", "release", "jump")
+# The binary: $JUMP_BIN if set (a copy, so that a rebuild during a long run does not change
+# it), else target/release/jump.
+JUMP = os.environ.get("JUMP_BIN") or os.path.join(ROOT, "target", "release", "jump")
 DOCS = os.path.join(ROOT, "docs", "experiments")
 
 # The ostrich's first measurement point, and so its default, is A.
@@ -96,13 +98,22 @@ def reusable(out, args, seed):
 
 
 def options(argv):
-    """The words before the first flag, and the flags with their values in any order."""
+    """The words before the first flag, and the flags with their values (None for a flag
+    without one, such as --unbounded) in any order."""
     words = []
     while argv and not argv[0].startswith("--"):
         words.append(argv[0])
         argv = argv[1:]
-    pairs = sorted(zip(argv[0::2], argv[1::2]))
-    return words, pairs
+    pairs = []
+    i = 0
+    while i < len(argv):
+        if i + 1 < len(argv) and not argv[i + 1].startswith("--"):
+            pairs.append((argv[i], argv[i + 1]))
+            i += 2
+        else:
+            pairs.append((argv[i], None))
+            i += 1
+    return words, sorted(pairs, key=lambda p: (p[0], p[1] or ""))
 
 
 def main(argv):

@@ -101,6 +101,20 @@ pub struct OptimizeFlags {
     /// transformation, see the README].
     #[arg(long)]
     pub unbounded: bool,
+    /// Search every knot in [LO, HI] instead of [0, 1] (the same boundary transformation; the
+    /// excitations are clamped to [0, 1] all the same, so a knot beyond them makes a steeper,
+    /// saturated ramp) [default: 0,1].
+    #[arg(
+        long,
+        value_name = "LO,HI",
+        conflicts_with = "unbounded",
+        allow_hyphen_values = true
+    )]
+    pub knot_bounds: Option<String>,
+    /// The model starts in the air on purpose (a drop jump): as if its file said
+    /// `"starts_airborne": true`, so a friction body above the ground is not refused.
+    #[arg(long)]
+    pub starts_airborne: bool,
     /// Touchdowns that end a rollout (1: stop at the apex; more: allow hops) [default: 1].
     #[arg(long, value_parser = clap::value_parser!(u64).range(1..=100))]
     pub landings: Option<u64>,
@@ -130,7 +144,8 @@ pub struct OptimizeFlags {
 /// `jump optimize`.
 #[derive(Debug, Args)]
 pub struct OptimizeArgs {
-    /// Built-in model name (human, human-full, ostrich, fish) or path to a JSON model file.
+    /// Built-in model name (human, human-full, ostrich, fish), or path to a JSON model file or
+    /// an OpenSim .osim file (imported as `jump import` does).
     #[arg(required_unless_present = "resume")]
     pub model: Option<String>,
     /// Settings.
@@ -153,7 +168,8 @@ pub struct OptimizeArgs {
 /// `jump simulate`.
 #[derive(Debug, Args)]
 pub struct SimulateArgs {
-    /// Built-in model name or path (not with --from, which replays the run's own model copy).
+    /// Built-in model name, or path to a JSON or .osim model (not with --from, which replays
+    /// the run's own model copy).
     #[arg(required_unless_present = "from", conflicts_with = "from")]
     pub model: Option<String>,
     /// Parameters file: `{"<MUSCLE>": [knot values], ...}` (the shape of `best_params`).
@@ -181,6 +197,10 @@ pub struct SimulateArgs {
     /// Touchdowns that end the rollout (with --params; --from uses the run's).
     #[arg(long, value_parser = clap::value_parser!(u64).range(1..=100), conflicts_with = "from")]
     pub landings: Option<u64>,
+    /// The model starts in the air on purpose (a drop jump): as if its file said
+    /// `"starts_airborne": true`.
+    #[arg(long, conflicts_with = "from")]
+    pub starts_airborne: bool,
     /// Reuse an existing --out folder.
     #[arg(long)]
     pub force: bool,
@@ -190,7 +210,7 @@ pub struct SimulateArgs {
 /// merge their results.
 #[derive(Debug, Args)]
 pub struct SweepArgs {
-    /// Built-in model name or path.
+    /// Built-in model name, or path to a JSON or .osim model.
     #[arg(required_unless_present_any = ["run_case", "merge", "resume"])]
     pub model: Option<String>,
     /// `PATH=V1,V2,...`, e.g. `muscles.VAS.max_force=4000,6000` or
@@ -288,7 +308,8 @@ pub struct ViewArgs {
 /// `jump models`.
 #[derive(Debug, Args)]
 pub struct ModelsArgs {
-    /// Built-in model names or paths to JSON model files (default: every built-in model).
+    /// Built-in model names or paths to JSON or .osim model files (default: every built-in
+    /// model).
     pub models: Vec<String>,
 }
 

@@ -32,7 +32,10 @@ pub fn run(args: OptimizeArgs) -> Result<Option<StopSignal>> {
         .model
         .as_deref()
         .ok_or_else(|| Error::Input("give a MODEL or --resume DIR".into()))?;
-    let loaded = builtin::load(name)?;
+    let options = builtin::LoadOptions {
+        starts_airborne: args.flags.starts_airborne,
+    };
+    let loaded = builtin::load_with(name, options)?;
     let settings = RunSettings::from_flags(&args.flags, &loaded.model)?;
     let model = Arc::new(loaded.model);
     let problem = make_problem(&model, &settings)?;
@@ -137,6 +140,8 @@ pub fn fixed_on_resume(flags: &OptimizeFlags) -> Vec<&'static str> {
         initial_mean,
         threads: _,
         unbounded,
+        knot_bounds,
+        starts_airborne,
         landings,
         restarts,
         restart_growth,
@@ -155,6 +160,8 @@ pub fn fixed_on_resume(flags: &OptimizeFlags) -> Vec<&'static str> {
         ("--duration", duration.is_some()),
         ("--initial-mean", initial_mean.is_some()),
         ("--unbounded", *unbounded),
+        ("--knot-bounds", knot_bounds.is_some()),
+        ("--starts-airborne", *starts_airborne),
         ("--landings", landings.is_some()),
         ("--restarts", restarts.is_some()),
         ("--restart-growth", restart_growth.is_some()),

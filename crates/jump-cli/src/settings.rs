@@ -2,7 +2,7 @@
 //! [`jump_report::RunJson`], are in jump-report's `settings`).
 
 use crate::cli::OptimizeFlags;
-use jump_opt::cmaes_driver::CmaesSettings;
+use jump_opt::cmaes_driver::{Bounds, CmaesSettings};
 use jump_opt::rollout::JumpSettings;
 pub use jump_report::settings::{InitialMean, RunJson, RunSettings};
 use strand_sim::Model;
@@ -18,6 +18,23 @@ fn check(name: &str, v: f64, ok: bool, fix: &str) -> anyhow::Result<()> {
         return Err(crate::Error::Input(format!("--{name} {v}: {fix}")).into());
     }
     Ok(())
+}
+
+/// `--knot-bounds LO,HI`: two finite numbers, LO below HI.
+fn parse_bounds(text: &str) -> anyhow::Result<Bounds> {
+    let bad = || {
+        crate::Error::Input(format!(
+            "--knot-bounds {text}: give two numbers LO,HI with LO < HI, such as 0,1 or -1,2"
+        ))
+    };
+    let (lo, hi) = text.split_once(',').ok_or_else(bad)?;
+    let lower: f64 = lo.trim().parse().map_err(|_| bad())?;
+    let upper: f64 = hi.trim().parse().map_err(|_| bad())?;
+    let b = Bounds { lower, upper };
+    if !b.is_valid() || lower.abs() > 100.0 || upper.abs() > 100.0 {
+        return Err(bad().into());
+    }
+    Ok(b)
 }
 
 /// Run settings from the command line's flags (a trait, as [`RunSettings`] lives in
@@ -130,6 +147,9 @@ impl FromFlags for RunSettings {
         if flags.unbounded {
             cmaes.bounds = None;
         }
+        if let Some(text) = flags.knot_bounds.as_deref() {
+            cmaes.bounds = Some(parse_bounds(text)?);
+        }
         let initial_mean = match flags.initial_mean.as_deref() {
             None => InitialMean::Constant(jump_report::DEFAULT_INITIAL_MEAN),
             Some("relax-then-push") => InitialMean::RelaxThenPush,
@@ -144,8 +164,11 @@ impl FromFlags for RunSettings {
                         "initial-mean",
                         v,
                         (b.lower..=b.upper).contains(&v),
-                        "use a value in [0, 1] (every knot is searched in it; --unbounded \
-                         lifts the bounds) or relax-then-push",
+                        &format!(
+                            "use a value in [{}, {}] (every knot is searched in it; \
+                             --knot-bounds or --unbounded change that) or relax-then-push",
+                            b.lower, b.upper
+                        ),
                     )?,
                     None => check(
                         "initial-mean",

@@ -37,7 +37,10 @@ pub fn run(args: SimulateArgs) -> Result<()> {
                 .model
                 .as_deref()
                 .ok_or_else(|| Error::Input("give a MODEL with --params".into()))?;
-            let loaded = builtin::load(name)?;
+            let options = builtin::LoadOptions {
+                starts_airborne: args.starts_airborne,
+            };
+            let loaded = builtin::load_with(name, options)?;
             let path = args
                 .params
                 .as_deref()
@@ -94,6 +97,8 @@ pub fn run(args: SimulateArgs) -> Result<()> {
                 initial_mean: None,
                 threads: Some(1),
                 unbounded: false,
+                knot_bounds: None,
+                starts_airborne: args.starts_airborne,
                 landings: args.landings,
                 restarts: None,
                 restart_growth: None,

@@ -112,7 +112,10 @@ fn set_path(root: &mut Value, path: &str, value: &Value) -> std::result::Result<
 /// The plan of `jump sweep MODEL --set ...`: every case built and validated (its model, its
 /// settings against its model) before anything is written.
 pub fn build(model: &str, sets: &[String], flags: &OptimizeFlags) -> Result<(SweepPlan, Vec<BuiltCase>)> {
-    let loaded = builtin::load(model)?;
+    let options = builtin::LoadOptions {
+        starts_airborne: flags.starts_airborne,
+    };
+    let loaded = builtin::load_with(model, options)?;
     let base_settings = RunSettings::from_flags(flags, &loaded.model)?;
     let axes: Vec<Axis> = sets.iter().map(|s| parse_set(s)).collect::<Result<_>>()?;
     // `objective.X` and `jump.X` are one path.

@@ -586,8 +586,15 @@ fn an_initial_mean_outside_the_knots_bounds_is_refused_unless_unbounded() {
     optimize_flags(
         "initial_mean_outside_bounds",
         &["--initial-mean", "1.5"],
-        &["--initial-mean 1.5", "in [0, 1]", "--unbounded"],
+        &["--initial-mean 1.5", "in [0, 1]", "--unbounded", "--knot-bounds"],
     );
+    for bad in ["2,1", "0", "a,b", "0,inf"] {
+        optimize_flags(
+            "knot_bounds_bad",
+            &["--knot-bounds", bad],
+            &[&format!("--knot-bounds {bad}"), "LO < HI"],
+        );
+    }
     optimize_flags(
         "initial_mean_far_outside_unbounded",
         &["--initial-mean", "7", "--unbounded"],

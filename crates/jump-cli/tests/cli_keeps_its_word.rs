@@ -64,6 +64,36 @@ fn meaningless_model_files_are_refused_with_exit_2_and_the_likely_mistake() {
     let path = t.join("drop.json");
     write_json(&path, &fish);
     run_ok(t.path(), &["models", path.to_str().unwrap()]);
+    // Or the command line: --starts-airborne, recorded in the run's model.
+    let air = t.join("air.json").display().to_string();
+    let out = t.join("drop-run");
+    let mut args = vec![
+        "optimize",
+        &air,
+        "--generations",
+        "1",
+        "--population",
+        "4",
+        "--threads",
+        "1",
+        "--quiet",
+        "--out",
+    ];
+    let o = out.display().to_string();
+    args.push(&o);
+    let refused = run(t.path(), &args);
+    assert_eq!(refused.code, Some(2), "{}", refused.describe());
+    args.push("--starts-airborne");
+    run_ok(t.path(), &args);
+    let run_json = read_json(&out.join("run.json"));
+    assert_eq!(run_json["model"]["starts_airborne"], json!(true), "{run_json}");
+    let params = out.join("result.json").display().to_string();
+    let replay = t.join("drop-replay").display().to_string();
+    let sim = ["simulate", &air, "--params", &params, "--out", &replay];
+    assert_eq!(run(t.path(), &sim).code, Some(2));
+    let mut sim = sim.to_vec();
+    sim.push("--starts-airborne");
+    run_ok(t.path(), &sim);
 }
 
 // simulate ----------------------------------------------------------------------------------

@@ -281,4 +281,15 @@ fn a_run_json_from_before_the_knot_bounds_resumes_unbounded() {
     common::optimize_fish(t.path(), &new, &["--generations", "1"]);
     let bounds = &read_json(&new.join("run.json"))["settings"]["cmaes"]["bounds"];
     assert_eq!(bounds, &json!({"lower": 0.0, "upper": 1.0}));
+    // Wider bounds, recorded and kept: every knot reported lies in them.
+    let wide = t.join("wide");
+    common::optimize_fish(t.path(), &wide, &["--generations", "3", "--knot-bounds", "-1,2"]);
+    let bounds = &read_json(&wide.join("run.json"))["settings"]["cmaes"]["bounds"];
+    assert_eq!(bounds, &json!({"lower": -1.0, "upper": 2.0}));
+    let res = read_json(&wide.join("result.json"));
+    for knots in res["best_params"].as_object().unwrap().values() {
+        for k in knots.as_array().unwrap() {
+            assert!((-1.0..=2.0).contains(&k.as_f64().unwrap()), "{res}");
+        }
+    }
 }

@@ -108,3 +108,68 @@ fn import_writes_a_model_that_loads_and_refuses_malformed_xml_with_exit_2() {
     );
     assert!(bad.stdout.is_empty());
 }
+
+#[test]
+fn every_command_takes_an_osim_model_as_its_model() {
+    let dir = TempDir::new("cli_osim_as_model");
+    let d = dir.path();
+    // A built-in model exported to OpenSim, then optimised, replayed and listed from the file.
+    run_ok(d, &["export", "fish", "--osim", "fish.osim"]);
+    let r = run_ok(
+        d,
+        &[
+            "optimize",
+            "fish.osim",
+            "--generations",
+            "2",
+            "--population",
+            "4",
+            "--threads",
+            "1",
+            "--out",
+            "run",
+            "--quiet",
+        ],
+    );
+    assert!(r.stderr.contains("note: fish.osim: "), "{}", r.describe());
+    let run_json: Value =
+        serde_json::from_str(&std::fs::read_to_string(d.join("run/run.json")).unwrap()).unwrap();
+    assert_eq!(run_json["model_source"], "fish.osim", "{run_json}");
+    let sim = run_ok(
+        d,
+        &[
+            "simulate",
+            "fish.osim",
+            "--params",
+            "run/result.json",
+            "--out",
+            "replay",
+        ],
+    );
+    let (a, b): (Value, Value) = (
+        serde_json::from_str(&std::fs::read_to_string(d.join("run/result.json")).unwrap()).unwrap(),
+        serde_json::from_str(&std::fs::read_to_string(d.join("replay/result.json")).unwrap()).unwrap(),
+    );
+    assert_eq!(a["objective"], b["objective"], "{}", sim.describe());
+    let listed = run_ok(d, &["models", "fish.osim"]);
+    assert!(listed.stdout.contains("muscles:  M1"), "{}", listed.describe());
+    // SCONE's model, as it is.
+    let fixture = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../jump-osim/tests/fixtures/scone/H0914M_osim4.osim");
+    let listed = run_ok(d, &[std::ffi::OsStr::new("models"), fixture.as_os_str()]);
+    assert!(listed.stdout.contains("soleus_l"), "{}", listed.describe());
+    // A broken .osim given as a MODEL: exit 2 with its line and column.
+    let text = std::fs::read_to_string(&fixture)
+        .unwrap()
+        .replacen("</JointSet>", "</JointSett>", 1);
+    std::fs::write(d.join("broken.osim"), text).unwrap();
+    for args in [
+        &["models", "broken.osim"][..],
+        &["optimize", "broken.osim", "--out", "never", "--quiet"],
+    ] {
+        let bad = run(d, args);
+        assert_eq!(bad.code, Some(2), "{}", bad.describe());
+        assert!(bad.stderr.contains("broken.osim: line "), "{}", bad.describe());
+    }
+    assert!(!d.join("never").exists());
+}

@@ -31,7 +31,22 @@ impl Model {
     /// A value error (a missing body, a negative mass) names the line and column of the value
     /// too, and a literal `NaN` or `Infinity` (which JSON does not have) is named as such.
     pub fn from_json_str(json: &str) -> Result<Model, ModelError> {
-        let spec: ModelSpec = crate::error::parse_json(json).map_err(|mut failure| {
+        Model::from_json_str_with(json, |_| {})
+    }
+
+    /// [`Model::from_json_str`] with `adjust` applied to the parsed spec before it is
+    /// validated (a caller's override of a field, such as a command-line flag); errors still
+    /// name the line and column of the text.
+    ///
+    /// ```
+    /// use strand_sim::Model;
+    ///
+    /// let json = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/../../models/fish.json")).unwrap();
+    /// let model = Model::from_json_str_with(&json, |spec| spec.starts_airborne = true).unwrap();
+    /// assert!(model.spec.starts_airborne);
+    /// ```
+    pub fn from_json_str_with(json: &str, adjust: impl FnOnce(&mut ModelSpec)) -> Result<Model, ModelError> {
+        let mut spec: ModelSpec = crate::error::parse_json(json).map_err(|mut failure| {
             if let Some(word) = non_finite_literal(json, failure.line, failure.column) {
                 failure.message = format!("`{word}` is not a number in JSON");
                 failure.fix = "write a finite number (JSON has no NaN or infinity)".into();
@@ -41,6 +56,7 @@ impl Model {
                 failure,
             }
         })?;
+        adjust(&mut spec);
         Model::from_spec(spec).map_err(|e| match e {
             ModelError::Invalid {
                 origin,
@@ -66,9 +82,18 @@ impl Model {
     /// Load and validate a model file; errors name the file. Files larger than
     /// [`MAX_MODEL_FILE_BYTES`](crate::model::MAX_MODEL_FILE_BYTES) are refused (a model file is a few tens of kB).
     pub fn from_file(path: impl AsRef<Path>) -> Result<Model, ModelError> {
+        Model::from_file_with(path, |_| {})
+    }
+
+    /// [`Model::from_file`] with `adjust` applied to the parsed spec before it is validated
+    /// (see [`Model::from_json_str_with`]).
+    pub fn from_file_with(
+        path: impl AsRef<Path>,
+        adjust: impl FnOnce(&mut ModelSpec),
+    ) -> Result<Model, ModelError> {
         let path = path.as_ref();
         let text = read_model_text(path)?;
-        Model::from_json_str(&text).map_err(|e| e.with_origin(&path.display().to_string()))
+        Model::from_json_str_with(&text, adjust).map_err(|e| e.with_origin(&path.display().to_string()))
     }
 
     /// Validate a parsed spec: the build steps in order, each refusing what it cannot build

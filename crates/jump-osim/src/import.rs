@@ -299,8 +299,13 @@ pub fn import_osim(text: &str, origin: &str) -> Result<Import, Error> {
         starts_airborne: false,
     };
     notes.extend(b.notes);
-    let spec = stand_on_ground(spec, &mut notes)?;
-    let ours = strand_sim::Model::from_spec(spec.clone())?;
+    // The model checks' errors name the file the model came from.
+    let named = |e: strand_sim::ModelError| Error::from(e.with_origin(&format!("{origin} (imported)")));
+    let spec = stand_on_ground(spec, &mut notes).map_err(|e| match e {
+        Error::Model(m) => named(m),
+        other => other,
+    })?;
+    let ours = strand_sim::Model::from_spec(spec.clone()).map_err(named)?;
     let (dl, muscle) = z_length_difference(&ours, &dzs);
     if dl > 0.0 {
         notes.push(format!(
@@ -539,10 +544,26 @@ fn classify<'a>(ctx: &Ctx, j: Node<'a, 'a>) -> Result<(Kind, Vec<Node<'a, 'a>>),
             return Err(ctx.unsupported(*c, "a prescribed coordinate is not represented"));
         }
     }
-    match j.tag_name().name() {
-        "PinJoint" => Ok((Kind::Hinge, coords)),
+    let tag = j.tag_name().name();
+    match tag {
+        "PinJoint" | "PlanarJoint" => {
+            let (kind, want) = if tag == "PinJoint" {
+                (Kind::Hinge, 1)
+            } else {
+                (Kind::Free, 3)
+            };
+            if coords.len() != want {
+                return Err(ctx.unsupported(
+                    j,
+                    format!(
+                        "a {tag} has {want} coordinate(s) in its <coordinates>, this one {}",
+                        coords.len()
+                    ),
+                ));
+            }
+            Ok((kind, coords))
+        }
         "WeldJoint" => Ok((Kind::Weld, coords)),
-        "PlanarJoint" => Ok((Kind::Free, coords)),
         "CustomJoint" => classify_custom(ctx, j, coords),
         other => Err(ctx.unsupported(
             j,

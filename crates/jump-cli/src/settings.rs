@@ -2,7 +2,7 @@
 //! [`jump_report::RunJson`], are in jump-report's `settings`).
 
 use crate::cli::OptimizeFlags;
-use jump_opt::cmaes_driver::CmaesSettings;
+use jump_opt::cmaes_driver::{Bounds, CmaesSettings};
 use jump_opt::rollout::JumpSettings;
 pub use jump_report::settings::{InitialMean, RunJson, RunSettings};
 use strand_sim::Model;
@@ -18,6 +18,23 @@ fn check(name: &str, v: f64, ok: bool, fix: &str) -> anyhow::Result<()> {
         return Err(crate::Error::Input(format!("--{name} {v}: {fix}")).into());
     }
     Ok(())
+}
+
+/// `--knot-bounds LO,HI`: two finite numbers, LO below HI.
+fn parse_bounds(text: &str) -> anyhow::Result<Bounds> {
+    let bad = || {
+        crate::Error::Input(format!(
+            "--knot-bounds {text}: give two numbers LO,HI with LO < HI, such as 0,1 or -1,2"
+        ))
+    };
+    let (lo, hi) = text.split_once(',').ok_or_else(bad)?;
+    let lower: f64 = lo.trim().parse().map_err(|_| bad())?;
+    let upper: f64 = hi.trim().parse().map_err(|_| bad())?;
+    let b = Bounds { lower, upper };
+    if !b.is_valid() || lower.abs() > 100.0 || upper.abs() > 100.0 {
+        return Err(bad().into());
+    }
+    Ok(b)
 }
 
 /// Run settings from the command line's flags (a trait, as [`RunSettings`] lives in
@@ -127,6 +144,12 @@ impl FromFlags for RunSettings {
         if let Some(g) = flags.run_generations {
             cmaes.max_generations_per_restart = Some(g as usize);
         }
+        if flags.unbounded {
+            cmaes.bounds = None;
+        }
+        if let Some(text) = flags.knot_bounds.as_deref() {
+            cmaes.bounds = Some(parse_bounds(text)?);
+        }
         let initial_mean = match flags.initial_mean.as_deref() {
             None => InitialMean::Constant(jump_report::DEFAULT_INITIAL_MEAN),
             Some("relax-then-push") => InitialMean::RelaxThenPush,
@@ -136,12 +159,24 @@ impl FromFlags for RunSettings {
                         "--initial-mean {text}: use a number near [0, 1] or relax-then-push"
                     ))
                 })?;
-                check(
-                    "initial-mean",
-                    v,
-                    (-5.0..=5.0).contains(&v),
-                    "use a value near [0, 1] or relax-then-push",
-                )?;
+                match cmaes.bounds {
+                    Some(b) => check(
+                        "initial-mean",
+                        v,
+                        (b.lower..=b.upper).contains(&v),
+                        &format!(
+                            "use a value in [{}, {}] (every knot is searched in it; \
+                             --knot-bounds or --unbounded change that) or relax-then-push",
+                            b.lower, b.upper
+                        ),
+                    )?,
+                    None => check(
+                        "initial-mean",
+                        v,
+                        (-5.0..=5.0).contains(&v),
+                        "use a value near [0, 1] or relax-then-push",
+                    )?,
+                }
                 InitialMean::Constant(v)
             }
         };

@@ -97,13 +97,13 @@ pub struct OptimizeFlags {
     #[arg(long, value_parser = clap::value_parser!(u64).range(1..=1024))]
     pub threads: Option<u64>,
     /// Search the knots unbounded, the excitations clamped to [0, 1] (the search before the
-    /// knots were bounded) [default: every knot in [0, 1] by CMA-ES' boundary
+    /// knots were bounded) [default: every knot in [-4, 5] by CMA-ES' boundary
     /// transformation, see the README].
     #[arg(long)]
     pub unbounded: bool,
-    /// Search every knot in [LO, HI] instead of [0, 1] (the same boundary transformation; the
-    /// excitations are clamped to [0, 1] all the same, so a knot beyond them makes a steeper,
-    /// saturated ramp) [default: 0,1].
+    /// Search every knot in [LO, HI] (the boundary transformation; the excitations are clamped
+    /// to [0, 1] all the same, so a knot beyond them makes a steeper, saturated ramp)
+    /// [default: -4,5].
     #[arg(
         long,
         value_name = "LO,HI",

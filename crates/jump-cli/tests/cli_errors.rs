@@ -585,8 +585,8 @@ fn resume_refuses_settings_that_cannot_change() {
 fn an_initial_mean_outside_the_knots_bounds_is_refused_unless_unbounded() {
     optimize_flags(
         "initial_mean_outside_bounds",
-        &["--initial-mean", "1.5"],
-        &["--initial-mean 1.5", "in [0, 1]", "--unbounded", "--knot-bounds"],
+        &["--initial-mean", "5.5"],
+        &["--initial-mean 5.5", "in [-4, 5]", "--unbounded", "--knot-bounds"],
     );
     for bad in ["2,1", "0", "a,b", "0,inf"] {
         optimize_flags(

@@ -280,7 +280,7 @@ fn a_run_json_from_before_the_knot_bounds_resumes_unbounded() {
     let new = t.join("new");
     common::optimize_fish(t.path(), &new, &["--generations", "1"]);
     let bounds = &read_json(&new.join("run.json"))["settings"]["cmaes"]["bounds"];
-    assert_eq!(bounds, &json!({"lower": 0.0, "upper": 1.0}));
+    assert_eq!(bounds, &json!({"lower": -4.0, "upper": 5.0}));
     // Wider bounds, recorded and kept: every knot reported lies in them.
     let wide = t.join("wide");
     common::optimize_fish(t.path(), &wide, &["--generations", "3", "--knot-bounds", "-1,2"]);

@@ -140,13 +140,13 @@ fn result_json_has_every_documented_field() {
             .as_array()
             .unwrap_or_else(|| panic!("best_params.{m} is not a list"));
         assert_eq!(knots.len(), 3, "best_params.{m} has --knots values");
-        // The knots are searched in [0, 1] (the boundary transformation): what is reported is
-        // an excitation, never a value the splines would clamp.
+        // The knots are searched in [-4, 5] (the boundary transformation): what is reported
+        // lies in the box.
         assert!(
             knots
                 .iter()
-                .all(|x| x.as_f64().is_some_and(|v| (0.0..=1.0).contains(&v))),
-            "best_params.{m} = {knots:?} outside [0, 1]"
+                .all(|x| x.as_f64().is_some_and(|v| (-4.0..=5.0).contains(&v))),
+            "best_params.{m} = {knots:?} outside [-4, 5]"
         );
     }
     let onsets = r["onsets_s"].as_object().expect("onsets_s is an object");

@@ -1130,7 +1130,10 @@ fn settings_serde_defaults() {
             ..CmaesSettings::default()
         }
     );
-    assert_eq!(CmaesSettings::default().bounds, Some(Bounds::UNIT));
+    assert_eq!(
+        CmaesSettings::default().bounds,
+        Some(jump_opt::cmaes_driver::DEFAULT_KNOT_BOUNDS)
+    );
     let d = CmaesSettings::default();
     assert_eq!(
         (

@@ -45,7 +45,8 @@ pub struct Bounds {
 }
 
 impl Bounds {
-    /// `[0, 1]`: the bounds of an activation knot (the default of `jump optimize`).
+    /// `[0, 1]`, the range of an excitation (not the default of `jump optimize`:
+    /// [`DEFAULT_KNOT_BOUNDS`](super::DEFAULT_KNOT_BOUNDS) says why).
     pub const UNIT: Bounds = Bounds {
         lower: 0.0,
         upper: 1.0,

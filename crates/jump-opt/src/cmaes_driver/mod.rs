@@ -28,7 +28,7 @@
 //!   [`DriverError::Internal`]). The cost is a second copy of the (cheap) CMA-ES update.
 //! - Non-finite fitness values (NaN, +-inf) are replaced by `settings.failure_penalty` before
 //!   `cmaes` sees them, so a failed evaluation never ends the run (`cmaes` stops on NaN).
-//! - With [`CmaesSettings::bounds`] (the default: `[0, 1]`), CMA-ES samples an unbounded
+//! - With [`CmaesSettings::bounds`] (the default: [`DEFAULT_KNOT_BOUNDS`]), CMA-ES samples an unbounded
 //!   space and the objective sees each sample through the boundary transformation of
 //!   [`Bounds`]; every point the result reports (best, elite, failed, means) is the
 //!   transformed, feasible one, and the journal's sample hash is that of the untransformed
@@ -94,8 +94,8 @@ pub use error::DriverError;
 pub use gate::GateProbe;
 pub use run::{EliteSample, FailedSample, OptimizeResult, Optimizer, Run, ELITE_SIZE, FAILED_SAMPLES_KEPT};
 pub use settings::{
-    default_threads, CmaesSettings, DEFAULT_GENERATIONS, DEFAULT_POPULATION, DEFAULT_RUN_GENERATIONS,
-    DEFAULT_SEED, DEFAULT_SIGMA, UNLIMITED_RESTARTS,
+    default_threads, CmaesSettings, DEFAULT_GENERATIONS, DEFAULT_KNOT_BOUNDS, DEFAULT_POPULATION,
+    DEFAULT_RUN_GENERATIONS, DEFAULT_SEED, DEFAULT_SIGMA, UNLIMITED_RESTARTS,
 };
 
 /// A function to minimise.

@@ -171,7 +171,7 @@ impl OptimizeResult {
 ///     ipop_restarts: 0,
 ///     ..CmaesSettings::default()
 /// };
-/// // Every coordinate is searched in [0, 1] (the default `bounds`), starting from 0.
+/// // Every coordinate is searched in [-4, 5] (the default `bounds`), starting from 0.
 /// let result = Optimizer::new(&Sphere, &[0.0; 4]).settings(settings).run().unwrap();
 /// assert!(result.best_fitness < 1e-8);
 /// assert!(result.best_x.iter().all(|v| (v - 0.7).abs() < 1e-3));

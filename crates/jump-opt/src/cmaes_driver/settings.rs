@@ -20,6 +20,17 @@ pub const DEFAULT_GENERATIONS: usize = 120;
 /// countermovement on every seed tried). Fixed, not derived from the budget, so a resume to a
 /// larger budget keeps the run boundaries of the journal.
 pub const DEFAULT_RUN_GENERATIONS: usize = 30;
+/// Default bounds of every knot: [-4, 5], by the boundary transformation of [`Bounds`]. The
+/// excitation is the spline clamped to [0, 1], so a knot beyond [0, 1] is not wasted: it
+/// saturates the excitation around it with a steeper ramp (six knots over 0.8 s cannot rise
+/// from 0 to 1 in less than 0.16 s otherwise). Measured on the paper's cases (ostrich A and B,
+/// fish; seeds 1 and 2; `tools/experiments/knot_bounds.py`): bounds of [0, 1] cost 0.04-0.11
+/// of objective in every case, [-4, 5] is as good as no bounds (better in 4 of 6, the median
+/// +0.005), while CMA-ES' samples stay in a box (the unbounded optima span -7.6 to 5.5).
+pub const DEFAULT_KNOT_BOUNDS: Bounds = Bounds {
+    lower: -4.0,
+    upper: 5.0,
+};
 /// Default number of restarts: as many as the budget allows (1000, far more than any budget
 /// holds).
 pub const UNLIMITED_RESTARTS: usize = 1000;
@@ -35,7 +46,7 @@ pub fn default_threads() -> usize {
 /// `CmaesSettings::default()`): seed 1, population 40, sigma 0.4, 120 generations spent in
 /// consecutive runs of 30 from the initial mean with fresh seeds and the same population
 /// (`ipop_restarts` 1000, `restart_growth` 1), all cores, every coordinate bounded to
-/// `[0, 1]`.
+/// [`DEFAULT_KNOT_BOUNDS`] ([-4, 5]).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(default)]
 pub struct CmaesSettings {
@@ -70,9 +81,10 @@ pub struct CmaesSettings {
     /// Box bounds of every coordinate, kept by the boundary transformation of
     /// [`Bounds`]: CMA-ES samples an unbounded space, the objective sees (and
     /// [`OptimizeResult`](super::OptimizeResult) reports) the transformed, feasible points.
-    /// `None`: no bounds (the objective sees the samples). Default `Some(`[`Bounds::UNIT`]`)`
-    /// (an activation knot's `[0, 1]`); a settings file without the field (written before
-    /// the bounds existed) reads as `None`, so its runs resume as they were made.
+    /// `None`: no bounds (the objective sees the samples). Default
+    /// `Some(`[`DEFAULT_KNOT_BOUNDS`]`)` ([-4, 5]); a settings file without the field
+    /// (written before the bounds existed) reads as `None`, so its runs resume as they were
+    /// made.
     #[serde(default)]
     pub bounds: Option<Bounds>,
 }
@@ -89,7 +101,7 @@ impl Default for CmaesSettings {
             restart_growth: 1,
             threads: default_threads(),
             failure_penalty: 1e6,
-            bounds: Some(Bounds::UNIT),
+            bounds: Some(DEFAULT_KNOT_BOUNDS),
         }
     }
 }

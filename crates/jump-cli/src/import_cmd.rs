@@ -8,9 +8,6 @@ use clap::Args;
 use jump_report::export::write_atomic;
 use std::path::PathBuf;
 
-/// The largest `.osim` file read (SCONE's models are about 150 kB).
-const MAX_OSIM_BYTES: u64 = 64 << 20;
-
 /// `jump import`.
 #[derive(Debug, Args)]
 pub struct ImportArgs {
@@ -23,20 +20,7 @@ pub struct ImportArgs {
 
 /// Entry point of `jump import`.
 pub fn run(args: ImportArgs) -> Result<()> {
-    let shown = args.osim.display().to_string();
-    let size = std::fs::metadata(&args.osim)
-        .map_err(|e| Error::Input(format!("{shown}: cannot read it: {e}")))?
-        .len();
-    if size > MAX_OSIM_BYTES {
-        return Err(Error::Input(format!(
-            "{shown}: {size} bytes is larger than an OpenSim model file (at most {MAX_OSIM_BYTES})"
-        ))
-        .into());
-    }
-    let text = std::fs::read_to_string(&args.osim)
-        .map_err(|e| Error::Input(format!("{shown}: cannot read it as text: {e}")))?;
-    let import = jump_osim::import::import_osim(&text, &shown)
-        .map_err(|e| Error::Input(format!("cannot import {shown}: {e}")))?;
+    let import = jump_osim::import::import_osim_file(&args.osim).map_err(|e| Error::Input(e.to_string()))?;
     let json = serde_json::to_string_pretty(&import.spec).context("serialising the model")? + "\n";
     for note in &import.notes {
         errln!("note: {note}");

@@ -36,19 +36,7 @@ pub fn run(args: OptimizeArgs) -> Result<Option<StopSignal>> {
     let settings = RunSettings::from_flags(&args.flags, &loaded.model)?;
     let model = Arc::new(loaded.model);
     let problem = make_problem(&model, &settings)?;
-    let out = prepare_out(
-        args.out.as_deref(),
-        args.force,
-        &format!(
-            "{}-{}-seed{}",
-            model.name(),
-            match settings.jump.objective {
-                Objective::Height => settings.measure(),
-                Objective::Distance => "distance",
-            },
-            settings.cmaes.seed
-        ),
-    )?;
+    let out = prepare_out(args.out.as_deref(), args.force, &settings.run_stem(model.name()))?;
     let mut manifest = RunJson::new(std::env::args().collect(), loaded.source, settings, &model);
     let (lock, mut journal) = start_run(&out, &manifest)?;
     after_lock(&lock, &out);
@@ -368,13 +356,9 @@ pub fn execute(
     );
     progress.finish();
     let o = ran?;
-    if let Some(r) = o
-        .result
-        .as_ref()
-        .filter(|r| r.evaluations > 0 && r.failed_evaluations == r.evaluations)
-    {
+    if let Some(r) = o.result.as_ref().filter(|r| r.nothing_succeeded()) {
         // No figure of such a run means anything (its "best" is a penalty): say why it failed.
-        for line in failure_lines(r) {
+        for line in r.failure_lines() {
             errln!("{line}");
         }
         return Err(Error::NothingSucceeded {
@@ -484,7 +468,7 @@ pub fn execute(
                     count(c.threads, "thread")
                 )?;
             }
-            for line in failure_lines(&result_json) {
+            for line in result_json.failure_lines() {
                 outln!("{line}")?;
             }
         }
@@ -496,26 +480,4 @@ pub fn execute(
         generations: done,
         budget,
     })
-}
-
-/// Why evaluations failed, for the summary: a line per kind (its count, its first sample and
-/// that rollout's message, then the hint), and a line for failures beyond those classified.
-fn failure_lines(r: &jump_report::ResultJson) -> Vec<String> {
-    let mut lines = Vec::new();
-    for f in &r.failures {
-        let at = match (f.generation, f.sample) {
-            (Some(g), Some(s)) => format!(", first in generation {g}, sample {s}"),
-            _ => String::new(),
-        };
-        lines.push(format!("  {} x {}{at}: {}", f.count, f.kind, f.detail));
-        lines.push(format!("    ({})", f.hint));
-    }
-    if r.failed_evaluations > r.failures_classified {
-        lines.push(format!(
-            "  the first {} failed evaluations are classified above ({} more not replayed)",
-            r.failures_classified,
-            r.failed_evaluations - r.failures_classified
-        ));
-    }
-    lines
 }

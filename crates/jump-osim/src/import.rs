@@ -197,6 +197,67 @@ struct Side {
     z: f64,
 }
 
+/// The largest `.osim` file [`import_osim_file`] reads (SCONE's models are about 150 kB).
+pub const MAX_OSIM_BYTES: u64 = 64 << 20;
+
+/// Why [`import_osim_file`] could not import a file: each message names the file (these are
+/// `jump import`'s messages).
+#[derive(Debug, thiserror::Error)]
+pub enum ImportFileError {
+    /// The file cannot be read.
+    #[error("{path}: cannot read it: {source}")]
+    Read {
+        /// The file, as given.
+        path: String,
+        /// The cause.
+        source: std::io::Error,
+    },
+    /// Larger than any OpenSim model file ([`MAX_OSIM_BYTES`]).
+    #[error("{path}: {size} bytes is larger than an OpenSim model file (at most {MAX_OSIM_BYTES})")]
+    TooLarge {
+        /// The file, as given.
+        path: String,
+        /// Its size, bytes.
+        size: u64,
+    },
+    /// Not text.
+    #[error("{path}: cannot read it as text: {source}")]
+    NotText {
+        /// The file, as given.
+        path: String,
+        /// The cause.
+        source: std::io::Error,
+    },
+    /// Read, but not imported ([`import_osim`]'s error).
+    #[error("cannot import {path}: {source}")]
+    Import {
+        /// The file, as given.
+        path: String,
+        /// The cause.
+        source: Error,
+    },
+}
+
+/// [`import_osim`] of the file at `path` (at most [`MAX_OSIM_BYTES`]), named in errors as
+/// given: what `jump import` and the Python package's `jump.Model.load` read.
+pub fn import_osim_file(path: &std::path::Path) -> Result<Import, ImportFileError> {
+    let shown = path.display().to_string();
+    let size = std::fs::metadata(path)
+        .map_err(|source| ImportFileError::Read {
+            path: shown.clone(),
+            source,
+        })?
+        .len();
+    if size > MAX_OSIM_BYTES {
+        return Err(ImportFileError::TooLarge { path: shown, size });
+    }
+    let text = std::fs::read_to_string(path).map_err(|source| ImportFileError::NotText {
+        path: shown.clone(),
+        source,
+    })?;
+    import_osim(&text, &shown).map_err(|source| ImportFileError::Import { path: shown, source })
+}
+
 /// Read `text`, an OpenSim 4 model file (`origin` names it in errors), into our format.
 pub fn import_osim(text: &str, origin: &str) -> Result<Import, Error> {
     let clean = sanitize(text);

@@ -3,6 +3,7 @@
 //! The run folders of muscle-driven jump optimisations, for the `jump` binary and for any
 //! program that embeds the crates: the same folders, byte for byte.
 //!
+//! - [`builtin`]: the built-in models (embedded), and the loading of a model by name or path.
 //! - [`files`]: the name of every file of a run folder and of a sweep folder.
 //! - [`run_folder`]: the protocol: create and lock a folder, write and read its run.json
 //!   ([`RunJson`]), open its journal to go on, read the best parameters of a finished run.
@@ -64,6 +65,7 @@
 #[doc = include_str!("../../../README.md")]
 pub struct ReadmeDoctests;
 
+pub mod builtin;
 pub mod error;
 pub mod export;
 pub mod files;
@@ -80,5 +82,5 @@ pub use error::{Error, Result};
 pub use result_json::{
     DistanceFigures, FailureJson, ResultGeneration, ResultJson, StepCheckCandidate, StepCheckJson,
 };
-pub use settings::{InitialMean, RunJson, RunSettings, Session, DEFAULT_INITIAL_MEAN};
+pub use settings::{InitialMean, RunJson, RunSettings, Session, SettingsRequest, DEFAULT_INITIAL_MEAN};
 pub use trajectory::Trajectory;

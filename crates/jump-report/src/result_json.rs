@@ -282,6 +282,36 @@ impl ResultJson {
         }
     }
 
+    /// Whether every evaluation failed: then no figure of the run means anything (its "best"
+    /// is a penalty), and [`ResultJson::failure_lines`] say why (the CLI's exit code 3,
+    /// [`crate::Error::NothingSucceeded`]).
+    pub fn nothing_succeeded(&self) -> bool {
+        self.evaluations > 0 && self.failed_evaluations == self.evaluations
+    }
+
+    /// Why evaluations failed, for a summary: a line per kind (its count, its first sample and
+    /// that rollout's message, then the hint), and a line for failures beyond those
+    /// classified; none when nothing failed.
+    pub fn failure_lines(&self) -> Vec<String> {
+        let mut lines = Vec::new();
+        for f in &self.failures {
+            let at = match (f.generation, f.sample) {
+                (Some(g), Some(s)) => format!(", first in generation {g}, sample {s}"),
+                _ => String::new(),
+            };
+            lines.push(format!("  {} x {}{at}: {}", f.count, f.kind, f.detail));
+            lines.push(format!("    ({})", f.hint));
+        }
+        if self.failed_evaluations > self.failures_classified {
+            lines.push(format!(
+                "  the first {} failed evaluations are classified above ({} more not replayed)",
+                self.failures_classified,
+                self.failed_evaluations - self.failures_classified
+            ));
+        }
+        lines
+    }
+
     /// The `result.json` of one replayed rollout `rec` of `params` under `settings`, as `jump
     /// simulate` writes it: one evaluation on one thread, no generations, no wall time.
     /// `jump optimize` overrides the optimiser's fields (threads, objective, evaluations,

@@ -72,6 +72,241 @@ impl RunSettings {
     }
 }
 
+/// Below this population a warning says CMA-ES hardly learns: 4, the smallest population of
+/// Hansen's default `4 + 3 ln n` (two parents).
+pub const MIN_SENSIBLE_POPULATION: u64 = 4;
+
+/// The largest population a restart may reach (that of `--population`'s range).
+pub const MAX_POPULATION: usize = 100_000;
+
+/// What a caller asks of a run, each `None` for the default: the flags of `jump optimize`
+/// (whose names the errors of [`RunSettings::resolve`] use), or the keyword arguments of the
+/// Python package's `jump.optimize`.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct SettingsRequest {
+    /// What the jump is scored by (`--objective`).
+    pub objective: Option<jump_opt::rollout::Objective>,
+    /// The measurement point (`--measure`); default: the model's first.
+    pub measure: Option<String>,
+    /// CMA-ES seed (`--seed`).
+    pub seed: Option<u64>,
+    /// Generation budget (`--generations`).
+    pub generations: Option<u64>,
+    /// Population (`--population`).
+    pub population: Option<u64>,
+    /// Initial step size (`--sigma`).
+    pub sigma: Option<f64>,
+    /// Knots per muscle (`--knots`).
+    pub knots: Option<u64>,
+    /// Control duration, s (`--duration`).
+    pub duration: Option<f64>,
+    /// Initial mean: a number or `relax-then-push` (`--initial-mean`).
+    pub initial_mean: Option<String>,
+    /// Worker threads (`--threads`).
+    pub threads: Option<u64>,
+    /// Touchdowns that end a rollout (`--landings`).
+    pub landings: Option<u64>,
+    /// IPOP restarts (`--restarts`).
+    pub restarts: Option<u64>,
+    /// Population growth per restart (`--restart-growth`).
+    pub restart_growth: Option<u64>,
+    /// Generations per CMA-ES run (`--run-generations`).
+    pub run_generations: Option<u64>,
+    /// Weight of the mean activation (`--w-activation`).
+    pub w_activation: Option<f64>,
+}
+
+/// A finite `v` for which `ok` holds, else [`Error::Input`] naming the flag and the fix.
+fn check(name: &str, v: f64, ok: bool, fix: &str) -> crate::Result<()> {
+    if !v.is_finite() || !ok {
+        return Err(crate::Error::Input(format!("--{name} {v}: {fix}")));
+    }
+    Ok(())
+}
+
+/// A count within `range` (the ranges of `jump optimize`'s flags), else [`Error::Input`].
+fn check_count(name: &str, v: Option<u64>, range: std::ops::RangeInclusive<u64>) -> crate::Result<()> {
+    match v {
+        Some(v) if !range.contains(&v) => Err(crate::Error::Input(format!(
+            "--{name} {v}: use a count from {} to {}",
+            range.start(),
+            range.end()
+        ))),
+        _ => Ok(()),
+    }
+}
+
+/// [`RunSettings::resolve`]'s answer: the settings, and what a program should warn of.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Resolved {
+    /// The settings.
+    pub settings: RunSettings,
+    /// Warnings (e.g. a population too small to learn), one sentence each.
+    pub warnings: Vec<String>,
+}
+
+impl RunSettings {
+    /// The settings of a run of `model` as `request` asks, over the defaults: the one
+    /// resolution of `jump optimize`'s flags, for the CLI and for every program that embeds
+    /// the crates (the same request gives the same settings, so the same bits).
+    ///
+    /// ```
+    /// use jump_report::settings::{RunSettings, SettingsRequest};
+    /// let fish = jump_report::builtin::load("fish").unwrap().model;
+    /// let request = SettingsRequest { seed: Some(3), population: Some(2), ..Default::default() };
+    /// let r = RunSettings::resolve(&request, &fish).unwrap();
+    /// assert_eq!((r.settings.cmaes.seed, r.settings.measure()), (3, "head"));
+    /// assert_eq!(r.warnings.len(), 1); // two samples hardly learn
+    /// let bad = SettingsRequest { duration: Some(-1.0), ..Default::default() };
+    /// assert!(RunSettings::resolve(&bad, &fish).unwrap_err().to_string().starts_with("--duration -1"));
+    /// ```
+    pub fn resolve(request: &SettingsRequest, model: &Model) -> crate::Result<Resolved> {
+        let flags = request;
+        check_count("generations", flags.generations, 1..=100_000)?;
+        check_count("population", flags.population, 2..=100_000)?;
+        check_count("knots", flags.knots, 1..=64)?;
+        check_count("threads", flags.threads, 1..=1024)?;
+        check_count("landings", flags.landings, 1..=100)?;
+        check_count("run-generations", flags.run_generations, 1..=100_000)?;
+        check_count("restart-growth", flags.restart_growth, 1..=16)?;
+        check_count("restarts", flags.restarts, 0..=1000)?;
+        let mut warnings = Vec::new();
+        let mut jump = JumpSettings {
+            measure: Some(match &flags.measure {
+                Some(m) => m.clone(),
+                None => model.measures.first().map(|m| m.name.clone()).ok_or_else(|| {
+                    crate::Error::Input(format!("model \"{}\" has no measurement point", model.name()))
+                })?,
+            }),
+            objective: flags.objective.unwrap_or_default(),
+            ..JumpSettings::default()
+        };
+        if let Some(k) = flags.knots {
+            jump.knots = k as usize;
+        }
+        if let Some(d) = flags.duration {
+            check(
+                "duration",
+                d,
+                d > 0.0 && d <= 30.0,
+                "use a positive duration in s (at most 30)",
+            )?;
+            jump.duration = d;
+            jump.t_max = jump.t_max.max(d + 0.7);
+        }
+        if let Some(l) = flags.landings {
+            jump.landings = u32::try_from(l)
+                .map_err(|_| crate::Error::Input(format!("--landings {l}: use a count from 1 to 100")))?;
+            if l > 1 {
+                jump.t_max = jump.t_max.max(2.5);
+            }
+        }
+        if let Some(w) = flags.w_activation {
+            check("w-activation", w, w >= 0.0, "use a weight >= 0")?;
+            jump.w_activation = w;
+        }
+        // The library's defaults are the CLI's: one source (`CmaesSettings::default()`).
+        let mut cmaes = CmaesSettings::default();
+        if let Some(seed) = flags.seed {
+            cmaes.seed = seed;
+        }
+        if let Some(g) = flags.generations {
+            cmaes.max_generations = g as usize;
+        }
+        if let Some(t) = flags.threads {
+            cmaes.threads = t as usize;
+        }
+        if let Some(p) = flags.population {
+            cmaes.population = p as usize;
+            if p < MIN_SENSIBLE_POPULATION {
+                warnings.push(format!(
+                    "--population {p}: CMA-ES keeps the better half of a generation as its \
+                     parents, so with {p} samples it adapts its search from {} parent(s) and \
+                     hardly learns; use at least {MIN_SENSIBLE_POPULATION} (the default is {}, the paper's)",
+                    p / 2,
+                    CmaesSettings::default().population
+                ));
+            }
+        }
+        if let Some(s) = flags.sigma {
+            check("sigma", s, s > 0.0 && s <= 10.0, "use a step size in (0, 10]")?;
+            cmaes.sigma = s;
+        }
+        if let Some(g) = flags.restart_growth {
+            cmaes.restart_growth = g as usize;
+        }
+        let last_population = |r: usize| {
+            u32::try_from(r)
+                .ok()
+                .and_then(|r| cmaes.restart_growth.checked_pow(r))
+                .and_then(|g| g.checked_mul(cmaes.population))
+        };
+        if let Some(r) = flags.restarts {
+            cmaes.ipop_restarts = r as usize;
+            if cmaes.restart_growth > 1
+                && last_population(cmaes.ipop_restarts).is_none_or(|p| p > MAX_POPULATION)
+            {
+                return Err(crate::Error::Input(format!(
+                    "--restarts {r} with --restart-growth {}: the last restart's population \
+                     {} x {}^{r} exceeds {MAX_POPULATION}; use fewer restarts or a smaller growth",
+                    cmaes.restart_growth, cmaes.population, cmaes.restart_growth
+                )));
+            }
+        } else if cmaes.restart_growth > 1 {
+            // As many restarts as the budget allows while the population stays within
+            // --population's range (the count does not depend on the budget, so a resume to a
+            // larger --generations keeps it).
+            while cmaes.ipop_restarts > 0
+                && last_population(cmaes.ipop_restarts).is_none_or(|p| p > MAX_POPULATION)
+            {
+                cmaes.ipop_restarts -= 1;
+            }
+        }
+        if let Some(g) = flags.run_generations {
+            cmaes.max_generations_per_restart = Some(g as usize);
+        }
+        let initial_mean = match flags.initial_mean.as_deref() {
+            None => InitialMean::Constant(DEFAULT_INITIAL_MEAN),
+            Some("relax-then-push") => InitialMean::RelaxThenPush,
+            Some(text) => {
+                let v: f64 = text.trim().parse().map_err(|_| {
+                    crate::Error::Input(format!(
+                        "--initial-mean {text}: use a number near [0, 1] or relax-then-push"
+                    ))
+                })?;
+                check(
+                    "initial-mean",
+                    v,
+                    (-5.0..=5.0).contains(&v),
+                    "use a value near [0, 1] or relax-then-push",
+                )?;
+                InitialMean::Constant(v)
+            }
+        };
+        Ok(Resolved {
+            settings: RunSettings {
+                jump,
+                cmaes,
+                initial_mean,
+            },
+            warnings,
+        })
+    }
+
+    /// The name of a new run folder of `model` under these settings, as `jump optimize` makes
+    /// it when no `--out` is given: `<model>-<measure or distance>-seed<seed>` (in `runs/`).
+    pub fn run_stem(&self, model: &str) -> String {
+        format!(
+            "{model}-{}-seed{}",
+            match self.jump.objective {
+                jump_opt::rollout::Objective::Height => self.measure(),
+                jump_opt::rollout::Objective::Distance => "distance",
+            },
+            self.cmaes.seed
+        )
+    }
+}
+
 /// `run.json`: what is needed to reproduce a run.
 #[derive(Debug, Clone, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]

@@ -53,6 +53,11 @@ pub fn load(name_or_path: &str) -> Result<LoadedModel> {
             names.join(", ")
         )));
     }
+    load_file(path)
+}
+
+/// Load the JSON model file at `path` (never a built-in name).
+pub fn load_file(path: &Path) -> Result<LoadedModel> {
     let model = Model::from_file(path)?;
     Ok(LoadedModel {
         warnings: warnings(&path.display().to_string(), &model),

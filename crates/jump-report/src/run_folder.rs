@@ -213,6 +213,12 @@ struct BestParams {
 }
 
 /// The parts of the run's `result.json` at `path` that `T` reads.
+/// `<dir>/result.json`, finished or that of an interrupted run (its best so far); a missing or
+/// damaged file is an error naming it.
+pub fn read_result_json(dir: &Path) -> Result<ResultJson> {
+    read_result(&dir.join(RESULT_JSON))
+}
+
 fn read_result<T: serde::de::DeserializeOwned>(path: &Path) -> Result<T> {
     let text = json_input::read_text(
         path,

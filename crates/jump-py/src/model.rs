@@ -1,0 +1,441 @@
+//! `jump.Model` and `jump.Simulation`: a model loaded as the CLI loads it, and one rollout of
+//! it recorded as jump-report's [`Trajectory`] (what `jump simulate` writes), as numpy arrays.
+
+use crate::convert::{floats, knots, rows, to_python, warn};
+use crate::errors::{of, raise, Kind};
+use jump_opt::rollout::{JumpProblem, Objective};
+use jump_report::builtin::{LoadedModel, BUILTIN};
+use jump_report::run_folder::make_problem;
+use jump_report::settings::SettingsRequest;
+use jump_report::{ResultJson, RunSettings, Trajectory};
+use numpy::{PyArray1, PyArray2};
+use pyo3::prelude::*;
+use std::path::PathBuf;
+use std::sync::Arc;
+
+/// A model: bodies, joints, muscles and measurement points (`jump.Model`). Immutable; load one
+/// with `Model.builtin(name)` or `Model.load(path)`.
+#[pyclass(module = "jump", frozen)]
+pub struct Model {
+    /// The model.
+    pub model: Arc<strand_sim::Model>,
+    /// `builtin:<name>` or the file it was read from (run.json's `model_source`).
+    pub source: String,
+}
+
+impl Model {
+    /// A loaded model, its warnings shown as Python warnings.
+    pub fn of_loaded(py: Python<'_>, loaded: LoadedModel) -> PyResult<Model> {
+        for w in &loaded.warnings {
+            warn(py, w)?;
+        }
+        Ok(Model {
+            model: Arc::new(loaded.model),
+            source: loaded.source,
+        })
+    }
+}
+
+/// An objective's name (`"height"`, `"distance"`) as the enum, or a `ValueError`.
+pub fn objective(name: Option<&str>) -> PyResult<Option<Objective>> {
+    name.map(|n| {
+        Objective::ALL.into_iter().find(|o| o.name() == n).ok_or_else(|| {
+            pyo3::exceptions::PyValueError::new_err(format!(
+                "objective {n:?}: use \"height\" or \"distance\""
+            ))
+        })
+    })
+    .transpose()
+}
+
+#[pymethods]
+impl Model {
+    /// A built-in model by name: `"human"`, `"human-full"`, `"ostrich"` or `"fish"`.
+    #[staticmethod]
+    fn builtin(py: Python<'_>, name: &str) -> PyResult<Model> {
+        if !BUILTIN.iter().any(|(n, _)| *n == name) {
+            let names: Vec<&str> = BUILTIN.iter().map(|(n, _)| *n).collect();
+            return Err(raise(
+                Kind::Model,
+                format!("no built-in model named \"{name}\"; built-in models: {}", names.join(", ")),
+            ));
+        }
+        let loaded = jump_report::builtin::load(name).map_err(of(Kind::Model))?;
+        Model::of_loaded(py, loaded)
+    }
+
+    /// A model file: our JSON format, or an OpenSim 4 model (`.osim`, its planar subset,
+    /// through jump-osim's importer, as `jump import` reads it; its notes become warnings).
+    #[staticmethod]
+    fn load(py: Python<'_>, path: PathBuf) -> PyResult<Model> {
+        let is_osim = path.extension().is_some_and(|e| e.eq_ignore_ascii_case("osim"));
+        if !is_osim {
+            let loaded = jump_report::builtin::load_file(&path).map_err(of(Kind::Model))?;
+            return Model::of_loaded(py, loaded);
+        }
+        let import = jump_osim::import::import_osim_file(&path).map_err(|e| raise(Kind::Model, e.to_string()))?;
+        for note in &import.notes {
+            warn(py, &format!("note: {note}"))?;
+        }
+        let shown = path.display().to_string();
+        let model = strand_sim::Model::from_spec(import.spec)
+            .map_err(|e| raise(Kind::Model, crate::errors::message(&e.with_origin(&shown))))?;
+        let warnings = model.warnings().iter().map(|w| format!("{shown}: {w}")).collect();
+        Model::of_loaded(
+            py,
+            LoadedModel {
+                model,
+                source: shown,
+                warnings,
+            },
+        )
+    }
+
+    /// The model's name.
+    #[getter]
+    fn name(&self) -> String {
+        self.model.name().to_string()
+    }
+
+    /// `builtin:<name>` or the path it was loaded from.
+    #[getter]
+    fn source(&self) -> String {
+        self.source.clone()
+    }
+
+    /// The bodies' names, in the model's order.
+    #[getter]
+    fn bodies(&self) -> Vec<String> {
+        self.model.bodies.iter().map(|b| b.name.clone()).collect()
+    }
+
+    /// The joints' names, in the model's order.
+    #[getter]
+    fn joints(&self) -> Vec<String> {
+        self.model.joints.iter().map(|j| j.name.clone()).collect()
+    }
+
+    /// The muscles' names, in the model's order (the rows of `params`, the columns of
+    /// `activations` and `tensions`).
+    #[getter]
+    fn muscles(&self) -> Vec<String> {
+        self.model.muscles.iter().map(|m| m.name.clone()).collect()
+    }
+
+    /// The measurement points' names (the first is the default `measure`).
+    #[getter]
+    fn measures(&self) -> Vec<String> {
+        self.model.measures.iter().map(|m| m.name.clone()).collect()
+    }
+
+    /// Generalised coordinates: 3 per body (x, y, angle), then one per sliding node and two
+    /// per free node (the columns of `q` and `v`).
+    #[getter]
+    fn n_dof(&self) -> usize {
+        self.model.n_dof()
+    }
+
+    /// The model's time step, s.
+    #[getter]
+    fn timestep(&self) -> f64 {
+        self.model.spec.timestep
+    }
+
+    /// The model in our JSON format (every field, defaults resolved).
+    fn to_json(&self) -> PyResult<String> {
+        serde_json::to_string_pretty(&self.model.spec)
+            .map_err(|e| raise(Kind::Model, format!("serialising the model: {e}")))
+    }
+
+    fn __repr__(&self) -> String {
+        format!(
+            "Model({:?}: {} bodies, {} joints, {} muscles, measures {:?})",
+            self.model.name(),
+            self.model.bodies.len(),
+            self.model.joints.len(),
+            self.model.muscles.len(),
+            self.measures()
+        )
+    }
+
+    /// One rollout, recorded state by state, as `jump simulate` makes it.
+    ///
+    /// `params`: knot values, shape `(len(muscles), knots)` (or flat, muscle-major);
+    /// `activations`: instead, a constant excitation, one number or one per muscle; neither:
+    /// the optimisation's default initial mean. `h`: another time step, s. `duration`,
+    /// `knots`, `measure`, `objective`, `landings`, `w_activation`: as `jump simulate`'s flags.
+    #[pyo3(signature = (params=None, activations=None, h=None, duration=None, *, knots=None, measure=None, objective=None, landings=None, w_activation=None))]
+    #[allow(clippy::too_many_arguments)]
+    fn simulate(
+        &self,
+        py: Python<'_>,
+        params: Option<&Bound<'_, PyAny>>,
+        activations: Option<&Bound<'_, PyAny>>,
+        h: Option<f64>,
+        duration: Option<f64>,
+        knots: Option<u64>,
+        measure: Option<String>,
+        objective: Option<&str>,
+        landings: Option<u64>,
+        w_activation: Option<f64>,
+    ) -> PyResult<Simulation> {
+        let nm = self.model.muscles.len();
+        let bad = |text: String| raise(Kind::Simulation, text);
+        let (given, knots) = match (params, activations) {
+            (Some(_), Some(_)) => return Err(bad("give params or activations, not both".into())),
+            (Some(p), None) => {
+                let (values, shape) = floats(py, p)?;
+                let k = match shape.as_slice() {
+                    [m, k] if *m == nm => *k,
+                    [n] if nm > 0 && n % nm == 0 => n / nm,
+                    _ => {
+                        return Err(bad(format!(
+                            "params of shape {shape:?}: use one row of knot values per muscle, \
+                             shape ({nm}, knots) (the muscles: {:?})",
+                            self.muscles()
+                        )))
+                    }
+                };
+                if knots.is_some_and(|want| want as usize != k) {
+                    return Err(bad(format!(
+                        "params have {k} knots per muscle but knots={}: drop knots or give \
+                         matching params",
+                        knots.unwrap_or_default()
+                    )));
+                }
+                (Some(values), Some(k as u64))
+            }
+            (None, Some(a)) => {
+                let (values, shape) = floats(py, a)?;
+                let per_muscle = match values.len() {
+                    1 => vec![values[0]; nm],
+                    n if n == nm => values,
+                    _ => {
+                        return Err(bad(format!(
+                            "activations of shape {shape:?}: give one number, or one per muscle \
+                             ({nm}: {:?})",
+                            self.muscles()
+                        )))
+                    }
+                };
+                let k = knots.unwrap_or(jump_opt::rollout::JumpSettings::default().knots as u64);
+                let flat = per_muscle.iter().flat_map(|&a| vec![a; k as usize]).collect();
+                (Some(flat), Some(k))
+            }
+            (None, None) => (None, knots),
+        };
+        // `jump simulate`'s settings: its flags over the defaults, seed 0, one thread.
+        let request = SettingsRequest {
+            objective: self::objective(objective)?,
+            measure,
+            seed: Some(0),
+            knots,
+            duration,
+            threads: Some(1),
+            landings,
+            w_activation,
+            ..SettingsRequest::default()
+        };
+        let resolved = RunSettings::resolve(&request, &self.model).map_err(of(Kind::Simulation))?;
+        for w in &resolved.warnings {
+            warn(py, w)?;
+        }
+        let settings = resolved.settings;
+        let params = given.unwrap_or_else(|| {
+            settings
+                .initial_mean
+                .vector(nm, settings.jump.knots, settings.jump.duration)
+        });
+        let problem = make_problem(&self.model, &settings).map_err(of(Kind::Simulation))?;
+        let problem = match h {
+            None => problem,
+            Some(h) if h.is_finite() && h > 0.0 => jump_opt::step_check::at_timestep(&problem, h)
+                .map_err(|e| bad(crate::errors::message(&e)))?,
+            Some(h) => return Err(bad(format!("h {h}: use a positive time step in s"))),
+        };
+        Simulation::record(py, problem, settings, params)
+    }
+}
+
+/// One rollout, every state of it (`jump.Simulation`): the arrays have one row per state, the
+/// initial state first; the figures are those of `jump simulate`'s result.json.
+#[pyclass(module = "jump", frozen)]
+pub struct Simulation {
+    model: Arc<strand_sim::Model>,
+    params: Vec<f64>,
+    trajectory: Trajectory,
+    result: ResultJson,
+}
+
+impl Simulation {
+    /// Record the rollout of `params` in `problem` (the GIL released meanwhile).
+    pub fn record(
+        py: Python<'_>,
+        problem: JumpProblem,
+        settings: RunSettings,
+        params: Vec<f64>,
+    ) -> PyResult<Simulation> {
+        let (trajectory, params) = py
+            .detach(|| Trajectory::record(&problem, &params).map(|t| (t, params)))
+            .map_err(of(Kind::Simulation))?;
+        let model = problem.model().clone();
+        let result = ResultJson::from_trajectory(&model, &settings, &params, &trajectory);
+        Ok(Simulation {
+            model,
+            params,
+            trajectory,
+            result,
+        })
+    }
+
+    fn column<'py>(&self, py: Python<'py>, f: impl Fn(&strand_sim::State) -> &[f64], width: usize) -> Bound<'py, PyArray2<f64>> {
+        let r: Vec<&[f64]> = self.trajectory.states.iter().map(f).collect();
+        rows(py, &r, width)
+    }
+}
+
+#[pymethods]
+impl Simulation {
+    /// Time of each state, s: shape `(n,)`.
+    #[getter]
+    fn time<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        PyArray1::from_vec(py, self.trajectory.states.iter().map(|s| s.time).collect())
+    }
+
+    /// Generalised coordinates of each state: shape `(n, model.n_dof)`.
+    #[getter]
+    fn q<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
+        self.column(py, |s| &s.q, self.model.n_dof())
+    }
+
+    /// Generalised speeds (the mean over the step that ended at the state): `(n, n_dof)`.
+    #[getter]
+    fn v<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
+        self.column(py, |s| &s.v, self.model.n_dof())
+    }
+
+    /// Muscle activations: shape `(n, len(model.muscles))`.
+    #[getter]
+    fn activations<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
+        self.column(py, |s| &s.activation, self.model.muscles.len())
+    }
+
+    /// Each muscle's first-segment tension, N: `(n, len(model.muscles))`.
+    #[getter]
+    fn tensions<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
+        rows(py, &self.trajectory.forces, self.model.muscles.len())
+    }
+
+    /// Centre of mass (x, y), m: `(n, 2)`.
+    #[getter]
+    fn com<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
+        rows(py, &self.trajectory.com, 2)
+    }
+
+    /// The measurement point (x, y), m: `(n, 2)`.
+    #[getter]
+    fn measure<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
+        rows(py, &self.trajectory.measure, 2)
+    }
+
+    /// Ground reaction force (horizontal, vertical), N: `(n, 2)`.
+    #[getter]
+    fn grf<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
+        let grf: Vec<[f64; 2]> = self.trajectory.kinetics.iter().map(|k| k.grf).collect();
+        rows(py, &grf, 2)
+    }
+
+    /// Each joint's angle (child minus parent), rad: `(n, len(model.joints))`.
+    #[getter]
+    fn joint_angles<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
+        let a: Vec<&[f64]> = self.trajectory.kinetics.iter().map(|k| k.joint_angle.as_slice()).collect();
+        rows(py, &a, self.model.joints.len())
+    }
+
+    /// The phase of each state (`"stance"`, `"flight"`, `"apex"`, `"descent"`, `"landing"`,
+    /// `"falling"`), a numpy array of str: `(n,)`.
+    #[getter]
+    fn phase<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        let names: Vec<&str> = self.trajectory.phases.iter().map(|p| p.name()).collect();
+        py.import("numpy")?.call_method1("array", (names,))
+    }
+
+    /// The knot values simulated: `(len(model.muscles), knots)`.
+    #[getter]
+    fn params<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
+        knots(py, &self.params, self.model.muscles.len())
+    }
+
+    /// The objective (minimised): `-w1 H + w2 mean(a)` plus penalties.
+    #[getter]
+    fn objective(&self) -> f64 {
+        self.result.objective
+    }
+
+    /// H: the measurement point's highest point, m.
+    #[getter]
+    fn height_m(&self) -> f64 {
+        self.result.height_m
+    }
+
+    /// Flight height: the centre of mass's rise in the first flight, m (None without one).
+    #[getter]
+    fn flight_height_m(&self) -> Option<f64> {
+        self.result.flight_height_m
+    }
+
+    /// Whether the model took off (a flight of at least 20 ms, the centre of mass rising).
+    #[getter]
+    fn took_off(&self) -> bool {
+        self.result.took_off
+    }
+
+    /// Takeoff time, s (None without a takeoff).
+    #[getter]
+    fn takeoff_time_s(&self) -> Option<f64> {
+        self.result.takeoff_time_s
+    }
+
+    /// The centre of mass's vertical velocity at takeoff, m/s (None without a takeoff).
+    #[getter]
+    fn takeoff_velocity_m_s(&self) -> Option<f64> {
+        self.result.takeoff_com_vy_m_s
+    }
+
+    /// Why the rollout stopped (`"landing"`, `"time_limit"`, `"fallen"`, ...).
+    #[getter]
+    fn stop_reason(&self) -> String {
+        self.result.stop_reason.clone()
+    }
+
+    /// Every figure of `jump simulate`'s result.json, as a dict.
+    #[getter]
+    fn result(&self, py: Python<'_>) -> PyResult<Py<PyAny>> {
+        to_python(py, &self.result)
+    }
+
+    /// The muscles' names (the columns of `activations` and `tensions`).
+    #[getter]
+    fn muscles(&self) -> Vec<String> {
+        self.model.muscles.iter().map(|m| m.name.clone()).collect()
+    }
+
+    /// The joints' names (the columns of `joint_angles`).
+    #[getter]
+    fn joints(&self) -> Vec<String> {
+        self.model.joints.iter().map(|j| j.name.clone()).collect()
+    }
+
+    fn __len__(&self) -> usize {
+        self.trajectory.states.len()
+    }
+
+    fn __repr__(&self) -> String {
+        format!(
+            "Simulation({:?}: {} states, {})",
+            self.model.name(),
+            self.trajectory.states.len(),
+            jump_report::trajectory::jump_caption(&self.trajectory.report)
+        )
+    }
+}

@@ -15,7 +15,11 @@ pub fn to_python<T: serde::Serialize>(py: Python<'_>, value: &T) -> PyResult<Py<
 /// The rows (each of `width` numbers) as a float64 array of shape `(rows, width)`.
 pub fn rows<'py, R: AsRef<[f64]>>(py: Python<'py>, rows: &[R], width: usize) -> Bound<'py, PyArray2<f64>> {
     let flat: Vec<f64> = rows.iter().flat_map(|r| r.as_ref().iter().copied()).collect();
-    let n = if width == 0 { rows.len() } else { flat.len() / width };
+    let n = if width == 0 {
+        rows.len()
+    } else {
+        flat.len() / width
+    };
     Array2::from_shape_vec((n, width), flat)
         .expect("every row has `width` numbers")
         .into_pyarray(py)
@@ -31,9 +35,7 @@ pub fn knots<'py>(py: Python<'py>, params: &[f64], n_muscles: usize) -> Bound<'p
 
 /// A Python number or array-like as float64 values (flattened, C order) and its shape.
 pub fn floats(py: Python<'_>, value: &Bound<'_, PyAny>) -> PyResult<(Vec<f64>, Vec<usize>)> {
-    let array = py
-        .import("numpy")?
-        .call_method1("asarray", (value, "float64"))?;
+    let array = py.import("numpy")?.call_method1("asarray", (value, "float64"))?;
     let shape: Vec<usize> = array.getattr("shape")?.extract()?;
     let flat: Vec<f64> = array.call_method0("ravel")?.call_method0("tolist")?.extract()?;
     Ok((flat, shape))
@@ -41,7 +43,9 @@ pub fn floats(py: Python<'_>, value: &Bound<'_, PyAny>) -> PyResult<(Vec<f64>, V
 
 /// Show `text` as a Python `UserWarning` (the CLI prints it as `warning: ...`).
 pub fn warn(py: Python<'_>, text: &str) -> PyResult<()> {
-    py.import("warnings")?
-        .call_method1("warn", (text, py.get_type::<pyo3::exceptions::PyUserWarning>(), 2))?;
+    py.import("warnings")?.call_method1(
+        "warn",
+        (text, py.get_type::<pyo3::exceptions::PyUserWarning>(), 2),
+    )?;
     Ok(())
 }

@@ -6,7 +6,12 @@ use pyo3::create_exception;
 use pyo3::exceptions::PyException;
 use pyo3::PyErr;
 
-create_exception!(jump, JumpError, PyException, "Every error of jump (the CLI's messages).");
+create_exception!(
+    jump,
+    JumpError,
+    PyException,
+    "Every error of jump (the CLI's messages)."
+);
 create_exception!(
     jump,
     ModelError,

@@ -57,7 +57,10 @@ impl Model {
             let names: Vec<&str> = BUILTIN.iter().map(|(n, _)| *n).collect();
             return Err(raise(
                 Kind::Model,
-                format!("no built-in model named \"{name}\"; built-in models: {}", names.join(", ")),
+                format!(
+                    "no built-in model named \"{name}\"; built-in models: {}",
+                    names.join(", ")
+                ),
             ));
         }
         let loaded = jump_report::builtin::load(name).map_err(of(Kind::Model))?;
@@ -73,7 +76,8 @@ impl Model {
             let loaded = jump_report::builtin::load_file(&path).map_err(of(Kind::Model))?;
             return Model::of_loaded(py, loaded);
         }
-        let import = jump_osim::import::import_osim_file(&path).map_err(|e| raise(Kind::Model, e.to_string()))?;
+        let import =
+            jump_osim::import::import_osim_file(&path).map_err(|e| raise(Kind::Model, e.to_string()))?;
         for note in &import.notes {
             warn(py, &format!("note: {note}"))?;
         }
@@ -249,8 +253,9 @@ impl Model {
         let problem = make_problem(&self.model, &settings).map_err(of(Kind::Simulation))?;
         let problem = match h {
             None => problem,
-            Some(h) if h.is_finite() && h > 0.0 => jump_opt::step_check::at_timestep(&problem, h)
-                .map_err(|e| bad(crate::errors::message(&e)))?,
+            Some(h) if h.is_finite() && h > 0.0 => {
+                jump_opt::step_check::at_timestep(&problem, h).map_err(|e| bad(crate::errors::message(&e)))?
+            }
             Some(h) => return Err(bad(format!("h {h}: use a positive time step in s"))),
         };
         Simulation::record(py, problem, settings, params)
@@ -288,7 +293,12 @@ impl Simulation {
         })
     }
 
-    fn column<'py>(&self, py: Python<'py>, f: impl Fn(&strand_sim::State) -> &[f64], width: usize) -> Bound<'py, PyArray2<f64>> {
+    fn column<'py>(
+        &self,
+        py: Python<'py>,
+        f: impl Fn(&strand_sim::State) -> &[f64],
+        width: usize,
+    ) -> Bound<'py, PyArray2<f64>> {
         let r: Vec<&[f64]> = self.trajectory.states.iter().map(f).collect();
         rows(py, &r, width)
     }
@@ -348,7 +358,12 @@ impl Simulation {
     /// Each joint's angle (child minus parent), rad: `(n, len(model.joints))`.
     #[getter]
     fn joint_angles<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
-        let a: Vec<&[f64]> = self.trajectory.kinetics.iter().map(|k| k.joint_angle.as_slice()).collect();
+        let a: Vec<&[f64]> = self
+            .trajectory
+            .kinetics
+            .iter()
+            .map(|k| k.joint_angle.as_slice())
+            .collect();
         rows(py, &a, self.model.joints.len())
     }
 

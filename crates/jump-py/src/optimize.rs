@@ -72,11 +72,15 @@ impl Observer for Callback<'_> {
         if self.state.reason().is_some() {
             return;
         }
-        Python::attach(|py| match cb.call1(py, (g.generation + 1, g.best, g.mean, g.sigma)) {
-            Ok(v) if v.bind(py).is(&pyo3::types::PyBool::new(py, false)) => self.state.stop("callback", None),
-            Ok(_) => {}
-            Err(e) => self.state.stop("exception", Some(e)),
-        });
+        Python::attach(
+            |py| match cb.call1(py, (g.generation + 1, g.best, g.mean, g.sigma)) {
+                Ok(v) if v.bind(py).is(&pyo3::types::PyBool::new(py, false)) => {
+                    self.state.stop("callback", None)
+                }
+                Ok(_) => {}
+                Err(e) => self.state.stop("exception", Some(e)),
+            },
+        );
     }
 }
 
@@ -169,7 +173,12 @@ pub fn optimize(
         }
     };
     let command = command_line(&model.source, &request, out.as_deref());
-    let mut manifest = RunJson::new(command.clone(), model.source.clone(), settings.clone(), &model.model);
+    let mut manifest = RunJson::new(
+        command.clone(),
+        model.source.clone(),
+        settings.clone(),
+        &model.model,
+    );
     let (lock, mut journal) = start_run(&dir, &manifest).map_err(of(Kind::Optimize))?;
     let state = StopState::default();
     let ran = py.detach(|| {
@@ -196,7 +205,10 @@ pub fn optimize(
     let Some(result) = o.result else {
         return Err(raise(
             Kind::Optimize,
-            format!("the run was stopped before its first generation ({})", dir.display()),
+            format!(
+                "the run was stopped before its first generation ({})",
+                dir.display()
+            ),
         ));
     };
     if result.nothing_succeeded() {
@@ -371,7 +383,11 @@ impl OptimizeResult {
             self.result.objective,
             self.result.height_m,
             self.result.generations.len(),
-            if self.result.interrupted { ", interrupted" } else { "" }
+            if self.result.interrupted {
+                ", interrupted"
+            } else {
+                ""
+            }
         )
     }
 }

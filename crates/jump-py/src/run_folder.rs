@@ -87,8 +87,12 @@ impl RunFolder {
     #[getter]
     fn journal(&self, py: Python<'_>) -> PyResult<Py<PyAny>> {
         let path = self.dir.join(JOURNAL);
-        let contents = jump_opt::journal::read_journal(&path)
-            .map_err(|e| raise(Kind::RunFolder, format!("{}: {}", path.display(), crate::errors::message(&e))))?;
+        let contents = jump_opt::journal::read_journal(&path).map_err(|e| {
+            raise(
+                Kind::RunFolder,
+                format!("{}: {}", path.display(), crate::errors::message(&e)),
+            )
+        })?;
         to_python(py, &contents.lines)
     }
 
@@ -113,11 +117,26 @@ impl RunFolder {
         if !csv.exists() {
             return Err(raise(
                 Kind::RunFolder,
-                format!("{}: no such file (has the run finished a generation?)", csv.display()),
+                format!(
+                    "{}: no such file (has the run finished a generation?)",
+                    csv.display()
+                ),
             ));
         }
+        // The file's numbers are round-trip text: pandas 3 reads them back to the same bits by
+        // default, older versions when asked to.
+        let kwargs = pyo3::types::PyDict::new(py);
+        let version: String = pandas.getattr("__version__")?.extract()?;
+        if version
+            .split('.')
+            .next()
+            .and_then(|m| m.parse::<u32>().ok())
+            .is_some_and(|m| m < 3)
+        {
+            kwargs.set_item("float_precision", "round_trip")?;
+        }
         Ok(pandas
-            .call_method1("read_csv", (csv.display().to_string(),))?
+            .call_method("read_csv", (csv.display().to_string(),), Some(&kwargs))?
             .unbind())
     }
 

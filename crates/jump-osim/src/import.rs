@@ -233,8 +233,8 @@ pub enum ImportFileError {
     Import {
         /// The file, as given.
         path: String,
-        /// The cause.
-        source: Error,
+        /// The cause (boxed: the import's errors are large).
+        source: Box<Error>,
     },
 }
 
@@ -255,7 +255,10 @@ pub fn import_osim_file(path: &std::path::Path) -> Result<Import, ImportFileErro
         path: shown.clone(),
         source,
     })?;
-    import_osim(&text, &shown).map_err(|source| ImportFileError::Import { path: shown, source })
+    import_osim(&text, &shown).map_err(|source| ImportFileError::Import {
+        path: shown,
+        source: Box::new(source),
+    })
 }
 
 /// Read `text`, an OpenSim 4 model file (`origin` names it in errors), into our format.

@@ -15,11 +15,7 @@ pub fn to_python<T: serde::Serialize>(py: Python<'_>, value: &T) -> PyResult<Py<
 /// The rows (each of `width` numbers) as a float64 array of shape `(rows, width)`.
 pub fn rows<'py, R: AsRef<[f64]>>(py: Python<'py>, rows: &[R], width: usize) -> Bound<'py, PyArray2<f64>> {
     let flat: Vec<f64> = rows.iter().flat_map(|r| r.as_ref().iter().copied()).collect();
-    let n = if width == 0 {
-        rows.len()
-    } else {
-        flat.len() / width
-    };
+    let n = flat.len().checked_div(width).unwrap_or(rows.len());
     Array2::from_shape_vec((n, width), flat)
         .expect("every row has `width` numbers")
         .into_pyarray(py)

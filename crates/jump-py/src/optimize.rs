@@ -74,7 +74,7 @@ impl Observer for Callback<'_> {
         }
         Python::attach(
             |py| match cb.call1(py, (g.generation + 1, g.best, g.mean, g.sigma)) {
-                Ok(v) if v.bind(py).is(&pyo3::types::PyBool::new(py, false)) => {
+                Ok(v) if v.bind(py).is(pyo3::types::PyBool::new(py, false)) => {
                     self.state.stop("callback", None)
                 }
                 Ok(_) => {}

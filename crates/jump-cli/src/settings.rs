@@ -34,6 +34,7 @@ pub fn request(flags: &OptimizeFlags) -> SettingsRequest {
         restart_growth: flags.restart_growth,
         run_generations: flags.run_generations,
         w_activation: flags.w_activation,
+        unbounded: flags.unbounded,
     }
 }
 

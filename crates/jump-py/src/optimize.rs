@@ -108,7 +108,7 @@ impl Drop for Cleanup {
 /// Optimise `model`'s jump with CMA-ES: the same optimisation as `jump optimize` (the same
 /// settings give the same bits), into the run folder `out` when given.
 #[pyfunction]
-#[pyo3(signature = (model, generations=None, population=None, seed=None, threads=None, out=None, callback=None, *, force=false, objective=None, measure=None, sigma=None, knots=None, duration=None, initial_mean=None, landings=None, restarts=None, restart_growth=None, run_generations=None, w_activation=None))]
+#[pyo3(signature = (model, generations=None, population=None, seed=None, threads=None, out=None, callback=None, *, force=false, objective=None, measure=None, sigma=None, knots=None, duration=None, initial_mean=None, landings=None, restarts=None, restart_growth=None, run_generations=None, w_activation=None, unbounded=false))]
 #[allow(clippy::too_many_arguments)]
 pub fn optimize(
     py: Python<'_>,
@@ -131,6 +131,7 @@ pub fn optimize(
     restart_growth: Option<u64>,
     run_generations: Option<u64>,
     w_activation: Option<f64>,
+    unbounded: bool,
 ) -> PyResult<OptimizeResult> {
     let initial_mean = match initial_mean {
         None => None,
@@ -153,6 +154,7 @@ pub fn optimize(
         restart_growth,
         run_generations,
         w_activation,
+        unbounded,
     };
     let resolved = RunSettings::resolve(&request, &model.model).map_err(of(Kind::Optimize))?;
     for w in &resolved.warnings {

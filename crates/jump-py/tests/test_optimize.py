@@ -32,6 +32,7 @@ def without_wall_time(result: dict) -> dict:
     [
         ("fish", SETTINGS),
         ("fish", {**SETTINGS, "objective": "distance", "knots": 4, "initial_mean": 0.25}),
+        ("fish", {**SETTINGS, "unbounded": True, "sigma": 0.7}),
         ("human", {"generations": 2, "population": 4, "seed": 7, "duration": 0.5}),
     ],
 )
@@ -39,7 +40,8 @@ def test_the_same_bits_as_jump_optimize(jump_bin, tmp_path, model, settings):
     cli_out, py_out = tmp_path / "cli", tmp_path / "py"
     cmd = [jump_bin, "optimize", model, "--quiet", "--out", str(cli_out), "--threads", "2"]
     for key, value in settings.items():
-        cmd.append(f"--{key.replace('_', '-')}={value}")
+        flag = f"--{key.replace('_', '-')}"
+        cmd.append(flag if value is True else f"{flag}={value}")
     subprocess.run(cmd, check=True, capture_output=True)
     run = jump.optimize(jump.Model.builtin(model), threads=1, out=py_out, **settings)
     for name in ["journal.jsonl", "trajectory.csv", "trajectory.sto", "convergence.svg", "viewer.html"]:

@@ -114,6 +114,8 @@ pub struct SettingsRequest {
     pub run_generations: Option<u64>,
     /// Weight of the mean activation (`--w-activation`).
     pub w_activation: Option<f64>,
+    /// Search the knots unbounded, the excitations clamped to [0, 1] (`--unbounded`).
+    pub unbounded: bool,
 }
 
 /// A finite `v` for which `ok` holds, else [`Error::Input`] naming the flag and the fix.
@@ -265,6 +267,9 @@ impl RunSettings {
         if let Some(g) = flags.run_generations {
             cmaes.max_generations_per_restart = Some(g as usize);
         }
+        if flags.unbounded {
+            cmaes.bounds = None;
+        }
         let initial_mean = match flags.initial_mean.as_deref() {
             None => InitialMean::Constant(DEFAULT_INITIAL_MEAN),
             Some("relax-then-push") => InitialMean::RelaxThenPush,
@@ -274,12 +279,21 @@ impl RunSettings {
                         "--initial-mean {text}: use a number near [0, 1] or relax-then-push"
                     ))
                 })?;
-                check(
-                    "initial-mean",
-                    v,
-                    (-5.0..=5.0).contains(&v),
-                    "use a value near [0, 1] or relax-then-push",
-                )?;
+                match cmaes.bounds {
+                    Some(b) => check(
+                        "initial-mean",
+                        v,
+                        (b.lower..=b.upper).contains(&v),
+                        "use a value in [0, 1] (every knot is searched in it; --unbounded \
+                         lifts the bounds) or relax-then-push",
+                    )?,
+                    None => check(
+                        "initial-mean",
+                        v,
+                        (-5.0..=5.0).contains(&v),
+                        "use a value near [0, 1] or relax-then-push",
+                    )?,
+                }
                 InitialMean::Constant(v)
             }
         };

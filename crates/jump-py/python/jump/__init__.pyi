@@ -174,6 +174,7 @@ def optimize(
     restart_growth: Optional[int] = None,
     run_generations: Optional[int] = None,
     w_activation: Optional[float] = None,
+    unbounded: bool = False,
 ) -> "OptimizeResult":
     """Optimise the jump with CMA-ES: `jump optimize` (the same settings give the same bits,
     whatever `threads`). With `out`, the run folder is written there (`force=True` reuses a

@@ -131,10 +131,11 @@ def test_a_second_python_thread_runs_while_the_generations_run():
         t.join()
     assert run.generations == 12
     during = [x for x in ticks if start < x < end]
-    # Holding the GIL for the whole run would leave the ticker no tick inside it; released, it
-    # ticks every 5 ms (at least a third of that on a loaded machine).
-    assert end - start > 0.1, "the run is too short to tell"
-    assert len(during) >= (end - start) / 0.005 / 3, (len(during), end - start)
+    # Holding the GIL for the whole run would leave the ticker a tick at most where the GIL is
+    # taken back between generations (12 here); released, it ticks every 5 ms (at least a
+    # sixth of that on a loaded machine: 50 ticks in 1.5 s).
+    assert end - start > 0.3, "the run is too short to tell"
+    assert len(during) >= max((end - start) / 0.005 / 6, 3 * run.generations), (len(during), end - start)
 
 
 def test_ctrl_c_stops_at_a_generation_boundary_and_raises_keyboard_interrupt(tmp_path):

@@ -5,7 +5,7 @@
 //! boundary, the folder holds the best so far, and `KeyboardInterrupt` is raised.
 
 use crate::convert::{knots, to_python, warn};
-use crate::errors::{of, raise, Kind};
+use crate::errors::{of, raise, to_py, Kind};
 use crate::model::{objective, Model, Simulation};
 use crate::run_folder::RunFolder;
 use jump_opt::observer::{GenerationStats, Observer};
@@ -165,7 +165,17 @@ pub fn optimize(
     let stem = settings.run_stem(model.model.name());
     let (dir, cleanup) = match &out {
         Some(dir) => (
-            prepare_out(Some(dir), force, &stem).map_err(of(Kind::Optimize))?,
+            prepare_out(Some(dir), force, &stem).map_err(|e| {
+                // The CLI's hint, in this call's words (the library's error names no flag).
+                let nonempty = std::fs::read_dir(dir).is_ok_and(|mut d| d.next().is_some());
+                match nonempty && !force {
+                    true => raise(
+                        Kind::Optimize,
+                        format!("{e}: give force=True to reuse it, or another out"),
+                    ),
+                    false => to_py(e, Kind::Optimize),
+                }
+            })?,
             Cleanup(None),
         ),
         None => {

@@ -174,7 +174,7 @@ def test_bad_settings_are_optimize_errors_with_the_clis_message(jump_bin, tmp_pa
         jump.optimize(fish, generations=1, population=2)
     (tmp_path / "full").mkdir()
     (tmp_path / "full" / "x").write_text("")
-    with pytest.raises(jump.OptimizeError, match="full"):
+    with pytest.raises(jump.OptimizeError, match="full.*give force=True to reuse it"):
         jump.optimize(fish, generations=1, population=4, out=tmp_path / "full")
     run = jump.optimize(fish, generations=1, population=4, out=tmp_path / "full", force=True)
     assert run.generations == 1

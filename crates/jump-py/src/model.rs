@@ -4,7 +4,7 @@
 use crate::convert::{floats, knots, rows, to_python, warn};
 use crate::errors::{of, raise, Kind};
 use jump_opt::rollout::{JumpProblem, Objective};
-use jump_report::builtin::{LoadedModel, BUILTIN};
+use jump_report::builtin::{LoadOptions, LoadedModel, BUILTIN};
 use jump_report::run_folder::make_problem;
 use jump_report::settings::SettingsRequest;
 use jump_report::{ResultJson, RunSettings, Trajectory};
@@ -24,8 +24,11 @@ pub struct Model {
 }
 
 impl Model {
-    /// A loaded model, its warnings shown as Python warnings.
+    /// A loaded model, its notes and warnings shown as Python warnings.
     pub fn of_loaded(py: Python<'_>, loaded: LoadedModel) -> PyResult<Model> {
+        for n in &loaded.notes {
+            warn(py, &format!("note: {n}"))?;
+        }
         for w in &loaded.warnings {
             warn(py, w)?;
         }
@@ -51,8 +54,11 @@ pub fn objective(name: Option<&str>) -> PyResult<Option<Objective>> {
 #[pymethods]
 impl Model {
     /// A built-in model by name: `"human"`, `"human-full"`, `"ostrich"` or `"fish"`.
+    /// `starts_airborne`: the model starts in the air on purpose (a drop jump), as
+    /// `--starts-airborne`.
     #[staticmethod]
-    fn builtin(py: Python<'_>, name: &str) -> PyResult<Model> {
+    #[pyo3(signature = (name, *, starts_airborne=false))]
+    fn builtin(py: Python<'_>, name: &str, starts_airborne: bool) -> PyResult<Model> {
         if !BUILTIN.iter().any(|(n, _)| *n == name) {
             let names: Vec<&str> = BUILTIN.iter().map(|(n, _)| *n).collect();
             return Err(raise(
@@ -63,36 +69,20 @@ impl Model {
                 ),
             ));
         }
-        let loaded = jump_report::builtin::load(name).map_err(of(Kind::Model))?;
+        let options = LoadOptions { starts_airborne };
+        let loaded = jump_report::builtin::load_with(name, options).map_err(of(Kind::Model))?;
         Model::of_loaded(py, loaded)
     }
 
     /// A model file: our JSON format, or an OpenSim 4 model (`.osim`, its planar subset,
-    /// through jump-osim's importer, as `jump import` reads it; its notes become warnings).
+    /// imported as `jump import` and every command's MODEL import it; its notes become
+    /// warnings). `starts_airborne`: as `--starts-airborne`.
     #[staticmethod]
-    fn load(py: Python<'_>, path: PathBuf) -> PyResult<Model> {
-        let is_osim = path.extension().is_some_and(|e| e.eq_ignore_ascii_case("osim"));
-        if !is_osim {
-            let loaded = jump_report::builtin::load_file(&path).map_err(of(Kind::Model))?;
-            return Model::of_loaded(py, loaded);
-        }
-        let import =
-            jump_osim::import::import_osim_file(&path).map_err(|e| raise(Kind::Model, e.to_string()))?;
-        for note in &import.notes {
-            warn(py, &format!("note: {note}"))?;
-        }
-        let shown = path.display().to_string();
-        let model = strand_sim::Model::from_spec(import.spec)
-            .map_err(|e| raise(Kind::Model, crate::errors::message(&e.with_origin(&shown))))?;
-        let warnings = model.warnings().iter().map(|w| format!("{shown}: {w}")).collect();
-        Model::of_loaded(
-            py,
-            LoadedModel {
-                model,
-                source: shown,
-                warnings,
-            },
-        )
+    #[pyo3(signature = (path, *, starts_airborne=false))]
+    fn load(py: Python<'_>, path: PathBuf, starts_airborne: bool) -> PyResult<Model> {
+        let options = LoadOptions { starts_airborne };
+        let loaded = jump_report::builtin::load_file(&path, options).map_err(of(Kind::Model))?;
+        Model::of_loaded(py, loaded)
     }
 
     /// The model's name.

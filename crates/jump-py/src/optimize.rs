@@ -108,7 +108,7 @@ impl Drop for Cleanup {
 /// Optimise `model`'s jump with CMA-ES: the same optimisation as `jump optimize` (the same
 /// settings give the same bits), into the run folder `out` when given.
 #[pyfunction]
-#[pyo3(signature = (model, generations=None, population=None, seed=None, threads=None, out=None, callback=None, *, force=false, objective=None, measure=None, sigma=None, knots=None, duration=None, initial_mean=None, landings=None, restarts=None, restart_growth=None, run_generations=None, w_activation=None, unbounded=false))]
+#[pyo3(signature = (model, generations=None, population=None, seed=None, threads=None, out=None, callback=None, *, force=false, objective=None, measure=None, sigma=None, knots=None, duration=None, initial_mean=None, landings=None, restarts=None, restart_growth=None, run_generations=None, w_activation=None, unbounded=false, knot_bounds=None))]
 #[allow(clippy::too_many_arguments)]
 pub fn optimize(
     py: Python<'_>,
@@ -132,6 +132,7 @@ pub fn optimize(
     run_generations: Option<u64>,
     w_activation: Option<f64>,
     unbounded: bool,
+    knot_bounds: Option<(f64, f64)>,
 ) -> PyResult<OptimizeResult> {
     let initial_mean = match initial_mean {
         None => None,
@@ -155,6 +156,7 @@ pub fn optimize(
         run_generations,
         w_activation,
         unbounded,
+        knot_bounds: knot_bounds.map(|(lower, upper)| jump_opt::cmaes_driver::Bounds { lower, upper }),
     };
     let resolved = RunSettings::resolve(&request, &model.model).map_err(of(Kind::Optimize))?;
     for w in &resolved.warnings {

@@ -76,6 +76,13 @@ def test_a_missing_file_and_broken_json_are_model_errors_naming_the_file(jump_bi
     assert str(e.value) == cli_error(jump_bin, "models", str(broken))
 
 
+def test_starts_airborne_is_the_flags_override(repo):
+    assert json.loads(jump.Model.builtin("fish").to_json()).get("starts_airborne", False) is False
+    assert json.loads(jump.Model.builtin("fish", starts_airborne=True).to_json())["starts_airborne"] is True
+    path = repo / "models" / "fish.json"
+    assert json.loads(jump.Model.load(path, starts_airborne=True).to_json())["starts_airborne"] is True
+
+
 def test_an_unknown_builtin_name_lists_the_builtin_models():
     with pytest.raises(jump.ModelError, match="built-in models: human, human-full, ostrich, fish"):
         jump.Model.builtin("dragon")
@@ -87,3 +94,5 @@ def test_a_bad_osim_file_is_a_model_error_with_the_clis_message(jump_bin, tmp_pa
     with pytest.raises(jump.ModelError) as e:
         jump.Model.load(bad)
     assert str(e.value) == cli_error(jump_bin, "import", str(bad))
+    # Every command's MODEL may be an .osim file: the same message.
+    assert str(e.value) == cli_error(jump_bin, "models", str(bad))

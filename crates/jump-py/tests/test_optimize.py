@@ -33,6 +33,7 @@ def without_wall_time(result: dict) -> dict:
         ("fish", SETTINGS),
         ("fish", {**SETTINGS, "objective": "distance", "knots": 4, "initial_mean": 0.25}),
         ("fish", {**SETTINGS, "unbounded": True, "sigma": 0.7}),
+        ("fish", {**SETTINGS, "knot_bounds": (-1.0, 2.0), "initial_mean": "relax-then-push"}),
         ("human", {"generations": 2, "population": 4, "seed": 7, "duration": 0.5}),
     ],
 )
@@ -41,6 +42,8 @@ def test_the_same_bits_as_jump_optimize(jump_bin, tmp_path, model, settings):
     cmd = [jump_bin, "optimize", model, "--quiet", "--out", str(cli_out), "--threads", "2"]
     for key, value in settings.items():
         flag = f"--{key.replace('_', '-')}"
+        if isinstance(value, tuple):
+            value = ",".join(map(str, value))
         cmd.append(flag if value is True else f"{flag}={value}")
     subprocess.run(cmd, check=True, capture_output=True)
     run = jump.optimize(jump.Model.builtin(model), threads=1, out=py_out, **settings)
@@ -168,6 +171,12 @@ def test_bad_settings_are_optimize_errors_with_the_clis_message(jump_bin, tmp_pa
     assert run.stderr.strip() == f"error: {e.value}"
     with pytest.raises(jump.OptimizeError, match="--generations 0: use a count from 1 to 100000"):
         jump.optimize(fish, generations=0)
+    with pytest.raises(jump.OptimizeError, match=r"--knot-bounds 2,1: give two numbers LO,HI with LO < HI"):
+        jump.optimize(fish, knot_bounds=(2, 1))
+    with pytest.raises(jump.OptimizeError, match="give one of them"):
+        jump.optimize(fish, knot_bounds=(0, 1), unbounded=True)
+    with pytest.raises(jump.OptimizeError, match=r"--initial-mean 1.5: use a value in \[0, 1\]"):
+        jump.optimize(fish, initial_mean=1.5)
     with pytest.raises(jump.OptimizeError, match="tail_tip"):
         jump.optimize(fish, measure="tail_tip")
     with pytest.warns(UserWarning, match="hardly learns"):

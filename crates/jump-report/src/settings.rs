@@ -116,6 +116,8 @@ pub struct SettingsRequest {
     pub w_activation: Option<f64>,
     /// Search the knots unbounded, the excitations clamped to [0, 1] (`--unbounded`).
     pub unbounded: bool,
+    /// Search every knot in these bounds instead of [0, 1] (`--knot-bounds LO,HI`).
+    pub knot_bounds: Option<jump_opt::cmaes_driver::Bounds>,
 }
 
 /// A finite `v` for which `ok` holds, else [`Error::Input`] naming the flag and the fix.
@@ -270,6 +272,20 @@ impl RunSettings {
         if flags.unbounded {
             cmaes.bounds = None;
         }
+        if let Some(b) = flags.knot_bounds {
+            if flags.unbounded {
+                return Err(crate::Error::Input(
+                    "--knot-bounds and --unbounded: give one of them (bounds, or none)".into(),
+                ));
+            }
+            if !b.is_valid() || b.lower.abs() > 100.0 || b.upper.abs() > 100.0 {
+                return Err(crate::Error::Input(format!(
+                    "--knot-bounds {},{}: give two numbers LO,HI with LO < HI, such as 0,1 or -1,2",
+                    b.lower, b.upper
+                )));
+            }
+            cmaes.bounds = Some(b);
+        }
         let initial_mean = match flags.initial_mean.as_deref() {
             None => InitialMean::Constant(DEFAULT_INITIAL_MEAN),
             Some("relax-then-push") => InitialMean::RelaxThenPush,
@@ -284,8 +300,11 @@ impl RunSettings {
                         "initial-mean",
                         v,
                         (b.lower..=b.upper).contains(&v),
-                        "use a value in [0, 1] (every knot is searched in it; --unbounded \
-                         lifts the bounds) or relax-then-push",
+                        &format!(
+                            "use a value in [{}, {}] (every knot is searched in it; \
+                             --knot-bounds or --unbounded change that) or relax-then-push",
+                            b.lower, b.upper
+                        ),
                     )?,
                     None => check(
                         "initial-mean",

@@ -1,7 +1,7 @@
 """Type stubs of the package `jump` (the compiled module `jump._jump`)."""
 
 import os
-from typing import Any, Callable, Dict, List, Optional, Sequence, Union
+from typing import Any, Callable, Dict, List, Optional, Tuple, Union
 
 import numpy as np
 import numpy.typing as npt
@@ -34,10 +34,11 @@ class Model:
     """A model: bodies, joints, muscles and measurement points. Immutable."""
 
     @staticmethod
-    def builtin(name: str) -> "Model":
-        """A built-in model: "human", "human-full", "ostrich" or "fish" (`BUILTIN_MODELS`)."""
+    def builtin(name: str, *, starts_airborne: bool = False) -> "Model":
+        """A built-in model: "human", "human-full", "ostrich" or "fish" (`BUILTIN_MODELS`).
+        starts_airborne: the model starts in the air on purpose (`--starts-airborne`)."""
     @staticmethod
-    def load(path: PathLike) -> "Model":
+    def load(path: PathLike, *, starts_airborne: bool = False) -> "Model":
         """A model file: our JSON format, or an OpenSim 4 `.osim` file (its planar subset, read
         by `jump import`'s importer; its notes become `UserWarning`s). Raises `ModelError`."""
     @property
@@ -175,6 +176,7 @@ def optimize(
     run_generations: Optional[int] = None,
     w_activation: Optional[float] = None,
     unbounded: bool = False,
+    knot_bounds: Optional[Tuple[float, float]] = None,
 ) -> "OptimizeResult":
     """Optimise the jump with CMA-ES: `jump optimize` (the same settings give the same bits,
     whatever `threads`). With `out`, the run folder is written there (`force=True` reuses a

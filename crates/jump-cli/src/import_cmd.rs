@@ -2,6 +2,7 @@
 //! (jump-osim's importer, for the planar subset), its notes on what is represented differently
 //! on stderr.
 
+use crate::Error;
 use anyhow::{Context, Result};
 use clap::Args;
 use jump_report::export::write_atomic;
@@ -19,7 +20,7 @@ pub struct ImportArgs {
 
 /// Entry point of `jump import`.
 pub fn run(args: ImportArgs) -> Result<()> {
-    let import = crate::builtin::import_osim_file(&args.osim)?;
+    let import = jump_osim::import::import_osim_file(&args.osim).map_err(|e| Error::Input(e.to_string()))?;
     let json = serde_json::to_string_pretty(&import.spec).context("serialising the model")? + "\n";
     for note in &import.notes {
         errln!("note: {note}");

@@ -735,6 +735,8 @@ fn energy(path: &str) -> Res<()> {
         let mut spec = base.spec.clone();
         let p = spec.bodies[0].position.unwrap();
         spec.bodies[0].position = Some([p[0], p[1] + lift]);
+        // A drop: it starts in the air on purpose (the model checks refuse that otherwise).
+        spec.starts_airborne = true;
         // a spin of the trunk relative to the legs (projected onto the joints by the first step)
         let model = Arc::new(Model::from_spec(spec)?);
         let mut sim = Simulator::new(model.clone());

@@ -159,14 +159,21 @@ def main(argv):
 
 
 def print_heights(rows):
-    print("| case | height H (m) | CoM rise (m) | CoM dip before takeoff (m) | takeoff (s) | "
-          "stop | best of gen 1 -> final objective | evaluations | wall (s) | command |")
-    print("| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |")
+    print("| case | flight (m) | takeoff v (m/s) | height H (m) | CoM rise (m) | CoM dip before "
+          "takeoff (m) | takeoff (s) | stop | at half the step | best of gen 1 -> final objective "
+          "| evaluations | wall (s) | command |")
+    print("| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |")
     for name, r, first, wall, shown in rows:
         t = r["takeoff_time_s"]
-        print(f"| {name} | {r['height_m']:.3f} | {r['com_rise_m']:.3f} | {r['com_dip_m']:.3f} | "
-              f"{'-' if t is None else f'{t:.3f}'} | {r['stop_reason']} | {first:.3f} -> "
-              f"{r['objective']:.3f} | {r['evaluations']} | {wall:.1f} | `{shown}` |")
+        took_off = r.get("took_off", t is not None)
+        flight = r.get("flight_height_m")
+        vy = r.get("takeoff_com_vy_m_s")
+        flight_s = "no takeoff" if not took_off or flight is None else f"{flight:.3f}"
+        vy_s = "-" if not took_off or vy is None else f"{vy:.2f}"
+        print(f"| {name} | {flight_s} | {vy_s} | {r['height_m']:.3f} | {r['com_rise_m']:.3f} | "
+              f"{r['com_dip_m']:.3f} | {'-' if t is None else f'{t:.3f}'} | {r['stop_reason']} | "
+              f"{half_step(r)} | {first:.3f} -> {r['objective']:.3f} | {r['evaluations']} | "
+              f"{wall:.1f} | `{shown}` |")
 
 
 def print_distances(rows):

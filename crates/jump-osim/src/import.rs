@@ -6,8 +6,8 @@
 //! - joints: `PinJoint`, a `CustomJoint` whose one coordinate is a rotation about z with
 //!   constant translations (a hinge), and the free planar root: a `PlanarJoint` or a
 //!   `CustomJoint` with a z rotation and free x and y translations, to the ground;
-//! - `PathPoint`s; `Millard2012EquilibriumMuscle`s with their default curves (our
-//!   `"curves": "millard2012"`); `CoordinateLimitForce`s (the joint limits; else a coordinate's
+//! - `PathPoint`s; `Millard2012EquilibriumMuscle`s and `DeGrooteFregly2016Muscle`s with their
+//!   default curves (our `"curves": "millard2012"` and `"degroote2016"`); `CoordinateLimitForce`s (the joint limits; else a coordinate's
 //!   range); `HuntCrossleyForce` spheres against a half-space at y = 0; `Marker`s (measures).
 //!
 //! Anything else is refused with the element, its name and why ([`Error::Unsupported`]): a
@@ -1097,6 +1097,13 @@ fn read_limits(ctx: &Ctx, model: Node, b: &mut Built) -> Result<(), Error> {
 }
 
 /// The Millard curve properties and their defaults (a file that changes one is refused).
+/// DeGrooteFregly2016Muscle's curve properties and their defaults (OpenSim 4.6): another value
+/// changes its curves, which are not ours then.
+const DEGROOTE_DEFAULTS: &[(&str, f64)] = &[
+    ("active_force_width_scale", 1.0),
+    ("passive_fiber_strain_at_one_norm_force", 0.6),
+];
+
 const CURVE_DEFAULTS: &[(&str, &[(&str, f64)])] = &[
     (
         "ActiveForceLengthCurve",
@@ -1142,13 +1149,13 @@ fn read_muscles(
     for m in objects(model, "ForceSet") {
         let t = m.tag_name().name();
         match t {
-            "Millard2012EquilibriumMuscle" => {}
+            "Millard2012EquilibriumMuscle" | "DeGrooteFregly2016Muscle" => {}
             "CoordinateLimitForce" | "HuntCrossleyForce" => continue,
             _ if t.ends_with("Muscle") => {
                 return Err(ctx.unsupported(
                     m,
                     format!(
-                        "{t} is not read (the subset: Millard2012EquilibriumMuscle with its default curves)"
+                        "{t} is not read (the subset: Millard2012EquilibriumMuscle and DeGrooteFregly2016Muscle with their default curves; Thelen2003Muscle's curves are not ours)"
                     ),
                 ))
             }
@@ -1212,7 +1219,23 @@ fn read_muscles(
         if largest > z_worst.0 {
             z_worst = (largest, name.clone());
         }
-        for (curve, props) in CURVE_DEFAULTS {
+        let degroote = t == "DeGrooteFregly2016Muscle";
+        if degroote && ctx.flag(m, "ignore_passive_fiber_force", false)? {
+            return Err(ctx.unsupported(
+                m,
+                "ignore_passive_fiber_force is true: a muscle without its passive force is not ours",
+            ));
+        }
+        if degroote {
+            for (prop, default) in DEGROOTE_DEFAULTS {
+                if let Some(v) = ctx.numbers(m, prop, 1)? {
+                    if (v[0] - default).abs() > 1e-9 * default.abs().max(1.0) {
+                        return Err(ctx.unsupported(m, format!("{prop} is {} (default {default}): only De Groote and Fregly's default curves are ours", v[0])));
+                    }
+                }
+            }
+        }
+        for (curve, props) in CURVE_DEFAULTS.iter().filter(|_| !degroote) {
             if let Some(c) = m.children().find(|c| c.has_tag_name(*curve)) {
                 for (prop, default) in props.iter() {
                     if let Some(v) = ctx.numbers(c, prop, 1)? {
@@ -1224,13 +1247,18 @@ fn read_muscles(
             }
         }
         let rigid = ctx.flag(m, "ignore_tendon_compliance", false)?;
-        let tendon_strain = match m.children().find(|c| c.has_tag_name("TendonForceLengthCurve")) {
-            Some(c) => ctx.number(c, "strain_at_one_norm_force", Some(0.049))?,
-            None => 0.049,
+        let tendon_strain = if degroote {
+            ctx.number(m, "tendon_strain_at_one_norm_force", Some(0.049))?
+        } else {
+            match m.children().find(|c| c.has_tag_name("TendonForceLengthCurve")) {
+                Some(c) => ctx.number(c, "strain_at_one_norm_force", Some(0.049))?,
+                None => 0.049,
+            }
         };
-        let damping = ctx.number(m, "fiber_damping", Some(0.1))?;
+        // OpenSim's defaults: Millard's fibre damping 0.1, De Groote's 0.
+        let damping = ctx.number(m, "fiber_damping", Some(if degroote { 0.0 } else { 0.1 }))?;
         if !rigid && damping <= 0.0 {
-            return Err(ctx.unsupported(m, "a compliant tendon without fibre damping (Millard's undamped model) is not ours; give fiber_damping > 0 (0.1)"));
+            return Err(ctx.unsupported(m, "a compliant tendon without fibre damping (the undamped equilibrium) is not ours; give fiber_damping > 0 (0.1)"));
         }
         let pennation = ctx.number(m, "pennation_angle_at_optimal", Some(0.0))?;
         let a_min = ctx.number(m, "minimum_activation", Some(0.01))?;
@@ -1257,24 +1285,35 @@ fn read_muscles(
             } else {
                 damping
             },
-            curves: "millard2012".into(),
+            curves: if degroote { "degroote2016" } else { "millard2012" }.into(),
             pennation,
             activation_dynamics: dynamics
                 .then(|| {
                     Ok::<_, Error>(ActivationSpec {
-                        tau_act: ctx.number(m, "activation_time_constant", Some(0.01))?,
-                        tau_deact: ctx.number(m, "deactivation_time_constant", Some(0.04))?,
+                        // OpenSim's defaults: Millard's 10/40 ms, De Groote's 15/60 ms.
+                        tau_act: ctx.number(
+                            m,
+                            "activation_time_constant",
+                            Some(if degroote { 0.015 } else { 0.01 }),
+                        )?,
+                        tau_deact: ctx.number(
+                            m,
+                            "deactivation_time_constant",
+                            Some(if degroote { 0.06 } else { 0.04 }),
+                        )?,
                     })
                 })
                 .transpose()?,
-            initial_activation: ctx.number(m, "default_activation", Some(0.05))?.clamp(0.0, 1.0),
+            initial_activation: ctx
+                .number(m, "default_activation", Some(if degroote { 0.5 } else { 0.05 }))?
+                .clamp(0.0, 1.0),
             nodes,
             source: Some("imported from OpenSim".into()),
         });
         dzs.push(dz);
     }
     if !out.is_empty() {
-        notes.push("Muscles are massless strands (OpenSim's paths are massless) with Millard's default curves (\"curves\": \"millard2012\").".into());
+        notes.push("Muscles are massless strands (OpenSim's paths are massless) with their type's default curves (\"curves\": \"millard2012\" or \"degroote2016\").".into());
     }
     if !min_activation.is_empty() {
         notes.push(format!(

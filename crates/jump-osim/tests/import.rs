@@ -288,3 +288,131 @@ fn malformed_xml_is_reported_with_its_line_and_column() {
         "{e}"
     );
 }
+
+#[test]
+fn exported_muscles_read_back_with_their_parameters_millard_and_de_groote() {
+    // The fish with every muscle on De Groote and Fregly's curves, the ostrich on Millard's
+    // (with compliant tendons and activation dynamics as the files say): each muscle's
+    // parameters come back as they went out.
+    let mut spec = builtin("fish").spec.clone();
+    for m in &mut spec.muscles {
+        m.curves = "degroote2016".into();
+        m.tendon_strain = 0.04;
+        m.fibre_damping = 0.05;
+        m.initial_activation = 0.2;
+        m.activation_dynamics = Some(strand_sim::spec::ActivationSpec {
+            tau_act: 0.012,
+            tau_deact: 0.05,
+        });
+    }
+    let degroote = Model::from_spec(spec).unwrap();
+    for (name, model, curves) in [
+        ("fish-degroote", degroote, "degroote2016"),
+        ("ostrich", builtin("ostrich"), "millard2012"),
+    ] {
+        let xml = export(&model).unwrap().xml;
+        if curves == "degroote2016" {
+            assert!(xml.contains("<DeGrooteFregly2016Muscle"), "{name}");
+        }
+        let back = import_osim(&xml, name).unwrap().spec;
+        assert_eq!(back.muscles.len(), model.muscles.len());
+        for (m0, m1) in model.spec.muscles.iter().zip(&back.muscles) {
+            let what = format!("{name} {}", m0.name);
+            assert_eq!(m1.curves, curves, "{what}");
+            for (a, b, field) in [
+                (m0.max_force, m1.max_force, "max_force"),
+                (m0.optimal_length, m1.optimal_length, "optimal_length"),
+                (m0.slack_length, m1.slack_length, "slack_length"),
+                (m0.max_velocity, m1.max_velocity, "max_velocity"),
+                (m0.pennation, m1.pennation, "pennation"),
+            ] {
+                assert!(
+                    (a - b).abs() <= 1e-12 * a.abs().max(1.0),
+                    "{what}.{field}: {a} -> {b}"
+                );
+            }
+            if m0.tendon_strain > 0.0 {
+                assert!((m0.tendon_strain - m1.tendon_strain).abs() < 1e-12, "{what}");
+                assert!((m0.fibre_damping - m1.fibre_damping).abs() < 1e-12, "{what}");
+            }
+            match (&m0.activation_dynamics, &m1.activation_dynamics) {
+                (Some(a), Some(b)) => {
+                    assert!((a.tau_act - b.tau_act).abs() < 1e-12, "{what}");
+                    assert!((a.tau_deact - b.tau_deact).abs() < 1e-12, "{what}");
+                }
+                (None, None) => {}
+                other => panic!("{what}: activation dynamics {other:?}"),
+            }
+        }
+        Model::from_spec(back).unwrap();
+    }
+}
+
+#[test]
+fn de_grootes_defaults_are_opensims_and_changed_curves_or_thelen_are_refused() {
+    let model = {
+        let mut spec = builtin("fish").spec.clone();
+        for m in &mut spec.muscles {
+            m.curves = "degroote2016".into();
+            m.activation_dynamics = Some(strand_sim::spec::ActivationSpec {
+                tau_act: 0.012,
+                tau_deact: 0.05,
+            });
+        }
+        Model::from_spec(spec).unwrap()
+    };
+    let xml = export(&model).unwrap().xml;
+    // Without the time constants, OpenSim's De Groote defaults (15 and 60 ms) apply.
+    let mut bare = xml.clone();
+    for tag in ["activation_time_constant", "deactivation_time_constant"] {
+        while let Some(start) = bare.find(&format!("<{tag}>")) {
+            let close = format!("</{tag}>");
+            let end = bare[start..].find(&close).unwrap() + start + close.len();
+            bare.replace_range(start..end, "");
+        }
+    }
+    let back = import_osim(&bare, "bare.osim").unwrap().spec;
+    for m in &back.muscles {
+        let dynamics = m.activation_dynamics.as_ref().unwrap();
+        assert_eq!(
+            (dynamics.tau_act, dynamics.tau_deact),
+            (0.015, 0.06),
+            "{}",
+            m.name
+        );
+    }
+    for (edit, words) in [
+        (
+            (
+                "<max_isometric_force>",
+                "<active_force_width_scale>1.5</active_force_width_scale><max_isometric_force>",
+            ),
+            &["DeGrooteFregly2016Muscle", "active_force_width_scale is 1.5"][..],
+        ),
+        (
+            (
+                "<max_isometric_force>",
+                "<ignore_passive_fiber_force>true</ignore_passive_fiber_force><max_isometric_force>",
+            ),
+            &["ignore_passive_fiber_force"],
+        ),
+        (
+            ("DeGrooteFregly2016Muscle", "Thelen2003Muscle"),
+            &[
+                "Thelen2003Muscle is not read",
+                "Thelen2003Muscle's curves are not ours",
+            ],
+        ),
+    ] {
+        let text = xml.replacen(edit.0, edit.1, 1);
+        let text = if edit.0 == "DeGrooteFregly2016Muscle" {
+            xml.replace(edit.0, edit.1)
+        } else {
+            text
+        };
+        let e = import_osim(&text, "changed.osim").unwrap_err().to_string();
+        for w in words {
+            assert!(e.contains(w), "no `{w}` in: {e}");
+        }
+    }
+}

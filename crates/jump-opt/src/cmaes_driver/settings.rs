@@ -26,7 +26,7 @@ pub const DEFAULT_RUN_GENERATIONS: usize = 30;
 /// from 0 to 1 in less than 0.16 s otherwise). Measured on the paper's cases (ostrich A and B,
 /// fish; seeds 1 and 2; `tools/experiments/knot_bounds.py`): bounds of [0, 1] cost 0.04-0.11
 /// of objective in every case, [-4, 5] is as good as no bounds (better in 4 of 6, the median
-/// +0.005), while CMA-ES' samples stay in a box (the unbounded optima span -7.6 to 5.5).
+/// +0.005; the human at seed 1 too), while CMA-ES' samples stay in a box (the unbounded optima span -7.6 to 5.5).
 pub const DEFAULT_KNOT_BOUNDS: Bounds = Bounds {
     lower: -4.0,
     upper: 5.0,

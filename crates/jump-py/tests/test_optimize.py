@@ -142,6 +142,17 @@ def test_a_second_python_thread_runs_while_the_generations_run():
 
 
 def test_ctrl_c_stops_at_a_generation_boundary_and_raises_keyboard_interrupt(tmp_path):
+    # Python's own SIGINT handler, whatever the process inherited: a job a non-interactive
+    # shell starts in the background ignores SIGINT, and then Python installs none (CI may run
+    # so; the test would hang at 100 000 generations).
+    previous = signal.signal(signal.SIGINT, signal.default_int_handler)
+    try:
+        run_ctrl_c(tmp_path)
+    finally:
+        signal.signal(signal.SIGINT, previous)
+
+
+def run_ctrl_c(tmp_path):
     out = tmp_path / "run"
     timer = threading.Timer(0.3, lambda: os.kill(os.getpid(), signal.SIGINT))
     timer.start()

@@ -186,8 +186,8 @@ def test_bad_settings_are_optimize_errors_with_the_clis_message(jump_bin, tmp_pa
         jump.optimize(fish, knot_bounds=(2, 1))
     with pytest.raises(jump.OptimizeError, match="give one of them"):
         jump.optimize(fish, knot_bounds=(0, 1), unbounded=True)
-    with pytest.raises(jump.OptimizeError, match=r"--initial-mean 1.5: use a value in \[0, 1\]"):
-        jump.optimize(fish, initial_mean=1.5)
+    with pytest.raises(jump.OptimizeError, match=r"--initial-mean 5.5: use a value in \[-4, 5\]"):
+        jump.optimize(fish, initial_mean=5.5)
     with pytest.raises(jump.OptimizeError, match="tail_tip"):
         jump.optimize(fish, measure="tail_tip")
     with pytest.warns(UserWarning, match="hardly learns"):

@@ -196,19 +196,26 @@ mod tests {
     use super::super::{Factor, KktMethod, QpProblem, QpWorkspace};
     use crate::dense::RowSet;
 
-    /// The velocity solve's rows are `a` and a row nearly parallel to it; the projection wants
-    /// `a` alone. Freeing the near-parallel row on the velocity solve's factor loses digits
-    /// (the residual of `a` came out 1.5e-6 at eps = 1e-5); the projection then factors its
-    /// own rows, and `a . dq = t` holds to round-off.
-    #[test]
-    fn a_nearly_dependent_freed_row_falls_back_to_a_factorisation() {
+    /// A 3 x 3 Hessian, diagonal 2, 3, 4 with H[1][0] = 0.5 (row-major), and the lower
+    /// pattern of a dense one.
+    fn small_hessian() -> (usize, Vec<f64>, Vec<Vec<usize>>) {
         let n = 3;
         let mut hess = vec![0.0; n * n];
         for (i, d) in [2.0, 3.0, 4.0].into_iter().enumerate() {
             hess[i * n + i] = d;
         }
         hess[n] = 0.5; // H[1][0]
-        let pattern: Vec<Vec<usize>> = (0..n).map(|i| (0..i).collect()).collect();
+        let pattern = (0..n).map(|i| (0..i).collect()).collect();
+        (n, hess, pattern)
+    }
+
+    /// The velocity solve's rows are `a` and a row nearly parallel to it; the projection wants
+    /// `a` alone. Freeing the near-parallel row on the velocity solve's factor loses digits
+    /// (the residual of `a` came out 1.5e-6 at eps = 1e-5); the projection then factors its
+    /// own rows, and `a . dq = t` holds to round-off.
+    #[test]
+    fn a_nearly_dependent_freed_row_falls_back_to_a_factorisation() {
+        let (n, hess, pattern) = small_hessian();
         let eq = RowSet::new(1);
         let mut ineq = RowSet::new(2);
         let eps = 1e-5;
@@ -253,13 +260,7 @@ mod tests {
     #[test]
     fn a_pulling_row_of_two_nearly_parallel_rows_is_let_go() {
         for method in [KktMethod::RangeSpace, KktMethod::SparseLdl] {
-            let n = 3;
-            let mut hess = vec![0.0; n * n];
-            for (i, d) in [2.0, 3.0, 4.0].into_iter().enumerate() {
-                hess[i * n + i] = d;
-            }
-            hess[n] = 0.5; // H[1][0]
-            let pattern: Vec<Vec<usize>> = (0..n).map(|i| (0..i).collect()).collect();
+            let (n, hess, pattern) = small_hessian();
             let mut eq = RowSet::new(1);
             eq.push(0.0, [0, 2], [1.0, -1.0]);
             let mut ineq = RowSet::new(3);

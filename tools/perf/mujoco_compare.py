@@ -1,9 +1,13 @@
 #!/usr/bin/env python3
 """MuJoCo beside jump: a planar 4-segment, 8-muscle jumper stepped in MuJoCo's C rollout loop,
-and the 2000-rollout CMA-ES jump optimisation (pycma) on 2 processes. Prints one JSON object.
+and the 2000-rollout CMA-ES jump optimisation (pycma) on 2 processes; with `--jump BIN`, jump's
+human step and its 2000-rollout optimisation measured in the same run, alternating with MuJoCo's,
+and the ratios. Prints one JSON object.
 
     python3 tools/perf/mujoco_compare.py [--rollouts 20] [--popsize 40] [--generations 50]
                                          [--processes 2] [--seed 1] [--timestep 0.0005]
+                                         [--jump target/release/jump] [--repeats 3]
+                                         [--bench-rollouts 40] [--bench-generations 5]
 
 Needs the Python packages `mujoco` and `cma` (not a dependency of the workspace; see
 docs/PERFORMANCE.md for the venv). Not run by CI.
@@ -24,6 +28,18 @@ Timing: `steps_per_s_rollout` is mujoco.rollout (C loop, one thread) over `--rol
 of 2000 steps each with distinct controls; `steps_per_s_python_loop` is mj_step called from
 Python, for reference. The optimisation runs pycma's ask/tell with a multiprocessing pool of
 `--processes` workers, each evaluating its share of a generation with mujoco.rollout.
+
+With `--jump`, each of `--repeats` rounds measures, one after the other: MuJoCo's step; `jump
+bench human --samples cmaes --threads PROCESSES --json` (steps/s on one thread over the rollouts
+of a CMA-ES run's first generations, and the 2-thread speedup, its one- and two-thread runs
+alternating by generation); MuJoCo's optimisation; `jump optimize human --population POPSIZE
+--generations GENERATIONS --seed SEED --threads PROCESSES` (the paper's experiment), timed from
+outside; and the one-thread bench pinned to vCPU 0 and vCPU 1 at once (`taskset`: do the host's
+vCPUs run at the same speed?). Every figure carries the 1-minute load average at its start.
+`summary` holds medians over the rounds and the ratios issue 31 asks about: jump's steps per
+second over MuJoCo's (one thread) and jump's optimisation wall time over MuJoCo's. Throughput is
+rollout steps per second per core (jump's rollouts end at the apex or the time limit, MuJoCo's
+last 2000 steps each).
 """
 
 import argparse
@@ -31,6 +47,9 @@ import json
 import multiprocessing as mp
 import os
 import platform
+import statistics
+import subprocess
+import tempfile
 import time
 
 import numpy as np
@@ -182,29 +201,18 @@ def _evaluate(chunk):
     return [-float(c[:, 2].max()) for c in com]
 
 
-def main():
-    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
-    ap.add_argument("--rollouts", type=int, default=20)
-    ap.add_argument("--popsize", type=int, default=40)
-    ap.add_argument("--generations", type=int, default=50)
-    ap.add_argument("--processes", type=int, default=2)
-    ap.add_argument("--seed", type=int, default=1)
-    ap.add_argument("--timestep", type=float, default=0.0005)
-    args = ap.parse_args()
-    h = args.timestep
-    model = build(h)
-    data = mujoco.MjData(model)
-    x0 = initial_state(model, data)
-    rng = np.random.default_rng(args.seed)
-    n_steps = int(round(T_ROLLOUT / h))
+def load():
+    """The 1-minute load average, read beside each figure (another job on the host moves it)."""
+    return round(os.getloadavg()[0], 2)
 
-    # Steps per second, one thread: the C rollout loop, then mj_step from Python.
-    ctrl = np.stack([controls(rng.uniform(0.2, 0.6, 8 * KNOTS), h) for _ in range(args.rollouts)])
+
+def mujoco_steps(model, data, x0, ctrl, n_steps):
+    """One thread: steps/s of the C rollout loop, then of mj_step called from Python."""
     run_batch(model, data, x0, ctrl[:1])  # warm-up
     t0 = time.perf_counter()
     run_batch(model, data, x0, ctrl)
     t_roll = time.perf_counter() - t0
-    n_loop = max(1, args.rollouts // 4)
+    n_loop = max(1, len(ctrl) // 4)
     t0 = time.perf_counter()
     for r in range(n_loop):
         mujoco.mj_setState(model, data, x0, mujoco.mjtState.mjSTATE_FULLPHYSICS)
@@ -212,8 +220,17 @@ def main():
             data.ctrl[:] = ctrl[r, k]
             mujoco.mj_step(model, data)
     t_loop = time.perf_counter() - t0
+    steps = len(ctrl) * n_steps
+    return {
+        "rollout_steps": steps,
+        "steps_per_s_rollout": steps / t_roll,
+        "us_per_step_rollout": 1e6 * t_roll / steps,
+        "steps_per_s_python_loop": n_loop * n_steps / t_loop,
+    }
 
-    # The optimisation: popsize x generations rollouts, a pool of `processes` workers.
+
+def mujoco_optimisation(args, h, n_steps):
+    """pycma ask/tell, popsize x generations rollouts on a pool of `processes` workers."""
     es = cma.CMAEvolutionStrategy(
         [0.3] * (8 * KNOTS), 0.2,
         {"popsize": args.popsize, "bounds": [0.0, 1.0], "seed": args.seed, "verbose": -9},
@@ -234,25 +251,136 @@ def main():
             es.tell(xs, f)
             evals += len(xs)
         t_opt = time.perf_counter() - t0
-    print(json.dumps({
+    return {
+        "rollouts": evals,
+        "processes": args.processes,
+        "wall_s": t_opt,
+        # Every rollout is n_steps long: steps per second per process (= per core).
+        "steps_per_s_per_core": evals * n_steps / t_opt / args.processes,
+        "best_com_height_m": -float(es.result.fbest),
+    }
+
+
+def jump_bench(args, extra=(), threads=None, pin=None):
+    """`jump bench human --json` (its one- and two-thread runs alternate by generation)."""
+    cmd = [args.jump, "bench", "human", "--rollouts", str(args.bench_rollouts),
+           "--generations", str(args.bench_generations), "--samples", "cmaes", "--json",
+           "--threads", str(threads or args.processes), *extra]
+    if pin is not None:
+        cmd = ["taskset", "-c", str(pin), *cmd]
+    return cmd
+
+
+def run_json(cmd):
+    out = subprocess.run(cmd, check=True, capture_output=True, text=True).stdout
+    return json.loads(out)[0]
+
+
+def jump_optimisation(args, out_dir):
+    """The paper's experiment: `jump optimize human`, popsize x generations, `processes` threads."""
+    cmd = [args.jump, "optimize", "human", "--population", str(args.popsize),
+           "--generations", str(args.generations), "--run-generations", str(args.generations),
+           "--seed", str(args.seed), "--threads", str(args.processes), "--quiet",
+           "--out", out_dir, "--force"]
+    t0 = time.perf_counter()
+    subprocess.run(cmd, check=True, capture_output=True)
+    wall = time.perf_counter() - t0
+    with open(os.path.join(out_dir, "result.json")) as f:
+        result = json.load(f)
+    return {"rollouts": args.popsize * args.generations, "threads": args.processes,
+            "wall_s": wall, "result": {k: result.get(k) for k in ("objective", "evaluations")}}
+
+
+def vcpu_check(args):
+    """The same one-thread benchmark pinned to vCPU 0 and to vCPU 1 at once: us per step each."""
+    cmds = [[*jump_bench(args, threads=1, pin=c)] for c in range(2)]
+    for c in cmds:  # a short run: rollouts of the first generations
+        c[c.index("--generations") + 1] = "3"
+        c[c.index("--rollouts") + 1] = "8"
+    procs = [subprocess.Popen(c, stdout=subprocess.PIPE, text=True) for c in cmds]
+    outs = [json.loads(p.communicate()[0])[0] for p in procs]
+    return [o["us_per_step"] for o in outs]
+
+
+def median(xs):
+    return statistics.median(xs) if xs else None
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap.add_argument("--rollouts", type=int, default=20)
+    ap.add_argument("--popsize", type=int, default=40)
+    ap.add_argument("--generations", type=int, default=50)
+    ap.add_argument("--processes", type=int, default=2)
+    ap.add_argument("--seed", type=int, default=1)
+    ap.add_argument("--timestep", type=float, default=0.0005)
+    ap.add_argument("--jump", help="path of a `jump` binary: measure it beside MuJoCo, alternating")
+    ap.add_argument("--repeats", type=int, default=1, help="rounds of the alternation")
+    ap.add_argument("--bench-rollouts", type=int, default=40)
+    ap.add_argument("--bench-generations", type=int, default=5)
+    ap.add_argument("--skip-optimisation", action="store_true")
+    args = ap.parse_args()
+    h = args.timestep
+    model = build(h)
+    data = mujoco.MjData(model)
+    x0 = initial_state(model, data)
+    rng = np.random.default_rng(args.seed)
+    n_steps = int(round(T_ROLLOUT / h))
+    ctrl = np.stack([controls(rng.uniform(0.2, 0.6, 8 * KNOTS), h) for _ in range(args.rollouts)])
+
+    rounds = []
+    tmp = tempfile.mkdtemp(prefix="mujoco_compare_")
+    for _ in range(args.repeats):
+        r = {}
+        r["mujoco_step"] = {"load": load(), **mujoco_steps(model, data, x0, ctrl, n_steps)}
+        if args.jump:
+            r["jump_bench"] = {"load": load(), **run_json(jump_bench(args))}
+        if not args.skip_optimisation:
+            r["mujoco_optimisation"] = {"load": load(), **mujoco_optimisation(args, h, n_steps)}
+            if args.jump:
+                r["jump_optimisation"] = {"load": load(),
+                                          **jump_optimisation(args, os.path.join(tmp, "opt"))}
+        if args.jump:
+            r["vcpu_us_per_step"] = {"load": load(), "vcpu0_vcpu1": vcpu_check(args)}
+        r["load_end"] = load()
+        rounds.append(r)
+
+    report = {
         "mujoco": mujoco.__version__,
         "cma": cma.__version__,
         "machine": platform.processor() or platform.machine(),
         "cpus": os.cpu_count(),
-        "load_average": os.getloadavg(),
         "timestep": h,
         "nv": int(model.nv),
         "nu": int(model.nu),
         "c_rollout_loop": mj_rollout is not None,
-        "rollout_steps": args.rollouts * n_steps,
-        "steps_per_s_rollout": args.rollouts * n_steps / t_roll,
-        "us_per_step_rollout": 1e6 * t_roll / (args.rollouts * n_steps),
-        "steps_per_s_python_loop": n_loop * n_steps / t_loop,
-        "optimisation_rollouts": evals,
-        "optimisation_processes": args.processes,
-        "optimisation_wall_s": t_opt,
-        "best_com_height_m": -float(es.result.fbest),
-    }, indent=1))
+        "rounds": rounds,
+    }
+    # Medians over the rounds, and the ratios the issue asks for.
+    mj_sps = median([r["mujoco_step"]["steps_per_s_rollout"] for r in rounds])
+    summary = {"mujoco_steps_per_s": mj_sps, "mujoco_us_per_step": 1e6 / mj_sps}
+    if args.jump:
+        j_sps = median([r["jump_bench"]["steps_per_s"] for r in rounds])
+        summary.update({
+            "jump_steps_per_s": j_sps,
+            "jump_us_per_step": 1e6 / j_sps,
+            # > 1: jump steps faster (issue 31 asks for 3).
+            "step_speed_ratio_jump_over_mujoco": j_sps / mj_sps,
+            "jump_speedup_2_threads": median([r["jump_bench"]["speedup"] for r in rounds]),
+            "jump_steps_per_rollout": median([r["jump_bench"]["steps_per_rollout"] for r in rounds]),
+        })
+    if not args.skip_optimisation:
+        mj_wall = median([r["mujoco_optimisation"]["wall_s"] for r in rounds])
+        summary["mujoco_optimisation_wall_s"] = mj_wall
+        summary["mujoco_optimisation_steps_per_s_per_core"] = median(
+            [r["mujoco_optimisation"]["steps_per_s_per_core"] for r in rounds])
+        if args.jump:
+            j_wall = median([r["jump_optimisation"]["wall_s"] for r in rounds])
+            summary["jump_optimisation_wall_s"] = j_wall
+            # < 1: jump's optimisation is faster (issue 31 asks for at most 0.35).
+            summary["optimisation_wall_ratio_jump_over_mujoco"] = j_wall / mj_wall
+    report["summary"] = summary
+    print(json.dumps(report, indent=1))
 
 
 if __name__ == "__main__":

@@ -89,6 +89,15 @@ impl SparseRow {
             y[c] += w * v;
         }
     }
+    /// `y += a * r`, then `y += b * r`, in one pass: bitwise the two [`Self::axpy_into`] calls
+    /// (each entry of y sees the same two additions in the same order).
+    #[inline]
+    pub fn axpy2_into(&self, a: f64, b: f64, y: &mut [f64]) {
+        let (idx, val) = self.entries();
+        for (&c, &v) in idx.iter().zip(val) {
+            y[c] = y[c] + a * v + b * v;
+        }
+    }
 }
 
 /// A stack of sparse constraint rows `a_i . x (=|>=) b_i`, preallocated to a capacity.

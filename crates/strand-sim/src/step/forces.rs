@@ -129,13 +129,24 @@ pub(crate) fn assemble(model: &Model, state: &State, excitation: &[f64], h: f64,
                 if w > 0.0 {
                     s.g.add_outer_lower(w, &mut ws.hess, n);
                     // c gets h D v = h d g (g.v)
-                    s.g.axpy_into(h * d * s.rate_lin, &mut ws.dv);
+                    let damping = h * d * s.rate_lin;
                     if m.params.compliant_tendon() {
                         // A tendon's stiffness acts mostly on the velocity change:
                         // (M + h^2 K)(v_new - v) = h f - alpha h^2 K v, alpha the solver's
                         // `tendon_stiffness_damping`.
                         let keep = 1.0 - model.solver.tendon_stiffness_damping;
-                        s.g.axpy_into(keep * h * h * kk * s.strain_rate, &mut ws.dv);
+                        let stiffness = keep * h * h * kk * s.strain_rate;
+                        // A compliant tendon's tension does not depend on the strain rate
+                        // (d = 0): its damping term adds +-0 to entries that hold no -0 (sums
+                        // from +0), which changes none, so it is skipped (a non-finite g would
+                        // poison H through w > 0 either way).
+                        if damping == 0.0 {
+                            s.g.axpy_into(stiffness, &mut ws.dv);
+                        } else {
+                            s.g.axpy2_into(damping, stiffness, &mut ws.dv);
+                        }
+                    } else {
+                        s.g.axpy_into(damping, &mut ws.dv);
                     }
                 }
             }

@@ -78,8 +78,12 @@ pub(crate) fn geometry(model: &Model, ws: &mut Workspace) {
                 (None, Some(cb)) => g.push(cb, -w),
                 (None, None) => {}
             }
-            // (Sorted already unless a free node is involved: its columns come last.)
-            g.sort_by_col();
+            // Sorted already unless a free node (two columns, after every body's and every
+            // material column) is involved.
+            if ja.len == 2 || jb.len == 2 {
+                g.sort_by_col();
+            }
+            debug_assert!(g.entries().0.windows(2).all(|p| p[0] < p[1]));
         }
     }
 }

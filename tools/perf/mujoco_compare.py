@@ -36,6 +36,10 @@ alternating by generation); MuJoCo's optimisation; `jump optimize human --popula
 --generations GENERATIONS --seed SEED --threads PROCESSES` (the paper's experiment), timed from
 outside; and the one-thread bench pinned to vCPU 0 and vCPU 1 at once (`taskset`: do the host's
 vCPUs run at the same speed?). Every figure carries the 1-minute load average at its start.
+Beside the wall-clock figures, CPU time, which another job's load moves least: MuJoCo's C loop's
+thread time per step, `jump bench human --samples synthetic --threads 1`'s process CPU time per
+step (loading included), and each optimisation's CPU seconds (pycma's process and its workers;
+`jump optimize`'s process).
 `summary` holds medians over the rounds and the ratios issue 31 asks about: jump's steps per
 second over MuJoCo's (one thread) and jump's optimisation wall time over MuJoCo's. Throughput is
 rollout steps per second per core (jump's rollouts end at the apex or the time limit, MuJoCo's
@@ -47,6 +51,7 @@ import json
 import multiprocessing as mp
 import os
 import platform
+import resource
 import statistics
 import subprocess
 import tempfile
@@ -188,6 +193,12 @@ def run_batch(model, data, x0, ctrl):
 _WORKER = {}
 
 
+def _cpu_seconds(_):
+    """A pool worker's CPU seconds so far (user + system)."""
+    time.sleep(0.05)  # so that each worker takes one of the calls
+    return time.process_time()
+
+
 def _init_worker(h):
     model = build(h)
     data = mujoco.MjData(model)
@@ -209,9 +220,9 @@ def load():
 def mujoco_steps(model, data, x0, ctrl, n_steps):
     """One thread: steps/s of the C rollout loop, then of mj_step called from Python."""
     run_batch(model, data, x0, ctrl[:1])  # warm-up
-    t0 = time.perf_counter()
+    t0, c0 = time.perf_counter(), time.thread_time()
     run_batch(model, data, x0, ctrl)
-    t_roll = time.perf_counter() - t0
+    t_roll, c_roll = time.perf_counter() - t0, time.thread_time() - c0
     n_loop = max(1, len(ctrl) // 4)
     t0 = time.perf_counter()
     for r in range(n_loop):
@@ -225,6 +236,8 @@ def mujoco_steps(model, data, x0, ctrl, n_steps):
         "rollout_steps": steps,
         "steps_per_s_rollout": steps / t_roll,
         "us_per_step_rollout": 1e6 * t_roll / steps,
+        # CPU time of this thread (the C loop runs in it): what another job's load does not add.
+        "cpu_us_per_step_rollout": 1e6 * c_roll / steps,
         "steps_per_s_python_loop": n_loop * n_steps / t_loop,
     }
 
@@ -236,9 +249,12 @@ def mujoco_optimisation(args, h, n_steps):
         {"popsize": args.popsize, "bounds": [0.0, 1.0], "seed": args.seed, "verbose": -9},
     )
     ctx = mp.get_context("fork")
-    with ctx.Pool(args.processes, initializer=_init_worker, initargs=(h,)) as pool:
+    pool = ctx.Pool(args.processes, initializer=_init_worker, initargs=(h,))
+    try:
         pool.map(_evaluate, [[[0.3] * (8 * KNOTS)]] * args.processes)  # start the workers
-        t0 = time.perf_counter()
+        pool.map(_cpu_seconds, [None] * args.processes)
+        cpu_workers0 = sum(pool.map(_cpu_seconds, range(args.processes), chunksize=1))
+        t0, c0 = time.perf_counter(), time.process_time()
         evals = 0
         for _ in range(args.generations):
             xs = es.ask()
@@ -250,13 +266,20 @@ def mujoco_optimisation(args, h, n_steps):
                     f[i + j * args.processes] = v
             es.tell(xs, f)
             evals += len(xs)
-        t_opt = time.perf_counter() - t0
+        t_opt, c_main = time.perf_counter() - t0, time.process_time() - c0
+        cpu_workers = sum(pool.map(_cpu_seconds, range(args.processes), chunksize=1)) - cpu_workers0
+    finally:
+        pool.terminate()
+        pool.join()
     return {
         "rollouts": evals,
         "processes": args.processes,
         "wall_s": t_opt,
         # Every rollout is n_steps long: steps per second per process (= per core).
         "steps_per_s_per_core": evals * n_steps / t_opt / args.processes,
+        # CPU seconds of pycma's process and of the workers (approximate: the workers' are
+        # summed per call of a pool task, and a worker may answer for another's share).
+        "cpu_s": c_main + cpu_workers,
         "best_com_height_m": -float(es.result.fbest),
     }
 
@@ -271,9 +294,29 @@ def jump_bench(args, extra=(), threads=None, pin=None):
     return cmd
 
 
+def child_cpu():
+    r = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return r.ru_utime + r.ru_stime
+
+
 def run_json(cmd):
     out = subprocess.run(cmd, check=True, capture_output=True, text=True).stdout
     return json.loads(out)[0]
+
+
+def jump_cpu_per_step(args):
+    """CPU microseconds per step of `jump bench human --samples synthetic --threads 1`, from the
+    process's own CPU time (user + system) over every step it takes (its two runs of each
+    generation on one thread; loading included), beside its wall-clock figure."""
+    cmd = [args.jump, "bench", "human", "--rollouts", str(args.bench_rollouts),
+           "--generations", str(args.bench_generations), "--samples", "synthetic", "--json",
+           "--threads", "1"]
+    c0 = child_cpu()
+    row = run_json(cmd)
+    cpu = child_cpu() - c0
+    steps = 2 * args.bench_rollouts * args.bench_generations * row["steps_per_rollout"]
+    return {"cpu_us_per_step": 1e6 * cpu / steps, "us_per_step_wall": 1e6 / row["steps_per_s"],
+            "steps_per_rollout": row["steps_per_rollout"]}
 
 
 def jump_optimisation(args, out_dir):
@@ -282,13 +325,13 @@ def jump_optimisation(args, out_dir):
            "--generations", str(args.generations), "--run-generations", str(args.generations),
            "--seed", str(args.seed), "--threads", str(args.processes), "--quiet",
            "--out", out_dir, "--force"]
-    t0 = time.perf_counter()
+    t0, c0 = time.perf_counter(), child_cpu()
     subprocess.run(cmd, check=True, capture_output=True)
-    wall = time.perf_counter() - t0
+    wall, cpu = time.perf_counter() - t0, child_cpu() - c0
     with open(os.path.join(out_dir, "result.json")) as f:
         result = json.load(f)
     return {"rollouts": args.popsize * args.generations, "threads": args.processes,
-            "wall_s": wall, "result": {k: result.get(k) for k in ("objective", "evaluations")}}
+            "wall_s": wall, "cpu_s": cpu, "result": {k: result.get(k) for k in ("objective", "evaluations")}}
 
 
 def vcpu_check(args):
@@ -335,6 +378,7 @@ def main():
         r["mujoco_step"] = {"load": load(), **mujoco_steps(model, data, x0, ctrl, n_steps)}
         if args.jump:
             r["jump_bench"] = {"load": load(), **run_json(jump_bench(args))}
+            r["jump_cpu"] = {"load": load(), **jump_cpu_per_step(args)}
         if not args.skip_optimisation:
             r["mujoco_optimisation"] = {"load": load(), **mujoco_optimisation(args, h, n_steps)}
             if args.jump:
@@ -368,7 +412,12 @@ def main():
             "step_speed_ratio_jump_over_mujoco": j_sps / mj_sps,
             "jump_speedup_2_threads": median([r["jump_bench"]["speedup"] for r in rounds]),
             "jump_steps_per_rollout": median([r["jump_bench"]["steps_per_rollout"] for r in rounds]),
+            # CPU time per step: the ratio another job's load moves least.
+            "mujoco_cpu_us_per_step": median([r["mujoco_step"]["cpu_us_per_step_rollout"] for r in rounds]),
+            "jump_cpu_us_per_step": median([r["jump_cpu"]["cpu_us_per_step"] for r in rounds]),
         })
+        summary["step_cpu_ratio_mujoco_over_jump"] = (
+            summary["mujoco_cpu_us_per_step"] / summary["jump_cpu_us_per_step"])
     if not args.skip_optimisation:
         mj_wall = median([r["mujoco_optimisation"]["wall_s"] for r in rounds])
         summary["mujoco_optimisation_wall_s"] = mj_wall
@@ -379,6 +428,9 @@ def main():
             summary["jump_optimisation_wall_s"] = j_wall
             # < 1: jump's optimisation is faster (issue 31 asks for at most 0.35).
             summary["optimisation_wall_ratio_jump_over_mujoco"] = j_wall / mj_wall
+            summary["optimisation_cpu_ratio_jump_over_mujoco"] = median(
+                [r["jump_optimisation"]["cpu_s"] for r in rounds]) / median(
+                [r["mujoco_optimisation"]["cpu_s"] for r in rounds])
     report["summary"] = summary
     print(json.dumps(report, indent=1))
 

@@ -6,6 +6,8 @@ Reads one JSON object on stdin:
 
     {"millard": {"active": [l...], "passive": [l...], "velocity": [v...],
                  "tendon": {"strain": e0, "x": [normalised tendon length...]}},
+     "millard_shaped": [{"shape": {MillardCurvesSpec's nine properties}, "active": [l...],
+                         "passive": [l...]}, ...],
      "degroote": {"active": [...], "passive": [...], "velocity": [...],
                   "tendon": {"strain": e0, "x": [...]}},
      "equilibrium": [{"curves": "millard2012" | "degroote2016", "max_force": N,
@@ -63,6 +65,26 @@ def millard_curves(q):
             "integral": [curve.calcIntegral(x) for x in t["x"]],
         }
     return out
+
+
+def millard_shaped(q):
+    """Millard's active and passive force-length curves of a given shape, built as OpenSim's
+    ActiveForceLengthCurve (floor 0, as the damped muscle model sets it) and
+    FiberForceLengthCurve build them from those properties."""
+    s = q["shape"]
+    active = osim.ActiveForceLengthCurve(s["min_norm_active_fiber_length"],
+                                         s["transition_norm_fiber_length"],
+                                         s["max_norm_active_fiber_length"],
+                                         s["shallow_ascending_slope"], 0.0)
+    passive = osim.FiberForceLengthCurve(s["strain_at_zero_force"], s["strain_at_one_norm_force"],
+                                         s["stiffness_at_low_force"],
+                                         s["stiffness_at_one_norm_force"], s["curviness"])
+    return {
+        "active": {"value": [active.calcValue(x) for x in q["active"]],
+                   "slope": [active.calcDerivative(x, 1) for x in q["active"]]},
+        "passive": {"value": [passive.calcValue(x) for x in q["passive"]],
+                    "slope": [passive.calcDerivative(x, 1) for x in q["passive"]]},
+    }
 
 
 def degroote_curves(q):
@@ -148,6 +170,7 @@ def main():
         out["millard"] = millard_curves(q["millard"])
     if "degroote" in q:
         out["degroote"] = degroote_curves(q["degroote"])
+    out["millard_shaped"] = [millard_shaped(c) for c in q.get("millard_shaped", [])]
     out["equilibrium"] = [equilibrium(c) for c in q.get("equilibrium", [])]
     sys.stdout.write("\n" + json.dumps(out) + "\n")
 

@@ -361,7 +361,39 @@ fn write_muscles(w: &mut XmlWriter, model: &Model) {
                 Some(&format!("{}_ActiveForceLengthCurve", m.name)),
             );
             w.leaf_numbers("minimum_value", &[0.0]);
+            let shape = p.millard.shape();
+            let shaped = *shape != strand_sim::curves::millard::MillardShape::default();
+            if shaped {
+                w.leaf_numbers(
+                    "min_norm_active_fiber_length",
+                    &[shape.min_norm_active_fiber_length],
+                );
+                w.leaf_numbers(
+                    "transition_norm_fiber_length",
+                    &[shape.transition_norm_fiber_length],
+                );
+                w.leaf_numbers(
+                    "max_norm_active_fiber_length",
+                    &[shape.max_norm_active_fiber_length],
+                );
+                w.leaf_numbers("shallow_ascending_slope", &[shape.shallow_ascending_slope]);
+            }
             w.close();
+            if shaped {
+                w.open(
+                    "FiberForceLengthCurve",
+                    Some(&format!("{}_FiberForceLengthCurve", m.name)),
+                );
+                w.leaf_numbers("strain_at_zero_force", &[shape.strain_at_zero_force]);
+                w.leaf_numbers("strain_at_one_norm_force", &[shape.strain_at_one_norm_force]);
+                w.leaf_numbers("stiffness_at_low_force", &[shape.stiffness_at_low_force]);
+                w.leaf_numbers(
+                    "stiffness_at_one_norm_force",
+                    &[shape.stiffness_at_one_norm_force],
+                );
+                w.leaf_numbers("curviness", &[shape.curviness]);
+                w.close();
+            }
             if !rigid {
                 w.open(
                     "TendonForceLengthCurve",

@@ -42,8 +42,8 @@ use crate::xml_read::{parse, sanitize, tag};
 use crate::Error;
 use roxmltree::Node;
 use strand_sim::spec::{
-    ActivationSpec, BodySpec, GroundSpec, JointSpec, MeasureSpec, ModelSpec, MuscleSpec, NodeKind, NodeSpec,
-    SolverSpec,
+    ActivationSpec, BodySpec, GroundSpec, JointSpec, MeasureSpec, MillardCurvesSpec, ModelSpec, MuscleSpec,
+    NodeKind, NodeSpec, SolverSpec,
 };
 
 /// An imported model and the notes on what it represents differently.
@@ -1096,7 +1096,8 @@ fn read_limits(ctx: &Ctx, model: Node, b: &mut Built) -> Result<(), Error> {
     Ok(())
 }
 
-/// The Millard curve properties and their defaults (a file that changes one is refused).
+/// The Millard curve properties that must keep their defaults (a file that changes one is
+/// refused); the active and passive force-length shapes are read (MILLARD_SHAPE).
 /// DeGrooteFregly2016Muscle's curve properties and their defaults (OpenSim 4.6): another value
 /// changes its curves, which are not ours then.
 const DEGROOTE_DEFAULTS: &[(&str, f64)] = &[
@@ -1105,16 +1106,7 @@ const DEGROOTE_DEFAULTS: &[(&str, f64)] = &[
 ];
 
 const CURVE_DEFAULTS: &[(&str, &[(&str, f64)])] = &[
-    (
-        "ActiveForceLengthCurve",
-        &[
-            ("min_norm_active_fiber_length", 0.47 - 0.0259),
-            ("transition_norm_fiber_length", 0.73),
-            ("max_norm_active_fiber_length", 1.8123),
-            ("shallow_ascending_slope", 0.8616),
-            ("minimum_value", 0.0),
-        ],
-    ),
+    ("ActiveForceLengthCurve", &[("minimum_value", 0.0)]),
     (
         "ForceVelocityCurve",
         &[
@@ -1128,11 +1120,52 @@ const CURVE_DEFAULTS: &[(&str, &[(&str, f64)])] = &[
             ("eccentric_curviness", 0.9),
         ],
     ),
-    (
-        "FiberForceLengthCurve",
-        &[("strain_at_zero_force", 0.0), ("strain_at_one_norm_force", 0.7)],
-    ),
 ];
+
+/// The Millard curve shape a file may set: (curve element, property) in MillardCurvesSpec's
+/// order.
+const MILLARD_SHAPE: [(&str, &str); 9] = [
+    ("ActiveForceLengthCurve", "min_norm_active_fiber_length"),
+    ("ActiveForceLengthCurve", "transition_norm_fiber_length"),
+    ("ActiveForceLengthCurve", "max_norm_active_fiber_length"),
+    ("ActiveForceLengthCurve", "shallow_ascending_slope"),
+    ("FiberForceLengthCurve", "strain_at_zero_force"),
+    ("FiberForceLengthCurve", "strain_at_one_norm_force"),
+    ("FiberForceLengthCurve", "stiffness_at_low_force"),
+    ("FiberForceLengthCurve", "stiffness_at_one_norm_force"),
+    ("FiberForceLengthCurve", "curviness"),
+];
+
+/// A Millard muscle's active and passive force-length shape as its file sets it (None where
+/// it sets nothing: the default curves), checked against OpenSim's conditions.
+fn millard_shape(ctx: &Ctx, m: Node) -> Result<Option<MillardCurvesSpec>, Error> {
+    let mut v: [Option<f64>; 9] = [None; 9];
+    for (slot, (curve, prop)) in v.iter_mut().zip(MILLARD_SHAPE) {
+        if let Some(c) = m.children().find(|c| c.has_tag_name(curve)) {
+            *slot = ctx.numbers(c, prop, 1)?.map(|x| x[0]);
+        }
+    }
+    if v.iter().all(Option::is_none) {
+        return Ok(None);
+    }
+    let spec = MillardCurvesSpec {
+        min_norm_active_fiber_length: v[0],
+        transition_norm_fiber_length: v[1],
+        max_norm_active_fiber_length: v[2],
+        shallow_ascending_slope: v[3],
+        strain_at_zero_force: v[4],
+        strain_at_one_norm_force: v[5],
+        stiffness_at_low_force: v[6],
+        stiffness_at_one_norm_force: v[7],
+        curviness: v[8],
+    };
+    if let Err((prop, why)) = spec.shape().check() {
+        let curve = MILLARD_SHAPE.iter().find(|(_, p)| *p == prop).map_or("", |c| c.0);
+        let at = m.children().find(|c| c.has_tag_name(curve)).unwrap_or(m);
+        return Err(ctx.value_error(at, format!("{prop}: {why}")));
+    }
+    Ok(Some(spec))
+}
 
 /// The muscles, and per muscle the z offsets between its consecutive path points (dropped).
 fn read_muscles(
@@ -1155,7 +1188,7 @@ fn read_muscles(
                 return Err(ctx.unsupported(
                     m,
                     format!(
-                        "{t} is not read (the subset: Millard2012EquilibriumMuscle and DeGrooteFregly2016Muscle with their default curves; Thelen2003Muscle's curves are not ours)"
+                        "{t} is not read (the subset: Millard2012EquilibriumMuscle, with its default curves or its own active and passive force-length shapes, and DeGrooteFregly2016Muscle with its default curves; Thelen2003Muscle's curves are not ours)"
                     ),
                 ))
             }
@@ -1286,6 +1319,7 @@ fn read_muscles(
                 damping
             },
             curves: if degroote { "degroote2016" } else { "millard2012" }.into(),
+            millard_curves: if degroote { None } else { millard_shape(ctx, m)? },
             pennation,
             activation_dynamics: dynamics
                 .then(|| {

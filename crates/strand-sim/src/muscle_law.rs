@@ -67,6 +67,10 @@ pub struct MuscleParams {
     /// OpenSim's `MuscleFixedWidthPennationModel`); 0: fibres along the tendon.
     #[serde(default)]
     pub pennation: f64,
+    /// The Millard curves' active and passive force-length shape (`curves` millard2012
+    /// only; default OpenSim's).
+    #[serde(default)]
+    pub millard: millard::MillardRef,
 }
 
 /// cos of the largest pennation angle, OpenSim's `maximum_pennation_angle` acos(0.1): the
@@ -110,6 +114,7 @@ impl Default for MuscleParams {
             fibre_damping: default_fibre_damping(),
             curves: Curves::Mujoco,
             pennation: 0.0,
+            millard: millard::MillardRef::default(),
         }
     }
 }
@@ -219,7 +224,7 @@ impl MuscleParams {
     pub fn force_length_with_slope(&self, l: f64) -> (f64, f64) {
         match self.curves {
             Curves::Mujoco => {}
-            Curves::Millard2012 => return millard::active_force_length_with_slope(l),
+            Curves::Millard2012 => return self.millard.curves().active.value_slope(l),
             Curves::DeGroote2016 => return degroote::active_force_length_with_slope(l),
         }
         let (lmin, lmax) = (self.fl_min, self.fl_max);
@@ -281,7 +286,7 @@ impl MuscleParams {
     pub fn passive_with_slope(&self, l: f64) -> (f64, f64) {
         match self.curves {
             Curves::Mujoco => {}
-            Curves::Millard2012 => return millard::passive_force_length_with_slope(l),
+            Curves::Millard2012 => return self.millard.curves().passive.value_slope(l),
             Curves::DeGroote2016 => {
                 // Zero below where OpenSim's curve crosses zero (a strand does not push).
                 if l <= degroote::MIN_FIBRE_LENGTH {
@@ -516,12 +521,12 @@ impl MuscleParams {
     }
 
     /// The shortest normalised fibre length with active force: `fl_min` for the MuJoCo
-    /// curves, OpenSim's `min_norm_active_fiber_length` (0.4441) for Millard's and its
+    /// curves, OpenSim's `min_norm_active_fiber_length` (0.4441 by default) for Millard's and its
     /// shortest fibre (0.2) for De Groote's.
     pub fn shortest_active_length(&self) -> f64 {
         match self.curves {
             Curves::Mujoco => self.fl_min,
-            Curves::Millard2012 => millard::ACTIVE_MIN_LENGTH,
+            Curves::Millard2012 => self.millard.shape().min_norm_active_fiber_length,
             Curves::DeGroote2016 => degroote::MIN_FIBRE_LENGTH,
         }
     }
@@ -658,7 +663,7 @@ impl MuscleParams {
     }
 
     /// Integral of the passive curve f_P up to `l` from where it starts (l~ = 1 for the MuJoCo
-    /// and Millard curves, 0.2 for De Groote's; normalised: units of F_max L_opt).
+    /// and default Millard curves, 1 + strain_at_zero_force for a shaped Millard curve, 0.2 for De Groote's; normalised: units of F_max L_opt).
     ///
     /// ```
     /// use strand_sim::muscle_law::MuscleParams;
@@ -672,7 +677,7 @@ impl MuscleParams {
     pub fn passive_integral(&self, l: f64) -> f64 {
         match self.curves {
             Curves::Mujoco => {}
-            Curves::Millard2012 => return millard::passive_force_length_integral(l),
+            Curves::Millard2012 => return self.millard.curves().passive.integral(l),
             Curves::DeGroote2016 => {
                 if l <= degroote::MIN_FIBRE_LENGTH {
                     return 0.0;

@@ -205,6 +205,12 @@ pub struct MuscleSpec {
     /// name.
     #[serde(default = "default_curves", skip_serializing_if = "is_default_curves")]
     pub curves: String,
+    /// The shape of a `"millard2012"` muscle's active and passive force-length curves, as
+    /// OpenSim's `ActiveForceLengthCurve` and `FiberForceLengthCurve` properties (the
+    /// Rajagopal et al. 2016 family of models sets them per muscle); absent: OpenSim's
+    /// defaults. The loader refuses it with another curve family.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub millard_curves: Option<MillardCurvesSpec>,
     /// Pennation angle at optimal fibre length, rad, in [0, acos(0.1)): fibres of constant
     /// thickness `L_opt sin(pennation)` at an angle to the tendon, which carries `cos` of the
     /// fibre force (OpenSim's constant-thickness pennation). Default 0: fibres along the tendon.
@@ -221,6 +227,79 @@ pub struct MuscleSpec {
     /// Free text: where the values came from.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub source: Option<String>,
+}
+
+/// A Millard muscle's curve shape, every property optional (OpenSim's default where absent),
+/// named as OpenSim names them.
+///
+/// ```
+/// use strand_sim::spec::MillardCurvesSpec;
+/// let spec: MillardCurvesSpec = serde_json::from_str(
+///     r#"{"max_norm_active_fiber_length": 1.9, "strain_at_one_norm_force": 0.6}"#).unwrap();
+/// let shape = spec.shape();
+/// assert_eq!(shape.max_norm_active_fiber_length, 1.9);
+/// // OpenSim's rule for an unset stiffness: 2 / (strain at one - strain at zero).
+/// assert!((shape.stiffness_at_one_norm_force - 2.0 / 0.6).abs() < 1e-12);
+/// ```
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct MillardCurvesSpec {
+    /// `ActiveForceLengthCurve.min_norm_active_fiber_length` (0.4441).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub min_norm_active_fiber_length: Option<f64>,
+    /// `transition_norm_fiber_length` (0.73).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub transition_norm_fiber_length: Option<f64>,
+    /// `max_norm_active_fiber_length` (1.8123).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub max_norm_active_fiber_length: Option<f64>,
+    /// `shallow_ascending_slope` (0.8616).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub shallow_ascending_slope: Option<f64>,
+    /// `FiberForceLengthCurve.strain_at_zero_force` (0).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub strain_at_zero_force: Option<f64>,
+    /// `strain_at_one_norm_force` (0.7).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub strain_at_one_norm_force: Option<f64>,
+    /// `stiffness_at_low_force` (0.2).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub stiffness_at_low_force: Option<f64>,
+    /// `stiffness_at_one_norm_force` (2 / (strain at one - strain at zero)).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub stiffness_at_one_norm_force: Option<f64>,
+    /// The passive curve's `curviness` (0.75).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub curviness: Option<f64>,
+}
+
+impl MillardCurvesSpec {
+    /// The shape: every absent property OpenSim's default (the stiffness at one normalised
+    /// force from the strains, as OpenSim computes it).
+    pub fn shape(&self) -> crate::curves::millard::MillardShape {
+        let d = crate::curves::millard::MillardShape::default();
+        let e0 = self.strain_at_zero_force.unwrap_or(d.strain_at_zero_force);
+        let e1 = self
+            .strain_at_one_norm_force
+            .unwrap_or(d.strain_at_one_norm_force);
+        crate::curves::millard::MillardShape {
+            min_norm_active_fiber_length: self
+                .min_norm_active_fiber_length
+                .unwrap_or(d.min_norm_active_fiber_length),
+            transition_norm_fiber_length: self
+                .transition_norm_fiber_length
+                .unwrap_or(d.transition_norm_fiber_length),
+            max_norm_active_fiber_length: self
+                .max_norm_active_fiber_length
+                .unwrap_or(d.max_norm_active_fiber_length),
+            shallow_ascending_slope: self.shallow_ascending_slope.unwrap_or(d.shallow_ascending_slope),
+            strain_at_zero_force: e0,
+            strain_at_one_norm_force: e1,
+            stiffness_at_low_force: self.stiffness_at_low_force.unwrap_or(d.stiffness_at_low_force),
+            stiffness_at_one_norm_force: self.stiffness_at_one_norm_force.unwrap_or(2.0 / (e1 - e0)),
+            curviness: self.curviness.unwrap_or(d.curviness),
+        }
+    }
 }
 
 /// A named point on a body.

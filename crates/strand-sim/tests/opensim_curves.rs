@@ -13,7 +13,9 @@
 use serde_json::{json, Value};
 use std::io::Write;
 use std::process::{Command, Stdio};
+use strand_sim::curves::millard::{MillardRef, MillardShape};
 use strand_sim::curves::{degroote, millard, Curves};
+use strand_sim::spec::MillardCurvesSpec;
 use strand_sim::MuscleParams;
 
 /// The Python with opensim, or None (after saying why) when it is missing and not required.
@@ -115,6 +117,102 @@ fn agree(what: &str, xs: &[f64], ours: impl Fn(f64) -> f64, theirs: &Value, rel:
 
 const REL: f64 = 1e-9;
 const ABS: f64 = 1e-12;
+
+/// Millard curve shapes of published models: Rajagopal et al. 2016's active curve (every
+/// muscle) with its default passive curve, and RajagopalLaiUhlrich2023's vastus lateralis and
+/// soleus (their calibrated passive curves); against OpenSim's ActiveForceLengthCurve and
+/// FiberForceLengthCurve built from the same properties.
+#[test]
+fn shaped_millard_curves_match_opensim() {
+    let Some(python) = opensim_python() else { return };
+    let rajagopal_active = MillardCurvesSpec {
+        min_norm_active_fiber_length: Some(0.25),
+        transition_norm_fiber_length: Some(0.77),
+        max_norm_active_fiber_length: Some(1.9),
+        shallow_ascending_slope: Some(0.75),
+        ..Default::default()
+    };
+    let vaslat = MillardCurvesSpec {
+        strain_at_zero_force: Some(0.19347456227435711),
+        strain_at_one_norm_force: Some(0.71113501672319734),
+        stiffness_at_low_force: Some(0.2),
+        stiffness_at_one_norm_force: Some(3.8635363833797691),
+        curviness: Some(0.75),
+        ..rajagopal_active.clone()
+    };
+    let soleus = MillardCurvesSpec {
+        strain_at_zero_force: Some(0.040164445253196415),
+        strain_at_one_norm_force: Some(0.76595209754141225),
+        stiffness_at_one_norm_force: Some(2.7556269298527343),
+        ..rajagopal_active.clone()
+    };
+    let active = grid(0.2, 2.0, 361);
+    let passive = grid(0.9, 2.2, 261);
+    let shapes: Vec<MillardShape> = [rajagopal_active, vaslat, soleus]
+        .iter()
+        .map(|s| s.shape())
+        .collect();
+    let q = json!({ "millard_shaped": shapes.iter().map(|s| json!({
+        "shape": s, "active": active, "passive": passive,
+    })).collect::<Vec<_>>() });
+    let r = &reference(&python, &q)["millard_shaped"];
+    for (k, shape) in shapes.iter().enumerate() {
+        assert!(shape.check().is_ok(), "{shape:?}");
+        let r = &r[k];
+        let what = |w: &str| format!("shape {k} ({shape:?}): {w}");
+        agree(
+            &what("active f_L"),
+            &active,
+            |x| shape.active_with_slope(x).0,
+            &r["active"]["value"],
+            REL,
+            ABS,
+        );
+        agree(
+            &what("active f_L'"),
+            &active,
+            |x| shape.active_with_slope(x).1,
+            &r["active"]["slope"],
+            REL,
+            1e-9,
+        );
+        agree(
+            &what("passive f_P"),
+            &passive,
+            |x| shape.passive_with_slope(x).0,
+            &r["passive"]["value"],
+            REL,
+            ABS,
+        );
+        agree(
+            &what("passive f_P'"),
+            &passive,
+            |x| shape.passive_with_slope(x).1,
+            &r["passive"]["slope"],
+            REL,
+            1e-9,
+        );
+        // The integral the energy uses is the curve's antiderivative (a central difference).
+        for &l in &passive {
+            let d = 1e-6;
+            let slope = (shape.passive_integral(l + d) - shape.passive_integral(l - d)) / (2.0 * d);
+            let f = shape.passive_with_slope(l).0;
+            assert!(
+                (slope - f).abs() < 1e-6 * (1.0 + f),
+                "shape {k}: d/dl integral at {l}: {slope} vs {f}"
+            );
+        }
+    }
+    // A muscle with a shape uses it: its active force at 1.6 L_opt is the shape's.
+    let p = MuscleParams {
+        curves: Curves::Millard2012,
+        millard: MillardRef::new(&shapes[0]).unwrap(),
+        ..MuscleParams::default()
+    };
+    assert_eq!(p.force_length_with_slope(1.6), shapes[0].active_with_slope(1.6));
+    assert!(p.force_length(1.6) > millard::active_force_length_with_slope(1.6).0 + 0.05);
+    assert_eq!(p.shortest_active_length(), 0.25);
+}
 
 #[test]
 fn millard_curves_match_opensim() {

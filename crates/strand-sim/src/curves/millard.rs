@@ -8,7 +8,8 @@
 //! slope `s / e0`, so the control points scale exactly.
 
 use super::bezier::{corner, scale_curviness, SegmentedCurve};
-use std::sync::OnceLock;
+use serde::{Deserialize, Serialize};
+use std::sync::{Mutex, OnceLock};
 
 /// OpenSim's defaults of `ActiveForceLengthCurve`: shortest active normalised fibre length.
 pub const ACTIVE_MIN_LENGTH: f64 = 0.47 - 0.0259;
@@ -24,6 +25,248 @@ pub const ACTIVE_SHALLOW_SLOPE: f64 = 0.8616;
 /// runs), so the muscle's active force vanishes outside [0.4441, 1.8123].
 pub const ACTIVE_MINIMUM: f64 = 0.0;
 
+/// The shape of a muscle's Millard active and passive force-length curves: the properties of
+/// OpenSim's `ActiveForceLengthCurve` and `FiberForceLengthCurve` that a model may set (the
+/// Rajagopal et al. 2016 family of models sets them per muscle). [`MillardShape::default`] is
+/// OpenSim's defaults, the curves of [`active_force_length_with_slope`] and its siblings.
+///
+/// ```
+/// use strand_sim::curves::millard::{MillardShape, ACTIVE_MAX_LENGTH};
+/// let wide = MillardShape { max_norm_active_fiber_length: 1.9, ..MillardShape::default() };
+/// assert!(wide.check().is_ok());
+/// // Wider on the descending limb: more active force at 1.6 L_opt than the default curve.
+/// assert!(wide.active_with_slope(1.6).0 > MillardShape::default().active_with_slope(1.6).0);
+/// assert_eq!(MillardShape::default().max_norm_active_fiber_length, ACTIVE_MAX_LENGTH);
+/// ```
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct MillardShape {
+    /// `ActiveForceLengthCurve.min_norm_active_fiber_length` (default 0.4441).
+    pub min_norm_active_fiber_length: f64,
+    /// `transition_norm_fiber_length` (0.73): where the shallow ascending limb ends.
+    pub transition_norm_fiber_length: f64,
+    /// `max_norm_active_fiber_length` (1.8123).
+    pub max_norm_active_fiber_length: f64,
+    /// `shallow_ascending_slope` (0.8616).
+    pub shallow_ascending_slope: f64,
+    /// `FiberForceLengthCurve.strain_at_zero_force` (0).
+    pub strain_at_zero_force: f64,
+    /// `strain_at_one_norm_force` (0.7).
+    pub strain_at_one_norm_force: f64,
+    /// `stiffness_at_low_force` (0.2).
+    pub stiffness_at_low_force: f64,
+    /// `stiffness_at_one_norm_force` (2 / (strain at one - strain at zero)).
+    pub stiffness_at_one_norm_force: f64,
+    /// The passive curve's `curviness` (0.75).
+    pub curviness: f64,
+}
+
+impl Default for MillardShape {
+    fn default() -> Self {
+        Self {
+            min_norm_active_fiber_length: ACTIVE_MIN_LENGTH,
+            transition_norm_fiber_length: ACTIVE_TRANSITION_LENGTH,
+            max_norm_active_fiber_length: ACTIVE_MAX_LENGTH,
+            shallow_ascending_slope: ACTIVE_SHALLOW_SLOPE,
+            strain_at_zero_force: 0.0,
+            strain_at_one_norm_force: 0.7,
+            stiffness_at_low_force: 0.2,
+            stiffness_at_one_norm_force: 2.0 / 0.7,
+            curviness: 0.75,
+        }
+    }
+}
+
+impl MillardShape {
+    /// The shape's problem, if any, as (property, what is wrong): OpenSim's own conditions on
+    /// the curves' properties (`ActiveForceLengthCurve`, `FiberForceLengthCurve`).
+    pub fn check(&self) -> Result<(), (&'static str, String)> {
+        let s = self;
+        let finite = [
+            ("min_norm_active_fiber_length", s.min_norm_active_fiber_length),
+            ("transition_norm_fiber_length", s.transition_norm_fiber_length),
+            ("max_norm_active_fiber_length", s.max_norm_active_fiber_length),
+            ("shallow_ascending_slope", s.shallow_ascending_slope),
+            ("strain_at_zero_force", s.strain_at_zero_force),
+            ("strain_at_one_norm_force", s.strain_at_one_norm_force),
+            ("stiffness_at_low_force", s.stiffness_at_low_force),
+            ("stiffness_at_one_norm_force", s.stiffness_at_one_norm_force),
+            ("curviness", s.curviness),
+        ];
+        for (name, x) in finite {
+            if !x.is_finite() {
+                return Err((name, format!("{x} is not a finite number")));
+            }
+        }
+        if !(s.min_norm_active_fiber_length > 0.0) {
+            return Err(("min_norm_active_fiber_length", "must be positive".into()));
+        }
+        // The plateau's ascending corner starts 0.05 below the optimum (half a sarcomere).
+        if !(s.transition_norm_fiber_length > s.min_norm_active_fiber_length
+            && s.transition_norm_fiber_length < 0.95)
+        {
+            return Err((
+                "transition_norm_fiber_length",
+                format!(
+                    "must lie between min_norm_active_fiber_length ({}) and 0.95",
+                    s.min_norm_active_fiber_length
+                ),
+            ));
+        }
+        if !(s.max_norm_active_fiber_length > 1.05) {
+            return Err(("max_norm_active_fiber_length", "must exceed 1.05".into()));
+        }
+        let steepest = 1.0 / (0.95 - s.transition_norm_fiber_length);
+        if !(s.shallow_ascending_slope >= 0.0 && s.shallow_ascending_slope < steepest) {
+            return Err((
+                "shallow_ascending_slope",
+                format!("must lie in [0, {steepest:.4}) (1 / (0.95 - transition_norm_fiber_length))"),
+            ));
+        }
+        if !(s.strain_at_one_norm_force > s.strain_at_zero_force) {
+            return Err((
+                "strain_at_one_norm_force",
+                "must exceed strain_at_zero_force".into(),
+            ));
+        }
+        let linear = 1.0 / (s.strain_at_one_norm_force - s.strain_at_zero_force);
+        if !(s.stiffness_at_one_norm_force > linear) {
+            return Err((
+                "stiffness_at_one_norm_force",
+                format!("must exceed 1 / (strain at one - strain at zero) = {linear:.4}"),
+            ));
+        }
+        if !(s.stiffness_at_low_force > 0.0 && s.stiffness_at_low_force < linear) {
+            return Err((
+                "stiffness_at_low_force",
+                format!("must lie in (0, {linear:.4}) (1 / (strain at one - strain at zero))"),
+            ));
+        }
+        if !(0.0..=1.0).contains(&s.curviness) {
+            return Err(("curviness", "must lie in [0, 1]".into()));
+        }
+        Ok(())
+    }
+
+    /// The active force-length multiplier of this shape and its slope at normalised fibre
+    /// length `l` (builds the curves on first use; see [`MillardShape::check`]).
+    pub fn active_with_slope(&self, l: f64) -> (f64, f64) {
+        shaped(self).active.value_slope(l)
+    }
+
+    /// The passive force-length multiplier of this shape and its slope at `l`.
+    pub fn passive_with_slope(&self, l: f64) -> (f64, f64) {
+        shaped(self).passive.value_slope(l)
+    }
+
+    /// Integral of this shape's passive curve from where it starts (l~ = 1 + strain at zero
+    /// force) to `l`.
+    pub fn passive_integral(&self, l: f64) -> f64 {
+        shaped(self).passive.integral(l)
+    }
+}
+
+/// The curves of `shape`, built once per distinct shape for the life of the process (a
+/// model's muscles hold a reference to them; the default shape is [`curves`]).
+pub(crate) fn shaped(shape: &MillardShape) -> &'static MillardCurves {
+    if *shape == MillardShape::default() {
+        return curves();
+    }
+    static BUILT: Mutex<Vec<(MillardShape, &'static MillardCurves)>> = Mutex::new(Vec::new());
+    let mut built = BUILT.lock().unwrap_or_else(|e| e.into_inner());
+    if let Some((_, c)) = built.iter().find(|(s, _)| s == shape) {
+        return c;
+    }
+    let d = curves();
+    let c: &'static MillardCurves = Box::leak(Box::new(MillardCurves {
+        active: active_force_length(
+            shape.min_norm_active_fiber_length,
+            shape.transition_norm_fiber_length,
+            1.0,
+            shape.max_norm_active_fiber_length,
+            ACTIVE_MINIMUM,
+            shape.shallow_ascending_slope,
+            1.0,
+        ),
+        passive: fiber_force_length(
+            shape.strain_at_zero_force,
+            shape.strain_at_one_norm_force,
+            shape.stiffness_at_low_force,
+            shape.stiffness_at_one_norm_force,
+            shape.curviness,
+        ),
+        velocity: d.velocity,
+        tendon_unit: d.tendon_unit,
+        shape: *shape,
+    }));
+    built.push((*shape, c));
+    c
+}
+
+/// A muscle's Millard curves: the curves of a [`MillardShape`], built once per distinct shape
+/// for the life of the process and held by reference (cheap to copy). Serialised as its shape.
+///
+/// ```
+/// use strand_sim::curves::millard::{MillardRef, MillardShape};
+/// let shape = MillardShape { strain_at_zero_force: 0.19, stiffness_at_one_norm_force: 3.86,
+///                            strain_at_one_norm_force: 0.71, ..MillardShape::default() };
+/// let r = MillardRef::new(&shape).unwrap();
+/// assert_eq!(*r.shape(), shape);
+/// assert_eq!(MillardRef::default().shape(), &MillardShape::default());
+/// ```
+#[derive(Clone, Copy)]
+pub struct MillardRef(&'static MillardCurves);
+
+impl MillardRef {
+    /// The curves of `shape`, or the property and what is wrong with it
+    /// ([`MillardShape::check`]).
+    pub fn new(shape: &MillardShape) -> Result<Self, (&'static str, String)> {
+        shape.check()?;
+        Ok(Self(shaped(shape)))
+    }
+
+    /// The shape these curves were built for.
+    pub fn shape(&self) -> &MillardShape {
+        &self.0.shape
+    }
+
+    pub(crate) fn curves(&self) -> &'static MillardCurves {
+        self.0
+    }
+}
+
+impl Default for MillardRef {
+    /// OpenSim's default curves.
+    fn default() -> Self {
+        Self(curves())
+    }
+}
+
+impl PartialEq for MillardRef {
+    fn eq(&self, other: &Self) -> bool {
+        self.shape() == other.shape()
+    }
+}
+
+impl std::fmt::Debug for MillardRef {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        self.shape().fmt(f)
+    }
+}
+
+impl Serialize for MillardRef {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        self.shape().serialize(s)
+    }
+}
+
+impl<'de> Deserialize<'de> for MillardRef {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        let shape = MillardShape::deserialize(d)?;
+        MillardRef::new(&shape).map_err(|(field, why)| serde::de::Error::custom(format!("{field}: {why}")))
+    }
+}
+
 /// The four default curves.
 #[derive(Debug, Clone, Copy)]
 pub(crate) struct MillardCurves {
@@ -32,6 +275,8 @@ pub(crate) struct MillardCurves {
     pub velocity: SegmentedCurve,
     /// The tendon curve over tendon strain for a strain of 1 at one normalised force.
     pub tendon_unit: SegmentedCurve,
+    /// The shape the active and passive curves were built for.
+    pub shape: MillardShape,
 }
 
 /// The curves, built once.
@@ -58,6 +303,7 @@ pub(crate) fn curves() -> &'static MillardCurves {
         // TendonForceLengthCurve's fitted values: stiffness 1.375 / e0 at one force, toe ends
         // at 2/3 of it, curviness 0.5.
         tendon_unit: tendon_force_length_unit(1.375, 2.0 / 3.0, 0.5),
+        shape: MillardShape::default(),
     })
 }
 

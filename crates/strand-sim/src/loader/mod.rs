@@ -479,6 +479,7 @@ fn build_muscles(
         }
         let (tau_act, tau_deact, dynamics) = check_muscle_law(&loc, m)?;
         let curves = check_curves(&loc, m)?;
+        let millard = check_millard_curves(&loc, m, curves)?;
         let nodes = build_nodes(&loc, m, names, poses, &mut n_dof, &mut extra_q)?;
         check_sliding_nodes(&loc, &nodes, nb, joints, names)?;
         let rest_length = nodes.last().map(|n| n.s0).unwrap_or(0.0) - nodes[0].s0;
@@ -505,6 +506,7 @@ fn build_muscles(
             fibre_damping: m.fibre_damping,
             curves,
             pennation: m.pennation,
+            millard,
         };
         muscles.push(Muscle {
             name: m.name.clone(),
@@ -527,6 +529,35 @@ fn build_muscles(
         n_segments,
         n_nodes,
         extra_q,
+    })
+}
+
+/// The muscle's Millard curve shape: only with the `millard2012` family, every property within
+/// OpenSim's conditions.
+fn check_millard_curves(
+    loc: &str,
+    m: &MuscleSpec,
+    curves: Curves,
+) -> Result<crate::curves::millard::MillardRef, ModelError> {
+    let Some(spec) = &m.millard_curves else {
+        return Ok(Default::default());
+    };
+    if curves != Curves::Millard2012 {
+        return Err(invalid(
+            format!("{loc}.millard_curves"),
+            format!(
+                "millard_curves shapes the \"millard2012\" curves only, but the muscle's curves are \"{}\"",
+                curves.name()
+            ),
+            "remove millard_curves, or use \"curves\": \"millard2012\"",
+        ));
+    }
+    crate::curves::millard::MillardRef::new(&spec.shape()).map_err(|(field, why)| {
+        invalid(
+            format!("{loc}.millard_curves.{field}"),
+            why,
+            "give a value within OpenSim's range for that property, or leave it out for OpenSim's default",
+        )
     })
 }
 

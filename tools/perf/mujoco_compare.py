@@ -40,7 +40,8 @@ Beside the wall-clock figures, CPU time, which another job's load moves least: M
 thread time per step, `jump bench human --samples synthetic --threads 1`'s process CPU time per
 step (loading included), and each optimisation's CPU seconds (pycma's process and its workers;
 `jump optimize`'s process).
-`summary` holds medians over the rounds and the ratios issue 31 asks about: jump's steps per
+`summary` holds medians over the rounds and the ratios issue 31 asks about, `best` the fastest
+round of each figure and the same ratios of those (another job's load only slows a figure): jump's steps per
 second over MuJoCo's (one thread) and jump's optimisation wall time over MuJoCo's. Throughput is
 rollout steps per second per core (jump's rollouts end at the apex or the time limit, MuJoCo's
 last 2000 steps each).
@@ -431,7 +432,23 @@ def main():
             summary["optimisation_cpu_ratio_jump_over_mujoco"] = median(
                 [r["jump_optimisation"]["cpu_s"] for r in rounds]) / median(
                 [r["mujoco_optimisation"]["cpu_s"] for r in rounds])
+    # The least disturbed round of each figure (the fastest: another job's load only slows).
+    best = {"mujoco_us_per_step": min(r["mujoco_step"]["us_per_step_rollout"] for r in rounds),
+            "mujoco_cpu_us_per_step": min(r["mujoco_step"]["cpu_us_per_step_rollout"] for r in rounds)}
+    if args.jump:
+        best["jump_us_per_step"] = min(1e6 / r["jump_bench"]["steps_per_s"] for r in rounds)
+        best["jump_cpu_us_per_step"] = min(r["jump_cpu"]["cpu_us_per_step"] for r in rounds)
+        best["step_speed_ratio_jump_over_mujoco"] = best["mujoco_us_per_step"] / best["jump_us_per_step"]
+        best["step_cpu_ratio_mujoco_over_jump"] = (
+            best["mujoco_cpu_us_per_step"] / best["jump_cpu_us_per_step"])
+    if not args.skip_optimisation:
+        best["mujoco_optimisation_wall_s"] = min(r["mujoco_optimisation"]["wall_s"] for r in rounds)
+        if args.jump:
+            best["jump_optimisation_wall_s"] = min(r["jump_optimisation"]["wall_s"] for r in rounds)
+            best["optimisation_wall_ratio_jump_over_mujoco"] = (
+                best["jump_optimisation_wall_s"] / best["mujoco_optimisation_wall_s"])
     report["summary"] = summary
+    report["best"] = best
     print(json.dumps(report, indent=1))
 
 

@@ -104,6 +104,8 @@ ANNOTATIONS = {
 }
 # the human with Human0914's muscles (make_models.py human_h0914): the human's joints and poses
 ANNOTATIONS["human-h0914"] = ANNOTATIONS["human"]
+# the human with Rajagopal 2016's muscles (make_models.py human_rajagopal): the same
+ANNOTATIONS["human-rajagopal"] = ANNOTATIONS["human"]
 
 
 # --------------------------------------------------------------------------------------------
@@ -118,7 +120,7 @@ FIELDS = {
     "muscle": ({"name", "max_force", "optimal_length", "slack_length", "nodes"},
                {"max_velocity", "mass", "strain_max", "min_segment_fraction", "fl_min",
                 "fl_max", "fv_max", "fp_max", "activation_dynamics", "initial_activation",
-                "tendon_strain", "fibre_damping", "curves", "pennation",
+                "tendon_strain", "fibre_damping", "curves", "millard_curves", "pennation",
                 "source"}),
     "node": ({"body", "point"}, {"kind", "s"}),
     "measure": ({"name", "body", "point"}, set()),

@@ -176,12 +176,12 @@ def fit_muscle(model, samples, crossed, nodes0, offset_free=False, restarts=4, i
     return nodes, path_error(poses, samples, crossed, nodes)
 
 
-def table_rows(spec, muscles):
+def table_rows(spec, muscles, reference=REFERENCE):
     """Per reference row: (name, angles, L_src, L, {joint: r_src}, {joint: r}) for the muscles
     of `spec` named in `muscles` (make_models.HUMAN0914: name -> (OpenSim name, ..., crossed,
     path)), this model's values beside the source's."""
     from check_models import Model
-    ref = read_reference()
+    ref = read_reference(reference)
     model = Model(spec)
     for m in spec["muscles"]:
         if m["name"] not in muscles:
@@ -195,15 +195,16 @@ def table_rows(spec, muscles):
             yield m["name"], oname, angles, L_src, poses.length(angles, nodes), r_src, r
 
 
-def write_table(spec, muscles, csv_path=None, svg_path=None):
+def write_table(spec, muscles, reference=REFERENCE, csv_path=None, svg_path=None,
+                source_name="SCONE's Human0914"):
     """docs/validation/human_paths.csv (every reference row, this model beside OpenSim's
-    Human0914) and human_paths.svg (each muscle's moment arm about each joint it crosses
+    `source_name`, by default Human0914) and human_paths.svg (each muscle's moment arm about each joint it crosses
     against that joint's angle, the others at 0 deg; a biarticular muscle also with the other
     joint at 60 deg of knee flexion or 20 deg of dorsiflexion)."""
     out = os.path.join(ROOT, "docs", "validation")
     csv_path = csv_path or os.path.join(out, "human_paths.csv")
     svg_path = svg_path or os.path.join(out, "human_paths.svg")
-    rows = list(table_rows(spec, muscles))
+    rows = list(table_rows(spec, muscles, reference))
     with open(csv_path, "w", newline="") as f:
         w = csv.writer(f, lineterminator="\n")
         w.writerow(["muscle", "opensim_muscle", "hip_flexion_deg", "knee_flexion_deg",
@@ -215,15 +216,16 @@ def write_table(spec, muscles, csv_path=None, svg_path=None):
                         f"{L - L_src:.5f}"]
                        + [f"{x:.5f}" for j in JOINTS for x in (r_src[j], r[j])])
     print("wrote", os.path.relpath(csv_path, ROOT))
-    write_svg(rows, muscles, svg_path)
+    write_svg(rows, muscles, svg_path, source_name)
     print("wrote", os.path.relpath(svg_path, ROOT))
 
 
 SECOND = {("HAMS", "hip"): ("knee", 60.0), ("HAMS", "knee"): ("hip", 60.0),
+          ("RF", "hip"): ("knee", 60.0), ("RF", "knee"): ("hip", 60.0),
           ("GAS", "knee"): ("ankle", 20.0), ("GAS", "ankle"): ("knee", 60.0)}
 
 
-def write_svg(rows, muscles, path):
+def write_svg(rows, muscles, path, source_name="SCONE's Human0914"):
     panels = [(name, j) for name, spec in muscles.items() for j in spec[5]]
     cols = 3
     pw, ph = 300, 210
@@ -233,7 +235,7 @@ def write_svg(rows, muscles, path):
            f'viewBox="0 0 {W} {H}" font-family="sans-serif" font-size="11">',
            f'<rect width="{W}" height="{H}" fill="white"/>',
            f'<text x="10" y="18" font-size="13">Moment arms, this model\'s fitted paths (dashed, '
-           f'circles) against OpenSim 4.6 on SCONE\'s Human0914 (solid); cm, about the source\'s '
+           f'circles) against OpenSim 4.6 on {source_name} (solid); cm, about the source\'s '
            f'coordinates</text>',
            '<text x="10" y="34">black: the other joints at 0 deg; grey: the other joint the '
            'muscle crosses at the angle named in the panel</text>']

@@ -15,6 +15,7 @@ Usage:  python3 tools/models/make_models.py          (writes into models/)
             human_paths.csv and .svg: human-h0914's paths beside OpenSim's Human0914)
 """
 
+import csv
 import json
 import math
 import os
@@ -782,6 +783,261 @@ H0914_HUMAN_SOURCE = (
 
 
 # --------------------------------------------------------------------------------------------
+# The human of Rajagopal et al. 2016's leg muscles (issue 29)
+# --------------------------------------------------------------------------------------------
+RAJ16_SOURCE = ("Rajagopal et al. 2016 (A. Rajagopal, C. L. Dembia, M. S. DeMers, D. D. Delp, "
+                "J. L. Hicks and S. L. Delp, Full-body musculoskeletal model for muscle-driven "
+                "simulation of human gait, IEEE Trans Biomed Eng 63:2068; "
+                "opensim-org/opensim-models, Models/Rajagopal/Rajagopal2016.osim)")
+RAJ16_REFERENCE = os.path.join(ROOT, "docs", "validation", "rajagopal2016_paths.csv")
+RAJ16_MEMBERS = os.path.join(ROOT, "docs", "validation", "rajagopal2016_paths.members.csv")
+# name: (role, joints crossed, the node kinds of this model's path). The members of each group
+# (the source's right-leg muscles it lumps) are in tools/models/rajagopal2016_reference.py
+# (GROUPS) and their parameters, as OpenSim 4.6 reads them from the source, in
+# docs/validation/rajagopal2016_paths.members.csv.
+RAJ16_GROUPS = {
+    "SOL": ("Soleus, uniarticular plantarflexor", ("ankle",), ("attached", "attached")),
+    "GAS": ("Gastrocnemius (medial and lateral heads), knee flexor and plantarflexor",
+            ("knee", "ankle"), ("attached", "attached")),
+    "TA": ("Tibialis anterior, dorsiflexor", ("ankle",), ("attached", "sliding", "attached")),
+    "VAS": ("Vasti (lateralis, medialis, intermedius), uniarticular knee extensor", ("knee",),
+            ("attached", "sliding", "attached")),
+    "RF": ("Rectus femoris, hip flexor and knee extensor", ("hip", "knee"),
+           ("attached", "sliding", "attached")),
+    "HAMS": ("Hamstrings (biceps femoris long head, semimembranosus, semitendinosus), hip "
+             "extensor and knee flexor", ("hip", "knee"), ("attached", "attached")),
+    "GMAX": ("Gluteus maximus (its three bundles), hip extensor", ("hip",),
+             ("attached", "sliding", "sliding", "attached")),
+    "ILPSO": ("Iliacus and psoas, hip flexor", ("hip",),
+              ("attached", "sliding", "sliding", "attached")),
+}
+# The fit's start: Human0914's fitted nodes (the same anatomical muscles on this skeleton,
+# H0914_FITTED); RF, which Human0914 has not, from the source's anterior inferior iliac spine
+# (4 cm above and 3.2 cm in front of the hip centre) over VAS's condyle node to VAS's insertion.
+RAJ16_START = dict(H0914_FITTED, RF=[("trunk", (-0.30, -0.032)), ("thigh", (-0.2064, -0.0301)),
+                                     ("shank", (0.2572, -0.0374))])
+# This model's nodes (body, point in its frame, m) for the RAJ16 groups, fitted to the groups'
+# musculotendon lengths and moment arms over the jumping range by
+# `python3 tools/models/make_models.py --fit-paths-rajagopal` (fit_paths.py against
+# docs/validation/rajagopal2016_paths.csv, from rajagopal2016_reference.py and OpenSim 4.6),
+# starting from RAJ16_START; the fit's residuals are in each muscle's source and in
+# docs/validation/human_rajagopal_paths.csv/.svg (`make_models.py --path-table-rajagopal`).
+RAJ16_FITTED = {
+    'SOL': [('shank', (0.0807, 0.0024)), ('foot', (-0.103, 0.0395))],
+    'GAS': [('thigh', (-0.2149, 0.0114)), ('foot', (-0.1035, 0.0437))],
+    'TA': [('shank', (0.0471, -0.0184)),
+           ('shank', (-0.1957, -0.0288)),
+           ('foot', (0.0041, 0.0312))],
+    'VAS': [('thigh', (0.0338, -0.0293)),
+            ('thigh', (-0.2389, -0.0433)),
+            ('shank', (0.2198, -0.0425))],
+    'RF': [('trunk', (-0.3013, -0.0334)),
+           ('thigh', (-0.2051, -0.0305)),
+           ('shank', (0.2575, -0.0389))],
+    'HAMS': [('trunk', (-0.3789, 0.0446)), ('shank', (0.1918, 0.0263))],
+    'GMAX': [('trunk', (-0.2604, 0.0639)),
+             ('trunk', (-0.356, 0.0602)),
+             ('thigh', (0.2016, 0.0494)),
+             ('thigh', (0.1217, 0.0129))],
+    'ILPSO': [('trunk', (-0.1968, -0.0083)),
+              ('trunk', (-0.3211, -0.0348)),
+              ('thigh', (0.1854, 0.0023)),
+              ('thigh', (0.1793, 0.0074))],
+}
+
+
+# The Millard curve properties (muscles' "millard_curves"), as rajagopal2016_reference.py
+# writes them per member.
+RAJ16_SHAPE = ("min_norm_active_fiber_length", "transition_norm_fiber_length",
+               "max_norm_active_fiber_length", "shallow_ascending_slope", "strain_at_zero_force",
+               "strain_at_one_norm_force", "stiffness_at_low_force",
+               "stiffness_at_one_norm_force", "curviness")
+
+
+def raj16_members():
+    """{group: [member rows of RAJ16_MEMBERS]} (values as floats, rigid_tendon as bool)."""
+    out = {}
+    with open(RAJ16_MEMBERS) as f:
+        for row in csv.DictReader(f):
+            r = {k: (row[k] == "true" if k == "rigid_tendon" else
+                     row[k] if k in ("group", "muscle") else float(row[k])) for k in row}
+            out.setdefault(row["group"], []).append(r)
+    return out
+
+
+def raj16_group(members):
+    """A group's parameters from its members: F_max their sum; L_opt, L_slack and pennation
+    their means weighted by F_max (so is the group's path, rajagopal2016_reference.py); the
+    tendon rigid when every member's is."""
+    f = sum(m["max_force_n"] for m in members)
+
+    def mean(k):
+        return sum(m["max_force_n"] * m[k] for m in members) / f
+    return {"label": "+".join(m["muscle"] for m in members), "f": f,
+            "lopt": mean("optimal_fiber_length_m"), "lslack": mean("tendon_slack_length_m"),
+            "pen": mean("pennation_rad"), "rigid": all(m["rigid_tendon"] for m in members),
+            "vmax": members[0]["max_contraction_velocity_lopt_per_s"],
+            "shape": {k: mean(k) for k in RAJ16_SHAPE},
+            "tau": (members[0]["activation_s"], members[0]["deactivation_s"])}
+
+
+def raj16_spec(fitted=True):
+    """The human of Rajagopal 2016's leg muscles before they are finished: the human's segments,
+    joints, ground, initial pose and measures (human_spec) with the RAJ16_GROUPS muscles (their
+    fitted nodes, or with `fitted=False` the fit's start RAJ16_START)."""
+    spec = human_spec()
+    spec["name"] = "human-rajagopal"
+    spec["source"] = RAJ16_HUMAN_SOURCE
+    pts_of = RAJ16_FITTED if (fitted and RAJ16_FITTED) else RAJ16_START
+    groups = raj16_members()
+    out = []
+    for name, (role, crossed, kinds) in RAJ16_GROUPS.items():
+        nodes = [node(b, q, kind) for (b, q), kind in zip(pts_of[name], kinds)]
+        g = raj16_group(groups[name])
+        m = muscle(name, g["f"], g["lopt"], 0.0, nodes, f"{role}: {RAJ16_SOURCE}, {g['label']}.")
+        m["_raj16"] = name
+        out.append(m)
+    spec["muscles"] = out
+    return spec
+
+
+def raj16_offsets(spec):
+    """{muscle: (rms r, rms L, mean L - L_src)} of the RAJ16 muscles of `spec` against the
+    reference grid (fit_paths.path_error)."""
+    import fit_paths
+    ref = fit_paths.read_reference(RAJ16_REFERENCE)
+    groups = raj16_members()
+    model = Model(spec)
+    out = {}
+    for m in spec["muscles"]:
+        name = m.get("_raj16", m["name"])
+        if name not in RAJ16_GROUPS:
+            continue
+        samples = ref[raj16_group(groups[name])["label"]]
+        poses = fit_paths.Poses(model, samples)
+        nodes = [(n["body"], n["point"]) for n in m["nodes"]]
+        out[name] = fit_paths.path_error(poses, samples, RAJ16_GROUPS[name][1], nodes)
+    return out
+
+
+def finish_raj16(spec):
+    """Lengths, forces and dynamics of the RAJ16 muscles of `spec`, in place: the groups' F_max
+    (x LEGS for the two lumped legs), L_opt, pennation, top speed, activation dynamics, Millard
+    2012 curves, rigid or compliant tendons; L_slack, plus, for the biarticular groups, the mean
+    by which this skeleton's path is longer than the source's (raj16_offsets), so that the
+    fibres sit where the source's do."""
+    offsets = raj16_offsets(spec)
+    groups = raj16_members()
+    for m in spec["muscles"]:
+        name = m.pop("_raj16", None)
+        if name is None:
+            continue
+        g = raj16_group(groups[name])
+        rms_r, rms_l, mean_l = offsets[name]
+        m["max_force"] = r4(LEGS * g["f"])
+        m["optimal_length"] = r4(g["lopt"])
+        biarticular = len(RAJ16_GROUPS[name][1]) > 1
+        m["slack_length"] = r4(g["lslack"] + mean_l) if biarticular else r4(g["lslack"])
+        m["max_velocity"] = r4(g["vmax"])
+        if not g["rigid"]:
+            m["tendon_strain"] = TENDON_STRAIN_MILLARD
+        m["curves"] = "millard2012"
+        m["millard_curves"] = {k: r6(v) for k, v in g["shape"].items()}
+        m["pennation"] = r6(g["pen"])
+        m["activation_dynamics"] = {"tau_act": g["tau"][0], "tau_deact": g["tau"][1]}
+        m["mass"] = RAJ16_MASS[name]
+        members = ", ".join(
+            f"{x['muscle']} {x['max_force_n']:.0f} N, L_opt {x['optimal_fiber_length_m']:.4f}, "
+            f"L_slack {x['tendon_slack_length_m']:.4f} m, pennation "
+            f"{math.degrees(x['pennation_rad']):.0f} deg" for x in groups[name])
+        m["source"] += (
+            f" Per leg in the source: {members}; {g['vmax']:g} L_opt/s, activation "
+            f"{g['tau'][0]:g} s and deactivation {g['tau'][1]:g} s, "
+            + ("rigid tendons" if g["rigid"] else "compliant tendons (Millard's default tendon "
+               "curve, strain 0.049 at F_max)")
+            + f". Lumped: F_max their sum; L_opt {g['lopt']:.4f} m, L_slack {g['lslack']:.4f} m "
+            f"and pennation {math.degrees(g['pen']):.1f} deg their means weighted by F_max. Path: "
+            f"nodes fitted to the group's musculotendon length and moment arms (its members' "
+            f"means weighted by F_max) about the {', '.join(RAJ16_GROUPS[name][1])} over the "
+            f"jumping range, OpenSim 4.6 (make_models.py --fit-paths-rajagopal, RAJ16_FITTED): "
+            f"moment arms within {100 * rms_r:.2f} cm rms, "
+            + (f"the length free by a constant (rms {100 * rms_l:.2f} cm about it): this path "
+               f"is {100 * mean_l:+.1f} cm longer than the source's on this skeleton's bones, "
+               f"which the tendon takes (slack {g['lslack']:.4f} {mean_l:+.4f} = "
+               f"{m['slack_length']} m)" if biarticular else
+               f"the length within {100 * rms_l:.2f} cm rms (mean {100 * mean_l:+.2f} cm): the "
+               f"source's slack length")
+            + f". Both legs lumped: F_max "
+            f"{m['max_force']:g} N = {LEGS:g} x {g['f']:.1f}. Mass {m['mass']:g} kg both legs "
+            f"(approximate, make_models.py RAJ16_MASS).")
+    return spec
+
+
+# Muscle masses, both legs, kg: approximate (Ward et al. 2009 cadaver masses scaled up for a
+# young adult), as the other humans'; OpenSim's muscles are massless.
+RAJ16_MASS = dict(H0914_MASS, RF=0.5)
+
+
+def fit_raj16_paths():
+    """Fit every RAJ16 group's nodes (fit_paths.fit_muscle; a biarticular group's length free by
+    a constant) and print RAJ16_FITTED."""
+    import fit_paths
+    ref = fit_paths.read_reference(RAJ16_REFERENCE)
+    groups = raj16_members()
+    spec = raj16_spec(fitted=False)
+    model = Model(spec)
+    out = {}
+    for m in spec["muscles"]:
+        name = m["name"]
+        crossed = RAJ16_GROUPS[name][1]
+        nodes0 = [(n["body"], n["point"]) for n in m["nodes"]]
+        nodes, (rms_r, rms_l, mean_l) = fit_paths.fit_muscle(
+            model, ref[raj16_group(groups[name])["label"]], crossed, nodes0,
+            offset_free=len(crossed) > 1)
+        print(f"# {name}: moment arms rms {100 * rms_r:.2f} cm, length rms {100 * rms_l:.2f} cm "
+              f"(mean {100 * mean_l:+.2f} cm)", flush=True)
+        out[name] = [(b, tuple(p)) for b, p in nodes]
+    print("RAJ16_FITTED = {")
+    for name, nodes in out.items():
+        print(f"    {name!r}: {nodes!r},")
+    print("}")
+    return out
+
+
+def raj16_table_muscles():
+    """{name: (the source's group label, ..., joints crossed)} in the shape fit_paths.write_table
+    reads (HUMAN0914's: index 0 the source's name, index 5 the joints crossed)."""
+    groups = raj16_members()
+    return {name: (raj16_group(groups[name])["label"], None, None, None, None, crossed)
+            for name, (_, crossed, _) in RAJ16_GROUPS.items()}
+
+
+def human_rajagopal():
+    """The human of Rajagopal 2016's leg muscles, finished (finish_raj16, then the strands'
+    mass taken out of the segments)."""
+    return mass_once(finish_raj16(raj16_spec()))
+
+
+RAJ16_HUMAN_SOURCE = (
+    "The human (models/human.json's 4 planar segments foot, shank, thigh, HAT with the segment "
+    "inertial data of the van Soest/Bobbert 4-segment model, both legs lumped, 3 hinges, the "
+    "same initial pose and measures) with the sagittal leg muscles of Rajagopal et al. 2016 "
+    "(IEEE Trans Biomed Eng 63:2068; opensim-org/opensim-models, Rajagopal2016.osim), lumped "
+    "into 8 groups: SOL, GAS, TA, VAS, RF, HAMS, GMAX, ILPSO, each with its members' summed peak "
+    "force (doubled for the two legs), force-weighted optimal fibre length, tendon slack length "
+    "and pennation, top speed 10 L_opt/s, activation and deactivation time constants 0.01 and "
+    "0.04 s, OpenSim's Millard 2012 curves and the source's rigid or compliant tendons; paths "
+    "fitted to the groups' force-weighted musculotendon lengths and moment arms as OpenSim 4.6 "
+    "computes them over the jumping range (hip 0-110, knee 0-120, ankle -30..30 deg; the "
+    "biarticular GAS, RF and HAMS with their length free by a constant that the tendon takes, "
+    "this skeleton's bones being longer). VAS and RF slide over a node at the "
+    "femoral condyles, the paper's VAS. Nothing is fitted to dynamometry or to jumping. Every "
+    "value's source is in its muscle (RAJ16_GROUPS and finish_raj16 in "
+    "tools/models/make_models.py). Generated by tools/models/make_models.py, checked by "
+    "tools/models/check_models.py.")
+
+
+# --------------------------------------------------------------------------------------------
 # Human with arms and a bendable spine (issue: the paper's future work): the human's legs, the
 # HAT split into pelvis, torso (thorax, abdomen, head) and both arms
 # --------------------------------------------------------------------------------------------
@@ -1315,12 +1571,23 @@ def main(argv):
     if "--fit-paths" in argv[1:]:
         fit_h0914_paths()
         return 0
+    if "--fit-paths-rajagopal" in argv[1:]:
+        fit_raj16_paths()
+        return 0
+    if "--path-table-rajagopal" in argv[1:]:
+        import fit_paths
+        fit_paths.write_table(raj16_spec(), raj16_table_muscles(), RAJ16_REFERENCE,
+                              os.path.join(ROOT, "docs", "validation", "human_rajagopal_paths.csv"),
+                              os.path.join(ROOT, "docs", "validation", "human_rajagopal_paths.svg"),
+                              "Rajagopal et al. 2016")
+        return 0
     if "--path-table" in argv[1:]:
         import fit_paths
         fit_paths.write_table(h0914_spec(), HUMAN0914)
         return 0
     check = "--check" in argv[1:]
     builders = {"human": human, "human-full": human_full, "human-h0914": human_h0914,
+                "human-rajagopal": human_rajagopal,
                 "ostrich": ostrich, "fish": fish}
     ok = all([write(b(), check) for b in builders.values()])
     if not ok:

@@ -10,6 +10,10 @@ Reads one JSON object on stdin:
                          "passive": [l...]}, ...],
      "degroote": {"active": [...], "passive": [...], "velocity": [...],
                   "tendon": {"strain": e0, "x": [...]}},
+     "isometric_rise": [{"max_force": N, "optimal_length": m, "slack_length": m,
+                         "tendon_strain": e0, "pennation": rad, "mtu_length": m,
+                         "tau_act": s, "tau_deact": s, "shape": {...} (optional),
+                         "times": [s...]}, ...],
      "equilibrium": [{"curves": "millard2012" | "degroote2016", "max_force": N,
                       "optimal_length": m, "slack_length": m, "tendon_strain": e0,
                       "mtu_length": m, "activation": a, "pennation": rad (optional),
@@ -85,6 +89,62 @@ def millard_shaped(q):
         "passive": {"value": [passive.calcValue(x) for x in q["passive"]],
                     "slope": [passive.calcDerivative(x, 1) for x in q["passive"]]},
     }
+
+
+def isometric_rise(case):
+    """A Millard muscle (fibre damping 0.1, minimum activation 0) held at a fixed
+    musculotendon length (a locked slider), equilibrated at activation 0, then excited fully
+    from t = 0: its tendon force at the given times (Runge-Kutta-Merson, accuracy 1e-8)."""
+    model = osim.Model()
+    model.setGravity(osim.Vec3(0))
+    body = osim.Body("b", 1.0, osim.Vec3(0), osim.Inertia(1e-3))
+    model.addBody(body)
+    joint = osim.SliderJoint("s", model.getGround(), body)
+    model.addJoint(joint)
+    mus = osim.Millard2012EquilibriumMuscle("m", case["max_force"], case["optimal_length"],
+                                           case["slack_length"], case["pennation"])
+    mus.set_minimum_activation(0.0)
+    mus.set_default_activation(0.0)
+    mus.set_fiber_damping(0.1)
+    mus.set_activation_time_constant(case["tau_act"])
+    mus.set_deactivation_time_constant(case["tau_deact"])
+    tendon = osim.TendonForceLengthCurve()
+    tendon.setStrainAtOneNormForce(case["tendon_strain"])
+    mus.setTendonForceLengthCurve(tendon)
+    shape = case.get("shape")
+    if shape:
+        mus.setActiveForceLengthCurve(osim.ActiveForceLengthCurve(
+            shape["min_norm_active_fiber_length"], shape["transition_norm_fiber_length"],
+            shape["max_norm_active_fiber_length"], shape["shallow_ascending_slope"], 0.0))
+        mus.setFiberForceLengthCurve(osim.FiberForceLengthCurve(
+            shape["strain_at_zero_force"], shape["strain_at_one_norm_force"],
+            shape["stiffness_at_low_force"], shape["stiffness_at_one_norm_force"],
+            shape["curviness"]))
+    mus.addNewPathPoint("o", model.getGround(), osim.Vec3(0))
+    mus.addNewPathPoint("i", body, osim.Vec3(0))
+    model.addForce(mus)
+    controller = osim.PrescribedController()
+    controller.addActuator(mus)
+    controller.prescribeControlForActuator("m", osim.Constant(1.0))
+    model.addController(controller)
+    state = model.initSystem()
+    coord = joint.updCoordinate()
+    coord.setValue(state, case["mtu_length"])
+    coord.setLocked(state, True)
+    model.equilibrateMuscles(state)
+    m = osim.Muscle.safeDownCast(model.getForceSet().get("m"))
+    manager = osim.Manager(model)
+    manager.setIntegratorMethod(osim.Manager.IntegratorMethod_RungeKuttaMerson)
+    manager.setIntegratorAccuracy(1e-8)
+    state.setTime(0.0)
+    manager.initialize(state)
+    out = []
+    for t in case["times"]:
+        if t > 0.0:
+            state = manager.integrate(t)
+        model.realizeDynamics(state)
+        out.append(m.getTendonForce(state))
+    return {"tendon_force": out}
 
 
 def degroote_curves(q):
@@ -171,6 +231,7 @@ def main():
     if "degroote" in q:
         out["degroote"] = degroote_curves(q["degroote"])
     out["millard_shaped"] = [millard_shaped(c) for c in q.get("millard_shaped", [])]
+    out["isometric_rise"] = [isometric_rise(c) for c in q.get("isometric_rise", [])]
     out["equilibrium"] = [equilibrium(c) for c in q.get("equilibrium", [])]
     sys.stdout.write("\n" + json.dumps(out) + "\n")
 

@@ -101,7 +101,14 @@ fn builtin_models_read_back_by_opensim_have_our_paths_and_moment_arms() {
     };
     let dir = TempDir::new("osim_crosscheck_paths");
     let mut table = Vec::new();
-    let models = ["human", "human-full", "ostrich", "fish", "human-h0914"];
+    let models = [
+        "human",
+        "human-full",
+        "ostrich",
+        "fish",
+        "human-h0914",
+        "human-rajagopal",
+    ];
     for (k, name) in models.into_iter().enumerate() {
         let model = builtin(name);
         let tree = Tree::of(&model).unwrap();
@@ -194,9 +201,24 @@ fn isometric_forces_at_full_activation_equal_opensims_with_its_curves() {
     };
     let dir = TempDir::new("osim_crosscheck_forces");
     let mut table = Vec::new();
-    for (curves, pennation) in [("millard2012", 0.0), ("degroote2016", 0.0), ("millard2012", 0.25)] {
-        for (k, name) in ["human", "human-full", "ostrich", "fish"].into_iter().enumerate() {
-            let model = with_curves(name, curves, pennation);
+    // Every built-in model with each curve family, and models/human-rajagopal.json with its
+    // own curves (Millard's of the shapes its source sets per muscle, which the export writes).
+    let cases = [("millard2012", 0.0), ("degroote2016", 0.0), ("millard2012", 0.25)]
+        .into_iter()
+        .flat_map(|(c, p)| {
+            ["human", "human-full", "ostrich", "fish"]
+                .into_iter()
+                .enumerate()
+                .map(move |(k, n)| (c, p, k, n))
+        })
+        .chain([("its own shaped millard2012", 0.0, 4, "human-rajagopal")]);
+    for (curves, pennation, k, name) in cases {
+        {
+            let model = if name == "human-rajagopal" {
+                builtin(name)
+            } else {
+                with_curves(name, curves, pennation)
+            };
             let tree = Tree::of(&model).unwrap();
             let poses = random_poses(&tree, 0x05_1A + k as u64, POSES);
             let os = opensim_reading(&python, dir.path(), &model, &tree, &poses);
@@ -299,17 +321,34 @@ fn human_h0914_paths_follow_opensims_human0914() {
         "human0914_reference.py: {}",
         String::from_utf8_lossy(&o.stderr)
     );
-    let model = builtin("human-h0914");
+    let text = std::fs::read_to_string(&csv).unwrap();
+    paths_follow(
+        "human-h0914",
+        &text,
+        &H0914_MUSCLES,
+        [H0914_ARM_TOL, H0914_LENGTH_SPREAD_TOL, H0914_LENGTH_MEAN_TOL],
+    );
+}
+
+/// Our model `name`'s paths against a table of its source's musculotendon lengths and moment
+/// arms as OpenSim computes them (the CSV of tools/models/human0914_reference.py or
+/// rajagopal2016_reference.py: the source's hip flexion, knee flexion and dorsiflexion in
+/// degrees, the length, the moment arms about hip_flexion_r, knee_angle_r (as minus the
+/// flexion) and ankle_angle_r), for `muscles` (ours, the table's name, the source's tendon
+/// slack length): every moment arm within `tol[0]` m, and every length the table's plus the
+/// constant the model's tendon takes, within a spread of `tol[1]` and a mean of `tol[2]` m.
+fn paths_follow(name: &str, text: &str, muscles: &[(&str, &str, f64)], tol: [f64; 3]) {
+    let [arm_tol, spread_tol, mean_tol] = tol;
+    let model = builtin(name);
     let tree = Tree::of(&model).unwrap();
     let index = |n: &str| tree.coordinates.iter().position(|c| c.name == n).unwrap();
     let (ia, ik, ih) = (index("ankle"), index("knee"), index("hip"));
-    let text = std::fs::read_to_string(&csv).unwrap();
     let mut diffs: std::collections::HashMap<&str, Vec<f64>> = Default::default();
     let (mut rows, mut worst_arm) = (0, 0.0f64);
     for line in text.lines().skip(1) {
         let f: Vec<&str> = line.split(',').collect();
         let x = |i: usize| f[i].parse::<f64>().unwrap();
-        let Some(&(ours, _, _)) = H0914_MUSCLES.iter().find(|m| m.1 == f[0]) else {
+        let Some(&(ours, _, _)) = muscles.iter().find(|m| m.1 == f[0]) else {
             panic!("OpenSim's table names an unknown muscle {}", f[0]);
         };
         // The source's hip flexion, knee flexion and dorsiflexion (deg) in our coordinates
@@ -325,8 +364,8 @@ fn human_h0914_paths_follow_opensims_human0914() {
             let r = m.moment_arms_m.iter().find(|(c, _)| c == coordinate).unwrap().1;
             let dr = (-r - x(col)).abs();
             assert!(
-                dr < H0914_ARM_TOL,
-                "{ours} about the {coordinate} at {:?} deg: {:.4} m, OpenSim {:.4} m",
+                dr < arm_tol,
+                "{name}: {ours} about the {coordinate} at {:?} deg: {:.4} m, OpenSim {:.4} m",
                 &f[2..5],
                 -r,
                 x(col)
@@ -336,21 +375,75 @@ fn human_h0914_paths_follow_opensims_human0914() {
         rows += 1;
     }
     assert!(rows > 300, "only {rows} rows from OpenSim");
-    for (ours, _, slack) in H0914_MUSCLES {
+    for &(ours, _, slack) in muscles {
         let d = &diffs[ours];
         let mean = d.iter().sum::<f64>() / d.len() as f64;
         let spread = d.iter().cloned().fold(f64::MIN, f64::max) - d.iter().cloned().fold(f64::MAX, f64::min);
         let m = model.muscles.iter().find(|m| m.name == ours).unwrap();
         let taken = m.params.slack_length - slack;
         assert!(
-            spread < H0914_LENGTH_SPREAD_TOL,
+            spread < spread_tol,
             "{ours}: length difference varies by {spread:.4} m"
         );
         assert!(
-            (mean - taken).abs() < H0914_LENGTH_MEAN_TOL,
+            (mean - taken).abs() < mean_tol,
             "{ours}: {mean:.4} m longer than OpenSim's on average, its tendon takes {taken:.4} m"
         );
         println!("{ours}: length {mean:+.4} m (spread {spread:.4} m), tendon +{taken:.4} m");
     }
-    println!("{rows} rows: largest moment-arm difference {worst_arm:.4} m (tolerance {H0914_ARM_TOL})");
+    println!("{rows} rows: largest moment-arm difference {worst_arm:.4} m (tolerance {arm_tol})");
+}
+
+/// The table of models/human-rajagopal.json's source, as OpenSim 4.6 computes it from the
+/// source's .osim (tools/models/rajagopal2016_reference.py, which says where to fetch it):
+/// the muscle groups' lengths and moment arms, and their members' parameters.
+const RAJAGOPAL_TABLE: &str = "docs/validation/rajagopal2016_paths.csv";
+const RAJAGOPAL_MEMBERS: &str = "docs/validation/rajagopal2016_paths.members.csv";
+/// Moment-arm tolerance of models/human-rajagopal.json against its source's table, m (the
+/// fit's largest error over the jumping range is VAS's 12.1 mm at 120 deg of knee flexion,
+/// where the source's patella raises it again; docs/validation/human_rajagopal_paths.csv).
+const RAJAGOPAL_ARM_TOL: f64 = 0.0125;
+
+/// models/human-rajagopal.json's paths against its source's table: every moment arm within
+/// RAJAGOPAL_ARM_TOL, every length the table's plus the constant the tendon takes (its slack
+/// length's excess over the group's force-weighted mean slack length). The table is OpenSim's
+/// (a file in the repository: the source's .osim is not); the export cross-check above holds
+/// the model itself against OpenSim.
+#[test]
+fn human_rajagopal_paths_follow_its_sources_table() {
+    let members = std::fs::read_to_string(repo().join(RAJAGOPAL_MEMBERS)).unwrap();
+    let header: Vec<&str> = members.lines().next().unwrap().split(',').collect();
+    let col = |n: &str| header.iter().position(|h| *h == n).unwrap();
+    let (cg, cm, cf, cs) = (
+        col("group"),
+        col("muscle"),
+        col("max_force_n"),
+        col("tendon_slack_length_m"),
+    );
+    // group -> (label "a+b+c", sum F, sum F L_slack)
+    let mut groups: Vec<(String, String, f64, f64)> = Vec::new();
+    for line in members.lines().skip(1) {
+        let f: Vec<&str> = line.split(',').collect();
+        let (fm, ls): (f64, f64) = (f[cf].parse().unwrap(), f[cs].parse().unwrap());
+        match groups.iter_mut().find(|g| g.0 == f[cg]) {
+            Some(g) => {
+                g.1 = format!("{}+{}", g.1, f[cm]);
+                g.2 += fm;
+                g.3 += fm * ls;
+            }
+            None => groups.push((f[cg].to_string(), f[cm].to_string(), fm, fm * ls)),
+        }
+    }
+    let muscles: Vec<(&str, &str, f64)> = groups
+        .iter()
+        .map(|(g, label, f, fl)| (g.as_str(), label.as_str(), fl / f))
+        .collect();
+    assert_eq!(muscles.len(), 8, "{muscles:?}");
+    let text = std::fs::read_to_string(repo().join(RAJAGOPAL_TABLE)).unwrap();
+    paths_follow(
+        "human-rajagopal",
+        &text,
+        &muscles,
+        [RAJAGOPAL_ARM_TOL, 0.02, 0.0005],
+    );
 }

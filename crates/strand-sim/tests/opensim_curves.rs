@@ -529,3 +529,90 @@ fn rigid_pennated_isometric_force_matches_opensim() {
         ours.len()
     );
 }
+
+/// A Millard muscle held isometric between two fixed bodies, activation 0 at rest, then
+/// excited fully: its tendon force over 0.2 s against OpenSim's forward simulation of the same
+/// muscle on a locked slider (its activation dynamics, damped fibre and compliant tendon),
+/// within 1% of F_max at the default time step. Cases: a vasti-like muscle near and on the
+/// descending limb, with Millard's default curves and with Rajagopal et al. 2016's active
+/// curve, and a soleus-like one (short pennated fibres on a long tendon).
+#[test]
+fn isometric_force_rise_matches_opensims_forward_simulation() {
+    let Some(python) = opensim_python() else { return };
+    let rajagopal = MillardCurvesSpec {
+        min_norm_active_fiber_length: Some(0.25),
+        transition_norm_fiber_length: Some(0.77),
+        max_norm_active_fiber_length: Some(1.9),
+        shallow_ascending_slope: Some(0.75),
+        ..Default::default()
+    };
+    // (F_max, L_opt, L_slack, pennation, musculotendon length, shape)
+    let cases = [
+        (9594.0, 0.0986, 0.2114, 0.2678, 0.3088, None),
+        (9594.0, 0.0986, 0.2114, 0.2678, 0.3300, None),
+        (9594.0, 0.0986, 0.2114, 0.2678, 0.3300, Some(rajagopal.clone())),
+        (6195.0, 0.044, 0.2768, 0.3814, 0.3230, Some(rajagopal)),
+    ];
+    let times: Vec<f64> = (0..=40).map(|k| 0.005 * k as f64).collect();
+    let (tau_act, tau_deact, e0) = (0.01, 0.04, 0.049);
+    let q = json!({ "isometric_rise": cases.iter().map(|(f, lo, ls, pen, l, shape)| {
+        let mut c = json!({
+            "max_force": f, "optimal_length": lo, "slack_length": ls, "pennation": pen,
+            "mtu_length": l, "tendon_strain": e0, "tau_act": tau_act, "tau_deact": tau_deact,
+            "times": times,
+        });
+        if let Some(s) = shape {
+            c["shape"] = serde_json::to_value(s.shape()).unwrap();
+        }
+        c
+    }).collect::<Vec<_>>() });
+    let r = &reference(&python, &q)["isometric_rise"];
+    for (k, (f, lo, ls, pen, l, shape)) in cases.iter().enumerate() {
+        let mut muscle = json!({
+            "name": "m", "max_force": f, "optimal_length": lo, "slack_length": ls,
+            "pennation": pen, "tendon_strain": e0, "curves": "millard2012",
+            "activation_dynamics": { "tau_act": tau_act, "tau_deact": tau_deact },
+            "nodes": [{ "body": "a", "point": [0.0, 0.0] }, { "body": "b", "point": [0.0, 0.0] }],
+        });
+        if let Some(s) = shape {
+            muscle["millard_curves"] = serde_json::to_value(s).unwrap();
+        }
+        let spec = json!({
+            "name": "isometric", "gravity": [0.0, 0.0],
+            "bodies": [
+                { "name": "a", "mass": 1.0, "inertia": 0.01, "size": [0.1, 0.1], "position": [0.0, 0.0], "fixed": true },
+                { "name": "b", "mass": 1.0, "inertia": 0.01, "size": [0.1, 0.1], "position": [l, 0.0], "fixed": true },
+            ],
+            "muscles": [muscle],
+        });
+        let model =
+            std::sync::Arc::new(strand_sim::Model::from_spec(serde_json::from_value(spec).unwrap()).unwrap());
+        let p = model.muscles[0].params;
+        let steps = (0.005 / model.timestep).round() as usize;
+        let theirs = numbers(&r[k]["tendon_force"]);
+        let mut sim = strand_sim::Simulator::new(model.clone());
+        let mut worst = 0.0f64;
+        for (i, (&t, &ft)) in times.iter().zip(&theirs).enumerate() {
+            if i > 0 {
+                for _ in 0..steps {
+                    sim.step(&[1.0]).unwrap();
+                }
+            }
+            let fibre = sim.state().fibre_length[0];
+            let ours = f * p.tendon_force_with_slope(p.tendon_strain_at(*l, fibre)).0;
+            let d = (ours - ft).abs() / f;
+            assert!(
+                d <= 0.01,
+                "case {k} at {t:.3} s: tendon force {ours:.1} N, OpenSim {ft:.1} N ({:.2}% of F_max)",
+                100.0 * d
+            );
+            worst = worst.max(d);
+        }
+        eprintln!(
+            "isometric rise case {k}: OpenSim's force at 0.02 / 0.2 s {:.3} / {:.3} F_max; largest difference {:.2}% of F_max",
+            theirs[4] / f,
+            theirs[40] / f,
+            100.0 * worst
+        );
+    }
+}

@@ -133,17 +133,17 @@ fn shaped_millard_curves_match_opensim() {
         ..Default::default()
     };
     let vaslat = MillardCurvesSpec {
-        strain_at_zero_force: Some(0.19347456227435711),
-        strain_at_one_norm_force: Some(0.71113501672319734),
+        strain_at_zero_force: Some(0.193_474_562_274_357),
+        strain_at_one_norm_force: Some(0.711_135_016_723_197),
         stiffness_at_low_force: Some(0.2),
-        stiffness_at_one_norm_force: Some(3.8635363833797691),
+        stiffness_at_one_norm_force: Some(3.863_536_383_379_769),
         curviness: Some(0.75),
         ..rajagopal_active.clone()
     };
     let soleus = MillardCurvesSpec {
-        strain_at_zero_force: Some(0.040164445253196415),
-        strain_at_one_norm_force: Some(0.76595209754141225),
-        stiffness_at_one_norm_force: Some(2.7556269298527343),
+        strain_at_zero_force: Some(0.040_164_445_253_196),
+        strain_at_one_norm_force: Some(0.765_952_097_541_412),
+        stiffness_at_one_norm_force: Some(2.755_626_929_852_734),
         ..rajagopal_active.clone()
     };
     let active = grid(0.2, 2.0, 361);

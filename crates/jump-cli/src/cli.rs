@@ -133,6 +133,11 @@ pub struct OptimizeFlags {
     /// Weight of the mean activation in the objective [default: 0.05].
     #[arg(long)]
     pub w_activation: Option<f64>,
+    /// Two-legged models: share every knot between the muscles NAME_r and NAME_l (one knot
+    /// vector per pair, so both sides get the same excitation; a muscle without its partner
+    /// keeps its own); refused for a model with no such pair.
+    #[arg(long)]
+    pub symmetric: bool,
     /// No progress; stdout holds the run folder's path alone, on one line.
     #[arg(long, conflicts_with = "json")]
     pub quiet: bool,
@@ -197,6 +202,11 @@ pub struct SimulateArgs {
     /// Touchdowns that end the rollout (with --params; --from uses the run's).
     #[arg(long, value_parser = clap::value_parser!(u64).range(1..=100), conflicts_with = "from")]
     pub landings: Option<u64>,
+    /// Knots shared between NAME_r and NAME_l, as `jump optimize --symmetric` (with --params:
+    /// the file may then give one muscle of a pair for both; a run's result.json and --from
+    /// use the run's).
+    #[arg(long, conflicts_with = "from")]
+    pub symmetric: bool,
     /// The model starts in the air on purpose (a drop jump): as if its file said
     /// `"starts_airborne": true`.
     #[arg(long, conflicts_with = "from")]

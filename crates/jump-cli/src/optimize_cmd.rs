@@ -135,6 +135,7 @@ pub fn fixed_on_resume(flags: &OptimizeFlags) -> Vec<&'static str> {
         restart_growth,
         run_generations,
         w_activation,
+        symmetric,
         quiet: _,
         json: _,
     } = flags;
@@ -155,6 +156,7 @@ pub fn fixed_on_resume(flags: &OptimizeFlags) -> Vec<&'static str> {
         ("--restart-growth", restart_growth.is_some()),
         ("--run-generations", run_generations.is_some()),
         ("--w-activation", w_activation.is_some()),
+        ("--symmetric", *symmetric),
     ]
     .into_iter()
     .filter_map(|(name, given)| given.then_some(name))
@@ -177,9 +179,12 @@ fn resume(dir: &Path, flags: &OptimizeFlags, stop: &StopRequest) -> Result<Optio
             .into());
         }
     }
+    // --symmetric may be repeated for a symmetric run (a run without it cannot take it).
+    let symmetric_run =
+        flags.symmetric && read_run_json(dir).is_ok_and(|(manifest, _)| manifest.settings.jump.symmetric);
     let fixed: Vec<&str> = fixed_on_resume(flags)
         .into_iter()
-        .filter(|f| *f != "--objective")
+        .filter(|f| *f != "--objective" && !(*f == "--symmetric" && symmetric_run))
         .collect();
     if !fixed.is_empty() {
         return Err(Error::Input(format!(
@@ -350,6 +355,20 @@ pub fn execute(
             out: out.display().to_string(),
         }
         .emit();
+    }
+    let sharing = problem.sharing();
+    if sharing.shares() && matches!(mode, Mode::Lines | Mode::Bar) {
+        let pairs: Vec<String> = (0..sharing.n_controls())
+            .filter(|&c| sharing.muscles_of(c).len() > 1)
+            .map(|c| sharing.control_name(c))
+            .collect();
+        errln!(
+            "symmetric knots: {} share their knots ({}): {} parameters searched instead of {}",
+            count(pairs.len(), "muscle pair"),
+            pairs.join(", "),
+            problem.dim(),
+            sharing.n_muscles() * settings.jump.knots
+        );
     }
     let mut progress = Progress::new(mode, c.max_generations, &label);
     let command: Vec<String> = std::env::args().collect();

@@ -51,6 +51,7 @@ pub fn request(flags: &OptimizeFlags) -> anyhow::Result<SettingsRequest> {
         w_activation: flags.w_activation,
         unbounded: flags.unbounded,
         knot_bounds: flags.knot_bounds.as_deref().map(parse_bounds).transpose()?,
+        symmetric: flags.symmetric,
     })
 }
 

@@ -8,8 +8,8 @@ use crate::{builtin, Error};
 use anyhow::Result;
 use jump_opt::rollout::Objective;
 use jump_report::files::RESULT_JSON;
-pub use jump_report::run_folder::{from_run, from_run_failure, read_params, run_of_params, ResultOfRun};
-use jump_report::run_folder::{make_problem, write_json};
+pub use jump_report::run_folder::{from_run, from_run_failure, read_params_with, run_of_params, ResultOfRun};
+use jump_report::run_folder::{make_problem, search_params, write_json};
 use jump_report::trajectory::{self, Trajectory};
 use jump_report::ResultJson;
 use std::sync::Arc;
@@ -24,13 +24,13 @@ pub fn run(args: SimulateArgs) -> Result<()> {
         )
         .into());
     }
-    let (model, settings, params) = match &args.from {
+    let (model, settings, knots, origin) = match &args.from {
         Some(dir) => {
             let run = match &args.failure {
                 Some(kind) => from_run_failure(dir, kind)?,
                 None => from_run(dir)?,
             };
-            (run.model, run.settings, run.params)
+            (run.model, run.settings, run.knots, dir.join(RESULT_JSON))
         }
         None => {
             let name = args
@@ -45,7 +45,7 @@ pub fn run(args: SimulateArgs) -> Result<()> {
                 .params
                 .as_deref()
                 .ok_or_else(|| Error::Input("give --params FILE or --from RUN_DIR".into()))?;
-            let by_muscle = read_params(path, &loaded.model)?;
+            let by_muscle = read_params_with(path, &loaded.model, args.symmetric)?;
             let of_run = run_of_params(path)?;
             if let ResultOfRun::Run { dir, manifest, model } = of_run {
                 return replay_result_of_run(
@@ -104,6 +104,7 @@ pub fn run(args: SimulateArgs) -> Result<()> {
                 restart_growth: None,
                 run_generations: None,
                 w_activation: None,
+                symmetric: args.symmetric,
                 quiet: true,
                 json: false,
             };
@@ -114,10 +115,10 @@ pub fn run(args: SimulateArgs) -> Result<()> {
                 .iter()
                 .flat_map(|m| by_muscle[&m.name].iter().copied())
                 .collect();
-            (Arc::new(loaded.model), settings, params)
+            (Arc::new(loaded.model), settings, params, path.to_path_buf())
         }
     };
-    write_replay(&args, model, settings, params)
+    write_replay(&args, model, settings, knots, &origin)
 }
 
 /// `jump simulate MODEL --params RUN/result.json`: the run's settings and model, MODEL checked
@@ -150,6 +151,7 @@ fn replay_result_of_run(
         ("--measure", args.measure.is_some()),
         ("--duration", args.duration.is_some()),
         ("--landings", args.landings.is_some()),
+        ("--symmetric", args.symmetric && !manifest.settings.jump.symmetric),
     ]
     .into_iter()
     .filter_map(|(f, g)| g.then_some(f))
@@ -170,17 +172,22 @@ fn replay_result_of_run(
         .iter()
         .flat_map(|m| by_muscle[&m.name].iter().copied())
         .collect();
-    write_replay(args, Arc::new(model), manifest.settings, params)
+    write_replay(args, Arc::new(model), manifest.settings, params, path)
 }
 
-/// Replay `params` in `model` with `settings` into the output folder and print the figures.
+/// Replay every muscle's knots `knots` (muscle-major, read from `origin`) in `model` with
+/// `settings` into the output folder and print the figures. With `symmetric` the rollout is
+/// that of the search vector of the knots (a pair's shared knots once), which is the same
+/// rollout bit for bit: both muscles of a pair get the same spline either way.
 fn write_replay(
     args: &SimulateArgs,
     model: Arc<strand_sim::Model>,
     settings: RunSettings,
-    params: Vec<f64>,
+    knots: Vec<f64>,
+    origin: &std::path::Path,
 ) -> Result<()> {
     let problem = make_problem(&model, &settings)?;
+    let params = search_params(&model, &settings, &knots, origin)?;
     let out = prepare_out(
         args.out.as_deref(),
         args.force,
@@ -198,7 +205,7 @@ fn write_replay(
         Objective::Distance => format!("{}: {}", model.name(), trajectory::score_caption(r)),
     };
     trajectory::write_motion_files(&out, &model, &rec, &title)?;
-    let result = ResultJson::from_trajectory(&model, &settings, &params, &rec);
+    let result = ResultJson::from_trajectory(&model, &settings, &knots, &rec);
     write_json(&out.join(RESULT_JSON), &result)?;
     outln!("output folder: {}", out.display())?;
     if settings.jump.objective == Objective::Distance {

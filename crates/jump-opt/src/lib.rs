@@ -1,6 +1,7 @@
 //! # jump-opt
 //!
-//! Learning to jump with muscles: per-muscle natural-spline excitations ([`spline`]), the jump
+//! Learning to jump with muscles: per-muscle natural-spline excitations ([`spline`]; a
+//! two-legged model's sides may share their knots, [`symmetry`]), the jump
 //! rollout and its objective ([`rollout`]: the height, or the standing long jump's distance of
 //! [`distance`]) through an explicit phase machine ([`phase`]; how a rollout ends: [`outcome`]), a reproducible,
 //! resumable CMA-ES driver evaluating each generation in parallel ([`cmaes_driver`]) with a
@@ -43,3 +44,4 @@ pub mod phase;
 pub mod rollout;
 pub mod spline;
 pub mod step_check;
+pub mod symmetry;

@@ -7,6 +7,7 @@ use crate::distance::{self, FootPoints, Landing};
 pub use crate::outcome::{stop_reason, FailureKind, RolloutStopReason};
 use crate::phase::{Observation, PhaseMachine};
 use crate::spline::{Controls, ControlsError};
+use crate::symmetry::{KnotSharing, SharingError};
 use serde::{Deserialize, Serialize};
 use std::sync::{Arc, Mutex};
 use strand_sim::{observe, step, Model, State, Workspace};
@@ -94,6 +95,12 @@ pub struct JumpSettings {
     pub fall_penalty: f64,
     /// Objective of a failed rollout (diverged, solver failure). Default 10.
     pub failure_penalty: f64,
+    /// Share every knot between the muscles `NAME_r` and `NAME_l` of a two-legged model
+    /// ([`crate::symmetry`], `--symmetric`): the search holds one knot vector per pair (and one
+    /// per muscle without a partner), and both muscles of a pair get the same excitation.
+    /// Default false (left out of run.json when false).
+    #[serde(skip_serializing_if = "std::ops::Not::not")]
+    pub symmetric: bool,
 }
 
 impl Default for JumpSettings {
@@ -109,6 +116,7 @@ impl Default for JumpSettings {
             landings: 1,
             fall_penalty: 1.0,
             failure_penalty: 10.0,
+            symmetric: false,
         }
     }
 }
@@ -242,6 +250,22 @@ pub enum JumpError {
     /// Parameters of the wrong shape.
     #[error(transparent)]
     Controls(#[from] ControlsError),
+    /// Symmetric knots asked of a model without a muscle pair `NAME_r` + `NAME_l`.
+    #[error(
+        "model \"{model}\" has no muscle pair NAME_r + NAME_l to share knots between (symmetric \
+         knots, --symmetric); its muscles: {muscles}; name a pair of muscles NAME_r and NAME_l \
+         (a two-legged model, e.g. imported from OpenSim), or optimise without --symmetric"
+    )]
+    NoPairs {
+        /// Model name.
+        model: String,
+        /// Its muscles, comma-separated.
+        muscles: String,
+    },
+    /// A vector that does not fit the knot sharing (its length, or a pair given two sets of
+    /// knots).
+    #[error(transparent)]
+    Sharing(#[from] SharingError),
     /// The model could not be rebuilt at another time step (the half-step check).
     #[error("the model at time step {h} s: {detail}")]
     Timestep {
@@ -273,6 +297,8 @@ pub struct JumpProblem {
     /// one of them touches it, the model has not taken off.
     ground_bodies: Vec<usize>,
     initial_com_y: f64,
+    /// Which knot vector of the search drives each muscle.
+    sharing: KnotSharing,
     pool: Mutex<Vec<Workspace>>,
 }
 
@@ -344,6 +370,19 @@ impl JumpProblem {
                 "use 1 (stop at the first landing) or more (allow hops)",
             );
         }
+        let names: Vec<&str> = model.muscles.iter().map(|m| m.name.as_str()).collect();
+        let sharing = if s.symmetric {
+            let sharing = KnotSharing::symmetric(&names);
+            if !sharing.shares() {
+                return Err(JumpError::NoPairs {
+                    model: name,
+                    muscles: names.join(", "),
+                });
+            }
+            sharing
+        } else {
+            KnotSharing::per_muscle(&names)
+        };
         let initial = model.initial_state();
         let (mut fall_bodies, mut ground_bodies) = (Vec::new(), Vec::new());
         for b in 0..model.bodies.len() {
@@ -372,6 +411,7 @@ impl JumpProblem {
             fall_bodies,
             ground_bodies,
             initial_com_y,
+            sharing,
             pool: Mutex::new(Vec::new()),
         })
     }
@@ -391,15 +431,54 @@ impl JumpProblem {
         self.measure
     }
 
-    /// Number of parameters: muscles x knots.
+    /// Number of parameters of the search: knot vectors x knots, the knot vectors one per
+    /// muscle, or with [`JumpSettings::symmetric`] one per pair `NAME_r` + `NAME_l` and one per
+    /// muscle without a partner.
     pub fn dim(&self) -> usize {
-        self.model.muscles.len() * self.settings.knots
+        self.sharing.n_controls() * self.settings.knots
     }
 
-    /// Turn a parameter vector into controls.
+    /// Which knot vector of the search drives each muscle ([`crate::symmetry`]).
+    pub fn sharing(&self) -> &KnotSharing {
+        &self.sharing
+    }
+
+    /// Every muscle's knots (muscle-major) of the search vector `params` (the identity without
+    /// [`JumpSettings::symmetric`]; with it, each muscle of a pair gets a copy of the pair's).
+    pub fn muscle_knots(&self, params: &[f64]) -> Result<Vec<f64>, JumpError> {
+        Ok(self.sharing.expand(params, self.settings.knots)?)
+    }
+
+    /// The search vector of every muscle's knots `knots` (muscle-major): the inverse of
+    /// [`JumpProblem::muscle_knots`]; with [`JumpSettings::symmetric`], a pair given two
+    /// different sets of knots is refused.
+    pub fn search_params(&self, knots: &[f64]) -> Result<Vec<f64>, JumpError> {
+        Ok(self.sharing.reduce(knots, self.settings.knots)?)
+    }
+
+    /// Turn a parameter vector of the search into controls: every muscle's spline (with
+    /// [`JumpSettings::symmetric`], both muscles of a pair get the same knots, so the same
+    /// spline bit for bit).
     pub fn controls(&self, params: &[f64]) -> Result<Controls, ControlsError> {
+        let expanded;
+        let knots = if self.sharing.shares() {
+            // `expand` fails on the length alone.
+            let k = self.settings.knots;
+            expanded = self
+                .sharing
+                .expand(params, k)
+                .map_err(|_| ControlsError::WrongSharedLength {
+                    expected: self.dim(),
+                    got: params.len(),
+                    controls: self.sharing.n_controls(),
+                    knots: k,
+                })?;
+            expanded.as_slice()
+        } else {
+            params
+        };
         Controls::from_params(
-            params,
+            knots,
             self.model.muscles.len(),
             self.settings.knots,
             self.settings.duration,

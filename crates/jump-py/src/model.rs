@@ -263,15 +263,20 @@ pub struct Simulation {
 }
 
 impl Simulation {
-    /// Record the rollout of `params` in `problem` (the GIL released meanwhile).
+    /// Record the rollout of every muscle's knots `params` (muscle-major) in `problem` (the GIL
+    /// released meanwhile); with `symmetric`, as the search vector of one knot vector per pair
+    /// (a pair given two different sets of knots raises `SimulationError`).
     pub fn record(
         py: Python<'_>,
         problem: JumpProblem,
         settings: RunSettings,
         params: Vec<f64>,
     ) -> PyResult<Simulation> {
+        let x = problem
+            .search_params(&params)
+            .map_err(|e| raise(Kind::Simulation, crate::errors::message(&e)))?;
         let (trajectory, params) = py
-            .detach(|| Trajectory::record(&problem, &params).map(|t| (t, params)))
+            .detach(|| Trajectory::record(&problem, &x).map(|t| (t, params)))
             .map_err(of(Kind::Simulation))?;
         let model = problem.model().clone();
         let result = ResultJson::from_trajectory(&model, &settings, &params, &trajectory);

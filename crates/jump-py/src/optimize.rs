@@ -108,7 +108,7 @@ impl Drop for Cleanup {
 /// Optimise `model`'s jump with CMA-ES: the same optimisation as `jump optimize` (the same
 /// settings give the same bits), into the run folder `out` when given.
 #[pyfunction]
-#[pyo3(signature = (model, generations=None, population=None, seed=None, threads=None, out=None, callback=None, *, force=false, objective=None, measure=None, sigma=None, knots=None, duration=None, initial_mean=None, landings=None, restarts=None, restart_growth=None, run_generations=None, w_activation=None, unbounded=false, knot_bounds=None))]
+#[pyo3(signature = (model, generations=None, population=None, seed=None, threads=None, out=None, callback=None, *, force=false, objective=None, measure=None, sigma=None, knots=None, duration=None, initial_mean=None, landings=None, restarts=None, restart_growth=None, run_generations=None, w_activation=None, unbounded=false, knot_bounds=None, symmetric=false))]
 #[allow(clippy::too_many_arguments)]
 pub fn optimize(
     py: Python<'_>,
@@ -133,6 +133,7 @@ pub fn optimize(
     w_activation: Option<f64>,
     unbounded: bool,
     knot_bounds: Option<(f64, f64)>,
+    symmetric: bool,
 ) -> PyResult<OptimizeResult> {
     let initial_mean = match initial_mean {
         None => None,
@@ -157,6 +158,7 @@ pub fn optimize(
         w_activation,
         unbounded,
         knot_bounds: knot_bounds.map(|(lower, upper)| jump_opt::cmaes_driver::Bounds { lower, upper }),
+        symmetric,
     };
     let resolved = RunSettings::resolve(&request, &model.model).map_err(of(Kind::Optimize))?;
     for w in &resolved.warnings {
@@ -291,7 +293,8 @@ impl OptimizeResult {
         self.result.objective
     }
 
-    /// Its knot values: `(len(model.muscles), knots)`.
+    /// Its knot values: `(len(model.muscles), knots)`, every muscle's (with `symmetric=True` the
+    /// two rows of a pair `NAME_r`, `NAME_l` are equal).
     #[getter]
     fn params<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
         knots(py, &self.params, self.model.muscles.len())

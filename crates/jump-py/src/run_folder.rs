@@ -75,11 +75,12 @@ impl RunFolder {
         to_python(py, &result)
     }
 
-    /// The best knot values: `(len(model.muscles), knots)`.
+    /// The best knot values: `(len(model.muscles), knots)`, every muscle's (result.json's
+    /// `best_params`; a symmetric run's pairs have equal rows).
     #[getter]
     fn params<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
         let run = from_run(&self.dir).map_err(of(Kind::RunFolder))?;
-        Ok(knots(py, &run.params, run.model.muscles.len()))
+        Ok(knots(py, &run.knots, run.model.muscles.len()))
     }
 
     /// journal.jsonl: one dict per generation (`generation`, `restart`, `fitness` in sample
@@ -101,7 +102,7 @@ impl RunFolder {
     fn trajectory(&self, py: Python<'_>) -> PyResult<Simulation> {
         let run = from_run(&self.dir).map_err(of(Kind::RunFolder))?;
         let problem = make_problem(&run.model, &run.settings).map_err(of(Kind::RunFolder))?;
-        Simulation::record(py, problem, run.settings, run.params)
+        Simulation::record(py, problem, run.settings, run.knots)
     }
 
     /// trajectory.csv as a pandas DataFrame (pandas must be installed), one column per field

@@ -487,11 +487,17 @@ fn time_steps_ms(list: &str) -> Result<Vec<f64>, std::num::ParseFloatError> {
 }
 
 /// The model copy and jump settings of the run folder `run` (its run.json) and its best
-/// parameters (its result.json), checked against the model.
+/// parameters (its result.json), checked against the model: every muscle's knots, with the
+/// settings' `symmetric` off (a symmetric run's pairs then get their shared knots each, the
+/// same rollout bit for bit).
 fn run_params(run: &str) -> Res<(Model, JumpSettings, Vec<f64>)> {
     let replay = jump_report::run_folder::from_run(std::path::Path::new(run))?;
     let model = Arc::unwrap_or_clone(replay.model);
-    Ok((model, replay.settings.jump, replay.params))
+    let settings = JumpSettings {
+        symmetric: false,
+        ..replay.settings.jump
+    };
+    Ok((model, settings, replay.knots))
 }
 
 fn convergence(run: &str, t_max: Option<f64>) -> Res<()> {

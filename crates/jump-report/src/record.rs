@@ -72,9 +72,12 @@ pub fn optimize_into(
     let c = &settings.cmaes;
     let label = settings.label(model.name());
     let started = std::time::Instant::now();
-    let x0 = settings
-        .initial_mean
-        .vector(model.muscles.len(), settings.jump.knots, settings.jump.duration);
+    // One knot vector per control: a muscle, or with `symmetric` a pair sharing its knots.
+    let x0 = settings.initial_mean.vector(
+        problem.sharing().n_controls(),
+        settings.jump.knots,
+        settings.jump.duration,
+    );
     let journal_path = journal.path().to_path_buf();
     let optimizer = Optimizer::new(problem, &x0)
         .settings(c.clone())
@@ -206,8 +209,10 @@ pub fn optimize_into(
     write_json(&out.join(RUN_JSON), &*manifest)?;
     let failures: Vec<FailureJson> = jump_opt::failure::classify(problem, &result.failed, c.threads)
         .iter()
-        .map(|f| FailureJson::of_class(f, &model, settings.jump.knots))
+        .map(|f| FailureJson::of_class(f, problem))
         .collect();
+    // result.json's `best_params` hold every muscle's knots (a pair's shared ones twice).
+    let best_knots = problem.muscle_knots(best_x)?;
     let result_json = ResultJson {
         threads: c.threads,
         objective: best_fitness,
@@ -231,7 +236,7 @@ pub fn optimize_into(
             })
             .collect(),
         step_check: Some(step_check),
-        ..ResultJson::from_trajectory(&model, settings, best_x, &rec)
+        ..ResultJson::from_trajectory(&model, settings, &best_knots, &rec)
     };
     write_json(&out.join(RESULT_JSON), &result_json)?;
     outcome.session_wall_time_s = wall;

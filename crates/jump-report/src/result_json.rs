@@ -2,7 +2,7 @@
 
 use crate::trajectory::{onsets, params_by_muscle, Trajectory};
 use jump_opt::failure::FailureClass;
-use jump_opt::rollout::{Objective, RolloutReport};
+use jump_opt::rollout::{JumpProblem, Objective, RolloutReport};
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 use strand_sim::Model;
@@ -138,7 +138,8 @@ pub struct ResultJson {
     pub interrupted_by: Option<String>,
     /// Per-generation figures.
     pub generations: Vec<ResultGeneration>,
-    /// Best parameters: knot values per muscle.
+    /// Best parameters: knot values per muscle, every muscle's (with `symmetric`, a pair's two
+    /// muscles list the same shared knots), the format of `jump simulate --params`.
     pub best_params: BTreeMap<String, Vec<f64>>,
     /// First time each muscle's activation exceeds 0.5, s.
     pub onsets_s: BTreeMap<String, Option<f64>>,
@@ -166,7 +167,8 @@ pub struct FailureJson {
     pub detail: String,
     /// What usually causes it and what to try.
     pub hint: String,
-    /// That evaluation's knot values per muscle (the format of `jump simulate --params`), which
+    /// That evaluation's knot values per muscle (the format of `jump simulate --params`; with
+    /// `symmetric`, a pair's shared knots under both its names), which
     /// `jump simulate --from RUN_DIR --failure KIND` replays; null for `jump simulate`.
     #[serde(default)]
     pub params: Option<BTreeMap<String, Vec<f64>>>,
@@ -174,8 +176,9 @@ pub struct FailureJson {
 
 impl FailureJson {
     /// The entry of a class of failures found by [`jump_opt::failure::classify`] in a run of
-    /// `model` with `knots` knots per muscle.
-    pub fn of_class(c: &FailureClass, model: &Model, knots: usize) -> Self {
+    /// `problem` (its sample expanded to every muscle's knots).
+    pub fn of_class(c: &FailureClass, problem: &JumpProblem) -> Self {
+        let (model, knots) = (problem.model(), problem.settings().knots);
         FailureJson {
             kind: c.kind.name().to_string(),
             count: c.count,
@@ -183,7 +186,10 @@ impl FailureJson {
             sample: Some(c.sample + 1),
             detail: c.detail.clone(),
             hint: c.kind.hint().to_string(),
-            params: (c.x.len() == knots * model.muscles.len()).then(|| params_by_muscle(model, knots, &c.x)),
+            params: problem
+                .muscle_knots(&c.x)
+                .ok()
+                .map(|x| params_by_muscle(model, knots, &x)),
         }
     }
 
@@ -314,6 +320,8 @@ impl ResultJson {
 
     /// The `result.json` of one replayed rollout `rec` of `params` under `settings`, as `jump
     /// simulate` writes it: one evaluation on one thread, no generations, no wall time.
+    /// `params` are every muscle's knots, muscle-major (a problem's search vector expanded by
+    /// [`JumpProblem::muscle_knots`]), as `best_params` writes them.
     /// `jump optimize` overrides the optimiser's fields (threads, objective, evaluations,
     /// failures, wall time, generations).
     pub fn from_trajectory(

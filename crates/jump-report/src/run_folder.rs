@@ -8,6 +8,7 @@ use crate::json_input;
 use crate::{Error, Result, ResultJson, RunJson, RunSettings};
 use jump_opt::journal::{JournalContents, JournalError, JournalWriter};
 use jump_opt::rollout::JumpProblem;
+use jump_opt::symmetry::KnotSharing;
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
@@ -121,8 +122,12 @@ pub struct RunReplay {
     pub model: Arc<Model>,
     /// The run's settings (from run.json).
     pub settings: RunSettings,
-    /// The best parameters (result.json's `best_params`), muscle-major.
+    /// The best parameters as the run's problem searches them (what
+    /// [`JumpProblem::rollout`] takes): result.json's `best_params` muscle-major, or with
+    /// `symmetric` one knot vector per pair `NAME_r` + `NAME_l` ([`jump_opt::symmetry`]).
     pub params: Vec<f64>,
+    /// Every muscle's knots (result.json's `best_params`), muscle-major: `params` expanded.
+    pub knots: Vec<f64>,
     /// Whether result.json is that of an interrupted run (its best so far).
     pub interrupted: bool,
 }
@@ -183,18 +188,35 @@ fn replay_of(
     path: &Path,
     interrupted: bool,
 ) -> Result<RunReplay> {
-    let by_muscle = check_params(map, &model, path)?;
-    let params = model
+    let by_muscle = check_params(map, &model, path, false)?;
+    let knots: Vec<f64> = model
         .muscles
         .iter()
         .flat_map(|m| by_muscle[&m.name].iter().copied())
         .collect();
+    let params = search_params(&model, &manifest.settings, &knots, path)?;
     Ok(RunReplay {
         model: Arc::new(model),
         settings: manifest.settings,
         params,
+        knots,
         interrupted,
     })
+}
+
+/// The search vector of `knots` (every muscle's, muscle-major, read from `path`) in a run of
+/// `model` under `settings`: the knots themselves, or with `symmetric` one knot vector per
+/// pair `NAME_r` + `NAME_l` (a pair given two different sets of knots is [`Error::Input`]).
+pub fn search_params(model: &Model, settings: &RunSettings, knots: &[f64], path: &Path) -> Result<Vec<f64>> {
+    let names: Vec<&str> = model.muscles.iter().map(|m| m.name.as_str()).collect();
+    let sharing = if settings.jump.symmetric {
+        KnotSharing::symmetric(&names)
+    } else {
+        KnotSharing::per_muscle(&names)
+    };
+    sharing
+        .reduce(knots, settings.jump.knots)
+        .map_err(|e| Error::Input(format!("{}: {e}", path.display())))
 }
 
 /// result.json's `failures`, to replay one.
@@ -283,31 +305,64 @@ pub enum ResultOfRun {
     },
 }
 
-fn read_params_from_result(path: &Path, model: &Model) -> Result<BTreeMap<String, Vec<f64>>> {
-    check_params(read_result::<BestParams>(path)?.best_params, model, path)
+fn read_params_from_result(
+    path: &Path,
+    model: &Model,
+    symmetric: bool,
+) -> Result<BTreeMap<String, Vec<f64>>> {
+    check_params(
+        read_result::<BestParams>(path)?.best_params,
+        model,
+        path,
+        symmetric,
+    )
 }
 
 /// Read a params file `{"<MUSCLE>": [knots...]}`, or a `result.json` (its `best_params`), and
-/// check it against the model.
+/// check it against the model: every muscle's knots.
 pub fn read_params(path: &Path, model: &Model) -> Result<BTreeMap<String, Vec<f64>>> {
+    read_params_with(path, model, false)
+}
+
+/// [`read_params`], and with `symmetric` (`jump simulate --symmetric`) a muscle of a pair
+/// `NAME_r` + `NAME_l` may be left out: it gets its partner's knots (both given must be the
+/// same, which [`search_params`] checks).
+pub fn read_params_with(path: &Path, model: &Model, symmetric: bool) -> Result<BTreeMap<String, Vec<f64>>> {
     let text = json_input::read_text(path, "params file", "check the path")?;
     let is_result = serde_json::from_str::<serde_json::Value>(&text)
         .ok()
         .is_some_and(|v| v.get("best_params").is_some());
     if is_result {
-        return read_params_from_result(path, model);
+        return read_params_from_result(path, model, symmetric);
     }
     let map: BTreeMap<String, Vec<f64>> =
         json_input::parse(path, &text, Some("{\"<MUSCLE>\": [knot values], ...}"))?;
-    check_params(map, model, path)
+    check_params(map, model, path, symmetric)
 }
 
+/// `map` checked against `model`'s muscles; with `symmetric`, a pair's muscle left out gets its
+/// partner's knots first.
 fn check_params(
-    map: BTreeMap<String, Vec<f64>>,
+    mut map: BTreeMap<String, Vec<f64>>,
     model: &Model,
     path: &Path,
+    symmetric: bool,
 ) -> Result<BTreeMap<String, Vec<f64>>> {
     let names: Vec<&str> = model.muscles.iter().map(|m| m.name.as_str()).collect();
+    if symmetric {
+        for (a, b) in KnotSharing::symmetric(&names).pairs() {
+            let (a, b) = (names[a], names[b]);
+            match (map.get(a).cloned(), map.get(b).cloned()) {
+                (Some(v), None) => {
+                    map.insert(b.to_string(), v);
+                }
+                (None, Some(v)) => {
+                    map.insert(a.to_string(), v);
+                }
+                _ => {}
+            }
+        }
+    }
     for k in map.keys() {
         if !names.contains(&k.as_str()) {
             return Err(Error::Input(format!(
@@ -321,8 +376,21 @@ fn check_params(
     let mut knots = None;
     for n in &names {
         let Some(v) = map.get(*n) else {
+            let sharing = KnotSharing::symmetric(&names);
+            let m = names.iter().position(|x| x == n).unwrap_or(0);
+            let partner = sharing
+                .muscles_of(sharing.control_of(m))
+                .iter()
+                .map(|&p| names[p])
+                .find(|p| p != n && map.contains_key(*p));
+            let hint = match partner {
+                Some(p) if !symmetric => {
+                    format!(" (its partner \"{p}\" has knots: give --symmetric for the pair to share them)")
+                }
+                _ => String::new(),
+            };
             return Err(Error::Input(format!(
-                "{}: no knot values for muscle \"{n}\"",
+                "{}: no knot values for muscle \"{n}\"{hint}",
                 path.display()
             )));
         };

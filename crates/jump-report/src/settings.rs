@@ -118,6 +118,9 @@ pub struct SettingsRequest {
     pub unbounded: bool,
     /// Search every knot in these bounds instead of [0, 1] (`--knot-bounds LO,HI`).
     pub knot_bounds: Option<jump_opt::cmaes_driver::Bounds>,
+    /// Share every knot between the muscles `NAME_r` and `NAME_l` (`--symmetric`; refused for
+    /// a model with no such pair).
+    pub symmetric: bool,
 }
 
 /// A finite `v` for which `ok` holds, else [`Error::Input`] naming the flag and the fix.
@@ -183,8 +186,22 @@ impl RunSettings {
                 })?,
             }),
             objective: flags.objective.unwrap_or_default(),
+            symmetric: flags.symmetric,
             ..JumpSettings::default()
         };
+        if flags.symmetric {
+            let names: Vec<&str> = model.muscles.iter().map(|m| m.name.as_str()).collect();
+            if !jump_opt::symmetry::KnotSharing::symmetric(&names).shares() {
+                return Err(crate::Error::Input(format!(
+                    "--symmetric: model \"{}\" has no muscle pair NAME_r + NAME_l to share knots \
+                     between (its muscles: {}); it is for two-legged models whose sides are \
+                     named so (e.g. imported from OpenSim): rename a pair of muscles NAME_r and \
+                     NAME_l, or drop --symmetric",
+                    model.name(),
+                    names.join(", ")
+                )));
+            }
+        }
         if let Some(k) = flags.knots {
             jump.knots = k as usize;
         }

@@ -23,6 +23,7 @@ mod cli_outputs;
 mod cli_resume;
 mod cli_slurm;
 mod cli_sweep_cluster;
+mod cli_symmetric;
 mod cli_viewer;
 
 /// Every `tests/*.rs` file is compiled into a test binary (the package sets `autotests = false`).

@@ -19,6 +19,7 @@ mod qp_agreement_models;
 mod spline;
 mod stabilization_chatter;
 mod step_check;
+mod symmetry;
 
 /// Every `tests/*.rs` file is compiled into a test binary (the package sets `autotests = false`).
 #[test]

@@ -198,3 +198,35 @@ def test_bad_settings_are_optimize_errors_with_the_clis_message(jump_bin, tmp_pa
         jump.optimize(fish, generations=1, population=4, out=tmp_path / "full")
     run = jump.optimize(fish, generations=1, population=4, out=tmp_path / "full", force=True)
     assert run.generations == 1
+
+
+def test_symmetric_shares_a_pairs_knots_with_the_same_bits_as_jump_optimize(jump_bin, repo, tmp_path):
+    osim = repo / "crates" / "jump-osim" / "tests" / "fixtures" / "scone" / "H0914M_osim4.osim"
+    cli_out, py_out = tmp_path / "cli", tmp_path / "py"
+    budget = dict(generations=2, population=6, seed=7)
+    subprocess.run([jump_bin, "optimize", str(osim), "--symmetric", "--quiet", "--threads", "2",
+                    "--out", str(cli_out)] + [f"--{k}={v}" for k, v in budget.items()],
+                   check=True, capture_output=True)
+    with pytest.warns(UserWarning):  # the importer's notes
+        model = jump.Model.load(str(osim))
+    run = jump.optimize(model, threads=1, out=py_out, symmetric=True, **budget)
+    assert (py_out / "journal.jsonl").read_bytes() == (cli_out / "journal.jsonl").read_bytes()
+    cli = json.loads((cli_out / "result.json").read_text())
+    assert without_wall_time(json.loads((py_out / "result.json").read_text())) == without_wall_time(cli)
+    assert run.settings["jump"]["symmetric"] is True
+    # Every muscle's knots, a pair's two rows bit for bit the same.
+    muscles = run.model.muscles
+    assert run.params.shape == (14, 6)
+    for i, name in enumerate(muscles):
+        if name.endswith("_r"):
+            j = muscles.index(name[:-2] + "_l")
+            assert run.params[i].tobytes() == run.params[j].tobytes(), name
+    s = run.simulate()
+    assert bits(s.objective) == bits(run.objective)
+    acts = s.activations
+    i, j = muscles.index("vasti_r"), muscles.index("vasti_l")
+    assert acts[:, i].tobytes() == acts[:, j].tobytes() and acts[:, i].max() > 0.01
+    # The run folder replays to the same bits.
+    assert bits(jump.RunFolder(py_out).trajectory().objective) == bits(run.objective)
+    with pytest.raises(jump.OptimizeError, match='--symmetric: model "fish" has no muscle pair'):
+        jump.optimize(jump.Model.builtin("fish"), generations=1, symmetric=True)

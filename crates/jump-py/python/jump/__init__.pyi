@@ -177,6 +177,7 @@ def optimize(
     w_activation: Optional[float] = None,
     unbounded: bool = False,
     knot_bounds: Optional[Tuple[float, float]] = None,
+    symmetric: bool = False,
 ) -> "OptimizeResult":
     """Optimise the jump with CMA-ES: `jump optimize` (the same settings give the same bits,
     whatever `threads`). With `out`, the run folder is written there (`force=True` reuses a
@@ -186,6 +187,9 @@ def optimize(
     1); returning False stops the run there (`OptimizeResult.interrupted`). The GIL is
     released while the generations run; Ctrl-C stops the run at the next generation boundary,
     writes the folder's files of the best so far and raises KeyboardInterrupt.
+    symmetric=True (`--symmetric`, two-legged models): the muscles NAME_r and NAME_l share
+    every knot (one knot vector per pair is searched; a muscle without its partner keeps its
+    own); a model with no such pair raises `OptimizeError`.
     Raises `OptimizeError` (its message is the CLI's), `ModelError`."""
 
 class OptimizeResult:
@@ -195,7 +199,8 @@ class OptimizeResult:
     def objective(self) -> float: ...
     @property
     def params(self) -> F64:
-        """(len(model.muscles), knots): the reported optimum's knot values."""
+        """(len(model.muscles), knots): the reported optimum's knot values, every muscle's
+        (with symmetric=True a pair's two rows are equal)."""
     @property
     def height_m(self) -> float: ...
     @property

@@ -3,7 +3,7 @@
 //! same activation, result.json's `best_params` hold every muscle's knots and replay with
 //! `jump simulate` (with and without `--symmetric`, from the run folder and from a plain file)
 //! to the same score bit for bit; a resumed run is the uninterrupted one and the thread count
-//! changes nothing; a model without a pair is refused with exit 2.
+//! changes nothing; a sweep's cases carry it; a model without a pair is refused with exit 2.
 
 use crate::common;
 
@@ -164,6 +164,25 @@ fn a_symmetric_optimum_searches_one_vector_per_pair_and_replays_to_the_same_scor
         &result["objective"],
         "simulate --from",
     );
+    // A failure of the run, as result.json lists it (every muscle's knots), replays through
+    // the run's symmetric search: here one listed with the optimum's knots.
+    let mut with_failure = result.clone();
+    with_failure["failures"] = serde_json::json!([{
+        "kind": "diverged", "count": 1, "generation": 1, "sample": 1, "detail": "listed by the test",
+        "hint": "", "params": result["best_params"].clone()
+    }]);
+    write_json(&run_dir.join("result.json"), &with_failure);
+    let s6 = t.join("s6").display().to_string();
+    run_ok(
+        t.path(),
+        &["simulate", "--from", &d, "--failure", "diverged", "--out", &s6],
+    );
+    assert_same_bits(
+        &objective(Path::new(&s6)),
+        &result["objective"],
+        "simulate --failure",
+    );
+    write_json(&run_dir.join("result.json"), &result);
     let page = t.join("view.html").display().to_string();
     run_ok(t.path(), &["view", &d, "--out", &page]);
     assert_eq!(
@@ -233,7 +252,7 @@ fn a_resumed_symmetric_run_is_the_uninterrupted_one_on_any_thread_count() {
 }
 
 #[test]
-fn symmetric_is_refused_for_a_model_without_a_pair_and_on_the_resume_of_a_run_without_it() {
+fn symmetric_is_refused_without_a_pair_or_on_a_resume_and_a_sweeps_cases_carry_it() {
     let t = TempDir::new("cli_symmetric_refused");
     let r = run(
         t.path(),
@@ -260,6 +279,26 @@ fn symmetric_is_refused_for_a_model_without_a_pair_and_on_the_resume_of_a_run_wi
         "{}",
         s.describe()
     );
+    // A sweep's cases carry it.
+    let model = h0914m().display().to_string();
+    let plan = t.join("sweep").display().to_string();
+    run_ok(
+        t.path(),
+        &[
+            "sweep",
+            &model,
+            "--symmetric",
+            "--set",
+            "objective.w_activation=0,0.1",
+            "--plan",
+            "--out",
+            &plan,
+        ],
+    );
+    for case in ["case-001", "case-002"] {
+        let run_json = read_json(&t.join("sweep").join(case).join("run.json"));
+        assert_eq!(run_json["settings"]["jump"]["symmetric"], true, "{case}");
+    }
     // A run made without --symmetric keeps its per-muscle search.
     let plain = t.join("plain");
     common::optimize_fish(t.path(), &plain, &[]);

@@ -371,3 +371,55 @@ pub(crate) fn stop_name(r: jump_opt::rollout::RolloutStopReason) -> String {
         .and_then(|v| v.as_str().map(String::from))
         .unwrap_or_default()
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use jump_opt::failure::{FailureClass, FailureKind};
+    use jump_opt::rollout::JumpSettings;
+    use std::sync::Arc;
+
+    /// A symmetric run's failed sample (its search vector, one knot vector per pair) is listed
+    /// with every muscle's knots, in the format `jump simulate --params` reads.
+    #[test]
+    fn a_symmetric_failure_lists_every_muscles_knots() {
+        let path = concat!(
+            env!("CARGO_MANIFEST_DIR"),
+            "/../jump-osim/tests/fixtures/scone/H0914M_osim4.osim"
+        );
+        let model = Arc::new(crate::builtin::load(path).unwrap().model);
+        let settings = JumpSettings {
+            symmetric: true,
+            knots: 3,
+            ..JumpSettings::default()
+        };
+        let problem = JumpProblem::new(model.clone(), settings).unwrap();
+        assert_eq!(problem.dim(), 7 * 3);
+        let x: Vec<f64> = (0..problem.dim()).map(|i| i as f64 / 10.0).collect();
+        let class = FailureClass {
+            kind: FailureKind::Diverged,
+            count: 1,
+            generation: 0,
+            sample: 2,
+            detail: "diverged".into(),
+            x: x.clone(),
+        };
+        let json = FailureJson::of_class(&class, &problem);
+        let params = json.params.expect("a symmetric sample has every muscle's knots");
+        assert_eq!(params.len(), 14);
+        assert_eq!(params["soleus_r"], params["soleus_l"]);
+        assert_ne!(params["soleus_r"], params["vasti_r"]);
+        let knots: Vec<f64> = model
+            .muscles
+            .iter()
+            .flat_map(|m| params[&m.name].iter().copied())
+            .collect();
+        assert_eq!(problem.search_params(&knots).unwrap(), x);
+        // A vector that is not of the run's search lists no params (none to replay).
+        let other = FailureClass {
+            x: vec![0.0; 14 * 3],
+            ..class
+        };
+        assert_eq!(FailureJson::of_class(&other, &problem).params, None);
+    }
+}

@@ -309,6 +309,7 @@ fn exported_muscles_read_back_with_their_parameters_millard_and_de_groote() {
     for (name, model, curves) in [
         ("fish-degroote", degroote, "degroote2016"),
         ("ostrich", builtin("ostrich"), "millard2012"),
+        ("human-rajagopal", builtin("human-rajagopal"), "millard2012"),
     ] {
         let xml = export(&model).unwrap().xml;
         if curves == "degroote2016" {
@@ -331,6 +332,11 @@ fn exported_muscles_read_back_with_their_parameters_millard_and_de_groote() {
                     "{what}.{field}: {a} -> {b}"
                 );
             }
+            // The Millard curves' shapes (human-rajagopal's are its source's) come back too.
+            let shape =
+                |m: &strand_sim::spec::MuscleSpec| m.millard_curves.clone().unwrap_or_default().shape();
+            assert_eq!(shape(m0), shape(m1), "{what}: millard_curves");
+            assert_eq!(m0.millard_curves.is_some(), m1.millard_curves.is_some(), "{what}");
             if m0.tendon_strain > 0.0 {
                 assert!((m0.tendon_strain - m1.tendon_strain).abs() < 1e-12, "{what}");
                 assert!((m0.fibre_damping - m1.fibre_damping).abs() < 1e-12, "{what}");
@@ -415,4 +421,22 @@ fn de_grootes_defaults_are_opensims_and_changed_curves_or_thelen_are_refused() {
             assert!(e.contains(w), "no `{w}` in: {e}");
         }
     }
+}
+
+#[test]
+fn a_millard_shape_outside_opensims_conditions_is_refused_naming_the_property() {
+    // human-rajagopal's export with one muscle's active curve ending below its optimum.
+    let xml = export(&builtin("human-rajagopal")).unwrap().xml;
+    let bad = xml.replacen(
+        "<max_norm_active_fiber_length>1.9</max_norm_active_fiber_length>",
+        "<max_norm_active_fiber_length>0.9</max_norm_active_fiber_length>",
+        1,
+    );
+    assert_ne!(bad, xml, "the export writes the source's active curve");
+    let err = import_osim(&bad, "bad.osim").unwrap_err().to_string();
+    assert!(
+        err.contains("max_norm_active_fiber_length") && err.contains("must exceed 1.05"),
+        "{err}"
+    );
+    assert!(err.contains("ActiveForceLengthCurve"), "names the element: {err}");
 }

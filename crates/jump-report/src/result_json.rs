@@ -2,7 +2,7 @@
 
 use crate::trajectory::{onsets, params_by_muscle, Trajectory};
 use jump_opt::failure::FailureClass;
-use jump_opt::rollout::{Objective, RolloutReport};
+use jump_opt::rollout::{JumpProblem, Objective, RolloutReport};
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 use strand_sim::Model;
@@ -138,7 +138,8 @@ pub struct ResultJson {
     pub interrupted_by: Option<String>,
     /// Per-generation figures.
     pub generations: Vec<ResultGeneration>,
-    /// Best parameters: knot values per muscle.
+    /// Best parameters: knot values per muscle, every muscle's (with `symmetric`, a pair's two
+    /// muscles list the same shared knots), the format of `jump simulate --params`.
     pub best_params: BTreeMap<String, Vec<f64>>,
     /// First time each muscle's activation exceeds 0.5, s.
     pub onsets_s: BTreeMap<String, Option<f64>>,
@@ -166,7 +167,8 @@ pub struct FailureJson {
     pub detail: String,
     /// What usually causes it and what to try.
     pub hint: String,
-    /// That evaluation's knot values per muscle (the format of `jump simulate --params`), which
+    /// That evaluation's knot values per muscle (the format of `jump simulate --params`; with
+    /// `symmetric`, a pair's shared knots under both its names), which
     /// `jump simulate --from RUN_DIR --failure KIND` replays; null for `jump simulate`.
     #[serde(default)]
     pub params: Option<BTreeMap<String, Vec<f64>>>,
@@ -174,8 +176,9 @@ pub struct FailureJson {
 
 impl FailureJson {
     /// The entry of a class of failures found by [`jump_opt::failure::classify`] in a run of
-    /// `model` with `knots` knots per muscle.
-    pub fn of_class(c: &FailureClass, model: &Model, knots: usize) -> Self {
+    /// `problem` (its sample expanded to every muscle's knots).
+    pub fn of_class(c: &FailureClass, problem: &JumpProblem) -> Self {
+        let (model, knots) = (problem.model(), problem.settings().knots);
         FailureJson {
             kind: c.kind.name().to_string(),
             count: c.count,
@@ -183,7 +186,10 @@ impl FailureJson {
             sample: Some(c.sample + 1),
             detail: c.detail.clone(),
             hint: c.kind.hint().to_string(),
-            params: (c.x.len() == knots * model.muscles.len()).then(|| params_by_muscle(model, knots, &c.x)),
+            params: problem
+                .muscle_knots(&c.x)
+                .ok()
+                .map(|x| params_by_muscle(model, knots, &x)),
         }
     }
 
@@ -314,6 +320,8 @@ impl ResultJson {
 
     /// The `result.json` of one replayed rollout `rec` of `params` under `settings`, as `jump
     /// simulate` writes it: one evaluation on one thread, no generations, no wall time.
+    /// `params` are every muscle's knots, muscle-major (a problem's search vector expanded by
+    /// [`JumpProblem::muscle_knots`]), as `best_params` writes them.
     /// `jump optimize` overrides the optimiser's fields (threads, objective, evaluations,
     /// failures, wall time, generations).
     pub fn from_trajectory(
@@ -362,4 +370,56 @@ pub(crate) fn stop_name(r: jump_opt::rollout::RolloutStopReason) -> String {
         .ok()
         .and_then(|v| v.as_str().map(String::from))
         .unwrap_or_default()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use jump_opt::failure::{FailureClass, FailureKind};
+    use jump_opt::rollout::JumpSettings;
+    use std::sync::Arc;
+
+    /// A symmetric run's failed sample (its search vector, one knot vector per pair) is listed
+    /// with every muscle's knots, in the format `jump simulate --params` reads.
+    #[test]
+    fn a_symmetric_failure_lists_every_muscles_knots() {
+        let path = concat!(
+            env!("CARGO_MANIFEST_DIR"),
+            "/../jump-osim/tests/fixtures/scone/H0914M_osim4.osim"
+        );
+        let model = Arc::new(crate::builtin::load(path).unwrap().model);
+        let settings = JumpSettings {
+            symmetric: true,
+            knots: 3,
+            ..JumpSettings::default()
+        };
+        let problem = JumpProblem::new(model.clone(), settings).unwrap();
+        assert_eq!(problem.dim(), 7 * 3);
+        let x: Vec<f64> = (0..problem.dim()).map(|i| i as f64 / 10.0).collect();
+        let class = FailureClass {
+            kind: FailureKind::Diverged,
+            count: 1,
+            generation: 0,
+            sample: 2,
+            detail: "diverged".into(),
+            x: x.clone(),
+        };
+        let json = FailureJson::of_class(&class, &problem);
+        let params = json.params.expect("a symmetric sample has every muscle's knots");
+        assert_eq!(params.len(), 14);
+        assert_eq!(params["soleus_r"], params["soleus_l"]);
+        assert_ne!(params["soleus_r"], params["vasti_r"]);
+        let knots: Vec<f64> = model
+            .muscles
+            .iter()
+            .flat_map(|m| params[&m.name].iter().copied())
+            .collect();
+        assert_eq!(problem.search_params(&knots).unwrap(), x);
+        // A vector that is not of the run's search lists no params (none to replay).
+        let other = FailureClass {
+            x: vec![0.0; 14 * 3],
+            ..class
+        };
+        assert_eq!(FailureJson::of_class(&other, &problem).params, None);
+    }
 }

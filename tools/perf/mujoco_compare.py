@@ -35,7 +35,9 @@ of a CMA-ES run's first generations, and the 2-thread speedup, its one- and two-
 alternating by generation); MuJoCo's optimisation; `jump optimize human --population POPSIZE
 --generations GENERATIONS --seed SEED --threads PROCESSES` (the paper's experiment), timed from
 outside; and the one-thread bench pinned to vCPU 0 and vCPU 1 at once (`taskset`: do the host's
-vCPUs run at the same speed?). Every figure carries the 1-minute load average at its start.
+vCPUs run at the same speed?); and both steps again pinned to vCPU 0, then to vCPU 1 (MuJoCo's
+in this process, jump's `bench --samples synthetic --threads 1` with `taskset`), each pair on one
+vCPU, so that an unequal pair of vCPUs does not pass for an engine's speed (`pinned`). Every figure carries the 1-minute load average at its start.
 Beside the wall-clock figures, CPU time, which another job's load moves least: MuJoCo's C loop's
 thread time per step, `jump bench human --samples synthetic --threads 1`'s process CPU time per
 step (loading included), and each optimisation's CPU seconds (pycma's process and its workers;
@@ -305,13 +307,16 @@ def run_json(cmd):
     return json.loads(out)[0]
 
 
-def jump_cpu_per_step(args):
+def jump_cpu_per_step(args, pin=None):
     """CPU microseconds per step of `jump bench human --samples synthetic --threads 1`, from the
     process's own CPU time (user + system) over every step it takes (its two runs of each
-    generation on one thread; loading included), beside its wall-clock figure."""
+    generation on one thread; loading included), beside its wall-clock figure; on vCPU `pin`
+    alone if given."""
     cmd = [args.jump, "bench", "human", "--rollouts", str(args.bench_rollouts),
            "--generations", str(args.bench_generations), "--samples", "synthetic", "--json",
            "--threads", "1"]
+    if pin is not None:
+        cmd = ["taskset", "-c", str(pin), *cmd]
     c0 = child_cpu()
     row = run_json(cmd)
     cpu = child_cpu() - c0
@@ -380,6 +385,27 @@ def main():
         if args.jump:
             r["jump_bench"] = {"load": load(), **run_json(jump_bench(args))}
             r["jump_cpu"] = {"load": load(), **jump_cpu_per_step(args)}
+            # Both steps on the same vCPU, one vCPU after the other: the host's vCPUs may run
+            # at unequal speeds, which an unpinned pair of runs would read as an engine's.
+            if hasattr(os, "sched_setaffinity") and len(os.sched_getaffinity(0)) >= 2:
+                everywhere = os.sched_getaffinity(0)
+                r["pinned"] = []
+                for cpu in sorted(everywhere)[:2]:
+                    os.sched_setaffinity(0, {cpu})
+                    try:
+                        mj = mujoco_steps(model, data, x0, ctrl, n_steps)
+                    finally:
+                        os.sched_setaffinity(0, everywhere)
+                    jc = jump_cpu_per_step(args, pin=cpu)
+                    r["pinned"].append({
+                        "cpu": cpu, "load": load(),
+                        "mujoco_us_per_step": mj["us_per_step_rollout"],
+                        "mujoco_cpu_us_per_step": mj["cpu_us_per_step_rollout"],
+                        "jump_us_per_step": jc["us_per_step_wall"],
+                        "jump_cpu_us_per_step": jc["cpu_us_per_step"],
+                        "step_speed_ratio_jump_over_mujoco":
+                            mj["us_per_step_rollout"] / jc["us_per_step_wall"],
+                    })
         if not args.skip_optimisation:
             r["mujoco_optimisation"] = {"load": load(), **mujoco_optimisation(args, h, n_steps)}
             if args.jump:
@@ -447,6 +473,10 @@ def main():
             best["jump_optimisation_wall_s"] = min(r["jump_optimisation"]["wall_s"] for r in rounds)
             best["optimisation_wall_ratio_jump_over_mujoco"] = (
                 best["jump_optimisation_wall_s"] / best["mujoco_optimisation_wall_s"])
+    pinned = [p for r in rounds for p in r.get("pinned", [])]
+    if pinned:
+        summary["pinned_step_speed_ratio_jump_over_mujoco"] = median(
+            [p["step_speed_ratio_jump_over_mujoco"] for p in pinned])
     report["summary"] = summary
     report["best"] = best
     print(json.dumps(report, indent=1))

@@ -176,6 +176,43 @@ def fit_muscle(model, samples, crossed, nodes0, offset_free=False, restarts=4, i
     return nodes, path_error(poses, samples, crossed, nodes)
 
 
+def errors(model, spec, ref, muscles):
+    """{muscle: path_error} for the muscles of `spec` named in `muscles` ({name: (the
+    reference's name, joints crossed)}), against the reference table `ref` (read_reference);
+    `model` is check_models.Model(spec)."""
+    out = {}
+    for m in spec["muscles"]:
+        if m["name"] not in muscles:
+            continue
+        label, crossed = muscles[m["name"]]
+        samples = ref[label]
+        nodes = [(n["body"], n["point"]) for n in m["nodes"]]
+        out[m["name"]] = path_error(Poses(model, samples), samples, crossed, nodes)
+    return out
+
+
+def fit_all(model, spec, ref, muscles, title):
+    """Fit the nodes of every muscle of `spec` named in `muscles` ({name: (the reference's
+    name, joints crossed)}; a biarticular muscle's length free by a constant), print each
+    fit's errors and the result as the Python constant `title`, and return it."""
+    out = {}
+    for m in spec["muscles"]:
+        if m["name"] not in muscles:
+            continue
+        label, crossed = muscles[m["name"]]
+        nodes0 = [(n["body"], n["point"]) for n in m["nodes"]]
+        nodes, (rms_r, rms_l, mean_l) = fit_muscle(model, ref[label], crossed, nodes0,
+                                                   offset_free=len(crossed) > 1)
+        print(f"# {m['name']}: moment arms rms {100 * rms_r:.2f} cm, length rms "
+              f"{100 * rms_l:.2f} cm (mean {100 * mean_l:+.2f} cm)", flush=True)
+        out[m["name"]] = [(b, tuple(p)) for b, p in nodes]
+    print(f"{title} = {{")
+    for name, nodes in out.items():
+        print(f"    {name!r}: {nodes!r},")
+    print("}")
+    return out
+
+
 def table_rows(spec, muscles, reference=REFERENCE):
     """Per reference row: (name, angles, L_src, L, {joint: r_src}, {joint: r}) for the muscles
     of `spec` named in `muscles` (make_models.HUMAN0914: name -> (OpenSim name, ..., crossed,

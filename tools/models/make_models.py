@@ -656,21 +656,12 @@ def h0914_muscles(sh, th, hip_on_hat, ankle_on_foot, fitted=True):
 
 
 def path_offsets(spec):
-    """{muscle: mean over the reference grid of (this model's musculotendon length - the
-    source's)} for the HUMAN0914 muscles of `spec`, with fit_paths' error figures."""
+    """{muscle: (rms moment-arm error, rms length error, mean of this model's musculotendon
+    length - the source's)} over the reference grid for the HUMAN0914 muscles of `spec`
+    (fit_paths.errors)."""
     import fit_paths
-    ref = fit_paths.read_reference()
-    model = Model(spec)
-    out = {}
-    for m in spec["muscles"]:
-        if m["name"] not in HUMAN0914:
-            continue
-        oname, crossed = HUMAN0914[m["name"]][0], HUMAN0914[m["name"]][5]
-        samples = ref[oname]
-        poses = fit_paths.Poses(model, samples)
-        nodes = [(n["body"], n["point"]) for n in m["nodes"]]
-        out[m["name"]] = fit_paths.path_error(poses, samples, crossed, nodes)
-    return out
+    muscles = {name: (v[0], v[5]) for name, v in HUMAN0914.items()}
+    return fit_paths.errors(Model(spec), spec, fit_paths.read_reference(), muscles)
 
 
 def finish_h0914(spec):
@@ -716,26 +707,12 @@ def finish_h0914(spec):
 
 
 def fit_h0914_paths():
-    """Fit every HUMAN0914 muscle's nodes (fit_paths.fit_muscle) and print H0914_FITTED."""
+    """Fit every HUMAN0914 muscle's nodes (fit_paths.fit_all) and print H0914_FITTED."""
     import fit_paths
-    ref = fit_paths.read_reference()
     spec = h0914_spec(fitted=False)
-    model = Model(spec)
-    out = {}
-    for m in spec["muscles"]:
-        name = m["name"]
-        oname, crossed = HUMAN0914[name][0], HUMAN0914[name][5]
-        nodes0 = [(n["body"], n["point"]) for n in m["nodes"]]
-        nodes, (rms_r, rms_l, mean_l) = fit_paths.fit_muscle(model, ref[oname], crossed, nodes0,
-                                                             offset_free=len(crossed) > 1)
-        print(f"# {name}: moment arms rms {100 * rms_r:.2f} cm, length rms {100 * rms_l:.2f} cm "
-              f"(mean {100 * mean_l:+.2f} cm)", flush=True)
-        out[name] = [(b, tuple(p)) for b, p in nodes]
-    print("H0914_FITTED = {")
-    for name, nodes in out.items():
-        print(f"    {name!r}: {nodes!r},")
-    print("}")
-    return out
+    muscles = {name: (v[0], v[5]) for name, v in HUMAN0914.items()}
+    return fit_paths.fit_all(Model(spec), spec, fit_paths.read_reference(), muscles,
+                             "H0914_FITTED")
 
 
 
@@ -903,21 +880,12 @@ def raj16_spec(fitted=True):
 
 def raj16_offsets(spec):
     """{muscle: (rms r, rms L, mean L - L_src)} of the RAJ16 muscles of `spec` against the
-    reference grid (fit_paths.path_error)."""
+    reference grid (fit_paths.errors)."""
     import fit_paths
-    ref = fit_paths.read_reference(RAJ16_REFERENCE)
-    groups = raj16_members()
-    model = Model(spec)
-    out = {}
-    for m in spec["muscles"]:
-        name = m.get("_raj16", m["name"])
-        if name not in RAJ16_GROUPS:
-            continue
-        samples = ref[raj16_group(groups[name])["label"]]
-        poses = fit_paths.Poses(model, samples)
-        nodes = [(n["body"], n["point"]) for n in m["nodes"]]
-        out[name] = fit_paths.path_error(poses, samples, RAJ16_GROUPS[name][1], nodes)
-    return out
+    muscles = {name: (label, crossed) for name, (label, *_, crossed) in
+               raj16_table_muscles().items()}
+    return fit_paths.errors(Model(spec), spec, fit_paths.read_reference(RAJ16_REFERENCE),
+                            muscles)
 
 
 def finish_raj16(spec):
@@ -979,29 +947,14 @@ RAJ16_MASS = dict(H0914_MASS, RF=0.5)
 
 
 def fit_raj16_paths():
-    """Fit every RAJ16 group's nodes (fit_paths.fit_muscle; a biarticular group's length free by
+    """Fit every RAJ16 group's nodes (fit_paths.fit_all; a biarticular group's length free by
     a constant) and print RAJ16_FITTED."""
     import fit_paths
-    ref = fit_paths.read_reference(RAJ16_REFERENCE)
-    groups = raj16_members()
     spec = raj16_spec(fitted=False)
-    model = Model(spec)
-    out = {}
-    for m in spec["muscles"]:
-        name = m["name"]
-        crossed = RAJ16_GROUPS[name][1]
-        nodes0 = [(n["body"], n["point"]) for n in m["nodes"]]
-        nodes, (rms_r, rms_l, mean_l) = fit_paths.fit_muscle(
-            model, ref[raj16_group(groups[name])["label"]], crossed, nodes0,
-            offset_free=len(crossed) > 1)
-        print(f"# {name}: moment arms rms {100 * rms_r:.2f} cm, length rms {100 * rms_l:.2f} cm "
-              f"(mean {100 * mean_l:+.2f} cm)", flush=True)
-        out[name] = [(b, tuple(p)) for b, p in nodes]
-    print("RAJ16_FITTED = {")
-    for name, nodes in out.items():
-        print(f"    {name!r}: {nodes!r},")
-    print("}")
-    return out
+    muscles = {name: (label, crossed) for name, (label, *_, crossed) in
+               raj16_table_muscles().items()}
+    return fit_paths.fit_all(Model(spec), spec, fit_paths.read_reference(RAJ16_REFERENCE),
+                             muscles, "RAJ16_FITTED")
 
 
 def raj16_table_muscles():

@@ -521,8 +521,8 @@ impl MuscleParams {
     }
 
     /// The shortest normalised fibre length with active force: `fl_min` for the MuJoCo
-    /// curves, OpenSim's `min_norm_active_fiber_length` (0.4441 by default) for Millard's and its
-    /// shortest fibre (0.2) for De Groote's.
+    /// curves, OpenSim's `min_norm_active_fiber_length` (0.4441 by default) for Millard's and
+    /// its shortest fibre (0.2) for De Groote's.
     pub fn shortest_active_length(&self) -> f64 {
         match self.curves {
             Curves::Mujoco => self.fl_min,
@@ -663,7 +663,8 @@ impl MuscleParams {
     }
 
     /// Integral of the passive curve f_P up to `l` from where it starts (l~ = 1 for the MuJoCo
-    /// and default Millard curves, 1 + strain_at_zero_force for a shaped Millard curve, 0.2 for De Groote's; normalised: units of F_max L_opt).
+    /// and default Millard curves, 1 + strain_at_zero_force for a shaped Millard curve, 0.2 for
+    /// De Groote's; normalised: units of F_max L_opt).
     ///
     /// ```
     /// use strand_sim::muscle_law::MuscleParams;

@@ -55,6 +55,14 @@ opt s_human_duration10knots8 human --duration 1.0 --knots 8
 for r in s_human s_human_hat_top s_human_squat s_human_massless s_human_light; do
   $V audit "$O/$r" 200 > "$O/audit_$r.txt"
 done
+# The human of Rajagopal et al. 2016's muscles (models/human-rajagopal.json): its squat jump
+# and its upright jump, neutral and from a relaxed start (docs/VALIDATION.md, issue 29).
+python3 tools/validation/make_variants.py "$O/rajagopal" models/human-rajagopal.json
+for s in 1 2 3; do
+  opt "s_rajagopal_squat_seed$s" "$O/rajagopal/val_human_squat.json" --initial-mean 0.5 --seed "$s"
+done
+opt s_rajagopal models/human-rajagopal.json
+opt s_rajagopal_relaxed models/human-rajagopal.json --initial-mean 0.1
 opt s_ostrich_B ostrich --measure B
 opt s_ostrich_A ostrich --measure A
 opt s_ostrich_A_land3 ostrich --measure A --landings 3

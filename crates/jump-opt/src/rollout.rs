@@ -462,17 +462,7 @@ impl JumpProblem {
     pub fn controls(&self, params: &[f64]) -> Result<Controls, ControlsError> {
         let expanded;
         let knots = if self.sharing.shares() {
-            // `expand` fails on the length alone.
-            let k = self.settings.knots;
-            expanded = self
-                .sharing
-                .expand(params, k)
-                .map_err(|_| ControlsError::WrongSharedLength {
-                    expected: self.dim(),
-                    got: params.len(),
-                    controls: self.sharing.n_controls(),
-                    knots: k,
-                })?;
+            expanded = self.sharing.expand(params, self.settings.knots)?;
             expanded.as_slice()
         } else {
             params

@@ -48,22 +48,10 @@ pub enum ControlsError {
         /// Number of knots per muscle requested.
         knots: usize,
     },
-    /// A search vector of the wrong length for knots shared between a model's sides
-    /// ([`crate::symmetry`]).
-    #[error(
-        "expected {expected} control parameters ({controls} knot vectors, each muscle pair \
-         NAME_r/NAME_l sharing one, x {knots} knots), got {got}"
-    )]
-    WrongSharedLength {
-        /// `controls * knots`.
-        expected: usize,
-        /// Length of the vector supplied.
-        got: usize,
-        /// Knot vectors searched.
-        controls: usize,
-        /// Knots per muscle.
-        knots: usize,
-    },
+    /// A search vector that does not fit the knots shared between a model's sides
+    /// ([`crate::symmetry`]): its length.
+    #[error(transparent)]
+    Sharing(#[from] crate::symmetry::SharingError),
     /// A knot value of a single spline is NaN or infinite.
     #[error("knot {knot} is not finite ({value})")]
     NonFiniteKnot {

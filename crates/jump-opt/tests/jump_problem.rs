@@ -4,7 +4,6 @@
 use crate::common;
 
 use jump_opt::cmaes_driver::{CmaesSettings, Optimizer};
-use jump_opt::journal::JournalLine;
 use jump_opt::rollout::{JumpProblem, JumpSettings, RolloutStopReason};
 use std::sync::Arc;
 
@@ -130,22 +129,7 @@ fn resume_by_replay_equals_an_uninterrupted_run() {
     let x0 = vec![0.3; p.dim()];
     let full = Optimizer::new(&p, &x0).settings(settings(2, 4)).run().unwrap();
     let first = Optimizer::new(&p, &x0).settings(settings(2, 2)).run().unwrap();
-    let mut best = f64::INFINITY;
-    let replay: Vec<JournalLine> = first
-        .generations
-        .iter()
-        .map(|g| {
-            best = best.min(g.best);
-            JournalLine {
-                generation: g.generation,
-                restart: g.restart,
-                fitness: g.fitness.clone(),
-                best_so_far: g.best_so_far,
-                sample_hash: None,
-                termination: Vec::new(),
-            }
-        })
-        .collect();
+    let replay = common::replay_lines(&first);
     let resumed = Optimizer::new(&p, &x0)
         .settings(settings(1, 4))
         .replay(&replay)

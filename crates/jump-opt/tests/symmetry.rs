@@ -3,7 +3,6 @@
 //! excitation, and the driver's contract (threads, resume) holds in the reduced search.
 
 use jump_opt::cmaes_driver::{CmaesSettings, Optimizer};
-use jump_opt::journal::JournalLine;
 use jump_opt::rollout::{JumpError, JumpProblem, JumpSettings};
 use std::sync::Arc;
 
@@ -175,18 +174,7 @@ fn a_symmetric_run_does_not_depend_on_threads_and_resumes_bitwise() {
     assert_eq!(one.best_x.len(), 32);
     // Two generations, then a resume from their journal lines to four.
     let first = Optimizer::new(&p, &x0).settings(cmaes(2, 2)).run().unwrap();
-    let replay: Vec<JournalLine> = first
-        .generations
-        .iter()
-        .map(|g| JournalLine {
-            generation: g.generation,
-            restart: g.restart,
-            fitness: g.fitness.clone(),
-            best_so_far: g.best_so_far,
-            sample_hash: None,
-            termination: Vec::new(),
-        })
-        .collect();
+    let replay = crate::common::replay_lines(&first);
     let resumed = Optimizer::new(&p, &x0)
         .settings(cmaes(1, 4))
         .replay(&replay)

@@ -1,4 +1,5 @@
-//! Shared by jump-opt's tests: reading an optimum kept in `tests/fixtures/`.
+//! Shared by jump-opt's tests: reading an optimum kept in `tests/fixtures/`, and the journal
+//! lines a resume replays.
 
 use jump_opt::rollout::JumpSettings;
 use strand_sim::Model;
@@ -27,6 +28,21 @@ pub fn params(model: &Model, v: &serde_json::Value) -> Vec<f64> {
                 .iter()
                 .map(|x| x.as_f64().unwrap())
                 .collect::<Vec<_>>()
+        })
+        .collect()
+}
+
+/// The journal lines of `run`'s generations, as a resume replays them (no sample hashes).
+pub fn replay_lines(run: &jump_opt::cmaes_driver::OptimizeResult) -> Vec<jump_opt::journal::JournalLine> {
+    run.generations
+        .iter()
+        .map(|g| jump_opt::journal::JournalLine {
+            generation: g.generation,
+            restart: g.restart,
+            fitness: g.fitness.clone(),
+            best_so_far: g.best_so_far,
+            sample_hash: None,
+            termination: Vec::new(),
         })
         .collect()
 }

@@ -85,11 +85,21 @@ fn import_writes_a_model_that_loads_and_refuses_malformed_xml_with_exit_2() {
     );
     assert_eq!(r.stdout.trim(), "h0914m.json");
     assert!(
-        r.stderr
-            .contains("note: Path points are projected into the plane"),
+        r.stderr.contains("note: ") && !r.stderr.contains("projected into the plane"),
         "{}",
         r.describe()
     );
+    // The path points keep their z (H0914M's are up to several cm out of the plane).
+    let imported: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.path().join("h0914m.json")).unwrap()).unwrap();
+    let out_of_plane = imported["muscles"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .flat_map(|m| m["nodes"].as_array().unwrap())
+        .filter(|n| n["z"].as_f64().is_some_and(|z| z.abs() > 1e-3))
+        .count();
+    assert!(out_of_plane > 0, "no node keeps a z: {}", r.describe());
     let inspect = run_ok(
         dir.path(),
         &["inspect", "h0914m.json", "--pose", "knee_angle_r=-1.0", "--json"],

@@ -428,7 +428,7 @@ fn write_muscles(w: &mut XmlWriter, model: &Model) {
                 for (tag, f, shift) in [
                     ("x_location", &mv.x, n.point[0]),
                     ("y_location", &mv.y, n.point[1]),
-                    ("z_location", &FunctionSpec::Constant { value: 0.0 }, 0.0),
+                    ("z_location", &FunctionSpec::Constant { value: 0.0 }, n.z),
                 ] {
                     w.open(tag, None);
                     function(w, f, shift, None);
@@ -444,7 +444,7 @@ fn write_muscles(w: &mut XmlWriter, model: &Model) {
             };
             w.open(tag, Some(&name));
             w.leaf("socket_parent_frame", &frame);
-            w.leaf_numbers("location", &[n.point[0], n.point[1], 0.0]);
+            w.leaf_numbers("location", &[n.point[0], n.point[1], n.z]);
             if let Some(c) = &ns.conditional {
                 w.leaf("socket_coordinate", &format!("/jointset/{0}/{0}", c.joint));
                 w.leaf_numbers("range", &c.range);

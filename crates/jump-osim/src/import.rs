@@ -24,11 +24,12 @@
 //!
 //! Frames. Our body's frame is its centre of mass, turned by a constant angle from OpenSim's
 //! body frame so that each hinge's angle `theta_child - theta_parent` is its OpenSim
-//! coordinate (same name, sign and zero): the joints take the coordinates' names. What a
-//! planar model cannot hold is dropped and said in the notes: the z of points (OpenSim's path
-//! lengths include the constant z offsets between consecutive points) and the minimum
-//! activation. The root's `<root>_tx`/`_ty` are its centre
-//! of mass.
+//! coordinate (same name, sign and zero): the joints take the coordinates' names. A path
+//! point keeps its z (`NodeSpec::z`: in a planar model a point's z never changes, so OpenSim's
+//! path length, which counts the z offsets between consecutive points, is ours). What a planar
+//! model cannot hold is dropped and said in the notes: the minimum activation, and the change
+//! of a `MovingPathPoint`'s z with its coordinate (its z at the coordinate's default is kept).
+//! The root's `<root>_tx`/`_ty` are its centre of mass.
 //!
 //! ```
 //! let osim = r#"<OpenSimDocument Version="40000"><Model name="bar">
@@ -320,7 +321,7 @@ pub fn import_osim(text: &str, origin: &str) -> Result<Import, Error> {
     let frames = Frames::read(&ctx, model, &bodies)?;
     let mut b = build_tree(&ctx, model, &bodies, &frames, &mut notes)?;
     read_limits(&ctx, model, &mut b)?;
-    let (muscles, dzs) = read_muscles(&ctx, model, &b, &mut notes)?;
+    let muscles = read_muscles(&ctx, model, &b, &mut notes)?;
     let ground = read_contacts(&ctx, model, &mut b, &mut notes)?;
     let mut measures = Vec::new();
     for m in objects(model, "MarkerSet") {
@@ -376,14 +377,7 @@ pub fn import_osim(text: &str, origin: &str) -> Result<Import, Error> {
         Error::Model(m) => named(m),
         other => other,
     })?;
-    let ours = strand_sim::Model::from_spec(spec.clone()).map_err(named)?;
-    let (dl, muscle) = z_length_difference(&ours, &dzs);
-    if dl > 0.0 {
-        notes.push(format!(
-            "In the default pose the dropped z offsets shorten the paths by up to {:.1} mm ({muscle}) against OpenSim's.",
-            1000.0 * dl
-        ));
-    }
+    strand_sim::Model::from_spec(spec.clone()).map_err(named)?;
     Ok(Import { spec, notes })
 }
 
@@ -1368,18 +1362,17 @@ fn thelen_shape(ctx: &Ctx, m: Node, a_min: f64) -> Result<Option<ThelenCurvesSpe
     Ok((spec.shape() != d).then_some(spec))
 }
 
-/// The muscles, and per muscle the z offsets between its consecutive path points (dropped).
+/// The muscles, each path point with its z.
 fn read_muscles(
     ctx: &Ctx,
     model: Node,
     b: &Built,
     notes: &mut Vec<String>,
-) -> Result<(Vec<MuscleSpec>, Vec<Vec<f64>>), Error> {
+) -> Result<Vec<MuscleSpec>, Error> {
     let frames_bodies: Vec<String> = b.placed.iter().map(|(n, _)| n.clone()).collect();
     let mut out = Vec::new();
     let mut min_activation = Vec::new();
-    let mut z_worst = (0.0f64, String::new());
-    let mut dzs = Vec::new();
+    let mut z_moving = Vec::new();
     for m in objects(model, "ForceSet") {
         let t = m.tag_name().name();
         match t {
@@ -1413,7 +1406,6 @@ fn read_muscles(
             ));
         }
         let mut nodes = Vec::new();
-        let mut zs = Vec::new();
         for p in objects(path, "PathPointSet") {
             let pt = p.tag_name().name();
             if !matches!(pt, "PathPoint" | "ConditionalPathPoint" | "MovingPathPoint") {
@@ -1453,6 +1445,7 @@ fn read_muscles(
             let mut node = NodeSpec {
                 body: b.bodies[placed.body].name.clone(),
                 point: [0.0, 0.0],
+                z: 0.0,
                 kind: NodeKind::Attached,
                 s: None,
                 moving: None,
@@ -1475,19 +1468,30 @@ fn read_muscles(
                     read_function(ctx, f)
                 };
                 let (fx, fy) = (function("x_location")?, function("y_location")?);
-                // The z: its value at the coordinate's default (dropped, like every z).
+                // The z: its value at the coordinate's default (our z is constant; where the
+                // file's changes over the coordinate's range, the notes say so).
                 let z = match p.children().find(|c| c.has_tag_name("z_location")) {
                     Some(holder) => match holder.children().find(|c| c.is_element()) {
                         Some(f) => {
                             let spec = read_function(ctx, f)?;
-                            let q0 = b
-                                .joints
-                                .iter()
-                                .position(|j| j.name == coordinate)
-                                .map_or(0.0, |j| b.defaults[j]);
-                            strand_sim::functions::Function::new(&spec)
-                                .map(|f| f.eval(q0).0)
-                                .unwrap_or(0.0)
+                            let j = b.joints.iter().position(|j| j.name == coordinate);
+                            let q0 = j.map_or(0.0, |j| b.defaults[j]);
+                            let range = j.and_then(|j| b.ranges[j]);
+                            match strand_sim::functions::Function::new(&spec) {
+                                Ok(f) => {
+                                    let z0 = f.eval(q0).0;
+                                    let [lo, hi] = range.unwrap_or([q0, q0]);
+                                    let varies = (0..=16).any(|i| {
+                                        let q = lo + (hi - lo) * i as f64 / 16.0;
+                                        (f.eval(q).0 - z0).abs() > 1e-9
+                                    });
+                                    if varies {
+                                        z_moving.push(Ctx::name_of(p).to_string());
+                                    }
+                                    z0
+                                }
+                                Err(_) => 0.0,
+                            }
                         }
                         None => 0.0,
                     },
@@ -1501,11 +1505,11 @@ fn read_muscles(
                     x: fx,
                     y: fy,
                 });
-                zs.push(placed.z + z);
+                node.z = placed.z + z;
             } else {
                 let loc = ctx.numbers(p, "location", 3)?.unwrap_or(vec![0.0; 3]);
                 node.point = placed.xf.apply([loc[0], loc[1]]);
-                zs.push(placed.z + loc[2]);
+                node.z = placed.z + loc[2];
             }
             if pt == "ConditionalPathPoint" {
                 let coordinate = hinge("socket_coordinate")?;
@@ -1532,11 +1536,6 @@ fn read_muscles(
         }
         if nodes.len() < 2 {
             return Err(ctx.value_error(path, format!("{} path point(s): a path needs two", nodes.len())));
-        }
-        let dz: Vec<f64> = zs.windows(2).map(|w| w[1] - w[0]).collect();
-        let largest = dz.iter().map(|d| d.abs()).fold(0.0, f64::max);
-        if largest > z_worst.0 {
-            z_worst = (largest, name.clone());
         }
         let degroote = t == "DeGrooteFregly2016Muscle";
         let thelen = t == "Thelen2003Muscle";
@@ -1669,7 +1668,6 @@ fn read_muscles(
             nodes,
             source: Some("imported from OpenSim".into()),
         });
-        dzs.push(dz);
     }
     if !out.is_empty() {
         notes.push("Muscles are massless strands (OpenSim's paths are massless) with their type's curves (\"curves\": \"millard2012\", \"degroote2016\" or \"thelen2003\").".into());
@@ -1680,13 +1678,13 @@ fn read_muscles(
             min_activation.join(", ")
         ));
     }
-    if z_worst.0 > 0.0 {
+    if !z_moving.is_empty() {
         notes.push(format!(
-            "Path points are projected into the plane: their z offsets are dropped (the largest between consecutive points {:.4} m, muscle {}).",
-            z_worst.0, z_worst.1
+            "The z of MovingPathPoint(s) {} changes with its coordinate; its value at the coordinate's default is kept (our z is constant).",
+            z_moving.join(", ")
         ));
     }
-    Ok((out, dzs))
+    Ok(out)
 }
 
 /// The bodies on the chain of joints between bodies `a` and `b` (both included; only `a`
@@ -1716,27 +1714,6 @@ fn body_chain_names(joints: &[JointSpec], a: &str, b: &str) -> Vec<String> {
         k += 1;
     }
     vec![a.to_string()]
-}
-
-/// The largest difference (m) at the initial pose between OpenSim's path length, which
-/// includes the z offsets `dzs` between consecutive points, and ours in the plane, and its
-/// muscle.
-fn z_length_difference(model: &strand_sim::Model, dzs: &[Vec<f64>]) -> (f64, String) {
-    let state = model.initial_state();
-    let mut worst = (0.0f64, String::new());
-    for (m, dz) in dzs.iter().enumerate() {
-        let p = strand_sim::observe::node_positions(model, &state, m);
-        let (mut flat, mut full) = (0.0, 0.0);
-        for (w, d) in p.windows(2).zip(dz) {
-            let l2 = (w[1][0] - w[0][0]).powi(2) + (w[1][1] - w[0][1]).powi(2);
-            flat += l2.sqrt();
-            full += (l2 + d * d).sqrt();
-        }
-        if full - flat > worst.0 {
-            worst = (full - flat, model.muscles[m].name.clone());
-        }
-    }
-    worst
 }
 
 /// Our rigid tendon ignores the damping; keep the format's default so the file stays minimal.

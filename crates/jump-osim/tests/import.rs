@@ -1,6 +1,6 @@
 //! `jump import`'s reader on SCONE's H0914M model (tests/fixtures/scone, CC BY 3.0) and on
 //! small files of our own: the model loads with OpenSim's coordinate names, its paths and
-//! moment arms equal OpenSim's on the model projected into the plane (the real OpenSim 4.6,
+//! moment arms equal OpenSim's on the file itself, z offsets counted (the real OpenSim 4.6,
 //! as in opensim_crosscheck.rs), an exported model reads back to the same paths, and what
 //! the subset does not hold is refused by element, name and reason; malformed XML by line
 //! and column.
@@ -135,7 +135,6 @@ fn scone_h0914m_paths_equal_opensims_in_the_plane() {
         .arg(fixture_path())
         .arg(&poses_file)
         .arg(&out)
-        .arg("--planar")
         .output()
         .unwrap();
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
@@ -153,7 +152,7 @@ fn scone_h0914m_paths_equal_opensims_in_the_plane() {
             }
         }
     }
-    println!("H0914M (planar): largest length difference {worst_l:.2e} m, moment arm {worst_r:.2e} m over 50 poses");
+    println!("H0914M: largest length difference {worst_l:.2e} m, moment arm {worst_r:.2e} m over 50 poses");
     assert!(worst_l < 1e-4, "length {worst_l}");
     assert!(worst_r < 5e-4, "moment arm {worst_r}");
 }

@@ -199,8 +199,8 @@ const FORCE_TOL: f64 = 0.01;
 const FORCE_FLOOR: f64 = 1e-6;
 
 /// SCONE's Human0914 as `jump import` reads it (OpenSim 4.6's conversion of the tutorial's
-/// model, tests/fixtures/scone) against OpenSim's own reading of that file projected into the
-/// plane: at 50 random poses (every hinge within its limits, so the knees sweep their
+/// model, tests/fixtures/scone) against OpenSim's own reading of that file (its path points
+/// keep their z, as ours): at 50 random poses (every hinge within its limits, so the knees sweep their
 /// translating range and the conditional points of iliopsoas, vasti and gastrocnemius switch)
 /// every muscle's path length within LENGTH_TOL, every moment arm about every coordinate within
 /// ARM_TOL (OpenSim's knee CustomJoint of SimmSplines, the vasti's MovingPathPoints and the
@@ -216,7 +216,7 @@ fn scone_human0914_imported_has_opensims_paths_moment_arms_and_isometric_forces(
     let model = Model::from_spec(jump_osim::import::import_osim_file(&fixture).unwrap().spec).unwrap();
     let tree = Tree::of(&model).unwrap();
     let poses = random_poses(&tree, 0x0914, POSES);
-    let source = opensim_reading_of(&python, dir.path(), &fixture, &model, &tree, &poses, true);
+    let source = opensim_reading_of(&python, dir.path(), &fixture, &model, &tree, &poses, false);
     let exported = opensim_reading(&python, dir.path(), &model, &tree, &poses);
     let (mut worst_length, mut worst_arm, mut worst_force, mut loaded) = (0.0f64, 0.0f64, 0.0f64, 0);
     let mut switched = std::collections::BTreeSet::new();

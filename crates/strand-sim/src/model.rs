@@ -147,6 +147,9 @@ pub struct Node {
     pub body: usize,
     /// Local point, m.
     pub point: [f64; 2],
+    /// Constant distance out of the plane, m ([`crate::spec::NodeSpec::z`]; 0 but on massless
+    /// strands).
+    pub z: f64,
     /// Kind.
     pub kind: NodeKind,
     /// Initial material coordinate, m.

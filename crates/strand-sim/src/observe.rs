@@ -313,9 +313,13 @@ pub fn nodes_on_path(model: &Model, state: &State, m: usize) -> Vec<bool> {
 }
 
 /// Path length of muscle `m` (sum of its segments' spatial lengths through the nodes on its
-/// path), m.
+/// path, with the nodes' constant z), m.
 pub fn muscle_length(model: &Model, state: &State, m: usize) -> f64 {
-    let mut p = node_positions(model, state, m);
+    let nodes = &model.muscles[m].nodes;
+    let mut p: Vec<([f64; 2], f64)> = node_positions(model, state, m)
+        .into_iter()
+        .zip(nodes.iter().map(|n| n.z))
+        .collect();
     if model.muscles[m].varying_path {
         let on = nodes_on_path(model, state, m);
         let mut k = 0;
@@ -325,7 +329,10 @@ pub fn muscle_length(model: &Model, state: &State, m: usize) -> f64 {
         });
     }
     p.windows(2)
-        .map(|w| ((w[1][0] - w[0][0]).powi(2) + (w[1][1] - w[0][1]).powi(2)).sqrt())
+        .map(|w| {
+            let ((a, za), (b, zb)) = (w[0], w[1]);
+            ((b[0] - a[0]).powi(2) + (b[1] - a[1]).powi(2) + (zb - za).powi(2)).sqrt()
+        })
         .sum()
 }
 

@@ -196,6 +196,11 @@ pub struct NodeSpec {
     pub body: String,
     /// Point in the body's local frame, m.
     pub point: [f64; 2],
+    /// The point's constant distance out of the plane, m (OpenSim's z: in a planar model a
+    /// point's z never changes, so a segment's length is `sqrt(chord^2 + (z_b - z_a)^2)`, its
+    /// chord the in-plane distance). Only on a massless strand (`mass` 0). Default 0.
+    #[serde(default, skip_serializing_if = "is_zero")]
+    pub z: f64,
     /// Node kind. Default `attached`.
     #[serde(default = "default_node_kind")]
     pub kind: NodeKind,

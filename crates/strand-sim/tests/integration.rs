@@ -24,6 +24,7 @@ mod momentum;
 mod moving_points;
 mod muscle_law;
 mod opensim_curves;
+mod out_of_plane;
 mod passive_energy;
 mod pendulum;
 mod proptest_loader;

@@ -566,6 +566,16 @@ fn build_muscles(
         let varying_path = nodes
             .iter()
             .any(|n| n.moving.is_some() || n.conditional.is_some());
+        if let Some(k) = m.nodes.iter().position(|n| n.z != 0.0).filter(|_| m.mass != 0.0) {
+            return Err(invalid(
+                format!("{loc}.nodes[{k}].z"),
+                format!(
+                    "a node out of the plane (z {} m) must be on a massless strand, this one has {} kg",
+                    m.nodes[k].z, m.mass
+                ),
+                "set the muscle's mass to 0 (OpenSim's paths are massless), or drop `z`",
+            ));
+        }
         if varying_path && m.mass != 0.0 {
             return Err(invalid(
                 format!("{loc}.mass"),
@@ -928,9 +938,18 @@ fn build_nodes(
                 })
             }
         };
+        check_finite(&nloc, "z", &[n.z])?;
+        if !(n.z.abs() <= MAX_COORDINATE) {
+            return Err(invalid(
+                format!("{nloc}.z"),
+                format!("z {} m is beyond {MAX_COORDINATE:e} m", n.z),
+                "use a z of a plausible size (m)",
+            ));
+        }
         let mut node = Node {
             body,
             point: n.point,
+            z: n.z,
             kind: n.kind,
             s0: 0.0,
             dof: None,
@@ -957,11 +976,15 @@ fn build_nodes(
             a >= c.range[0] && a <= c.range[1]
         });
         node.dof = None;
+        let x = [x[0], x[1], node.z];
         parts.push((node, x, active));
     }
     // The initial arc length along the path (the nodes on it); a node off it starts where it
-    // divides the straight run past it in the ratio of its distances to the run's ends.
-    let dist = |a: [f64; 2], b: [f64; 2]| ((a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2)).sqrt();
+    // divides the straight run past it in the ratio of its distances to the run's ends (the
+    // distances with the nodes' constant z, which is 0 but on massless strands).
+    let dist = |a: [f64; 3], b: [f64; 3]| {
+        ((a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2) + (a[2] - b[2]).powi(2)).sqrt()
+    };
     let mut arcs = vec![0.0; parts.len()];
     let mut last = 0;
     for k in 1..parts.len() {

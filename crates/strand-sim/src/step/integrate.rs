@@ -57,7 +57,12 @@ pub(crate) fn equalize_massless_strands(model: &Model, state: &State, h: f64, ws
         };
         let dist = |q: &[f64], i: usize, k: usize| {
             let (p, r) = (x(q, i), x(q, k));
-            (r[0] - p[0]).hypot(r[1] - p[1])
+            let dz = nodes[k].z - nodes[i].z;
+            if dz == 0.0 {
+                (r[0] - p[0]).hypot(r[1] - p[1])
+            } else {
+                ((r[0] - p[0]).powi(2) + (r[1] - p[1]).powi(2) + dz * dz).sqrt()
+            }
         };
         let s = |q: &[f64], k: usize| match (nodes[k].kind, nodes[k].dof) {
             (NodeKind::Sliding, Some(c)) => q[c],

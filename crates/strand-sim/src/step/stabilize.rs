@@ -272,7 +272,13 @@ fn errors(model: &Model, state: &State, h: f64, ws: &mut Workspace) -> f64 {
                     let (na, nb) = (&m.nodes[k], &m.nodes[e]);
                     let ds = s_new(nb) - s_new(na);
                     let (xa, xb) = (position(na), position(nb));
-                    let strain = (xb[0] - xa[0]).hypot(xb[1] - xa[1]) / ds - 1.0;
+                    let dz = nb.z - na.z;
+                    let l = if dz == 0.0 {
+                        (xb[0] - xa[0]).hypot(xb[1] - xa[1])
+                    } else {
+                        ((xb[0] - xa[0]).powi(2) + (xb[1] - xa[1]).powi(2) + dz * dz).sqrt()
+                    };
+                    let strain = l / ds - 1.0;
                     if strain > m.strain_max {
                         violated(i, strain - m.strain_max);
                     }
@@ -288,8 +294,8 @@ fn errors(model: &Model, state: &State, h: f64, ws: &mut Workspace) -> f64 {
             let dl = moves(na, ws.node_r[m.first_node + k]) + moves(nb, ws.node_r[m.first_node + k + 1]);
             if !((l + dl) / ds - 1.0 <= m.strain_max) {
                 let (xa, xb) = (position(na), position(nb));
-                let dx = [xb[0] - xa[0], xb[1] - xa[1]];
-                let strain = (dx[0] * dx[0] + dx[1] * dx[1]).sqrt() / ds - 1.0;
+                let dx = [xb[0] - xa[0], xb[1] - xa[1], nb.z - na.z];
+                let strain = (dx[0] * dx[0] + dx[1] * dx[1] + dx[2] * dx[2]).sqrt() / ds - 1.0;
                 if strain > m.strain_max {
                     violated(i, strain - m.strain_max); // row -g
                 }

@@ -31,7 +31,8 @@ pub(crate) fn geometry(model: &Model, ws: &mut Workspace) {
         let segs = &mut ws.segments[m.first_segment..m.first_segment + m.nodes.len() - 1];
         for (k, seg) in segs.iter_mut().enumerate() {
             let ds = ss[k + 1] - ss[k];
-            let t = chord(seg, xs[k], xs[k + 1], ds);
+            let dz = m.nodes[k + 1].z - m.nodes[k].z;
+            let t = chord(seg, xs[k], xs[k + 1], dz, ds);
             let l = seg.l;
             // g = (t' (J_b - J_a)) / ds on the bodies' columns, then the material columns;
             // kept sorted by column, every column once.
@@ -87,12 +88,15 @@ pub(crate) fn geometry(model: &Model, ws: &mut Workspace) {
 /// are `off`), and a moving node's Jacobian has the column of its joint's other body
 /// (`NodeJac::extra`), which may coincide with a column of the other end: g is assembled in
 /// any order and then sorted, repeated columns added.
-/// A segment as the chord from `xa` to `xb` over material length `ds`: its `dx`, length,
-/// `ds` and strain; returns the chord's unit tangent (`[1, 0]` for a vanishing chord).
+/// A segment as the chord from `xa` to `xb`, whose ends are `dz` apart out of the plane (the
+/// nodes' constant z), over material length `ds`: its `dx`, length (`dz` counted: 0 leaves
+/// the in-plane length bit for bit), `ds` and strain; returns the in-plane components of the
+/// unit tangent, `dx / l`, the length's gradient in the plane (`[1, 0]` for a vanishing
+/// chord).
 #[inline(always)]
-fn chord(seg: &mut crate::workspace::Segment, xa: [f64; 2], xb: [f64; 2], ds: f64) -> [f64; 2] {
+fn chord(seg: &mut crate::workspace::Segment, xa: [f64; 2], xb: [f64; 2], dz: f64, ds: f64) -> [f64; 2] {
     let dx = [xb[0] - xa[0], xb[1] - xa[1]];
-    let l = (dx[0] * dx[0] + dx[1] * dx[1]).sqrt();
+    let l = (dx[0] * dx[0] + dx[1] * dx[1] + dz * dz).sqrt();
     seg.dx = dx;
     seg.l = l;
     seg.ds = ds;
@@ -126,7 +130,8 @@ fn varying_geometry(m: &crate::model::Muscle, ws: &mut Workspace) {
         }
         seg.off = false;
         let ds = ss[e] - ss[k];
-        let t = chord(seg, xs[k], xs[e], ds);
+        let dz = m.nodes[e].z - m.nodes[k].z;
+        let t = chord(seg, xs[k], xs[e], dz, ds);
         let l = seg.l;
         let inv_ds = 1.0 / ds;
         let tj = |v: [f64; 2]| t[0] * v[0] + t[1] * v[1];

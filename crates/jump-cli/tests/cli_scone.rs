@@ -388,6 +388,155 @@ fn the_replay_of_a_scone_par_is_held_against_opensims() {
     }
 }
 
+/// SCONE's Human0914, the standing-high-jump tutorial's model (OpenSim 4.6's conversion of it).
+fn human0914() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../jump-osim/tests/fixtures/scone/Human0914_osim4.osim")
+}
+
+/// SCONE's published tutorial solution (`scenarios/Tutorials/data/`, tests/fixtures/scone).
+fn tutorial_par() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/fixtures/scone/ResultStandingHighJumpFC2.par")
+}
+
+/// OpenSim's replay (`tools/opensim/scone_replay.py`) of `par` on `model` with the feet's
+/// Hunt-Crossley stiffness set to `stiffness`, written in `dir`.
+fn opensim_replay(python: &str, dir: &Path, model: &Path, par: &Path, stiffness: f64) -> serde_json::Value {
+    let file = std::fs::read_to_string(model).unwrap();
+    let original = "<stiffness>2000000</stiffness>";
+    assert_eq!(file.matches(original).count(), 2, "the file's two feet");
+    let stem = model.file_stem().unwrap().to_string_lossy();
+    let variant = dir.join(format!("{stem}-{stiffness:e}.osim"));
+    std::fs::write(
+        &variant,
+        file.replace(original, &format!("<stiffness>{stiffness}</stiffness>")),
+    )
+    .unwrap();
+    let out = dir.join(format!("{stem}-opensim-{stiffness:e}.json"));
+    let repo = Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
+    let o = Command::new(python)
+        .current_dir(dir)
+        .arg(repo.join("tools/opensim/scone_replay.py"))
+        .arg(&variant)
+        .arg(par)
+        .arg(&out)
+        .output()
+        .expect("running tools/opensim/scone_replay.py");
+    assert!(
+        o.status.success(),
+        "scone_replay.py failed:\n{}\n{}",
+        String::from_utf8_lossy(&o.stdout),
+        String::from_utf8_lossy(&o.stderr)
+    );
+    read_json(&out)
+}
+
+/// The tutorial's peak against OpenSim's with its contact 100 times stiffer (near our rigid
+/// ground), m: measured 1.0 cm (ours 0.9769 m, OpenSim's 0.9870 m); issue 28's 3 cm.
+const TUTORIAL_PEAK_TOL_M: f64 = 0.03;
+/// The joints against that replay's until 0.45 s (the push's first 0.1 s), degrees: measured
+/// 2.6 (hip), 1.0 (knee), 1.0 (ankle), 1.4 (pelvis tilt).
+const TUTORIAL_JOINT_TOL_DEG: f64 = 3.5;
+/// How much higher the solution flies in OpenSim on the file's own compliant contact
+/// (stiffness 2e6) than on the stiff one, m: measured 0.266 (1.2531 against 0.9870 m; 1.116 m
+/// at 6e6, 1.027 m at 2e7). SCONE's optimum is tuned to its contact's compliance, which our
+/// rigid ground does not have: at least 0.2 m of the gap is the contact model's.
+const TUTORIAL_CONTACT_SHARE_M: f64 = 0.2;
+
+/// SCONE's tutorial solution on its own model: OpenSim 4.6 replays it to SCONE's published
+/// 125.31 on the file's Hunt-Crossley contact; on the same contact made 100 times stiffer
+/// (close to our rigid ground) OpenSim's replay fails its takeoff much as ours does, and ours
+/// holds against that one: the joints within a few degrees through the push's start and the
+/// peak within 3 cm. The gap to 125.31 is the contact model's (measured in OpenSim alone);
+/// the importer's path points out of the plane (their z) are counted, without which
+/// OpenSim itself scores 80.9 on the file projected into the plane.
+#[test]
+fn the_tutorial_solution_on_human0914_is_held_against_opensims_replay() {
+    let Some(python) = opensim_python() else {
+        return;
+    };
+    let t = TempDir::new("cli_scone_tutorial");
+    let out = t.join("tutorial");
+    let (model, par, o) = (
+        human0914().display().to_string(),
+        tutorial_par().display().to_string(),
+        out.display().to_string(),
+    );
+    run_ok(
+        t.path(),
+        &["simulate", &model, "--scone-par", &par, "--out", &o, "--force"],
+    );
+    let ours = read_json(&out.join("result.json"));
+    let our_peak = ours["jump_measure"]["peak_com_y_m"].as_f64().unwrap();
+    let csv = read_csv(&out.join("trajectory.csv"));
+    let our_t = csv.column("time_s");
+    let row = |t: f64| our_t.iter().position(|&x| (x - t).abs() < 1e-9).unwrap();
+    let compliant = opensim_replay(&python, t.path(), &human0914(), &tutorial_par(), 2e6);
+    let stiff = opensim_replay(&python, t.path(), &human0914(), &tutorial_par(), 2e8);
+    let peak = |r: &serde_json::Value| r["measure"]["peak_com_y"].as_f64().unwrap();
+    // OpenSim reproduces SCONE's published score on the file's contact.
+    assert_eq!(compliant["measure"]["end"], "apex");
+    assert!(
+        (peak(&compliant) - 1.2531).abs() < 1e-3,
+        "OpenSim's peak {}",
+        peak(&compliant)
+    );
+    // The joints against the stiff replay until 0.45 s.
+    let their_t: Vec<f64> = stiff["time"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|x| x.as_f64().unwrap())
+        .collect();
+    let mut worst = (0.0f64, String::new());
+    for (name, ours_col) in [
+        ("pelvis_tilt", "pelvis_angle_rad"),
+        ("hip_flexion_r", "hip_flexion_r_angle_rad"),
+        ("knee_angle_r", "knee_angle_r_angle_rad"),
+        ("ankle_angle_r", "ankle_angle_r_angle_rad"),
+        ("hip_flexion_l", "hip_flexion_l_angle_rad"),
+        ("knee_angle_l", "knee_angle_l_angle_rad"),
+        ("ankle_angle_l", "ankle_angle_l_angle_rad"),
+    ] {
+        let (theirs, mine) = (&stiff["coordinates"][name], csv.column(ours_col));
+        for (k, &tt) in their_t
+            .iter()
+            .enumerate()
+            .take_while(|(_, &tt)| tt <= 0.45 + 1e-9)
+        {
+            let d = (theirs[k].as_f64().unwrap() - mine[row(tt)]).abs().to_degrees();
+            if d > worst.0 {
+                worst = (d, format!("{name} at {tt:.3} s"));
+            }
+        }
+    }
+    let (their_peak, share) = (peak(&stiff), peak(&compliant) - peak(&stiff));
+    println!(
+        "SCONE's tutorial on Human0914: peak CoM ours {our_peak:.4} m ({}), OpenSim's {:.4} m on \
+         the file's contact ({}), {their_peak:.4} m on it 100 times stiffer ({}); the joints within \
+         {:.2} deg of the stiff replay until 0.45 s ({})",
+        ours["stop_reason"],
+        peak(&compliant),
+        compliant["measure"]["end"],
+        stiff["measure"]["end"],
+        worst.0,
+        worst.1
+    );
+    assert!(
+        worst.0 <= TUTORIAL_JOINT_TOL_DEG,
+        "the joints part by {:.2} deg ({})",
+        worst.0,
+        worst.1
+    );
+    assert!(
+        (our_peak - their_peak).abs() <= TUTORIAL_PEAK_TOL_M,
+        "peak CoM ours {our_peak:.4} m, OpenSim's (stiff contact) {their_peak:.4} m"
+    );
+    assert!(
+        share >= TUTORIAL_CONTACT_SHARE_M,
+        "OpenSim's compliant contact adds {share:.3} m to the stiff one's peak"
+    );
+}
+
 /// A sweep whose cases change the kind of controls gives each case that kind's search box, as
 /// `optimize --controls` does: the splines' [-4, 5], piecewise-constant's [0, 1].
 #[test]

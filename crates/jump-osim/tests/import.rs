@@ -74,11 +74,31 @@ fn scone_h0914m_imports_with_opensims_coordinates_and_masses() {
         vasti.params.pennation, 0.05235988,
         "OpenSim's pennation at optimal length"
     );
-    for needle in [
-        "shorten the paths by up to 12.6 mm (iliopsoas_r)",
-        "The contact models differ",
-        "Bodies pelvis, torso are welded",
-    ] {
+    // The path points keep their z: iliopsoas_r is 12.6 mm longer than its in-plane path at
+    // the default pose (the importer's note said so while it dropped the z).
+    let ilio = model
+        .muscles
+        .iter()
+        .position(|m| m.name == "iliopsoas_r")
+        .unwrap();
+    assert!(model.muscles[ilio].nodes.iter().any(|n| n.z != 0.0));
+    let state = model.initial_state();
+    let p = strand_sim::observe::node_positions(&model, &state, ilio);
+    let in_plane: f64 = p
+        .windows(2)
+        .map(|w| (w[1][0] - w[0][0]).hypot(w[1][1] - w[0][1]))
+        .sum();
+    let full = strand_sim::observe::muscle_length(&model, &state, ilio);
+    assert!(
+        ((full - in_plane) - 0.0126).abs() < 5e-5,
+        "{} mm",
+        1e3 * (full - in_plane)
+    );
+    assert!(
+        notes.iter().all(|n| !n.contains("projected into the plane")),
+        "{notes:#?}"
+    );
+    for needle in ["The contact models differ", "Bodies pelvis, torso are welded"] {
         assert!(
             notes.iter().any(|n| n.contains(needle)),
             "no note with {needle:?}: {notes:#?}"
@@ -89,7 +109,7 @@ fn scone_h0914m_imports_with_opensims_coordinates_and_masses() {
 }
 
 #[test]
-fn scone_h0914m_paths_equal_opensims_in_the_plane() {
+fn scone_h0914m_paths_equal_opensims() {
     let Some(python) = opensim_python() else {
         return;
     };

@@ -219,14 +219,16 @@ struct Case {
     preparation_m: f64,
 }
 
-/// The file's contact (stiffness 2e6): before the switch measured 6.4 mm (at 0.15 s), of which
+/// The file's contact (stiffness 2e6): before the switch measured 6.8 mm (at 0.15 s), of which
 /// the spheres' sinking under the body's weight (about 7 mm at one body weight by Hertz's law
-/// from 3.5 mm at 0.2) is most; to 0.2 s 8.5 mm; the bounds leave 3 mm for the rest. With
+/// from 3.5 mm at 0.2) is most; to 0.2 s 7.8 mm; the bounds leave 3 mm for the rest. With
 /// the contact 100 times stiffer (close to our rigid ground: 0.17 mm deep at 0.2 body weight)
-/// the replays agree to 1.19 mm before the switch and to 0.2 s (bounds 1.5 and 2.5 mm; 0.36
-/// and 1.46 mm while the importer's via points were attached, whose per-segment strains kept
-/// the replay's jump far below OpenSim's: peak 0.863 m, now 1.039 m, OpenSim's 1.146 m):
-/// what is left is the two engines' integration of the same controls from the same start.
+/// the replays agree to 0.44 mm before the switch and 0.76 mm to 0.2 s since the path points
+/// keep their z (bounds 1.0 and 1.5 mm; 1.19 and 1.46 mm with the paths projected into the
+/// plane, 0.36 and 1.46 mm while the importer's via points were attached, whose per-segment
+/// strains kept the replay's jump far below OpenSim's: peak 0.863 m, now 1.132 m, OpenSim's
+/// 1.146 m): what is left is the two engines' integration of the same controls from the same
+/// start.
 /// The replayed jump's peak CoM against OpenSim's, m (issue 28: within 3 cm).
 const PEAK_TOL_M: f64 = 0.03;
 
@@ -238,8 +240,8 @@ const CASES: [Case; 2] = [
     },
     Case {
         stiffness: 2e8,
-        before_switch_m: 0.0015,
-        preparation_m: 0.0025,
+        before_switch_m: 0.0010,
+        preparation_m: 0.0015,
     },
 ];
 
@@ -360,9 +362,10 @@ fn the_replay_of_a_scone_par_is_held_against_opensims() {
         );
         let our_peak = m_ours["peak_com_y_m"].as_f64().unwrap();
         // The issue's tolerance for the replayed jump's peak: 3 cm (the contact models differ).
-        // Measured 1.9 cm at the file's stiffness with friction under both feet (the import's
-        // more_friction_bodies; with the right heel's friction alone the left foot slid and the
-        // peak was 10.7 cm low).
+        // Measured 1.5 cm at the file's stiffness and 0.8 cm at 2e8 with the path points' z
+        // (1.9 and 1.2 cm with the paths projected into the plane), friction under both feet
+        // (the import's more_friction_bodies; with the right heel's friction alone the left
+        // foot slid and the peak was 10.7 cm low).
         assert!(
             (our_peak - their_peak).abs() <= PEAK_TOL_M,
             "k {k}: peak CoM ours {our_peak:.4} m, OpenSim's {their_peak:.4} m"

@@ -18,8 +18,9 @@ as docs/VALIDATION.md describes them), done here with OpenSim's Python API:
 * the jump measure (prepare 0.2 s, takeoff, flight; stops at the apex, at a failed takeoff,
   with the centre of mass below 0.75 of its start, or at --t-end) and its score.
 
-With --planar every path point's and joint frame's z is set to 0 first (the model as `jump
-import` reads it: tools/osim/crosscheck.py's projection), to tell the dropped z from the rest.
+With --planar every path point's and joint frame's z is set to 0 first (tools/osim/crosscheck.py's
+projection, the model as `jump import` read it before path points kept their z), to measure
+what the z does (on Human0914 the tutorial solution scores 80.95 so, 125.31 as it is).
 
 OUT.json: {"time", "com_y", "com_vy", "contact_force", "pelvis_ty", "coordinates" (by name),
 "tendon_force" and "activation" (by muscle)} every 1 ms up to the stop,

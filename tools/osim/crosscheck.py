@@ -18,7 +18,8 @@ The length is Muscle.getLength, the moment arm Muscle.computeMomentArm(state, co
 (OpenSim's -dL/dq), and the isometric force the tendon force at activation 1 after
 Muscle.computeEquilibrium (what Model.equilibrateMuscles does, muscle by muscle), all speeds
 zero; null where OpenSim finds no equilibrium. With --planar every path point's and joint
-frame's z is set to 0 first (the model projected into the plane, as `jump import` reads it). Needs a Python with the `opensim` package (4.6).
+frame's z is set to 0 first (the model projected into the plane, as `jump import` read it
+before path points kept their z). Needs a Python with the `opensim` package (4.6).
 """
 
 import json

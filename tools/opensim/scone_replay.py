@@ -3,6 +3,13 @@
 tests of `jump simulate --scone-par` (crates/jump-cli/tests/cli_scone.rs).
 
     scone_replay.py MODEL.osim FILE.par OUT.json [--t-end 2.0] [--planar]
+    scone_replay.py MODEL.osim RUN_FOLDER OUT.json ...
+
+A run folder of `jump optimize --objective peak-com --initial-state scone` in place of the
+`.par` replays that run's optimum (its result.json's `best_params`): piecewise-constant levels
+as above, or our natural cubic splines through the run's knots over its duration (run.json),
+clamped to [0, 1] and held over each of our 0.5 ms steps from its start, as our rollout
+evaluates them.
 
 What SCONE does (its ModelOpenSim4, FeedForwardController, PieceWiseConstant and JumpMeasure,
 as docs/VALIDATION.md describes them), done here with OpenSim's Python API:
@@ -67,6 +74,57 @@ def parameter(values, muscle, which):
     raise SystemExit(f"no parameter {side_free(muscle)}.{which} for muscle {muscle}")
 
 
+def natural_spline(knots, duration):
+    """Our control spline (crates/jump-opt/src/spline.rs): the natural cubic spline through
+    `knots` at uniformly spaced times over [0, duration], the time clamped to that span."""
+    n = len(knots)
+    if n == 1:
+        return lambda t: knots[0]
+    h = duration / (n - 1)
+    # Second derivatives: zero at the ends, the tridiagonal system inside (Thomas' algorithm).
+    m = [0.0] * n
+    if n > 2:
+        a, b, c = [1.0] * (n - 2), [4.0] * (n - 2), [1.0] * (n - 2)
+        d = [6.0 * (knots[i + 1] - 2.0 * knots[i] + knots[i - 1]) / (h * h) for i in range(1, n - 1)]
+        for i in range(1, n - 2):
+            w = a[i] / b[i - 1]
+            b[i] -= w * c[i - 1]
+            d[i] -= w * d[i - 1]
+        x = [0.0] * (n - 2)
+        x[-1] = d[-1] / b[-1]
+        for i in range(n - 4, -1, -1):
+            x[i] = (d[i] - c[i] * x[i + 1]) / b[i]
+        m[1:-1] = x
+
+    def f(t):
+        t = min(max(t, 0.0), duration)
+        i = min(int(t / h), n - 2)
+        u = (t - i * h) / h
+        y0, y1, m0, m1 = knots[i], knots[i + 1], m[i], m[i + 1]
+        return (1 - u) * y0 + u * y1 + h * h / 6.0 * (((1 - u) ** 3 - (1 - u)) * m0 + (u**3 - u) * m1)
+
+    return f
+
+
+def run_controls(folder, muscles):
+    """Per muscle name, ("pc", Y0, DT0, Y1) or ("spline", f, our time step) from a run
+    folder's optimum."""
+    run = json.load(open(pathlib.Path(folder) / "run.json"))
+    best = json.load(open(pathlib.Path(folder) / "result.json"))["best_params"]
+    jump = run["settings"]["jump"]
+    kind = jump.get("controls", "spline")
+    out = {}
+    for name in muscles:
+        p = best[name]
+        if kind == "spline":
+            out[name] = ("spline", natural_spline(p, jump["duration"]), run["model"]["timestep"])
+        elif len(p) == 3:
+            out[name] = ("pc", p[0], p[1], p[2])
+        else:
+            raise SystemExit(f"{folder}: controls {kind!r} with {len(p)} parameters are not replayed here")
+    return out
+
+
 def foot_load(model, state):
     """The feet's contact force, N: per HuntCrossleyForce the magnitude of its force on the
     ground (its first three record values, the ground's; the foot's own entries repeat once
@@ -126,7 +184,6 @@ def main():
     ap.add_argument("--planar", action="store_true")
     a = ap.parse_args()
     osim.Logger.setLevelString("error")
-    values = read_par(a.par)
     model = osim.Model(a.model)
     if a.planar:
         sys.path.insert(0, str(pathlib.Path(__file__).resolve().parents[1] / "osim"))
@@ -136,22 +193,40 @@ def main():
     controller = osim.PrescribedController()
     controller.setName("scone_feed_forward")
     muscles = model.getMuscles()
+    names = [muscles.get(i).getName() for i in range(muscles.getSize())]
+    if pathlib.Path(a.par).is_dir():
+        controls = run_controls(a.par, names)
+    else:
+        values = read_par(a.par)
+        controls = {n: ("pc",) + tuple(parameter(values, n, w) for w in ("Y0", "DT0", "Y1")) for n in names}
     first_level = {}
     for i in range(muscles.getSize()):
         mu = muscles.get(i)
         name = mu.getName()
-        y0, dt0, y1 = (parameter(values, name, w) for w in ("Y0", "DT0", "Y1"))
-        y0, y1 = min(max(y0, 0.0), 1.0), min(max(y1, 0.0), 1.0)
-        switch = math.ceil(max(dt0, 0.0) / CONTROL_STEP - 1e-9) * CONTROL_STEP
         f = osim.PiecewiseLinearFunction()
-        if switch > 0.0:
-            f.addPoint(0.0, y0)
-            f.addPoint(switch - 1e-9, y0)
-        f.addPoint(switch, y1)
-        f.addPoint(1000.0, y1)
+        if controls[name][0] == "spline":
+            _, u, h = controls[name]
+            clamp = lambda x: min(max(x, 0.0), 1.0)
+            steps = int(round(a.t_end / h))
+            for k in range(steps + 1):
+                level = clamp(u(k * h))
+                f.addPoint(k * h, level)
+                f.addPoint((k + 1) * h - 1e-9, level)
+            f.addPoint(1000.0, clamp(u(steps * h)))
+            y0 = clamp(u(0.0))
+            switch = 0.0
+        else:
+            _, y0, dt0, y1 = controls[name]
+            y0, y1 = min(max(y0, 0.0), 1.0), min(max(y1, 0.0), 1.0)
+            switch = math.ceil(max(dt0, 0.0) / CONTROL_STEP - 1e-9) * CONTROL_STEP
+            if switch > 0.0:
+                f.addPoint(0.0, y0)
+                f.addPoint(switch - 1e-9, y0)
+            f.addPoint(switch, y1)
+            f.addPoint(1000.0, y1)
         controller.addActuator(mu)
         controller.prescribeControlForActuator(name, f)
-        first_level[name] = y0 if switch > 0.0 else y1
+        first_level[name] = y0 if switch > 0.0 or controls[name][0] == "spline" else y1
     model.addController(controller)
     state = model.initSystem()
     weight = model.getTotalMass(state) * -model.getGravity()[1]

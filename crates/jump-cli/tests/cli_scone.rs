@@ -540,6 +540,68 @@ fn the_tutorial_solution_on_human0914_is_held_against_opensims_replay() {
     );
 }
 
+/// Our optimum of a short spline run on Human0914 (peak-com from SCONE's start), replayed in
+/// OpenSim 4.6 from the run folder (`scone_replay.py RUN_FOLDER`: our natural splines through
+/// the run's knots, held over each of our steps): the peak CoM within 3 cm of ours, on the
+/// file's compliant contact. The default budget's optimum (120.37 here) replays to 121.16 in
+/// OpenSim, 121.28 with its contact 100 times stiffer (docs/VALIDATION.md).
+#[test]
+fn our_optimum_replayed_in_opensim_peaks_where_ours_does() {
+    let Some(python) = opensim_python() else {
+        return;
+    };
+    let t = TempDir::new("cli_scone_optimum_in_opensim");
+    let (model, out) = (human0914().display().to_string(), t.join("run"));
+    let o = out.display().to_string();
+    run_ok(
+        t.path(),
+        &[
+            "optimize",
+            &model,
+            "--symmetric",
+            "--objective",
+            "peak-com",
+            "--initial-state",
+            "scone",
+            "--population",
+            "8",
+            "--generations",
+            "3",
+            "--threads",
+            "1",
+            "--seed",
+            "1",
+            "--out",
+            &o,
+        ],
+    );
+    let ours = read_json(&out.join("result.json"))["jump_measure"]["peak_com_y_m"]
+        .as_f64()
+        .unwrap();
+    let theirs_path = t.join("opensim.json");
+    let repo = Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
+    let r = Command::new(&python)
+        .arg(repo.join("tools/opensim/scone_replay.py"))
+        .arg(human0914())
+        .arg(&out)
+        .arg(&theirs_path)
+        .output()
+        .expect("running tools/opensim/scone_replay.py");
+    assert!(
+        r.status.success(),
+        "scone_replay.py failed:\n{}",
+        String::from_utf8_lossy(&r.stderr)
+    );
+    let theirs = read_json(&theirs_path)["measure"]["peak_com_y"].as_f64().unwrap();
+    println!(
+        "our optimum of 24 evaluations on Human0914: peak CoM ours {ours:.4} m, in OpenSim {theirs:.4} m"
+    );
+    assert!(
+        (ours - theirs).abs() <= TUTORIAL_PEAK_TOL_M,
+        "ours {ours:.4} m, OpenSim's {theirs:.4} m"
+    );
+}
+
 /// A sweep whose cases change the kind of controls gives each case that kind's search box, as
 /// `optimize --controls` does: the splines' [-4, 5], piecewise-constant's [0, 1].
 #[test]

@@ -21,6 +21,11 @@ import os
 import sys
 
 HERE = os.path.dirname(os.path.abspath(__file__))
+
+# The static squat of the squat-jump comparison: each body's angle, deg (foot flat, shank at
+# 60 deg = 30 deg dorsiflexion, knee 95 deg and hip 110 deg of flexion, trunk 45 deg above
+# horizontal). tools/experiments/cmj_curriculum.py poses its stages between it and the model's.
+SQUAT_ANGLES_DEG = {"foot": 0.0, "shank": 60.0, "thigh": 155.0, "trunk": 45.0}
 ROOT = os.path.normpath(os.path.join(HERE, "..", ".."))
 
 
@@ -47,10 +52,8 @@ def main():
         json.dump(m, f, indent=1)
 
     m = json.loads(json.dumps(base))
-    d = math.pi / 180.0
-    angles = {"foot": 0.0, "shank": 60 * d, "thigh": 155 * d, "trunk": 45 * d}
     for b in m["bodies"]:
-        b["angle"] = round(angles[b["name"]], 6)
+        b["angle"] = round(math.radians(SQUAT_ANGLES_DEG[b["name"]]), 6)
     m["source"] = ("human.json posed in a static squat (ankle 60 deg = 30 deg dorsiflexion, knee "
                    "95 deg, hip 110 deg flexion, trunk 45 deg from horizontal; CoM over the "
                    "mid-foot, 0.34 m below standing) for the squat-jump comparison of "

@@ -123,9 +123,11 @@ pub struct OptimizeFlags {
     /// Initial mean of the knot values: a number for every knot of every muscle, or
     /// `relax-then-push` (0 for knots before 0.25 s, 0.5 after: a timing prior); with
     /// piecewise-constant controls also LEVEL@SWITCH (every level, every interval before a
-    /// switch in s) or `scone` (0.3@0.2, SCONE's tutorial's guess) [default: 0.3 for every
-    /// knot, no timing; piecewise-constant: levels 0.3, switch intervals 0.2 s].
-    #[arg(long, value_name = "X|relax-then-push|LEVEL@SWITCH|scone")]
+    /// switch in s) or `scone` (0.3@0.2, SCONE's tutorial's guess); or FILE, a warm start: a
+    /// params file `{"<MUSCLE>": [knots]}`, a result.json or a run folder (its best), of this
+    /// run's knots per muscle [default: 0.3 for every knot, no timing; piecewise-constant:
+    /// levels 0.3, switch intervals 0.2 s].
+    #[arg(long, value_name = "X|relax-then-push|LEVEL@SWITCH|scone|FILE")]
     pub initial_mean: Option<String>,
     /// Excitation controls: `spline` (natural splines of --knots knots) or
     /// `piecewise-constant:N` (SCONE's FeedForwardController: per muscle N levels Y0.. and

@@ -26,6 +26,7 @@ mod cli_slurm;
 mod cli_sweep_cluster;
 mod cli_symmetric;
 mod cli_viewer;
+mod cli_warm_start;
 
 /// Every `tests/*.rs` file is compiled into a test binary (the package sets `autotests = false`).
 #[test]

@@ -230,3 +230,16 @@ def test_symmetric_shares_a_pairs_knots_with_the_same_bits_as_jump_optimize(jump
     assert bits(jump.RunFolder(py_out).trajectory().objective) == bits(run.objective)
     with pytest.raises(jump.OptimizeError, match='--symmetric: model "fish" has no muscle pair'):
         jump.optimize(jump.Model.builtin("fish"), generations=1, symmetric=True)
+
+
+def test_a_warm_start_from_a_run_folder_has_the_same_bits_as_jump_optimize(jump_bin, tmp_path):
+    first = jump.optimize(jump.Model.builtin("fish"), threads=1, out=tmp_path / "first", **SETTINGS)
+    cli_out = tmp_path / "cli"
+    subprocess.run([jump_bin, "optimize", "fish", "--quiet", "--out", str(cli_out), "--generations=2",
+                    "--population=8", "--seed=8", f"--initial-mean={first.out}"], check=True, capture_output=True)
+    warm = jump.optimize(jump.Model.builtin("fish"), generations=2, population=8, seed=8, threads=1,
+                         out=tmp_path / "py", initial_mean=first.out)
+    cli = json.loads((cli_out / "result.json").read_text())
+    assert bits(warm.objective) == bits(cli["objective"])
+    settings = json.loads((tmp_path / "py" / "run.json").read_text())["settings"]
+    assert settings["initial_mean"]["knots"]["values"] == [x for row in first.params for x in row]

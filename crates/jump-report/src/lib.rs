@@ -73,6 +73,7 @@ pub mod export;
 pub mod files;
 pub mod format;
 pub mod json_input;
+pub mod params_file;
 pub mod record;
 pub mod result_json;
 pub mod run_folder;

@@ -23,7 +23,7 @@ pub const SCONE_INITIAL_MEAN: InitialMean = InitialMean::Levels {
 };
 
 /// The CMA-ES initial mean.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum InitialMean {
     /// [`jump_opt::rollout::relax_then_push_mean`]: every muscle relaxed before 0.25 s, 0.5
@@ -43,15 +43,25 @@ pub enum InitialMean {
         /// Every interval before a switch, s.
         switch_s: f64,
     },
+    /// The knots of a parameters file or of a run's best (`--initial-mean FILE`, a
+    /// `{"<MUSCLE>": [knots]}` file, a `result.json` or a run folder): a warm start.
+    Knots {
+        /// The file the knots were read from, as given.
+        from: String,
+        /// The search vector: one knot vector per muscle (or per shared pair), in the
+        /// model's muscle order.
+        values: Vec<f64>,
+    },
 }
 
 impl InitialMean {
     /// The initial mean vector for `n_muscles` muscles (or shared pairs) of `knots` knots over
     /// `duration` (splines).
-    pub fn vector(self, n_muscles: usize, knots: usize, duration: f64) -> Vec<f64> {
-        match self {
+    pub fn vector(&self, n_muscles: usize, knots: usize, duration: f64) -> Vec<f64> {
+        match *self {
             InitialMean::RelaxThenPush => jump_opt::rollout::relax_then_push_mean(n_muscles, knots, duration),
             InitialMean::Constant(v) | InitialMean::Levels { level: v, .. } => vec![v; n_muscles * knots],
+            InitialMean::Knots { ref values, .. } => values.clone(),
         }
     }
 
@@ -66,15 +76,18 @@ impl InitialMean {
     /// assert_eq!(jump_report::settings::SCONE_INITIAL_MEAN.vector_for(1, &jump), [0.3, 0.2, 0.3]);
     /// assert_eq!(jump_report::InitialMean::RelaxThenPush.vector_for(1, &jump), [0.0, 0.25, 0.5]);
     /// ```
-    pub fn vector_for(self, n_controls: usize, jump: &JumpSettings) -> Vec<f64> {
+    pub fn vector_for(&self, n_controls: usize, jump: &JumpSettings) -> Vec<f64> {
         use jump_opt::controls::ControlKind;
+        if let InitialMean::Knots { values, .. } = self {
+            return values.clone();
+        }
         let ControlKind::PiecewiseConstant { points } = jump.controls else {
             return self.vector(n_controls, jump.knots, jump.duration);
         };
         let one: Vec<f64> = (0..2 * points - 1)
             .map(|i| {
                 let (level, first) = (i.is_multiple_of(2), i < 2);
-                match self {
+                match *self {
                     InitialMean::RelaxThenPush if level => {
                         if first {
                             0.0
@@ -88,6 +101,7 @@ impl InitialMean {
                     InitialMean::Constant(_) => DEFAULT_SWITCH_S,
                     InitialMean::Levels { level: v, .. } if level => v,
                     InitialMean::Levels { switch_s, .. } => switch_s,
+                    InitialMean::Knots { .. } => unreachable!("returned above"),
                 }
             })
             .collect();
@@ -201,6 +215,77 @@ fn check(name: &str, v: f64, ok: bool, fix: &str) -> crate::Result<()> {
         return Err(crate::Error::Input(format!("--{name} {v}: {fix}")));
     }
     Ok(())
+}
+
+/// `--initial-mean FILE`: the search vector of a parameters file, a run's `result.json` or a
+/// run folder (its `result.json`), checked against `model` and the run's controls `jump` (the
+/// number of knots per muscle) and search box `bounds`.
+fn initial_mean_of_file(
+    text: &str,
+    model: &Model,
+    jump: &JumpSettings,
+    bounds: Option<jump_opt::cmaes_driver::Bounds>,
+) -> crate::Result<InitialMean> {
+    let given = std::path::Path::new(text);
+    if !given.exists() {
+        return Err(crate::Error::Input(format!(
+            "--initial-mean {text}: not a number, relax-then-push, LEVEL@SWITCH or scone, and no \
+             such parameters file or run folder (give a number near [0, 1], or the path of a \
+             `{{\"<MUSCLE>\": [knots]}}` file, a result.json or a run folder)"
+        )));
+    }
+    let path = if given.is_dir() {
+        given.join(crate::files::RESULT_JSON)
+    } else {
+        given.to_path_buf()
+    };
+    let by_muscle = crate::params_file::read_params_with(&path, model, jump.symmetric)?;
+    let per = jump.params_per_muscle();
+    let mut flat = Vec::with_capacity(model.muscles.len() * per);
+    for m in &model.muscles {
+        let v = &by_muscle[&m.name];
+        if v.len() != per {
+            return Err(crate::Error::Input(format!(
+                "--initial-mean {}: muscle \"{}\" has {} values, but this run's controls ({}) \
+                 take {per} per muscle: give --knots {} (with the file's --duration), or a file \
+                 of this run's shape",
+                path.display(),
+                m.name,
+                v.len(),
+                jump.controls,
+                v.len()
+            )));
+        }
+        flat.extend_from_slice(v);
+    }
+    let names: Vec<&str> = model.muscles.iter().map(|m| m.name.as_str()).collect();
+    let sharing = if jump.symmetric {
+        jump_opt::symmetry::KnotSharing::symmetric(&names)
+    } else {
+        jump_opt::symmetry::KnotSharing::per_muscle(&names)
+    };
+    let values = sharing
+        .reduce(&flat, per)
+        .map_err(|e| crate::Error::Input(format!("--initial-mean {}: {e}", path.display())))?;
+    if let Some(b) = bounds {
+        if let Some((i, v)) = values
+            .iter()
+            .enumerate()
+            .find(|(_, v)| !(b.lower..=b.upper).contains(*v))
+        {
+            return Err(crate::Error::Input(format!(
+                "--initial-mean {}: value {i} ({v}) is outside the search's bounds [{}, {}]: \
+                 widen them with --knot-bounds, or --unbounded",
+                path.display(),
+                b.lower,
+                b.upper
+            )));
+        }
+    }
+    Ok(InitialMean::Knots {
+        from: text.to_string(),
+        values,
+    })
 }
 
 /// A count within `range` (the ranges of `jump optimize`'s flags), else [`Error::Input`].
@@ -414,10 +499,13 @@ impl RunSettings {
                 }
                 InitialMean::Levels { level, switch_s }
             }
+            Some(text) if text.trim().parse::<f64>().is_err() => {
+                initial_mean_of_file(text, model, &jump, cmaes.bounds)?
+            }
             Some(text) => {
                 let v: f64 = text.trim().parse().map_err(|_| {
                     crate::Error::Input(format!(
-                        "--initial-mean {text}: use a number near [0, 1] or relax-then-push"
+                        "--initial-mean {text}: use a number near [0, 1], relax-then-push, or a parameters file"
                     ))
                 })?;
                 match cmaes.bounds {
@@ -442,8 +530,9 @@ impl RunSettings {
             }
         };
         if let (true, Some(b), InitialMean::Levels { level, switch_s }) =
-            (piecewise, cmaes.bounds, initial_mean)
+            (piecewise, cmaes.bounds, &initial_mean)
         {
+            let (level, switch_s) = (*level, *switch_s);
             for (what, v) in [("level", level), ("switch interval", switch_s)] {
                 check(
                     "initial-mean",

@@ -199,6 +199,8 @@ def optimize(
     controls="piecewise-constant:2", objective="peak-com", initial_state="scone",
     initial_mean="scone": SCONE's standing-high-jump parametrisation (`--controls`,
     `--objective`, `--initial-state`, `--initial-mean`; README, "OpenSim and SCONE models").
+    initial_mean="PATH" (a params file, a result.json or a run folder, e.g. an earlier
+    `optimize(..., out=PATH)`): a warm start from its best knots (`--initial-mean FILE`).
     Raises `OptimizeError` (its message is the CLI's), `ModelError`."""
 
 class OptimizeResult:

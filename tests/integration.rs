@@ -6,6 +6,7 @@
 //! `cargo test --release -p jump-tests --test integration NAME::`. `every_test_file_is_compiled`
 //! fails for a file that is not compiled (see README.md here).
 
+mod countermovement;
 mod end_to_end;
 mod golden;
 mod repository;

@@ -5,9 +5,10 @@
 countermovement is a narrow ridge that CMA-ES does not reach from a neutral mean. This script
 finds it with `jump optimize` alone, stage by stage:
 
-1. the squat jump: `jump optimize` of the model posed in the static squat of
-   tools/validation/make_variants.py, from --initial-mean 0.5 (the documented squat-jump
-   command, 6 knots over 0.8 s), unless --squat-params gives its knots;
+1. the squat jump's knots: --squat-params (default: docs/experiments/human-rajagopal-squat-
+   params.json, the documented squat jump's seed-1 optimum, 6 knots over 0.8 s), or with
+   --squat-from-scratch a `jump optimize` of the model posed in the static squat of
+   tools/validation/make_variants.py from --initial-mean 0.5 (the squat-jump command);
 2. its knots resampled onto the curriculum's grid (--knots over --duration) and delayed by
    --delay s (every knot before the delay at 0.3, the default mean): a squat jump that waits;
 3. one `jump optimize` per stage of --stages: the model posed at that fraction of the way from
@@ -86,10 +87,14 @@ def main():
     ap.add_argument("--out", required=True, help="folder for the stages' run folders")
     ap.add_argument("--seed", type=int, default=1)
     ap.add_argument("--threads", type=int, default=2)
-    ap.add_argument("--squat-params", help="the squat jump's knots (a params file or result.json); "
-                    "default: optimise it first")
-    ap.add_argument("--stages", default="1,0.8,0.6,0.4,0.2,0.1,0")
+    ap.add_argument("--squat-params", default=os.path.join(ROOT, "docs", "experiments",
+                                                          "human-rajagopal-squat-params.json"),
+                    help="the squat jump's knots (a params file or result.json, 6 knots over 0.8 s)")
+    ap.add_argument("--squat-from-scratch", action="store_true",
+                    help="optimise the squat jump first (with this --seed) instead")
+    ap.add_argument("--stages", default="0.6,0.4,0.2,0.1,0")
     ap.add_argument("--delay", type=float, default=0.3)
+    ap.add_argument("--rest", type=float, default=0.3, help="every knot before the delay")
     ap.add_argument("--knots", type=int, default=9)
     ap.add_argument("--duration", type=float, default=1.2)
     ap.add_argument("--population", type=int, default=16)
@@ -104,7 +109,7 @@ def main():
         model = json.load(f)
     summary = {"seed": args.seed, "stages": []}
 
-    if args.squat_params:
+    if not args.squat_from_scratch:
         with open(args.squat_params) as f:
             sj = json.load(f)
         sj = sj.get("best_params", sj)
@@ -119,7 +124,7 @@ def main():
         sj, sj_duration = r["best_params"], 0.8
     mean_path = os.path.join(args.out, "stage-0-mean.json")
     with open(mean_path, "w") as f:
-        json.dump(delayed(sj, sj_duration, args.knots, args.duration, args.delay), f, indent=1)
+        json.dump(delayed(sj, sj_duration, args.knots, args.duration, args.delay, args.rest), f, indent=1)
     previous = mean_path
     for k, fraction in enumerate(stages, start=1):
         path = os.path.join(args.out, f"stage-{k}-f{fraction:g}.json")

@@ -219,3 +219,70 @@ mod tests {
         }
     }
 }
+#[cfg(test)]
+mod tmp_probe {
+    use crate::{step, Model, Workspace};
+    #[test]
+    fn tmp_probe_pattern() {
+        let model = Model::from_json_str(include_str!("../../../../models/human.json")).unwrap();
+        let n = model.n_dof();
+        let mut state = model.initial_state();
+        let mut ws = Workspace::new(&model);
+        let mut nz = vec![false; n * n];
+        let mut act = 0usize;
+        let mut proj = 0usize;
+        let mut eqs = 0usize;
+        let steps = 1500;
+        for k in 0..steps {
+            let u: Vec<f64> = (0..model.muscles.len())
+                .map(|i| 0.5 + 0.5 * (0.01 * k as f64 + i as f64).sin())
+                .collect();
+            step(&model, &mut state, &mut ws, &u).unwrap();
+            for i in 0..n * n {
+                if ws.hess[i] != 0.0 {
+                    nz[i] = true;
+                }
+            }
+            act += state.active_rows.len();
+            eqs += ws.eq.len;
+            proj += ws.proj_extra.len();
+        }
+        for i in 0..n {
+            let s: String = (0..=i).map(|j| if nz[i * n + j] { 'x' } else { '.' }).collect();
+            eprintln!("{s}");
+        }
+        // fill of L
+        let mut l = vec![false; n * n];
+        for i in 0..n {
+            for j in 0..=i {
+                l[i * n + j] = nz[i * n + j];
+            }
+        }
+        for j in 0..n {
+            for i in j + 1..n {
+                if l[i * n + j] {
+                    for k in j + 1..=i {
+                        if l[k * n + j] {
+                            l[i * n + k] = true;
+                        }
+                    }
+                }
+            }
+        }
+        let fill: usize = (0..n).map(|i| (0..=i).filter(|&j| l[i * n + j]).count()).sum();
+        eprintln!("L nnz {fill} of {}", n * (n + 1) / 2);
+        eprintln!(
+            "eq {} ineq {} mean active ineq {} mean eq {} proj extra {}",
+            ws.eq.len,
+            ws.ineq.len,
+            act as f64 / steps as f64,
+            eqs as f64 / steps as f64,
+            proj as f64 / steps as f64
+        );
+        eprintln!("{:?}", ws.stats);
+        let mc: usize = (0..n).map(|i| model.layout.mass_row_cols(i).len()).sum();
+        eprintln!("mass pattern {mc} of {}", n*n);
+        for i in 0..n { eprintln!("{:?}", model.layout.mass_row_cols(i)); }
+
+    }
+}

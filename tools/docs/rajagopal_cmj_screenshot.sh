@@ -1,0 +1,21 @@
+#!/usr/bin/env bash
+# docs/img/human_rajagopal_cmj.png and docs/img/human_rajagopal_cmj_filmstrip.svg: the
+# countermovement jump of models/human-rajagopal.json from upright (seed 1 of
+# tools/experiments/cmj_curriculum.py; its knots, 9 over 1.2 s, in
+# docs/experiments/human-rajagopal-cmj-params.json): the viewer at 0.875 s, the apex of its
+# flight, with the gluteus maximus highlighted, taken by headless chromium, and the run's
+# filmstrip. Run from the repository root after `cargo build --release`; needs Debian's chromium.
+set -euo pipefail
+cd "$(dirname "$0")/../.."
+tmp=$(mktemp -d)
+trap 'rm -rf "$tmp"' EXIT
+./target/release/jump simulate models/human-rajagopal.json --duration 1.2 \
+  --params docs/experiments/human-rajagopal-cmj-params.json --out "$tmp/run" >/dev/null
+mkdir -p docs/img
+cp "$tmp/run/filmstrip.svg" docs/img/human_rajagopal_cmj_filmstrip.svg
+chromium --headless --no-sandbox --disable-gpu --disable-quic --no-first-run \
+  --disable-background-networking --disable-component-update --disable-sync \
+  --hide-scrollbars --user-data-dir="$tmp/profile" --virtual-time-budget=3000 \
+  --window-size=1000,1090 --screenshot="$PWD/docs/img/human_rajagopal_cmj.png" \
+  "file://$tmp/run/viewer.html#t=0.875&highlight=GMAX" 2>/dev/null
+echo "wrote docs/img/human_rajagopal_cmj.png and docs/img/human_rajagopal_cmj_filmstrip.svg"

@@ -13,7 +13,8 @@ use std::sync::Arc;
 /// The problem of the curriculum's runs (9 knots over 1.2 s, the head measured) and the
 /// committed knots, muscle-major in model order.
 fn countermovement() -> (JumpProblem, Vec<f64>) {
-    let model = Arc::new(strand_sim::Model::from_file(&builtin_model_path("human-rajagopal")).expect("the model"));
+    let model =
+        Arc::new(strand_sim::Model::from_file(builtin_model_path("human-rajagopal")).expect("the model"));
     let settings = JumpSettings {
         measure: Some("head".into()),
         knots: 9,
@@ -22,7 +23,11 @@ fn countermovement() -> (JumpProblem, Vec<f64>) {
     };
     let path = repo_root().join("docs/experiments/human-rajagopal-cmj-params.json");
     let by_muscle = jump_report::params_file::read_params(&path, &model).expect("the committed knots");
-    let params: Vec<f64> = model.muscles.iter().flat_map(|m| by_muscle[&m.name].clone()).collect();
+    let params: Vec<f64> = model
+        .muscles
+        .iter()
+        .flat_map(|m| by_muscle[&m.name].clone())
+        .collect();
     (JumpProblem::new(model, settings).expect("a problem"), params)
 }
 
@@ -39,21 +44,47 @@ fn the_committed_countermovement_jumps_from_upright_as_people_do() {
     assert!((2.5..=3.0).contains(&vy), "takeoff {vy} m/s");
     let start = rec.com[0][1];
     let takeoff = r.takeoff_time_s.expect("a takeoff time");
-    let until = rec.states.iter().take_while(|s| s.time <= takeoff + 1e-12).count();
-    let lowest = rec.com[..until].iter().map(|c| c[1]).fold(f64::INFINITY, f64::min);
-    assert!((0.15..=0.40).contains(&(start - lowest)), "CoM dip {} m", start - lowest);
-    let ankle = problem.model().joints.iter().position(|j| j.name == "ankle").expect("an ankle");
+    let until = rec
+        .states
+        .iter()
+        .take_while(|s| s.time <= takeoff + 1e-12)
+        .count();
+    let lowest = rec.com[..until]
+        .iter()
+        .map(|c| c[1])
+        .fold(f64::INFINITY, f64::min);
+    assert!(
+        (0.15..=0.40).contains(&(start - lowest)),
+        "CoM dip {} m",
+        start - lowest
+    );
+    let ankle = problem
+        .model()
+        .joints
+        .iter()
+        .position(|j| j.name == "ankle")
+        .expect("an ankle");
     let at_takeoff = rec.kinetics[until - 1].joint_angle[ankle].to_degrees();
-    assert!((110.0..=135.0).contains(&at_takeoff), "ankle {at_takeoff} deg at takeoff");
+    assert!(
+        (110.0..=135.0).contains(&at_takeoff),
+        "ankle {at_takeoff} deg at takeoff"
+    );
     // Extensor onsets proximal to distal: a hip extensor, then the vasti, then the
     // plantarflexors (docs/VALIDATION.md's onsets, the first time each activation passes 0.5).
     let on = jump_report::trajectory::onsets(problem.model(), &rec);
     let at = |m: &str| on[m].unwrap_or_else(|| panic!("{m} never switches on before takeoff"));
     let hip = at("GMAX").min(at("HAMS"));
-    assert!(hip < at("VAS") && at("VAS") < at("SOL").min(at("GAS")), "onsets {on:?}");
+    assert!(
+        hip < at("VAS") && at("VAS") < at("SOL").min(at("GAS")),
+        "onsets {on:?}"
+    );
     // The optimum holds at half the time step (the issue: within 2 mm).
     let h = problem.model().spec.timestep;
     let half = step_check::at_timestep(&problem, h / 2.0).expect("the h/2 problem");
     let h2 = half.rollout(&params).expect("the h/2 rollout").height_m;
-    assert!((h2 - r.height_m).abs() < 2e-3, "H {} m at h, {h2} m at h/2", r.height_m);
+    assert!(
+        (h2 - r.height_m).abs() < 2e-3,
+        "H {} m at h, {h2} m at h/2",
+        r.height_m
+    );
 }

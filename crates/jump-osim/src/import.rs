@@ -1477,21 +1477,20 @@ fn read_muscles(
                             let j = b.joints.iter().position(|j| j.name == coordinate);
                             let q0 = j.map_or(0.0, |j| b.defaults[j]);
                             let range = j.and_then(|j| b.ranges[j]);
-                            match strand_sim::functions::Function::new(&spec) {
-                                Ok(f) => {
-                                    let z0 = f.eval(q0).0;
-                                    let [lo, hi] = range.unwrap_or([q0, q0]);
-                                    let varies = (0..=16).any(|i| {
-                                        let q = lo + (hi - lo) * i as f64 / 16.0;
-                                        (f.eval(q).0 - z0).abs() > 1e-9
-                                    });
-                                    if varies {
-                                        z_moving.push(Ctx::name_of(p).to_string());
-                                    }
-                                    z0
-                                }
-                                Err(_) => 0.0,
+                            // read_function checked it: the error is not met, but named.
+                            let f = strand_sim::functions::Function::new(&spec).map_err(|e| {
+                                ctx.value_error(holder, format!("<z_location> <{}>: {}", e.field, e.problem))
+                            })?;
+                            let z0 = f.eval(q0).0;
+                            let [lo, hi] = range.unwrap_or([q0, q0]);
+                            let varies = (0..=16).any(|i| {
+                                let q = lo + (hi - lo) * i as f64 / 16.0;
+                                (f.eval(q).0 - z0).abs() > 1e-9
+                            });
+                            if varies {
+                                z_moving.push(Ctx::name_of(p).to_string());
                             }
+                            z0
                         }
                         None => 0.0,
                     },

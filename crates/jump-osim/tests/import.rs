@@ -613,3 +613,43 @@ fn a_thelen_muscle_imports_with_its_properties_and_its_limits_are_named() {
     let e = import_osim(&xml, "thelen.osim").unwrap_err().to_string();
     assert!(e.contains("minimum_activation is 0.05"), "{e}");
 }
+
+/// Human0914's vasti insert through MovingPathPoints whose z is a constant spline: kept as
+/// the node's z, with no note. A z that changes with the knee keeps its value at the
+/// coordinate's default and says so; a z function that is not one is refused by line.
+#[test]
+fn a_moving_points_z_is_kept_and_a_changing_one_noted() {
+    let text = std::fs::read_to_string(common::human0914_fixture()).unwrap();
+    let import = import_osim(&text, "Human0914_osim4.osim").unwrap();
+    let vasti = import.spec.muscles.iter().find(|m| m.name == "vasti_r").unwrap();
+    let moving = vasti.nodes.iter().find(|n| n.moving.is_some()).unwrap();
+    assert!(moving.z != 0.0, "the insertion's z");
+    assert!(
+        import.notes.iter().all(|n| !n.contains("z of MovingPathPoint")),
+        "{:#?}",
+        import.notes
+    );
+    let constant = "<x> -2.0944 2.0944</x>\n\t\t\t\t\t\t\t\t\t\t\t<y> 0.0018 0.0018</y>";
+    assert!(text.contains(constant), "the vasti's constant z spline");
+    let changing = text.replacen(
+        constant,
+        "<x> -2.0944 2.0944</x>\n\t\t\t\t\t\t\t\t\t\t\t<y> 0.0018 0.0058</y>",
+        1,
+    );
+    let import = import_osim(&changing, "changing.osim").unwrap();
+    assert!(
+        import
+            .notes
+            .iter()
+            .any(|n| n.contains("z of MovingPathPoint(s) vas_int_r-P4 changes")),
+        "{:#?}",
+        import.notes
+    );
+    let broken = text.replacen(
+        constant,
+        "<x> 2.0944 -2.0944</x>\n\t\t\t\t\t\t\t\t\t\t\t<y> 0.0018 0.0018</y>",
+        1,
+    );
+    let e = import_osim(&broken, "broken.osim").unwrap_err().to_string();
+    assert!(e.starts_with("broken.osim: line ") && e.contains("<x>"), "{e}");
+}

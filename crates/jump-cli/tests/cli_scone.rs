@@ -266,34 +266,9 @@ fn the_replay_of_a_scone_par_is_held_against_opensims() {
         .and_then(|rest| rest.split(' ').next())
         .and_then(|x| x.parse().ok())
         .unwrap_or_else(|| panic!("no note on the lowered pose: {}", ours_run.describe()));
-    let repo = Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
-    let file = std::fs::read_to_string(h0914m()).unwrap();
     for case in &CASES {
         let k = case.stiffness;
-        let model = t.join(&format!("h0914m-{k:e}.osim"));
-        let original = "<stiffness>2000000</stiffness>";
-        assert_eq!(file.matches(original).count(), 2, "the file's two feet");
-        std::fs::write(
-            &model,
-            file.replace(original, &format!("<stiffness>{k}</stiffness>")),
-        )
-        .unwrap();
-        let theirs_path = t.join(&format!("opensim-{k:e}.json"));
-        let o = Command::new(&python)
-            .current_dir(t.path())
-            .arg(repo.join("tools/opensim/scone_replay.py"))
-            .arg(&model)
-            .arg(push_par())
-            .arg(&theirs_path)
-            .output()
-            .expect("running tools/opensim/scone_replay.py");
-        assert!(
-            o.status.success(),
-            "scone_replay.py failed:\n{}\n{}",
-            String::from_utf8_lossy(&o.stdout),
-            String::from_utf8_lossy(&o.stderr)
-        );
-        let theirs = read_json(&theirs_path);
+        let theirs = opensim_replay(&python, t.path(), &h0914m(), &push_par(), k);
         let series = |key: &str| -> Vec<f64> {
             theirs[key]
                 .as_array()

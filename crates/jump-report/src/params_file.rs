@@ -49,7 +49,7 @@ pub fn read_params(path: &Path, model: &Model) -> Result<BTreeMap<String, Vec<f6
 
 /// [`read_params`], and with `symmetric` (`jump simulate --symmetric`) a muscle of a pair
 /// `NAME_r` + `NAME_l` may be left out: it gets its partner's knots (both given must be the
-/// same, which [`search_params`] checks).
+/// same, which [`search_params`](crate::run_folder::search_params) checks).
 pub fn read_params_with(path: &Path, model: &Model, symmetric: bool) -> Result<BTreeMap<String, Vec<f64>>> {
     let text = json_input::read_text(path, "params file", "check the path")?;
     let is_result = serde_json::from_str::<serde_json::Value>(&text)

@@ -183,12 +183,22 @@ fn resume(dir: &Path, flags: &OptimizeFlags, stop: &StopRequest) -> Result<Optio
             .into());
         }
     }
-    // --symmetric may be repeated for a symmetric run (a run without it cannot take it).
-    let symmetric_run =
-        flags.symmetric && read_run_json(dir).is_ok_and(|(manifest, _)| manifest.settings.jump.symmetric);
+    // --symmetric, --controls and --initial-state may be repeated as the run has them (a
+    // copied command line), not changed.
+    let jump = read_run_json(dir)
+        .ok()
+        .map(|(manifest, _)| manifest.settings.jump);
+    let repeated = |flag: &str| {
+        jump.as_ref().is_some_and(|j| match flag {
+            "--symmetric" => j.symmetric,
+            "--controls" => flags.controls == Some(j.controls),
+            "--initial-state" => flags.initial_state.map(|s| s.initial_state()) == Some(j.initial_state),
+            _ => false,
+        })
+    };
     let fixed: Vec<&str> = fixed_on_resume(flags)
         .into_iter()
-        .filter(|f| *f != "--objective" && !(*f == "--symmetric" && symmetric_run))
+        .filter(|f| *f != "--objective" && !repeated(f))
         .collect();
     if !fixed.is_empty() {
         return Err(Error::Input(format!(

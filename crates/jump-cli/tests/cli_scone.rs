@@ -153,6 +153,33 @@ fn scones_parametrisation_optimises_and_resumes_bit_for_bit() {
             "--quiet",
         ],
     );
+    // A copied command line may repeat the run's --symmetric, --controls and --initial-state;
+    // another value is refused, naming the flag.
+    let resume = |extra: &[&str]| {
+        let mut args = vec!["optimize", "--resume", &p, "--generations", "3", "--quiet"];
+        args.extend_from_slice(extra);
+        run(t.path(), &args)
+    };
+    let r = resume(&[
+        "--symmetric",
+        "--controls",
+        "piecewise-constant:2",
+        "--initial-state",
+        "scone",
+    ]);
+    assert_eq!(r.code, Some(0), "{}", r.describe());
+    for changed in [
+        ["--controls", "piecewise-constant:3"],
+        ["--initial-state", "model"],
+    ] {
+        let r = resume(&changed);
+        assert_eq!(r.code, Some(2), "{}", r.describe());
+        assert!(
+            r.stderr.contains(changed[0]) && r.stderr.contains("cannot be changed on resume"),
+            "{}",
+            r.describe()
+        );
+    }
     optimize(&full, "3", "2");
     let run_json = read_json(&part.join("run.json"));
     let jump = &run_json["settings"]["jump"];

@@ -96,6 +96,22 @@ pub struct KnotSharing {
 }
 
 impl KnotSharing {
+    /// [`KnotSharing::symmetric`] if `symmetric`, else [`KnotSharing::per_muscle`]: the
+    /// sharing of a run's `symmetric` setting.
+    ///
+    /// ```
+    /// use jump_opt::symmetry::KnotSharing;
+    /// assert_eq!(KnotSharing::of(&["a_r", "a_l"], true).n_controls(), 1);
+    /// assert_eq!(KnotSharing::of(&["a_r", "a_l"], false).n_controls(), 2);
+    /// ```
+    pub fn of<S: AsRef<str>>(names: &[S], symmetric: bool) -> KnotSharing {
+        if symmetric {
+            KnotSharing::symmetric(names)
+        } else {
+            KnotSharing::per_muscle(names)
+        }
+    }
+
     /// No sharing: one control per muscle, in model order (the search vector is the
     /// per-muscle vector).
     pub fn per_muscle<S: AsRef<str>>(names: &[S]) -> KnotSharing {

@@ -211,12 +211,7 @@ fn replay_of(
 /// pair `NAME_r` + `NAME_l` (a pair given two different sets of knots is [`Error::Input`]).
 pub fn search_params(model: &Model, settings: &RunSettings, knots: &[f64], path: &Path) -> Result<Vec<f64>> {
     let names: Vec<&str> = model.muscles.iter().map(|m| m.name.as_str()).collect();
-    let sharing = if settings.jump.symmetric {
-        KnotSharing::symmetric(&names)
-    } else {
-        KnotSharing::per_muscle(&names)
-    };
-    sharing
+    KnotSharing::of(&names, settings.jump.symmetric)
         .reduce(knots, settings.jump.params_per_muscle())
         .map_err(|e| Error::Input(format!("{}: {e}", path.display())))
 }

@@ -259,12 +259,7 @@ fn initial_mean_of_file(
         flat.extend_from_slice(v);
     }
     let names: Vec<&str> = model.muscles.iter().map(|m| m.name.as_str()).collect();
-    let sharing = if jump.symmetric {
-        jump_opt::symmetry::KnotSharing::symmetric(&names)
-    } else {
-        jump_opt::symmetry::KnotSharing::per_muscle(&names)
-    };
-    let values = sharing
+    let values = jump_opt::symmetry::KnotSharing::of(&names, jump.symmetric)
         .reduce(&flat, per)
         .map_err(|e| crate::Error::Input(format!("--initial-mean {}: {e}", path.display())))?;
     if let Some(b) = bounds {

@@ -1,6 +1,7 @@
 //! The workspace's shared test fixtures: the small test models of `tests/fixtures/models/`,
 //! the built-in models of `models/`, the golden run folder of `tests/golden/`, and a
-//! temporary folder that cleans up after a passing test.
+//! temporary folder that cleans up after a passing test, and the Python with OpenSim that the
+//! cross-checks run (`opensim_python`).
 //!
 //! The tests of this crate (`tests/*.rs` of the repository) are the ones that cross crates:
 //! the golden run folder (an old journal still resumes; its best rollout replays to its
@@ -16,6 +17,7 @@
 pub mod test_files;
 
 use std::path::{Path, PathBuf};
+use std::process::Command;
 use strand_sim::Model;
 
 /// The repository's root folder.
@@ -111,4 +113,27 @@ impl Drop for TempDir {
             let _ = std::fs::remove_dir_all(&self.path);
         }
     }
+}
+
+/// The Python with `opensim` (`JUMP_OPENSIM_PYTHON`, else `python3`), or `None` (the test then passes with a message) unless
+/// `JUMP_REQUIRE_OPENSIM=1`.
+pub fn opensim_python() -> Option<String> {
+    let python = std::env::var("JUMP_OPENSIM_PYTHON").unwrap_or_else(|_| "python3".into());
+    let ok = Command::new(&python)
+        .args(["-c", "import opensim"])
+        .output()
+        .is_ok_and(|o| o.status.success());
+    if ok {
+        return Some(python);
+    }
+    assert!(
+        std::env::var("JUMP_REQUIRE_OPENSIM").as_deref() != Ok("1"),
+        "JUMP_REQUIRE_OPENSIM=1 but the opensim Python package is not importable by {python} \
+         (set JUMP_OPENSIM_PYTHON to a Python that has it: pip install opensim)"
+    );
+    eprintln!(
+        "skipped: the opensim Python package is not importable by {python} (pip install \
+         opensim; or set JUMP_OPENSIM_PYTHON to a Python that has it)"
+    );
+    None
 }

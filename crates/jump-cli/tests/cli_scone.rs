@@ -210,25 +210,6 @@ fn scones_parametrisation_optimises_and_resumes_bit_for_bit() {
     );
 }
 
-/// The Python with `opensim`, or `None` (the test then passes with a message) unless
-/// `JUMP_REQUIRE_OPENSIM=1`.
-fn opensim_python() -> Option<String> {
-    let python = std::env::var("JUMP_OPENSIM_PYTHON").unwrap_or_else(|_| "python3".into());
-    let ok = Command::new(&python)
-        .args(["-c", "import opensim"])
-        .output()
-        .is_ok_and(|o| o.status.success());
-    if ok {
-        return Some(python);
-    }
-    assert!(
-        std::env::var("JUMP_REQUIRE_OPENSIM").as_deref() != Ok("1"),
-        "JUMP_REQUIRE_OPENSIM=1 but the opensim Python package is not importable by {python}"
-    );
-    eprintln!("\n*** SKIPPED: the opensim Python package is not importable by {python} ***\n");
-    None
-}
-
 /// Initial centre of mass, ours above OpenSim's, against the depth SCONE's search sinks
 /// OpenSim's Hunt-Crossley spheres (radius 0.03 m, the file's) to carry 0.2 body weight, by
 /// [`jump_opt::scone::lift_to_load`] on Hertz's law (our ground is rigid: the feet touch it):
@@ -274,7 +255,7 @@ const CASES: [Case; 2] = [
 
 #[test]
 fn the_replay_of_a_scone_par_is_held_against_opensims() {
-    let Some(python) = opensim_python() else {
+    let Some(python) = jump_tests::opensim_python() else {
         return;
     };
     let t = TempDir::new("cli_scone_opensim");
@@ -456,7 +437,7 @@ const TUTORIAL_CONTACT_SHARE_M: f64 = 0.2;
 /// OpenSim itself scores 80.9 on the file projected into the plane.
 #[test]
 fn the_tutorial_solution_on_human0914_is_held_against_opensims_replay() {
-    let Some(python) = opensim_python() else {
+    let Some(python) = jump_tests::opensim_python() else {
         return;
     };
     let t = TempDir::new("cli_scone_tutorial");
@@ -549,7 +530,7 @@ fn the_tutorial_solution_on_human0914_is_held_against_opensims_replay() {
 /// OpenSim, 121.28 with its contact 100 times stiffer (docs/VALIDATION.md).
 #[test]
 fn our_optimum_replayed_in_opensim_peaks_where_ours_does() {
-    let Some(python) = opensim_python() else {
+    let Some(python) = jump_tests::opensim_python() else {
         return;
     };
     let t = TempDir::new("cli_scone_optimum_in_opensim");

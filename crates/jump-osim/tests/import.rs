@@ -7,9 +7,10 @@
 
 mod common;
 
-use common::{builtin, opensim_python, repo};
+use common::{builtin, repo};
 use jump_osim::import::import_osim;
 use jump_osim::{export, inspect, Error, Tree};
+use jump_tests::opensim_python;
 use jump_tests::TempDir;
 use serde_json::Value;
 use std::path::PathBuf;

@@ -9,8 +9,9 @@
 
 mod common;
 
-use common::{builtin, opensim_python, repo};
+use common::{builtin, repo};
 use jump_osim::{export, inspect, CoordinateKind, Tree};
+use jump_tests::opensim_python;
 use jump_tests::TempDir;
 use serde_json::Value;
 use std::path::Path;

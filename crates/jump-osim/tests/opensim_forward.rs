@@ -13,8 +13,9 @@
 
 mod common;
 
-use common::{builtin, opensim_python, repo};
+use common::{builtin, repo};
 use jump_osim::{export, CoordinateKind, Tree};
+use jump_tests::opensim_python;
 use jump_tests::TempDir;
 use serde_json::Value;
 use std::process::Command;

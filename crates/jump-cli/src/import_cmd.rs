@@ -1,10 +1,10 @@
-//! `jump import MODEL.osim [--out model.json]`: an OpenSim 4 model file => our JSON model
-//! (jump-osim's importer, for the planar subset), its notes on what is represented differently
-//! on stderr.
+//! `jump import MODEL.osim [--out model.json] [--contact hunt-crossley]`: an OpenSim 4 model
+//! file => our JSON model (jump-osim's importer, for the planar subset), its notes on what is
+//! represented differently on stderr.
 
 use crate::Error;
 use anyhow::{Context, Result};
-use clap::Args;
+use clap::{Args, ValueEnum};
 use jump_report::export::write_atomic;
 use std::path::PathBuf;
 
@@ -16,11 +16,39 @@ pub struct ImportArgs {
     /// Write the model here [default: standard output].
     #[arg(long, value_name = "model.json")]
     pub out: Option<PathBuf>,
+    /// The ground contact: `hard` (contact corners and friction joints, the default) or
+    /// `hunt-crossley` (the file's compliant Hunt-Crossley spheres, as OpenSim computes them).
+    #[arg(long, value_enum, default_value = "hard")]
+    pub contact: ContactFlag,
+}
+
+/// `--contact`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum ContactFlag {
+    /// The rigid ground: each sphere's lowest point a contact corner.
+    Hard,
+    /// OpenSim's compliant `HuntCrossleyForce` spheres.
+    HuntCrossley,
 }
 
 /// Entry point of `jump import`.
 pub fn run(args: ImportArgs) -> Result<()> {
-    let import = jump_osim::import::import_osim_file(&args.osim).map_err(|e| Error::Input(e.to_string()))?;
+    let mut import =
+        jump_osim::import::import_osim_file(&args.osim).map_err(|e| Error::Input(e.to_string()))?;
+    if args.contact == ContactFlag::HuntCrossley {
+        let why = import
+            .notes
+            .iter()
+            .find(|n| n.contains("--contact hunt-crossley"))
+            .cloned()
+            .unwrap_or_else(|| "it has no HuntCrossleyForce between spheres and a half-space".into());
+        import = import.with_compliant_contact().ok_or_else(|| {
+            Error::Input(format!(
+                "{}: --contact hunt-crossley: {why}; import it with --contact hard",
+                args.osim.display()
+            ))
+        })?;
+    }
     let json = serde_json::to_string_pretty(&import.spec).context("serialising the model")? + "\n";
     for note in &import.notes {
         errln!("note: {note}");

@@ -476,7 +476,19 @@ impl JumpProblem {
         } else {
             KnotSharing::per_muscle(&names)
         };
-        let initial = model.initial_state();
+        let mut initial = model.initial_state();
+        if settings.initial_state == InitialState::Scone {
+            // On a compliant ground SCONE's search sinks the feet until they carry 0.2 body
+            // weight (on the rigid one they stand at zero depth, where the model is).
+            let weight = -model.gravity[1] * model.bodies.iter().map(|b| b.mass).sum::<f64>();
+            if model.compliant_ground_load(&initial, 0.0).is_some() {
+                let start = initial.clone();
+                let found = crate::scone::lift_to_load(0.0, crate::scone::INITIAL_LOAD * weight, |dy| {
+                    model.compliant_ground_load(&start, dy).unwrap_or(0.0)
+                });
+                model.translate_vertically(&mut initial, found.height);
+            }
+        }
         let (mut fall_bodies, mut ground_bodies) = (Vec::new(), Vec::new());
         for b in 0..model.bodies.len() {
             if b == ground.body || model.bodies[b].fixed.is_some() {

@@ -49,9 +49,9 @@ use crate::xml_read::{parse, sanitize, tag};
 use crate::Error;
 use roxmltree::Node;
 use strand_sim::spec::{
-    ActivationSpec, BodySpec, ConditionalSpec, FunctionSpec, GroundSpec, JointSpec, MeasureSpec,
-    MillardCurvesSpec, ModelSpec, MovingSpec, MuscleSpec, NodeKind, NodeSpec, SolverSpec, ThelenCurvesSpec,
-    TranslationSpec,
+    ActivationSpec, BodySpec, ConditionalSpec, FunctionSpec, GroundSpec, HuntCrossleySpec, JointSpec,
+    MeasureSpec, MillardCurvesSpec, ModelSpec, MovingSpec, MuscleSpec, NodeKind, NodeSpec, SolverSpec,
+    SphereSpec, ThelenCurvesSpec, TranslationSpec,
 };
 
 /// An imported model and the notes on what it represents differently.
@@ -61,7 +61,40 @@ pub struct Import {
     pub spec: ModelSpec,
     /// One sentence each.
     pub notes: Vec<String>,
+    /// The file's Hunt-Crossley contact as a compliant ground (`GroundSpec::hunt_crossley`),
+    /// which [`Import::with_compliant_contact`] puts in `spec`; `None` if the file has none or
+    /// its forces' parameters differ (a note says which).
+    pub hunt_crossley: Option<HuntCrossleySpec>,
 }
+
+impl Import {
+    /// The import with OpenSim's compliant contact instead of hard contacts
+    /// (`jump import --contact hunt-crossley`): `None` when the file has no Hunt-Crossley
+    /// contact that one set of parameters describes.
+    pub fn with_compliant_contact(mut self) -> Option<Import> {
+        let hc = self.hunt_crossley.clone()?;
+        let ground = self.spec.ground.as_mut()?;
+        ground.hunt_crossley = Some(hc);
+        self.notes.retain(|n| !n.starts_with(HARD_CONTACT_NOTE));
+        self.notes.push(format!(
+            "The contact is OpenSim's: Hunt-Crossley spheres ({}) against a compliant ground.",
+            ground
+                .hunt_crossley
+                .as_ref()
+                .map(|h| h
+                    .spheres
+                    .iter()
+                    .map(|s| s.name.as_str())
+                    .collect::<Vec<_>>()
+                    .join(", "))
+                .unwrap_or_default()
+        ));
+        Some(self)
+    }
+}
+
+/// How the note on hard contacts begins.
+const HARD_CONTACT_NOTE: &str = "The contact models differ";
 
 /// A 2D rigid transform: a point `p` of the frame is `t + R(angle) p` in the outer frame.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -322,7 +355,7 @@ pub fn import_osim(text: &str, origin: &str) -> Result<Import, Error> {
     let mut b = build_tree(&ctx, model, &bodies, &frames, &mut notes)?;
     read_limits(&ctx, model, &mut b)?;
     let muscles = read_muscles(&ctx, model, &b, &mut notes)?;
-    let ground = read_contacts(&ctx, model, &mut b, &mut notes)?;
+    let (ground, hunt_crossley) = read_contacts(&ctx, model, &mut b, &mut notes)?;
     let mut measures = Vec::new();
     for m in objects(model, "MarkerSet") {
         let body = frames.body_of(&ctx, m, "socket_parent_frame")?;
@@ -378,7 +411,11 @@ pub fn import_osim(text: &str, origin: &str) -> Result<Import, Error> {
         other => other,
     })?;
     strand_sim::Model::from_spec(spec.clone()).map_err(named)?;
-    Ok(Import { spec, notes })
+    Ok(Import {
+        spec,
+        notes,
+        hunt_crossley,
+    })
 }
 
 /// Raise the root so that no contact point starts below the ground (our loader refuses that;
@@ -1728,7 +1765,7 @@ fn read_contacts(
     model: Node,
     b: &mut Built,
     notes: &mut Vec<String>,
-) -> Result<Option<GroundSpec>, Error> {
+) -> Result<(Option<GroundSpec>, Option<HuntCrossleySpec>), Error> {
     let geometry = objects(model, "ContactGeometrySet");
     let forces: Vec<Node> = objects(model, "ForceSet")
         .into_iter()
@@ -1741,14 +1778,37 @@ fn read_contacts(
                 Ctx::name_of(*g)
             ));
         }
-        return Ok(None);
+        return Ok((None, None));
     }
     let bodies: Vec<String> = b.placed.iter().map(|(n, _)| n.clone()).collect();
     let mut spheres: Vec<(String, usize, [f64; 2])> = Vec::new(); // (name, our body, lowest point local)
     let mut first = None;
+    // Each force's contact parameters, and the spheres as compliant contacts.
+    let mut laws: Vec<(String, [f64; 6])> = Vec::new();
+    let mut balls: Vec<SphereSpec> = Vec::new();
     for f in &forces {
         let params_tag = tag("HuntCrossleyForce::ContactParametersSet");
         let set = f.children().find(|c| c.has_tag_name(params_tag.as_str()));
+        let one_tag = tag("HuntCrossleyForce::ContactParameters");
+        let params: Vec<Node> = set
+            .iter()
+            .flat_map(|s| s.descendants().filter(|d| d.has_tag_name(one_tag.as_str())))
+            .collect();
+        for p in &params {
+            let value = |t: &str| ctx.number(*p, t, Some(0.0));
+            laws.push((
+                Ctx::name_of(*f),
+                [
+                    value("stiffness")?,
+                    value("dissipation")?,
+                    value("static_friction")?,
+                    value("dynamic_friction")?,
+                    value("viscous_friction")?,
+                    // OpenSim's default transition velocity.
+                    ctx.number(*f, "transition_velocity", Some(0.001))?,
+                ],
+            ));
+        }
         let names: Vec<String> = set
             .iter()
             .flat_map(|s| s.descendants().filter(|d| d.has_tag_name("geometry")))
@@ -1800,6 +1860,12 @@ fn read_contacts(
                         first = Some((placed.body, lowest, n.clone()));
                     }
                     spheres.push((n.clone(), placed.body, lowest));
+                    balls.push(SphereSpec {
+                        name: n.clone(),
+                        body: b.bodies[placed.body].name.clone(),
+                        centre,
+                        radius: r,
+                    });
                 }
                 other => {
                     return Err(
@@ -1810,7 +1876,29 @@ fn read_contacts(
         }
     }
     let Some((fb, fp, fname)) = first else {
-        return Ok(None);
+        return Ok((None, None));
+    };
+    let hunt_crossley = match laws.first() {
+        Some((_, law)) if laws.iter().all(|(_, l)| l == law) => Some(HuntCrossleySpec {
+            stiffness: law[0],
+            dissipation: law[1],
+            static_friction: law[2],
+            dynamic_friction: law[3],
+            viscous_friction: law[4],
+            transition_velocity: law[5],
+            spheres: balls,
+        }),
+        Some((name, _)) => {
+            let other = laws
+                .iter()
+                .find(|(_, l)| *l != laws[0].1)
+                .map_or("", |(n, _)| n.as_str());
+            notes.push(format!(
+                "The HuntCrossleyForces \"{name}\" and \"{other}\" have different contact parameters, which one compliant ground cannot hold: --contact hunt-crossley is not available for this file."
+            ));
+            None
+        }
+        None => None,
     };
     // Each contact body's box: its bottom corners at the extreme x and the lowest y of its
     // spheres' lowest points (the box is centred on the centre of mass).
@@ -1839,12 +1927,12 @@ fn read_contacts(
     }
     let names: Vec<&str> = spheres.iter().map(|s| s.0.as_str()).collect();
     notes.push(format!(
-        "The contact models differ: the spheres {} are hard contacts here: the friction point (pinned while it bears) is {fname}'s lowest point in the default pose, each other contact body is pinned at its lowest bearing corner (more_friction_bodies: OpenSim's spheres all have friction), and each contact body's box corners stand for its spheres' lowest points (the farthest {:.4} m away, {}).",
+        "{HARD_CONTACT_NOTE}: the spheres {} are hard contacts here: the friction point (pinned while it bears) is {fname}'s lowest point in the default pose, each other contact body is pinned at its lowest bearing corner (more_friction_bodies: OpenSim's spheres all have friction), and each contact body's box corners stand for its spheres' lowest points (the farthest {:.4} m away, {}).",
         names.join(", "),
         worst.0,
         if worst.1.is_empty() { "none".to_string() } else { worst.1.clone() }
     ));
-    Ok(Some(GroundSpec {
+    let ground = GroundSpec {
         friction_body: b.bodies[fb].name.clone(),
         friction_point: fp,
         contact_bodies: Some(contact_bodies.iter().map(|&i| b.bodies[i].name.clone()).collect()),
@@ -1853,7 +1941,9 @@ fn read_contacts(
             .filter(|&&i| i != fb)
             .map(|&i| b.bodies[i].name.clone())
             .collect(),
-    }))
+        hunt_crossley: None,
+    };
+    Ok((Some(ground), hunt_crossley))
 }
 
 /// Boxes of the bodies without contacts: long enough to reach their joints and nodes (they

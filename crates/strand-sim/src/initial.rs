@@ -67,6 +67,54 @@ impl Model {
         out
     }
 
+    /// On a compliant ground ([`crate::model::Ground::compliant`]): the static load its
+    /// spheres carry, N, with the model in `state`'s configuration moved up by `dy` m (the
+    /// Hertz force of each sphere's depth, at rest). `None` on a rigid ground or without one.
+    ///
+    /// ```
+    /// use strand_sim::Model;
+    /// let json = r#"{ "name": "puck",
+    ///   "bodies": [ { "name": "puck", "mass": 10.0, "inertia": 0.1, "size": [0.2, 0.08], "position": [0, 0.04] } ],
+    ///   "ground": { "friction_body": "puck", "friction_point": [0, -0.04], "hunt_crossley": {
+    ///     "stiffness": 2e6, "dissipation": 1.0, "static_friction": 0.9, "dynamic_friction": 0.8,
+    ///     "viscous_friction": 0.6, "transition_velocity": 0.1,
+    ///     "spheres": [ { "name": "ball", "body": "puck", "centre": [0, 0], "radius": 0.04 } ] } } }"#;
+    /// let model = Model::from_json_str(json).unwrap();
+    /// let s = model.initial_state();
+    /// assert_eq!(model.compliant_ground_load(&s, 0.0), Some(0.0)); // touching, not sunk
+    /// assert!((model.compliant_ground_load(&s, -0.01).unwrap() - 188.6).abs() < 0.5);
+    /// ```
+    pub fn compliant_ground_load(&self, state: &State, dy: f64) -> Option<f64> {
+        let c = self.ground.as_ref()?.compliant.as_ref()?;
+        let load = c
+            .spheres
+            .iter()
+            .map(|&(b, centre, r)| {
+                let p = crate::geometry::pose_point(state.body_pose(b), centre);
+                c.hertz(r - (p[1] + dy), r)
+            })
+            .sum();
+        Some(load)
+    }
+
+    /// Move the model in `state` up by `dy` m (every body but the fixed ones, and the free
+    /// strand nodes) and derive its contact state again; velocities and activations stay.
+    pub fn translate_vertically(&self, state: &mut State, dy: f64) {
+        for (b, body) in self.bodies.iter().enumerate() {
+            if body.fixed.is_none() {
+                state.q[3 * b + 1] += dy;
+            }
+        }
+        for m in &self.muscles {
+            for n in &m.nodes {
+                if let (NodeKind::Free, Some(c)) = (n.kind, n.dof) {
+                    state.q[c + 1] += dy;
+                }
+            }
+        }
+        crate::step::events::initialize_contact(self, state);
+    }
+
     /// The initial state: the file's pose and velocities, initial activations, contact state
     /// derived from the pose.
     pub fn initial_state(&self) -> State {

@@ -127,9 +127,96 @@ pub struct Ground {
     /// More friction bodies (`GroundSpec::more_friction_bodies`): each pinned at one of its
     /// bearing contact corners ([`crate::ContactState::more_pins`]).
     pub more: Vec<usize>,
+    /// A compliant ground (`GroundSpec::hunt_crossley`): then `contacts` and the friction
+    /// joint are no constraints (they still describe the feet for measurements).
+    pub compliant: Option<HuntCrossley>,
+}
+
+/// A validated `HuntCrossleySpec`: OpenSim's Hunt-Crossley contact of spheres on the ground.
+#[derive(Debug, Clone, PartialEq)]
+pub struct HuntCrossley {
+    /// Simbody's combined Hertz stiffness `k = stiffness^{2/3} / 2` (the spheres' and the
+    /// ground's alike, in series).
+    pub k: f64,
+    /// Dissipation c, s/m.
+    pub dissipation: f64,
+    /// Static, dynamic and viscous friction (u_s, u_d, u_v).
+    pub friction: [f64; 3],
+    /// Transition velocity, m/s.
+    pub transition_velocity: f64,
+    /// The spheres: `(body, centre in the body frame, radius)`.
+    pub spheres: Vec<(usize, [f64; 2], f64)>,
+    /// Their names.
+    pub names: Vec<String>,
+}
+
+impl HuntCrossley {
+    /// The static Hertz force of a sphere of `radius` sunk `depth` into the ground (0 when not
+    /// positive), N: `4/3 k d sqrt(R k d)`.
+    ///
+    /// ```
+    /// use strand_sim::model::HuntCrossley;
+    /// let c = HuntCrossley::new(2e6, 1.0, [0.9, 0.8, 0.6], 0.1, vec![], vec![]);
+    /// // SCONE's spheres (R 4 cm, stiffness 2e6) carry about 185 N at a depth of 1 cm.
+    /// assert!((c.hertz(0.01, 0.04) - 188.6).abs() < 0.5, "{}", c.hertz(0.01, 0.04));
+    /// assert_eq!(c.hertz(-0.001, 0.04), 0.0);
+    /// ```
+    pub fn hertz(&self, depth: f64, radius: f64) -> f64 {
+        if !(depth > 0.0) {
+            return 0.0;
+        }
+        4.0 / 3.0 * self.k * depth * (radius * self.k * depth).sqrt()
+    }
+
+    /// The contact from OpenSim's parameters (`stiffness` as in the `.osim` file).
+    pub fn new(
+        stiffness: f64,
+        dissipation: f64,
+        friction: [f64; 3],
+        transition_velocity: f64,
+        spheres: Vec<(usize, [f64; 2], f64)>,
+        names: Vec<String>,
+    ) -> Self {
+        HuntCrossley {
+            k: 0.5 * stiffness.powf(2.0 / 3.0),
+            dissipation,
+            friction,
+            transition_velocity,
+            spheres,
+            names,
+        }
+    }
+
+    /// The friction coefficient at slip speed `s` (m/s): the force per newton of normal force
+    /// (Simbody's law: the Stribeck peak `u_s` at `v_t`, `u_d` beyond, plus `u_v s`).
+    pub fn friction_coefficient(&self, s: f64) -> f64 {
+        let [us, ud, uv] = self.friction;
+        let r = s / self.transition_velocity;
+        r.min(1.0) * (ud + 2.0 * (us - ud) / (1.0 + r * r)) + uv * s
+    }
+
+    /// The derivative of [`Self::friction_coefficient`] in `s`, per m/s.
+    pub fn friction_slope(&self, s: f64) -> f64 {
+        let [us, ud, uv] = self.friction;
+        let vt = self.transition_velocity;
+        let r = s / vt;
+        let stribeck = 2.0 * (us - ud) / (1.0 + r * r);
+        let d_stribeck = -4.0 * (us - ud) * r / ((1.0 + r * r) * (1.0 + r * r)) / vt;
+        if r < 1.0 {
+            (ud + stribeck) / vt + r * d_stribeck + uv
+        } else {
+            d_stribeck + uv
+        }
+    }
 }
 
 impl Ground {
+    /// Whether the ground is rigid (contact corners and the friction joint are constraints),
+    /// not compliant ([`Ground::compliant`]).
+    pub fn rigid(&self) -> bool {
+        self.compliant.is_none()
+    }
+
     /// The local point on `body` that the friction joint holds for `pin_point` (see
     /// [`crate::ContactState::pin_point`]).
     pub fn pinned_point(&self, pin_point: Option<usize>) -> [f64; 2] {
@@ -322,6 +409,12 @@ impl Model {
     /// Number of strand nodes over all muscles.
     pub fn n_nodes(&self) -> usize {
         self.n_nodes
+    }
+
+    /// The ground if it is rigid: its contact corners and friction joint are constraint
+    /// rows. `None` without a ground or with a compliant one ([`Ground::compliant`]).
+    pub fn rigid_ground(&self) -> Option<&Ground> {
+        self.ground.as_ref().filter(|g| g.rigid())
     }
 
     /// Model name.

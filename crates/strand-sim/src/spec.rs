@@ -173,6 +173,53 @@ pub struct GroundSpec {
     /// friction point is off the ground. Default: none (only `friction_body` has friction).
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub more_friction_bodies: Vec<String>,
+    /// A compliant ground instead of the rigid one: OpenSim's `HuntCrossleyForce` between
+    /// contact spheres and the ground's half-space. Then no contact corner and no friction
+    /// joint is a constraint; each sphere pushes with the Hunt-Crossley force of its depth and
+    /// rubs with OpenSim's friction law (`friction_body` stays the foot whose spheres tell
+    /// takeoff and touchdown). Default: absent (the rigid ground).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub hunt_crossley: Option<HuntCrossleySpec>,
+}
+
+/// OpenSim's `HuntCrossleyForce` of spheres against the ground (one set of contact parameters,
+/// the half-space's the same as the spheres', as SCONE's models set them). The normal force of
+/// a sphere of radius `R` sunk `d` into the ground, approaching at `v`, is
+/// `f = 4/3 k^{3/2} sqrt(R) d^{3/2} (1 + 3/2 c v)` (not below 0), with `k = stiffness^{2/3} / 2`
+/// (the two surfaces in series) and `c = dissipation`; the friction force, against the slip
+/// speed `s` at the contact point, is `f (min(s/v_t, 1) (u_d + 2 (u_s - u_d) / (1 + (s/v_t)^2))
+/// + u_v s)`, as Simbody computes it.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct HuntCrossleySpec {
+    /// OpenSim's `stiffness`, N/m^2 (> 0; SCONE's models: 2e6).
+    pub stiffness: f64,
+    /// OpenSim's `dissipation` c, s/m (>= 0).
+    pub dissipation: f64,
+    /// `static_friction` u_s (>= 0).
+    pub static_friction: f64,
+    /// `dynamic_friction` u_d (>= 0).
+    pub dynamic_friction: f64,
+    /// `viscous_friction` u_v, s/m (>= 0).
+    pub viscous_friction: f64,
+    /// `transition_velocity` v_t: the slip speed of peak static friction, m/s (> 0).
+    pub transition_velocity: f64,
+    /// The spheres (at least one).
+    pub spheres: Vec<SphereSpec>,
+}
+
+/// A contact sphere on a body.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SphereSpec {
+    /// Its name (OpenSim's `ContactSphere` name), for messages.
+    pub name: String,
+    /// The body it is fixed to.
+    pub body: String,
+    /// Its centre in the body's frame, m.
+    pub centre: [f64; 2],
+    /// Its radius, m (> 0).
+    pub radius: f64,
 }
 
 /// How a strand node is tied to its body.

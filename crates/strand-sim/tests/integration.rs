@@ -13,6 +13,7 @@ pub mod common;
 #[path = "../../../tests/src/test_files.rs"]
 mod test_files;
 
+mod compliant_ground;
 mod contact;
 mod curves;
 mod determinism;

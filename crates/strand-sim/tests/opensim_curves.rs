@@ -19,7 +19,7 @@ use strand_sim::spec::MillardCurvesSpec;
 use strand_sim::MuscleParams;
 
 /// The Python with opensim, or None (after saying why) when it is missing and not required.
-fn opensim_python() -> Option<String> {
+pub(crate) fn opensim_python() -> Option<String> {
     let python = std::env::var("JUMP_OPENSIM_PYTHON").unwrap_or_else(|_| "python3".into());
     let ok = Command::new(&python)
         .args(["-c", "import opensim"])

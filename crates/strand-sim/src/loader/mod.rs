@@ -16,11 +16,11 @@ use crate::error::ModelError;
 use crate::functions::Function;
 use crate::geometry::{pose_point, rotate_sc};
 use crate::model::{
-    Body, Ground, Joint, Layout, Measure, Model, Muscle, Node, NodeCondition, NodeMotion, Translation,
-    MAX_ANIMAL_LENGTH, MAX_COORDINATE,
+    Body, Ground, HuntCrossley, Joint, Layout, Measure, Model, Muscle, Node, NodeCondition, NodeMotion,
+    Translation, MAX_ANIMAL_LENGTH, MAX_COORDINATE,
 };
 use crate::muscle_law::MuscleParams;
-use crate::spec::{FunctionSpec, ModelSpec, MuscleSpec, NodeKind, SolverSpec};
+use crate::spec::{FunctionSpec, HuntCrossleySpec, ModelSpec, MuscleSpec, NodeKind, SolverSpec};
 use checks::{
     body_chain, check_angle, check_body_units, check_finite, check_muscle_length, check_nonneg,
     check_positive, find, invalid,
@@ -117,7 +117,7 @@ impl Model {
             &spec,
             &bodies,
             &joints,
-            ground.as_ref(),
+            ground.as_ref().filter(|g| g.rigid()),
             &strands.muscles,
             strands.n_dof,
         );
@@ -476,15 +476,58 @@ fn build_ground(
                 }
                 more.push(b);
             }
+            let compliant = match &g.hunt_crossley {
+                None => None,
+                Some(hc) => Some(build_hunt_crossley(hc, names)?),
+            };
             Some(Ground {
                 body,
                 point: g.friction_point,
                 contacts,
                 more,
+                compliant,
             })
         }
     };
     Ok(ground)
+}
+
+/// `ground.hunt_crossley`: the parameters checked, the spheres' bodies found.
+fn build_hunt_crossley(hc: &HuntCrossleySpec, names: &[&str]) -> Result<HuntCrossley, ModelError> {
+    let loc = "ground.hunt_crossley";
+    check_positive(loc, "stiffness", hc.stiffness)?;
+    check_positive(loc, "transition_velocity", hc.transition_velocity)?;
+    for (field, v) in [
+        ("dissipation", hc.dissipation),
+        ("static_friction", hc.static_friction),
+        ("dynamic_friction", hc.dynamic_friction),
+        ("viscous_friction", hc.viscous_friction),
+    ] {
+        check_nonneg(loc, field, v)?;
+    }
+    if hc.spheres.is_empty() {
+        return Err(invalid(
+            format!("{loc}.spheres"),
+            "is empty: nothing would touch the ground",
+            "list the contact spheres (name, body, centre, radius)",
+        ));
+    }
+    let mut spheres = Vec::new();
+    for (k, sp) in hc.spheres.iter().enumerate() {
+        let at = format!("{loc}.spheres[{k}]");
+        let b = find(names, &sp.body, format!("{at}.body"), "body")?;
+        check_finite(&at, "centre", &sp.centre)?;
+        check_positive(&at, "radius", sp.radius)?;
+        spheres.push((b, sp.centre, sp.radius));
+    }
+    Ok(HuntCrossley::new(
+        hc.stiffness,
+        hc.dissipation,
+        [hc.static_friction, hc.dynamic_friction, hc.viscous_friction],
+        hc.transition_velocity,
+        spheres,
+        hc.spheres.iter().map(|s| s.name.clone()).collect(),
+    ))
 }
 
 /// No body that moves starts below the ground, contact body or not: a body that is not a

@@ -73,7 +73,7 @@ pub(crate) fn build(model: &Model, state: &State, h: f64, ws: &mut Workspace) {
             eq.push(-0.5 * h * (ac[axis] - ap[axis]), cols, vals);
         }
     }
-    if let Some(g) = &model.ground {
+    if let Some(g) = model.rigid_ground() {
         if state.contact.pin_x.is_some() {
             let (_, d) = body_point(q, g.body, g.pinned_point(state.contact.pin_point));
             let (cols, vals) = point_row(g.body, d, 0, 1.0);
@@ -94,7 +94,7 @@ pub(crate) fn build(model: &Model, state: &State, h: f64, ws: &mut Workspace) {
             ineq.push(-(hi - ang).max(0.0) / h, [c, p], [-1.0, 1.0]);
         }
     }
-    if let Some(g) = &model.ground {
+    if let Some(g) = model.rigid_ground() {
         let contact = |ineq: &mut RowSet, b: usize, r: [f64; 2]| {
             let (p, d) = body_point(q, b, r);
             let (cols, vals) = point_row(b, d, 1, 1.0);

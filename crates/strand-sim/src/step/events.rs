@@ -44,7 +44,7 @@ fn foot(
     pinned: Option<Option<usize>>,
     bearing: Bearing,
 ) -> Option<(f64, Option<Hold>)> {
-    let g = model.ground.as_ref()?;
+    let g = model.rigid_ground()?;
     let base = model.layout.ground_row_base;
     let bears = |which: Option<usize>, y: f64| bearing.bears(base + which.map_or(0, |i| 1 + i), y);
     let sc = rot.map_or_else(|| q[3 * g.body + 2].sin_cos(), |r| r[g.body]);
@@ -80,7 +80,7 @@ fn more_hold(
     pinned: Option<usize>,
     bearing: &Bearing,
 ) -> Option<(usize, f64)> {
-    let g = model.ground.as_ref()?;
+    let g = model.rigid_ground()?;
     let base = model.layout.ground_row_base;
     let sc = rot.map_or_else(|| q[3 * body + 2].sin_cos(), |r| r[body]);
     let bears = |i: usize, y: f64| bearing.bears(base + 1 + i, y);
@@ -111,7 +111,7 @@ fn update_more_pins(
     bearing: Bearing,
     contact: &mut ContactState,
 ) {
-    let Some(g) = model.ground.as_ref() else { return };
+    let Some(g) = model.rigid_ground() else { return };
     if contact.more_pins.len() != g.more.len() {
         contact.more_pins = vec![None; g.more.len()];
     }
@@ -124,9 +124,30 @@ fn update_more_pins(
     }
 }
 
+/// On a compliant ground: the lowest point of the friction body's spheres, m (below 0: the
+/// foot sinks into the ground and bears on it). `None` on a rigid ground or without one.
+fn sphere_foot(model: &Model, q: &[f64], rot: Option<&[(f64, f64)]>) -> Option<f64> {
+    let g = model.ground.as_ref()?;
+    let c = g.compliant.as_ref()?;
+    let lowest = c
+        .spheres
+        .iter()
+        .filter(|s| s.0 == g.body)
+        .map(|&(b, centre, r)| {
+            let sc = rot.map_or_else(|| q[3 * b + 2].sin_cos(), |r| r[b]);
+            body_point_sc(q, sc, b, centre).0[1] - r
+        })
+        .fold(f64::INFINITY, f64::min);
+    Some(lowest)
+}
+
 /// Contact state for a fresh initial state.
 pub(crate) fn initialize_contact(model: &Model, state: &mut State) {
     state.contact = ContactState::default();
+    if let Some(lowest) = sphere_foot(model, &state.q, None) {
+        state.contact.on_ground = lowest < 0.0;
+        return;
+    }
     update_more_pins(model, &state.q, None, Bearing::Initial, &mut state.contact);
     if let Some((lowest, hold)) = foot(model, &state.q, None, None, Bearing::Initial) {
         if let Some((which, x)) = hold {
@@ -147,11 +168,16 @@ pub(crate) fn update_contact(
     time: f64,
     contact: &mut ContactState,
 ) {
+    if let Some(lowest) = sphere_foot(model, q, Some(rot)) {
+        // A compliant ground: the foot bears while a sphere sinks into it (no pins).
+        count_events(contact, lowest < 0.0, time);
+        return;
+    }
     let pinned = contact.pin_x.map(|_| contact.pin_point);
     let Some((lowest, hold)) = foot(model, q, Some(rot), pinned, Bearing::Solved(active)) else {
         return;
     };
-    if !contact.more_pins.is_empty() || model.ground.as_ref().is_some_and(|g| !g.more.is_empty()) {
+    if !contact.more_pins.is_empty() || model.rigid_ground().is_some_and(|g| !g.more.is_empty()) {
         update_more_pins(model, q, Some(rot), Bearing::Solved(active), contact);
     }
     match hold {
@@ -166,8 +192,11 @@ pub(crate) fn update_contact(
             contact.pin_x = None;
         }
     }
-    let tol = model.solver.liftoff_height;
-    let on = lowest <= tol;
+    count_events(contact, lowest <= model.solver.liftoff_height, time);
+}
+
+/// The takeoff or touchdown at `time` when the foot's contact goes to `on`.
+fn count_events(contact: &mut ContactState, on: bool, time: f64) {
     if contact.on_ground && !on {
         contact.takeoffs += 1;
         contact.first_takeoff_time.get_or_insert(time);
@@ -212,7 +241,7 @@ pub(crate) fn time_of_impact(model: &Model, state: &State, rot: &[(f64, f64)], h
             earliest = earliest.min(gap / rate);
         }
     };
-    if let Some(g) = model.ground.as_ref() {
+    if let Some(g) = model.rigid_ground() {
         let mut check = |b: usize, r: [f64; 2]| {
             let (p, d) = body_point_sc(q, rot[b], b, r);
             let vy = v[3 * b + 1] + v[3 * b + 2] * d[0];

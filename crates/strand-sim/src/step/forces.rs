@@ -161,6 +161,8 @@ pub(crate) fn assemble(model: &Model, state: &State, excitation: &[f64], h: f64,
             }
         }
     }
+    // A compliant ground's spheres.
+    super::compliant_ground::add(model, state, h, ws);
     // H = M + (hD + h^2 K already in hess's lower triangle, all that is read of H);
     // c = M v + h f + h D v (already partly in rhs).
     if sparse {

@@ -1,5 +1,6 @@
 //! One time step, as the list of its stages (each stage file opens with "inputs => outputs").
 
+pub(crate) mod compliant_ground;
 pub(crate) mod constraints;
 pub(crate) mod events;
 pub(crate) mod forces;

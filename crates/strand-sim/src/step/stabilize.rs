@@ -100,7 +100,7 @@ fn max_arm(model: &Model) -> f64 {
     for j in &model.joints {
         a = a.max(arm(j.parent_anchor)).max(arm(j.child_anchor));
     }
-    if let Some(g) = &model.ground {
+    if let Some(g) = model.rigid_ground() {
         a = a.max(arm(g.point));
         for &(_, c) in &g.contacts {
             a = a.max(arm(c));
@@ -133,7 +133,7 @@ fn check_residual(model: &Model, state: &State, q: &[f64]) -> Result<(), StepErr
     if let Some((k, gap)) = worst_gap {
         return Err(violated(format!("hinge \"{}\" gap", model.joints[k].name), gap));
     }
-    if let Some(g) = &model.ground {
+    if let Some(g) = model.rigid_ground() {
         let points =
             std::iter::once((g.body, g.point, true)).chain(g.contacts.iter().map(|&(b, c)| (b, c, false)));
         let mut worst: Option<(usize, [f64; 2], bool, f64)> = None;
@@ -187,7 +187,7 @@ fn errors(model: &Model, state: &State, h: f64, ws: &mut Workspace) -> f64 {
             k += 1;
         }
     }
-    let ground = model.ground.as_ref();
+    let ground = model.rigid_ground();
     if let (Some(g), Some(x0)) = (ground, state.contact.pin_x) {
         b[k] = x0 - body_point(g.body, g.pinned_point(state.contact.pin_point)).0[0];
         worst = worst.max(b[k].abs());

@@ -585,6 +585,182 @@ fn our_optimum_replayed_in_opensim_peaks_where_ours_does() {
     );
 }
 
+/// Human0914 imported with OpenSim's own contact (`jump import --contact hunt-crossley`), into
+/// `dir`: the model file's path.
+fn compliant_human0914(dir: &Path) -> String {
+    let out = dir.join("human0914-hunt-crossley.json");
+    let (model, o) = (human0914().display().to_string(), out.display().to_string());
+    run_ok(
+        dir,
+        &["import", &model, "--contact", "hunt-crossley", "--out", &o],
+    );
+    o
+}
+
+/// SCONE's tutorial solution on Human0914 imported with its Hunt-Crossley contact follows
+/// OpenSim's replay on the file's own contact: SCONE's initial-load search starts both at the
+/// same centre of mass (measured 0.13 mm apart), and through the preparation and the start of
+/// the push the centre of mass stays within 3 mm (measured 0.3 mm to 0.2 s, 1.0 mm to 0.3 s)
+/// and the feet's load within 5% (measured 0.4% at 0.1 s, 1.5% at 0.3 s). Later the hips part
+/// (as they do against OpenSim's stiff replay on the rigid ground), so the peak is not
+/// asserted: measured 108.81 here, 125.31 in OpenSim (97.69 on the rigid ground).
+#[test]
+fn the_tutorial_solution_on_the_compliant_import_follows_opensim() {
+    let Some(python) = jump_tests::opensim_python() else {
+        return;
+    };
+    let t = TempDir::new("cli_scone_tutorial_compliant");
+    let model = compliant_human0914(t.path());
+    let out = t.join("tutorial");
+    let (par, o) = (tutorial_par().display().to_string(), out.display().to_string());
+    run_ok(
+        t.path(),
+        &["simulate", &model, "--scone-par", &par, "--out", &o, "--force"],
+    );
+    let csv = read_csv(&out.join("trajectory.csv"));
+    let (our_t, our_y, our_f) = (csv.column("time_s"), csv.column("com_y_m"), csv.column("grf_y_n"));
+    let theirs = opensim_replay(&python, t.path(), &human0914(), &tutorial_par(), 2e6);
+    let col = |k: &str| -> Vec<f64> {
+        theirs[k]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|v| v.as_f64().unwrap())
+            .collect()
+    };
+    let (their_t, their_y, their_f) = (col("time"), col("com_y"), col("contact_force"));
+    assert!(
+        (our_y[0] - their_y[0]).abs() < 5e-4,
+        "start CoM ours {} m, OpenSim's {} m",
+        our_y[0],
+        their_y[0]
+    );
+    for (j, &tt) in their_t.iter().enumerate() {
+        if tt > 0.3 + 1e-9 {
+            break;
+        }
+        let i = our_t.iter().position(|&x| (x - tt).abs() < 1e-9).unwrap();
+        assert!(
+            (our_y[i] - their_y[j]).abs() < 3e-3,
+            "t {tt}: CoM ours {} m, OpenSim's {} m",
+            our_y[i],
+            their_y[j]
+        );
+        if tt >= 0.1 - 1e-9 {
+            assert!(
+                (our_f[i] - their_f[j]).abs() < 0.05 * their_f[j],
+                "t {tt}: the feet's load ours {} N, OpenSim's {} N",
+                our_f[i],
+                their_f[j]
+            );
+        }
+    }
+}
+
+/// Our optimum of a short spline run on the compliant import, replayed in OpenSim 4.6 from the
+/// run folder: the centre of mass within 2 mm of ours until OpenSim's replay ends (measured
+/// 0.5 mm over its 0.317 s). The peaks are not compared: this early optimum never leaves the
+/// ground cleanly, and the replay script's measure ends it at a moment when one sphere lets go,
+/// where ours goes on (its `failed_takeoff`). The default budget's optima, 121.38 and 121.83
+/// here for seeds 1 and 2, replay in OpenSim to 121.59 and 121.84 (docs/VALIDATION.md).
+#[test]
+fn our_optimum_on_the_compliant_import_moves_in_opensim_as_in_ours() {
+    let Some(python) = jump_tests::opensim_python() else {
+        return;
+    };
+    let t = TempDir::new("cli_scone_compliant_optimum");
+    let model = compliant_human0914(t.path());
+    let out = t.join("run");
+    let o = out.display().to_string();
+    run_ok(
+        t.path(),
+        &[
+            "optimize",
+            &model,
+            "--symmetric",
+            "--objective",
+            "peak-com",
+            "--initial-state",
+            "scone",
+            "--population",
+            "8",
+            "--generations",
+            "3",
+            "--threads",
+            "1",
+            "--seed",
+            "1",
+            "--out",
+            &o,
+        ],
+    );
+    let csv = read_csv(&out.join("trajectory.csv"));
+    let (our_t, our_y) = (csv.column("time_s"), csv.column("com_y_m"));
+    let theirs_path = t.join("opensim.json");
+    let repo = Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
+    let r = Command::new(&python)
+        .arg(repo.join("tools/opensim/scone_replay.py"))
+        .arg(human0914())
+        .arg(&out)
+        .arg(&theirs_path)
+        .output()
+        .expect("running tools/opensim/scone_replay.py");
+    assert!(
+        r.status.success(),
+        "scone_replay.py failed:\n{}",
+        String::from_utf8_lossy(&r.stderr)
+    );
+    let theirs = read_json(&theirs_path);
+    let col = |k: &str| -> Vec<f64> {
+        theirs[k]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|v| v.as_f64().unwrap())
+            .collect()
+    };
+    let (their_t, their_y) = (col("time"), col("com_y"));
+    let mut worst = 0.0f64;
+    for (j, &tt) in their_t.iter().enumerate() {
+        let Some(i) = our_t.iter().position(|&x| (x - tt).abs() < 1e-9) else {
+            break;
+        };
+        worst = worst.max((our_y[i] - their_y[j]).abs());
+    }
+    println!(
+        "compliant import, 24 evaluations: the CoM within {:.2} mm of OpenSim's over {:.3} s",
+        1e3 * worst,
+        their_t.last().unwrap()
+    );
+    assert!(
+        their_t.last().unwrap() > &0.25,
+        "OpenSim's replay ended early: {}",
+        theirs["measure"]
+    );
+    assert!(worst < 2e-3, "the CoM {worst} m from OpenSim's");
+}
+
+/// `jump import --contact hunt-crossley` on a file without Hunt-Crossley contact exits 2 and
+/// says why and what to use instead.
+#[test]
+fn import_contact_hunt_crossley_without_spheres_is_refused() {
+    let t = TempDir::new("cli_scone_import_contact");
+    let file = t.join("no_contact.osim");
+    let text = std::fs::read_to_string(human0914()).unwrap();
+    // The same model without its contact forces.
+    let start = text.find("<HuntCrossleyForce name=\"foot_r\">").unwrap();
+    let end = text.rfind("</HuntCrossleyForce>").unwrap() + "</HuntCrossleyForce>".len();
+    std::fs::write(&file, format!("{}{}", &text[..start], &text[end..])).unwrap();
+    let f = file.display().to_string();
+    let r = run(t.path(), &["import", &f, "--contact", "hunt-crossley"]);
+    assert_eq!(r.code, Some(2), "{}", r.stderr);
+    assert!(
+        r.stderr.contains("no_contact.osim") && r.stderr.contains("--contact hard"),
+        "{}",
+        r.stderr
+    );
+}
+
 /// A sweep whose cases change the kind of controls gives each case that kind's search box, as
 /// `optimize --controls` does: the splines' [-4, 5], piecewise-constant's [0, 1].
 #[test]

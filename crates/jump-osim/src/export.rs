@@ -23,7 +23,9 @@
 //! - each ground contact point (the friction point, the contact bodies' corners) a
 //!   `ContactSphere` whose lowest point in the initial pose of a level body is the point,
 //!   against a `ContactHalfSpace` at y = 0, through two `HuntCrossleyForce`s (the friction
-//!   point's with friction, the corners' without, as in our model);
+//!   point's with friction, the corners' without, as in our model); a compliant ground's
+//!   spheres (`ground.hunt_crossley`) as they are, with its parameters, through one
+//!   `HuntCrossleyForce`;
 //! - each measurement point a `Marker`.
 //!
 //! ```
@@ -41,6 +43,7 @@ use crate::inspect::check_paths;
 use crate::xml_writer::XmlWriter;
 use crate::{Error, Tree};
 use strand_sim::curves::Curves;
+use strand_sim::model::HuntCrossley;
 use strand_sim::spec::{FunctionSpec, NodeKind};
 use strand_sim::Model;
 
@@ -185,7 +188,7 @@ fn notes(model: &Model) -> Vec<String> {
             "Joint limits are CoordinateLimitForces (stiffness {LIMIT_STIFFNESS_PER_KG} N m/deg per kg of body mass, damping {LIMIT_DAMPING_FRACTION} s of it, transition {LIMIT_TRANSITION_DEG} deg), where our engine's are hard unilateral constraints."
         ));
     }
-    if model.ground.is_some() {
+    if model.rigid_ground().is_some() {
         notes.push(format!(
             "The contact models differ: our engine's ground contacts are hard unilateral constraints at the contact points and a friction point pinned horizontally while it bears; here each point is a Hunt-Crossley sphere of radius {CONTACT_SPHERE_RADIUS} m (stiffness {CONTACT_STIFFNESS:e} Pa, dissipation {CONTACT_DISSIPATION} s/m) touching y = 0 where the point does when its body is level, the friction point's with friction {}/{}/{} (static/dynamic/viscous), the others frictionless.",
             CONTACT_FRICTION[0], CONTACT_FRICTION[1], CONTACT_FRICTION[2]
@@ -578,9 +581,10 @@ fn write_limits(w: &mut XmlWriter, model: &Model, tree: &Tree) {
     }
 }
 
-/// The contact points: `(sphere name, body, local point)`, the friction point first.
+/// The contact points: `(sphere name, body, local point)`, the friction point first (none on
+/// a compliant ground: its spheres are written as they are).
 fn contact_points(model: &Model) -> Vec<(String, usize, [f64; 2])> {
-    let Some(g) = &model.ground else {
+    let Some(g) = model.rigid_ground() else {
         return Vec::new();
     };
     let mut out = vec![(
@@ -592,6 +596,31 @@ fn contact_points(model: &Model) -> Vec<(String, usize, [f64; 2])> {
         out.push((format!("{}_contact{}", model.bodies[b].name, k), b, c));
     }
     out
+}
+
+/// A compliant ground's spheres and parameters, one `HuntCrossleyForce` for all (the
+/// ground's half-space and the spheres alike, as the engine takes them).
+fn write_compliant_forces(w: &mut XmlWriter, contact: &HuntCrossley) {
+    w.open("HuntCrossleyForce", Some("contact"));
+    w.open(
+        "HuntCrossleyForce::ContactParametersSet",
+        Some("contact_parameters"),
+    );
+    w.open("objects", None);
+    w.open("HuntCrossleyForce::ContactParameters", None);
+    let mut geometry = vec!["ground_plane".to_string()];
+    geometry.extend(contact.names.iter().cloned());
+    w.leaf("geometry", &geometry.join(" "));
+    w.leaf_numbers("stiffness", &[contact.stiffness]);
+    w.leaf_numbers("dissipation", &[contact.dissipation]);
+    w.leaf_numbers("static_friction", &[contact.friction[0]]);
+    w.leaf_numbers("dynamic_friction", &[contact.friction[1]]);
+    w.leaf_numbers("viscous_friction", &[contact.friction[2]]);
+    w.close();
+    w.close();
+    w.close();
+    w.leaf_numbers("transition_velocity", &[contact.transition_velocity]);
+    w.close();
 }
 
 fn hunt_crossley(w: &mut XmlWriter, name: &str, spheres: &[String], friction: [f64; 3]) {
@@ -618,6 +647,10 @@ fn hunt_crossley(w: &mut XmlWriter, name: &str, spheres: &[String], friction: [f
 }
 
 fn write_contact_forces(w: &mut XmlWriter, model: &Model) {
+    if let Some(c) = model.ground.as_ref().and_then(|g| g.compliant.as_ref()) {
+        write_compliant_forces(w, c);
+        return;
+    }
     let points = contact_points(model);
     if points.is_empty() {
         return;
@@ -636,7 +669,8 @@ fn write_contact_forces(w: &mut XmlWriter, model: &Model) {
 
 fn write_contact_geometry(w: &mut XmlWriter, model: &Model) {
     let points = contact_points(model);
-    if points.is_empty() {
+    let compliant = model.ground.as_ref().and_then(|g| g.compliant.as_ref());
+    if points.is_empty() && compliant.is_none() {
         return;
     }
     w.open("ContactGeometrySet", Some("contactgeometryset"));
@@ -659,6 +693,15 @@ fn write_contact_geometry(w: &mut XmlWriter, model: &Model) {
         );
         w.leaf_numbers("orientation", &[0.0, 0.0, 0.0]);
         w.leaf_numbers("radius", &[CONTACT_SPHERE_RADIUS]);
+        w.close();
+    }
+    for (k, &(b, centre, radius)) in compliant.iter().flat_map(|c| c.spheres.iter().enumerate()) {
+        let name = &compliant.map_or(&[][..], |c| &c.names[..])[k];
+        w.open("ContactSphere", Some(name));
+        w.leaf("socket_frame", &format!("/bodyset/{}", model.bodies[b].name));
+        w.leaf_numbers("location", &[centre[0], centre[1], 0.0]);
+        w.leaf_numbers("orientation", &[0.0, 0.0, 0.0]);
+        w.leaf_numbers("radius", &[radius]);
         w.close();
     }
     w.close();

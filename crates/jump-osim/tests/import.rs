@@ -654,3 +654,35 @@ fn a_moving_points_z_is_kept_and_a_changing_one_noted() {
     let e = import_osim(&broken, "broken.osim").unwrap_err().to_string();
     assert!(e.starts_with("broken.osim: line ") && e.contains("<x>"), "{e}");
 }
+
+/// SCONE's Hunt-Crossley contact: kept by the import as a compliant ground (its parameters and
+/// each sphere's centre in our body frame and radius), put in the model by
+/// `with_compliant_contact`, written back by the export and read again unchanged.
+#[test]
+fn the_hunt_crossley_contact_is_read_and_written_back_unchanged() {
+    let import = import_osim(&fixture(), "H0914M_osim4.osim").unwrap();
+    let hc = import.hunt_crossley.clone().expect("H0914M's contact");
+    assert_eq!(hc.stiffness, 2e6);
+    assert_eq!(hc.spheres.len(), 4);
+    assert!(hc.spheres.iter().all(|s| s.radius == 0.03), "{:?}", hc.spheres);
+    assert!(import
+        .notes
+        .iter()
+        .any(|n| n.starts_with("The contact models differ")));
+    let compliant = import.with_compliant_contact().unwrap();
+    assert_eq!(
+        compliant.spec.ground.as_ref().unwrap().hunt_crossley.as_ref(),
+        Some(&hc)
+    );
+    assert!(!compliant
+        .notes
+        .iter()
+        .any(|n| n.starts_with("The contact models differ")));
+    let model = Model::from_spec(compliant.spec.clone()).unwrap();
+    let xml = export(&model).unwrap().xml;
+    let again = import_osim(&xml, "exported.osim")
+        .unwrap()
+        .with_compliant_contact()
+        .unwrap();
+    assert_eq!(again.spec.ground.unwrap().hunt_crossley, Some(hc));
+}

@@ -135,6 +135,8 @@ pub struct Ground {
 /// A validated `HuntCrossleySpec`: OpenSim's Hunt-Crossley contact of spheres on the ground.
 #[derive(Debug, Clone, PartialEq)]
 pub struct HuntCrossley {
+    /// OpenSim's `stiffness`, as in the model file.
+    pub stiffness: f64,
     /// Simbody's combined Hertz stiffness `k = stiffness^{2/3} / 2` (the spheres' and the
     /// ground's alike, in series).
     pub k: f64,
@@ -178,6 +180,7 @@ impl HuntCrossley {
         names: Vec<String>,
     ) -> Self {
         HuntCrossley {
+            stiffness,
             k: 0.5 * stiffness.powf(2.0 / 3.0),
             dissipation,
             friction,

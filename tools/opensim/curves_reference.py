@@ -23,6 +23,8 @@ Reads one JSON object on stdin:
                         Thelen2003Muscle property: value, ...}, "states": [[mtu length m,
                         fibre length m, activation], ...]}, ...],
      "thelen_rise": [{as isometric_rise, plus "initial_activation" and "excitation"}, ...]}
+    ("isometric_rise" cases may also give "minimum_activation", "initial_activation" and
+    "excitation": Millard's floor on the activation.)
 
 and writes, as the last line of stdout, {"millard": {"active": {"value": [...], "slope": [...]}, ...}, "degroote": ...,
 "equilibrium": [{"fiber_length": m, "tendon_force": N}, ...], "version": "4.6"} on stdout.
@@ -117,14 +119,15 @@ def attach(model, body, mus):
 
 
 def isometric_rise(case):
-    """A Millard muscle (fibre damping 0.1, minimum activation 0) held at a fixed
-    musculotendon length (a locked slider), equilibrated at activation 0, then excited fully
-    from t = 0: its tendon force at the given times (Runge-Kutta-Merson, accuracy 1e-8)."""
+    """A Millard muscle (fibre damping 0.1, minimum activation 0 or the case's
+    "minimum_activation") held at a fixed musculotendon length (a locked slider), equilibrated
+    at activation 0 (or "initial_activation"), then excited fully (or at "excitation") from
+    t = 0: its tendon force at the given times (Runge-Kutta-Merson, accuracy 1e-8)."""
     model, body, joint = slider_model()
     mus = osim.Millard2012EquilibriumMuscle("m", case["max_force"], case["optimal_length"],
                                            case["slack_length"], case["pennation"])
-    mus.set_minimum_activation(0.0)
-    mus.set_default_activation(0.0)
+    mus.set_minimum_activation(case.get("minimum_activation", 0.0))
+    mus.set_default_activation(case.get("initial_activation", 0.0))
     mus.set_fiber_damping(0.1)
     mus.set_activation_time_constant(case["tau_act"])
     mus.set_deactivation_time_constant(case["tau_deact"])
@@ -143,7 +146,7 @@ def isometric_rise(case):
     attach(model, body, mus)
     controller = osim.PrescribedController()
     controller.addActuator(mus)
-    controller.prescribeControlForActuator("m", osim.Constant(1.0))
+    controller.prescribeControlForActuator("m", osim.Constant(case.get("excitation", 1.0)))
     model.addController(controller)
     return held_tendon_forces(model, joint, case)
 

@@ -416,25 +416,29 @@ fn opensim_replay(python: &str, dir: &Path, model: &Path, par: &Path, stiffness:
     read_json(&out)
 }
 
-/// The tutorial's peak against OpenSim's with its contact 100 times stiffer (near our rigid
-/// ground), m: measured 1.0 cm (ours 0.9769 m, OpenSim's 0.9870 m); issue 28's 3 cm.
-const TUTORIAL_PEAK_TOL_M: f64 = 0.03;
+/// The tutorial's peak on our rigid ground against OpenSim's with its contact 100 times
+/// stiffer, m: measured 4.8 cm (ours 0.9390 m, OpenSim's 0.9870 m; 1.0 cm before the muscles
+/// kept OpenSim's minimum activation: the rigid ground's pins and OpenSim's stiff spheres
+/// slipping under its friction law still differ). The compliant import is held to issue 28's
+/// 3 cm (the next test).
+const TUTORIAL_PEAK_TOL_M: f64 = 0.06;
 /// The joints against that replay's until 0.45 s (the push's first 0.1 s), degrees: measured
-/// 2.6 (hip), 1.0 (knee), 1.0 (ankle), 1.4 (pelvis tilt).
-const TUTORIAL_JOINT_TOL_DEG: f64 = 3.5;
+/// 3.97 (hip; 2.6 before the minimum activation).
+const TUTORIAL_JOINT_TOL_DEG: f64 = 5.0;
 /// How much higher the solution flies in OpenSim on the file's own compliant contact
 /// (stiffness 2e6) than on the stiff one, m: measured 0.266 (1.2531 against 0.9870 m; 1.116 m
 /// at 6e6, 1.027 m at 2e7). SCONE's optimum is tuned to its contact's compliance, which our
 /// rigid ground does not have: at least 0.2 m of the gap is the contact model's.
 const TUTORIAL_CONTACT_SHARE_M: f64 = 0.2;
 
-/// SCONE's tutorial solution on its own model: OpenSim 4.6 replays it to SCONE's published
-/// 125.31 on the file's Hunt-Crossley contact; on the same contact made 100 times stiffer
-/// (close to our rigid ground) OpenSim's replay fails its takeoff much as ours does, and ours
-/// holds against that one: the joints within a few degrees through the push's start and the
-/// peak within 3 cm. The gap to 125.31 is the contact model's (measured in OpenSim alone);
-/// the importer's path points out of the plane (their z) are counted, without which
-/// OpenSim itself scores 80.9 on the file projected into the plane.
+/// SCONE's tutorial solution on its own model with our rigid ground: OpenSim 4.6 replays it to
+/// SCONE's published 125.31 on the file's Hunt-Crossley contact; on the same contact made 100
+/// times stiffer (close to our rigid ground) OpenSim's replay fails its takeoff much as ours
+/// does, and ours holds against that one: the joints within a few degrees through the push's
+/// start and the peak within 6 cm. The gap to 125.31 is the contact model's (measured in
+/// OpenSim alone; with the compliant import ours is within 1 cm of it, the next test); the
+/// importer's path points out of the plane (their z) are counted, without which OpenSim
+/// itself scores 80.9 on the file projected into the plane.
 #[test]
 fn the_tutorial_solution_on_human0914_is_held_against_opensims_replay() {
     let Some(python) = jump_tests::opensim_python() else {
@@ -600,10 +604,10 @@ fn compliant_human0914(dir: &Path) -> String {
 /// SCONE's tutorial solution on Human0914 imported with its Hunt-Crossley contact follows
 /// OpenSim's replay on the file's own contact: SCONE's initial-load search starts both at the
 /// same centre of mass (measured 0.13 mm apart), and through the preparation and the start of
-/// the push the centre of mass stays within 3 mm (measured 0.3 mm to 0.2 s, 1.0 mm to 0.3 s)
-/// and the feet's load within 5% (measured 0.4% at 0.1 s, 1.5% at 0.3 s). Later the hips part
-/// (as they do against OpenSim's stiff replay on the rigid ground), so the peak is not
-/// asserted: measured 108.81 here, 125.31 in OpenSim (97.69 on the rigid ground).
+/// the push the centre of mass stays within 3 mm to 0.3 s and the feet's load within 5% from
+/// 0.1 s, and the peak (SCONE's score) is within issue 28's 3 cm of OpenSim's 125.31: measured
+/// 124.63 (93.90 on the rigid ground). Before the muscles kept OpenSim's minimum activation
+/// (0.01) the hips parted from 0.3 s and the peak was 108.81.
 #[test]
 fn the_tutorial_solution_on_the_compliant_import_follows_opensim() {
     let Some(python) = jump_tests::opensim_python() else {
@@ -629,6 +633,15 @@ fn the_tutorial_solution_on_the_compliant_import_follows_opensim() {
             .collect()
     };
     let (their_t, their_y, their_f) = (col("time"), col("com_y"), col("contact_force"));
+    let our_peak = read_json(&out.join("result.json"))["jump_measure"]["peak_com_y_m"]
+        .as_f64()
+        .unwrap();
+    let their_peak = theirs["measure"]["peak_com_y"].as_f64().unwrap();
+    println!("SCONE's tutorial on the compliant import: peak CoM ours {our_peak:.4} m, OpenSim's {their_peak:.4} m");
+    assert!(
+        (our_peak - their_peak).abs() < 0.03,
+        "peak CoM ours {our_peak} m, OpenSim's {their_peak} m"
+    );
     assert!(
         (our_y[0] - their_y[0]).abs() < 5e-4,
         "start CoM ours {} m, OpenSim's {} m",
@@ -658,10 +671,9 @@ fn the_tutorial_solution_on_the_compliant_import_follows_opensim() {
 }
 
 /// Our optimum of a short spline run on the compliant import, replayed in OpenSim 4.6 from the
-/// run folder: the centre of mass within 2 mm of ours until OpenSim's replay ends (measured
-/// 0.5 mm over its 0.317 s). The peaks are not compared: this early optimum never leaves the
-/// ground cleanly, and the replay script's measure ends it at a moment when one sphere lets go,
-/// where ours goes on (its `failed_takeoff`). The default budget's optima, 121.38 and 121.83
+/// run folder: the centre of mass within 5 mm of ours until OpenSim's replay ends (measured
+/// 2.5 mm over its 0.6 s, most of it in the last 0.05 s). The peaks are not compared: this
+/// early optimum never leaves the ground cleanly (a failed takeoff). The default budget's optima, 121.38 and 121.83
 /// here for seeds 1 and 2, replay in OpenSim to 121.59 and 121.84 (docs/VALIDATION.md).
 #[test]
 fn our_optimum_on_the_compliant_import_moves_in_opensim_as_in_ours() {
@@ -737,7 +749,7 @@ fn our_optimum_on_the_compliant_import_moves_in_opensim_as_in_ours() {
         "OpenSim's replay ended early: {}",
         theirs["measure"]
     );
-    assert!(worst < 2e-3, "the CoM {worst} m from OpenSim's");
+    assert!(worst < 5e-3, "the CoM {worst} m from OpenSim's");
 }
 
 /// `jump import --contact hunt-crossley` on a file without Hunt-Crossley contact exits 2 and

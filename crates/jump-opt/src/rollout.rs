@@ -588,6 +588,9 @@ impl JumpProblem {
         let mut state = self.initial.clone();
         if self.settings.initial_state == InitialState::Scone {
             controls.excitations_into(0.0, &mut state.activation);
+            for (a, m) in state.activation.iter_mut().zip(&self.model.muscles) {
+                *a = m.params.floor_activation(*a);
+            }
             self.model.equilibrate_fibres(&mut state);
         }
         state

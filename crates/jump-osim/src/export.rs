@@ -488,7 +488,7 @@ fn write_muscles(w: &mut XmlWriter, model: &Model) {
                 w.leaf_numbers("tendon_strain_at_one_norm_force", &[p.tendon_strain]);
             }
         } else {
-            w.leaf_numbers("minimum_activation", &[0.0]);
+            w.leaf_numbers("minimum_activation", &[p.min_activation]);
             // OpenSim's damped and rigid-tendon models set the active curve's floor to 0 (the
             // curve's own default is 0.1); written so the file says what OpenSim computes.
             w.open(

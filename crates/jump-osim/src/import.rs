@@ -27,8 +27,9 @@
 //! coordinate (same name, sign and zero): the joints take the coordinates' names. A path
 //! point keeps its z (`NodeSpec::z`: in a planar model a point's z never changes, so OpenSim's
 //! path length, which counts the z offsets between consecutive points, is ours). What a planar
-//! model cannot hold is dropped and said in the notes: the minimum activation, and the change
-//! of a `MovingPathPoint`'s z with its coordinate (its z at the coordinate's default is kept).
+//! model cannot hold is dropped and said in the notes: the change of a `MovingPathPoint`'s z
+//! with its coordinate (its z at the coordinate's default is kept). A muscle's
+//! `minimum_activation` (Millard's and Thelen's, 0.01 by default) is its `min_activation`.
 //! The root's `<root>_tx`/`_ty` are its centre of mass.
 //!
 //! ```
@@ -1408,7 +1409,6 @@ fn read_muscles(
 ) -> Result<Vec<MuscleSpec>, Error> {
     let frames_bodies: Vec<String> = b.placed.iter().map(|(n, _)| n.clone()).collect();
     let mut out = Vec::new();
-    let mut min_activation = Vec::new();
     let mut z_moving = Vec::new();
     for m in objects(model, "ForceSet") {
         let t = m.tag_name().name();
@@ -1629,16 +1629,17 @@ fn read_muscles(
             return Err(ctx.unsupported(m, "a compliant tendon without fibre damping (the undamped equilibrium) is not ours; give fiber_damping > 0 (0.1)"));
         }
         let pennation = ctx.number(m, "pennation_angle_at_optimal", Some(0.0))?;
-        let a_min = ctx.number(m, "minimum_activation", Some(0.01))?;
+        // Millard's and Thelen's least activation (De Groote's muscle has none).
+        let a_min = if degroote {
+            0.0
+        } else {
+            ctx.number(m, "minimum_activation", Some(0.01))?
+        };
         let thelen_curves = if thelen {
             thelen_shape(ctx, m, a_min)?
         } else {
             None
         };
-        // Thelen's force-velocity relation keeps OpenSim's 0.01 (see strand_sim::curves::thelen).
-        if a_min != 0.0 && !thelen {
-            min_activation.push(name.clone());
-        }
         let dynamics = !ctx.flag(m, "ignore_activation_dynamics", false)?;
         out.push(MuscleSpec {
             name: name.clone(),
@@ -1701,18 +1702,13 @@ fn read_muscles(
             initial_activation: ctx
                 .number(m, "default_activation", Some(if degroote { 0.5 } else { 0.05 }))?
                 .clamp(0.0, 1.0),
+            min_activation: a_min,
             nodes,
             source: Some("imported from OpenSim".into()),
         });
     }
     if !out.is_empty() {
         notes.push("Muscles are massless strands (OpenSim's paths are massless) with their type's curves (\"curves\": \"millard2012\", \"degroote2016\" or \"thelen2003\").".into());
-    }
-    if !min_activation.is_empty() {
-        notes.push(format!(
-            "The minimum activation of {} is 0 here (our activations lie in [0, 1]).",
-            min_activation.join(", ")
-        ));
     }
     if !z_moving.is_empty() {
         notes.push(format!(

@@ -53,6 +53,9 @@ pub struct MuscleParams {
     pub tau_act: f64,
     /// Deactivation time constant, s.
     pub tau_deact: f64,
+    /// The least excitation and activation ([`crate::spec::MuscleSpec::min_activation`]).
+    #[serde(default)]
+    pub min_activation: f64,
     /// Tendon strain at F_max (e0); 0 = rigid tendon.
     #[serde(default)]
     pub tendon_strain: f64,
@@ -113,6 +116,7 @@ impl Default for MuscleParams {
             fp_max: 1.3,
             tau_act: 0.010,
             tau_deact: 0.040,
+            min_activation: 0.0,
             tendon_strain: 0.0,
             fibre_damping: default_fibre_damping(),
             curves: Curves::Mujoco,
@@ -778,10 +782,11 @@ impl MuscleParams {
         (u - a) / tau
     }
 
-    /// `(u, a, tau)` with u and a clamped to [0, 1] and tau the rising or falling time constant.
+    /// `(u, a, tau)` with u and a clamped to [min_activation, 1] and tau the rising or falling
+    /// time constant.
     fn activation_tau(&self, u: f64, a: f64) -> (f64, f64, f64) {
-        let u = u.clamp(0.0, 1.0);
-        let a = a.clamp(0.0, 1.0);
+        let u = self.floor_activation(u);
+        let a = self.floor_activation(a);
         let tau = if u > a {
             self.tau_act * (0.5 + 1.5 * a)
         } else {
@@ -794,7 +799,19 @@ impl MuscleParams {
     /// tau frozen at the start of the step is integrated exactly, so `a` never overshoots `u`.
     pub fn activation_step(&self, u: f64, a: f64, h: f64) -> f64 {
         let (u, a, tau) = self.activation_tau(u, a);
-        (u + (a - u) * (-h / tau).exp()).clamp(0.0, 1.0)
+        self.floor_activation(u + (a - u) * (-h / tau).exp())
+    }
+
+    /// An excitation or activation clamped to `[min_activation, 1]`.
+    ///
+    /// ```
+    /// let p = strand_sim::MuscleParams { min_activation: 0.01, ..Default::default() };
+    /// assert_eq!(p.floor_activation(0.0), 0.01);
+    /// assert_eq!(p.floor_activation(0.5), 0.5);
+    /// assert_eq!(p.floor_activation(2.0), 1.0);
+    /// ```
+    pub fn floor_activation(&self, a: f64) -> f64 {
+        a.clamp(self.min_activation, 1.0)
     }
 }
 

@@ -383,6 +383,11 @@ pub struct MuscleSpec {
     /// Initial activation in [0, 1]. Default 0.
     #[serde(default)]
     pub initial_activation: f64,
+    /// The least activation, in [0, 1) (OpenSim's `minimum_activation` of Millard's and
+    /// Thelen's muscles, 0.01 by default there): the excitation and the activation are kept in
+    /// `[min_activation, 1]`. Default 0.
+    #[serde(default, skip_serializing_if = "is_zero")]
+    pub min_activation: f64,
     /// Nodes from origin to insertion (at least two).
     pub nodes: Vec<NodeSpec>,
     /// Free text: where the values came from.

@@ -724,6 +724,82 @@ fn thelen_curves_and_equilibrium_velocity_match_opensim() {
     }
 }
 
+/// OpenSim's minimum activation (`min_activation`, Millard's `minimum_activation`): a Millard
+/// muscle held isometric at full activation, its excitation cut to 0.002 or 0, below the floor
+/// of 0.01 (or raised from the floor to 0.3): its tendon force over 0.6 s against OpenSim's
+/// forward simulation within 1% of F_max (as the rise above), and the activation on the floor
+/// at the end.
+#[test]
+fn the_minimum_activation_holds_as_in_opensims_forward_simulation() {
+    let Some(python) = opensim_python() else { return };
+    // (F_max, L_opt, L_slack, pennation, musculotendon length, initial activation, excitation)
+    let cases = [
+        (9594.0, 0.0986, 0.2114, 0.2678, 0.3088, 1.0, 0.002),
+        (6195.0, 0.044, 0.2768, 0.3814, 0.3230, 1.0, 0.0),
+        (6195.0, 0.044, 0.2768, 0.3814, 0.3230, 0.01, 0.3),
+    ];
+    let times: Vec<f64> = (0..=120).map(|k| 0.005 * k as f64).collect();
+    let (tau_act, tau_deact, e0, floor) = (0.01, 0.04, 0.049, 0.01);
+    let q = json!({ "isometric_rise": cases.iter().map(|(f, lo, ls, pen, l, a0, u)| json!({
+        "max_force": f, "optimal_length": lo, "slack_length": ls, "pennation": pen,
+        "mtu_length": l, "tendon_strain": e0, "tau_act": tau_act, "tau_deact": tau_deact,
+        "times": times, "minimum_activation": floor, "initial_activation": a0, "excitation": u,
+    })).collect::<Vec<_>>() });
+    let r = &reference(&python, &q)["isometric_rise"];
+    for (k, &(f, lo, ls, pen, l, a0, u)) in cases.iter().enumerate() {
+        let spec = json!({
+            "name": "isometric", "gravity": [0.0, 0.0],
+            "bodies": [
+                { "name": "a", "mass": 1.0, "inertia": 0.01, "size": [0.1, 0.1], "position": [0.0, 0.0], "fixed": true },
+                { "name": "b", "mass": 1.0, "inertia": 0.01, "size": [0.1, 0.1], "position": [l, 0.0], "fixed": true },
+            ],
+            "muscles": [{
+                "name": "m", "max_force": f, "optimal_length": lo, "slack_length": ls,
+                "pennation": pen, "tendon_strain": e0, "curves": "millard2012",
+                "activation_dynamics": { "tau_act": tau_act, "tau_deact": tau_deact },
+                "initial_activation": a0, "min_activation": floor,
+                "nodes": [{ "body": "a", "point": [0.0, 0.0] }, { "body": "b", "point": [0.0, 0.0] }],
+            }],
+        });
+        let model =
+            std::sync::Arc::new(strand_sim::Model::from_spec(serde_json::from_value(spec).unwrap()).unwrap());
+        let p = model.muscles[0].params;
+        let steps = (0.005 / model.timestep).round() as usize;
+        let theirs = numbers(&r[k]["tendon_force"]);
+        let mut sim = strand_sim::Simulator::new(model.clone());
+        let mut worst = 0.0f64;
+        for (i, (&t, &ft)) in times.iter().zip(&theirs).enumerate() {
+            if i > 0 {
+                for _ in 0..steps {
+                    sim.step(&[u]).unwrap();
+                }
+            }
+            let fibre = sim.state().fibre_length[0];
+            let ours = f * p.tendon_force_with_slope(p.tendon_strain_at(l, fibre)).0;
+            let d = (ours - ft).abs() / f;
+            assert!(
+                d <= 0.01,
+                "case {k} at {t:.3} s: tendon force {ours:.1} N, OpenSim {ft:.1} N ({:.2}% of F_max)",
+                100.0 * d
+            );
+            worst = worst.max(d);
+        }
+        let a_end = sim.state().activation[0];
+        if u < floor {
+            assert!(
+                (a_end - floor).abs() < 1e-3,
+                "case {k}: activation {a_end} at 0.6 s, floor {floor}"
+            );
+        }
+        eprintln!(
+            "minimum activation case {k} (excitation {u} from {a0}): OpenSim's force at 0.6 s {:.4} F_max, ours {:.4}; largest difference {:.3}% of F_max; activation at 0.6 s {a_end:.4}",
+            theirs[120] / f,
+            f * p.tendon_force_with_slope(p.tendon_strain_at(l, sim.state().fibre_length[0])).0 / f,
+            100.0 * worst
+        );
+    }
+}
+
 /// A Thelen muscle held at a fixed length, its force rising after a full excitation step from
 /// OpenSim's minimum activation, and falling after the excitation is cut from full activation
 /// (its fibre lengthening as the tendon recoils: Thelen's lengthening branch), against

@@ -649,6 +649,7 @@ fn build_muscles(
             fp_max: m.fp_max,
             tau_act,
             tau_deact,
+            min_activation: m.min_activation,
             tendon_strain: m.tendon_strain,
             fibre_damping: m.fibre_damping,
             curves,
@@ -864,6 +865,13 @@ fn check_muscle_law(loc: &str, m: &MuscleSpec) -> Result<(f64, f64, bool), Model
             format!("{loc}.initial_activation"),
             format!("must lie in [0, 1], got {}", m.initial_activation),
             "use a value between 0 and 1",
+        ));
+    }
+    if !(m.min_activation.is_finite() && (0.0..1.0).contains(&m.min_activation)) {
+        return Err(invalid(
+            format!("{loc}.min_activation"),
+            format!("must lie in [0, 1), got {}", m.min_activation),
+            "use 0 (the default) or OpenSim's minimum_activation, 0.01",
         ));
     }
     let out = match m.activation_dynamics {

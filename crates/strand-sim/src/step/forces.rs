@@ -35,7 +35,7 @@ pub(crate) fn assemble(model: &Model, state: &State, excitation: &[f64], h: f64,
         ws.act_new[i] = if m.activation_dynamics {
             m.params.activation_step(u, state.activation[i], h)
         } else {
-            u
+            m.params.floor_activation(u)
         };
         // Compliant tendon: the fibre length steps under the tendon force of the strand's
         // start-of-step length and the new activation.

@@ -34,6 +34,7 @@ pub fn run(args: OptimizeArgs) -> Result<Option<StopSignal>> {
         .ok_or_else(|| Error::Input("give a MODEL or --resume DIR".into()))?;
     let options = builtin::LoadOptions {
         starts_airborne: args.flags.starts_airborne,
+        ..Default::default()
     };
     let loaded = builtin::load_with(name, options)?;
     let settings = RunSettings::from_flags(&args.flags, &loaded.model)?;

@@ -42,6 +42,7 @@ pub fn run(args: SimulateArgs) -> Result<()> {
                 .ok_or_else(|| Error::Input("give a MODEL with --params".into()))?;
             let options = builtin::LoadOptions {
                 starts_airborne: args.starts_airborne,
+                ..Default::default()
             };
             let loaded = builtin::load_with(name, options)?;
             let path = args
@@ -157,6 +158,7 @@ fn replay_scone_par(args: &SimulateArgs, par: &std::path::Path) -> Result<()> {
         name,
         builtin::LoadOptions {
             starts_airborne: args.starts_airborne,
+            ..Default::default()
         },
     )?;
     let kind = args

@@ -114,6 +114,7 @@ fn set_path(root: &mut Value, path: &str, value: &Value) -> std::result::Result<
 pub fn build(model: &str, sets: &[String], flags: &OptimizeFlags) -> Result<(SweepPlan, Vec<BuiltCase>)> {
     let options = builtin::LoadOptions {
         starts_airborne: flags.starts_airborne,
+        ..Default::default()
     };
     let loaded = builtin::load_with(model, options)?;
     let base_settings = RunSettings::from_flags(flags, &loaded.model)?;

@@ -95,18 +95,36 @@ impl Model {
                 ),
             ));
         }
-        let options = LoadOptions { starts_airborne };
+        let options = LoadOptions {
+            starts_airborne,
+            ..Default::default()
+        };
         let loaded = jump_report::builtin::load_with(name, options).map_err(of(Kind::Model))?;
         Model::of_loaded(py, loaded)
     }
 
     /// A model file: our JSON format, or an OpenSim 4 model (`.osim`, its planar subset,
     /// imported as `jump import` and every command's MODEL import it; its notes become
-    /// warnings). `starts_airborne`: as `--starts-airborne`.
+    /// warnings). `starts_airborne`: as `--starts-airborne`. `contact`: an `.osim` file's
+    /// ground, `"hard"` (the rigid ground) or `"hunt-crossley"` (its compliant spheres, as
+    /// `jump import --contact hunt-crossley`).
     #[staticmethod]
-    #[pyo3(signature = (path, *, starts_airborne=false))]
-    fn load(py: Python<'_>, path: PathBuf, starts_airborne: bool) -> PyResult<Model> {
-        let options = LoadOptions { starts_airborne };
+    #[pyo3(signature = (path, *, starts_airborne=false, contact="hard"))]
+    fn load(py: Python<'_>, path: PathBuf, starts_airborne: bool, contact: &str) -> PyResult<Model> {
+        let compliant_contact = match contact {
+            "hard" => false,
+            "hunt-crossley" => true,
+            other => {
+                return Err(raise(
+                    Kind::Model,
+                    format!("contact={other:?}: use \"hard\" or \"hunt-crossley\""),
+                ))
+            }
+        };
+        let options = LoadOptions {
+            starts_airborne,
+            compliant_contact,
+        };
         let loaded = jump_report::builtin::load_file(&path, options).map_err(of(Kind::Model))?;
         Model::of_loaded(py, loaded)
     }

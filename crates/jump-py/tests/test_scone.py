@@ -68,3 +68,39 @@ def test_optimize_searches_scones_levels_and_switch_times(h0914m):
     assert r.params.shape == (len(model.muscles), 3)
     with pytest.raises(ValueError, match="piecewise-constant:N"):
         jump.optimize(model, generations=1, controls="steps")
+
+
+def test_load_with_the_hunt_crossley_contact_is_jump_imports(repo, jump_bin, h0914m, tmp_path):
+    """`Model.load(path, contact="hunt-crossley")` is `jump import --contact hunt-crossley`:
+    the same SCONE push replays to the same bits; a bad value and a JSON model are refused."""
+    path, _ = h0914m
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        model = jump.Model.load(str(path), contact="hunt-crossley")
+    imported = tmp_path / "h0914m-hc.json"
+    subprocess.run(
+        [jump_bin, "import", str(path), "--contact", "hunt-crossley", "--out", str(imported)],
+        check=True,
+        capture_output=True,
+    )
+    par = repo / "crates" / "jump-cli" / "tests" / "fixtures" / "scone" / "h0914m_push.par"
+    out = tmp_path / "cli"
+    subprocess.run(
+        [jump_bin, "simulate", str(imported), "--scone-par", str(par), "--out", str(out)],
+        check=True,
+        capture_output=True,
+    )
+    cli = json.loads((out / "result.json").read_text())
+    values = {}
+    for line in par.read_text().splitlines():
+        name, value = line.split()[:2]
+        values[name] = float(value)
+    params = np.array(
+        [[values[f"{m.rsplit('_', 1)[0]}.{p}"] for p in ("Y0", "DT0", "Y1")] for m in model.muscles]
+    )
+    s = model.simulate(params, controls="piecewise-constant:2", initial_state="scone", objective="peak-com")
+    assert s.result["jump_measure"] == cli["jump_measure"]
+    with pytest.raises(jump.ModelError, match="hunt-crossley"):
+        jump.Model.load(str(path), contact="soft")
+    with pytest.raises(jump.ModelError, match="ground.hunt_crossley"):
+        jump.Model.load(str(imported), contact="hunt-crossley")

@@ -36,6 +36,10 @@ pub struct LoadOptions {
     /// `--starts-airborne`: the model starts in the air on purpose (a drop jump), as if the
     /// file said `"starts_airborne": true`.
     pub starts_airborne: bool,
+    /// An `.osim` file's Hunt-Crossley contact as a compliant ground (`jump import --contact
+    /// hunt-crossley`) instead of the rigid one; refused for a file without it, and for a
+    /// JSON or built-in model (whose file says `ground.hunt_crossley` itself).
+    pub compliant_contact: bool,
 }
 
 impl LoadOptions {
@@ -67,6 +71,11 @@ pub fn load_with(name_or_path: &str, options: LoadOptions) -> Result<LoadedModel
         return load_file(path, options);
     }
     if let Some((name, json)) = BUILTIN.iter().find(|(n, _)| *n == name_or_path) {
+        if options.compliant_contact {
+            return Err(Error::Input(format!(
+                "built-in model {name}: the Hunt-Crossley contact is an .osim file's (a JSON model sets ground.hunt_crossley itself)"
+            )));
+        }
         let origin = format!("built-in model {name}");
         let model = Model::from_json_str_with(json, |s| options.adjust(s))
             .map_err(|e| Error::from(e.with_origin(&origin)))?;
@@ -93,7 +102,15 @@ pub fn load_with(name_or_path: &str, options: LoadOptions) -> Result<LoadedModel
 pub fn load_file(path: &Path, options: LoadOptions) -> Result<LoadedModel> {
     let shown = path.display().to_string();
     if is_osim(path) {
-        let import = jump_osim::import::import_osim_file(path).map_err(|e| Error::Input(e.to_string()))?;
+        let mut import =
+            jump_osim::import::import_osim_file(path).map_err(|e| Error::Input(e.to_string()))?;
+        if options.compliant_contact {
+            import = import.with_compliant_contact().ok_or_else(|| {
+                Error::Input(format!(
+                    "{shown}: no Hunt-Crossley contact that one set of parameters describes, so it cannot be imported as a compliant ground; import it with the hard contact"
+                ))
+            })?;
+        }
         let mut spec = import.spec;
         options.adjust(&mut spec);
         let model =
@@ -104,6 +121,11 @@ pub fn load_file(path: &Path, options: LoadOptions) -> Result<LoadedModel> {
             model,
             source: shown,
         });
+    }
+    if options.compliant_contact {
+        return Err(Error::Input(format!(
+            "{shown}: the Hunt-Crossley contact is an .osim file's (a JSON model sets ground.hunt_crossley itself)"
+        )));
     }
     let model = Model::from_file_with(path, |s| options.adjust(s))?;
     Ok(LoadedModel {

@@ -1,4 +1,4 @@
-//! `jump import MODEL.osim [--out model.json] [--contact hunt-crossley]`: an OpenSim 4 model
+//! `jump import MODEL.osim [--out model.json] [--contact hunt-crossley|hard]`: an OpenSim 4 model
 //! file => our JSON model (jump-osim's importer, for the planar subset), its notes on what is
 //! represented differently on stderr.
 
@@ -16,10 +16,11 @@ pub struct ImportArgs {
     /// Write the model here [default: standard output].
     #[arg(long, value_name = "model.json")]
     pub out: Option<PathBuf>,
-    /// The ground contact: `hard` (contact corners and friction joints, the default) or
-    /// `hunt-crossley` (the file's compliant Hunt-Crossley spheres, as OpenSim computes them).
-    #[arg(long, value_enum, default_value = "hard")]
-    pub contact: ContactFlag,
+    /// The ground contact: `hunt-crossley` (the file's compliant Hunt-Crossley spheres, as
+    /// OpenSim computes them) or `hard` (contact corners and friction joints) [default: the
+    /// file's: its spheres where one set of contact parameters describes them, else hard].
+    #[arg(long, value_enum)]
+    pub contact: Option<ContactFlag>,
 }
 
 /// `--contact`.
@@ -33,22 +34,20 @@ pub enum ContactFlag {
 
 /// Entry point of `jump import`.
 pub fn run(args: ImportArgs) -> Result<()> {
-    let mut import =
-        jump_osim::import::import_osim_file(&args.osim).map_err(|e| Error::Input(e.to_string()))?;
-    if args.contact == ContactFlag::HuntCrossley {
-        let why = import
-            .notes
-            .iter()
-            .find(|n| n.contains("--contact hunt-crossley"))
-            .cloned()
-            .unwrap_or_else(|| "it has no HuntCrossleyForce between spheres and a half-space".into());
-        import = import.with_compliant_contact().ok_or_else(|| {
+    let contact = match args.contact {
+        None => jump_osim::import::Contact::File,
+        Some(ContactFlag::Hard) => jump_osim::import::Contact::Hard,
+        Some(ContactFlag::HuntCrossley) => jump_osim::import::Contact::HuntCrossley,
+    };
+    let import = jump_osim::import::import_osim_file(&args.osim)
+        .map_err(|e| Error::Input(e.to_string()))?
+        .with_contact(contact)
+        .map_err(|why| {
             Error::Input(format!(
                 "{}: --contact hunt-crossley: {why}; import it with --contact hard",
                 args.osim.display()
             ))
         })?;
-    }
     let json = serde_json::to_string_pretty(&import.spec).context("serialising the model")? + "\n";
     for note in &import.notes {
         errln!("note: {note}");

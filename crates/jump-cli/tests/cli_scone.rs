@@ -24,16 +24,25 @@ fn push_par() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/fixtures/scone/h0914m_push.par")
 }
 
+/// `osim` imported into `dir` on the rigid ground (`jump import --contact hard`): the model
+/// file's path and the import's run (its notes on stderr).
+fn hard_import(dir: &Path, osim: &Path) -> (String, common::Run) {
+    let stem = osim.file_stem().unwrap().to_string_lossy();
+    let out = dir.join(format!("{stem}-hard.json")).display().to_string();
+    let osim = osim.display().to_string();
+    let r = run_ok(dir, &["import", &osim, "--contact", "hard", "--out", &out]);
+    (out, r)
+}
+
+/// The push replayed on H0914M on the rigid ground; the run's stderr has the import's notes.
 fn simulate_push(dir: &Path, extra: &[&str]) -> (PathBuf, common::Run) {
     let out = dir.join("push");
-    let (model, par, o) = (
-        h0914m().display().to_string(),
-        push_par().display().to_string(),
-        out.display().to_string(),
-    );
+    let (model, imported) = hard_import(dir, &h0914m());
+    let (par, o) = (push_par().display().to_string(), out.display().to_string());
     let mut args = vec!["simulate", &model, "--scone-par", &par, "--out", &o, "--force"];
     args.extend_from_slice(extra);
-    let r = run_ok(dir, &args);
+    let mut r = run_ok(dir, &args);
+    r.stderr = format!("{}{}", imported.stderr, r.stderr);
     (out, r)
 }
 
@@ -446,11 +455,8 @@ fn the_tutorial_solution_on_human0914_is_held_against_opensims_replay() {
     };
     let t = TempDir::new("cli_scone_tutorial");
     let out = t.join("tutorial");
-    let (model, par, o) = (
-        human0914().display().to_string(),
-        tutorial_par().display().to_string(),
-        out.display().to_string(),
-    );
+    let (model, _) = hard_import(t.path(), &human0914());
+    let (par, o) = (tutorial_par().display().to_string(), out.display().to_string());
     run_ok(
         t.path(),
         &["simulate", &model, "--scone-par", &par, "--out", &o, "--force"],
@@ -586,6 +592,46 @@ fn our_optimum_replayed_in_opensim_peaks_where_ours_does() {
     assert!(
         (ours - theirs).abs() <= TUTORIAL_PEAK_TOL_M,
         "ours {ours:.4} m, OpenSim's {theirs:.4} m"
+    );
+}
+
+/// SCONE's push on H0914M imported with its own Hunt-Crossley contact (the default import of
+/// a `.osim` MODEL) against OpenSim's replay on the file: the start within 0.5 mm (SCONE's
+/// load search on the same spheres) and the peak within 1 cm (measured 114.48 against
+/// 114.64: 0.16 cm; 113.18 on the rigid ground).
+#[test]
+fn the_push_on_h0914ms_own_contact_peaks_where_opensims_does() {
+    let Some(python) = jump_tests::opensim_python() else {
+        return;
+    };
+    let t = TempDir::new("cli_scone_push_compliant");
+    let out = t.join("push");
+    let (model, par, o) = (
+        h0914m().display().to_string(),
+        push_par().display().to_string(),
+        out.display().to_string(),
+    );
+    run_ok(
+        t.path(),
+        &["simulate", &model, "--scone-par", &par, "--out", &o, "--force"],
+    );
+    let ours = read_json(&out.join("result.json"));
+    let csv = read_csv(&out.join("trajectory.csv"));
+    let theirs = opensim_replay(&python, t.path(), &h0914m(), &push_par(), 2e6);
+    let their_start = theirs["com_y"][0].as_f64().unwrap();
+    let our_start = csv.column("com_y_m")[0];
+    assert!(
+        (our_start - their_start).abs() < 5e-4,
+        "start CoM ours {our_start}, OpenSim's {their_start}"
+    );
+    let our_peak = ours["jump_measure"]["peak_com_y_m"].as_f64().unwrap();
+    let their_peak = theirs["measure"]["peak_com_y"].as_f64().unwrap();
+    println!(
+        "SCONE's push on H0914M's own contact: peak CoM ours {our_peak:.4} m, OpenSim's {their_peak:.4} m"
+    );
+    assert!(
+        (our_peak - their_peak).abs() < 0.01,
+        "peak CoM ours {our_peak} m, OpenSim's {their_peak} m"
     );
 }
 

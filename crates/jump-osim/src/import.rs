@@ -68,7 +68,43 @@ pub struct Import {
     pub hunt_crossley: Option<HuntCrossleySpec>,
 }
 
+/// Which ground an imported model stands on.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Contact {
+    /// The file's: its Hunt-Crossley spheres as a compliant ground where one set of contact
+    /// parameters describes them, else hard contacts (a note says why).
+    #[default]
+    File,
+    /// Hard contacts: the rigid ground, each sphere's lowest point a contact corner
+    /// (`--contact hard`).
+    Hard,
+    /// The compliant ground, refused when the file has no Hunt-Crossley contact that one set
+    /// of parameters describes (`--contact hunt-crossley`).
+    HuntCrossley,
+}
+
 impl Import {
+    /// The import on the ground `contact` asks for; an error (why, in words) when
+    /// [`Contact::HuntCrossley`] is asked of a file without such a contact.
+    pub fn with_contact(self, contact: Contact) -> Result<Import, String> {
+        let why = || {
+            self.notes
+                .iter()
+                .find(|n| n.contains("--contact hunt-crossley"))
+                .cloned()
+                .unwrap_or_else(|| "it has no HuntCrossleyForce between spheres and a half-space".into())
+        };
+        match contact {
+            Contact::Hard => Ok(self),
+            Contact::File if self.hunt_crossley.is_none() => Ok(self),
+            Contact::File => Ok(self.with_compliant_contact().expect("a Hunt-Crossley contact")),
+            Contact::HuntCrossley => {
+                let why = why();
+                self.with_compliant_contact().ok_or(why)
+            }
+        }
+    }
+
     /// The import with OpenSim's compliant contact instead of hard contacts
     /// (`jump import --contact hunt-crossley`): `None` when the file has no Hunt-Crossley
     /// contact that one set of parameters describes.

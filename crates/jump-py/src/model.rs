@@ -106,24 +106,27 @@ impl Model {
     /// A model file: our JSON format, or an OpenSim 4 model (`.osim`, its planar subset,
     /// imported as `jump import` and every command's MODEL import it; its notes become
     /// warnings). `starts_airborne`: as `--starts-airborne`. `contact`: an `.osim` file's
-    /// ground, `"hard"` (the rigid ground) or `"hunt-crossley"` (its compliant spheres, as
-    /// `jump import --contact hunt-crossley`).
+    /// ground as `jump import --contact` takes it: `None` the file's own (its Hunt-Crossley
+    /// spheres where it has them), `"hard"` the rigid ground, `"hunt-crossley"` the compliant
+    /// one or an error.
     #[staticmethod]
-    #[pyo3(signature = (path, *, starts_airborne=false, contact="hard"))]
-    fn load(py: Python<'_>, path: PathBuf, starts_airborne: bool, contact: &str) -> PyResult<Model> {
-        let compliant_contact = match contact {
-            "hard" => false,
-            "hunt-crossley" => true,
-            other => {
+    #[pyo3(signature = (path, *, starts_airborne=false, contact=None))]
+    fn load(py: Python<'_>, path: PathBuf, starts_airborne: bool, contact: Option<&str>) -> PyResult<Model> {
+        use jump_osim::import::Contact;
+        let contact = match contact {
+            None => Contact::File,
+            Some("hard") => Contact::Hard,
+            Some("hunt-crossley") => Contact::HuntCrossley,
+            Some(other) => {
                 return Err(raise(
                     Kind::Model,
-                    format!("contact={other:?}: use \"hard\" or \"hunt-crossley\""),
+                    format!("contact={other:?}: use None (the file's), \"hard\" or \"hunt-crossley\""),
                 ))
             }
         };
         let options = LoadOptions {
             starts_airborne,
-            compliant_contact,
+            contact,
         };
         let loaded = jump_report::builtin::load_file(&path, options).map_err(of(Kind::Model))?;
         Model::of_loaded(py, loaded)

@@ -36,10 +36,10 @@ pub struct LoadOptions {
     /// `--starts-airborne`: the model starts in the air on purpose (a drop jump), as if the
     /// file said `"starts_airborne": true`.
     pub starts_airborne: bool,
-    /// An `.osim` file's Hunt-Crossley contact as a compliant ground (`jump import --contact
-    /// hunt-crossley`) instead of the rigid one; refused for a file without it, and for a
-    /// JSON or built-in model (whose file says `ground.hunt_crossley` itself).
-    pub compliant_contact: bool,
+    /// The ground of an `.osim` file (`jump import --contact`): by default the file's own
+    /// (its Hunt-Crossley spheres where it has them); another choice is refused for a JSON or
+    /// built-in model, whose file says `ground.hunt_crossley` itself.
+    pub contact: jump_osim::import::Contact,
 }
 
 impl LoadOptions {
@@ -71,9 +71,9 @@ pub fn load_with(name_or_path: &str, options: LoadOptions) -> Result<LoadedModel
         return load_file(path, options);
     }
     if let Some((name, json)) = BUILTIN.iter().find(|(n, _)| *n == name_or_path) {
-        if options.compliant_contact {
+        if options.contact != jump_osim::import::Contact::File {
             return Err(Error::Input(format!(
-                "built-in model {name}: the Hunt-Crossley contact is an .osim file's (a JSON model sets ground.hunt_crossley itself)"
+                "built-in model {name}: the contact choice is an .osim file's (a JSON model sets ground.hunt_crossley itself)"
             )));
         }
         let origin = format!("built-in model {name}");
@@ -102,15 +102,12 @@ pub fn load_with(name_or_path: &str, options: LoadOptions) -> Result<LoadedModel
 pub fn load_file(path: &Path, options: LoadOptions) -> Result<LoadedModel> {
     let shown = path.display().to_string();
     if is_osim(path) {
-        let mut import =
-            jump_osim::import::import_osim_file(path).map_err(|e| Error::Input(e.to_string()))?;
-        if options.compliant_contact {
-            import = import.with_compliant_contact().ok_or_else(|| {
-                Error::Input(format!(
-                    "{shown}: no Hunt-Crossley contact that one set of parameters describes, so it cannot be imported as a compliant ground; import it with the hard contact"
-                ))
-            })?;
-        }
+        let import = jump_osim::import::import_osim_file(path).map_err(|e| Error::Input(e.to_string()))?;
+        let import = import.with_contact(options.contact).map_err(|why| {
+            Error::Input(format!(
+                "{shown}: the Hunt-Crossley contact asked for: {why}; import it with the hard contact"
+            ))
+        })?;
         let mut spec = import.spec;
         options.adjust(&mut spec);
         let model =
@@ -122,9 +119,9 @@ pub fn load_file(path: &Path, options: LoadOptions) -> Result<LoadedModel> {
             source: shown,
         });
     }
-    if options.compliant_contact {
+    if options.contact != jump_osim::import::Contact::File {
         return Err(Error::Input(format!(
-            "{shown}: the Hunt-Crossley contact is an .osim file's (a JSON model sets ground.hunt_crossley itself)"
+            "{shown}: the contact choice is an .osim file's (a JSON model sets ground.hunt_crossley itself)"
         )));
     }
     let model = Model::from_file_with(path, |s| options.adjust(s))?;

@@ -38,11 +38,12 @@ class Model:
         """A built-in model: "human", "human-full", "ostrich" or "fish" (`BUILTIN_MODELS`).
         starts_airborne: the model starts in the air on purpose (`--starts-airborne`)."""
     @staticmethod
-    def load(path: PathLike, *, starts_airborne: bool = False, contact: str = "hard") -> "Model":
+    def load(path: PathLike, *, starts_airborne: bool = False, contact: Optional[str] = None) -> "Model":
         """A model file: our JSON format, or an OpenSim 4 `.osim` file (its planar subset, read
         by `jump import`'s importer; its notes become `UserWarning`s). contact: an `.osim`
-        file's ground, "hard" (rigid) or "hunt-crossley" (its compliant spheres, as `jump
-        import --contact hunt-crossley`). Raises `ModelError`."""
+        file's ground as `jump import --contact` takes it: None the file's own (its
+        Hunt-Crossley spheres where it has them), "hard" the rigid ground, "hunt-crossley" the
+        compliant one or an error. Raises `ModelError`."""
     @property
     def name(self) -> str: ...
     @property

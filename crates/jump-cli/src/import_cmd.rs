@@ -44,8 +44,9 @@ pub fn run(args: ImportArgs) -> Result<()> {
         .with_contact(contact)
         .map_err(|why| {
             Error::Input(format!(
-                "{}: --contact hunt-crossley: {why}; import it with --contact hard",
-                args.osim.display()
+                "{}: --contact hunt-crossley: {}; import it with --contact hard",
+                args.osim.display(),
+                why.trim_end_matches('.')
             ))
         })?;
     let json = serde_json::to_string_pretty(&import.spec).context("serialising the model")? + "\n";

@@ -778,13 +778,19 @@ fn our_optimum_on_the_compliant_import_moves_in_opensim_as_in_ours() {
             .collect()
     };
     let (their_t, their_y) = (col("time"), col("com_y"));
-    let mut worst = 0.0f64;
+    let (mut worst, mut compared) = (0.0f64, 0usize);
     for (j, &tt) in their_t.iter().enumerate() {
         let Some(i) = our_t.iter().position(|&x| (x - tt).abs() < 1e-9) else {
             break;
         };
         worst = worst.max((our_y[i] - their_y[j]).abs());
+        compared += 1;
     }
+    assert!(
+        compared + 1 >= their_t.len() && compared > 250,
+        "compared {compared} of OpenSim's {} samples",
+        their_t.len()
+    );
     println!(
         "compliant import, 24 evaluations: the CoM within {:.2} mm of OpenSim's over {:.3} s",
         1e3 * worst,

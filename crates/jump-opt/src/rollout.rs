@@ -321,6 +321,18 @@ pub enum JumpError {
     /// The model has no ground.
     #[error("model \"{0}\" has no `ground`; a jump needs the ground and a friction joint")]
     NoGround(String),
+    /// SCONE's initial-load search found no height where the feet carry 0.2 body weight.
+    #[error(
+        "model \"{model}\": --initial-state scone found no height where the contact spheres carry 0.2 body weight ({target:.1} N; {load:.1} N where the search ended): check ground.hunt_crossley's stiffness and spheres, or use --initial-state model"
+    )]
+    InitialLoad {
+        /// Model name.
+        model: String,
+        /// The load where the search ended, N.
+        load: f64,
+        /// The load sought, N.
+        target: f64,
+    },
     /// A setting is out of range.
     #[error("jump setting {field} = {value}: {fix}")]
     Setting {
@@ -477,15 +489,25 @@ impl JumpProblem {
             KnotSharing::per_muscle(&names)
         };
         let mut initial = model.initial_state();
-        if settings.initial_state == InitialState::Scone {
+        let fixed = model.bodies.iter().any(|b| b.fixed.is_some());
+        if settings.initial_state == InitialState::Scone && !fixed {
             // On a compliant ground SCONE's search sinks the feet until they carry 0.2 body
-            // weight (on the rigid one they stand at zero depth, where the model is).
-            let weight = -model.gravity[1] * model.bodies.iter().map(|b| b.mass).sum::<f64>();
+            // weight (on the rigid one they stand at zero depth, where the model is; a model
+            // with a fixed body is not moved).
+            let weight = -model.gravity[1] * observe::total_mass(&model);
             if model.compliant_ground_load(&initial, 0.0).is_some() {
                 let start = initial.clone();
-                let found = crate::scone::lift_to_load(0.0, crate::scone::INITIAL_LOAD * weight, |dy| {
+                let target = crate::scone::INITIAL_LOAD * weight;
+                let found = crate::scone::lift_to_load(0.0, target, |dy| {
                     model.compliant_ground_load(&start, dy).unwrap_or(0.0)
                 });
+                if !found.found {
+                    return Err(JumpError::InitialLoad {
+                        model: name,
+                        load: found.load,
+                        target,
+                    });
+                }
                 model.translate_vertically(&mut initial, found.height);
             }
         }

@@ -25,7 +25,7 @@
 //!   against a `ContactHalfSpace` at y = 0, through two `HuntCrossleyForce`s (the friction
 //!   point's with friction, the corners' without, as in our model); a compliant ground's
 //!   spheres (`ground.hunt_crossley`) as they are, with its parameters, through one
-//!   `HuntCrossleyForce`;
+//!   `HuntCrossleyForce` per body with spheres;
 //! - each measurement point a `Marker`.
 //!
 //! ```
@@ -598,29 +598,45 @@ fn contact_points(model: &Model) -> Vec<(String, usize, [f64; 2])> {
     out
 }
 
-/// A compliant ground's spheres and parameters, one `HuntCrossleyForce` for all (the
-/// ground's half-space and the spheres alike, as the engine takes them).
-fn write_compliant_forces(w: &mut XmlWriter, contact: &HuntCrossley) {
-    w.open("HuntCrossleyForce", Some("contact"));
-    w.open(
-        "HuntCrossleyForce::ContactParametersSet",
-        Some("contact_parameters"),
-    );
-    w.open("objects", None);
-    w.open("HuntCrossleyForce::ContactParameters", None);
-    let mut geometry = vec!["ground_plane".to_string()];
-    geometry.extend(contact.names.iter().cloned());
-    w.leaf("geometry", &geometry.join(" "));
-    w.leaf_numbers("stiffness", &[contact.stiffness]);
-    w.leaf_numbers("dissipation", &[contact.dissipation]);
-    w.leaf_numbers("static_friction", &[contact.friction[0]]);
-    w.leaf_numbers("dynamic_friction", &[contact.friction[1]]);
-    w.leaf_numbers("viscous_friction", &[contact.friction[2]]);
-    w.close();
-    w.close();
-    w.close();
-    w.leaf_numbers("transition_velocity", &[contact.transition_velocity]);
-    w.close();
+/// A compliant ground's spheres and parameters: one `HuntCrossleyForce` per body with spheres
+/// (`contact_<body>`: the ground's half-space and that body's spheres, as SCONE's `foot_r` and
+/// `foot_l`), so no sphere touches another body's, as in the engine.
+fn write_compliant_forces(w: &mut XmlWriter, model: &Model, contact: &HuntCrossley) {
+    let mut bodies: Vec<usize> = Vec::new();
+    for s in &contact.spheres {
+        if !bodies.contains(&s.0) {
+            bodies.push(s.0);
+        }
+    }
+    for b in bodies {
+        w.open(
+            "HuntCrossleyForce",
+            Some(&format!("contact_{}", model.bodies[b].name)),
+        );
+        w.open(
+            "HuntCrossleyForce::ContactParametersSet",
+            Some("contact_parameters"),
+        );
+        w.open("objects", None);
+        w.open("HuntCrossleyForce::ContactParameters", None);
+        let mut geometry = vec!["ground_plane".to_string()];
+        for (k, s) in contact.spheres.iter().enumerate() {
+            if s.0 == b {
+                geometry.push(contact.names[k].clone());
+            }
+        }
+        w.leaf("geometry", &geometry.join(" "));
+        w.leaf_numbers("stiffness", &[contact.stiffness]);
+        w.leaf_numbers("dissipation", &[contact.dissipation]);
+        w.leaf_numbers("static_friction", &[contact.friction[0]]);
+        w.leaf_numbers("dynamic_friction", &[contact.friction[1]]);
+        w.leaf_numbers("viscous_friction", &[contact.friction[2]]);
+        w.close();
+        w.close();
+        w.close();
+        w.leaf_numbers("transition_velocity", &[contact.transition_velocity]);
+        w.close();
+    }
 }
 
 fn hunt_crossley(w: &mut XmlWriter, name: &str, spheres: &[String], friction: [f64; 3]) {
@@ -648,7 +664,7 @@ fn hunt_crossley(w: &mut XmlWriter, name: &str, spheres: &[String], friction: [f
 
 fn write_contact_forces(w: &mut XmlWriter, model: &Model) {
     if let Some(c) = model.ground.as_ref().and_then(|g| g.compliant.as_ref()) {
-        write_compliant_forces(w, c);
+        write_compliant_forces(w, model, c);
         return;
     }
     let points = contact_points(model);

@@ -110,6 +110,12 @@ impl Import {
     /// contact that one set of parameters describes.
     pub fn with_compliant_contact(mut self) -> Option<Import> {
         let hc = self.hunt_crossley.clone()?;
+        // The hard import stood the lowest contact corner on the ground; the spheres' lowest
+        // point (up to a few mm from the corners that stand for them) stands there instead.
+        let lowest = lowest_sphere_point(&self.spec, &hc)?;
+        if let Some(p) = self.spec.bodies[0].position.as_mut() {
+            p[1] -= lowest;
+        }
         let ground = self.spec.ground.as_mut()?;
         ground.hunt_crossley = Some(hc);
         self.notes.retain(|n| !n.starts_with(HARD_CONTACT_NOTE));
@@ -128,6 +134,25 @@ impl Import {
         ));
         Some(self)
     }
+}
+
+/// The lowest point of the spheres `hc` of `spec` in its initial pose, m (`None` if the
+/// model without its ground does not load).
+fn lowest_sphere_point(spec: &ModelSpec, hc: &HuntCrossleySpec) -> Option<f64> {
+    let mut free = spec.clone();
+    free.ground = None;
+    let model = strand_sim::Model::from_spec(free).ok()?;
+    let q = model.initial_state().q;
+    let lowest = hc
+        .spheres
+        .iter()
+        .map(|s| {
+            let b = model.body_index(&s.body).expect("an imported body");
+            let (sn, c) = q[3 * b + 2].sin_cos();
+            q[3 * b + 1] + sn * s.centre[0] + c * s.centre[1] - s.radius
+        })
+        .fold(f64::INFINITY, f64::min);
+    lowest.is_finite().then_some(lowest)
 }
 
 /// How the note on hard contacts begins.
@@ -1910,7 +1935,15 @@ fn read_contacts(
     let Some((fb, fp, fname)) = first else {
         return Ok((None, None));
     };
+    // A law our compliant ground holds: stiffness and transition velocity > 0, the rest >= 0.
+    let holds = |l: &[f64; 6]| l[0] > 0.0 && l[5] > 0.0 && l.iter().all(|x| x.is_finite() && *x >= 0.0);
     let hunt_crossley = match laws.first() {
+        Some((name, law)) if !holds(law) => {
+            notes.push(format!(
+                "The HuntCrossleyForce \"{name}\" has a stiffness or transition_velocity that is not positive (or a negative parameter), which a compliant ground cannot hold: --contact hunt-crossley is not available for this file (give its ContactParameters a stiffness > 0)."
+            ));
+            None
+        }
         Some((_, law)) if laws.iter().all(|(_, l)| l == law) => Some(HuntCrossleySpec {
             stiffness: law[0],
             dissipation: law[1],
@@ -1926,7 +1959,7 @@ fn read_contacts(
                 .find(|(_, l)| *l != laws[0].1)
                 .map_or("", |(n, _)| n.as_str());
             notes.push(format!(
-                "The HuntCrossleyForces \"{name}\" and \"{other}\" have different contact parameters, which one compliant ground cannot hold: --contact hunt-crossley is not available for this file."
+                "The HuntCrossleyForces \"{name}\" and \"{other}\" have different contact parameters, which one compliant ground cannot hold: --contact hunt-crossley is not available for this file (give both the same parameters)."
             ));
             None
         }

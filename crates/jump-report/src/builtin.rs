@@ -105,7 +105,8 @@ pub fn load_file(path: &Path, options: LoadOptions) -> Result<LoadedModel> {
         let import = jump_osim::import::import_osim_file(path).map_err(|e| Error::Input(e.to_string()))?;
         let import = import.with_contact(options.contact).map_err(|why| {
             Error::Input(format!(
-                "{shown}: the Hunt-Crossley contact asked for: {why}; import it with the hard contact"
+                "{shown}: the Hunt-Crossley contact asked for: {}; import it with the hard contact",
+                why.trim_end_matches('.')
             ))
         })?;
         let mut spec = import.spec;

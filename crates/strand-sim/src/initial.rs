@@ -19,7 +19,9 @@ impl Model {
     pub fn warnings(&self) -> Vec<ModelWarning> {
         let mut out = Vec::new();
         let mut relaxed = self.initial_state();
-        relaxed.activation.iter_mut().for_each(|a| *a = 0.0);
+        for (a, m) in relaxed.activation.iter_mut().zip(&self.muscles) {
+            *a = m.params.floor_activation(0.0);
+        }
         self.equilibrate_fibres(&mut relaxed);
         let mut ws = crate::Workspace::new(self);
         let segments = crate::observe::segments(self, &relaxed, &mut ws);
@@ -98,7 +100,16 @@ impl Model {
     }
 
     /// Move the model in `state` up by `dy` m (every body but the fixed ones, and the free
-    /// strand nodes) and derive its contact state again; velocities and activations stay.
+    /// strand nodes) and derive its contact state again; velocities and activations stay. (A
+    /// joint to a fixed body would open: callers move only models without fixed bodies.)
+    ///
+    /// ```
+    /// let model = strand_sim::Model::from_json_str(r#"{ "name": "ball", "bodies": [
+    ///     { "name": "box", "mass": 1.0, "inertia": 0.01, "size": [0.1, 0.1], "position": [0, 1] } ] }"#).unwrap();
+    /// let mut s = model.initial_state();
+    /// model.translate_vertically(&mut s, -0.25);
+    /// assert_eq!(s.q[1], 0.75);
+    /// ```
     pub fn translate_vertically(&self, state: &mut State, dy: f64) {
         for (b, body) in self.bodies.iter().enumerate() {
             if body.fixed.is_none() {
@@ -123,7 +134,11 @@ impl Model {
             steps: 0,
             q: self.q0.clone(),
             v: self.v0.clone(),
-            activation: self.muscles.iter().map(|m| m.initial_activation).collect(),
+            activation: self
+                .muscles
+                .iter()
+                .map(|m| m.params.floor_activation(m.initial_activation))
+                .collect(),
             fibre_length: vec![0.0; self.muscles.len()],
             // At rest the momentum is zero whatever the mass matrix (a moving start gets
             // M(q0) v0 from its first step).

@@ -159,7 +159,7 @@ impl HuntCrossley {
     /// ```
     /// use strand_sim::model::HuntCrossley;
     /// let c = HuntCrossley::new(2e6, 1.0, [0.9, 0.8, 0.6], 0.1, vec![], vec![]);
-    /// // SCONE's spheres (R 4 cm, stiffness 2e6) carry about 185 N at a depth of 1 cm.
+    /// // Human0914's spheres (R 4 cm, stiffness 2e6) carry 188.6 N at a depth of 1 cm.
     /// assert!((c.hertz(0.01, 0.04) - 188.6).abs() < 0.5, "{}", c.hertz(0.01, 0.04));
     /// assert_eq!(c.hertz(-0.001, 0.04), 0.0);
     /// ```

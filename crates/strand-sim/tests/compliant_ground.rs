@@ -60,8 +60,8 @@ fn simulate(model: &Model, duration: f64, every: f64) -> Vec<[f64; 4]> {
 }
 
 /// Against OpenSim, at every 0.01 s for 0.6 s (the fall, the impacts of both spheres, sliding to
-/// a stop, settling). Measured: at h = 0.5 ms (the imported SCONE models' step) 0.40 mm in x,
-/// 0.33 mm in y, 0.0047 rad; at 0.1 ms 0.084 mm, 0.070 mm, 0.0010 rad: first order in h,
+/// a stop, settling). Measured: at h = 0.5 ms (the imported SCONE models' step) 0.24 mm in x,
+/// 0.30 mm in y, 0.0044 rad; at 0.1 ms 0.050 mm, 0.063 mm, 0.0009 rad: first order in h,
 /// towards OpenSim's.
 #[test]
 fn a_puck_thrown_onto_the_ground_moves_as_in_opensim() {
@@ -168,4 +168,66 @@ fn bad_hunt_crossley_parameters_are_refused_by_name() {
         let e = Model::from_json_str(&m.to_string()).unwrap_err().to_string();
         assert!(e.contains(named), "{path}: {e}");
     }
+}
+
+/// Takeoff and touchdown on a compliant ground: a puck resting on its sphere is on the ground
+/// at the start; thrown up at 1 m/s it takes off at the first step, lands after a flight of
+/// 2 v / g (within 10 ms), bounces (the sphere's restitution at c = 1 s/m) and comes to rest
+/// on the ground, every takeoff with its touchdown.
+#[test]
+fn a_puck_thrown_up_takes_off_and_lands() {
+    let mut c = case();
+    c["angle"] = json!(0.0);
+    c["spheres"] = json!([{"centre": [0.0, -0.05], "radius": 0.04}]);
+    c["position"] = json!([0.0, 0.09]);
+    c["velocity"] = json!([0.0, 1.0, 0.0]);
+    let model = puck(&c, 5e-4);
+    let mut state = model.initial_state();
+    assert!(state.contact.on_ground, "resting on its sphere at the start");
+    let mut ws = Workspace::new(&model);
+    let mut first_touchdown = None;
+    for _ in 0..(1.0 / 5e-4) as usize {
+        step(&model, &mut state, &mut ws, &[]).unwrap();
+        if state.contact.touchdowns == 1 && first_touchdown.is_none() {
+            first_touchdown = state.contact.last_touchdown_time;
+        }
+    }
+    let ct = &state.contact;
+    assert_eq!(ct.first_takeoff_time, Some(5e-4), "{ct:?}");
+    let flight = first_touchdown.unwrap() - ct.first_takeoff_time.unwrap();
+    assert!((flight - 2.0 / 9.80665).abs() < 0.01, "flight {flight} s");
+    assert!(
+        ct.on_ground && ct.takeoffs == ct.touchdowns && ct.takeoffs >= 1,
+        "{ct:?}"
+    );
+}
+
+/// The loader's start checks of a compliant ground: a sphere on the friction body is required,
+/// no sphere may start deeper than half its radius, names are each sphere's own.
+#[test]
+fn a_compliant_ground_without_a_foot_sphere_or_sunk_is_refused() {
+    let base = serde_json::to_value(&puck(&case(), 5e-4).spec).unwrap();
+    let two =
+        json!({"name": "wall", "mass": 1.0, "inertia": 0.01, "size": [0.1, 0.1], "position": [1.0, 0.5]});
+    let mut m = base.clone();
+    m["bodies"].as_array_mut().unwrap().push(two);
+    m["ground"]["hunt_crossley"]["spheres"] =
+        json!([{"name": "s", "body": "wall", "centre": [0, 0], "radius": 0.04}]);
+    let e = Model::from_json_str(&m.to_string()).unwrap_err().to_string();
+    assert!(
+        e.contains("ground.hunt_crossley.spheres") && e.contains("friction body"),
+        "{e}"
+    );
+    let mut m = base.clone();
+    m["bodies"][0]["position"] = json!([0.0, 0.06]); // the first sphere 3 cm deep
+    m["starts_airborne"] = json!(false);
+    let e = Model::from_json_str(&m.to_string()).unwrap_err().to_string();
+    assert!(
+        e.contains("ground.hunt_crossley.spheres[0]") && e.contains("deep"),
+        "{e}"
+    );
+    let mut m = base;
+    m["ground"]["hunt_crossley"]["spheres"][1]["name"] = json!("sphere0");
+    let e = Model::from_json_str(&m.to_string()).unwrap_err().to_string();
+    assert!(e.contains("ground.hunt_crossley.spheres[1].name"), "{e}");
 }

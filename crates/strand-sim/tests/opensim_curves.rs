@@ -726,7 +726,8 @@ fn thelen_curves_and_equilibrium_velocity_match_opensim() {
 
 /// OpenSim's minimum activation (`min_activation`, Millard's `minimum_activation`): a Millard
 /// muscle held isometric at full activation, its excitation cut to 0.002 or 0, below the floor
-/// of 0.01 (or raised from the floor to 0.3): its tendon force over 0.6 s against OpenSim's
+/// of 0.01 (or raised from the floor to 0.3, or held below it from an initial activation of 0,
+/// which counts as the floor): its tendon force over 0.6 s against OpenSim's
 /// forward simulation within 1% of F_max (as the rise above), and the activation on the floor
 /// at the end.
 #[test]
@@ -737,6 +738,8 @@ fn the_minimum_activation_holds_as_in_opensims_forward_simulation() {
         (9594.0, 0.0986, 0.2114, 0.2678, 0.3088, 1.0, 0.002),
         (6195.0, 0.044, 0.2768, 0.3814, 0.3230, 1.0, 0.0),
         (6195.0, 0.044, 0.2768, 0.3814, 0.3230, 0.01, 0.3),
+        // Starting below the floor: the initial activation 0 counts as 0.01.
+        (9594.0, 0.0986, 0.2114, 0.2678, 0.3088, 0.0, 0.002),
     ];
     let times: Vec<f64> = (0..=120).map(|k| 0.005 * k as f64).collect();
     let (tau_act, tau_deact, e0, floor) = (0.01, 0.04, 0.049, 0.01);

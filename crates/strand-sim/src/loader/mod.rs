@@ -421,30 +421,51 @@ fn build_ground(
                     }
                 }
             }
-            for &(b, c) in &contacts {
-                let p = pose_point(poses[b], c);
-                if !(p[1] >= -1e-6) {
+            let compliant = match &g.hunt_crossley {
+                None => None,
+                Some(hc) => Some(build_hunt_crossley(hc, names, bodies, body, poses)?),
+            };
+            // On a compliant ground the spheres touch it, not the corners or the friction
+            // point: the bodies with spheres are exempt from the corner checks.
+            let sphere_bodies: Vec<usize> = compliant
+                .iter()
+                .flat_map(|c| c.spheres.iter().map(|s| s.0))
+                .collect();
+            if compliant.is_none() {
+                for &(b, c) in &contacts {
+                    let p = pose_point(poses[b], c);
+                    if !(p[1] >= -1e-6) {
+                        return Err(invalid(
+                            format!("bodies \"{}\"", bodies[b].name),
+                            format!("a corner starts {:.6} m below the ground (y = 0)", -p[1]),
+                            "raise the root body's position so no contact corner is below y = 0",
+                        ));
+                    }
+                }
+                let fp = pose_point(poses[body], g.friction_point);
+                if !(fp[1] >= -1e-6) {
                     return Err(invalid(
-                        format!("bodies \"{}\"", bodies[b].name),
-                        format!("a corner starts {:.6} m below the ground (y = 0)", -p[1]),
-                        "raise the root body's position so no contact corner is below y = 0",
+                        "ground.friction_point",
+                        format!("the friction point starts {:.6} m below the ground", -fp[1]),
+                        "raise the model or move the friction point to the body's bottom edge",
                     ));
                 }
             }
-            let fp = pose_point(poses[body], g.friction_point);
-            if !(fp[1] >= -1e-6) {
-                return Err(invalid(
-                    "ground.friction_point",
-                    format!("the friction point starts {:.6} m below the ground", -fp[1]),
-                    "raise the model or move the friction point to the body's bottom edge",
-                ));
-            }
-            check_bodies_above_ground(spec, bodies, poses)?;
-            let foot = contacts
-                .iter()
-                .filter(|&&(b, _)| b == body)
-                .map(|&(b, c)| pose_point(poses[b], c)[1])
-                .fold(fp[1], f64::min);
+            check_bodies_above_ground(spec, bodies, poses, &sphere_bodies)?;
+            // The foot's lowest point: its spheres' on a compliant ground, else its corners'.
+            let foot = match &compliant {
+                Some(c) => c
+                    .spheres
+                    .iter()
+                    .filter(|s| s.0 == body)
+                    .map(|&(b, centre, r)| pose_point(poses[b], centre)[1] - r)
+                    .fold(f64::INFINITY, f64::min),
+                None => contacts
+                    .iter()
+                    .filter(|&&(b, _)| b == body)
+                    .map(|&(b, c)| pose_point(poses[b], c)[1])
+                    .fold(pose_point(poses[body], g.friction_point)[1], f64::min),
+            };
             let tol = spec.solver.liftoff_height;
             if !spec.starts_airborne && foot > tol {
                 return Err(invalid(
@@ -476,10 +497,6 @@ fn build_ground(
                 }
                 more.push(b);
             }
-            let compliant = match &g.hunt_crossley {
-                None => None,
-                Some(hc) => Some(build_hunt_crossley(hc, names)?),
-            };
             Some(Ground {
                 body,
                 point: g.friction_point,
@@ -492,8 +509,16 @@ fn build_ground(
     Ok(ground)
 }
 
-/// `ground.hunt_crossley`: the parameters checked, the spheres' bodies found.
-fn build_hunt_crossley(hc: &HuntCrossleySpec, names: &[&str]) -> Result<HuntCrossley, ModelError> {
+/// `ground.hunt_crossley`: the parameters checked, the spheres' bodies found (at least one
+/// sphere on the friction body `foot`, whose spheres tell takeoff and touchdown), no sphere
+/// starting sunk deeper than half its radius.
+fn build_hunt_crossley(
+    hc: &HuntCrossleySpec,
+    names: &[&str],
+    bodies: &[Body],
+    foot: usize,
+    poses: &[[f64; 3]],
+) -> Result<HuntCrossley, ModelError> {
     let loc = "ground.hunt_crossley";
     check_positive(loc, "stiffness", hc.stiffness)?;
     check_positive(loc, "transition_velocity", hc.transition_velocity)?;
@@ -515,10 +540,38 @@ fn build_hunt_crossley(hc: &HuntCrossleySpec, names: &[&str]) -> Result<HuntCros
     let mut spheres = Vec::new();
     for (k, sp) in hc.spheres.iter().enumerate() {
         let at = format!("{loc}.spheres[{k}]");
+        if sp.name.trim().is_empty() || hc.spheres[..k].iter().any(|o| o.name == sp.name) {
+            return Err(invalid(
+                format!("{at}.name"),
+                format!("\"{}\" is empty or another sphere's name", sp.name),
+                "give each sphere a name of its own",
+            ));
+        }
         let b = find(names, &sp.body, format!("{at}.body"), "body")?;
         check_finite(&at, "centre", &sp.centre)?;
         check_positive(&at, "radius", sp.radius)?;
+        let depth = sp.radius - pose_point(poses[b], sp.centre)[1];
+        if depth > 0.5 * sp.radius {
+            return Err(invalid(
+                at,
+                format!(
+                    "sphere \"{}\" starts {depth:.4} m deep in the ground, more than half its radius {}",
+                    sp.name, sp.radius
+                ),
+                "raise the root body's position so the spheres touch the ground (y = radius at their centres)",
+            ));
+        }
         spheres.push((b, sp.centre, sp.radius));
+    }
+    if !spheres.iter().any(|s| s.0 == foot) {
+        return Err(invalid(
+            format!("{loc}.spheres"),
+            format!(
+                "no sphere is on the friction body \"{}\", whose spheres tell takeoff and touchdown",
+                bodies[foot].name
+            ),
+            "put a sphere on ground.friction_body, or name a body with spheres there",
+        ));
     }
     Ok(HuntCrossley::new(
         hc.stiffness,
@@ -537,9 +590,10 @@ fn check_bodies_above_ground(
     spec: &ModelSpec,
     bodies: &[Body],
     poses: &[[f64; 3]],
+    exempt: &[usize],
 ) -> Result<(), ModelError> {
     for (i, b) in bodies.iter().enumerate() {
-        if b.fixed.is_some() {
+        if b.fixed.is_some() || exempt.contains(&i) {
             continue;
         }
         let lowest = b

@@ -9,13 +9,14 @@
 //!
 //! - normal: `f = f_H(d) (1 + 3/2 c v_n)`, `f_H = 4/3 k d sqrt(R k d)`, `v_n` the approach
 //!   speed; not below 0 (the ground does not pull);
-//! - friction: `f mu(s)` against the slip `s` ([`crate::model::HuntCrossley::friction_coefficient`]).
+//! - friction: `f mu(s)` against the slip `s` ([`crate::model::HuntCrossley::friction_coefficient`]),
+//!   implicit through its secant `f mu(s) / s` as a damper (the slope `mu'(0)` at rest).
 //!   Simbody multiplies by the unclamped `f` (a sphere leaving faster than `2 / (3 c)` would be
 //!   pushed along its slip); here by the clamped one, so friction never drives a slip.
 //!
 //! The linearisation `f(v_new) = f(v) - D (v_new - v)`, `f(q_new) = f(q) - K h v_new` gives
-//! `H += h D + h^2 K`, `c += h D v`; D and K are clamped at 0 (the Stribeck law's falling branch
-//! and a sphere leaving fast add nothing), which keeps H positive definite.
+//! `H += h D + h^2 K`, `c += h D v`; every D and K is at least 0 (a sphere leaving fast adds
+//! nothing; the friction's secant is positive), which keeps H positive definite.
 
 use crate::geometry::body_point_sc;
 use crate::model::Model;
@@ -67,8 +68,15 @@ pub(crate) fn add(model: &Model, state: &State, h: f64, ws: &mut Workspace) {
             h * damping + h * h * stiffness,
         );
         add_rhs(&mut ws.dv, b, [0.0, 1.0, d[0]], h * damping * vy);
-        // Friction: its slope in the slip speed on the row (1, 0, -d_y).
-        let slope = (f * contact.friction_slope(slip)).max(0.0);
+        // Friction as a damper on the row (1, 0, -d_y): its secant f mu(s) / s (the slope
+        // mu'(0) at rest), never below 0 and at least the law's slope where the law rises, so
+        // the friction of the step's end velocity cannot reverse the slip (on the Stribeck
+        // law's falling branch the slope alone would be negative and the friction explicit).
+        let slope = if slip > 0.0 {
+            f * contact.friction_coefficient(slip) / slip
+        } else {
+            f * contact.friction_slope(0.0)
+        };
         if slope > 0.0 {
             add_row(&mut ws.hess, n, b, [1.0, 0.0, -d[1]], h * slope);
             add_rhs(&mut ws.dv, b, [1.0, 0.0, -d[1]], h * slope * vx);

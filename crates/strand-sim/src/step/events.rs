@@ -125,7 +125,8 @@ fn update_more_pins(
 }
 
 /// On a compliant ground: the lowest point of the friction body's spheres, m (below 0: the
-/// foot sinks into the ground and bears on it). `None` on a rigid ground or without one.
+/// foot sinks into the ground and bears on it; the loader requires one such sphere). `None`
+/// on a rigid ground or without one.
 fn sphere_foot(model: &Model, q: &[f64], rot: Option<&[(f64, f64)]>) -> Option<f64> {
     let g = model.ground.as_ref()?;
     let c = g.compliant.as_ref()?;
@@ -145,7 +146,7 @@ fn sphere_foot(model: &Model, q: &[f64], rot: Option<&[(f64, f64)]>) -> Option<f
 pub(crate) fn initialize_contact(model: &Model, state: &mut State) {
     state.contact = ContactState::default();
     if let Some(lowest) = sphere_foot(model, &state.q, None) {
-        state.contact.on_ground = lowest < 0.0;
+        state.contact.on_ground = lowest <= model.solver.liftoff_height;
         return;
     }
     update_more_pins(model, &state.q, None, Bearing::Initial, &mut state.contact);
@@ -169,8 +170,9 @@ pub(crate) fn update_contact(
     contact: &mut ContactState,
 ) {
     if let Some(lowest) = sphere_foot(model, q, Some(rot)) {
-        // A compliant ground: the foot bears while a sphere sinks into it (no pins).
-        count_events(contact, lowest < 0.0, time);
+        // A compliant ground: the foot is on it while a sphere touches it within the takeoff
+        // height, as on the rigid ground (no pins).
+        count_events(contact, lowest <= model.solver.liftoff_height, time);
         return;
     }
     let pinned = contact.pin_x.map(|_| contact.pin_point);

@@ -649,10 +649,10 @@ fn compliant_human0914(dir: &Path) -> String {
 
 /// SCONE's tutorial solution on Human0914 imported with its Hunt-Crossley contact follows
 /// OpenSim's replay on the file's own contact: SCONE's initial-load search starts both at the
-/// same centre of mass (measured 0.13 mm apart), and through the preparation and the start of
+/// same centre of mass (measured 0.33 mm apart), and through the preparation and the start of
 /// the push the centre of mass stays within 3 mm to 0.3 s and the feet's load within 5% from
 /// 0.1 s, and the peak (SCONE's score) is within issue 28's 3 cm of OpenSim's 125.31: measured
-/// 124.63 (93.90 on the rigid ground). Before the muscles kept OpenSim's minimum activation
+/// 124.83, the CoM within 0.33 mm and the load within 1.0% (93.90 on the rigid ground). Before the muscles kept OpenSim's minimum activation
 /// (0.01) the hips parted from 0.3 s and the peak was 108.81.
 #[test]
 fn the_tutorial_solution_on_the_compliant_import_follows_opensim() {
@@ -718,7 +718,7 @@ fn the_tutorial_solution_on_the_compliant_import_follows_opensim() {
 
 /// Our optimum of a short spline run on the compliant import, replayed in OpenSim 4.6 from the
 /// run folder: the centre of mass within 5 mm of ours until OpenSim's replay ends (measured
-/// 2.5 mm over its 0.6 s, most of it in the last 0.05 s). The peaks are not compared: this
+/// 2.1 mm over its 0.6 s, most of it in the last 0.05 s). The peaks are not compared: this
 /// early optimum never leaves the ground cleanly (a failed takeoff). The default budget's optima, 121.38 and 121.83
 /// here for seeds 1 and 2, replay in OpenSim to 121.59 and 121.84 (docs/VALIDATION.md).
 #[test]

@@ -533,68 +533,6 @@ fn the_tutorial_solution_on_human0914_is_held_against_opensims_replay() {
     );
 }
 
-/// Our optimum of a short spline run on Human0914 (peak-com from SCONE's start), replayed in
-/// OpenSim 4.6 from the run folder (`scone_replay.py RUN_FOLDER`: our natural splines through
-/// the run's knots, held over each of our steps): the peak CoM within 3 cm of ours, on the
-/// file's compliant contact. The default budget's optimum (120.37 here) replays to 121.16 in
-/// OpenSim, 121.28 with its contact 100 times stiffer (docs/VALIDATION.md).
-#[test]
-fn our_optimum_replayed_in_opensim_peaks_where_ours_does() {
-    let Some(python) = jump_tests::opensim_python() else {
-        return;
-    };
-    let t = TempDir::new("cli_scone_optimum_in_opensim");
-    let (model, out) = (human0914().display().to_string(), t.join("run"));
-    let o = out.display().to_string();
-    run_ok(
-        t.path(),
-        &[
-            "optimize",
-            &model,
-            "--symmetric",
-            "--objective",
-            "peak-com",
-            "--initial-state",
-            "scone",
-            "--population",
-            "8",
-            "--generations",
-            "3",
-            "--threads",
-            "1",
-            "--seed",
-            "1",
-            "--out",
-            &o,
-        ],
-    );
-    let ours = read_json(&out.join("result.json"))["jump_measure"]["peak_com_y_m"]
-        .as_f64()
-        .unwrap();
-    let theirs_path = t.join("opensim.json");
-    let repo = Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
-    let r = Command::new(&python)
-        .arg(repo.join("tools/opensim/scone_replay.py"))
-        .arg(human0914())
-        .arg(&out)
-        .arg(&theirs_path)
-        .output()
-        .expect("running tools/opensim/scone_replay.py");
-    assert!(
-        r.status.success(),
-        "scone_replay.py failed:\n{}",
-        String::from_utf8_lossy(&r.stderr)
-    );
-    let theirs = read_json(&theirs_path)["measure"]["peak_com_y"].as_f64().unwrap();
-    println!(
-        "our optimum of 24 evaluations on Human0914: peak CoM ours {ours:.4} m, in OpenSim {theirs:.4} m"
-    );
-    assert!(
-        (ours - theirs).abs() <= TUTORIAL_PEAK_TOL_M,
-        "ours {ours:.4} m, OpenSim's {theirs:.4} m"
-    );
-}
-
 /// SCONE's push on H0914M imported with its own Hunt-Crossley contact (the default import of
 /// a `.osim` MODEL) against OpenSim's replay on the file: the start within 0.5 mm (SCONE's
 /// load search on the same spheres) and the peak within 1 cm (measured 114.48 against
@@ -716,25 +654,18 @@ fn the_tutorial_solution_on_the_compliant_import_follows_opensim() {
     }
 }
 
-/// Our optimum of a short spline run on the compliant import, replayed in OpenSim 4.6 from the
-/// run folder: the centre of mass within 5 mm of ours until OpenSim's replay ends (measured
-/// 2.1 mm over its 0.6 s, most of it in the last 0.05 s). The peaks are not compared: this
-/// early optimum never leaves the ground cleanly (a failed takeoff). The default budget's optima, 121.38 and 121.83
-/// here for seeds 1 and 2, replay in OpenSim to 121.59 and 121.84 (docs/VALIDATION.md).
-#[test]
-fn our_optimum_on_the_compliant_import_moves_in_opensim_as_in_ours() {
-    let Some(python) = jump_tests::opensim_python() else {
-        return;
-    };
-    let t = TempDir::new("cli_scone_compliant_optimum");
-    let model = compliant_human0914(t.path());
-    let out = t.join("run");
+/// A short spline run on `model` (peak-com from SCONE's start, 24 evaluations) in `dir`, and
+/// its optimum replayed in OpenSim 4.6 on Human0914 from the run folder
+/// (`scone_replay.py RUN_FOLDER`: our natural splines through the run's knots, held over each
+/// of our steps): the run folder and OpenSim's replay.
+fn short_optimum_in_opensim(python: &str, dir: &Path, model: &str) -> (PathBuf, serde_json::Value) {
+    let out = dir.join("run");
     let o = out.display().to_string();
     run_ok(
-        t.path(),
+        dir,
         &[
             "optimize",
-            &model,
+            model,
             "--symmetric",
             "--objective",
             "peak-com",
@@ -752,11 +683,9 @@ fn our_optimum_on_the_compliant_import_moves_in_opensim_as_in_ours() {
             &o,
         ],
     );
-    let csv = read_csv(&out.join("trajectory.csv"));
-    let (our_t, our_y) = (csv.column("time_s"), csv.column("com_y_m"));
-    let theirs_path = t.join("opensim.json");
+    let theirs_path = dir.join("opensim.json");
     let repo = Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
-    let r = Command::new(&python)
+    let r = Command::new(python)
         .arg(repo.join("tools/opensim/scone_replay.py"))
         .arg(human0914())
         .arg(&out)
@@ -768,7 +697,25 @@ fn our_optimum_on_the_compliant_import_moves_in_opensim_as_in_ours() {
         "scone_replay.py failed:\n{}",
         String::from_utf8_lossy(&r.stderr)
     );
-    let theirs = read_json(&theirs_path);
+    (out, read_json(&theirs_path))
+}
+
+/// Our optimum of a short spline run on Human0914 (imported with its own contact, as every
+/// command imports an `.osim` MODEL), replayed in OpenSim: the centre of mass within 5 mm of
+/// ours until OpenSim's replay ends (measured 2.1 mm over its 0.6 s, most of it in the last
+/// 0.05 s). The peaks are not compared: this early optimum never leaves the ground cleanly (a
+/// failed takeoff). The default budget's optimum, 121.32 here, replays in OpenSim to 121.81
+/// (docs/VALIDATION.md). (On the rigid ground such an optimum's peak was held within 3 cm.)
+#[test]
+fn our_optimum_on_the_compliant_import_moves_in_opensim_as_in_ours() {
+    let Some(python) = jump_tests::opensim_python() else {
+        return;
+    };
+    let t = TempDir::new("cli_scone_compliant_optimum");
+    let model = compliant_human0914(t.path());
+    let (out, theirs) = short_optimum_in_opensim(&python, t.path(), &model);
+    let csv = read_csv(&out.join("trajectory.csv"));
+    let (our_t, our_y) = (csv.column("time_s"), csv.column("com_y_m"));
     let col = |k: &str| -> Vec<f64> {
         theirs[k]
             .as_array()

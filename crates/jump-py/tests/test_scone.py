@@ -22,16 +22,22 @@ def h0914m(repo):
         return path, jump.Model.load(str(path))
 
 
-def test_a_scone_parametrisation_replays_as_the_clis_scone_par(repo, jump_bin, h0914m, tmp_path):
-    path, model = h0914m
-    par = repo / "crates" / "jump-cli" / "tests" / "fixtures" / "scone" / "h0914m_push.par"
+def scone_params(par, model):
+    """A SCONE `.par` file's levels and switch times as `params` of shape (muscles, 3): each
+    muscle's `[Y0, DT0, Y1]` under its name without the side."""
     values = {}
     for line in par.read_text().splitlines():
         name, value = line.split()[:2]
         values[name] = float(value)
-    params = np.array(
+    return np.array(
         [[values[f"{m.rsplit('_', 1)[0]}.{p}"] for p in ("Y0", "DT0", "Y1")] for m in model.muscles]
     )
+
+
+def test_a_scone_parametrisation_replays_as_the_clis_scone_par(repo, jump_bin, h0914m, tmp_path):
+    path, model = h0914m
+    par = repo / "crates" / "jump-cli" / "tests" / "fixtures" / "scone" / "h0914m_push.par"
+    params = scone_params(par, model)
     s = model.simulate(
         params,
         controls="piecewise-constant:2",
@@ -91,13 +97,7 @@ def test_load_with_the_hunt_crossley_contact_is_jump_imports(repo, jump_bin, h09
         capture_output=True,
     )
     cli = json.loads((out / "result.json").read_text())
-    values = {}
-    for line in par.read_text().splitlines():
-        name, value = line.split()[:2]
-        values[name] = float(value)
-    params = np.array(
-        [[values[f"{m.rsplit('_', 1)[0]}.{p}"] for p in ("Y0", "DT0", "Y1")] for m in model.muscles]
-    )
+    params = scone_params(par, model)
     s = model.simulate(params, controls="piecewise-constant:2", initial_state="scone", objective="peak-com")
     assert s.result["jump_measure"] == cli["jump_measure"]
     with pytest.raises(jump.ModelError, match="hunt-crossley"):

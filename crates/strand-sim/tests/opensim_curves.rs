@@ -530,6 +530,59 @@ fn rigid_pennated_isometric_force_matches_opensim() {
     );
 }
 
+/// A Millard muscle (`muscle`: its JSON fields but the name and nodes) held isometric at
+/// musculotendon length `l` between two fixed bodies.
+fn isometric_millard(mut muscle: Value, l: f64) -> std::sync::Arc<strand_sim::Model> {
+    muscle["name"] = json!("m");
+    muscle["curves"] = json!("millard2012");
+    muscle["nodes"] = json!([{ "body": "a", "point": [0.0, 0.0] }, { "body": "b", "point": [0.0, 0.0] }]);
+    let spec = json!({
+        "name": "isometric", "gravity": [0.0, 0.0],
+        "bodies": [
+            { "name": "a", "mass": 1.0, "inertia": 0.01, "size": [0.1, 0.1], "position": [0.0, 0.0], "fixed": true },
+            { "name": "b", "mass": 1.0, "inertia": 0.01, "size": [0.1, 0.1], "position": [l, 0.0], "fixed": true },
+        ],
+        "muscles": [muscle],
+    });
+    std::sync::Arc::new(strand_sim::Model::from_spec(serde_json::from_value(spec).unwrap()).unwrap())
+}
+
+/// The largest difference, as a fraction of F_max, between the tendon force of `model`'s
+/// isometric muscle under excitation `u` and `theirs` at `times` (every 5 ms from 0), each
+/// within `tol` (the assertion names case `k`); the simulator at the end, for more checks.
+fn isometric_force_difference(
+    model: &std::sync::Arc<strand_sim::Model>,
+    l: f64,
+    u: f64,
+    times: &[f64],
+    theirs: &[f64],
+    tol: f64,
+    k: usize,
+) -> (f64, strand_sim::Simulator) {
+    let p = model.muscles[0].params;
+    let f = p.max_force;
+    let steps = (0.005 / model.timestep).round() as usize;
+    let mut sim = strand_sim::Simulator::new(model.clone());
+    let mut worst = 0.0f64;
+    for (i, (&t, &ft)) in times.iter().zip(theirs).enumerate() {
+        if i > 0 {
+            for _ in 0..steps {
+                sim.step(&[u]).unwrap();
+            }
+        }
+        let fibre = sim.state().fibre_length[0];
+        let ours = f * p.tendon_force_with_slope(p.tendon_strain_at(l, fibre)).0;
+        let d = (ours - ft).abs() / f;
+        assert!(
+            d <= tol,
+            "case {k} at {t:.3} s: tendon force {ours:.1} N, OpenSim {ft:.1} N ({:.2}% of F_max)",
+            100.0 * d
+        );
+        worst = worst.max(d);
+    }
+    (worst, sim)
+}
+
 /// A Millard muscle held isometric between two fixed bodies, activation 0 at rest, then
 /// excited fully: its tendon force over 0.2 s against OpenSim's forward simulation of the same
 /// muscle on a locked slider (its activation dynamics, damped fibre and compliant tendon),
@@ -569,45 +622,16 @@ fn isometric_force_rise_matches_opensims_forward_simulation() {
     let r = &reference(&python, &q)["isometric_rise"];
     for (k, (f, lo, ls, pen, l, shape)) in cases.iter().enumerate() {
         let mut muscle = json!({
-            "name": "m", "max_force": f, "optimal_length": lo, "slack_length": ls,
-            "pennation": pen, "tendon_strain": e0, "curves": "millard2012",
+            "max_force": f, "optimal_length": lo, "slack_length": ls,
+            "pennation": pen, "tendon_strain": e0,
             "activation_dynamics": { "tau_act": tau_act, "tau_deact": tau_deact },
-            "nodes": [{ "body": "a", "point": [0.0, 0.0] }, { "body": "b", "point": [0.0, 0.0] }],
         });
         if let Some(s) = shape {
             muscle["millard_curves"] = serde_json::to_value(s).unwrap();
         }
-        let spec = json!({
-            "name": "isometric", "gravity": [0.0, 0.0],
-            "bodies": [
-                { "name": "a", "mass": 1.0, "inertia": 0.01, "size": [0.1, 0.1], "position": [0.0, 0.0], "fixed": true },
-                { "name": "b", "mass": 1.0, "inertia": 0.01, "size": [0.1, 0.1], "position": [l, 0.0], "fixed": true },
-            ],
-            "muscles": [muscle],
-        });
-        let model =
-            std::sync::Arc::new(strand_sim::Model::from_spec(serde_json::from_value(spec).unwrap()).unwrap());
-        let p = model.muscles[0].params;
-        let steps = (0.005 / model.timestep).round() as usize;
+        let model = isometric_millard(muscle, *l);
         let theirs = numbers(&r[k]["tendon_force"]);
-        let mut sim = strand_sim::Simulator::new(model.clone());
-        let mut worst = 0.0f64;
-        for (i, (&t, &ft)) in times.iter().zip(&theirs).enumerate() {
-            if i > 0 {
-                for _ in 0..steps {
-                    sim.step(&[1.0]).unwrap();
-                }
-            }
-            let fibre = sim.state().fibre_length[0];
-            let ours = f * p.tendon_force_with_slope(p.tendon_strain_at(*l, fibre)).0;
-            let d = (ours - ft).abs() / f;
-            assert!(
-                d <= 0.01,
-                "case {k} at {t:.3} s: tendon force {ours:.1} N, OpenSim {ft:.1} N ({:.2}% of F_max)",
-                100.0 * d
-            );
-            worst = worst.max(d);
-        }
+        let (worst, _) = isometric_force_difference(&model, *l, 1.0, &times, &theirs, 0.01, k);
         eprintln!(
             "isometric rise case {k}: OpenSim's force at 0.02 / 0.2 s {:.3} / {:.3} F_max; largest difference {:.2}% of F_max",
             theirs[4] / f,
@@ -750,43 +774,18 @@ fn the_minimum_activation_holds_as_in_opensims_forward_simulation() {
     })).collect::<Vec<_>>() });
     let r = &reference(&python, &q)["isometric_rise"];
     for (k, &(f, lo, ls, pen, l, a0, u)) in cases.iter().enumerate() {
-        let spec = json!({
-            "name": "isometric", "gravity": [0.0, 0.0],
-            "bodies": [
-                { "name": "a", "mass": 1.0, "inertia": 0.01, "size": [0.1, 0.1], "position": [0.0, 0.0], "fixed": true },
-                { "name": "b", "mass": 1.0, "inertia": 0.01, "size": [0.1, 0.1], "position": [l, 0.0], "fixed": true },
-            ],
-            "muscles": [{
-                "name": "m", "max_force": f, "optimal_length": lo, "slack_length": ls,
-                "pennation": pen, "tendon_strain": e0, "curves": "millard2012",
+        let model = isometric_millard(
+            json!({
+                "max_force": f, "optimal_length": lo, "slack_length": ls,
+                "pennation": pen, "tendon_strain": e0,
                 "activation_dynamics": { "tau_act": tau_act, "tau_deact": tau_deact },
                 "initial_activation": a0, "min_activation": floor,
-                "nodes": [{ "body": "a", "point": [0.0, 0.0] }, { "body": "b", "point": [0.0, 0.0] }],
-            }],
-        });
-        let model =
-            std::sync::Arc::new(strand_sim::Model::from_spec(serde_json::from_value(spec).unwrap()).unwrap());
+            }),
+            l,
+        );
         let p = model.muscles[0].params;
-        let steps = (0.005 / model.timestep).round() as usize;
         let theirs = numbers(&r[k]["tendon_force"]);
-        let mut sim = strand_sim::Simulator::new(model.clone());
-        let mut worst = 0.0f64;
-        for (i, (&t, &ft)) in times.iter().zip(&theirs).enumerate() {
-            if i > 0 {
-                for _ in 0..steps {
-                    sim.step(&[u]).unwrap();
-                }
-            }
-            let fibre = sim.state().fibre_length[0];
-            let ours = f * p.tendon_force_with_slope(p.tendon_strain_at(l, fibre)).0;
-            let d = (ours - ft).abs() / f;
-            assert!(
-                d <= 0.01,
-                "case {k} at {t:.3} s: tendon force {ours:.1} N, OpenSim {ft:.1} N ({:.2}% of F_max)",
-                100.0 * d
-            );
-            worst = worst.max(d);
-        }
+        let (worst, sim) = isometric_force_difference(&model, l, u, &times, &theirs, 0.01, k);
         let a_end = sim.state().activation[0];
         if u < floor {
             assert!(

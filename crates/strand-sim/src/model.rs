@@ -198,18 +198,18 @@ impl HuntCrossley {
         r.min(1.0) * (ud + 2.0 * (us - ud) / (1.0 + r * r)) + uv * s
     }
 
-    /// The derivative of [`Self::friction_coefficient`] in `s`, per m/s.
-    pub fn friction_slope(&self, s: f64) -> f64 {
+    /// The slope of [`Self::friction_coefficient`] at rest (`s` = 0), per m/s:
+    /// `(2 u_s - u_d) / v_t + u_v`, the limit of its secant `mu(s) / s`.
+    ///
+    /// ```
+    /// use strand_sim::model::HuntCrossley;
+    /// let c = HuntCrossley::new(2e6, 1.0, [0.9, 0.8, 0.6], 0.1, vec![], vec![]);
+    /// let secant = c.friction_coefficient(1e-9) / 1e-9;
+    /// assert!((c.friction_slope_at_rest() - secant).abs() < 1e-6 * secant);
+    /// ```
+    pub fn friction_slope_at_rest(&self) -> f64 {
         let [us, ud, uv] = self.friction;
-        let vt = self.transition_velocity;
-        let r = s / vt;
-        let stribeck = 2.0 * (us - ud) / (1.0 + r * r);
-        let d_stribeck = -4.0 * (us - ud) * r / ((1.0 + r * r) * (1.0 + r * r)) / vt;
-        if r < 1.0 {
-            (ud + stribeck) / vt + r * d_stribeck + uv
-        } else {
-            d_stribeck + uv
-        }
+        (ud + 2.0 * (us - ud)) / self.transition_velocity + uv
     }
 }
 

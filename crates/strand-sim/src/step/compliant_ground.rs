@@ -1,7 +1,7 @@
 //! Part of stage 3, forces: on a compliant ground ([`crate::model::Ground::compliant`]), the
 //! state => each contact sphere's Hunt-Crossley normal force and friction into the generalised
 //! force f, with their derivatives as implicit terms of H and c (as the strands' tensions: the
-//! damping and the friction's slope at the slip speed in hD, the Hertz stiffness in h^2 K).
+//! normal damping and the friction's secant in hD, the Hertz stiffness in h^2 K).
 //!
 //! A sphere of radius R whose centre is at height y sinks d = R - y into the ground. As Simbody
 //! (OpenSim's engine) does, the force acts at the middle of the overlap, d/2 below the surface
@@ -75,7 +75,7 @@ pub(crate) fn add(model: &Model, state: &State, h: f64, ws: &mut Workspace) {
         let slope = if slip > 0.0 {
             f * contact.friction_coefficient(slip) / slip
         } else {
-            f * contact.friction_slope(0.0)
+            f * contact.friction_slope_at_rest()
         };
         if slope > 0.0 {
             add_row(&mut ws.hess, n, b, [1.0, 0.0, -d[1]], h * slope);

@@ -751,6 +751,51 @@ fn our_optimum_on_the_compliant_import_moves_in_opensim_as_in_ours() {
     assert!(worst < 5e-3, "the CoM {worst} m from OpenSim's");
 }
 
+/// Human0914 imported with its own contact and exported again (`jump export --osim`: one
+/// HuntCrossleyForce per foot, the paths' points, the Millard muscles with their minimum
+/// activation), replayed by OpenSim 4.6: SCONE's tutorial scores there what it scores on the
+/// original file (measured 125.309 on both) and starts at our centre of mass (0.80914 m on
+/// both): the export carries the model over whole.
+#[test]
+fn the_compliant_import_exported_replays_in_opensim_as_the_original() {
+    let Some(python) = jump_tests::opensim_python() else {
+        return;
+    };
+    let t = TempDir::new("cli_scone_compliant_export");
+    let model = compliant_human0914(t.path());
+    let exported = t.join("exported.osim");
+    let e = exported.display().to_string();
+    run_ok(t.path(), &["export", &model, "--osim", &e]);
+    let on_export = opensim_replay(&python, t.path(), &exported, &tutorial_par(), 2e6);
+    let on_file = opensim_replay(&python, t.path(), &human0914(), &tutorial_par(), 2e6);
+    let peak = |r: &serde_json::Value| r["measure"]["peak_com_y"].as_f64().unwrap();
+    let start = |r: &serde_json::Value| r["com_y"][0].as_f64().unwrap();
+    let out = t.join("ours");
+    let (par, o) = (tutorial_par().display().to_string(), out.display().to_string());
+    run_ok(
+        t.path(),
+        &["simulate", &model, "--scone-par", &par, "--out", &o, "--force"],
+    );
+    let our_start = read_csv(&out.join("trajectory.csv")).column("com_y_m")[0];
+    println!(
+        "SCONE's tutorial in OpenSim: on our export {:.4} m, on the file {:.4} m; start {:.5} m, ours {our_start:.5} m",
+        peak(&on_export),
+        peak(&on_file),
+        start(&on_export)
+    );
+    assert!(
+        (peak(&on_export) - peak(&on_file)).abs() < 5e-3,
+        "peaks {} and {}",
+        peak(&on_export),
+        peak(&on_file)
+    );
+    assert!(
+        (start(&on_export) - our_start).abs() < 1e-4,
+        "starts {} and {our_start}",
+        start(&on_export)
+    );
+}
+
 /// `jump import --contact hunt-crossley` on a file without Hunt-Crossley contact exits 2 and
 /// says why and what to use instead.
 #[test]

@@ -286,15 +286,7 @@ fn the_replay_of_a_scone_par_is_held_against_opensims() {
     for case in &CASES {
         let k = case.stiffness;
         let theirs = opensim_replay(&python, t.path(), &h0914m(), &push_par(), k);
-        let series = |key: &str| -> Vec<f64> {
-            theirs[key]
-                .as_array()
-                .unwrap()
-                .iter()
-                .map(|x| x.as_f64().unwrap())
-                .collect()
-        };
-        let (their_t, their_com) = (series("time"), series("com_y"));
+        let (their_t, their_com) = (series(&theirs, "time"), series(&theirs, "com_y"));
         // SCONE's search found its load.
         let init = &theirs["initial"];
         let weight = init["body_weight_n"].as_f64().unwrap();
@@ -384,6 +376,16 @@ fn the_replay_of_a_scone_par_is_held_against_opensims() {
 }
 
 /// SCONE's Human0914, the standing-high-jump tutorial's model (OpenSim 4.6's conversion of it).
+/// The numbers of an OpenSim replay's series `key` (`tools/opensim/scone_replay.py`'s JSON).
+fn series(replay: &serde_json::Value, key: &str) -> Vec<f64> {
+    replay[key]
+        .as_array()
+        .unwrap_or_else(|| panic!("no series \"{key}\" in the replay"))
+        .iter()
+        .map(|x| x.as_f64().unwrap())
+        .collect()
+}
+
 fn human0914() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("../jump-osim/tests/fixtures/scone/Human0914_osim4.osim")
 }
@@ -477,12 +479,7 @@ fn the_tutorial_solution_on_human0914_is_held_against_opensims_replay() {
         peak(&compliant)
     );
     // The joints against the stiff replay until 0.45 s.
-    let their_t: Vec<f64> = stiff["time"]
-        .as_array()
-        .unwrap()
-        .iter()
-        .map(|x| x.as_f64().unwrap())
-        .collect();
+    let their_t = series(&stiff, "time");
     let mut worst = (0.0f64, String::new());
     for (name, ours_col) in [
         ("pelvis_tilt", "pelvis_angle_rad"),
@@ -608,15 +605,11 @@ fn the_tutorial_solution_on_the_compliant_import_follows_opensim() {
     let csv = read_csv(&out.join("trajectory.csv"));
     let (our_t, our_y, our_f) = (csv.column("time_s"), csv.column("com_y_m"), csv.column("grf_y_n"));
     let theirs = opensim_replay(&python, t.path(), &human0914(), &tutorial_par(), 2e6);
-    let col = |k: &str| -> Vec<f64> {
-        theirs[k]
-            .as_array()
-            .unwrap()
-            .iter()
-            .map(|v| v.as_f64().unwrap())
-            .collect()
-    };
-    let (their_t, their_y, their_f) = (col("time"), col("com_y"), col("contact_force"));
+    let (their_t, their_y, their_f) = (
+        series(&theirs, "time"),
+        series(&theirs, "com_y"),
+        series(&theirs, "contact_force"),
+    );
     let our_peak = read_json(&out.join("result.json"))["jump_measure"]["peak_com_y_m"]
         .as_f64()
         .unwrap();
@@ -716,15 +709,7 @@ fn our_optimum_on_the_compliant_import_moves_in_opensim_as_in_ours() {
     let (out, theirs) = short_optimum_in_opensim(&python, t.path(), &model);
     let csv = read_csv(&out.join("trajectory.csv"));
     let (our_t, our_y) = (csv.column("time_s"), csv.column("com_y_m"));
-    let col = |k: &str| -> Vec<f64> {
-        theirs[k]
-            .as_array()
-            .unwrap()
-            .iter()
-            .map(|v| v.as_f64().unwrap())
-            .collect()
-    };
-    let (their_t, their_y) = (col("time"), col("com_y"));
+    let (their_t, their_y) = (series(&theirs, "time"), series(&theirs, "com_y"));
     let (mut worst, mut compared) = (0.0f64, 0usize);
     for (j, &tt) in their_t.iter().enumerate() {
         let Some(i) = our_t.iter().position(|&x| (x - tt).abs() < 1e-9) else {

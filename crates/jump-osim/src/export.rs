@@ -608,38 +608,44 @@ fn write_compliant_forces(w: &mut XmlWriter, model: &Model, contact: &HuntCrossl
             bodies.push(s.0);
         }
     }
+    let law = ContactLaw {
+        stiffness: contact.stiffness,
+        dissipation: contact.dissipation,
+        friction: contact.friction,
+        transition_velocity: contact.transition_velocity,
+    };
     for b in bodies {
-        w.open(
-            "HuntCrossleyForce",
-            Some(&format!("contact_{}", model.bodies[b].name)),
-        );
-        w.open(
-            "HuntCrossleyForce::ContactParametersSet",
-            Some("contact_parameters"),
-        );
-        w.open("objects", None);
-        w.open("HuntCrossleyForce::ContactParameters", None);
-        let mut geometry = vec!["ground_plane".to_string()];
-        for (k, s) in contact.spheres.iter().enumerate() {
-            if s.0 == b {
-                geometry.push(contact.names[k].clone());
-            }
-        }
-        w.leaf("geometry", &geometry.join(" "));
-        w.leaf_numbers("stiffness", &[contact.stiffness]);
-        w.leaf_numbers("dissipation", &[contact.dissipation]);
-        w.leaf_numbers("static_friction", &[contact.friction[0]]);
-        w.leaf_numbers("dynamic_friction", &[contact.friction[1]]);
-        w.leaf_numbers("viscous_friction", &[contact.friction[2]]);
-        w.close();
-        w.close();
-        w.close();
-        w.leaf_numbers("transition_velocity", &[contact.transition_velocity]);
-        w.close();
+        let spheres: Vec<String> = (0..contact.spheres.len())
+            .filter(|&k| contact.spheres[k].0 == b)
+            .map(|k| contact.names[k].clone())
+            .collect();
+        hunt_crossley(w, &format!("contact_{}", model.bodies[b].name), &spheres, law);
     }
 }
 
-fn hunt_crossley(w: &mut XmlWriter, name: &str, spheres: &[String], friction: [f64; 3]) {
+/// The parameters of one `HuntCrossleyForce`.
+#[derive(Clone, Copy)]
+struct ContactLaw {
+    stiffness: f64,
+    dissipation: f64,
+    friction: [f64; 3],
+    transition_velocity: f64,
+}
+
+impl ContactLaw {
+    /// The exported hard contacts' spheres, with `friction`.
+    fn hard(friction: [f64; 3]) -> ContactLaw {
+        ContactLaw {
+            stiffness: CONTACT_STIFFNESS,
+            dissipation: CONTACT_DISSIPATION,
+            friction,
+            transition_velocity: CONTACT_TRANSITION_VELOCITY,
+        }
+    }
+}
+
+/// A `HuntCrossleyForce` named `name` between the ground's half-space and `spheres`.
+fn hunt_crossley(w: &mut XmlWriter, name: &str, spheres: &[String], law: ContactLaw) {
     w.open("HuntCrossleyForce", Some(name));
     w.open(
         "HuntCrossleyForce::ContactParametersSet",
@@ -650,15 +656,15 @@ fn hunt_crossley(w: &mut XmlWriter, name: &str, spheres: &[String], friction: [f
     let mut geometry = vec!["ground_plane".to_string()];
     geometry.extend(spheres.iter().cloned());
     w.leaf("geometry", &geometry.join(" "));
-    w.leaf_numbers("stiffness", &[CONTACT_STIFFNESS]);
-    w.leaf_numbers("dissipation", &[CONTACT_DISSIPATION]);
-    w.leaf_numbers("static_friction", &[friction[0]]);
-    w.leaf_numbers("dynamic_friction", &[friction[1]]);
-    w.leaf_numbers("viscous_friction", &[friction[2]]);
+    w.leaf_numbers("stiffness", &[law.stiffness]);
+    w.leaf_numbers("dissipation", &[law.dissipation]);
+    w.leaf_numbers("static_friction", &[law.friction[0]]);
+    w.leaf_numbers("dynamic_friction", &[law.friction[1]]);
+    w.leaf_numbers("viscous_friction", &[law.friction[2]]);
     w.close();
     w.close();
     w.close();
-    w.leaf_numbers("transition_velocity", &[CONTACT_TRANSITION_VELOCITY]);
+    w.leaf_numbers("transition_velocity", &[law.transition_velocity]);
     w.close();
 }
 
@@ -675,11 +681,11 @@ fn write_contact_forces(w: &mut XmlWriter, model: &Model) {
         w,
         "contact_friction_point",
         &[points[0].0.clone()],
-        CONTACT_FRICTION,
+        ContactLaw::hard(CONTACT_FRICTION),
     );
     let rest: Vec<String> = points[1..].iter().map(|p| p.0.clone()).collect();
     if !rest.is_empty() {
-        hunt_crossley(w, "contact_corners", &rest, [0.0, 0.0, 0.0]);
+        hunt_crossley(w, "contact_corners", &rest, ContactLaw::hard([0.0, 0.0, 0.0]));
     }
 }
 

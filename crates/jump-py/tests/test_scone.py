@@ -34,6 +34,16 @@ def scone_params(par, model):
     )
 
 
+def cli_replay(jump_bin, model, par, out):
+    """`jump simulate MODEL --scone-par PAR --out OUT`: its result.json."""
+    subprocess.run(
+        [jump_bin, "simulate", str(model), "--scone-par", str(par), "--out", str(out)],
+        check=True,
+        capture_output=True,
+    )
+    return json.loads((out / "result.json").read_text())
+
+
 def test_a_scone_parametrisation_replays_as_the_clis_scone_par(repo, jump_bin, h0914m, tmp_path):
     path, model = h0914m
     par = repo / "crates" / "jump-cli" / "tests" / "fixtures" / "scone" / "h0914m_push.par"
@@ -46,13 +56,7 @@ def test_a_scone_parametrisation_replays_as_the_clis_scone_par(repo, jump_bin, h
     )
     assert s.params.shape == (len(model.muscles), 3)
     assert np.all(s.activations[0] == 0.3)
-    out = tmp_path / "cli"
-    subprocess.run(
-        [jump_bin, "simulate", str(path), "--scone-par", str(par), "--out", str(out)],
-        check=True,
-        capture_output=True,
-    )
-    cli = json.loads((out / "result.json").read_text())
+    cli = cli_replay(jump_bin, path, par, tmp_path / "cli")
     assert s.result["objective"] == cli["objective"]
     assert s.result["jump_measure"] == cli["jump_measure"]
     assert s.result["objective"] == -cli["jump_measure"]["score"] / 100
@@ -90,13 +94,7 @@ def test_load_with_the_hunt_crossley_contact_is_jump_imports(repo, jump_bin, h09
         capture_output=True,
     )
     par = repo / "crates" / "jump-cli" / "tests" / "fixtures" / "scone" / "h0914m_push.par"
-    out = tmp_path / "cli"
-    subprocess.run(
-        [jump_bin, "simulate", str(imported), "--scone-par", str(par), "--out", str(out)],
-        check=True,
-        capture_output=True,
-    )
-    cli = json.loads((out / "result.json").read_text())
+    cli = cli_replay(jump_bin, imported, par, tmp_path / "cli")
     params = scone_params(par, model)
     s = model.simulate(params, controls="piecewise-constant:2", initial_state="scone", objective="peak-com")
     assert s.result["jump_measure"] == cli["jump_measure"]

@@ -536,11 +536,17 @@ fn isometric_millard(mut muscle: Value, l: f64) -> std::sync::Arc<strand_sim::Mo
     muscle["name"] = json!("m");
     muscle["curves"] = json!("millard2012");
     muscle["nodes"] = json!([{ "body": "a", "point": [0.0, 0.0] }, { "body": "b", "point": [0.0, 0.0] }]);
+    between_fixed_bodies("isometric", muscle, l)
+}
+
+/// A model `name` without gravity whose one muscle (`muscle`, nodes on bodies "a" and "b")
+/// runs between two fixed bodies `length` apart.
+fn between_fixed_bodies(name: &str, muscle: Value, length: f64) -> std::sync::Arc<strand_sim::Model> {
     let spec = json!({
-        "name": "isometric", "gravity": [0.0, 0.0],
+        "name": name, "gravity": [0.0, 0.0],
         "bodies": [
             { "name": "a", "mass": 1.0, "inertia": 0.01, "size": [0.1, 0.1], "position": [0.0, 0.0], "fixed": true },
-            { "name": "b", "mass": 1.0, "inertia": 0.01, "size": [0.1, 0.1], "position": [l, 0.0], "fixed": true },
+            { "name": "b", "mass": 1.0, "inertia": 0.01, "size": [0.1, 0.1], "position": [length, 0.0], "fixed": true },
         ],
         "muscles": [muscle],
     });
@@ -661,15 +667,7 @@ fn thelen_model(
         muscle["activation_dynamics"] = json!({ "tau_act": tau_act, "tau_deact": tau_deact });
         muscle["initial_activation"] = json!(a0);
     }
-    let spec = json!({
-        "name": "thelen", "gravity": [0.0, 0.0],
-        "bodies": [
-            { "name": "a", "mass": 1.0, "inertia": 0.01, "size": [0.1, 0.1], "position": [0.0, 0.0], "fixed": true },
-            { "name": "b", "mass": 1.0, "inertia": 0.01, "size": [0.1, 0.1], "position": [length, 0.0], "fixed": true },
-        ],
-        "muscles": [muscle],
-    });
-    std::sync::Arc::new(strand_sim::Model::from_spec(serde_json::from_value(spec).unwrap()).unwrap())
+    between_fixed_bodies("thelen", muscle, length)
 }
 
 /// Thelen's curves, at states that reach every branch of its force-velocity relation

@@ -1,7 +1,7 @@
 //! The countermovement jump of the Rajagopal human from upright (docs/VALIDATION.md, "A
 //! countermovement from upright"): its committed knots
 //! (docs/experiments/human-rajagopal-cmj-params.json, found by
-//! tools/experiments/cmj_curriculum.py) replayed on models/human-rajagopal.json jump as people
+//! tools/experiments/cmj_curriculum.py) replayed on models/human.json jump as people
 //! do by the measures of issue 29, and hold at half the time step.
 
 use jump_opt::rollout::{JumpProblem, JumpSettings};
@@ -13,8 +13,7 @@ use std::sync::Arc;
 /// The problem of the curriculum's runs (9 knots over 1.2 s, the head measured) and the
 /// committed knots, muscle-major in model order.
 fn countermovement() -> (JumpProblem, Vec<f64>) {
-    let model =
-        Arc::new(strand_sim::Model::from_file(builtin_model_path("human-rajagopal")).expect("the model"));
+    let model = Arc::new(strand_sim::Model::from_file(builtin_model_path("human")).expect("the model"));
     let settings = JumpSettings {
         measure: Some("head".into()),
         knots: 9,

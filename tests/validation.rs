@@ -10,7 +10,7 @@ use jump_opt::rollout::{JumpProblem, JumpSettings, RolloutStopReason};
 use std::sync::Arc;
 use strand_sim::{observe, Model, Simulator, State};
 
-const HUMAN: &str = include_str!("../models/human.json");
+const HUMAN: &str = include_str!("../models/human-calibrated.json");
 
 /// Best parameters of `jump optimize human --seed 2` (default settings) on the calibrated human
 /// (issue 12), as reported after the half-step check: muscle-major in model order SOL, GAS,
@@ -46,7 +46,7 @@ const OLD_OPTIMUM_PARAMS: [f64; 48] = [
 ];
 
 fn human() -> Model {
-    Model::from_json_str(HUMAN).expect("models/human.json")
+    Model::from_json_str(HUMAN).expect("models/human-calibrated.json")
 }
 
 fn with_timestep(model: &Model, h: f64) -> Model {

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# docs/img/human_rajagopal_squat_jump.png: the viewer of models/human-rajagopal.json's squat
+# docs/img/human_rajagopal_squat_jump.png: the viewer of models/human.json's squat
 # jump (seed 1; its knots in docs/experiments/human-rajagopal-squat-params.json) at 0.63 s, the
 # apex of its flight, with the vasti highlighted, taken by headless chromium. Run from the
 # repository root after `cargo build --release`; needs Debian's chromium.
@@ -7,7 +7,7 @@ set -euo pipefail
 cd "$(dirname "$0")/../.."
 tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
-python3 tools/validation/make_variants.py "$tmp" models/human-rajagopal.json >/dev/null
+python3 tools/validation/make_variants.py "$tmp" models/human.json >/dev/null
 ./target/release/jump simulate "$tmp/val_human_squat.json" \
   --params docs/experiments/human-rajagopal-squat-params.json --out "$tmp/run" >/dev/null
 mkdir -p docs/img

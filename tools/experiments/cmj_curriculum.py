@@ -72,7 +72,7 @@ def delayed(params, src_duration, knots, duration, delay, rest=0.3, rest_muscles
 
 
 def optimize(args, model_path, out, extra):
-    cmd = [args.jump, "optimize", model_path, "--seed", str(args.seed), "--threads", str(args.threads),
+    cmd = [args.jump, "optimize", model_path, "--no-curriculum", "--seed", str(args.seed), "--threads", str(args.threads),
            "--out", out, "--force"] + extra
     print("+", " ".join(cmd), flush=True)
     with open(out + ".log", "w") as log:  # its progress lines
@@ -84,7 +84,7 @@ def optimize(args, model_path, out, extra):
 def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--jump", default=os.path.join(ROOT, "target", "release", "jump"))
-    ap.add_argument("--model", default=os.path.join(ROOT, "models", "human-rajagopal.json"))
+    ap.add_argument("--model", default=os.path.join(ROOT, "models", "human.json"))
     ap.add_argument("--out", required=True, help="folder for the stages' run folders")
     ap.add_argument("--seed", type=int, default=1)
     ap.add_argument("--threads", type=int, default=2)

@@ -23,7 +23,7 @@ import time
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 from paper import CASES, JUMP, ROOT, reusable  # noqa: E402
 
-DEFAULT_CASES = ["human", "ostrich-A", "ostrich-B", "fish"]
+DEFAULT_CASES = ["human-calibrated", "ostrich-A", "ostrich-B", "fish"]
 
 
 def run_case(name, args, seed, reuse, label):

@@ -29,17 +29,17 @@ DOCS = os.path.join(ROOT, "docs", "experiments")
 
 # The ostrich's first measurement point, and so its default, is A.
 CASES = [
-    ("human", ["human"]),
+    ("human-calibrated", ["human-calibrated"]),
     ("ostrich-A", ["ostrich"]),
     ("ostrich-B", ["ostrich", "--measure", "B"]),
     ("fish", ["fish"]),
     ("ostrich-A-hops", ["ostrich", "--landings", "3", "--duration", "1.6"]),
     ("human-full", ["human-full"]),
-    ("human-distance", ["human", "--objective", "distance"]),
+    ("human-distance", ["human-calibrated", "--objective", "distance"]),
     ("human-full-distance", ["human-full", "--objective", "distance"]),
     # The standing long jump with the timing prior and 4x the budget: the default budget from
     # the neutral mean finds only small hops (docs/VALIDATION.md, issue 17).
-    ("human-distance-long", ["human", "--objective", "distance", "--initial-mean",
+    ("human-distance-long", ["human-calibrated", "--objective", "distance", "--initial-mean",
                              "relax-then-push", "--generations", "480", "--run-generations", "60"]),
     ("human-full-distance-long", ["human-full", "--objective", "distance", "--initial-mean",
                                   "relax-then-push", "--generations", "480",

@@ -31,9 +31,9 @@ are relative to each exertion's peak and taken where the data curve is at least 
 limits. Prints the fitted F_max; `make_models.py` carries them with this script as their source.
 
 Usage:
-    target/release/examples/validate torque-angle models/human.json /tmp/torque.csv
+    target/release/examples/validate torque-angle models/human-calibrated.json /tmp/torque.csv
     python3 tools/models/calibrate_strength.py /tmp/torque.csv [--fit] [--svg OUT.svg]
-    python3 tools/models/calibrate_strength.py --fit-shape models/human.json \
+    python3 tools/models/calibrate_strength.py --fit-shape models/human-calibrated.json \
         target/release/examples/validate
 """
 
@@ -56,7 +56,7 @@ EXERTION_NAMES = {
     ("knee", "extension"): "knee extension", ("knee", "flexion"): "knee flexion",
     ("ankle", "extension"): "plantarflexion", ("ankle", "flexion"): "dorsiflexion",
 }
-# The model's subject: total mass of models/human.json and its standing height (the HAT box
+# The model's subject: total mass of models/human-calibrated.json and its standing height (the HAT box
 # top, see the trunk's source note).
 MASS_KG, HEIGHT_M, G = 82.25, 1.80, 9.81
 LEGS = 2.0  # the model lumps both legs

@@ -104,8 +104,9 @@ ANNOTATIONS = {
 }
 # the human with Human0914's muscles (make_models.py human_h0914): the human's joints and poses
 ANNOTATIONS["human-h0914"] = ANNOTATIONS["human"]
-# the human with Rajagopal 2016's muscles (make_models.py human_rajagopal): the same
-ANNOTATIONS["human-rajagopal"] = ANNOTATIONS["human"]
+# the calibrated human (make_models.py human) has the same skeleton, joints and poses as the
+# human of Rajagopal 2016's muscles (make_models.py human_rajagopal, the built-in "human")
+ANNOTATIONS["human-calibrated"] = ANNOTATIONS["human"]
 
 
 # --------------------------------------------------------------------------------------------

@@ -4,7 +4,7 @@
 
 Human0914.osim (opensim-org/SCONE, scenarios/Tutorials/data/Human0914.osim, CC BY 3.0; the
 model of SCONE's standing-high-jump tutorial, derived from Delp et al. 1990 and gait2392) is the
-source of every leg muscle of models/human.json (HUMAN0914 in make_models.py). For each
+source of every leg muscle of models/human-calibrated.json (HUMAN0914 in make_models.py). For each
 right-leg muscle this writes, as CSV, its musculotendon length and its moment arms about
 hip_flexion_r, knee_angle_r and ankle_angle_r (OpenSim's computeMomentArm: -dL/dq about the
 coordinate) on a grid over the joints it crosses and the jumping range of each (hip flexion

@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""Writes models/human.json, models/ostrich.json and models/fish.json (stdlib only).
+"""Writes models/human-calibrated.json (Rajagopal 2016's muscles), models/human-calibrated.json, models/ostrich.json and models/fish.json (and the other humans) (stdlib only).
 
 The model files are the product; this script is how they were made, so that attachment points
 can be retuned and the files regenerated. Every tendon slack length is fitted to this simplified
@@ -486,7 +486,7 @@ def human_spec():
     targets = {"SOL": 1.1, "GAS": 1.05, "OPF": 1.1, "TA": 0.85, "VAS": 0.68, "RF": 0.9,
                "HAMS": 0.85, "GMAX": 0.72}
     spec = {
-        "name": "human",
+        "name": "human-calibrated",
         "source": "Human squat jumper after Pandy, Zajac, Sim & Levine 1990 (J Biomech 23:1185) "
         "as used in the paper (section 4.1, Figure 3): 4 planar segments (foot, shank, thigh, "
         "HAT), 3 hinges, 8 Hill muscles (SOL, GAS, OPF, TA, VAS, RF, HAMS, GMAX), VAS sliding "
@@ -739,7 +739,7 @@ def human_h0914():
 
 
 H0914_HUMAN_SOURCE = (
-    "The human (models/human.json: 4 planar segments foot, shank, thigh, HAT with the segment "
+    "The human (models/human-calibrated.json: 4 planar segments foot, shank, thigh, HAT with the segment "
     "inertial data of the van Soest/Bobbert 4-segment model, both legs lumped, 3 hinges, the "
     "same initial pose and measures) with every leg muscle of SCONE's Human0914, the model of "
     "SCONE's standing high jump (opensim-org/SCONE, scenarios/Tutorials/data/Human0914.osim, "
@@ -863,7 +863,7 @@ def raj16_spec(fitted=True):
     joints, ground, initial pose and measures (human_spec) with the RAJ16_GROUPS muscles (their
     fitted nodes, or with `fitted=False` the fit's start RAJ16_START)."""
     spec = human_spec()
-    spec["name"] = "human-rajagopal"
+    spec["name"] = "human"
     spec["source"] = RAJ16_HUMAN_SOURCE
     pts_of = RAJ16_FITTED if (fitted and RAJ16_FITTED) else RAJ16_START
     groups = raj16_members()
@@ -977,7 +977,7 @@ def squat_pose():
 def human_rajagopal():
     """The human of Rajagopal 2016's leg muscles, finished (finish_raj16, then the strands'
     mass taken out of the segments), with the static squat as its pose "squat" (the squat
-    jump's start: the first search of `jump optimize models/human-rajagopal.json
+    jump's start: the first search of `jump optimize models/human-calibrated.json
     --curriculum`) and its curriculum."""
     spec = mass_once(finish_raj16(raj16_spec()))
     spec["poses"] = {"squat": squat_pose()}
@@ -985,7 +985,7 @@ def human_rajagopal():
     return spec
 
 
-# `jump optimize models/human-rajagopal.json --curriculum` (README, "A curriculum of start
+# `jump optimize models/human-calibrated.json --curriculum` (README, "A curriculum of start
 # poses"; docs/VALIDATION.md, "The curriculum in the binary"): from the squat jump (the first
 # search) to the countermovement jump from upright. Before the delay the dorsiflexors, the hip
 # flexors and RF pull the body down with every other muscle relaxed, the start every
@@ -997,7 +997,7 @@ RAJ16_CURRICULUM = {"pose": "squat", "rest": 0.0, "rest_muscles": {"ILPSO": 0.6,
 
 
 RAJ16_HUMAN_SOURCE = (
-    "The human (models/human.json's 4 planar segments foot, shank, thigh, HAT with the segment "
+    "The human (models/human-calibrated.json's 4 planar segments foot, shank, thigh, HAT with the segment "
     "inertial data of the van Soest/Bobbert 4-segment model, both legs lumped, 3 hinges, the "
     "same initial pose and measures) with the sagittal leg muscles of Rajagopal et al. 2016 "
     "(IEEE Trans Biomed Eng 63:2068; opensim-org/opensim-models, Rajagopal2016.osim), lumped "
@@ -1179,7 +1179,7 @@ def human_full():
 
 
 HUMAN_FULL_SOURCE = (
-    "The human (models/human.json) with arms and a bendable spine, the report's future work: "
+    "The human (models/human-calibrated.json) with arms and a bendable spine, the report's future work: "
     "feet, shanks, thighs and the 8 leg muscles as in the human (strength calibrated to "
     "dynamometry); the human's HAT split by de Leva's (1996) male mass fractions into a pelvis "
     "(lower trunk), a torso (middle and upper trunk with the head) and both arms lumped with "
@@ -1341,7 +1341,7 @@ def ostrich():
     tmt_top_back = ["tmt", [sh - 0.09, 0.045]]  # 'hypotarsus' insertion, back of the TMT
     hx, hy = hip_on_trunk
     k = 1.2  # force and muscle-mass scale: 100 kg ostrich / 82.3 kg human model
-    h = "Human-model muscle (models/human.json) reused as in the paper; F_max and mass x1.2 " \
+    h = "Human-model muscle (models/human-calibrated.json) reused as in the paper; F_max and mass x1.2 " \
         "(body-mass ratio 100/82.3); slack fitted to this geometry (initial path {L0} m, " \
         "l~ {lt}). Approximate: no ostrich data were used. "
     hl = h + "L_opt as in the human model. "
@@ -1564,8 +1564,8 @@ def main(argv):
         fit_paths.write_table(h0914_spec(), HUMAN0914)
         return 0
     check = "--check" in argv[1:]
-    builders = {"human": human, "human-full": human_full, "human-h0914": human_h0914,
-                "human-rajagopal": human_rajagopal,
+    builders = {"human-calibrated": human, "human-full": human_full, "human-h0914": human_h0914,
+                "human": human_rajagopal,
                 "ostrich": ostrich, "fish": fish}
     ok = all([write(b(), check) for b in builders.values()])
     if not ok:

@@ -5,7 +5,7 @@ computes them (needs the OpenSim Python package, e.g. $JUMP_OPENSIM_PYTHON).
 Rajagopal2016.osim (opensim-org/opensim-models, Models/Rajagopal/Rajagopal2016.osim: Rajagopal,
 Dembia, DeMers, Delp, Hicks and Delp 2016, "Full-body musculoskeletal model for muscle-driven
 simulation of human gait", IEEE Trans Biomed Eng 63:2068, with fiber_damping 0.1) is the source
-of every leg muscle of models/human.json (RAJAGOPAL in make_models.py). This model lumps the
+of every leg muscle of models/human-calibrated.json (RAJAGOPAL in make_models.py). This model lumps the
 source's right-leg muscles into the groups of a planar jumper (GROUPS below: the three vasti
 are VAS, the three gluteus maximus bundles GMAX, ...). For each group this writes, as CSV, the
 group's musculotendon length and moment arms about hip_flexion_r, knee_angle_r and

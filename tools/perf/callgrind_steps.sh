@@ -12,7 +12,7 @@ set -eu
 run_model=$1 models=$2 out=$3
 mkdir -p "$out"
 here=$(dirname "$0")
-for spec in models/human.json:0.5 models/ostrich.json:0.3 models/fish.json:0.3 \
+for spec in models/human-calibrated.json:0.5 models/ostrich.json:0.3 models/fish.json:0.3 \
     "$models"/chain_4b_6m.json:0.2 "$models"/chain_8b_14m.json:0.2 "$models"/chain_16b_30m.json:0.2 \
     "$models"/chain_32b_62m.json:0.2 "$models"/fish_4s.json:0.2 "$models"/fish_8s.json:0.2 \
     "$models"/fish_16s.json:0.2 "$models"/fish_32s.json:0.2; do

@@ -13,7 +13,7 @@ Needs the Python packages `mujoco` and `cma` (not a dependency of the workspace;
 docs/PERFORMANCE.md for the venv). Not run by CI.
 
 The model (built here as MJCF): foot, shank, thigh and trunk (the human's lumped two legs:
-segment lengths and masses as models/human.json) on planar root joints (slide x, slide z,
+segment lengths and masses as models/human-calibrated.json) on planar root joints (slide x, slide z,
 hinge y), ankle, knee and hip hinges with limits, and 8 MuJoCo muscle actuators on spatial
 tendons through sites: soleus, tibialis anterior, gastrocnemius (knee and ankle), vastus,
 rectus femoris (hip and knee), hamstrings (hip and knee), gluteus, iliopsoas. The foot is a box
@@ -289,7 +289,7 @@ def mujoco_optimisation(args, h, n_steps):
 
 def jump_bench(args, extra=(), threads=None, pin=None):
     """`jump bench human --json` (its one- and two-thread runs alternate by generation)."""
-    cmd = [args.jump, "bench", "human", "--rollouts", str(args.bench_rollouts),
+    cmd = [args.jump, "bench", "human-calibrated", "--rollouts", str(args.bench_rollouts),
            "--generations", str(args.bench_generations), "--samples", "cmaes", "--json",
            "--threads", str(threads or args.processes), *extra]
     if pin is not None:
@@ -312,7 +312,7 @@ def jump_cpu_per_step(args, pin=None):
     process's own CPU time (user + system) over every step it takes (its two runs of each
     generation on one thread; loading included), beside its wall-clock figure; on vCPU `pin`
     alone if given."""
-    cmd = [args.jump, "bench", "human", "--rollouts", str(args.bench_rollouts),
+    cmd = [args.jump, "bench", "human-calibrated", "--rollouts", str(args.bench_rollouts),
            "--generations", str(args.bench_generations), "--samples", "synthetic", "--json",
            "--threads", "1"]
     if pin is not None:
@@ -327,7 +327,7 @@ def jump_cpu_per_step(args, pin=None):
 
 def jump_optimisation(args, out_dir):
     """The paper's experiment: `jump optimize human`, popsize x generations, `processes` threads."""
-    cmd = [args.jump, "optimize", "human", "--population", str(args.popsize),
+    cmd = [args.jump, "optimize", "human-calibrated", "--population", str(args.popsize),
            "--generations", str(args.generations), "--run-generations", str(args.generations),
            "--seed", str(args.seed), "--threads", str(args.processes), "--quiet",
            "--out", out_dir, "--force"]

@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """Write the model variants used by docs/VALIDATION.md (stdlib only).
 
-From models/human.json it writes, into OUT_DIR (default /tmp):
+From models/human-calibrated.json it writes, into OUT_DIR (default /tmp):
 
 * val_human_massless.json  every muscle's `mass` set to 0 (massless strands, row 5);
 * val_human_lightmass.json every muscle's `mass` multiplied by 0.1 (row 5);
@@ -12,7 +12,7 @@ From models/human.json it writes, into OUT_DIR (default /tmp):
                            0.34 m below the upright CoM (checked with tools/models/check_models.py).
 
 Usage: python3 tools/validation/make_variants.py [OUT_DIR [BASE_MODEL]]  (BASE_MODEL defaults to
-models/human.json)
+models/human-calibrated.json)
 """
 
 import json
@@ -31,14 +31,18 @@ ROOT = os.path.normpath(os.path.join(HERE, "..", ".."))
 
 def main():
     out = sys.argv[1] if len(sys.argv) > 1 else "/tmp"
-    base_path = sys.argv[2] if len(sys.argv) > 2 else os.path.join(ROOT, "models", "human.json")
+    base_path = sys.argv[2] if len(sys.argv) > 2 else os.path.join(ROOT, "models", "human-calibrated.json")
     with open(base_path) as f:
         base = json.load(f)
+    # The variants are for single searches from their own start pose: a curriculum (which
+    # `jump optimize` would otherwise run, from poses relative to the squat) is left out.
+    base.pop("curriculum", None)
+    name = os.path.basename(base_path)
 
     m = json.loads(json.dumps(base))
     for mu in m["muscles"]:
         mu["mass"] = 0.0
-    m["source"] = ("human.json with every muscle mass set to 0 (massless strands), for "
+    m["source"] = (name + " with every muscle mass set to 0 (massless strands), for "
                    "docs/VALIDATION.md row 5. " + base["source"])
     with open(os.path.join(out, "val_human_massless.json"), "w") as f:
         json.dump(m, f, indent=1)
@@ -46,7 +50,7 @@ def main():
     m = json.loads(json.dumps(base))
     for mu in m["muscles"]:
         mu["mass"] = round(mu["mass"] * 0.1, 6)
-    m["source"] = ("human.json with every muscle mass x 0.1, for docs/VALIDATION.md row 5. "
+    m["source"] = (name + " with every muscle mass x 0.1, for docs/VALIDATION.md row 5. "
                    + base["source"])
     with open(os.path.join(out, "val_human_lightmass.json"), "w") as f:
         json.dump(m, f, indent=1)
@@ -54,7 +58,7 @@ def main():
     m = json.loads(json.dumps(base))
     for b in m["bodies"]:
         b["angle"] = round(math.radians(SQUAT_ANGLES_DEG[b["name"]]), 6)
-    m["source"] = ("human.json posed in a static squat (ankle 60 deg = 30 deg dorsiflexion, knee "
+    m["source"] = (name + " posed in a static squat (ankle 60 deg = 30 deg dorsiflexion, knee "
                    "95 deg, hip 110 deg flexion, trunk 45 deg from horizontal; CoM over the "
                    "mid-foot, 0.34 m below standing) for the squat-jump comparison of "
                    "docs/VALIDATION.md. " + base["source"])

@@ -2,7 +2,7 @@
 """Plot the engine's moment arms of the human model against literature bands (stdlib only).
 
 Input: the CSV written by
-    cargo run --release -p jump-report --example validate -- moment-arms models/human.json \
+    cargo run --release -p jump-report --example validate -- moment-arms models/human-calibrated.json \
         docs/validation/human_moment_arms.csv
 (columns joint, angle_deg, initial, muscle, moment_arm_m; r = -dL/dq with q = angle(child) -
 angle(parent): ankle q = 90 deg is the neutral foot, larger q is plantarflexion; knee q is flexion;

@@ -195,7 +195,7 @@ pub struct OptimizeFlags {
 /// `jump optimize`.
 #[derive(Debug, Args)]
 pub struct OptimizeArgs {
-    /// Built-in model name (human, human-full, ostrich, fish), or path to a JSON model file or
+    /// Built-in model name (human, human-calibrated, human-full, ostrich, fish), or path to a JSON model file or
     /// an OpenSim .osim file (imported as `jump import` does).
     #[arg(required_unless_present = "resume")]
     pub model: Option<String>,
@@ -217,9 +217,13 @@ pub struct OptimizeArgs {
     /// Search by the model's curriculum of start poses (its "curriculum"): a first search from
     /// one of its "poses", then warm-started searches from poses ever nearer its own, each a
     /// run folder inside --out, the last one's files copied into --out (README, "A curriculum
-    /// of start poses")
+    /// of start poses"). The default for a model that has a curriculum (the built-in human).
     #[arg(long, conflicts_with = "resume")]
     pub curriculum: bool,
+    /// One search from the model's own start pose even where the model has a curriculum
+    /// (which `jump optimize` otherwise runs): the settings flags then apply to that search.
+    #[arg(long, conflicts_with_all = ["resume", "curriculum"])]
+    pub no_curriculum: bool,
 }
 
 /// `jump simulate`.
@@ -391,7 +395,7 @@ pub struct ModelsArgs {
 /// `jump bench`.
 #[derive(Debug, Args)]
 pub struct BenchArgs {
-    /// Models to measure (default: every built-in model: human human-full ostrich fish).
+    /// Models to measure (default: every built-in model: human human-calibrated human-full ostrich fish).
     pub models: Vec<String>,
     /// Rollouts per generation (the paper's population: 40).
     #[arg(long, default_value_t = 40)]

@@ -37,14 +37,10 @@ pub fn run(args: OptimizeArgs) -> Result<Option<StopSignal>> {
         ..Default::default()
     };
     let loaded = builtin::load_with(name, options)?;
-    if args.curriculum {
-        return crate::curriculum_cmd::run(&args, loaded, &stop);
-    }
-    if loaded.model.spec.curriculum.is_some() && !args.flags.quiet && !args.flags.json {
-        errln!(
-            "note: {} has a curriculum of start poses: `--curriculum` searches by it (README, \"A curriculum of start poses\")",
-            loaded.source
-        );
+    // A model with a curriculum runs it unless --no-curriculum says otherwise.
+    let by_default = !args.curriculum && !args.no_curriculum && loaded.model.spec.curriculum.is_some();
+    if args.curriculum || by_default {
+        return crate::curriculum_cmd::run(&args, loaded, &stop, by_default);
     }
     let settings = RunSettings::from_flags(&args.flags, &loaded.model)?;
     let model = Arc::new(loaded.model);

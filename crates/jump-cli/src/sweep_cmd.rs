@@ -60,6 +60,13 @@ pub fn run(args: SweepArgs) -> Result<Option<StopSignal>> {
             .ok_or_else(|| Error::Input("give a MODEL and --set PATH=V1,V2,...".into()))?;
         let (plan, built) = sweep_plan::build(model, &args.set, &args.flags)?;
         sweep_plan::check_slurm(&args.slurm)?;
+        if plan.model.curriculum.is_some() && !matches!(mode, Mode::Quiet | Mode::Json) {
+            errln!(
+                "note: {}: each case is one search from the model's own start pose; its \
+                 curriculum of start poses is not run (`jump optimize` runs it, case by case)",
+                plan.model_source
+            );
+        }
         let stem = format!("{}-sweep", plan.model.name);
         let (dir, same) = sweep_plan::prepare_dir(args.out.as_deref(), args.force, &plan, &stem)?;
         let lock = lock_sweep(&dir)?;

@@ -8,11 +8,11 @@ use common::{read_json, run, run_ok, write_json, TempDir};
 use serde_json::Value;
 use std::path::Path;
 
-/// models/human-rajagopal.json with a tiny curriculum: the first search 16 x 8 (enough to take
+/// models/human.json with a tiny curriculum: the first search 16 x 8 (enough to take
 /// off), stages of 6 x 3, and a max_loss of 10 cm that rejects the first stage at seed 4 (so
 /// the step halving runs too).
 fn tiny_model(dir: &Path) -> std::path::PathBuf {
-    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../models/human-rajagopal.json");
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../models/human.json");
     let mut m = read_json(&root);
     m["curriculum"] = serde_json::json!({
         "pose": "squat", "first_population": 16, "first_generations": 8, "population": 6,
@@ -274,4 +274,107 @@ fn a_curriculum_refuses_what_it_sets_and_a_model_without_one() {
     assert_eq!(record["request"]["seed"].as_u64(), Some(3));
     let first = read_json(&out.join("stage-0-squat").join("run.json"));
     assert_eq!(first["settings"]["cmaes"]["seed"].as_u64(), Some(3));
+}
+
+#[test]
+fn a_model_with_a_curriculum_runs_it_by_default_and_no_curriculum_runs_one_search() {
+    let t = TempDir::new("a_model_with_a_curriculum_runs_it_by_default");
+    let model = tiny_model(t.path());
+    let m = model.display().to_string();
+    // No flag: the curriculum, the same stages and bits as with --curriculum.
+    let (a, b) = (t.join("default"), t.join("flag"));
+    let (ao, bo) = (a.display().to_string(), b.display().to_string());
+    // (Seed 5's tiny curriculum stops at its min_step, exit 2, the same way both times.)
+    let ra_run = run(
+        t.path(),
+        &[
+            "optimize",
+            &m,
+            "--seed",
+            "5",
+            "--threads",
+            "2",
+            "--out",
+            &ao,
+            "--quiet",
+        ],
+    );
+    let rb_run = run(
+        t.path(),
+        &[
+            "optimize",
+            &m,
+            "--curriculum",
+            "--seed",
+            "5",
+            "--out",
+            &bo,
+            "--quiet",
+        ],
+    );
+    assert_eq!(
+        ra_run.code,
+        rb_run.code,
+        "{}\n{}",
+        ra_run.describe(),
+        rb_run.describe()
+    );
+    assert!(
+        ra_run.code == Some(0) || ra_run.stderr.contains("the curriculum stopped"),
+        "{}",
+        ra_run.describe()
+    );
+    let (ra, rb) = (
+        read_json(&a.join("curriculum.json")),
+        read_json(&b.join("curriculum.json")),
+    );
+    assert!(objectives(&ra).len() >= 2, "{ra}");
+    assert_eq!(objectives(&ra), objectives(&rb));
+    // A single search's flag without --no-curriculum: refused, naming the fix.
+    let r = run(t.path(), &["optimize", &m, "--generations", "2"]);
+    assert_eq!(r.code, Some(2), "{}", r.describe());
+    assert!(
+        r.stderr.contains("runs its curriculum of start poses by default")
+            && r.stderr.contains("--generations")
+            && r.stderr.contains("add --no-curriculum"),
+        "{}",
+        r.describe()
+    );
+    let r = run(t.path(), &["optimize", &m, "--objective", "distance"]);
+    assert_eq!(r.code, Some(2), "{}", r.describe());
+    assert!(r.stderr.contains("add --no-curriculum"), "{}", r.describe());
+    // The built-in human is such a model: `jump optimize human` is its curriculum.
+    let r = run(t.path(), &["optimize", "human", "--population", "4"]);
+    assert_eq!(r.code, Some(2), "{}", r.describe());
+    assert!(
+        r.stderr
+            .contains("builtin:human: the model runs its curriculum of start poses by default")
+            && r.stderr.contains("--population"),
+        "{}",
+        r.describe()
+    );
+    // --no-curriculum: one search from the model's own pose, with the flags given.
+    let c = t.join("one");
+    let co = c.display().to_string();
+    run_ok(
+        t.path(),
+        &[
+            "optimize",
+            &m,
+            "--no-curriculum",
+            "--generations",
+            "1",
+            "--population",
+            "4",
+            "--out",
+            &co,
+            "--quiet",
+        ],
+    );
+    assert!(!c.join("curriculum.json").exists());
+    let run_json = read_json(&c.join("run.json"));
+    assert_eq!(run_json["settings"]["cmaes"]["max_generations"].as_u64(), Some(1));
+    assert_eq!(run_json["settings"]["cmaes"]["population"].as_u64(), Some(4));
+    let r = run(t.path(), &["optimize", &m, "--no-curriculum", "--curriculum"]);
+    assert_eq!(r.code, Some(2), "{}", r.describe());
 }

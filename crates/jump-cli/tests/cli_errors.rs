@@ -142,7 +142,7 @@ fn missing_model_file() {
 fn unknown_model_name_lists_the_builtin_models() {
     let t = TempDir::new("unknown_model_name_lists_the_builtin_models");
     let r = run(t.path(), &["optimize", "fsh", "--quiet", "--out", "out"]);
-    assert_usage_error(&r, &["fsh", "human", "human-full", "ostrich", "fish"]);
+    assert_usage_error(&r, &["fsh", "human-calibrated", "human-full", "ostrich", "fish"]);
 }
 
 #[test]

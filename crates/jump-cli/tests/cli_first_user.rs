@@ -132,7 +132,7 @@ fn a_body_that_is_not_a_contact_body_cannot_sink_through_the_floor_unnoticed() {
 #[test]
 fn a_sliding_node_on_a_body_the_strand_does_not_cross_is_refused() {
     let t = TempDir::new("a_sliding_node_on_a_body_the_strand_does_not_cross");
-    let mut human = repo_model("human");
+    let mut human = repo_model("human-calibrated");
     let sol = human["muscles"]
         .as_array_mut()
         .unwrap()
@@ -165,7 +165,7 @@ fn a_sliding_node_on_a_body_the_strand_does_not_cross_is_refused() {
 #[test]
 fn a_muscle_on_one_body_is_warned_about() {
     let t = TempDir::new("a_muscle_on_one_body_is_warned_about");
-    let mut human = repo_model("human");
+    let mut human = repo_model("human-calibrated");
     let ta = human["muscles"]
         .as_array_mut()
         .unwrap()
@@ -504,11 +504,11 @@ fn the_library_defaults_are_the_commands_defaults() {
 #[test]
 fn the_first_trajectory_row_reports_the_initial_forces() {
     let t = TempDir::new("the_first_trajectory_row_reports_the_initial_forces");
-    let human = repo_model("human");
+    let human = repo_model("human-calibrated");
     // Relaxed: the passive force of a stretched fibre. Since the strength calibration (issue
     // 12) the upright human's relaxed soleus is slack (0 N) and its tibialis anterior is
     // stretched (measured 399.5 N in the first two rows).
-    let (m, p) = model_and_params(&t, "human", &human, 0.0);
+    let (m, p) = model_and_params(&t, "human-calibrated", &human, 0.0);
     simulate(&t, &m, &p, "sim");
     let traj = std::fs::read_to_string(t.join("sim/trajectory.csv")).unwrap();
     let sol = column(&traj, "force_TA_n");
@@ -627,7 +627,7 @@ fn restarts_are_marked_on_the_convergence_plot_and_no_negative_zero_is_printed()
         t.path(),
         &[
             "optimize",
-            "human",
+            "human-calibrated",
             "--generations",
             "4",
             "--run-generations",

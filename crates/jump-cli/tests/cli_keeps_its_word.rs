@@ -167,7 +167,7 @@ fn simulate_from_refuses_a_model_a_measure_a_duration_and_landings() {
     optimize_fish(t.path(), &run_dir, &[]);
     let d = run_dir.display().to_string();
     for extra in [
-        &["human"][..],
+        &["human-calibrated"][..],
         &["--measure", "A"][..],
         &["--duration", "0.5"][..],
         &["--landings", "2"][..],
@@ -317,7 +317,7 @@ fn sweep_refuses_a_path_set_twice_an_unknown_muscle_and_a_time_limit_within_the_
 #[test]
 fn help_errors_and_bench_name_every_built_in_model() {
     let t = TempDir::new("help_errors_and_bench_name_every_built_in_model");
-    let builtins = ["human", "human-full", "ostrich", "fish"];
+    let builtins = ["human", "human-calibrated", "human-full", "ostrich", "fish"];
     let r = run_ok(t.path(), &["optimize", "--help"]);
     let r2 = run_ok(t.path(), &["bench", "--help"]);
     let r3 = run(t.path(), &["models", "no/such/model.json"]);

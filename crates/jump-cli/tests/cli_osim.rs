@@ -32,7 +32,13 @@ fn inspect_json_has_one_object_per_muscle_keyed_by_coordinate() {
     let dir = TempDir::new("cli_osim_inspect");
     let r = run_ok(
         dir.path(),
-        &["inspect", "human", "--pose", "knee=1.2,hip=-0.3", "--json"],
+        &[
+            "inspect",
+            "human-calibrated",
+            "--pose",
+            "knee=1.2,hip=-0.3",
+            "--json",
+        ],
     );
     let lines: Vec<Value> = r
         .stdout
@@ -52,7 +58,10 @@ fn inspect_json_has_one_object_per_muscle_keyed_by_coordinate() {
         vas["moment_arms_m"]["knee"].as_f64().unwrap() < -0.03,
         "the vasti extend the knee"
     );
-    let text = run_ok(dir.path(), &["inspect", "human", "--pose", "knee=1.2,hip=-0.3"]);
+    let text = run_ok(
+        dir.path(),
+        &["inspect", "human-calibrated", "--pose", "knee=1.2,hip=-0.3"],
+    );
     assert!(text.stdout.contains("VAS"), "{}", text.describe());
 }
 

@@ -217,7 +217,7 @@ fn trajectory_csv_has_every_column_and_one_row_per_state() {
 #[test]
 fn trajectory_csv_header_for_every_builtin_model() {
     let t = TempDir::new("trajectory_csv_header_for_every_builtin_model");
-    for model in ["human", "human-full", "ostrich", "fish"] {
+    for model in ["human-calibrated", "human-full", "ostrich", "fish"] {
         let out = t.join(model);
         let o = out.display().to_string();
         run_ok(
@@ -487,7 +487,7 @@ fn models_lists_builtin_models_with_their_muscles() {
     let listed: Vec<&str> = paragraphs.iter().map(|p| p.0.as_str()).collect();
     assert_eq!(
         listed,
-        ["human", "human-full", "ostrich", "fish"],
+        ["human", "human-calibrated", "human-full", "ostrich", "fish"],
         "{}",
         r.describe()
     );
@@ -742,7 +742,7 @@ fn a_jump_leads_with_its_flight_and_the_trajectory_has_the_kinetics() {
     let o = out.display().to_string();
     let r = run_ok(
         t.path(),
-        &["simulate", "human", "--params", &fixture, "--out", &o],
+        &["simulate", "human-calibrated", "--params", &fixture, "--out", &o],
     );
     let res = read_json(&out.join("result.json"));
     assert_eq!(res["took_off"], true, "{res}");
@@ -755,7 +755,7 @@ fn a_jump_leads_with_its_flight_and_the_trajectory_has_the_kinetics() {
         r.describe()
     );
     let csv = read_csv(&out.join("trajectory.csv"));
-    let model = repo_model("human");
+    let model = repo_model("human-calibrated");
     let mass: f64 = ["bodies", "muscles"]
         .iter()
         .flat_map(|l| model[l].as_array().unwrap())
@@ -804,7 +804,7 @@ fn a_jump_leads_with_its_flight_and_the_trajectory_has_the_kinetics() {
         t.path(),
         &[
             "simulate",
-            "human",
+            "human-calibrated",
             "--params",
             &params.display().to_string(),
             "--out",

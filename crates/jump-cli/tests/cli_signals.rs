@@ -16,7 +16,7 @@ use std::time::{Duration, Instant};
 fn optimize_args(out: &Path, population: &str, generations: &str) -> Vec<String> {
     [
         "optimize",
-        "human",
+        "human-calibrated",
         "--generations",
         generations,
         "--population",

@@ -110,7 +110,7 @@ impl Drop for Submitted {
 fn sweep_args(out: &Path, extra: &[&str]) -> Vec<String> {
     let mut a: Vec<String> = [
         "sweep",
-        "human",
+        "human-calibrated",
         "--set",
         "muscles.VAS.max_force=5000,7000",
         "--set",

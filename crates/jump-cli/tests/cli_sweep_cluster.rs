@@ -314,7 +314,7 @@ fn a_case_that_fails_at_run_time_is_listed_by_merge_and_runs_once_repaired() {
 fn human_sweep(out: &Path, population: &str) -> Vec<String> {
     let mut a = strings(&[
         "sweep",
-        "human",
+        "human-calibrated",
         "--set",
         "muscles.VAS.max_force=5000,7000",
         "--generations",

@@ -256,12 +256,18 @@ fn symmetric_is_refused_without_a_pair_or_on_a_resume_and_a_sweeps_cases_carry_i
     let t = TempDir::new("cli_symmetric_refused");
     let r = run(
         t.path(),
-        &["optimize", "human", "--symmetric", "--generations", "1"],
+        &[
+            "optimize",
+            "human-calibrated",
+            "--symmetric",
+            "--generations",
+            "1",
+        ],
     );
     assert_eq!(r.code, Some(2), "{}", r.describe());
     assert!(
         r.stderr
-            .contains("--symmetric: model \"human\" has no muscle pair NAME_r + NAME_l")
+            .contains("--symmetric: model \"human-calibrated\" has no muscle pair NAME_r + NAME_l")
             && r.stderr.contains("SOL, GAS")
             && r.stderr.contains("drop --symmetric"),
         "{}",

@@ -1,6 +1,6 @@
 //! Embedding example: load a model file, optimise a few generations, print the best jump.
 //!
-//! `cargo run --release -p jump-opt --example jump -- models/human.json 10 40 2`
+//! `cargo run --release -p jump-opt --example jump -- models/human-calibrated.json 10 40 2`
 //! (model, generations, population, threads)
 
 use jump_opt::cmaes_driver::{CmaesSettings, Optimizer};
@@ -20,7 +20,10 @@ impl Observer for Print {
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let args: Vec<String> = std::env::args().collect();
-    let path = args.get(1).map(String::as_str).unwrap_or("models/human.json");
+    let path = args
+        .get(1)
+        .map(String::as_str)
+        .unwrap_or("models/human-calibrated.json");
     let generations: usize = args.get(2).map(|s| s.parse()).transpose()?.unwrap_or(10);
     let population: usize = args.get(3).map(|s| s.parse()).transpose()?.unwrap_or(40);
     let threads: usize = args.get(4).map(|s| s.parse()).transpose()?.unwrap_or(2);

@@ -42,7 +42,7 @@ use strand_sim::{observe, Model, State};
 /// The contact points of a model's friction body (its foot), in that body's frame.
 ///
 /// ```
-/// let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../../models/human.json");
+/// let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../../models/human-calibrated.json");
 /// let model = strand_sim::Model::from_file(path).unwrap();
 /// let feet = jump_opt::distance::FootPoints::of(&model).unwrap();
 /// let state = model.initial_state();

@@ -90,7 +90,7 @@ fn holds_at_half_the_step(model: &str, node_muscle: Option<&str>) -> [f64; 2] {
 /// rejected (crates/jump-opt/tests/step_check.rs).
 #[test]
 fn the_default_human_optimum_holds_at_half_the_time_step() {
-    holds_at_half_the_step("human", None);
+    holds_at_half_the_step("human-calibrated", None);
 }
 
 #[test]

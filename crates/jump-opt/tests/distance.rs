@@ -246,7 +246,7 @@ fn a_fish_lying_with_its_tail_up_is_not_in_the_air() {
 }
 
 fn human() -> Arc<strand_sim::Model> {
-    Arc::new(strand_sim::Model::from_json_str(include_str!("../../../models/human.json")).unwrap())
+    Arc::new(strand_sim::Model::from_json_str(include_str!("../../../models/human-calibrated.json")).unwrap())
 }
 
 #[test]

@@ -8,7 +8,7 @@ use jump_opt::rollout::{JumpProblem, JumpSettings, RolloutStopReason};
 use std::sync::Arc;
 
 fn human() -> Arc<strand_sim::Model> {
-    Arc::new(strand_sim::Model::from_json_str(include_str!("../../../models/human.json")).unwrap())
+    Arc::new(strand_sim::Model::from_json_str(include_str!("../../../models/human-calibrated.json")).unwrap())
 }
 
 fn problem() -> JumpProblem {

@@ -148,7 +148,11 @@ fn compare(json: &str, params: &[f64], every: u64) -> Agreement {
 
 #[test]
 fn human_jump_fast_path_agrees_with_clarabel() {
-    let a = compare(include_str!("../../../models/human.json"), &HUMAN_PARAMS, 10);
+    let a = compare(
+        include_str!("../../../models/human-calibrated.json"),
+        &HUMAN_PARAMS,
+        10,
+    );
     // Measured: worst 8.5e-7 on this jump (3.5e-7 on the one before row N10).
     assert!(a.worst < 5e-6, "worst {:.2e} at {}", a.worst, a.at);
     assert!(a.with_active_rows > 50 && a.airborne > 20);

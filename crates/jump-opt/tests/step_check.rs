@@ -9,7 +9,10 @@ use std::sync::Arc;
 use strand_sim::Model;
 
 fn human() -> Arc<Model> {
-    let path = format!("{}/../../models/human.json", env!("CARGO_MANIFEST_DIR"));
+    let path = format!(
+        "{}/../../models/human-calibrated.json",
+        env!("CARGO_MANIFEST_DIR")
+    );
     Arc::new(Model::from_file(std::path::Path::new(&path)).unwrap())
 }
 

@@ -10,7 +10,8 @@ use std::sync::Arc;
 /// (each of half the force, on the same path, so the sides overlap in the plane), except GMAX,
 /// which is `GMAX_r` alone (an `_r` without its `_l`: a muscle of its own).
 fn two_legged_human() -> Arc<strand_sim::Model> {
-    let mut v: serde_json::Value = serde_json::from_str(include_str!("../../../models/human.json")).unwrap();
+    let mut v: serde_json::Value =
+        serde_json::from_str(include_str!("../../../models/human-calibrated.json")).unwrap();
     let muscles = v["muscles"].as_array().unwrap().clone();
     let mut split = Vec::new();
     for side in ["_r", "_l"] {
@@ -136,13 +137,16 @@ fn both_muscles_of_a_pair_get_bit_identical_excitations() {
 
 #[test]
 fn a_model_without_a_pair_is_refused() {
-    let human =
-        Arc::new(strand_sim::Model::from_json_str(include_str!("../../../models/human.json")).unwrap());
+    let human = Arc::new(
+        strand_sim::Model::from_json_str(include_str!("../../../models/human-calibrated.json")).unwrap(),
+    );
     let e = JumpProblem::new(human, settings(true)).err().expect("refused");
     let text = e.to_string();
     assert!(matches!(e, JumpError::NoPairs { .. }), "{text}");
     assert!(
-        text.contains("model \"human\"") && text.contains("SOL, GAS") && text.contains("NAME_r and NAME_l"),
+        text.contains("model \"human-calibrated\"")
+            && text.contains("SOL, GAS")
+            && text.contains("NAME_r and NAME_l"),
         "{text}"
     );
 }

@@ -9,7 +9,7 @@ use jump_osim::{export, inspect, parse_pose, CoordinateKind, Error, Tree};
 use std::path::PathBuf;
 use strand_sim::Model;
 
-const BUILTIN: [&str; 4] = ["human", "human-full", "ostrich", "fish"];
+const BUILTIN: [&str; 4] = ["human-calibrated", "human-full", "ostrich", "fish"];
 
 fn builtin(name: &str) -> Model {
     let path = PathBuf::from(env!("CARGO_MANIFEST_DIR"))
@@ -195,7 +195,7 @@ fn hinge_moment_arms_equal_strand_sims_own_at_other_poses() {
 
 #[test]
 fn an_unknown_coordinate_is_refused_with_the_valid_names() {
-    let model = builtin("human");
+    let model = builtin("human-calibrated");
     let tree = Tree::of(&model).unwrap();
     let e = parse_pose(&tree, "knee=0.5,kne=1").unwrap_err();
     assert_eq!(

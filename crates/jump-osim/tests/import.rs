@@ -180,7 +180,7 @@ fn scone_h0914m_paths_equal_opensims() {
 
 #[test]
 fn an_exported_model_reads_back_to_the_same_paths() {
-    for name in ["human", "ostrich", "fish"] {
+    for name in ["human-calibrated", "ostrich", "fish"] {
         let model = builtin(name);
         let xml = export(&model).unwrap().xml;
         let back = Model::from_spec(import_osim(&xml, name).unwrap().spec).unwrap();
@@ -391,7 +391,7 @@ fn exported_muscles_read_back_with_their_parameters_millard_de_groote_and_thelen
         });
     }
     let degroote = Model::from_spec(spec).unwrap();
-    let mut spec = builtin("human").spec.clone();
+    let mut spec = builtin("human-calibrated").spec.clone();
     for (k, m) in spec.muscles.iter_mut().enumerate() {
         m.curves = "thelen2003".into();
         m.fibre_damping = 0.0;
@@ -407,7 +407,7 @@ fn exported_muscles_read_back_with_their_parameters_millard_de_groote_and_thelen
         ("fish-degroote", degroote, "degroote2016"),
         ("human-thelen", thelen, "thelen2003"),
         ("ostrich", builtin("ostrich"), "millard2012"),
-        ("human-rajagopal", builtin("human-rajagopal"), "millard2012"),
+        ("human", builtin("human"), "millard2012"),
     ] {
         let xml = export(&model).unwrap().xml;
         if curves == "degroote2016" {
@@ -433,7 +433,7 @@ fn exported_muscles_read_back_with_their_parameters_millard_de_groote_and_thelen
                     "{what}.{field}: {a} -> {b}"
                 );
             }
-            // The Millard curves' shapes (human-rajagopal's are its source's) come back too.
+            // The Millard curves' shapes (human's are its source's) come back too.
             let shape =
                 |m: &strand_sim::spec::MuscleSpec| m.millard_curves.clone().unwrap_or_default().shape();
             assert_eq!(shape(m0), shape(m1), "{what}: millard_curves");
@@ -526,8 +526,8 @@ fn de_grootes_defaults_are_opensims_and_changed_curves_or_other_muscles_are_refu
 
 #[test]
 fn a_millard_shape_outside_opensims_conditions_is_refused_naming_the_property() {
-    // human-rajagopal's export with one muscle's active curve ending below its optimum.
-    let xml = export(&builtin("human-rajagopal")).unwrap().xml;
+    // human's export with one muscle's active curve ending below its optimum.
+    let xml = export(&builtin("human")).unwrap().xml;
     let bad = xml.replacen(
         "<max_norm_active_fiber_length>1.9</max_norm_active_fiber_length>",
         "<max_norm_active_fiber_length>0.9</max_norm_active_fiber_length>",

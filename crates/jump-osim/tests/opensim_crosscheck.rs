@@ -118,12 +118,12 @@ fn builtin_models_read_back_by_opensim_have_our_paths_and_moment_arms() {
     let dir = TempDir::new("osim_crosscheck_paths");
     let mut table = Vec::new();
     let models = [
-        "human",
+        "human-calibrated",
         "human-full",
         "ostrich",
         "fish",
         "human-h0914",
-        "human-rajagopal",
+        "human",
     ];
     for (k, name) in models.into_iter().enumerate() {
         let model = builtin(name);
@@ -317,7 +317,7 @@ fn isometric_forces_at_full_activation_equal_opensims_with_its_curves() {
     };
     let dir = TempDir::new("osim_crosscheck_forces");
     let mut table = Vec::new();
-    // Every built-in model with each curve family, and models/human-rajagopal.json with its
+    // Every built-in model with each curve family, and models/human.json with its
     // own curves (Millard's of the shapes its source sets per muscle, which the export writes).
     let cases = [
         ("millard2012", 0.0),
@@ -328,15 +328,15 @@ fn isometric_forces_at_full_activation_equal_opensims_with_its_curves() {
     ]
     .into_iter()
     .flat_map(|(c, p)| {
-        ["human", "human-full", "ostrich", "fish"]
+        ["human-calibrated", "human-full", "ostrich", "fish"]
             .into_iter()
             .enumerate()
             .map(move |(k, n)| (c, p, k, n))
     })
-    .chain([("its own shaped millard2012", 0.0, 4, "human-rajagopal")]);
+    .chain([("its own shaped millard2012", 0.0, 4, "human")]);
     for (curves, pennation, k, name) in cases {
         {
-            let model = if name == "human-rajagopal" {
+            let model = if name == "human" {
                 builtin(name)
             } else {
                 with_curves(name, curves, pennation)
@@ -523,17 +523,17 @@ fn paths_follow(name: &str, text: &str, muscles: &[(&str, &str, f64)], tol: [f64
     println!("{rows} rows: largest moment-arm difference {worst_arm:.4} m (tolerance {arm_tol})");
 }
 
-/// The table of models/human-rajagopal.json's source, as OpenSim 4.6 computes it from the
+/// The table of models/human.json's source, as OpenSim 4.6 computes it from the
 /// source's .osim (tools/models/rajagopal2016_reference.py, which says where to fetch it):
 /// the muscle groups' lengths and moment arms, and their members' parameters.
 const RAJAGOPAL_TABLE: &str = "docs/validation/rajagopal2016_paths.csv";
 const RAJAGOPAL_MEMBERS: &str = "docs/validation/rajagopal2016_paths.members.csv";
-/// Moment-arm tolerance of models/human-rajagopal.json against its source's table, m (the
+/// Moment-arm tolerance of models/human.json against its source's table, m (the
 /// fit's largest error over the jumping range is VAS's 12.1 mm at 120 deg of knee flexion,
 /// where the source's patella raises it again; docs/validation/human_rajagopal_paths.csv).
 const RAJAGOPAL_ARM_TOL: f64 = 0.0125;
 
-/// models/human-rajagopal.json's paths against its source's table: every moment arm within
+/// models/human.json's paths against its source's table: every moment arm within
 /// RAJAGOPAL_ARM_TOL, every length the table's plus the constant the tendon takes (its slack
 /// length's excess over the group's force-weighted mean slack length). The table is OpenSim's
 /// (a file in the repository: the source's .osim is not); the export cross-check above holds
@@ -569,10 +569,5 @@ fn human_rajagopal_paths_follow_its_sources_table() {
         .collect();
     assert_eq!(muscles.len(), 8, "{muscles:?}");
     let text = std::fs::read_to_string(repo().join(RAJAGOPAL_TABLE)).unwrap();
-    paths_follow(
-        "human-rajagopal",
-        &text,
-        &muscles,
-        [RAJAGOPAL_ARM_TOL, 0.02, 0.0005],
-    );
+    paths_follow("human", &text, &muscles, [RAJAGOPAL_ARM_TOL, 0.02, 0.0005]);
 }

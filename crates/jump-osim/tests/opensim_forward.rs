@@ -170,7 +170,7 @@ fn welded_models_under_fixed_excitations_move_as_in_opensims_forward_simulation(
         .unwrap()
         .spec;
     for (name, root) in [
-        ("human", "trunk"),
+        ("human-calibrated", "trunk"),
         ("human-full", "pelvis"),
         ("ostrich", "trunk"),
         ("fish", "body"),

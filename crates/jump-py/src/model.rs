@@ -79,7 +79,7 @@ pub fn objective(name: Option<&str>) -> PyResult<Option<Objective>> {
 
 #[pymethods]
 impl Model {
-    /// A built-in model by name: `"human"`, `"human-full"`, `"ostrich"` or `"fish"`.
+    /// A built-in model by name: `"human"`, `"human-calibrated"`, `"human-full"`, `"ostrich"` or `"fish"`.
     /// `starts_airborne`: the model starts in the air on purpose (a drop jump), as
     /// `--starts-airborne`.
     #[staticmethod]

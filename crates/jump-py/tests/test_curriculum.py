@@ -13,8 +13,8 @@ ROOT = pathlib.Path(__file__).resolve().parents[3]
 
 
 def tiny_model(tmp_path) -> pathlib.Path:
-    """models/human-rajagopal.json with a tiny curriculum (every search a few rollouts)."""
-    m = json.loads((ROOT / "models" / "human-rajagopal.json").read_text())
+    """models/human.json with a tiny curriculum (every search a few rollouts)."""
+    m = json.loads((ROOT / "models" / "human.json").read_text())
     m["curriculum"] = {"pose": "squat", "first_population": 16, "first_generations": 8, "population": 4,
                        "generations": 2, "stages": [0.5, 0], "rest": 0.0, "rest_muscles": {"TA": 0.6},
                        "max_loss": 1.0}

@@ -9,7 +9,7 @@ import jump
 
 
 def test_builtin_models_have_their_names_muscles_joints_and_measures():
-    assert jump.BUILTIN_MODELS == ["human", "human-full", "ostrich", "fish"]
+    assert jump.BUILTIN_MODELS == ["human", "human-calibrated", "human-full", "ostrich", "fish"]
     fish = jump.Model.builtin("fish")
     assert fish.name == "fish"
     assert fish.source == "builtin:fish"
@@ -19,7 +19,7 @@ def test_builtin_models_have_their_names_muscles_joints_and_measures():
     assert fish.bodies == ["tail", "body", "head"]
     assert fish.n_dof == 17
     assert fish.timestep == 0.0005
-    human = jump.Model.builtin("human")
+    human = jump.Model.builtin("human-calibrated")
     assert isinstance(human.muscles, list) and len(human.muscles) > 6
     assert all(isinstance(m, str) for m in human.muscles + human.joints + human.measures)
 
@@ -84,7 +84,7 @@ def test_starts_airborne_is_the_flags_override(repo):
 
 
 def test_an_unknown_builtin_name_lists_the_builtin_models():
-    with pytest.raises(jump.ModelError, match="built-in models: human, human-full, ostrich, fish"):
+    with pytest.raises(jump.ModelError, match="built-in models: human, human-calibrated, human-full, ostrich, fish"):
         jump.Model.builtin("dragon")
 
 

@@ -34,7 +34,7 @@ def without_wall_time(result: dict) -> dict:
         ("fish", {**SETTINGS, "objective": "distance", "knots": 4, "initial_mean": 0.25}),
         ("fish", {**SETTINGS, "unbounded": True, "sigma": 0.7}),
         ("fish", {**SETTINGS, "knot_bounds": (-1.0, 2.0), "initial_mean": "relax-then-push"}),
-        ("human", {"generations": 2, "population": 4, "seed": 7, "duration": 0.5}),
+        ("human-calibrated", {"generations": 2, "population": 4, "seed": 7, "duration": 0.5}),
     ],
 )
 def test_the_same_bits_as_jump_optimize(jump_bin, tmp_path, model, settings):

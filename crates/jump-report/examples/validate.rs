@@ -11,7 +11,7 @@
 //! cargo run --release -p jump-report --example validate -- restep RUN_DIR STEP
 //! ```
 //!
-//! `MODEL` defaults to `models/human.json`; `RUN_DIR` is a `jump optimize` run folder (its
+//! `MODEL` defaults to `models/human-calibrated.json`; `RUN_DIR` is a `jump optimize` run folder (its
 //! `run.json` model copy and jump settings, its `result.json` best_params are used), read
 //! through jump-report's typed records ([`jump_report::run_folder::from_run`]).
 
@@ -996,14 +996,14 @@ fn main() -> Res<()> {
     let args: Vec<String> = std::env::args().collect();
     let arg = |i: usize| args.get(i).map(String::as_str);
     match arg(1) {
-        Some("moment-arms") => moment_arms(arg(2).unwrap_or("models/human.json"), arg(3)),
-        Some("torque-angle") => torque_angle(arg(2).unwrap_or("models/human.json"), arg(3)),
-        Some("static") => static_checks(arg(2).unwrap_or("models/human.json")),
+        Some("moment-arms") => moment_arms(arg(2).unwrap_or("models/human-calibrated.json"), arg(3)),
+        Some("torque-angle") => torque_angle(arg(2).unwrap_or("models/human-calibrated.json"), arg(3)),
+        Some("static") => static_checks(arg(2).unwrap_or("models/human-calibrated.json")),
         Some("convergence") => convergence(
             arg(2).ok_or("convergence RUN_DIR [T_MAX]")?,
             arg(3).map(|s| s.parse()).transpose()?,
         ),
-        Some("energy") => energy(arg(2).unwrap_or("models/human.json")),
+        Some("energy") => energy(arg(2).unwrap_or("models/human-calibrated.json")),
         Some("trace") => trace(
             arg(2).ok_or("trace RUN_DIR [FROM_STEP] [TO_STEP]")?,
             arg(3).map(|s| s.parse()).transpose()?.unwrap_or(1),

@@ -10,6 +10,10 @@ use strand_sim::{Model, ModelSpec};
 /// (name, JSON) of every built-in model.
 pub const BUILTIN: &[(&str, &str)] = &[
     ("human", include_str!("../../../models/human.json")),
+    (
+        "human-calibrated",
+        include_str!("../../../models/human-calibrated.json"),
+    ),
     ("human-full", include_str!("../../../models/human-full.json")),
     ("ostrich", include_str!("../../../models/ostrich.json")),
     ("fish", include_str!("../../../models/fish.json")),
@@ -56,7 +60,7 @@ impl LoadOptions {
 /// let fish = jump_report::builtin::load("fish").unwrap();
 /// assert_eq!(fish.source, "builtin:fish");
 /// let e = jump_report::builtin::load("dragon").unwrap_err();
-/// assert!(e.to_string().contains("built-in models: human, human-full, ostrich, fish"));
+/// assert!(e.to_string().contains("built-in models: human, human-calibrated, human-full, ostrich, fish"));
 /// ```
 pub fn load(name_or_path: &str) -> Result<LoadedModel> {
     load_with(name_or_path, LoadOptions::default())

@@ -1,7 +1,7 @@
 //! Step-time benchmarks of strand-sim (criterion).
 //!
 //! `cargo bench -p strand-sim` runs, at h = 0.5 ms:
-//! * `human/step`: one step of `models/human.json` from a mid-motion state (0.2 s under 0.3
+//! * `human/step`: one step of `models/human-calibrated.json` from a mid-motion state (0.2 s under 0.3
 //!   excitation on every muscle, so ground contacts and the friction joint are active); the state
 //!   is cloned before every iteration (outside the timing) so each sample times the same step;
 //! * `human/rollout_1s`: 2000 steps from the initial state under the same excitation;
@@ -29,7 +29,7 @@ use std::hint::black_box;
 use std::time::Duration;
 use strand_sim::{observe, step, KktMethod, Model, ModelSpec, SolverMode, State, Workspace};
 
-const HUMAN_JSON: &str = include_str!("../../../models/human.json");
+const HUMAN_JSON: &str = include_str!("../../../models/human-calibrated.json");
 const OSTRICH_JSON: &str = include_str!("../../../models/ostrich.json");
 const FISH_JSON: &str = include_str!("../../../models/fish.json");
 /// Excitation on every muscle, all benchmarks.
@@ -80,7 +80,7 @@ fn bench_step(b: &mut criterion::Bencher<'_>, model: &Model, state: &State, ws: 
 }
 
 fn human(c: &mut Criterion) {
-    builtin(c, "human", HUMAN_JSON, true);
+    builtin(c, "human-calibrated", HUMAN_JSON, true);
 }
 
 fn ostrich(c: &mut Criterion) {

@@ -1,6 +1,6 @@
 //! Load a model file and step it for a while under a constant excitation, printing a summary.
 //!
-//! `cargo run --release -p strand-sim --example run_model -- models/human.json 1.0 0.0 [range|sparse]`
+//! `cargo run --release -p strand-sim --example run_model -- models/human-calibrated.json 1.0 0.0 [range|sparse]`
 //!
 //! The optional fourth argument chooses the KKT method (default: the model's,
 //! `KktMethod::for_dofs`).
@@ -9,7 +9,10 @@ use strand_sim::{observe, KktMethod, Model, Simulator};
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let args: Vec<String> = std::env::args().collect();
-    let path = args.get(1).map(String::as_str).unwrap_or("models/human.json");
+    let path = args
+        .get(1)
+        .map(String::as_str)
+        .unwrap_or("models/human-calibrated.json");
     let duration: f64 = args.get(2).map(|s| s.parse()).transpose()?.unwrap_or(1.0);
     let level: f64 = args.get(3).map(|s| s.parse()).transpose()?.unwrap_or(0.0);
     let model = Arc::new(Model::from_file(path)?);

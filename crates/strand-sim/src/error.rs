@@ -43,7 +43,7 @@ fn io_fix(e: &std::io::Error) -> &'static str {
     match e.kind() {
         std::io::ErrorKind::InvalidData => "a model file is UTF-8 JSON text: is this a model file?",
         std::io::ErrorKind::PermissionDenied => "check the file's permissions",
-        _ => "check the path, or use a built-in model name (human, human-full, ostrich, fish)",
+        _ => "check the path, or use a built-in model name (human, human-calibrated, human-full, ostrich, fish)",
     }
 }
 

@@ -175,7 +175,7 @@ impl ModelSpec {
     /// ```
     /// use strand_sim::Model;
     /// let mut spec = Model::from_json_str(&std::fs::read_to_string(
-    ///     concat!(env!("CARGO_MANIFEST_DIR"), "/../../models/human-rajagopal.json")).unwrap())
+    ///     concat!(env!("CARGO_MANIFEST_DIR"), "/../../models/human.json")).unwrap())
     ///     .unwrap().spec;
     /// let squat = spec.posed("squat", 1.0).unwrap();
     /// assert!((squat.bodies[1].angle - spec.poses["squat"]["shank"]).abs() < 1e-15);

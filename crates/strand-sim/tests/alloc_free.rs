@@ -67,7 +67,8 @@ fn excitation(t: f64, u: &mut [f64]) {
 
 #[test]
 fn human_steps_do_not_allocate() {
-    let model = Model::from_json_str(include_str!("../../../models/human.json")).expect("models/human.json");
+    let model = Model::from_json_str(include_str!("../../../models/human-calibrated.json"))
+        .expect("models/human-calibrated.json");
     let released = steps_do_not_allocate(&model, excitation);
     // The window covers the projection's active-set step (20 releases when written).
     assert!(released > 0, "no projection released a row in the counted window");
@@ -148,7 +149,8 @@ fn steps_do_not_allocate(model: &Model, excitation: impl Fn(f64, &mut [f64])) ->
 /// back at the defaults), pennated for De Groote's.
 fn human_with(curves: strand_sim::curves::Curves, pennation: f64) -> Model {
     let mut spec: strand_sim::ModelSpec =
-        serde_json::from_str(include_str!("../../../models/human.json")).expect("models/human.json");
+        serde_json::from_str(include_str!("../../../models/human-calibrated.json"))
+            .expect("models/human-calibrated.json");
     let d = strand_sim::MuscleParams::default();
     for m in &mut spec.muscles {
         m.curves = curves.name().to_string();

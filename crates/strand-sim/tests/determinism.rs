@@ -59,7 +59,8 @@ fn failed_step_leaves_state_untouched() {
 /// same state give.
 #[test]
 fn a_shared_workspace_and_an_edited_state_step_as_with_a_fresh_workspace() {
-    let model = strand_sim::Model::from_json_str(include_str!("../../../models/human.json")).unwrap();
+    let model =
+        strand_sim::Model::from_json_str(include_str!("../../../models/human-calibrated.json")).unwrap();
     let nm = model.muscles.len();
     let bits = |s: &State| s.q.iter().chain(&s.v).map(|x| x.to_bits()).collect::<Vec<_>>();
     // Two states, one a few steps ahead of the other, stepped in turn on one workspace.
@@ -122,7 +123,8 @@ fn a_shared_workspace_and_an_edited_state_step_as_with_a_fresh_workspace() {
 #[test]
 fn frame_observables_are_the_free_functions_bit_for_bit() {
     use strand_sim::observe;
-    let model = strand_sim::Model::from_json_str(include_str!("../../../models/human.json")).unwrap();
+    let model =
+        strand_sim::Model::from_json_str(include_str!("../../../models/human-calibrated.json")).unwrap();
     let nm = model.muscles.len();
     let mut s = model.initial_state();
     let mut ws = Workspace::new(&model);

@@ -6,7 +6,8 @@ use std::sync::Arc;
 use strand_sim::{observe, Model, Simulator};
 
 fn human() -> Model {
-    Model::from_json_str(include_str!("../../../models/human.json")).expect("models/human.json")
+    Model::from_json_str(include_str!("../../../models/human-calibrated.json"))
+        .expect("models/human-calibrated.json")
 }
 
 fn human_full() -> Model {

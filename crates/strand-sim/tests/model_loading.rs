@@ -152,7 +152,7 @@ fn a_muscle_whose_fibre_equilibrium_overflows_is_refused_by_name() {
     // field check passed) gave a compliant fibre an infinite equilibrium length, and the
     // model started non-finite.
     let mut spec: serde_json::Value =
-        serde_json::from_str(include_str!("../../../models/human.json")).unwrap();
+        serde_json::from_str(include_str!("../../../models/human-calibrated.json")).unwrap();
     spec["muscles"][2]["optimal_length"] = serde_json::json!(1e-320);
     let name = spec["muscles"][2]["name"].as_str().unwrap().to_string();
     let err = strand_sim::Model::from_json_str(&spec.to_string())

@@ -12,7 +12,7 @@ use serde_json::Value;
 use strand_sim::{step, Model, ModelError, Workspace};
 
 const MODELS: &[&str] = &[
-    include_str!("../../../models/human.json"),
+    include_str!("../../../models/human-calibrated.json"),
     include_str!("../../../models/ostrich.json"),
     include_str!("../../../models/fish.json"),
     // A translating knee, a moving node and conditional nodes.

@@ -103,7 +103,8 @@ fn the_sparse_factorisation_steps_the_test_leg_as_the_range_space_solve_does() {
 
 #[test]
 fn the_sparse_factorisation_steps_the_human_as_the_range_space_solve_does() {
-    let model = Model::from_json_str(include_str!("../../../models/human.json")).expect("human");
+    let model = Model::from_json_str(include_str!("../../../models/human-calibrated.json"))
+        .expect("human-calibrated");
     let states = states(&model, 3, 1500);
     let (compared, with_rows, worst) = one_step_agreement(&model, &states);
     eprintln!(
@@ -164,7 +165,7 @@ fn a_sixteen_segment_fish_moves_the_same_under_both_methods() {
 #[test]
 fn the_built_in_models_keep_the_range_space_solve_and_large_models_get_the_sparse_one() {
     for json in [
-        include_str!("../../../models/human.json"),
+        include_str!("../../../models/human-calibrated.json"),
         include_str!("../../../models/human-full.json"),
         include_str!("../../../models/ostrich.json"),
         include_str!("../../../models/fish.json"),

@@ -8,7 +8,7 @@ import numpy.typing as npt
 
 __version__: str
 BUILTIN_MODELS: List[str]
-"""The names `Model.builtin` takes: human, human-full, ostrich, fish."""
+"""The names `Model.builtin` takes: human, human-calibrated, human-full, ostrich, fish."""
 
 PathLike = Union[str, "os.PathLike[str]"]
 ArrayLike = npt.ArrayLike

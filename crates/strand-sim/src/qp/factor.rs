@@ -134,7 +134,7 @@ mod tests {
     fn hessian_stays_in_its_envelope_and_the_factor_is_the_dense_one() {
         let models = [
             Model::from_json_str(NODE_KINDS).expect("node kinds model"),
-            Model::from_json_str(include_str!("../../../../models/human.json")).expect("human"),
+            Model::from_json_str(include_str!("../../../../models/human-calibrated.json")).expect("human"),
             Model::from_json_str(include_str!("../../../../models/ostrich.json")).expect("ostrich"),
             Model::from_json_str(include_str!("../../../../models/fish.json")).expect("fish"),
         ];

@@ -503,14 +503,8 @@ pub fn muscle_generalized_force(model: &Model, state: &State, ws: &mut Workspace
                     m.first_node + k + 1
                 };
                 let (ja, jb) = (&ws.node_jac[m.first_node + k], &ws.node_jac[end]);
-                crate::step::forces::sliding_elastic_force(
-                    &m.params,
-                    s,
-                    state_fibre(state, mi),
-                    ja,
-                    jb,
-                    &mut q,
-                );
+                let e = m.params.elastic_energy_density(s.strain, state_fibre(state, mi));
+                crate::step::forces::sliding_elastic_force(e, ja, jb, &mut q);
             }
         }
     }

@@ -42,6 +42,12 @@ pub(crate) struct Segment {
     pub d_strain: f64,
     /// d tension / d strain rate, N s.
     pub d_strain_rate: f64,
+    /// The elastic energy density W(eps) of a segment whose length ds varies (a sliding node,
+    /// a varying path), N: the step's first assembly computes it, a re-linearisation reuses it.
+    pub energy_density: f64,
+    /// The last re-linearisation moved this (rigid-tendon) segment's `rate_lin`: the next
+    /// assembly computes its tension again; every other segment's stands.
+    pub rate_moved: bool,
     /// Strain-rate row g = d eps / dq (so eps_dot = g . v).
     pub g: SparseRow,
     /// Off the path: its start node is a conditional node off the path, so the segment before

@@ -24,12 +24,38 @@ use crate::qp::KktMethod;
 use crate::state::State;
 use crate::workspace::Workspace;
 
+/// Which assembly of a step: the first, or again after a re-linearisation
+/// ([`needs_relinearization`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(crate) enum Pass {
+    /// Everything from the state: activations, fibre lengths, M, f, H, c.
+    First,
+    /// Only what the strain rates of re-linearisation move is computed again: the rigid-tendon
+    /// tensions and H, f and c that sum them. The activations, fibre lengths, M, the compliant
+    /// tendons' tensions and the sliding segments' energies are the first pass's (the same
+    /// inputs give them), and every sum runs in the first pass's order: the same bits as an
+    /// assembly from scratch, for less work.
+    Relinearized,
+}
+
 /// Compute activations, M, f, H and c for a step of length `h` from `state` with `excitation`.
 #[inline(never)]
 pub(crate) fn assemble(model: &Model, state: &State, excitation: &[f64], h: f64, ws: &mut Workspace) {
+    assemble_pass(model, state, excitation, h, ws, Pass::First);
+}
+
+/// [`assemble`] again after the velocity solve moved some rigid-tendon segment's `rate_lin`
+/// (the step's activations, fibre lengths and M are already in `ws`).
+#[inline(never)]
+pub(crate) fn reassemble(model: &Model, state: &State, excitation: &[f64], h: f64, ws: &mut Workspace) {
+    assemble_pass(model, state, excitation, h, ws, Pass::Relinearized);
+}
+
+fn assemble_pass(model: &Model, state: &State, excitation: &[f64], h: f64, ws: &mut Workspace, pass: Pass) {
     let n = ws.n;
+    let first = pass == Pass::First;
     // Activations for this step (semi-implicit: the new activation drives the step).
-    for (i, m) in model.muscles.iter().enumerate() {
+    for (i, m) in model.muscles.iter().enumerate().filter(|_| first) {
         let u = excitation[i];
         let u = if u.is_finite() { u.clamp(0.0, 1.0) } else { 0.0 };
         ws.act_new[i] = if m.activation_dynamics {
@@ -61,16 +87,22 @@ pub(crate) fn assemble(model: &Model, state: &State, excitation: &[f64], h: f64,
     if sparse {
         for i in 0..n {
             for &c in model.layout.mass_row_cols(i) {
-                ws.mass[i * n + c] = 0.0;
+                if first {
+                    ws.mass[i * n + c] = 0.0;
+                }
                 ws.hess[i * n + c] = 0.0;
             }
         }
     } else {
-        ws.mass.fill(0.0);
+        if first {
+            ws.mass.fill(0.0);
+        }
         ws.hess.fill(0.0);
     }
-    for (i, &d) in model.layout.base_mass_diag.iter().enumerate() {
-        ws.mass[i * n + i] = d;
+    if first {
+        for (i, &d) in model.layout.base_mass_diag.iter().enumerate() {
+            ws.mass[i * n + i] = d;
+        }
     }
     ws.force.copy_from_slice(&model.layout.base_force);
     // Strands: inertia, gravity on the strand material, tensions.
@@ -87,7 +119,7 @@ pub(crate) fn assemble(model: &Model, state: &State, excitation: &[f64], h: f64,
                 let xp = [s.dx[0] / s.ds, s.dx[1] / s.ds];
                 let sides = [side(&ws.node_jac[na], xp), side(&ws.node_jac[nb], xp)];
                 let w = mu * s.ds / 6.0;
-                for (sa, ea) in sides.iter().enumerate() {
+                for (sa, ea) in sides.iter().enumerate().filter(|_| first) {
                     for (sb, eb) in sides.iter().enumerate() {
                         let wab = if sa == sb { 2.0 * w } else { w };
                         add_block(&mut ws.mass, n, wab, ea, eb);
@@ -116,9 +148,19 @@ pub(crate) fn assemble(model: &Model, state: &State, excitation: &[f64], h: f64,
                 s.d_strain_rate = 0.0;
                 continue;
             }
-            let t = m
-                .params
-                .segment_tension(s.strain, s.rate_lin, a, ws.fibre_new[mi]);
+            // A compliant tendon's tension depends on the strain and the fibre alone, not on
+            // the strain rate that a re-linearisation moves; a rigid tendon's only on the
+            // `rate_lin` that it moved.
+            let t = if first || (s.rate_moved && !m.params.compliant_tendon()) {
+                m.params
+                    .segment_tension(s.strain, s.rate_lin, a, ws.fibre_new[mi])
+            } else {
+                crate::muscle_law::Tension {
+                    force: s.tension,
+                    d_strain: s.d_strain,
+                    d_strain_rate: s.d_strain_rate,
+                }
+            };
             s.tension = t.force;
             s.d_strain = t.d_strain;
             s.d_strain_rate = t.d_strain_rate;
@@ -129,7 +171,10 @@ pub(crate) fn assemble(model: &Model, state: &State, excitation: &[f64], h: f64,
                 // On a varying path the segment ends at the next node on the path.
                 let nb = if m.varying_path { s.end } else { nb };
                 let (ja, jb) = (&ws.node_jac[na], &ws.node_jac[nb]);
-                sliding_elastic_force(&m.params, s, ws.fibre_new[mi], ja, jb, &mut ws.force);
+                if first {
+                    s.energy_density = m.params.elastic_energy_density(s.strain, ws.fibre_new[mi]);
+                }
+                sliding_elastic_force(s.energy_density, ja, jb, &mut ws.force);
             }
             if implicit {
                 let d = s.ds * t.d_strain_rate.max(0.0);
@@ -219,15 +264,14 @@ pub(crate) fn pattern_row_dot(model: &Model, mass: &[f64], i: usize, v: &[f64]) 
 /// `-W(eps) d(ds)/dq` (`+W` on the start node's coordinate, `-W` on the end node's), the
 /// gradient of `ds W(eps)` through ds at fixed strain. With `-ds W'(eps) g` (part of
 /// `-T ds g`) it makes the elastic force the exact gradient of the strand's energy.
+/// `e` is the segment's elastic energy density W(eps)
+/// (`MuscleParams::elastic_energy_density` of its strain and fibre length).
 pub(crate) fn sliding_elastic_force(
-    params: &crate::muscle_law::MuscleParams,
-    seg: &crate::workspace::Segment,
-    fibre: f64,
+    e: f64,
     ja: &crate::workspace::NodeJac,
     jb: &crate::workspace::NodeJac,
     force: &mut [f64],
 ) {
-    let e = params.elastic_energy_density(seg.strain, fibre);
     if let Some(c) = jb.s_col {
         force[c] -= e;
     }
@@ -420,7 +464,8 @@ pub(crate) fn needs_relinearization(model: &Model, ws: &mut Workspace, iteration
             let rate = s.g.dot(&ws.v_new);
             let linear = s.tension + s.d_strain_rate.max(0.0) * (rate - s.rate_lin);
             let exact = m.params.tension(s.strain, rate, a).force;
-            if (exact - linear).abs() > limit {
+            s.rate_moved = (exact - linear).abs() > limit;
+            if s.rate_moved {
                 s.rate_lin += relax * (rate - s.rate_lin);
                 again = true;
             }

@@ -118,7 +118,7 @@ fn sub_step(
     while solved.is_ok() && again < MAX_RELINEARIZATIONS && forces::needs_relinearization(model, ws, again) {
         again += 1;
         ws.stats.relinearizations += 1;
-        forces::assemble(model, state, excitation, h, ws);
+        forces::reassemble(model, state, excitation, h, ws);
         solved = solve::velocity(model, state, ws, &mut active);
     }
     let outcome = match solved {

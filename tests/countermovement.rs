@@ -87,3 +87,61 @@ fn the_committed_countermovement_jumps_from_upright_as_people_do() {
         r.height_m
     );
 }
+
+/// The human is a standing jump (its `standing`): seed 1's optimum of `jump optimize human`
+/// before the rule (tests/fixtures/human_prehop_cmj_params.json) pulled the feet off the
+/// ground for 0.17 s while the body sank, and then pushed off; that is now a fall, the
+/// rollout stopped when the feet had been off for 20 ms. Without the rule the same knots fly
+/// 0.331 m.
+#[test]
+fn feet_pulled_off_the_ground_before_the_takeoff_are_a_fall_for_a_standing_jump() {
+    let spec = strand_sim::Model::from_file(builtin_model_path("human"))
+        .expect("the model")
+        .spec
+        .clone();
+    assert!(spec.standing, "the built-in human is a standing jump");
+    let settings = JumpSettings {
+        measure: Some("head".into()),
+        knots: 9,
+        duration: 1.2,
+        ..JumpSettings::default()
+    };
+    let path = repo_root().join("tests/fixtures/human_prehop_cmj_params.json");
+    let rollout = |standing: bool| {
+        let mut s = spec.clone();
+        s.standing = standing;
+        let model = Arc::new(strand_sim::Model::from_spec(s).expect("the model"));
+        let by_muscle = jump_report::params_file::read_params(&path, &model).expect("the knots");
+        let params: Vec<f64> = model
+            .muscles
+            .iter()
+            .flat_map(|m| by_muscle[&m.name].clone())
+            .collect();
+        let problem = JumpProblem::new(model, settings.clone()).expect("a problem");
+        Trajectory::record(&problem, &params).expect("a rollout")
+    };
+    let free = rollout(false);
+    let flight = free.report.flight_height_m.expect("it takes off");
+    assert!((flight - 0.331).abs() < 1e-3, "flight {flight} m");
+    let off = free
+        .phases
+        .iter()
+        .filter(|p| **p == jump_opt::phase::Phase::Falling)
+        .count() as f64
+        * spec.timestep;
+    assert!(
+        (0.15..0.20).contains(&off),
+        "{off} s off the ground before the takeoff"
+    );
+    let standing = rollout(true);
+    let r = &standing.report;
+    assert_eq!(
+        r.stop_reason,
+        jump_opt::outcome::RolloutStopReason::Fallen,
+        "{r:?}"
+    );
+    assert!(!r.took_off);
+    // Stopped 20 ms after the feet left (at about 0.106 s), long before the push.
+    let end = standing.states.last().expect("states").time;
+    assert!((0.12..0.14).contains(&end), "stopped at {end} s");
+}

@@ -114,7 +114,8 @@ ANNOTATIONS["human-calibrated"] = ANNOTATIONS["human"]
 # --------------------------------------------------------------------------------------------
 FIELDS = {
     "model": ({"name", "bodies"}, {"source", "gravity", "timestep", "joints", "ground",
-                                   "muscles", "measures", "solver", "poses", "curriculum"}),
+                                   "muscles", "measures", "solver", "starts_airborne",
+                                   "standing", "poses", "curriculum"}),
     "curriculum": ({"pose"}, {"first_knots", "first_duration", "first_initial_mean",
                               "first_population", "first_generations", "delay", "rest",
                               "rest_muscles", "knots", "duration", "stages", "population",

@@ -1,5 +1,6 @@
 #!/usr/bin/env python3
-"""Writes models/human-calibrated.json (Rajagopal 2016's muscles), models/human-calibrated.json, models/ostrich.json and models/fish.json (and the other humans) (stdlib only).
+"""Writes models/human.json (Rajagopal 2016's muscles), models/human-calibrated.json, models/ostrich.json,
+models/fish.json and the other humans (stdlib only).
 
 The model files are the product; this script is how they were made, so that attachment points
 can be retuned and the files regenerated. Every tendon slack length is fitted to this simplified
@@ -977,15 +978,16 @@ def squat_pose():
 def human_rajagopal():
     """The human of Rajagopal 2016's leg muscles, finished (finish_raj16, then the strands'
     mass taken out of the segments), with the static squat as its pose "squat" (the squat
-    jump's start: the first search of `jump optimize models/human-calibrated.json
-    --curriculum`) and its curriculum."""
+    jump's start: the first search of `jump optimize human`, its curriculum) and its curriculum,
+    a standing jump (its feet stay on the ground until the takeoff)."""
     spec = mass_once(finish_raj16(raj16_spec()))
+    spec["standing"] = True
     spec["poses"] = {"squat": squat_pose()}
     spec["curriculum"] = RAJ16_CURRICULUM
     return spec
 
 
-# `jump optimize models/human-calibrated.json --curriculum` (README, "A curriculum of start
+# `jump optimize human` (its curriculum; README, "A curriculum of start
 # poses"; docs/VALIDATION.md, "The curriculum in the binary"): from the squat jump (the first
 # search) to the countermovement jump from upright. Before the delay the dorsiflexors, the hip
 # flexors and RF pull the body down with every other muscle relaxed, the start every

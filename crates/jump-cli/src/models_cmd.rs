@@ -69,9 +69,12 @@ pub fn run(models: &[String]) -> Result<()> {
             let poses: Vec<&str> = m.spec.poses.keys().map(|k| k.as_str()).collect();
             outln!("  poses:    {}", poses.join(", "))?;
         }
+        if m.spec.standing {
+            outln!("  standing: its feet stay on the ground until the takeoff (a lift-off while sinking is a fall)")?;
+        }
         if let Some(c) = &m.spec.curriculum {
             outln!(
-                "  curriculum: from the pose \"{}\" through {} stages (jump optimize --curriculum)",
+                "  curriculum: from the pose \"{}\" through {} stages (jump optimize runs it; --no-curriculum: one search)",
                 c.pose,
                 c.stages.len()
             )?;

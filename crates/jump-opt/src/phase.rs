@@ -11,7 +11,9 @@
 //! ground with the centre of mass not moving up (a topple whose feet lift as it tips, a
 //! collapse) is not a takeoff: it is `falling`, which goes back to `stance` if the model
 //! touches the ground on a body allowed to (the feet), and is scored as a fall if the rollout
-//! ends in it.
+//! ends in it. A standing jump ([`PhaseMachine::standing`], the model's `standing`) keeps its
+//! feet down until the takeoff: `falling` for [`MIN_FLIGHT_S`] before it stops the rollout as a
+//! fall.
 //!
 //! "Touches the ground" means any body that started on it: the feet (the friction body) or,
 //! for a model lying on the ground (the fish), any other body that started there. A fish that
@@ -324,6 +326,10 @@ pub struct PhaseMachine {
     apex_time: Option<f64>,
     /// SCONE's jump measure, which then decides the stops.
     measure: Option<JumpMeasure>,
+    /// A standing jump ([`PhaseMachine::standing`]): falling before the takeoff stops it.
+    standing: bool,
+    /// When the current `falling` phase began.
+    falling_since: Option<f64>,
 }
 
 impl PhaseMachine {
@@ -341,7 +347,34 @@ impl PhaseMachine {
             takeoff: None,
             apex_time: None,
             measure: None,
+            standing: false,
+            falling_since: None,
         }
+    }
+
+    /// The same machine for a standing jump (the model's `standing`): off the ground without a
+    /// takeoff for [`MIN_FLIGHT_S`] or longer, before the first takeoff, is a fall, which
+    /// stops the rollout (`Fallen`). The feet must stay down until they push off.
+    ///
+    /// ```
+    /// use jump_opt::phase::{Observation, PhaseMachine};
+    /// use jump_opt::outcome::RolloutStopReason;
+    /// let mut pm = PhaseMachine::new(true, 0.001, 1).standing();
+    /// let mut o = Observation {
+    ///     time: 0.0, measure_y: 1.8, com_y: 1.0, com_vx: 0.0, com_vy: -0.5, on_ground: true, fallen: false,
+    /// };
+    /// pm.update(&o);
+    /// o.on_ground = false; // the feet pulled up while the body sinks
+    /// let mut stop = None;
+    /// for k in 1..=30 {
+    ///     o.time = k as f64 * 0.001;
+    ///     stop = stop.or(pm.update(&o).stop);
+    /// }
+    /// assert_eq!(stop, Some(RolloutStopReason::Fallen));
+    /// ```
+    pub fn standing(mut self) -> Self {
+        self.standing = true;
+        self
     }
 
     /// The same machine with SCONE's jump measure, which then decides when the rollout stops
@@ -438,9 +471,17 @@ impl PhaseMachine {
                 }
             }
         };
+        self.falling_since = match self.phase {
+            Phase::Falling => self.falling_since.or(Some(o.time)),
+            _ => None,
+        };
         if let Some(m) = self.measure.as_mut() {
             stop = m.update(o).map(RolloutStopReason::Measure);
         } else {
+            let dropped = self.falling_since.is_some_and(|t0| o.time - t0 >= MIN_FLIGHT_S);
+            if self.standing && self.takeoff.is_none() && dropped {
+                stop = Some(RolloutStopReason::Fallen);
+            }
             if self.phase == Phase::Landing && self.touchdowns >= self.landings {
                 stop = Some(RolloutStopReason::Landing);
             }
@@ -583,6 +624,60 @@ mod tests {
                 Phase::Landing
             ]
         );
+    }
+
+    /// A standing jump (the model's `standing`): feet pulled off the ground while the body
+    /// sinks, before any takeoff, stop the rollout as a fall once they have been off for
+    /// MIN_FLIGHT_S; a shorter lift-off (a scuff) goes back to stance; after a real takeoff
+    /// (several landings allowed) falling is judged as without the rule; and without it the
+    /// same drop goes on.
+    #[test]
+    fn a_standing_jump_that_lifts_its_feet_while_sinking_is_a_fall() {
+        let drop = |standing: bool, steps: usize| {
+            let mut d = Driver::new(1);
+            if standing {
+                d.pm = d.pm.standing();
+            }
+            d.step(true, 1.0, 0.9, -0.5);
+            let mut stop = None;
+            for k in 0..steps {
+                let tr = d.step(false, 1.0 - 1e-3 * k as f64, 0.9 - 1e-3 * k as f64, -1.0);
+                if let Some(why) = tr.stop {
+                    stop = Some((k, why));
+                    break;
+                }
+            }
+            (d, stop)
+        };
+        // Off for MIN_FLIGHT_S = 40 steps of H: the 41st off-ground step (k = 40) stops it.
+        let (_, stop) = drop(true, 200);
+        assert_eq!(stop, Some((40, RolloutStopReason::Fallen)));
+        let (_, stop) = drop(false, 200);
+        assert_eq!(stop, None);
+        // A scuff: 20 steps off, then the feet are down again: stance, no stop, and the rule
+        // starts afresh at the next lift-off.
+        let (mut d, stop) = drop(true, 20);
+        assert_eq!(stop, None);
+        assert_eq!(d.step(true, 0.98, 0.88, -0.5).phase, Phase::Stance);
+        for k in 0..40 {
+            assert_eq!(d.step(false, 0.9, 0.8, -0.5).stop, None, "step {k}");
+        }
+        assert_eq!(
+            d.step(false, 0.9, 0.8, -0.5).stop,
+            Some(RolloutStopReason::Fallen)
+        );
+        // After a real takeoff and its landing (3 landings allowed), a lift-off while sinking
+        // is falling as without the rule.
+        let mut d = Driver::new(3);
+        d.pm = d.pm.standing();
+        d.step(true, 1.0, 0.9, 0.0);
+        let t_off = d.t;
+        let landed = d.fly(1000, t_off, 0.9, 1.5);
+        assert_eq!(landed.phase, Phase::Landing);
+        for k in 0..100 {
+            assert_eq!(d.step(false, 0.95, 0.85, -0.5).stop, None, "step {k}");
+        }
+        assert_eq!(d.pm.phase(), Phase::Falling);
     }
 
     /// The README's hopper, toppling: its foot lifts as it tips, the centre of mass moving

@@ -648,6 +648,8 @@ impl JumpProblem {
         let mut machine = PhaseMachine::new(on_ground, model.timestep, self.settings.landings);
         if self.settings.objective == Objective::PeakCom {
             machine = machine.with_jump_measure(JumpMeasure::scone(self.initial_com_y));
+        } else if model.spec.standing {
+            machine = machine.standing();
         }
         let tally = Tally {
             height: observe::measure_position(model, &state, self.measure)[1],

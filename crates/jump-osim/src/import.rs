@@ -464,6 +464,7 @@ pub fn import_osim(text: &str, origin: &str) -> Result<Import, Error> {
         solver: SolverSpec::default(),
         // Placed on the ground below (`stand_on_ground`).
         starts_airborne: false,
+        standing: false,
         poses: Default::default(),
         curriculum: None,
     };

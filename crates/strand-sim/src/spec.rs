@@ -43,6 +43,13 @@ pub struct ModelSpec {
     /// it is refused (usually a root position in the wrong units or a forgotten foot offset).
     #[serde(default, skip_serializing_if = "std::ops::Not::not")]
     pub starts_airborne: bool,
+    /// The model jumps from standing: its feet stay on the ground until the takeoff. Leaving
+    /// the ground with the centre of mass not moving up before the takeoff (a drop that
+    /// folds the legs up) for longer than a scuff is then a fall: the rollout stops there and
+    /// is scored as one. Default false (off the ground while sinking is `falling` and goes
+    /// back to stance when the feet touch down). Read by the optimiser, not by the physics.
+    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+    pub standing: bool,
     /// Named poses: each a map from body name to that body's world angle (rad) in the pose;
     /// a body not listed keeps its own `angle`. [`ModelSpec::posed`] starts the model from one
     /// (or part of the way to it), e.g. the static squat a curriculum's first search starts

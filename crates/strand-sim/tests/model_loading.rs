@@ -451,3 +451,19 @@ fn poses_and_curricula_are_checked() {
     let e = err(&cur(r#"{"pose": "squat", "stagez": [0]}"#));
     assert!(e.contains("stagez"), "{e}");
 }
+
+#[test]
+fn standing_needs_a_ground_it_stands_on() {
+    let with = |extra: &str| GOOD.replacen("\"measures\"", &format!("{extra}, \"measures\""), 1);
+    let m = Model::from_json_str(&with(r#""standing": true"#)).unwrap();
+    assert!(m.spec.standing);
+    assert!(
+        !Model::from_json_str(GOOD).unwrap().spec.standing,
+        "off by default"
+    );
+    let e = err(&with(r#""standing": true, "starts_airborne": true"#));
+    assert!(
+        e.contains("standing") && e.contains("starts in the air") && e.contains("remove \"standing\""),
+        "{e}"
+    );
+}

@@ -113,6 +113,14 @@ impl Model {
         let measures = build_measures(&spec, &names)?;
         check_poses(&spec, &names)?;
         check_curriculum(&spec)?;
+        if spec.standing && (spec.starts_airborne || spec.ground.is_none()) {
+            return Err(invalid(
+                "standing",
+                "a standing jump keeps its feet on the ground until its takeoff, but the model \
+                 has no ground or starts in the air (starts_airborne): every rollout would be a fall",
+                "remove \"standing\", or give the model a ground it stands on",
+            ));
+        }
         check_solver(&spec.solver)?;
         let (q0, v0) = initial_coordinates(&spec, &poses, &strands);
         let layout = Layout::new(

@@ -987,15 +987,17 @@ def human_rajagopal():
     return spec
 
 
-# `jump optimize human` (its curriculum; README, "A curriculum of start
-# poses"; docs/VALIDATION.md, "The curriculum in the binary"): from the squat jump (the first
-# search) to the countermovement jump from upright. Before the delay the dorsiflexors, the hip
-# flexors and RF pull the body down with every other muscle relaxed, the start every
-# countermovement optimum found so far makes (VALIDATION, "A countermovement from upright");
-# a stage may lose 3 cm (a tenth of the squat jump's flight) before the step is halved. The
-# other fields are the defaults: tools/experiments/cmj_curriculum.py's stages.
-RAJ16_CURRICULUM = {"pose": "squat", "rest": 0.0, "rest_muscles": {"ILPSO": 0.6, "RF": 0.6, "TA": 0.6},
-                    "max_loss": 0.03}
+# `jump optimize human` (its curriculum; README, "A curriculum of start poses";
+# docs/VALIDATION.md, "The curriculum in the binary" and "the built-in human"): from the squat
+# jump (the first search) to the countermovement jump from upright. Before the delay the
+# dorsiflexors, the hip flexors and RF pull the body down with every other muscle relaxed, the
+# start every countermovement optimum found so far makes (VALIDATION, "A countermovement from
+# upright"); a stage may lose 3 cm (a tenth of the squat jump's flight) before the step is
+# halved. The delay is 0.2 s: with the standing rule (the feet down until the takeoff) every
+# seed of 1-5 jumps with it, 2 of 4 with 0.3 s (VALIDATION). The other fields are the defaults:
+# tools/experiments/cmj_curriculum.py's stages.
+RAJ16_CURRICULUM = {"pose": "squat", "delay": 0.2, "rest": 0.0,
+                    "rest_muscles": {"ILPSO": 0.6, "RF": 0.6, "TA": 0.6}, "max_loss": 0.03}
 
 
 RAJ16_HUMAN_SOURCE = (

@@ -131,7 +131,8 @@ FIELDS = {
     "node": ({"body", "point"}, {"kind", "s"}),
     "measure": ({"name", "body", "point"}, set()),
     "solver": (set(), {"implicit_strands", "post_stabilization", "active_set_iterations",
-                       "kkt_tolerance", "liftoff_height", "strand_mass_floor"}),
+                       "kkt_tolerance", "liftoff_height", "strand_mass_floor",
+                       "tendon_stiffness_damping"}),
     "activation": (set(), {"tau_act", "tau_deact"}),
 }
 

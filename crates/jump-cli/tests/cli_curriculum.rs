@@ -249,7 +249,9 @@ fn a_curriculum_refuses_what_it_sets_and_a_model_without_one() {
     std::fs::create_dir(out.join("stage-9-f0.123")).unwrap();
     std::fs::write(out.join("stage-9-f0.123").join("run.json"), "{}").unwrap();
     std::fs::write(out.join("notes.txt"), "mine").unwrap();
-    run_ok(
+    // (Seed 3's tiny first search may not take off, which stops the curriculum with exit 2
+    // after its first stage: the folder is the new curriculum's either way.)
+    let r = run(
         t.path(),
         &[
             "optimize",
@@ -261,6 +263,11 @@ fn a_curriculum_refuses_what_it_sets_and_a_model_without_one() {
             "3",
             "--force",
         ],
+    );
+    assert!(
+        r.code == Some(0) || (r.code == Some(2) && r.stderr.contains("the curriculum stopped")),
+        "{}",
+        r.describe()
     );
     assert!(
         !out.join("stage-9-f0.123").exists(),

@@ -38,14 +38,21 @@ fn set_by_curriculum(flags: &OptimizeFlags) -> Vec<&'static str> {
     given.iter().filter(|(_, g)| *g).map(|(f, _)| *f).collect()
 }
 
-/// Start the curriculum of `loaded` into a new folder; `by_default`: it was not asked for with
-/// `--curriculum` but is the model's default (the errors then say how to run one search).
-pub fn run(
-    args: &OptimizeArgs,
-    loaded: LoadedModel,
-    stop: &StopRequest,
-    by_default: bool,
-) -> Result<Option<StopSignal>> {
+/// Why `flags` ask for a single search of `model` instead of its curriculum, if they do: a flag
+/// the curriculum sets for its searches, or what its first search refuses (another objective).
+pub fn single_search_reason(flags: &OptimizeFlags, model: &Model) -> Result<Option<String>> {
+    let set = set_by_curriculum(flags);
+    if !set.is_empty() {
+        return Ok(Some(format!("{} given", set.join(", "))));
+    }
+    let request = request(flags)?;
+    Ok(curriculum::check_start(model, &request)
+        .err()
+        .map(|e| format!("its curriculum does not take these settings ({e})")))
+}
+
+/// Start the curriculum of `loaded` into a new folder.
+pub fn run(args: &OptimizeArgs, loaded: LoadedModel, stop: &StopRequest) -> Result<Option<StopSignal>> {
     if loaded.model.spec.curriculum.is_none() {
         return Err(Error::Input(format!(
             "{}: --curriculum: the model has no \"curriculum\" (its searches from one of its \
@@ -56,18 +63,6 @@ pub fn run(
         .into());
     }
     let set = set_by_curriculum(&args.flags);
-    if !set.is_empty() && by_default {
-        return Err(Error::Input(format!(
-            "{}: the model runs its curriculum of start poses by default, which sets {} for each \
-             of its searches; add --no-curriculum for one search from the model's own start pose \
-             with {}, or drop {}",
-            loaded.source,
-            set.join(", "),
-            if set.len() == 1 { "it" } else { "them" },
-            if set.len() == 1 { "it" } else { "them" }
-        ))
-        .into());
-    }
     if !set.is_empty() {
         return Err(Error::Input(format!(
             "--curriculum: {} {} set by the model's curriculum for each of its searches (its \
@@ -79,14 +74,8 @@ pub fn run(
         .into());
     }
     let request = request(&args.flags)?;
-    curriculum::check_start(&loaded.model, &request).map_err(|e| {
-        let hint = if by_default {
-            " (the model runs its curriculum by default: add --no-curriculum for one search)"
-        } else {
-            ""
-        };
-        Error::Input(format!("{}: {e}{hint}", loaded.source))
-    })?;
+    curriculum::check_start(&loaded.model, &request)
+        .map_err(|e| Error::Input(format!("{}: {e}", loaded.source)))?;
     // The folder's default name: the model, "curriculum" and the seed.
     let seed = RunSettings::resolve(&request, &loaded.model)?.settings.cmaes.seed;
     let stem = format!("{}-curriculum-seed{seed}", loaded.model.name());

@@ -37,10 +37,25 @@ pub fn run(args: OptimizeArgs) -> Result<Option<StopSignal>> {
         ..Default::default()
     };
     let loaded = builtin::load_with(name, options)?;
-    // A model with a curriculum runs it unless --no-curriculum says otherwise.
-    let by_default = !args.curriculum && !args.no_curriculum && loaded.model.spec.curriculum.is_some();
+    // A model with a curriculum runs it unless --no-curriculum says otherwise, or a flag asks
+    // for what only a single search does (a budget, another objective): then one search, and
+    // a note says so.
+    let mut by_default = !args.curriculum && !args.no_curriculum && loaded.model.spec.curriculum.is_some();
+    if by_default {
+        if let Some(why) = crate::curriculum_cmd::single_search_reason(&args.flags, &loaded.model)? {
+            by_default = false;
+            if !args.flags.quiet && !args.flags.json {
+                errln!(
+                    "note: {} runs its curriculum of start poses by default; {why}, so this is one \
+                     search from the model's own start pose (--no-curriculum says so and \
+                     silences this note; README, \"A curriculum of start poses\")",
+                    loaded.source
+                );
+            }
+        }
+    }
     if args.curriculum || by_default {
-        return crate::curriculum_cmd::run(&args, loaded, &stop, by_default);
+        return crate::curriculum_cmd::run(&args, loaded, &stop);
     }
     let settings = RunSettings::from_flags(&args.flags, &loaded.model)?;
     let model = Arc::new(loaded.model);

@@ -337,26 +337,96 @@ fn a_model_with_a_curriculum_runs_it_by_default_and_no_curriculum_runs_one_searc
     );
     assert!(objectives(&ra).len() >= 2, "{ra}");
     assert_eq!(objectives(&ra), objectives(&rb));
-    // A single search's flag without --no-curriculum: refused, naming the fix.
-    let r = run(t.path(), &["optimize", &m, "--generations", "2"]);
-    assert_eq!(r.code, Some(2), "{}", r.describe());
+    // A single search's flag without --no-curriculum: one search, and a note naming the flag
+    // and --no-curriculum.
+    let d = t.join("budget");
+    let d_o = d.display().to_string();
+    let r = run_ok(
+        t.path(),
+        &[
+            "optimize",
+            &m,
+            "--generations",
+            "1",
+            "--population",
+            "4",
+            "--out",
+            &d_o,
+        ],
+    );
     assert!(
-        r.stderr.contains("runs its curriculum of start poses by default")
-            && r.stderr.contains("--generations")
-            && r.stderr.contains("add --no-curriculum"),
+        r.stderr.contains("runs its curriculum of start poses by default; --population, --generations given, so this is one search")
+            && r.stderr.contains("--no-curriculum"),
         "{}",
         r.describe()
     );
-    let r = run(t.path(), &["optimize", &m, "--objective", "distance"]);
-    assert_eq!(r.code, Some(2), "{}", r.describe());
-    assert!(r.stderr.contains("add --no-curriculum"), "{}", r.describe());
-    // The built-in human is such a model: `jump optimize human` is its curriculum.
-    let r = run(t.path(), &["optimize", "human", "--population", "4"]);
-    assert_eq!(r.code, Some(2), "{}", r.describe());
+    assert!(!d.join("curriculum.json").exists() && d.join("run.json").exists());
+    let d = t.join("distance");
+    let d_o = d.display().to_string();
+    let r = run_ok(
+        t.path(),
+        &[
+            "optimize",
+            &m,
+            "--objective",
+            "distance",
+            "--generations",
+            "1",
+            "--population",
+            "4",
+            "--out",
+            &d_o,
+        ],
+    );
+    assert!(r.stderr.contains("one search"), "{}", r.describe());
+    assert_eq!(
+        read_json(&d.join("run.json"))["settings"]["jump"]["objective"],
+        "distance"
+    );
+    // --objective alone: the curriculum does not take it, so one search too (the note says why).
+    let r = run(
+        t.path(),
+        &[
+            "optimize",
+            &m,
+            "--objective",
+            "distance",
+            "--out",
+            &d_o,
+            "--force",
+            "--generations",
+            "1",
+            "--population",
+            "4",
+            "--json",
+        ],
+    );
+    assert_eq!(r.code, Some(0), "{}", r.describe());
+    assert!(
+        !r.stderr.contains("note:"),
+        "--json prints no note: {}",
+        r.describe()
+    );
+    // The built-in human is such a model: `jump optimize human` is its curriculum, and a
+    // budget makes it one search.
+    let h = t.join("human");
+    let h_o = h.display().to_string();
+    let r = run_ok(
+        t.path(),
+        &[
+            "optimize",
+            "human",
+            "--generations",
+            "1",
+            "--population",
+            "4",
+            "--out",
+            &h_o,
+        ],
+    );
     assert!(
         r.stderr
-            .contains("builtin:human: the model runs its curriculum of start poses by default")
-            && r.stderr.contains("--population"),
+            .contains("builtin:human runs its curriculum of start poses by default"),
         "{}",
         r.describe()
     );

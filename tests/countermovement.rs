@@ -10,17 +10,17 @@ use jump_report::Trajectory;
 use jump_tests::{builtin_model_path, repo_root};
 use std::sync::Arc;
 
-/// The problem of the curriculum's runs (9 knots over 1.2 s, the head measured) and the
-/// committed knots, muscle-major in model order.
-fn countermovement() -> (JumpProblem, Vec<f64>) {
-    let model = Arc::new(strand_sim::Model::from_file(builtin_model_path("human")).expect("the model"));
+/// The problem of the curriculum's runs (9 knots over 1.2 s, the head measured) on `model`
+/// and the knots of `file` (in the repository), muscle-major in model order.
+fn problem_with_knots(model: strand_sim::Model, file: &str) -> (JumpProblem, Vec<f64>) {
+    let model = Arc::new(model);
     let settings = JumpSettings {
         measure: Some("head".into()),
         knots: 9,
         duration: 1.2,
         ..JumpSettings::default()
     };
-    let path = repo_root().join("docs/experiments/human-rajagopal-cmj-params.json");
+    let path = repo_root().join(file);
     let by_muscle = jump_report::params_file::read_params(&path, &model).expect("the committed knots");
     let params: Vec<f64> = model
         .muscles
@@ -28,6 +28,12 @@ fn countermovement() -> (JumpProblem, Vec<f64>) {
         .flat_map(|m| by_muscle[&m.name].clone())
         .collect();
     (JumpProblem::new(model, settings).expect("a problem"), params)
+}
+
+/// The built-in human and the committed countermovement jump's knots.
+fn countermovement() -> (JumpProblem, Vec<f64>) {
+    let model = strand_sim::Model::from_file(builtin_model_path("human")).expect("the model");
+    problem_with_knots(model, "docs/experiments/human-rajagopal-cmj-params.json")
 }
 
 #[test]
@@ -100,24 +106,11 @@ fn feet_pulled_off_the_ground_before_the_takeoff_are_a_fall_for_a_standing_jump(
         .spec
         .clone();
     assert!(spec.standing, "the built-in human is a standing jump");
-    let settings = JumpSettings {
-        measure: Some("head".into()),
-        knots: 9,
-        duration: 1.2,
-        ..JumpSettings::default()
-    };
-    let path = repo_root().join("tests/fixtures/human_prehop_cmj_params.json");
     let rollout = |standing: bool| {
         let mut s = spec.clone();
         s.standing = standing;
-        let model = Arc::new(strand_sim::Model::from_spec(s).expect("the model"));
-        let by_muscle = jump_report::params_file::read_params(&path, &model).expect("the knots");
-        let params: Vec<f64> = model
-            .muscles
-            .iter()
-            .flat_map(|m| by_muscle[&m.name].clone())
-            .collect();
-        let problem = JumpProblem::new(model, settings.clone()).expect("a problem");
+        let model = strand_sim::Model::from_spec(s).expect("the model");
+        let (problem, params) = problem_with_knots(model, "tests/fixtures/human_prehop_cmj_params.json");
         Trajectory::record(&problem, &params).expect("a rollout")
     };
     let free = rollout(false);

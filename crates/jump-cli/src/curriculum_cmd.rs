@@ -293,3 +293,36 @@ fn go_on(
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::single_search_reason;
+    use crate::cli::{Cli, Command};
+    use clap::Parser;
+
+    fn reason(args: &[&str]) -> Option<String> {
+        let cli = Cli::try_parse_from([&["jump", "optimize", "human"][..], args].concat()).unwrap();
+        let Command::Optimize(o) = cli.command else {
+            panic!("not optimize")
+        };
+        let human = jump_report::builtin::load("human").unwrap().model;
+        single_search_reason(&o.flags, &human).unwrap()
+    }
+
+    /// What makes `jump optimize human` one search instead of its curriculum: a budget flag,
+    /// or an objective the curriculum does not take; the seed and threads do not.
+    #[test]
+    fn a_budget_or_another_objective_makes_one_search() {
+        assert_eq!(reason(&["--seed", "3", "--threads", "1"]), None);
+        assert_eq!(
+            reason(&["--generations", "5", "--sigma", "0.2"]).as_deref(),
+            Some("--generations, --sigma given")
+        );
+        let why = reason(&["--objective", "distance"]).expect("one search");
+        assert!(
+            why.starts_with("its curriculum does not take these settings")
+                && why.contains("--objective distance"),
+            "{why}"
+        );
+    }
+}

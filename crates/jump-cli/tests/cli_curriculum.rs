@@ -339,58 +339,36 @@ fn a_model_with_a_curriculum_runs_it_by_default_and_no_curriculum_runs_one_searc
     assert_eq!(objectives(&ra), objectives(&rb));
     // A single search's flag without --no-curriculum: one search, and a note naming the flag
     // and --no-curriculum.
-    let d = t.join("budget");
-    let d_o = d.display().to_string();
-    let r = run_ok(
-        t.path(),
-        &[
-            "optimize",
-            &m,
-            "--generations",
-            "1",
-            "--population",
-            "4",
-            "--out",
-            &d_o,
-        ],
-    );
+    let one_search = |name: &str, extra: &[&str]| {
+        let d = t.join(name);
+        let d_o = d.display().to_string();
+        let mut args = vec!["optimize", m.as_str(), "--generations", "1", "--population", "4"];
+        args.extend_from_slice(extra);
+        args.extend_from_slice(&["--out", &d_o]);
+        let r = run_ok(t.path(), &args);
+        assert!(!d.join("curriculum.json").exists() && d.join("run.json").exists());
+        (d, r)
+    };
+    let (_, r) = one_search("budget", &[]);
     assert!(
         r.stderr.contains("runs its curriculum of start poses by default; --population, --generations given, so this is one search")
             && r.stderr.contains("--no-curriculum"),
         "{}",
         r.describe()
     );
-    assert!(!d.join("curriculum.json").exists() && d.join("run.json").exists());
-    let d = t.join("distance");
-    let d_o = d.display().to_string();
-    let r = run_ok(
-        t.path(),
-        &[
-            "optimize",
-            &m,
-            "--objective",
-            "distance",
-            "--generations",
-            "1",
-            "--population",
-            "4",
-            "--out",
-            &d_o,
-        ],
-    );
+    let (d, r) = one_search("distance", &["--objective", "distance"]);
     assert!(r.stderr.contains("one search"), "{}", r.describe());
     assert_eq!(
         read_json(&d.join("run.json"))["settings"]["jump"]["objective"],
         "distance"
     );
-    // --objective alone: the curriculum does not take it, so one search too (the note says why).
+    let d_o = d.display().to_string();
+    // With --json no note (the events are stdout's, stderr stays for errors).
     let r = run(
         t.path(),
         &[
             "optimize",
             &m,
-            "--objective",
-            "distance",
             "--out",
             &d_o,
             "--force",

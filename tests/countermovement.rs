@@ -138,3 +138,67 @@ fn feet_pulled_off_the_ground_before_the_takeoff_are_a_fall_for_a_standing_jump(
     let end = standing.states.last().expect("states").time;
     assert!((0.12..0.14).contains(&end), "stopped at {end} s");
 }
+
+/// A rollout of the human's curriculum (its first stage's start pose,
+/// tests/fixtures/models/human_knee_stop.json, and knots a search tried,
+/// tests/fixtures/human_knee_stop_params.json) that slams the knee into its extension stop at
+/// 24 rad/s in flight, the vasti fully active. The strand of the vasti has 1 cm between its
+/// sliding node and the tibia there, a tendon that is slack one step and taut the next: with
+/// its tension linearised at the start of each step it rang between 0 and 170 kN and the
+/// rollout stopped at 561 kN (20 x max_force). Re-linearised, it lands, and as it does at
+/// half the step.
+#[test]
+fn the_knee_extensors_at_the_extension_stop_in_flight_do_not_ring() {
+    let model = jump_tests::fixture_model("human_knee_stop");
+    let (problem, params) = problem_with_knots(model, "tests/fixtures/human_knee_stop_params.json");
+    let rec = Trajectory::record(&problem, &params).expect("a rollout");
+    let r = &rec.report;
+    let model = problem.model();
+    let knee = model
+        .joints
+        .iter()
+        .position(|j| j.name == "knee")
+        .expect("a knee");
+    let vas = model
+        .muscles
+        .iter()
+        .position(|m| m.name == "VAS")
+        .expect("the vasti");
+    let stop = model.joints[knee].limits.expect("knee limits")[0];
+    // What makes the case: at least 20 ms in flight with the knee on its stop and VAS on.
+    let takeoff = r.takeoff_time_s.expect("it takes off");
+    let on_stop = rec
+        .states
+        .iter()
+        .zip(&rec.kinetics)
+        .filter(|(s, k)| s.time > takeoff && k.joint_angle[knee] < stop + 1e-6 && s.activation[vas] > 0.9)
+        .count() as f64
+        * model.spec.timestep;
+    assert!(
+        on_stop >= 0.02,
+        "{on_stop} s on the knee's stop with VAS on in flight"
+    );
+    assert_eq!(
+        r.stop_reason,
+        jump_opt::outcome::RolloutStopReason::Landing,
+        "{r:?}"
+    );
+    // The muscles' tensions stay within what they can carry (the rollout's own limit is 20x).
+    for (m, mus) in model.muscles.iter().enumerate() {
+        let peak = rec.forces.iter().map(|f| f[m]).fold(0.0f64, f64::max);
+        assert!(
+            peak < 2.0 * mus.params.max_force,
+            "{} peaks at {peak} N ({} N max)",
+            mus.name,
+            mus.params.max_force
+        );
+    }
+    let h = model.spec.timestep;
+    let half = step_check::at_timestep(&problem, h / 2.0).expect("the h/2 problem");
+    let h2 = half.rollout(&params).expect("the h/2 rollout").height_m;
+    assert!(
+        (h2 - r.height_m).abs() < 2e-3,
+        "H {} m at h, {h2} m at h/2",
+        r.height_m
+    );
+}

@@ -427,6 +427,50 @@ impl MuscleParams {
         }
     }
 
+    /// The tendon strain beyond which the tendon curve is straight: `tendon_strain` e0 for
+    /// MuJoCo's curve, the end of the toe for Millard's and Thelen's, none (infinity) for De
+    /// Groote's exponential. Below zero every tendon curve is zero (slack).
+    ///
+    /// ```
+    /// use strand_sim::muscle_law::MuscleParams;
+    /// let p = MuscleParams { tendon_strain: 0.04, ..MuscleParams::default() };
+    /// let e = p.tendon_linear_from();
+    /// let (f, k) = p.tendon_force_with_slope(e + 0.01);
+    /// assert!((f - p.tendon_force_with_slope(e).0 - 0.01 * k).abs() < 1e-12);
+    /// ```
+    pub fn tendon_linear_from(&self) -> f64 {
+        let e0 = self.tendon_strain;
+        match self.curves {
+            Curves::Mujoco => e0,
+            Curves::Millard2012 => millard::tendon_linear_from(e0),
+            Curves::DeGroote2016 => f64::INFINITY,
+            Curves::Thelen2003 => thelen::tendon_linear_from(e0),
+        }
+    }
+
+    /// A bound of the tendon curve's |d^2 f_T / d e^2| (normalised force per tendon strain
+    /// squared), so that a linearisation of f_T misses by at most `1/2 bound de^2`: `2 / e0^2`
+    /// for MuJoCo's quadratic toe, the toe's for Millard's and Thelen's, none (infinity) for De
+    /// Groote's exponential.
+    ///
+    /// ```
+    /// use strand_sim::muscle_law::MuscleParams;
+    /// let p = MuscleParams { tendon_strain: 0.04, ..MuscleParams::default() };
+    /// let (e, de) = (0.01, 0.02);
+    /// let (f, k) = p.tendon_force_with_slope(e);
+    /// let miss = (p.tendon_force_with_slope(e + de).0 - f - k * de).abs();
+    /// assert!(miss <= 0.5 * p.tendon_curvature_bound() * de * de + 1e-15);
+    /// ```
+    pub fn tendon_curvature_bound(&self) -> f64 {
+        let e0 = self.tendon_strain;
+        match self.curves {
+            Curves::Mujoco => 2.0 / (e0 * e0),
+            Curves::Millard2012 => millard::tendon_curvature_bound(e0),
+            Curves::DeGroote2016 => f64::INFINITY,
+            Curves::Thelen2003 => thelen::tendon_curvature_bound(e0),
+        }
+    }
+
     /// Tendon strain e = (L - l~ L_opt) / L_slack - 1 for muscle-tendon length `mtu_length` (m)
     /// and normalised fibre length `fibre`.
     pub fn tendon_strain_at(&self, mtu_length: f64, fibre: f64) -> f64 {

@@ -45,8 +45,16 @@ pub(crate) struct Segment {
     /// The elastic energy density W(eps) of a segment whose length ds varies (a sliding node,
     /// a varying path), N: the step's first assembly computes it, a re-linearisation reuses it.
     pub energy_density: f64,
-    /// The last re-linearisation moved this (rigid-tendon) segment's `rate_lin`: the next
-    /// assembly computes its tension again; every other segment's stands.
+    /// The strain at which a compliant tendon's tension is linearised for the step's velocity
+    /// solve: `strain` at first, moved towards the strain the last solve predicts when the
+    /// step re-linearises (`step::forces::needs_relinearization`).
+    pub strain_lin: f64,
+    /// A compliant tendon's linearisation was moved in this step: its stiffness then acts on the
+    /// whole new velocity (a backward Euler step on the tendon), not mostly on its change.
+    pub strain_moved: bool,
+    /// The last re-linearisation moved this segment's `rate_lin` (rigid tendon) or
+    /// `strain_lin` (compliant tendon): the next assembly computes its tension again; every
+    /// other segment's stands.
     pub rate_moved: bool,
     /// Strain-rate row g = d eps / dq (so eps_dot = g . v).
     pub g: SparseRow,

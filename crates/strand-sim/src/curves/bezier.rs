@@ -197,6 +197,37 @@ impl SegmentedCurve {
         (s, solve_u(s, x))
     }
 
+    /// An upper bound of |d^2y/dx^2| over the curve (zero on the straight continuations):
+    /// the largest of `(y'' x' - y' x'') / x'^3` at 2001 points of each segment's parameter,
+    /// with a quarter more for what lies between them. Computed once per curve; a bound on how
+    /// far a linearisation of the curve can miss, `1/2 bound dx^2`.
+    pub(crate) fn curvature_bound(&self) -> f64 {
+        let d = |a: &[f64; 6], u: f64| {
+            let (mut d1, mut d2) = (0.0, 0.0);
+            for k in 1..6 {
+                d1 += k as f64 * a[k] * u.powi(k as i32 - 1);
+                if k > 1 {
+                    d2 += (k * (k - 1)) as f64 * a[k] * u.powi(k as i32 - 2);
+                }
+            }
+            (d1, d2)
+        };
+        let mut most = 0.0f64;
+        for s in &self.segments[..self.n] {
+            for k in 0..=2000 {
+                let u = k as f64 / 2000.0;
+                let ((x1, x2), (y1, y2)) = (d(&s.x, u), d(&s.y, u));
+                most = most.max(((y2 * x1 - y1 * x2) / (x1 * x1 * x1)).abs());
+            }
+        }
+        1.25 * most
+    }
+
+    /// The last point's x: beyond it the curve is the straight line of slope `slope1`.
+    pub(crate) fn x_end(&self) -> f64 {
+        self.x1
+    }
+
     /// `(y(x), dy/dx(x))`.
     #[inline]
     pub(crate) fn value_slope(&self, x: f64) -> (f64, f64) {

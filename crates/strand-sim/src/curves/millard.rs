@@ -197,6 +197,7 @@ pub(crate) fn shaped(shape: &MillardShape) -> &'static MillardCurves {
         ),
         velocity: d.velocity,
         tendon_unit: d.tendon_unit,
+        tendon_unit_curvature: d.tendon_unit_curvature,
         shape: *shape,
     }));
     built.push((*shape, c));
@@ -275,6 +276,8 @@ pub(crate) struct MillardCurves {
     pub velocity: SegmentedCurve,
     /// The tendon curve over tendon strain for a strain of 1 at one normalised force.
     pub tendon_unit: SegmentedCurve,
+    /// `tendon_unit.curvature_bound()`.
+    pub tendon_unit_curvature: f64,
     /// The shape the active and passive curves were built for.
     pub shape: MillardShape,
 }
@@ -282,28 +285,32 @@ pub(crate) struct MillardCurves {
 /// The curves, built once.
 pub(crate) fn curves() -> &'static MillardCurves {
     static CURVES: OnceLock<MillardCurves> = OnceLock::new();
-    CURVES.get_or_init(|| MillardCurves {
-        active: active_force_length(
-            ACTIVE_MIN_LENGTH,
-            ACTIVE_TRANSITION_LENGTH,
-            1.0,
-            ACTIVE_MAX_LENGTH,
-            ACTIVE_MINIMUM,
-            ACTIVE_SHALLOW_SLOPE,
-            1.0,
-        ),
-        // FiberForceLengthCurve: strain 0 at zero force, 0.7 at one normalised force; its
-        // fitted optional values: stiffness 2 / 0.7 at one force, 0.2 at low force, curviness
-        // 0.75.
-        passive: fiber_force_length(0.0, 0.7, 0.2, 2.0 / 0.7, 0.75),
-        // ForceVelocityCurve: concentric slope 0 at v_max and 0.25 near it, isometric slope 5,
-        // eccentric slope 0 at v_max and 0.15 near it, 1.4 x under fast lengthening,
-        // curviness 0.6 (concentric) and 0.9 (eccentric).
-        velocity: force_velocity(1.4, 0.0, 0.25, 5.0, 0.0, 0.15, 0.6, 0.9),
+    CURVES.get_or_init(|| {
         // TendonForceLengthCurve's fitted values: stiffness 1.375 / e0 at one force, toe ends
         // at 2/3 of it, curviness 0.5.
-        tendon_unit: tendon_force_length_unit(1.375, 2.0 / 3.0, 0.5),
-        shape: MillardShape::default(),
+        let tendon_unit = tendon_force_length_unit(1.375, 2.0 / 3.0, 0.5);
+        MillardCurves {
+            active: active_force_length(
+                ACTIVE_MIN_LENGTH,
+                ACTIVE_TRANSITION_LENGTH,
+                1.0,
+                ACTIVE_MAX_LENGTH,
+                ACTIVE_MINIMUM,
+                ACTIVE_SHALLOW_SLOPE,
+                1.0,
+            ),
+            // FiberForceLengthCurve: strain 0 at zero force, 0.7 at one normalised force; its
+            // fitted optional values: stiffness 2 / 0.7 at one force, 0.2 at low force, curviness
+            // 0.75.
+            passive: fiber_force_length(0.0, 0.7, 0.2, 2.0 / 0.7, 0.75),
+            // ForceVelocityCurve: concentric slope 0 at v_max and 0.25 near it, isometric slope 5,
+            // eccentric slope 0 at v_max and 0.15 near it, 1.4 x under fast lengthening,
+            // curviness 0.6 (concentric) and 0.9 (eccentric).
+            velocity: force_velocity(1.4, 0.0, 0.25, 5.0, 0.0, 0.15, 0.6, 0.9),
+            tendon_unit_curvature: tendon_unit.curvature_bound(),
+            tendon_unit,
+            shape: MillardShape::default(),
+        }
     })
 }
 
@@ -450,6 +457,16 @@ pub fn damped_velocity(c: f64, beta: f64, r: f64) -> (f64, f64, f64) {
 pub fn tendon_force_with_slope(e: f64, e0: f64) -> (f64, f64) {
     let (f, s) = curves().tendon_unit.value_slope(e / e0);
     (f, s / e0)
+}
+
+/// The tendon strain beyond which the tendon curve is straight (the end of its toe).
+pub fn tendon_linear_from(e0: f64) -> f64 {
+    e0 * curves().tendon_unit.x_end()
+}
+
+/// A bound of the tendon curve's |d^2 f / d e^2| (normalised force per strain squared).
+pub fn tendon_curvature_bound(e0: f64) -> f64 {
+    curves().tendon_unit_curvature / (e0 * e0)
 }
 
 /// Integral of the tendon curve over strain from 0 to `e`.

@@ -250,6 +250,18 @@ pub fn tendon_force_with_slope(e: f64, e0: f64) -> (f64, f64) {
     }
 }
 
+/// The tendon strain beyond which the tendon curve is straight (the end of its toe).
+pub fn tendon_linear_from(e0: f64) -> f64 {
+    tendon_constants(e0).0
+}
+
+/// The tendon curve's largest |d^2 f / d e^2|: the exponential toe's, at its end.
+pub fn tendon_curvature_bound(e0: f64) -> f64 {
+    let (e_toe, _) = tendon_constants(e0);
+    let s = F_TOE / (K_TOE.exp() - 1.0);
+    s * (K_TOE / e_toe).powi(2) * K_TOE.exp()
+}
+
 /// Integral of the tendon curve over strain from 0 to `e`.
 pub fn tendon_force_integral(e: f64, e0: f64) -> f64 {
     let (e_toe, k_lin) = tendon_constants(e0);

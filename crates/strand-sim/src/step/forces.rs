@@ -21,6 +21,7 @@
 
 use crate::model::Model;
 use crate::qp::KktMethod;
+use crate::spec::NodeKind;
 use crate::state::State;
 use crate::workspace::Workspace;
 
@@ -148,12 +149,13 @@ fn assemble_pass(model: &Model, state: &State, excitation: &[f64], h: f64, ws: &
                 s.d_strain_rate = 0.0;
                 continue;
             }
-            // A compliant tendon's tension depends on the strain and the fibre alone, not on
-            // the strain rate that a re-linearisation moves; a rigid tendon's only on the
-            // `rate_lin` that it moved.
-            let t = if first || (s.rate_moved && !m.params.compliant_tendon()) {
-                m.params
-                    .segment_tension(s.strain, s.rate_lin, a, ws.fibre_new[mi])
+            // A re-linearisation moves a rigid tendon's `rate_lin` or a compliant tendon's
+            // `strain_lin` (a compliant tendon's tension depends on the strain and the fibre
+            // alone); an unmoved segment's tension stands.
+            let compliant = m.params.compliant_tendon();
+            let t = if first || s.rate_moved {
+                let strain = if compliant { s.strain_lin } else { s.strain };
+                m.params.segment_tension(strain, s.rate_lin, a, ws.fibre_new[mi])
             } else {
                 crate::muscle_law::Tension {
                     force: s.tension,
@@ -166,7 +168,14 @@ fn assemble_pass(model: &Model, state: &State, excitation: &[f64], h: f64, ws: &
             s.d_strain_rate = t.d_strain_rate;
             // Q = -T ds g' (for the elastic part: -ds W'(eps) g'), and on a sliding node's
             // coordinate the rest of the elastic energy's gradient, -W(eps) d(ds)/dq.
-            s.g.axpy_into(-t.force * s.ds, &mut ws.force);
+            // A compliant tendon linearised at another strain than the step's start
+            // (`strain_moved`): its linearisation's tension at the start-of-step strain.
+            let force = if s.strain_moved {
+                t.force - t.d_strain.max(0.0) * (s.strain_lin - s.strain)
+            } else {
+                t.force
+            };
+            s.g.axpy_into(-force * s.ds, &mut ws.force);
             if model.layout.segments[m.first_segment + k].variable_ds || m.varying_path {
                 // On a varying path the segment ends at the next node on the path.
                 let nb = if m.varying_path { s.end } else { nb };
@@ -184,11 +193,16 @@ fn assemble_pass(model: &Model, state: &State, excitation: &[f64], h: f64, ws: &
                     s.g.add_outer_lower(w, &mut ws.hess, n);
                     // c gets h D v = h d g (g.v)
                     let damping = h * d * s.rate_lin;
-                    if m.params.compliant_tendon() {
+                    if compliant {
                         // A tendon's stiffness acts mostly on the velocity change:
                         // (M + h^2 K)(v_new - v) = h f - alpha h^2 K v, alpha the solver's
-                        // `tendon_stiffness_damping`.
-                        let keep = 1.0 - model.solver.tendon_stiffness_damping;
+                        // `tendon_stiffness_damping`; on all of it (alpha = 1, backward
+                        // Euler) where the step re-linearised the tendon.
+                        let keep = if s.strain_moved {
+                            0.0
+                        } else {
+                            1.0 - model.solver.tendon_stiffness_damping
+                        };
                         let stiffness = keep * h * h * kk * s.strain_rate;
                         // A compliant tendon's tension does not depend on the strain rate
                         // (d = 0): its damping term adds +-0 to entries that hold no -0 (sums
@@ -434,34 +448,98 @@ pub(crate) const RELINEARIZE_ABOVE: f64 = 1e-3;
 /// The fraction of the way to the new strain rate that re-linearisations after the first move.
 const RELAX: f64 = 0.5;
 
-/// After a velocity solve into `ws.v_new`: does the linearised tension of some rigid-tendon
-/// segment, `T(rate_lin) + dT/d(eps_dot) (eps_dot_new - rate_lin)`, miss the Hill tension at
-/// the new strain rate by more than [`RELINEARIZE_ABOVE`] x `max_force`? If so, every such
-/// segment's `rate_lin` is moved towards its new strain rate and `true` is returned: the caller
-/// rebuilds the forces and solves again. On `iteration` 0 all the way (a Newton step on the
-/// force-velocity law), later [`RELAX`] of the way: Newton alone cycles on the S-shaped f_V
+/// After a velocity solve into `ws.v_new`: does some segment's linearised tension miss its
+/// tension at the solve's new velocity by more than [`RELINEARIZE_ABOVE`] x `max_force`? If
+/// so, each such segment's linearisation point is moved towards the new velocity and `true`
+/// is returned: the caller rebuilds the forces and solves again. On `iteration` 0 all the way
+/// (a Newton step), later [`RELAX`] of the way: Newton alone cycles on the S-shaped f_V
 /// (steepest at rest) where the damping dominates a light body's inertia.
 ///
-/// The force-velocity curve saturates (f_V is flat beyond maximal shortening and fast
-/// lengthening) and bends hard near them, so one linearisation at the start-of-step rate can
-/// overshoot by far where strain rates change quickly: the short segment of a strand at a
-/// sliding node, whose material rate gives large strain rates, then rings between the curve's
-/// branches step by step and its tension stops equalising over the node.
-pub(crate) fn needs_relinearization(model: &Model, ws: &mut Workspace, iteration: u32) -> bool {
+/// - A rigid tendon's tension `T(rate_lin) + dT/d(eps_dot) (eps_dot_new - rate_lin)` against
+///   the Hill tension at the new strain rate; `rate_lin` moves. The force-velocity curve
+///   saturates (f_V is flat beyond maximal shortening and fast lengthening) and bends hard near
+///   them, so one linearisation at the start-of-step rate can overshoot by far where strain
+///   rates change quickly: the short segment of a strand at a sliding node, whose material rate
+///   gives large strain rates, then rings between the curve's branches step by step and its
+///   tension stops equalising over the node.
+/// - A compliant tendon's `T(strain_lin) + dT/d eps (eps_new - strain_lin)` against the tendon
+///   curve at the strain the step ends at, `eps_new = eps + h eps_dot_new`, where the curve's
+///   secant over the step is off that slope by more than a factor of 2 (the tendon goes taut
+///   or slack within the step; once moved, until they agree); `strain_lin` moves, and the
+///   segment's stiffness then acts on the whole new velocity (a backward Euler step, see
+///   `assemble`). The tendon is stiff once taut and exerts nothing when slack, so a short
+///   segment whose material slides fast over its node (the knee's extensors at the extension
+///   stop) otherwise goes from slack, where the linearisation has no stiffness, to many times
+///   `max_force` within a step, and back, every few steps. The factor of 2 keeps the backward
+///   Euler step's damping to those transitions (with the tolerance alone it also fired in the
+///   curve's toe wherever a tendon stretched fast, and damped a swinging arm by degrees). A
+///   massless strand with sliding nodes is left out: its nodes are placed after the solve
+///   (`integrate::equalize_massless_strands`).
+pub(crate) fn needs_relinearization(model: &Model, ws: &mut Workspace, h: f64, iteration: u32) -> bool {
     let relax = if iteration == 0 { 1.0 } else { RELAX };
     let mut again = false;
     for (mi, m) in model.muscles.iter().enumerate() {
-        if m.params.compliant_tendon() {
-            continue;
-        }
         let a = ws.act_new[mi];
+        let fibre = ws.fibre_new[mi];
+        let compliant = m.params.compliant_tendon();
+        // A massless strand's sliding nodes are placed after the solve, one tension along the
+        // path (`integrate::equalize_massless_strands`): the solve's strains are not its own.
+        let equalized = m.mass_per_length == 0.0 && m.nodes.iter().any(|n| n.kind == NodeKind::Sliding);
         let limit = RELINEARIZE_ABOVE * m.params.max_force;
+        // The tendon strain is affine in the strand's strain at the step's fibre length:
+        // e = e_rest + eps L_rest / L_slack. Where the linearisation point and the new strain
+        // are both slack, or both on the curve's straight part, the linearisation is exact.
+        // Nor can it miss by more than the limit where `1/2 F_max bound de^2` is below it.
+        let (e_rest, e_per_strain, e_straight, e_close) = if compliant && !equalized {
+            let p = &m.params;
+            let close = (2.0 * limit / (p.max_force * p.tendon_curvature_bound())).sqrt();
+            (
+                p.tendon_strain_at(p.rest_length, fibre),
+                p.rest_length / p.slack_length,
+                p.tendon_linear_from(),
+                close,
+            )
+        } else {
+            (0.0, 0.0, 0.0, 0.0)
+        };
         let segs = m.first_segment..m.first_segment + m.nodes.len() - 1;
         for s in &mut ws.segments[segs] {
             if s.off {
                 continue;
             }
             let rate = s.g.dot(&ws.v_new);
+            if compliant {
+                if equalized {
+                    continue;
+                }
+                let strain = s.strain + h * rate;
+                let (ea, eb) = (
+                    e_rest + e_per_strain * s.strain_lin,
+                    e_rest + e_per_strain * strain,
+                );
+                if (eb - ea).abs() <= e_close
+                    || (ea <= 0.0 && eb <= 0.0)
+                    || (ea >= e_straight && eb >= e_straight)
+                {
+                    s.rate_moved = false;
+                    continue;
+                }
+                let stiffness = s.d_strain.max(0.0);
+                let linear = s.tension + stiffness * (strain - s.strain_lin);
+                let exact = m.params.tendon_tension(strain, fibre).force;
+                // Moved first only where the curve's secant over the step is off its slope by
+                // more than a factor of 2 (a tendon going taut or slack within the step), then
+                // until the linearisation holds.
+                let secant = (exact - s.tension) / (strain - s.strain_lin);
+                let bent = s.strain_moved || !(secant <= 2.0 * stiffness && 2.0 * secant >= stiffness);
+                s.rate_moved = bent && (exact - linear).abs() > limit;
+                if s.rate_moved {
+                    s.strain_lin += relax * (strain - s.strain_lin);
+                    s.strain_moved = true;
+                    again = true;
+                }
+                continue;
+            }
             let linear = s.tension + s.d_strain_rate.max(0.0) * (rate - s.rate_lin);
             let exact = m.params.tension(s.strain, rate, a).force;
             s.rate_moved = (exact - linear).abs() > limit;

@@ -112,10 +112,12 @@ fn sub_step(
         active.reserve(ws.ineq.len);
     }
     let mut solved = solve::velocity(model, state, ws, &mut active);
-    // Newton steps on the force-velocity law where its linearisation missed (at most
+    // Newton steps on the force-velocity law and the tendon curve where their linearisation
+    // missed (at most
     // MAX_RELINEARIZATIONS; the last solve stands).
     let mut again = 0;
-    while solved.is_ok() && again < MAX_RELINEARIZATIONS && forces::needs_relinearization(model, ws, again) {
+    while solved.is_ok() && again < MAX_RELINEARIZATIONS && forces::needs_relinearization(model, ws, h, again)
+    {
         again += 1;
         ws.stats.relinearizations += 1;
         forces::reassemble(model, state, excitation, h, ws);

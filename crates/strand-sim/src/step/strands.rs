@@ -13,6 +13,8 @@ pub(crate) fn measure(model: &Model, v: &[f64], ws: &mut Workspace) {
     for seg in ws.segments.iter_mut() {
         seg.strain_rate = seg.g.dot(v);
         seg.rate_lin = seg.strain_rate;
+        seg.strain_lin = seg.strain;
+        seg.strain_moved = false;
     }
 }
 

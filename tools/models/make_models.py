@@ -984,7 +984,18 @@ def human_rajagopal():
     spec["standing"] = True
     spec["poses"] = {"squat": squat_pose()}
     spec["curriculum"] = RAJ16_CURRICULUM
+    spec["solver"] = {"tendon_stiffness_damping": RAJ16_TENDON_STIFFNESS_DAMPING}
     return spec
+
+
+# The human's `solver.tendon_stiffness_damping` (the solver's default is 0.2): the numerical
+# damping of its tendons' recoil, which shrinks with the step, so the less of it the closer a
+# jump is to its replay at half the step. With the compliant tendon re-linearised where it goes
+# taut or slack within a step (docs/PHYSICS.md, section 5) the knee extensors' ringing that the
+# damping held back is gone at any setting (60 of 60 perturbed rollouts land at 0, 0.05 and
+# 0.2); the optima of `jump optimize human` seeds 1-5 found at 0.2 moved 0.06-1.70 mm at h/2
+# replayed at 0.05 and up to 10.5 mm at 0.2 (docs/VALIDATION.md, "the re-linearised tendon").
+RAJ16_TENDON_STIFFNESS_DAMPING = 0.05
 
 
 # `jump optimize human` (its curriculum; README, "A curriculum of start poses";

@@ -44,6 +44,7 @@ def main():
         mu["mass"] = 0.0
     m["source"] = (name + " with every muscle mass set to 0 (massless strands), for "
                    "docs/VALIDATION.md row 5. " + base["source"])
+    os.makedirs(out, exist_ok=True)
     with open(os.path.join(out, "val_human_massless.json"), "w") as f:
         json.dump(m, f, indent=1)
 

@@ -30,6 +30,15 @@ fn problem_with_knots(model: strand_sim::Model, file: &str) -> (JumpProblem, Vec
     (JumpProblem::new(model, settings).expect("a problem"), params)
 }
 
+/// `params` replayed at half the time step of `problem` reach within 2 mm of `height` (m), the
+/// issue's measure of a jump that holds.
+fn assert_holds_at_half_step(problem: &JumpProblem, params: &[f64], height: f64) {
+    let h = problem.model().spec.timestep;
+    let half = step_check::at_timestep(problem, h / 2.0).expect("the h/2 problem");
+    let h2 = half.rollout(params).expect("the h/2 rollout").height_m;
+    assert!((h2 - height).abs() < 2e-3, "H {height} m at h, {h2} m at h/2");
+}
+
 /// The built-in human and the committed countermovement jump's knots.
 fn countermovement() -> (JumpProblem, Vec<f64>) {
     let model = strand_sim::Model::from_file(builtin_model_path("human")).expect("the model");
@@ -84,14 +93,7 @@ fn the_committed_countermovement_jumps_from_upright_as_people_do() {
         "onsets {on:?}"
     );
     // The optimum holds at half the time step (the issue: within 2 mm).
-    let h = problem.model().spec.timestep;
-    let half = step_check::at_timestep(&problem, h / 2.0).expect("the h/2 problem");
-    let h2 = half.rollout(&params).expect("the h/2 rollout").height_m;
-    assert!(
-        (h2 - r.height_m).abs() < 2e-3,
-        "H {} m at h, {h2} m at h/2",
-        r.height_m
-    );
+    assert_holds_at_half_step(&problem, &params, r.height_m);
 }
 
 /// The human is a standing jump (its `standing`): seed 1's optimum of `jump optimize human`
@@ -193,12 +195,5 @@ fn the_knee_extensors_at_the_extension_stop_in_flight_do_not_ring() {
             mus.params.max_force
         );
     }
-    let h = model.spec.timestep;
-    let half = step_check::at_timestep(&problem, h / 2.0).expect("the h/2 problem");
-    let h2 = half.rollout(&params).expect("the h/2 rollout").height_m;
-    assert!(
-        (h2 - r.height_m).abs() < 2e-3,
-        "H {} m at h, {h2} m at h/2",
-        r.height_m
-    );
+    assert_holds_at_half_step(&problem, &params, r.height_m);
 }

@@ -97,6 +97,16 @@ def reusable(out, args, seed):
     return options(kept) == options(["optimize", *args, "--seed", seed])
 
 
+def curriculum_stages(out):
+    """The result.json of each search of a curriculum run folder, in order ([] for a single
+    search)."""
+    try:
+        cur = json.load(open(os.path.join(out, "curriculum.json")))
+    except (OSError, ValueError):
+        return []
+    return [json.load(open(os.path.join(out, st["dir"], "result.json"))) for st in cur["stages"]]
+
+
 def options(argv):
     """The words before the first flag, and the flags with their values (None for a flag
     without one, such as --unbounded) in any order."""
@@ -129,7 +139,8 @@ def main(argv):
             continue
         out = os.path.join(ROOT, "runs", "paper", name)
         cmd = [JUMP, "optimize", *args, "--seed", seed, "--out", out, "--force", "--quiet"]
-        if reuse and reusable(out, args, seed):
+        reused = reuse and reusable(out, args, seed)
+        if reused:
             r = json.load(open(os.path.join(out, "result.json")))
             wall = r["wall_time_s"]
         else:
@@ -138,6 +149,15 @@ def main(argv):
             wall = time.time() - t0
             r = json.load(open(os.path.join(out, "result.json")))
         first = r["generations"][0]["best"] if r["generations"] else float("nan")
+        stages = curriculum_stages(out)
+        if stages:
+            # A curriculum (the built-in human and human-full): the folder's result.json is its
+            # last search's; the row counts every search's evaluations (and, reused, wall
+            # time) and starts from the first search's first generation.
+            r = dict(r, evaluations=sum(x["evaluations"] for x in stages))
+            if reused:
+                wall = sum(x["wall_time_s"] for x in stages)
+            first = stages[0]["generations"][0]["best"]
         for f in ("convergence.svg", "filmstrip.svg"):
             shutil.copy(os.path.join(out, f), os.path.join(DOCS, f"{name}-{f}"))
         if name in VIEWERS:

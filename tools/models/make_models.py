@@ -226,7 +226,7 @@ def finish_compliant(spec, poses, relaxed_at_mid=None, fibre_scale=None):
                            f"(HUMAN_FIBRE_SCALE: the width of the measured torque-angle curve), "
                            if m["name"] in HUMAN_FIBRE_SCALE else
                            f"effective L_opt {lopt} m = {w:g} x the literature {lit} m "
-                           f"(HUMAN_FULL_FIBRE_SCALE: this model's choice, not calibrated), ")
+                           f"(this model's choice, not calibrated), ")
                           + f"max_velocity {10.0 / w:.4g} L_opt/s keeps the literature fibres' "
                           f"{10 * lit:.2f} m/s; ")
                        + f"path length {lo:.3f}-{hi:.3f} m "
@@ -243,7 +243,7 @@ def relaxed_note(name, s_mid):
         return ""
     if name in HUMAN_RELAXED_AT_MID:
         return " (calibrated: HUMAN_RELAXED_AT_MID)"
-    return " (HUMAN_FULL_RELAXED_AT_MID: this model's choice, not calibrated)"
+    return " (this model's choice, not calibrated)"
 
 
 def finish(spec, targets):
@@ -1058,23 +1058,21 @@ LUMBAR_BEHIND_AXIS = 0.05
 # the AAOS normal range (60 deg extension, 180 deg flexion); planar straight-line muscles keep
 # the sign of their moment arm over at most half a turn (see human_full_muscles).
 SHOULDER_RANGE = (-50.0, 120.0)
-# The shoulder flexors' path changes by 0.8 literature L_opt over SHOULDER_RANGE, which would
-# leave them on their passive limb with the arms hanging (l~ 1.25) and without active force
-# above 90 deg: their effective fibres are twice the literature's (as HUMAN_FIBRE_SCALE widens
-# the leg muscles' curves) and relaxed at l~ 0.9 at the middle of the range, so that hanging
-# arms are relaxed (l~ 1.03). This model's choice, not calibrated: no shoulder dynamometry
-# was at hand.
-HUMAN_FULL_FIBRE_SCALE = {"SFLEX": 2.0}
-HUMAN_FULL_RELAXED_AT_MID = {"SFLEX": 0.9}
+# The shoulder flexors' path changes by 0.8 L_opt over SHOULDER_RANGE: with Millard's active
+# force-length curve (active from l~ 0.44 to 1.8) they keep force over the whole range, so
+# their fibres are the literature's (the calibrated human-full of before issue 29 doubled them
+# for MuJoCo's narrower curve).
 SHOULDER_BELOW_SUPRASTERNALE = 0.03
 
 
 def human_full():
-    """The human with arms and a lumbar joint: the human's feet, shanks, thighs and leg muscles
-    unchanged; its HAT (mass, total height, initial pose) split by de Leva's fractions into a
-    pelvis, a torso and both arms lumped (elbow locked straight), joined at a lumbar joint
-    (erector spinae and abdominals) and a shoulder joint (flexors and extensors)."""
-    spec = human_spec()
+    """The human with arms and a lumbar joint: the built-in human's feet, shanks, thighs and
+    leg muscles (Rajagopal et al. 2016's, finish_raj16) unchanged; its HAT (mass, total height,
+    initial pose) split by de Leva's fractions into a pelvis, a torso and both arms lumped
+    (elbow locked straight), joined at a lumbar joint (erector spinae and abdominals, Hamner et
+    al. 2010's) and a shoulder joint (flexors and extensors, Holzbaur et al. 2005's values);
+    the human's squat, curriculum, standing rule and solver settings."""
+    spec = finish_raj16(raj16_spec())
     bodies = {b["name"]: b for b in spec["bodies"]}
     hat = bodies["trunk"]
     hip = next(j for j in spec["joints"] if j["name"] == "hip")
@@ -1180,7 +1178,8 @@ def human_full():
             if n["body"] == "trunk":
                 n["body"] = "pelvis"
                 n["point"] = on("pelvis", [n["point"][0] - hip_on_hat[0], n["point"][1]])
-    spec["muscles"] += human_full_muscles(on, lumbar, shoulder, -c_arm)
+    upper = human_full_muscles(on, lumbar, shoulder, -c_arm)
+    spec["muscles"] += upper
     spec["name"] = "human-full"
     spec["ground"]["contact_bodies"] = ["foot", "shank", "thigh", "pelvis", "torso", "arms"]
     spec["measures"] = [
@@ -1190,21 +1189,82 @@ def human_full():
          "point": [bodies["foot"]["size"][0] / 2, -bodies["foot"]["size"][1] / 2]},
     ]
     spec["source"] = HUMAN_FULL_SOURCE
-    return finish_human(spec, True, HUMAN_FULL_RELAXED_AT_MID, HUMAN_FULL_FIBRE_SCALE)
+    finish_upper(spec, [m["name"] for m in upper])
+    spec["standing"] = True
+    # the human's squat, the pelvis and the torso at its trunk's angle, the arms hanging
+    squat = squat_pose()
+    trunk = squat.pop("trunk")
+    spec["poses"] = {"squat": {**squat, "pelvis": trunk, "torso": trunk, "arms": r4(PI2)}}
+    spec["curriculum"] = RAJ16_CURRICULUM
+    spec["solver"] = {"tendon_stiffness_damping": RAJ16_TENDON_STIFFNESS_DAMPING}
+    return mass_once(spec)
+
+
+# The upper body's muscles of human_full are Millard 2012 muscles with rigid tendons (the
+# source's tendons are shorter than their fibres or not given), top speed 10 L_opt/s (the
+# default), OpenSim's default activation and deactivation time constants 0.01 and 0.04 s (Hamner
+# et al. 2010's for the trunk muscles), no pennation (Hamner's trunk muscles have none; the
+# shoulder muscles' is not modelled). HUMAN_FULL_FIBRE_AT_NEUTRAL: the normalised fibre length
+# at the initial pose (lumbar and shoulder as in the initial pose), the source's at
+# lumbar_extension 0 for the trunk muscles (FullBodyModel_Hamner2010_v2_0.osim in OpenSim 4.6:
+# ercspn_r 0.1497 m = 0.12 + 0.03 -> 0.998; intobl_r 0.1991 m, L_slack 0.10, L_opt 0.10 ->
+# 0.991 and extobl_r 0.2741, 0.14, 0.12 -> 1.118, weighted by F_max 1.05). The shoulder
+# muscles, with no source path at hand, have their relaxed fibre at l~ = 1 at the middle of
+# the shoulder's range (this model's choice).
+HUMAN_FULL_FIBRE_AT_NEUTRAL = {"ES": 0.998, "ABD": 1.05}
+UPPER_TAU = (0.01, 0.04)
+
+
+def finish_upper(spec, names):
+    """Lengths, curves and dynamics of human_full's upper-body muscles `names`, in place (see
+    HUMAN_FULL_FIBRE_AT_NEUTRAL)."""
+    model = Model(spec)
+    mid = {}
+    sub = dict(spec, muscles=[m for m in spec["muscles"] if m["name"] in names])
+    for m, lengths in functional_path_lengths(sub, []):
+        mid[m["name"]] = (0.5 * (min(lengths) + max(lengths)), min(lengths), max(lengths))
+    for m in spec["muscles"]:
+        if m["name"] not in names:
+            continue
+        lopt = m["optimal_length"]
+        if m["name"] in HUMAN_FULL_FIBRE_AT_NEUTRAL:
+            lt = HUMAN_FULL_FIBRE_AT_NEUTRAL[m["name"]]
+            L = model.path_length(model.pose0, m)
+            m["slack_length"] = r4(L - lt * lopt)
+            rule = (f"slack {m['slack_length']} m puts the fibre at l~ = {lt:g} in the initial "
+                    f"pose (path {L:.4f} m), the source's at lumbar_extension 0 "
+                    "(make_models.py HUMAN_FULL_FIBRE_AT_NEUTRAL)")
+        else:
+            c, lo, hi = mid[m["name"]]
+            m["slack_length"] = r4(c - lopt)
+            rule = (f"path {lo:.3f}-{hi:.3f} m over the shoulder's range; slack "
+                    f"{m['slack_length']} m puts the relaxed fibre at l~ = 1 at its middle "
+                    "(this model's choice: no source path)")
+        m["max_velocity"] = 10.0
+        m["curves"] = "millard2012"
+        m["activation_dynamics"] = {"tau_act": UPPER_TAU[0], "tau_deact": UPPER_TAU[1]}
+        m["source"] += (f" Millard 2012 curves (OpenSim's defaults), rigid tendon, 10 L_opt/s, "
+                        f"activation {UPPER_TAU[0]:g} s and deactivation {UPPER_TAU[1]:g} s "
+                        f"(OpenSim's defaults; Hamner et al. 2010's trunk muscles'), no "
+                        f"pennation; {rule}.")
+    return spec
 
 
 HUMAN_FULL_SOURCE = (
-    "The human (models/human-calibrated.json) with arms and a bendable spine, the report's future work: "
-    "feet, shanks, thighs and the 8 leg muscles as in the human (strength calibrated to "
-    "dynamometry); the human's HAT split by de Leva's (1996) male mass fractions into a pelvis "
-    "(lower trunk), a torso (middle and upper trunk with the head) and both arms lumped with "
-    "the elbow locked straight, with the HAT's total mass and height. A lumbar joint (L3/L4, at "
-    "the omphalion) with the erector spinae (ES) and the abdominals (ABD); a shoulder joint "
-    "with the flexors (SFLEX: anterior deltoid, clavicular pectoralis major, coracobrachialis) "
-    "and the extensors (SEXT: latissimus dorsi, teres major, posterior deltoid). Every "
-    "new value names its source in the body or muscle. Same initial pose and `head` measure "
-    "as the human, arms hanging. Generated by tools/models/make_models.py, checked by "
-    "tools/models/check_models.py.")
+    "The human (models/human.json) with arms and a bendable spine, the report's future work: "
+    "feet, shanks, thighs and the 8 leg muscles of Rajagopal et al. 2016 as in the human; the "
+    "human's HAT split by de Leva's (1996) male mass fractions into a pelvis (lower trunk), a "
+    "torso (middle and upper trunk with the head) and both arms lumped with the elbow locked "
+    "straight, with the HAT's total mass and height. A lumbar joint (L3/L4, at the omphalion) "
+    "with the erector spinae (ES) and the obliques (ABD) of Hamner, Seth & Delp 2010 "
+    "(opensim-org/opensim-models, FullBodyModel_Hamner2010_v2_0.osim); a shoulder joint with "
+    "the flexors (SFLEX: anterior deltoid, clavicular pectoralis major, coracobrachialis) and "
+    "the extensors (SEXT: latissimus dorsi, teres major, posterior deltoid) of Holzbaur, Murray "
+    "& Delp 2005 (quoted from memory: no copy of that model was at hand). Every muscle has "
+    "Millard 2012 curves and first-order activation dynamics; the upper body's tendons are "
+    "rigid. Every value names its source in the body or muscle. The human's initial pose, "
+    "squat (the arms hanging), curriculum, standing rule and `head` measure. Generated by "
+    "tools/models/make_models.py, checked by tools/models/check_models.py.")
 
 
 def human_full_muscles(on, lumbar, shoulder, arm_cm):
@@ -1242,9 +1302,9 @@ def human_full_muscles(on, lumbar, shoulder, arm_cm):
             "acromion 4 cm from the shoulder centre, in front of and above it (the direction "
             "of the arm at 125 deg of flexion; see human_full_muscles), insertion at the "
             "deltoid tuberosity, 13 cm below the shoulder: flexion moment arm 2.7 cm hanging, 4.0 cm at 50 deg, 0.5 cm at the "
-            "range's ends. Peak isometric moment of both arms about 128 N m (validate "
-            "torque-angle), i.e. about 64 N m per arm, of the order of the 60-75 N m of "
-            "isometric shoulder flexion in young men (quoted from memory; not calibrated)."),
+            "range's ends. Peak isometric moment of both arms 139 N m at 50 deg (`validate "
+            "torque-angle`), about 70 N m per arm, of the order of the 60-75 N m of "
+            "isometric shoulder flexion in young men (quoted from memory; a check, not a fit)."),
         muscle("SEXT", 2 * 1745.0, 0.21, 1.1, [
             node("torso", on("torso", [lx + 0.04, 0.13])),
             node("torso", on("torso", [sx - 0.10 * up, sy + 0.10 * fwd]), "sliding"),
@@ -1259,36 +1319,49 @@ def human_full_muscles(on, lumbar, shoulder, arm_cm):
             "shoulder centre (the scapula's lower angle, in the direction of the arm at 55 deg "
             "of extension; see human_full_muscles), insertion on the proximal humerus 5 cm "
             "below the shoulder: extension moment arm 5.0 cm hanging, 0.3-1.7 cm at the "
-            "range's ends. Peak isometric moment of both arms about 168 N m, about 84 N m per "
-            "arm, of the order of the 80-100 N m of isometric shoulder extension in young men "
-            "(quoted from memory; not calibrated)."),
-        muscle("ES", 5000.0, 0.12, 1.4, [
-            node("pelvis", on("pelvis", [lx - 0.07, ly + 0.055])),
-            node("torso", on("torso", [lx + 0.03, ly + 0.055]), "sliding"),
-            node("torso", on("torso", [lx + 0.16, ly + 0.055]))],
-            "Lumbar erector spinae and multifidus lumped, both sides (trunk extensors). "
-            "F_max 5000 N: chosen so that the peak isometric extension moment at the lumbar "
-            "joint is about 257 N m (validate torque-angle), inside the 200-300 N m of maximal trunk extension in "
-            "young men (e.g. McGill 1998 and the dynamometry reviewed there; quoted from "
-            "memory, not checked against a table), with its 5.5 cm moment arm at L3/L4 (the "
-            "erector spinae's moment arm of 5-6 cm, Bogduk, Macintosh & Pearcy 1992, quoted "
-            "from memory). L_opt 0.12 m: the lumbar fascicles of longissimus and iliocostalis "
-            "(of order 0.1-0.2 m; approximate). Mass 1.4 kg (approximate). Sacrum and iliac "
-            "crest, 7 cm below the lumbar joint, to the lower ribs, 16 cm above it, 5.5 cm "
-            "behind the joint."),
-        muscle("ABD", 1500.0, 0.28, 0.9, [
-            node("pelvis", on("pelvis", [0.03, ly - 0.095])),
-            node("torso", on("torso", [lx + 0.22, ly - 0.095]))],
-            "Abdominals lumped, both sides: rectus abdominis and the flexor share of the "
-            "obliques (trunk flexors). F_max 1500 N: chosen so that the peak isometric "
-            "flexion moment is about 174 N m (at 22 deg of flexion, where the moment arm has "
-            "grown to 11.5 cm; validate torque-angle), inside the 140-200 N m of maximal trunk "
-            "flexion in young men (quoted from memory, not checked against a table), with "
-            "its 9.5 cm moment arm at L3/L4 (rectus abdominis 8-10 cm, McGill, Patt & Norman "
-            "1988, quoted from memory). L_opt 0.28 m: the rectus' long fibres (approximate). "
-            "Mass 0.9 kg (approximate). Pubic crest, 3 cm above the hip, to the costal "
-            "cartilages 22 cm above the lumbar joint, 9.5 cm in front of it."),
+            "range's ends. Peak isometric moment of both arms 173 N m at 10 deg (`validate "
+            "torque-angle`), about 87 N m per arm, of the order of the 80-100 N m of isometric "
+            "shoulder extension in young men (quoted from memory; a check, not a fit)."),
+        muscle("ES", 2 * 2500.0, 0.12, 1.4, [
+            node("pelvis", on("pelvis", [lx - 0.07, ly + ES_BEHIND])),
+            node("torso", on("torso", [lx + 0.03, ly + ES_BEHIND]), "sliding"),
+            node("torso", on("torso", [lx + 0.16, ly + ES_BEHIND]))],
+            "Lumbar erector spinae, both sides (trunk extensors): ercspn_r and ercspn_l of "
+            f"{HAMNER}: F_max 2 x 2500 N, L_opt 0.12 m (its tendon slack length 0.03 m). "
+            "Mass 1.4 kg (approximate). Sacrum and iliac crest, 7 cm below the lumbar joint, to "
+            f"the lower ribs, 16 cm above it, {100 * ES_BEHIND:.1f} cm behind the joint: the "
+            "source's moment arm about lumbar_extension at 0 deg (OpenSim 4.6: 4.27 cm; 2.70 "
+            "cm at 30 deg of flexion, 5.01 cm at 20 deg of extension; ours 4.27 cm at 0, 2.99 at 30 deg of flexion and 4.76 "
+            "at 15 deg of extension). Peak isometric extension moment 228 N m at 15 deg of extension (`validate "
+            "torque-angle`), inside the 200-300 N m of maximal trunk extension in young men "
+            "(e.g. McGill 1998; quoted from memory; a check, not a fit)."),
+        muscle("ABD", 2 * (900.0 + 900.0), 0.11, 0.9, [
+            node("pelvis", on("pelvis", [0.03, ly - ABD_FRONT])),
+            node("torso", on("torso", [lx + 0.22, ly - ABD_FRONT]))],
+            "Abdominals, both sides (trunk flexors): the internal and external obliques of "
+            f"{HAMNER} (intobl 900 N, L_opt 0.10 m; extobl 900 N, L_opt 0.12 m; per side): "
+            "F_max 2 x (900 + 900) N, L_opt 0.11 m (their mean weighted by F_max; rectus "
+            "abdominis is not in the source). Mass 0.9 kg (approximate). Pubic crest, 3 cm "
+            "above the hip, to the costal cartilages 22 cm above the lumbar joint, "
+            f"{100 * ABD_FRONT:.1f} cm in front of it: the source's moment arm about "
+            "lumbar_extension at 0 deg (OpenSim 4.6, the two muscles' mean weighted by F_max: "
+            "5.78 cm; intobl 5.28, extobl 6.28 cm; at 30 deg of flexion 6.69 cm, ours 9.40 cm: this line's moment arm grows faster "
+            "with flexion than the source's). "
+            "Peak isometric flexion moment 267 N m at 22 deg of flexion (`validate "
+            "torque-angle`): above the 140-200 N m of maximal trunk flexion in young men "
+            "(quoted from memory; a check, not a fit: the source's obliques, projected into "
+            "the plane, would pull less)."),
     ]
+
+
+HAMNER = ("Hamner, Seth & Delp 2010 (J Biomech 43:2709; opensim-org/opensim-models, "
+          "Models/Hamner/FullBodyModel_Hamner2010_v2_0.osim, Thelen 2003 muscles)")
+# The trunk muscles' lines lie this far behind (ES) and in front of (ABD) the lumbar joint
+# centre: their source's moment arms about lumbar_extension at 0 deg, OpenSim 4.6 on
+# FullBodyModel_Hamner2010_v2_0.osim (ercspn_r 4.27 cm; intobl_r 5.28 and extobl_r 6.28 cm,
+# weighted by F_max 5.78 cm).
+ES_BEHIND = 0.0427
+ABD_FRONT = 0.0578
 
 
 # --------------------------------------------------------------------------------------------

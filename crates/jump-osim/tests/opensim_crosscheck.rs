@@ -298,6 +298,11 @@ fn with_curves(name: &str, curves: &str, pennation: f64) -> Model {
     for m in &mut spec.muscles {
         m.curves = curves.into();
         m.pennation = pennation;
+        // The shapes a model sets for Millard's curves (the Rajagopal legs of human-full)
+        // shape those only: another family is compared with its own default curves.
+        if curves != "millard2012" {
+            m.millard_curves = None;
+        }
         if curves == "thelen2003" {
             // OpenSim's Thelen muscle always has a compliant tendon (its default strain at
             // F_max) and no fibre damping.
@@ -317,8 +322,9 @@ fn isometric_forces_at_full_activation_equal_opensims_with_its_curves() {
     };
     let dir = TempDir::new("osim_crosscheck_forces");
     let mut table = Vec::new();
-    // Every built-in model with each curve family, and models/human.json with its
-    // own curves (Millard's of the shapes its source sets per muscle, which the export writes).
+    // Every built-in model with each curve family, and models/human.json and
+    // models/human-full.json with their own curves (Millard's of the shapes their source sets
+    // per leg muscle, which the export writes).
     let cases = [
         ("millard2012", 0.0),
         ("degroote2016", 0.0),
@@ -333,10 +339,13 @@ fn isometric_forces_at_full_activation_equal_opensims_with_its_curves() {
             .enumerate()
             .map(move |(k, n)| (c, p, k, n))
     })
-    .chain([("its own shaped millard2012", 0.0, 4, "human")]);
+    .chain([
+        ("its own shaped millard2012", 0.0, 4, "human"),
+        ("its own shaped millard2012", 0.0, 5, "human-full"),
+    ]);
     for (curves, pennation, k, name) in cases {
         {
-            let model = if name == "human" {
+            let model = if curves.starts_with("its own") {
                 builtin(name)
             } else {
                 with_curves(name, curves, pennation)
@@ -352,9 +361,14 @@ fn isometric_forces_at_full_activation_equal_opensims_with_its_curves() {
                     n += 1;
                     let Some(f) = os["poses"][p]["isometric_force"][&r.name].as_f64() else {
                         // OpenSim's DeGroote equilibrium brackets the tendon force in
-                        // [0, 5 F_max]: only a muscle pulling more finds none.
+                        // [0, 5 F_max]: only a muscle pulling more finds none, or one whose
+                        // musculotendon is shorter than its tendon's slack length (no fibre
+                        // length is left at zero force), where ours is all but slack.
+                        let slack = model.muscles[m].params.slack_length;
                         assert!(
-                            curves == "degroote2016" && r.isometric_force_n > 5.0 * fmax,
+                            curves == "degroote2016"
+                                && (r.isometric_force_n > 5.0 * fmax
+                                    || (r.length_m < slack && r.isometric_force_n < 0.01 * fmax)),
                             "{name} ({curves}) {} pose {p}: OpenSim finds no equilibrium, ours is {} N",
                             r.name,
                             r.isometric_force_n
@@ -394,7 +408,7 @@ fn isometric_forces_at_full_activation_equal_opensims_with_its_curves() {
                 }
             }
             table.push(format!(
-                "{name} ({curves}, pennation {pennation} rad): {loaded} of {n} muscle-poses with force ({beyond} beyond OpenSim's 5 F_max bracket, {short} fibres below De Groote's 0.2 L_opt or clamped at Thelen's shortest): largest relative difference {worst:.2e} (tolerance {FORCE_TOL})"
+                "{name} ({curves}, pennation {pennation} rad): {loaded} of {n} muscle-poses with force ({beyond} outside OpenSim's bracket: above 5 F_max or shorter than the tendon's slack length, {short} fibres below De Groote's 0.2 L_opt or clamped at Thelen's shortest): largest relative difference {worst:.2e} (tolerance {FORCE_TOL})"
             ));
         }
     }

@@ -5,8 +5,10 @@
 //! and Millard's curves, under fixed
 //! excitations for 0.5 s, in our engine and in OpenSim's forward simulation of its export
 //! (`tools/osim/forward.py`): every coordinate within 1 degree of OpenSim's at half the
-//! models' time step, and closer than at their time step (the difference is our first-order
-//! integrator's discretisation error).
+//! models' time step while OpenSim's motion stays inside the model's joint ranges, and over
+//! the whole run (which swings far beyond them) within 1 degree and closer than at their time
+//! step (the difference is our first-order integrator's discretisation error), except where a
+//! path folds beyond the ranges (`FOLDS_BEYOND_RANGE`: reported, not held).
 //!
 //! The Python is `JUMP_OPENSIM_PYTHON` (else `python3`). Without the `opensim` package the
 //! test says so and passes, unless `JUMP_REQUIRE_OPENSIM=1`, where it fails.
@@ -41,15 +43,15 @@ fn largest_difference(
     u: &[f64],
     h: f64,
     theirs: &[Vec<f64>],
+    until: usize,
 ) -> (f64, String) {
     let mut spec = model.spec.clone();
     spec.timestep = h;
     let model = Arc::new(Model::from_spec(spec).unwrap());
     let mut sim = Simulator::new(model.clone());
     let steps_per_sample = (SAMPLE / h).round() as usize;
-    let samples = (T_END / SAMPLE).round() as usize;
     let (mut worst, mut worst_at) = (0.0f64, String::new());
-    for s in 0..=samples {
+    for s in 0..=until {
         if s > 0 {
             for _ in 0..steps_per_sample {
                 sim.step(u)
@@ -144,6 +146,8 @@ fn welded_at(spec: &ModelSpec, root: &str) -> ModelSpec {
 fn variant(name: &str, source: &ModelSpec, root: &str, excitation: &[f64]) -> Model {
     let mut spec = welded_at(source, root);
     spec.ground = None;
+    // Welded, it stands on nothing: not a standing jump (human-full is one).
+    spec.standing = false;
     // No joint limits: ours are hard constraints, the export's CoordinateLimitForces.
     for j in &mut spec.joints {
         j.limits = None;
@@ -156,6 +160,41 @@ fn variant(name: &str, source: &ModelSpec, root: &str, excitation: &[f64]) -> Mo
     Model::from_spec(spec).unwrap_or_else(|e| panic!("{name} welded at {root}: {e}"))
 }
 
+/// How far a hinge may leave its joint range in OpenSim's run and still count as inside it,
+/// degrees.
+const RANGE_SLACK_DEG: f64 = 1.0;
+/// The shortest stretch inside the joint ranges a comparison may have, s.
+const MIN_IN_RANGE: f64 = 0.1;
+/// Models whose full run is reported, not held to the tolerance: beyond their joint ranges
+/// (the comparison has no joint limits) a strand's path folds where the model is not meant
+/// to go. The built-in human's vasti (and so the human-full's) pass over a sliding node at the
+/// femoral condyles; with the knee hyperextended by 15-37 deg, far past its 3 deg limit, their
+/// insertion comes within 2 mm of that node, the short side reaches its material floor
+/// (`min_segment_fraction`) and goes slack, while OpenSim's via point at the same place keeps
+/// pulling (docs/VALIDATION.md, issue 28, "forward dynamics"). Inside the ranges they are held
+/// to the tolerance as every model is.
+const FOLDS_BEYOND_RANGE: [&str; 2] = ["human", "human-full"];
+
+/// The last sample at which every hinge of OpenSim's run `theirs` is inside its joint range
+/// in `welded` (the variant's joints, ordered from the welded body out, with their limits),
+/// give or take `RANGE_SLACK_DEG`.
+fn in_range_until(welded: &ModelSpec, tree: &Tree, theirs: &[Vec<f64>]) -> usize {
+    let samples = theirs[0].len();
+    let out = |k: usize| {
+        tree.coordinates.iter().zip(theirs).any(|(c, t)| {
+            let CoordinateKind::Hinge(j) = c.kind else {
+                return false;
+            };
+            welded.joints[j]
+                .limits
+                .is_some_and(|[lo, hi]| (lo - t[k]).max(t[k] - hi).to_degrees() > RANGE_SLACK_DEG)
+        })
+    };
+    (0..samples)
+        .find(|&k| out(k))
+        .map_or(samples - 1, |k| k.saturating_sub(1))
+}
+
 #[test]
 fn welded_models_under_fixed_excitations_move_as_in_opensims_forward_simulation() {
     let Some(python) = opensim_python() else {
@@ -163,6 +202,7 @@ fn welded_models_under_fixed_excitations_move_as_in_opensims_forward_simulation(
     };
     let dir = TempDir::new("osim_forward");
     let mut table = Vec::new();
+    let mut failures = Vec::new();
     // SCONE's Human0914 as `jump import` reads it (OpenSim 4.6's conversion of the tutorial's
     // model): its knees translate with their angle (CustomJoints of SimmSplines), its vasti
     // insert through MovingPathPoints and three muscles pass ConditionalPathPoints.
@@ -170,6 +210,7 @@ fn welded_models_under_fixed_excitations_move_as_in_opensims_forward_simulation(
         .unwrap()
         .spec;
     for (name, root) in [
+        ("human", "trunk"),
         ("human-calibrated", "trunk"),
         ("human-full", "pelvis"),
         ("ostrich", "trunk"),
@@ -232,24 +273,46 @@ fn welded_models_under_fixed_excitations_move_as_in_opensims_forward_simulation(
             .flat_map(|(t, c)| t.iter().map(move |x| (x - c.default).abs().to_degrees()))
             .fold(0.0, f64::max);
         // At the model's time step and at half of it: the difference is our first-order
-        // integrator's discretisation error, which halves with the step.
-        let (coarse, _) = largest_difference(name, &model, &tree, &u, model.timestep, &theirs);
-        let (fine, fine_at) = largest_difference(name, &model, &tree, &u, FINE_STEP, &theirs);
-        assert!(
-            fine < ANGLE_TOL_DEG,
-            "{name}: at h = {FINE_STEP} s the largest difference is {fine:.3} deg ({fine_at})"
-        );
-        assert!(
-            fine < 0.75 * coarse,
-            "{name}: halving the step should shrink the difference, {coarse:.3} -> {fine:.3} deg"
-        );
+        // integrator's discretisation error, which halves with the step. Over the whole run
+        // and over its stretch inside the joint ranges.
+        let samples = (T_END / SAMPLE).round() as usize;
+        let in_range = in_range_until(&welded_at(&source, root), &tree, &theirs);
+        let (coarse, _) = largest_difference(name, &model, &tree, &u, model.timestep, &theirs, samples);
+        let (fine, fine_at) = largest_difference(name, &model, &tree, &u, FINE_STEP, &theirs, samples);
+        let (inside, inside_at) = largest_difference(name, &model, &tree, &u, FINE_STEP, &theirs, in_range);
+        let t_in = in_range as f64 * SAMPLE;
+        if inside >= ANGLE_TOL_DEG {
+            failures.push(format!(
+                "{name}: inside the joint ranges (to {t_in:.2} s) the largest difference at h = {FINE_STEP} s is {inside:.3} deg ({inside_at})"
+            ));
+        }
+        if FOLDS_BEYOND_RANGE.contains(&name) {
+            if t_in < MIN_IN_RANGE {
+                failures.push(format!(
+                    "{name}: OpenSim's run leaves the joint ranges at {t_in:.2} s, before {MIN_IN_RANGE} s: too short a comparison"
+                ));
+            }
+        } else {
+            if fine >= ANGLE_TOL_DEG {
+                failures.push(format!(
+                    "{name}: at h = {FINE_STEP} s the largest difference is {fine:.3} deg ({fine_at})"
+                ));
+            }
+            if fine >= 0.75 * coarse {
+                failures.push(format!(
+                    "{name}: halving the step should shrink the difference, {coarse:.3} -> {fine:.3} deg"
+                ));
+            }
+        }
         table.push(format!(
-            "{name} (welded at {root}): {} coordinates over {T_END} s, largest excursion {travel:.1} deg: largest difference {fine:.3} deg at h = {FINE_STEP} s ({fine_at}; tolerance {ANGLE_TOL_DEG} deg), {coarse:.3} deg at h = {} s",
+            "{name} (welded at {root}): {} coordinates over {T_END} s, largest excursion {travel:.1} deg: largest difference {fine:.3} deg at h = {FINE_STEP} s ({fine_at}; tolerance {ANGLE_TOL_DEG} deg{}), {coarse:.3} deg at h = {} s; inside the joint ranges (to {t_in:.2} s) {inside:.3} deg ({inside_at})",
             tree.coordinates.len(),
+            if FOLDS_BEYOND_RANGE.contains(&name) { ", reported: its path folds beyond its joint ranges" } else { "" },
             model.timestep
         ));
     }
     for line in &table {
         println!("{line}");
     }
+    assert!(failures.is_empty(), "{}", failures.join("\n"));
 }

@@ -1,13 +1,13 @@
-//! The full-skeleton human (`models/human-full.json`) against the human it extends: the same
-//! body (mass, legs, starting height of the measured point), and arms and a spine whose muscles
+//! The full-skeleton human (`models/human-full.json`) against the human it extends
+//! (`models/human.json`): the same body (mass, legs and their muscles, starting height of the
+//! measured point), and arms and a spine whose muscles
 //! turn their joints the way their names say, in the simulator itself.
 
 use std::sync::Arc;
 use strand_sim::{observe, Model, Simulator};
 
 fn human() -> Model {
-    Model::from_json_str(include_str!("../../../models/human-calibrated.json"))
-        .expect("models/human-calibrated.json")
+    Model::from_json_str(include_str!("../../../models/human.json")).expect("models/human.json")
 }
 
 fn human_full() -> Model {
@@ -53,9 +53,20 @@ fn human_full_legs_are_the_humans() {
     let (h, f) = (human(), human_full());
     for m in &h.muscles {
         let g = &f.muscles[index(&f.muscles, &m.name, |x| &x.name)];
+        // The rest length is the initial path's, summed in another body's frame (the pelvis,
+        // not the HAT): equal to rounding.
+        assert!(
+            (m.params.rest_length - g.params.rest_length).abs() < 1e-12,
+            "muscle {}: rest length {} m, the human's {} m",
+            m.name,
+            g.params.rest_length,
+            m.params.rest_length
+        );
+        let mut same = g.params;
+        same.rest_length = m.params.rest_length;
         assert_eq!(
             format!("{:?}", m.params),
-            format!("{:?}", g.params),
+            format!("{same:?}"),
             "muscle {}",
             m.name
         );

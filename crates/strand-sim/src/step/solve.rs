@@ -28,7 +28,7 @@ pub(crate) fn velocity(
             || ws.segments.iter().all(|s| s.ds > 0.0 && s.ds.is_finite())
             || ws.qp.sparse_hessian_ok(&ws.hess, &ws.eq, &ws.ineq));
     if !factored {
-        return Err(not_positive_definite(state));
+        return Err(not_positive_definite(model, state, ws));
     }
     let problem = qp_problem!(ws);
     let (max_iter, tol) = (model.solver.active_set_iterations, model.solver.kkt_tolerance);
@@ -42,7 +42,7 @@ pub(crate) fn velocity(
             return Ok(status);
         }
         if status == QpStatus::HessianNotPositiveDefinite {
-            return Err(not_positive_definite(state));
+            return Err(not_positive_definite(model, state, ws));
         }
         if mode == SolverMode::FastOnly {
             return Err(StepError::SolverFailed {
@@ -78,10 +78,150 @@ pub(crate) fn velocity(
     Ok(status)
 }
 
-fn not_positive_definite(state: &State) -> StepError {
+fn not_positive_definite(model: &Model, state: &State, ws: &Workspace) -> StepError {
     StepError::Diverged {
         time: state.time,
-        what: "the QP Hessian M + hD + h^2K is not positive definite (non-finite or degenerate masses)"
-            .into(),
+        what: format!(
+            "the QP Hessian M + hD + h^2K is not positive definite (non-finite or degenerate masses): {}",
+            why_not_positive_definite(model, ws)
+        ),
+    }
+}
+
+/// What keeps H from factoring, named for the error: the first coordinate whose row of H holds
+/// a non-finite entry, else the first strand segment whose material length is not positive and
+/// finite, else the first coordinate whose Cholesky pivot is not positive. The failure path
+/// only (it copies H).
+fn why_not_positive_definite(model: &Model, ws: &Workspace) -> String {
+    let n = model.n_dof();
+    let hess = &ws.hess[..n * n];
+    if let Some(i) = (0..n).find(|&i| hess[i * n..i * n + i + 1].iter().any(|x| !x.is_finite())) {
+        return format!("a non-finite entry in the row of {}", coordinate(model, i));
+    }
+    for (mi, m) in model.muscles.iter().enumerate() {
+        for k in 0..m.nodes.len() - 1 {
+            let s = &ws.segments[m.first_segment + k];
+            if !(s.ds > 0.0 && s.ds.is_finite()) {
+                return format!(
+                    "muscle {mi} \"{}\" segment {k} has material length {} m",
+                    m.name, s.ds
+                );
+            }
+        }
+    }
+    // Cholesky, row by row, to the first pivot that is not positive.
+    let mut l = hess.to_vec();
+    for j in 0..n {
+        for k in 0..=j {
+            let dot: f64 = (0..k).map(|p| l[j * n + p] * l[k * n + p]).sum();
+            let x = l[j * n + k] - dot;
+            if k == j {
+                if !(x > 0.0) {
+                    return format!("no positive pivot at {} ({x:e})", coordinate(model, j));
+                }
+                l[j * n + j] = x.sqrt();
+            } else {
+                l[j * n + k] = x / l[k * n + k];
+            }
+        }
+    }
+    "no coordinate found (the sparse method's KKT matrix is not quasidefinite)".into()
+}
+
+/// A coordinate's name: a body's x, y or angle, or a strand node's material coordinate.
+fn coordinate(model: &Model, i: usize) -> String {
+    if i < 3 * model.bodies.len() {
+        let axis = ["x", "y", "angle"][i % 3];
+        return format!("coordinate {i} (body \"{}\", {axis})", model.bodies[i / 3].name);
+    }
+    for m in &model.muscles {
+        for (k, node) in m.nodes.iter().enumerate() {
+            if let Some(c) = node.dof {
+                if (c..c + if node.kind == crate::spec::NodeKind::Free {
+                    2
+                } else {
+                    1
+                })
+                    .contains(&i)
+                {
+                    return format!(
+                        "coordinate {i} (muscle \"{}\", node {k}, {:?})",
+                        m.name, node.kind
+                    );
+                }
+            }
+        }
+    }
+    format!("coordinate {i}")
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn human() -> Model {
+        Model::from_json_str(include_str!("../../../../models/human.json")).unwrap()
+    }
+
+    #[test]
+    fn a_non_finite_hessian_row_is_named_by_its_body_and_axis() {
+        let model = human();
+        let mut ws = Workspace::new(&model);
+        let n = model.n_dof();
+        // Body 2 (the thigh), its angle: coordinate 8.
+        ws.hess[8 * n + 8] = f64::NAN;
+        let why = why_not_positive_definite(&model, &ws);
+        assert_eq!(
+            why,
+            "a non-finite entry in the row of coordinate 8 (body \"thigh\", angle)"
+        );
+    }
+
+    #[test]
+    fn a_segment_without_material_is_named_by_its_muscle() {
+        let model = human();
+        let mut ws = Workspace::new(&model);
+        let n = model.n_dof();
+        for i in 0..n {
+            ws.hess[i * n + i] = 1.0;
+        }
+        for s in ws.segments.iter_mut() {
+            s.ds = 0.1;
+        }
+        let m = model.muscle_index("ILPSO").unwrap();
+        ws.segments[model.muscles[m].first_segment + 1].ds = -0.04;
+        let why = why_not_positive_definite(&model, &ws);
+        assert_eq!(
+            why,
+            format!("muscle {m} \"ILPSO\" segment 1 has material length -0.04 m")
+        );
+    }
+
+    #[test]
+    fn a_pivot_that_is_not_positive_is_named_by_its_coordinate() {
+        let model = human();
+        let mut ws = Workspace::new(&model);
+        let n = model.n_dof();
+        for i in 0..n {
+            ws.hess[i * n + i] = 1.0;
+        }
+        for s in ws.segments.iter_mut() {
+            s.ds = 0.1;
+        }
+        // Coordinates 0 and 1 coupled so that the second pivot is 1 - 4 < 0.
+        ws.hess[n] = 2.0;
+        ws.hess[1] = 2.0;
+        let why = why_not_positive_definite(&model, &ws);
+        assert!(
+            why.starts_with("no positive pivot at coordinate 1 (body \"foot\", y)"),
+            "{why}"
+        );
+        // A strand node's coordinate is named by its muscle and node.
+        let m = &model.muscles[model.muscle_index("VAS").unwrap()];
+        let c = m.nodes[1].dof.unwrap();
+        assert_eq!(
+            coordinate(&model, c),
+            format!("coordinate {c} (muscle \"VAS\", node 1, Sliding)")
+        );
     }
 }

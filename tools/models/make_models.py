@@ -1208,7 +1208,8 @@ def human_full():
 # at the initial pose (lumbar and shoulder as in the initial pose), the source's at
 # lumbar_extension 0 for the trunk muscles (FullBodyModel_Hamner2010_v2_0.osim in OpenSim 4.6:
 # ercspn_r 0.1497 m = 0.12 + 0.03 -> 0.998; intobl_r 0.1991 m, L_slack 0.10, L_opt 0.10 ->
-# 0.991 and extobl_r 0.2741, 0.14, 0.12 -> 1.118, weighted by F_max 1.05). The shoulder
+# 0.991 and extobl_r 0.2741, 0.14, 0.12 -> 1.117, weighted by F_max 1.05;
+# tools/models/hamner2010_reference.py prints them). The shoulder
 # muscles, with no source path at hand, have their relaxed fibre at l~ = 1 at the middle of
 # the shoulder's range (this model's choice).
 HUMAN_FULL_FIBRE_AT_NEUTRAL = {"ES": 0.998, "ABD": 1.05}
@@ -1359,7 +1360,7 @@ HAMNER = ("Hamner, Seth & Delp 2010 (J Biomech 43:2709; opensim-org/opensim-mode
 # The trunk muscles' lines lie this far behind (ES) and in front of (ABD) the lumbar joint
 # centre: their source's moment arms about lumbar_extension at 0 deg, OpenSim 4.6 on
 # FullBodyModel_Hamner2010_v2_0.osim (ercspn_r 4.27 cm; intobl_r 5.28 and extobl_r 6.28 cm,
-# weighted by F_max 5.78 cm).
+# weighted by F_max 5.78 cm), as tools/models/hamner2010_reference.py prints them.
 ES_BEHIND = 0.0427
 ABD_FRONT = 0.0578
 

@@ -163,6 +163,19 @@ mod tests {
         Model::from_json_str(include_str!("../../../../models/human.json")).unwrap()
     }
 
+    /// A workspace whose H is the identity and whose segments all have material.
+    fn factorable_workspace(model: &Model) -> Workspace {
+        let mut ws = Workspace::new(model);
+        let n = model.n_dof();
+        for i in 0..n {
+            ws.hess[i * n + i] = 1.0;
+        }
+        for s in ws.segments.iter_mut() {
+            s.ds = 0.1;
+        }
+        ws
+    }
+
     #[test]
     fn a_non_finite_hessian_row_is_named_by_its_body_and_axis() {
         let model = human();
@@ -180,14 +193,7 @@ mod tests {
     #[test]
     fn a_segment_without_material_is_named_by_its_muscle() {
         let model = human();
-        let mut ws = Workspace::new(&model);
-        let n = model.n_dof();
-        for i in 0..n {
-            ws.hess[i * n + i] = 1.0;
-        }
-        for s in ws.segments.iter_mut() {
-            s.ds = 0.1;
-        }
+        let mut ws = factorable_workspace(&model);
         let m = model.muscle_index("ILPSO").unwrap();
         ws.segments[model.muscles[m].first_segment + 1].ds = -0.04;
         let why = why_not_positive_definite(&model, &ws);
@@ -200,14 +206,8 @@ mod tests {
     #[test]
     fn a_pivot_that_is_not_positive_is_named_by_its_coordinate() {
         let model = human();
-        let mut ws = Workspace::new(&model);
+        let mut ws = factorable_workspace(&model);
         let n = model.n_dof();
-        for i in 0..n {
-            ws.hess[i * n + i] = 1.0;
-        }
-        for s in ws.segments.iter_mut() {
-            s.ds = 0.1;
-        }
         // Coordinates 0 and 1 coupled so that the second pivot is 1 - 4 < 0.
         ws.hess[n] = 2.0;
         ws.hess[1] = 2.0;

@@ -136,19 +136,19 @@ fn coordinate(model: &Model, i: usize) -> String {
     }
     for m in &model.muscles {
         for (k, node) in m.nodes.iter().enumerate() {
-            if let Some(c) = node.dof {
-                if (c..c + if node.kind == crate::spec::NodeKind::Free {
-                    2
-                } else {
-                    1
-                })
-                    .contains(&i)
-                {
-                    return format!(
-                        "coordinate {i} (muscle \"{}\", node {k}, {:?})",
-                        m.name, node.kind
-                    );
-                }
+            let Some(c) = node.dof else {
+                continue;
+            };
+            let width = if node.kind == crate::spec::NodeKind::Free {
+                2
+            } else {
+                1
+            };
+            if (c..c + width).contains(&i) {
+                return format!(
+                    "coordinate {i} (muscle \"{}\", node {k}, {:?})",
+                    m.name, node.kind
+                );
             }
         }
     }

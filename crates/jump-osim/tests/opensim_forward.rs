@@ -35,23 +35,24 @@ const SAMPLE: f64 = 0.01;
 const FINE_STEP: f64 = 0.00025;
 
 /// Our run of `model` at time step `h` under excitations `u` against OpenSim's coordinates
-/// `theirs` (per coordinate, every `SAMPLE` s): the largest difference (degrees) and where.
-fn largest_difference(
+/// `theirs` (per coordinate, every `SAMPLE` s): at each sample the largest difference
+/// (degrees) and where.
+fn differences(
     name: &str,
     model: &Model,
     tree: &Tree,
     u: &[f64],
     h: f64,
     theirs: &[Vec<f64>],
-    until: usize,
-) -> (f64, String) {
+) -> Vec<(f64, String)> {
     let mut spec = model.spec.clone();
     spec.timestep = h;
     let model = Arc::new(Model::from_spec(spec).unwrap());
     let mut sim = Simulator::new(model.clone());
     let steps_per_sample = (SAMPLE / h).round() as usize;
-    let (mut worst, mut worst_at) = (0.0f64, String::new());
-    for s in 0..=until {
+    let samples = (T_END / SAMPLE).round() as usize;
+    let mut out = Vec::with_capacity(samples + 1);
+    for s in 0..=samples {
         if s > 0 {
             for _ in 0..steps_per_sample {
                 sim.step(u)
@@ -59,6 +60,7 @@ fn largest_difference(
             }
         }
         let q = &sim.state().q;
+        let (mut worst, mut worst_at) = (0.0f64, String::new());
         for (c, t) in tree.coordinates.iter().zip(theirs) {
             let CoordinateKind::Hinge(j) = c.kind else {
                 panic!(
@@ -80,8 +82,16 @@ fn largest_difference(
                 );
             }
         }
+        out.push((worst, worst_at));
     }
-    (worst, worst_at)
+    out
+}
+
+/// The largest of `differences` (the first where it is largest).
+fn largest(differences: &[(f64, String)]) -> (f64, String) {
+    differences
+        .iter()
+        .fold((0.0, String::new()), |w, d| if d.0 > w.0 { d.clone() } else { w })
 }
 
 /// `spec` with the tree re-rooted at body `root`, which is welded to the ground where it
@@ -275,18 +285,19 @@ fn welded_models_under_fixed_excitations_move_as_in_opensims_forward_simulation(
         // At the model's time step and at half of it: the difference is our first-order
         // integrator's discretisation error, which halves with the step. Over the whole run
         // and over its stretch inside the joint ranges.
-        let samples = (T_END / SAMPLE).round() as usize;
         let in_range = in_range_until(&welded_at(&source, root), &tree, &theirs);
-        let (coarse, _) = largest_difference(name, &model, &tree, &u, model.timestep, &theirs, samples);
-        let (fine, fine_at) = largest_difference(name, &model, &tree, &u, FINE_STEP, &theirs, samples);
-        let (inside, inside_at) = largest_difference(name, &model, &tree, &u, FINE_STEP, &theirs, in_range);
+        let (coarse, _) = largest(&differences(name, &model, &tree, &u, model.timestep, &theirs));
+        let fine_run = differences(name, &model, &tree, &u, FINE_STEP, &theirs);
+        let (fine, fine_at) = largest(&fine_run);
+        let (inside, inside_at) = largest(&fine_run[..=in_range]);
         let t_in = in_range as f64 * SAMPLE;
+        let folds = FOLDS_BEYOND_RANGE.contains(&name);
         if inside >= ANGLE_TOL_DEG {
             failures.push(format!(
                 "{name}: inside the joint ranges (to {t_in:.2} s) the largest difference at h = {FINE_STEP} s is {inside:.3} deg ({inside_at})"
             ));
         }
-        if FOLDS_BEYOND_RANGE.contains(&name) {
+        if folds {
             if t_in < MIN_IN_RANGE {
                 failures.push(format!(
                     "{name}: OpenSim's run leaves the joint ranges at {t_in:.2} s, before {MIN_IN_RANGE} s: too short a comparison"
@@ -307,7 +318,7 @@ fn welded_models_under_fixed_excitations_move_as_in_opensims_forward_simulation(
         table.push(format!(
             "{name} (welded at {root}): {} coordinates over {T_END} s, largest excursion {travel:.1} deg: largest difference {fine:.3} deg at h = {FINE_STEP} s ({fine_at}; tolerance {ANGLE_TOL_DEG} deg{}), {coarse:.3} deg at h = {} s; inside the joint ranges (to {t_in:.2} s) {inside:.3} deg ({inside_at})",
             tree.coordinates.len(),
-            if FOLDS_BEYOND_RANGE.contains(&name) { ", reported: its path folds beyond its joint ranges" } else { "" },
+            if folds { ", reported: its path folds beyond its joint ranges" } else { "" },
             model.timestep
         ));
     }

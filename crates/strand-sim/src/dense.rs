@@ -288,7 +288,8 @@ fn cholesky_column(
 
 /// In-place Cholesky `A = L L^T` of the leading `n x n` block of a row-major buffer with row
 /// stride `stride`; the lower triangle receives L (the strict upper triangle is left as it
-/// was). `inv_diag[j]` receives `1 / L_jj`. Returns false if A is not positive definite.
+/// was). `inv_diag[j]` receives `1 / L_jj`. Fails with the first column whose pivot is not
+/// positive (or not finite) if A is not positive definite.
 ///
 /// Column by column: `L_jj = sqrt(A_jj - sum_{k<j} L_jk^2)`, then
 /// `L_ij = (A_ij - sum_{k<j} L_ik L_jk) / L_jj` four rows at a time, every sum over contiguous
@@ -305,13 +306,13 @@ pub(crate) fn cholesky(
     stride: usize,
     env: Option<&[usize]>,
     inv_diag: &mut [f64],
-) -> bool {
+) -> Result<(), usize> {
     for j in 0..n {
         let fj = env_start(env, j);
         let rj = &a[j * stride..j * stride + j + 1];
         let d = sub_dot(rj[j], &rj[fj..j], &rj[fj..j]);
         if !(d > 0.0 && d < f64::INFINITY) {
-            return false;
+            return Err(j);
         }
         let d = d.sqrt();
         a[j * stride + j] = d;
@@ -319,7 +320,7 @@ pub(crate) fn cholesky(
         inv_diag[j] = inv;
         cholesky_column(a, n, stride, env, j, j + 1, inv);
     }
-    true
+    Ok(())
 }
 
 /// Cholesky of a positive semidefinite matrix that drops dependent rows: a pivot below
@@ -431,7 +432,7 @@ mod tests {
         let a0 = [4.0, 2.0, 0.4, 2.0, 5.0, 1.0, 0.4, 1.0, 3.0];
         let mut a = a0;
         let mut inv = [0.0; 3];
-        assert!(cholesky(&mut a, 3, 3, None, &mut inv));
+        assert!(cholesky(&mut a, 3, 3, None, &mut inv).is_ok());
         let b = [1.0, -2.0, 0.5];
         let mut x = b;
         forward(&a, &inv, 3, 3, None, &mut x);
@@ -457,7 +458,7 @@ mod tests {
     fn cholesky_rejects_indefinite() {
         let mut a = [1.0, 2.0, 2.0, 1.0];
         let mut inv = [0.0; 2];
-        assert!(!cholesky(&mut a, 2, 2, None, &mut inv));
+        assert_eq!(cholesky(&mut a, 2, 2, None, &mut inv), Err(1));
     }
 
     #[test]

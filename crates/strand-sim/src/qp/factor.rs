@@ -72,8 +72,8 @@ impl Factor {
         self.l.copy_from_slice(&a[..n * n]);
         // One copy of the kernel per case (the dense one without the envelope's bookkeeping).
         match self.env.as_deref() {
-            None => cholesky(&mut self.l, n, n, None, &mut self.inv_diag),
-            Some(env) => cholesky(&mut self.l, n, n, Some(env), &mut self.inv_diag),
+            None => cholesky(&mut self.l, n, n, None, &mut self.inv_diag).is_ok(),
+            Some(env) => cholesky(&mut self.l, n, n, Some(env), &mut self.inv_diag).is_ok(),
         }
     }
 
@@ -196,7 +196,7 @@ mod tests {
                         .all(|&j| j < i && cols.contains(&j)));
                 }
                 dense.copy_from_slice(&ws.hess);
-                assert!(cholesky(&mut dense, n, n, None, &mut inv));
+                assert!(cholesky(&mut dense, n, n, None, &mut inv).is_ok());
                 let fac = &ws.h_factor;
                 let dense_env = vec![0; n];
                 let env = fac.envelope().unwrap_or(&dense_env);

@@ -109,21 +109,9 @@ fn why_not_positive_definite(model: &Model, ws: &Workspace) -> String {
             }
         }
     }
-    // Cholesky, row by row, to the first pivot that is not positive.
-    let mut l = hess.to_vec();
-    for j in 0..n {
-        for k in 0..=j {
-            let dot: f64 = (0..k).map(|p| l[j * n + p] * l[k * n + p]).sum();
-            let x = l[j * n + k] - dot;
-            if k == j {
-                if !(x > 0.0) {
-                    return format!("no positive pivot at {} ({x:e})", coordinate(model, j));
-                }
-                l[j * n + j] = x.sqrt();
-            } else {
-                l[j * n + k] = x / l[k * n + k];
-            }
-        }
+    let (mut l, mut inv) = (hess.to_vec(), vec![0.0; n]);
+    if let Err(j) = crate::dense::cholesky(&mut l, n, n, None, &mut inv) {
+        return format!("no positive pivot at {}", coordinate(model, j));
     }
     "no coordinate found (the sparse method's KKT matrix is not quasidefinite)".into()
 }
